@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.16)
+project(sparse_nav VERSION 0.1.0 LANGUAGES CXX)
+
+# sparse_nav: efficient 2D navigation (sparse point map ICP SLAM, Voronoi planner, two-stage
+# controller). The repository root is the catkin package; it also builds standalone with
+#   cmake -S . -B build && cmake --build build -j2
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(catkin REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(tsl-robin-map REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES sparse_nav_core sparse_nav_io
+)
+
+# --- sparse_nav_core: every algorithm; Eigen, CGAL and std only (no ROS, no I/O libraries) ---
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+add_library(sparse_nav_core ${CORE_SOURCES})
+target_include_directories(sparse_nav_core PUBLIC include)
+target_link_libraries(sparse_nav_core PUBLIC Eigen3::Eigen CGAL::CGAL tsl::robin_map)
+set_target_properties(sparse_nav_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- sparse_nav_io: file formats (CARMEN logs, exp1.dat, map file, PNG/PGM/PCD/TUM) ---
+file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
+add_library(sparse_nav_io ${IO_SOURCES})
+target_link_libraries(sparse_nav_io PUBLIC sparse_nav_core ZLIB::ZLIB PNG::PNG)
+set_target_properties(sparse_nav_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- tools ---
+file(GLOB OFFLINE_SOURCES CONFIGURE_DEPENDS src/tools/sparse_nav_offline/*.cpp)
+if(OFFLINE_SOURCES)
+  add_executable(sparse_nav_offline ${OFFLINE_SOURCES})
+  target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
+  set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()
+
+# --- benchmarks (bench/*.cpp, one executable each) ---
+find_package(benchmark QUIET)
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE sparse_nav_io)
+  if(benchmark_FOUND)
+    target_link_libraries(${name} PRIVATE benchmark::benchmark)
+  endif()
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()
+
+# --- tests: test/core and test/io are gtests without roscore (one executable per file) ---
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB GTEST_SOURCES CONFIGURE_DEPENDS test/core/*_test.cpp test/io/*_test.cpp)
+  foreach(src ${GTEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} sparse_nav_io gtest_main)
+    target_compile_definitions(${name} PRIVATE SPARSE_NAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

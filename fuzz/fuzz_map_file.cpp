@@ -1,0 +1,41 @@
+// FUZZ_SOURCES: src/io/map_file.cpp src/io/crc32.cpp src/io/atomic_file.cpp
+// FUZZ_LIBS:
+//
+// libFuzzer target for the map file reader. Each input is tried twice: as it is (exercising
+// magic, version, size and CRC checks), and with its last 4 bytes replaced by the correct CRC,
+// so that mutations also reach the count and content checks behind the checksum, which a fuzzer
+// could otherwise never get past. InputError is the only acceptable failure; any accepted input
+// must re-serialize to exactly the same bytes (the format has one encoding per map).
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/io/crc32.hpp"
+#include "sparse_nav/io/map_file.hpp"
+
+namespace {
+
+void check(const std::string& bytes) {
+  try {
+    const sparse_nav::core::MapSnapshot map = sparse_nav::io::deserializeMap(bytes, "fuzz");
+    if (sparse_nav::io::serializeMap(map) != bytes) std::abort();
+  } catch (const sparse_nav::core::InputError&) {
+    // Refused with a reason: the expected outcome for almost every input.
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  std::string bytes(reinterpret_cast<const char*>(data), size);
+  check(bytes);
+  if (bytes.size() >= 4) {
+    const std::uint32_t crc = sparse_nav::io::crc32(bytes.data(), bytes.size() - 4);
+    for (int i = 0; i < 4; ++i) bytes[bytes.size() - 4 + i] = static_cast<char>(crc >> (8 * i));
+    check(bytes);
+  }
+  return 0;
+}

@@ -1,0 +1,269 @@
+#pragma once
+// Iterative closest point, as in the poster: minimise E(R, t) = sum_i w_i |R p_i + t - q_i|^2
+// over closest-point correspondences q_i, with a closed-form rigid fit per iteration (Kabsch /
+// Horn via SVD). Point-to-line (point-to-plane in 3D) is an option: it minimises the distance to
+// the target's local surface, n_i . (R p_i + t - q_i), with one Gauss-Newton step per iteration
+// (Chen & Medioni 1991), which converges much faster on sparse, wall-like maps.
+//
+// Outliers: correspondences farther than a maximum distance (which shrinks over the iterations)
+// are dropped, then either the worst (1 - trim_ratio) are trimmed (Chetverikov et al. 2002) or
+// a Cauchy M-estimator weights them down.
+//
+// Target is any type with
+//   bool nearest(const Vector& q, double max_distance, Vector& point, Vector& normal) const;
+// (normal = zero when unknown), e.g. a map adapter over SparsePointMap or NearestPointField.
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace sparse_nav::core {
+
+struct IcpConfig {
+  enum class Metric { kPointToPoint, kPointToLine };
+  enum class Rejection { kTrimmed, kCauchy };
+  Metric metric = Metric::kPointToLine;
+  Rejection rejection = Rejection::kCauchy;
+  int max_iterations = 20;
+  double max_correspondence_distance = 0.5;   ///< first iteration (m)
+  double min_correspondence_distance = 0.15;  ///< the distance shrinks to this (m)
+  double trim_ratio = 0.8;                    ///< kTrimmed: fraction of correspondences kept
+  double cauchy_scale = 0.05;                 ///< kCauchy: residual scale c (m)
+  double convergence_translation = 1e-4;      ///< stop when an update moves less (m)
+  double convergence_rotation = 1e-4;         ///< ... and rotates less (rad)
+  std::string validate() const {
+    if (max_iterations < 1 || max_iterations > 1000)
+      return "icp max_iterations must be in [1, 1000]";
+    if (!(max_correspondence_distance > 0.0)) return "icp max_correspondence_distance must be > 0";
+    if (!(min_correspondence_distance > 0.0) ||
+        min_correspondence_distance > max_correspondence_distance)
+      return "icp min_correspondence_distance must be in (0, max_correspondence_distance]";
+    if (!(trim_ratio > 0.0 && trim_ratio <= 1.0)) return "icp trim_ratio must be in (0, 1]";
+    if (!(cauchy_scale > 0.0)) return "icp cauchy_scale must be > 0";
+    if (!(convergence_translation > 0.0) || !(convergence_rotation > 0.0))
+      return "icp convergence thresholds must be > 0";
+    return {};
+  }
+};
+
+template <int D>
+struct IcpResult {
+  Eigen::Transform<double, D, Eigen::Isometry> transform =
+      Eigen::Transform<double, D, Eigen::Isometry>::Identity();
+  double rms_residual = 0.0;  ///< RMS distance of the inliers at the end (m)
+  double inlier_ratio = 0.0;  ///< inliers / source points
+  int inliers = 0;
+  int iterations = 0;
+  bool converged = false;
+  /// Smallest over largest eigenvalue of the translational part of the point-to-surface normal
+  /// matrix sum n n^T: near 0 when some direction is unconstrained (a corridor), 1 at best.
+  double degeneracy = 0.0;
+};
+
+namespace icp_detail {
+
+template <int D>
+using Vec = Eigen::Matrix<double, D, 1>;
+
+/// Closed-form weighted rigid fit (Kabsch): the R, t minimising sum w |R p + t - q|^2.
+template <int D>
+Eigen::Transform<double, D, Eigen::Isometry> rigidFit(const std::vector<Vec<D>>& p,
+                                                      const std::vector<Vec<D>>& q,
+                                                      const std::vector<double>& w) {
+  double wsum = 0.0;
+  Vec<D> mp = Vec<D>::Zero(), mq = Vec<D>::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    wsum += w[i];
+    mp += w[i] * p[i];
+    mq += w[i] * q[i];
+  }
+  Eigen::Transform<double, D, Eigen::Isometry> t =
+      Eigen::Transform<double, D, Eigen::Isometry>::Identity();
+  if (!(wsum > 0.0)) return t;
+  mp /= wsum;
+  mq /= wsum;
+  Eigen::Matrix<double, D, D> h = Eigen::Matrix<double, D, D>::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) h += w[i] * (p[i] - mp) * (q[i] - mq).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix<double, D, D>> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix<double, D, D> s = Eigen::Matrix<double, D, D>::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) s(D - 1, D - 1) = -1.0;
+  const Eigen::Matrix<double, D, D> r = svd.matrixV() * s * svd.matrixU().transpose();
+  t.linear() = r;
+  t.translation() = mq - r * mp;
+  return t;
+}
+
+/// Jacobian row of n . (R p + t - q) at the identity w.r.t. (translation, small rotation).
+inline Eigen::Matrix<double, 3, 1> lineJacobian(const Vec<2>& p, const Vec<2>& n) {
+  return {n.x(), n.y(), n.y() * p.x() - n.x() * p.y()};
+}
+inline Eigen::Matrix<double, 6, 1> lineJacobian(const Vec<3>& p, const Vec<3>& n) {
+  Eigen::Matrix<double, 6, 1> j;
+  j << n, p.cross(n);
+  return j;
+}
+inline Eigen::Transform<double, 2, Eigen::Isometry> updateFromDelta(
+    const Eigen::Matrix<double, 3, 1>& d) {
+  Eigen::Transform<double, 2, Eigen::Isometry> t =
+      Eigen::Transform<double, 2, Eigen::Isometry>::Identity();
+  t.linear() = Eigen::Rotation2Dd(d[2]).toRotationMatrix();
+  t.translation() = d.head<2>();
+  return t;
+}
+inline Eigen::Transform<double, 3, Eigen::Isometry> updateFromDelta(
+    const Eigen::Matrix<double, 6, 1>& d) {
+  Eigen::Transform<double, 3, Eigen::Isometry> t =
+      Eigen::Transform<double, 3, Eigen::Isometry>::Identity();
+  const Eigen::Vector3d w = d.tail<3>();
+  const double angle = w.norm();
+  if (angle > 1e-12) t.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  t.translation() = d.head<3>();
+  return t;
+}
+
+}  // namespace icp_detail
+
+/// Aligns `source` (points in the sensor/robot frame) to `target`, starting from `initial`
+/// (source frame -> target frame). Returns the refined transform and quality measures.
+template <int D, typename Target>
+IcpResult<D> alignIcp(const std::vector<Eigen::Matrix<double, D, 1>>& source, const Target& target,
+                      const Eigen::Transform<double, D, Eigen::Isometry>& initial,
+                      const IcpConfig& config) {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Iso = Eigen::Transform<double, D, Eigen::Isometry>;
+  constexpr int P = D == 2 ? 3 : 6;  // parameters of a rigid motion
+  IcpResult<D> result;
+  result.transform = initial;
+  if (source.empty()) return result;
+
+  std::vector<Vec> ps, qs, ns;
+  std::vector<double> dist, w;
+  ps.reserve(source.size());
+  qs.reserve(source.size());
+  ns.reserve(source.size());
+  dist.reserve(source.size());
+  std::vector<double> sorted;
+  Iso t = initial;
+  const int max_it = config.max_iterations;
+  for (int it = 0; it < max_it; ++it) {
+    // Correspondence gate shrinks linearly over the first half of the iterations.
+    const double frac = std::min(1.0, it / std::max(1.0, 0.5 * max_it));
+    const double gate =
+        config.max_correspondence_distance +
+        frac * (config.min_correspondence_distance - config.max_correspondence_distance);
+    ps.clear();
+    qs.clear();
+    ns.clear();
+    dist.clear();
+    Vec q, n;
+    for (const Vec& s : source) {
+      const Vec p = t * s;
+      if (!target.nearest(p, gate, q, n)) continue;
+      const bool use_line =
+          config.metric == IcpConfig::Metric::kPointToLine && n.squaredNorm() > 0.5;
+      const double d = use_line ? std::abs(n.dot(p - q)) : (p - q).norm();
+      ps.push_back(p);
+      qs.push_back(q);
+      ns.push_back(use_line ? n : Vec::Zero());
+      dist.push_back(d);
+    }
+    const std::size_t m = ps.size();
+    result.iterations = it + 1;
+    if (m < static_cast<std::size_t>(P)) {
+      result.inliers = static_cast<int>(m);
+      break;
+    }
+    w.assign(m, 1.0);
+    if (config.rejection == IcpConfig::Rejection::kTrimmed) {
+      sorted = dist;
+      const std::size_t keep =
+          std::max<std::size_t>(P, static_cast<std::size_t>(config.trim_ratio * m));
+      std::nth_element(sorted.begin(), sorted.begin() + (keep - 1), sorted.end());
+      const double cut = sorted[keep - 1];
+      for (std::size_t i = 0; i < m; ++i) w[i] = dist[i] <= cut ? 1.0 : 0.0;
+    } else {
+      const double c2 = config.cauchy_scale * config.cauchy_scale;
+      for (std::size_t i = 0; i < m; ++i) w[i] = 1.0 / (1.0 + dist[i] * dist[i] / c2);
+    }
+
+    Iso delta;
+    if (config.metric == IcpConfig::Metric::kPointToPoint) {
+      delta = icp_detail::rigidFit<D>(ps, qs, w);
+    } else {
+      // Gauss-Newton on the mixed point-to-line / point-to-point residuals at the current pose.
+      Eigen::Matrix<double, P, P> h = Eigen::Matrix<double, P, P>::Zero();
+      Eigen::Matrix<double, P, 1> g = Eigen::Matrix<double, P, 1>::Zero();
+      for (std::size_t i = 0; i < m; ++i) {
+        if (w[i] <= 0.0) continue;
+        if (ns[i].squaredNorm() > 0.5) {
+          const auto j = icp_detail::lineJacobian(ps[i], ns[i]);
+          const double r = ns[i].dot(ps[i] - qs[i]);
+          h += w[i] * j * j.transpose();
+          g += w[i] * j * r;
+        } else {
+          // Point-to-point: one residual per axis, with the axis as the "normal".
+          for (int a = 0; a < D; ++a) {
+            const Vec e = Vec::Unit(a);
+            const auto j = icp_detail::lineJacobian(ps[i], e);
+            const double r = ps[i][a] - qs[i][a];
+            h += w[i] * j * j.transpose();
+            g += w[i] * j * r;
+          }
+        }
+      }
+      h += 1e-9 * Eigen::Matrix<double, P, P>::Identity();
+      const Eigen::Matrix<double, P, 1> step = -h.ldlt().solve(g);
+      if (!step.allFinite()) break;
+      delta = icp_detail::updateFromDelta(step);
+    }
+    t = delta * t;
+    const double dt = delta.translation().norm();
+    double rot = 0.0;
+    if constexpr (D == 2) {
+      rot = std::abs(std::atan2(delta.linear()(1, 0), delta.linear()(0, 0)));
+    } else {
+      rot = Eigen::AngleAxisd(Eigen::Matrix3d(delta.linear())).angle();
+    }
+    if (dt < config.convergence_translation && rot < config.convergence_rotation) {
+      result.converged = true;
+      break;
+    }
+  }
+
+  // Final quality, measured at the final transform with the tightest gate.
+  result.transform = t;
+  const double gate = config.min_correspondence_distance;
+  Eigen::Matrix<double, D, D> nn = Eigen::Matrix<double, D, D>::Zero();
+  double sq = 0.0;
+  int inliers = 0, with_normal = 0;
+  Vec q, n;
+  for (const Vec& s : source) {
+    const Vec p = t * s;
+    if (!target.nearest(p, gate, q, n)) continue;
+    const bool has_n = n.squaredNorm() > 0.5;
+    const double d =
+        (config.metric == IcpConfig::Metric::kPointToLine && has_n) ? n.dot(p - q) : (p - q).norm();
+    sq += d * d;
+    ++inliers;
+    if (has_n) {
+      nn += n * n.transpose();
+      ++with_normal;
+    }
+  }
+  result.inliers = inliers;
+  result.inlier_ratio = static_cast<double>(inliers) / static_cast<double>(source.size());
+  result.rms_residual = inliers > 0 ? std::sqrt(sq / inliers) : 0.0;
+  if (with_normal >= D) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> es(nn);
+    const double lmax = es.eigenvalues()[D - 1];
+    result.degeneracy = lmax > 0.0 ? std::max(0.0, es.eigenvalues()[0]) / lmax : 0.0;
+  }
+  return result;
+}
+
+}  // namespace sparse_nav::core

@@ -1,0 +1,109 @@
+#pragma once
+// A dense lookup of "which map point is nearest to this cell, and how far" within a fixed radius
+// of the map points, plus a smooth match score per cell for the correlative search.
+//
+// It is updated incrementally when a point is inserted (a disc of cells is stamped), so a scan
+// matcher's correspondence query is one array read instead of a hash-grid search. This is the
+// 2D fast path; SparsePointMap's own nearest() stays the exact, dimension-generic query.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "sparse_nav/core/growing_grid.hpp"
+
+namespace sparse_nav::core {
+
+struct NearestPointFieldConfig {
+  double resolution = 0.05;   ///< cell edge (m)
+  double radius = 0.6;        ///< cells farther than this from every point stay empty (m)
+  double score_sigma = 0.12;  ///< score = exp(-d^2 / (2 sigma^2)), scaled to 0..255
+  std::string validate() const;
+};
+
+class NearestPointField {
+ public:
+  using Config = NearestPointFieldConfig;
+
+  explicit NearestPointField(const Config& config = Config());
+
+  const Config& config() const { return config_; }
+  /// Records map point `index` at position p. `positions` holds every point added so far,
+  /// by index (the map's storage), to compare distances against the current nearest.
+  template <typename PositionOf>
+  void addPoint(const Eigen::Vector2d& p, std::int32_t index, PositionOf&& position_of);
+  void clear();
+
+  /// Nearest map point index for the cell containing p, or -1.
+  std::int32_t nearestIndex(const Eigen::Vector2d& p) const {
+    return nearest_.atGlobal(GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_),
+                             GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_));
+  }
+
+  const GrowingGrid<std::int32_t>& nearest() const { return nearest_; }
+  /// Match score per cell (0..255) for the fine correlative search.
+  const GrowingGrid<std::uint8_t>& scores() const { return scores_; }
+  /// Scores max-pooled over `kCoarseFactor` x `kCoarseFactor` fine cells, for the coarse search.
+  const GrowingGrid<std::uint8_t>& coarseScores() const { return coarse_scores_; }
+  static constexpr int kCoarseFactor = 2;
+  std::size_t memoryBytes() const {
+    return nearest_.memoryBytes() + scores_.memoryBytes() + coarse_scores_.memoryBytes();
+  }
+
+ private:
+  static int floorDiv(int v) {
+    return v >= 0 ? v / kCoarseFactor : -((-v + kCoarseFactor - 1) / kCoarseFactor);
+  }
+  std::uint8_t scoreOf(double squared_distance) const {
+    return static_cast<std::uint8_t>(
+        std::lround(255.0 * std::exp(-squared_distance * inv_two_sigma2_)));
+  }
+
+  Config config_;
+  double inv_res_;
+  int radius_cells_;
+  double inv_two_sigma2_;
+  // nearest_ and scores_ share one window (scores_ is grown to match nearest_ exactly).
+  GrowingGrid<std::int32_t> nearest_;  ///< nearest map point per cell, -1 when none
+  GrowingGrid<std::uint8_t> scores_;
+  GrowingGrid<std::uint8_t> coarse_scores_;
+};
+
+template <typename PositionOf>
+void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
+                                 PositionOf&& position_of) {
+  const int gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
+  const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
+  const int r = radius_cells_;
+  nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);
+  scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
+                       nearest_.minY() + nearest_.height() - 1);
+  coarse_scores_.ensureGlobal(floorDiv(gx - r), floorDiv(gy - r), floorDiv(gx + r),
+                              floorDiv(gy + r));
+  const double res = config_.resolution;
+  const double r2max = config_.radius * config_.radius;
+  for (int y = gy - r; y <= gy + r; ++y) {
+    const double cy = (y + 0.5) * res;
+    const double dy = cy - p.y();
+    for (int x = gx - r; x <= gx + r; ++x) {
+      const double cx = (x + 0.5) * res;
+      const double dx = cx - p.x();
+      const double d2 = dx * dx + dy * dy;
+      if (d2 > r2max) continue;
+      std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
+      if (n >= 0) {
+        const Eigen::Vector2d q = position_of(n);
+        if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
+      }
+      n = index;
+      const std::uint8_t score = scoreOf(d2);
+      std::uint8_t& fine = scores_.refGlobalUnchecked(x, y);
+      if (score > fine) fine = score;
+      std::uint8_t& coarse = coarse_scores_.refGlobalUnchecked(floorDiv(x), floorDiv(y));
+      if (score > coarse) coarse = score;
+    }
+  }
+}
+
+}  // namespace sparse_nav::core

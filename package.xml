@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>sparse_nav</name>
+  <version>0.1.0</version>
+  <description>
+    Efficient 2D navigation for indoor service robots: SLAM by incremental registration of laser
+    scans into a sparse point map, a Voronoi/convex-hull planner with A*, and a two-stage
+    non-linear motion controller, as ROS 1 nodelets around a ROS-free core library.
+  </description>
+  <maintainer email="sparse-nav@example.org">sparse_nav developers</maintainer>
+  <license>GPL-3.0-or-later</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <!-- Core library -->
+  <depend>eigen</depend>
+  <depend>cgal</depend>
+  <depend>robin-map</depend>
+  <depend>zlib</depend>
+  <depend>libpng-dev</depend>
+
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+</package>

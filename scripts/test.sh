@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The whole test suite on a fresh Debian 12 machine (as root): installs the dependencies, builds
+# everything (library, tools, tests, benchmarks), runs every gtest and rostest through catkin's
+# run_tests, then the libFuzzer targets for a bounded time. Fails on any failure.
+#   Environment: BUILD_DIR (default build), JOBS (default 2), FUZZ_SECONDS (default 30).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+bash scripts/install_deps.sh
+# ROS 1 tools need Debian's python3 (with catkin_pkg), not a pyenv one earlier on PATH.
+export PATH=/usr/bin:$PATH
+build=${BUILD_DIR:-build}
+jobs=${JOBS:-2}
+
+echo "== configure"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release > "$build.configure.log" 2>&1 ||
+  { cat "$build.configure.log"; exit 1; }
+echo "== build"
+cmake --build "$build" -j"$jobs"
+cmake --build "$build" --target tests -j"$jobs"
+
+echo "== core stays ROS-free"
+if grep -rnE '#include[[:space:]]*[<"](ros/|tf2_ros/|sensor_msgs/|nav_msgs/|geometry_msgs/|nodelet/|pluginlib/|rosbag/)' \
+    include/sparse_nav/core src/core; then
+  echo "ROS headers in the core library" >&2
+  exit 1
+fi
+
+echo "== tests"
+rm -rf "$build/test_results"
+# run_tests runs every test even when one fails; catkin_test_results then sums them up.
+cmake --build "$build" --target run_tests -j1 > "$build/run_tests.log" 2>&1 || true
+grep -E '^\[ *(OK|FAILED|PASSED) *\]|tests? ran|FAILED TEST' "$build/run_tests.log" | tail -n 40 || true
+catkin_test_results --verbose "$build/test_results" | tail -n 30
+catkin_test_results "$build/test_results" > /dev/null
+
+echo "== fuzz (${FUZZ_SECONDS:-30} s per target)"
+bash scripts/fuzz.sh
+echo "test.sh: all passed"

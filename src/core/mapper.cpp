@@ -1,0 +1,295 @@
+#include "sparse_nav/core/mapper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace sparse_nav::core {
+namespace {
+
+Eigen::Isometry2d toIso(const Pose2& p) {
+  Eigen::Isometry2d t = Eigen::Isometry2d::Identity();
+  t.linear() = p.rotation();
+  t.translation() = p.translation();
+  return t;
+}
+
+Pose2 fromIso(const Eigen::Isometry2d& t) {
+  return {t.translation().x(), t.translation().y(), std::atan2(t.linear()(1, 0), t.linear()(0, 0))};
+}
+
+/// ICP target: the field's nearest-point lookup, then the exact point and normal from the map.
+struct FieldTarget {
+  const NearestPointField& field;
+  const SparsePointMap2& map;
+  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
+               Eigen::Vector2d& normal) const {
+    const std::int32_t i = field.nearestIndex(q);
+    if (i < 0) return false;
+    const auto& p = map.point(static_cast<std::uint32_t>(i));
+    if ((p.position - q).squaredNorm() > max_distance * max_distance) return false;
+    point = p.position;
+    normal = p.normal;
+    return true;
+  }
+};
+
+std::vector<Eigen::Vector2d> pick(const std::vector<Eigen::Vector2d>& pts,
+                                  const std::vector<int>& idx) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(idx.size());
+  for (int i : idx) out.push_back(pts[i]);
+  return out;
+}
+
+}  // namespace
+
+const char* toString(ScanUpdate::Status s) {
+  switch (s) {
+    case ScanUpdate::Status::kFirst:
+      return "first";
+    case ScanUpdate::Status::kRegistered:
+      return "registered";
+    case ScanUpdate::Status::kRejected:
+      return "rejected";
+    case ScanUpdate::Status::kTooFewPoints:
+      return "too_few_points";
+  }
+  return "unknown";
+}
+
+std::string MapperConfig::validate() const {
+  for (const std::string& e : {map.validate(), field.validate(), free_space.validate(),
+                               scan.validate(), icp.validate(), search.validate()})
+    if (!e.empty()) return e;
+  if (field.radius < icp.max_correspondence_distance)
+    return "field radius (" + std::to_string(field.radius) +
+           ") must be >= icp max_correspondence_distance (" +
+           std::to_string(icp.max_correspondence_distance) + ")";
+  if (min_points < 3) return "min_points must be >= 3";
+  if (!(icp_subsample >= 0.0) || !(search_subsample >= 0.0))
+    return "icp_subsample and search_subsample must be >= 0";
+  if (!(normal_radius > 0.0)) return "normal_radius must be > 0";
+  for (double v : {odom_alpha1, odom_alpha2, odom_alpha3, odom_alpha4, window_sigmas,
+                   window_xy_base, window_yaw_base, window_xy_max, window_yaw_max,
+                   window_xy_no_odometry, window_yaw_no_odometry})
+    if (!(v >= 0.0) || !std::isfinite(v)) return "search window parameters must be >= 0";
+  if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
+    return "min_inlier_ratio must be in [0, 1]";
+  if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
+  if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
+    return "max_correction_xy and max_correction_yaw must be > 0";
+  return {};
+}
+
+Mapper::Mapper(const MapperConfig& config)
+    : config_(config), map_(config.map), field_(config.field), free_(config.free_space) {
+  const std::string error = config.validate();
+  if (!error.empty()) throw std::invalid_argument(error);
+}
+
+SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
+  SearchWindow w;
+  if (!inc) {
+    w.xy = config_.window_xy_no_odometry;
+    w.yaw = config_.window_yaw_no_odometry;
+    return w;
+  }
+  // Decompose the increment as the motion model does: turn rot1, drive trans, turn rot2.
+  double trans = std::hypot(inc->x, inc->y);
+  double rot1 = 0.0;
+  if (trans > 0.01) {
+    rot1 = std::atan2(inc->y, inc->x);
+    if (std::abs(rot1) > M_PI / 2) rot1 = normalizeAngle(rot1 - M_PI);  // driving backwards
+  }
+  const double rot2 = normalizeAngle(inc->yaw - rot1);
+  const double s_rot1 = config_.odom_alpha1 * std::abs(rot1) + config_.odom_alpha2 * trans;
+  const double s_rot2 = config_.odom_alpha1 * std::abs(rot2) + config_.odom_alpha2 * trans;
+  const double s_trans =
+      config_.odom_alpha3 * trans + config_.odom_alpha4 * (std::abs(rot1) + std::abs(rot2));
+  const double k = config_.window_sigmas;
+  w.xy = std::min(config_.window_xy_max, config_.window_xy_base + k * (s_trans + trans * s_rot1));
+  w.yaw = std::min(config_.window_yaw_max, config_.window_yaw_base + k * (s_rot1 + s_rot2));
+  return w;
+}
+
+ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
+  ScanUpdate up;
+  ++counters_.scans;
+  const std::optional<Pose2> odom =
+      (odometry && odometry->isFinite()) ? odometry : std::optional<Pose2>();
+
+  // 1. The prior.
+  std::optional<Pose2> increment;
+  if (!initialized_) {
+    up.prior = odom ? *odom : Pose2();
+  } else if (odom && last_odometry_) {
+    increment = Pose2::between(*last_odometry_, *odom);
+    up.prior = pose_ * *increment;
+  } else {
+    // Constant velocity: scale the last motion by the time since it, when stamps allow.
+    up.prior = pose_ * last_delta_;
+  }
+  up.pose = up.prior;
+
+  ScanPoints sp = scanToPoints(scan, config_.scan);
+  up.filter = sp.stats;
+  counters_.filter.add(sp.stats);
+  up.valid_points = static_cast<int>(sp.points.size());
+  const std::uint32_t keyframe = next_keyframe_++;
+
+  if (static_cast<int>(sp.points.size()) < config_.min_points) {
+    up.status = ScanUpdate::Status::kTooFewPoints;
+    ++counters_.too_few_points;
+  } else if (map_.empty()) {
+    up.status = ScanUpdate::Status::kFirst;
+    if (!config_.localization_only) insertScan(up.pose, sp, scan.stamp, keyframe, up);
+  } else {
+    // 2. Coarse search around the prior.
+    Pose2 start = up.prior;
+    if (config_.init == MapperConfig::Init::kCorrelative) {
+      const auto coarse_pts =
+          pick(sp.points, voxelSubsample(sp.points, 2.0 * config_.search_subsample));
+      const auto fine_pts = pick(sp.points, voxelSubsample(sp.points, config_.search_subsample));
+      const CorrelativeResult cr = correlativeSearch(coarse_pts, fine_pts, field_, up.prior,
+                                                     windowFor(increment), config_.search);
+      start = cr.pose;
+      up.search_score = cr.score;
+    }
+    // 3. ICP against the map.
+    const auto icp_pts = config_.icp_subsample > 0.0
+                             ? pick(sp.points, voxelSubsample(sp.points, config_.icp_subsample))
+                             : sp.points;
+    up.icp = alignIcp<2>(icp_pts, FieldTarget{field_, map_}, toIso(start), config_.icp);
+    const Pose2 result = fromIso(up.icp.transform);
+    // 4. Accept or reject.
+    const bool ok =
+        up.icp.inlier_ratio >= config_.min_inlier_ratio &&
+        up.icp.rms_residual <= config_.max_rms_residual &&
+        std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
+        std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw &&
+        result.isFinite();
+    if (ok) {
+      up.status = ScanUpdate::Status::kRegistered;
+      up.pose = result;
+      ++counters_.registered;
+      // 5. Insert.
+      if (!config_.localization_only) insertScan(up.pose, sp, scan.stamp, keyframe, up);
+    } else {
+      up.status = ScanUpdate::Status::kRejected;
+      ++counters_.rejected;
+    }
+  }
+
+  if (initialized_) last_delta_ = Pose2::between(pose_, up.pose);
+  pose_ = up.pose;
+  trajectory_.push_back(up.pose);
+  initialized_ = true;
+  if (odom) last_odometry_ = odom;
+  return up;
+}
+
+void Mapper::insertScan(const Pose2& pose, const ScanPoints& sp, double stamp,
+                        std::uint32_t keyframe, ScanUpdate& up) {
+  std::vector<Eigen::Vector2d> normals;
+  estimateScanNormals(sp.points, sp.sensor_origin, config_.normal_radius, 6, normals);
+  const Eigen::Matrix2d rot = pose.rotation();
+  int inserted = 0;
+  for (std::size_t i = 0; i < sp.points.size(); ++i) {
+    const Eigen::Vector2d w = pose.transform(sp.points[i]);
+    const auto index = map_.insert(w, sp.points[i], rot * normals[i], keyframe);
+    if (!index) continue;
+    field_.addPoint(w, static_cast<std::int32_t>(*index), [this](std::int32_t j) {
+      return map_.point(static_cast<std::uint32_t>(j)).position;
+    });
+    ++inserted;
+  }
+  if (inserted > 0) keyframes_.push_back({keyframe, stamp, pose});
+  up.inserted = inserted;
+
+  std::vector<Eigen::Vector2d> ends;
+  ends.reserve(sp.points.size() + sp.no_return_ends.size());
+  for (const auto& p : sp.points) ends.push_back(pose.transform(p));
+  // No-return beams clear free space up to the configured ray length, but are no obstacles.
+  for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
+  free_.addScan(pose.transform(sp.sensor_origin), ends);
+}
+
+MapSnapshot Mapper::snapshot() const {
+  MapSnapshot s;
+  s.eps_d = config_.map.eps_d;
+  s.keyframes = keyframes_;
+  s.points.reserve(map_.size());
+  for (const auto& p : map_.points()) {
+    MapSnapshot::Point q;
+    q.x = p.position.x();
+    q.y = p.position.y();
+    q.local_x = p.local.x();
+    q.local_y = p.local.y();
+    q.normal_x = static_cast<float>(p.normal.x());
+    q.normal_y = static_cast<float>(p.normal.y());
+    q.keyframe = p.keyframe;
+    s.points.push_back(q);
+  }
+  free_.toSnapshot(s);
+  return s;
+}
+
+void Mapper::loadSnapshot(const MapSnapshot& s) {
+  // Validate everything before touching the live map.
+  SparsePointMap2::Config map_config = config_.map;
+  map_config.eps_d = s.eps_d;
+  if (const std::string e = map_config.validate(); !e.empty()) throw std::invalid_argument(e);
+  FreeSpaceGrid free(config_.free_space);
+  free.fromSnapshot(s);  // throws on an inconsistent grid
+  SparsePointMap2 map(map_config);
+  NearestPointField field(config_.field);
+  for (const auto& p : s.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      throw std::invalid_argument("map point with non-finite coordinates");
+    const auto i = map.insertUnchecked({p.x, p.y}, {p.local_x, p.local_y}, {p.normal_x, p.normal_y},
+                                       p.keyframe);
+    field.addPoint({p.x, p.y}, static_cast<std::int32_t>(i), [&map](std::int32_t j) {
+      return map.point(static_cast<std::uint32_t>(j)).position;
+    });
+  }
+  std::uint32_t max_kf = 0;
+  for (const auto& k : s.keyframes) max_kf = std::max(max_kf, k.id + 1);
+  config_.map = map_config;
+  map_ = std::move(map);
+  field_ = std::move(field);
+  free_ = std::move(free);
+  keyframes_ = s.keyframes;
+  next_keyframe_ = max_kf;
+  initialized_ = false;
+  last_odometry_.reset();
+  last_delta_ = Pose2();
+}
+
+void Mapper::reset() {
+  map_.clear();
+  field_.clear();
+  free_.clear();
+  keyframes_.clear();
+  trajectory_.clear();
+  counters_ = MapperCounters();
+  initialized_ = false;
+  pose_ = Pose2();
+  last_delta_ = Pose2();
+  last_odometry_.reset();
+  next_keyframe_ = 0;
+}
+
+void Mapper::setPose(const Pose2& pose) {
+  pose_ = pose;
+  initialized_ = true;
+  last_delta_ = Pose2();
+  last_odometry_.reset();
+}
+
+std::size_t Mapper::memoryBytes() const {
+  return map_.size() * sizeof(SparsePointMap2::Point) + field_.memoryBytes() +
+         free_.grid().memoryBytes() + keyframes_.size() * sizeof(MapSnapshot::Keyframe);
+}
+
+}  // namespace sparse_nav::core

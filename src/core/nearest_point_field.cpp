@@ -1,0 +1,32 @@
+#include "sparse_nav/core/nearest_point_field.hpp"
+
+#include <cmath>
+
+namespace sparse_nav::core {
+
+std::string NearestPointFieldConfig::validate() const {
+  if (!(resolution > 0.0) || resolution > 1.0)
+    return "field resolution must be in (0, 1] m, got " + std::to_string(resolution);
+  if (!(radius >= resolution) || radius > 5.0)
+    return "field radius must be in [resolution, 5] m, got " + std::to_string(radius);
+  if (!(score_sigma > 0.0) || score_sigma > radius)
+    return "score_sigma must be in (0, radius] m, got " + std::to_string(score_sigma);
+  return {};
+}
+
+NearestPointField::NearestPointField(const Config& config)
+    : config_(config),
+      inv_res_(1.0 / config.resolution),
+      radius_cells_(static_cast<int>(std::ceil(config.radius / config.resolution))),
+      inv_two_sigma2_(1.0 / (2.0 * config.score_sigma * config.score_sigma)),
+      nearest_(config.resolution, -1, 128),
+      scores_(config.resolution, 0, 0),
+      coarse_scores_(config.resolution * kCoarseFactor, 0, 64) {}
+
+void NearestPointField::clear() {
+  nearest_.clear();
+  scores_.clear();
+  coarse_scores_.clear();
+}
+
+}  // namespace sparse_nav::core

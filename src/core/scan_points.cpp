@@ -1,0 +1,101 @@
+#include "sparse_nav/core/scan_points.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdint>
+#include <unordered_set>
+
+namespace sparse_nav::core {
+
+std::string ScanPointsConfig::validate() const {
+  if (!(min_range >= 0.0) || !std::isfinite(min_range))
+    return "min_range must be >= 0 m, got " + std::to_string(min_range);
+  if (!(max_range > min_range) || !std::isfinite(max_range))
+    return "max_range must be > min_range, got " + std::to_string(max_range);
+  return {};
+}
+
+ScanPoints scanToPoints(const LaserScan& scan, const ScanPointsConfig& config) {
+  ScanPoints out;
+  out.points.reserve(scan.ranges.size());
+  out.sensor_origin = scan.laser_in_base.translation();
+  const double lo = std::max(config.min_range, scan.range_min);
+  const double range_max = scan.range_max > 0.0 ? scan.range_max : config.max_range;
+  const double hi = std::min(config.max_range, range_max);
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    if (!std::isfinite(r)) {
+      // +inf is how ROS drivers report "no return" (REP-117); NaN is an invalid measurement.
+      ++out.stats.nan_or_inf;
+      if (r > 0.0 && std::isfinite(a))
+        out.no_return_ends.push_back(scan.laser_in_base.transform(
+            {config.max_range * std::cos(a), config.max_range * std::sin(a)}));
+      continue;
+    }
+    if (r < lo) {
+      ++out.stats.below_min;
+      continue;
+    }
+    if (r >= range_max) {
+      ++out.stats.max_range;
+      out.no_return_ends.push_back(
+          scan.laser_in_base.transform({hi * std::cos(a), hi * std::sin(a)}));
+      continue;
+    }
+    if (r > hi) {
+      ++out.stats.max_range;
+      continue;
+    }
+    ++out.stats.valid;
+    out.points.push_back(scan.laser_in_base.transform({r * std::cos(a), r * std::sin(a)}));
+  }
+  return out;
+}
+
+void estimateScanNormals(const std::vector<Eigen::Vector2d>& points,
+                         const Eigen::Vector2d& sensor_origin, double radius, int window,
+                         std::vector<Eigen::Vector2d>& normals) {
+  const int n = static_cast<int>(points.size());
+  normals.assign(points.size(), Eigen::Vector2d::Zero());
+  const double r2 = radius * radius;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
+    int count = 0;
+    for (int j = std::max(0, i - window); j <= std::min(n - 1, i + window); ++j) {
+      if ((points[j] - points[i]).squaredNorm() > r2) continue;
+      sum += points[j];
+      outer += points[j] * points[j].transpose();
+      ++count;
+    }
+    if (count < 3) continue;
+    const Eigen::Vector2d mean = sum / count;
+    const Eigen::Matrix2d cov = outer / count - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    const double l0 = es.eigenvalues()[0], l1 = es.eigenvalues()[1];
+    // Line-like only: the spread across the line must be small against the spread along it.
+    if (!(l1 > 1e-8) || l0 > 0.1 * l1) continue;
+    Eigen::Vector2d nrm = es.eigenvectors().col(0);
+    if (nrm.dot(sensor_origin - points[i]) < 0.0) nrm = -nrm;
+    normals[i] = nrm.normalized();
+  }
+}
+
+std::vector<int> voxelSubsample(const std::vector<Eigen::Vector2d>& points, double cell) {
+  std::vector<int> kept;
+  kept.reserve(points.size());
+  std::unordered_set<std::uint64_t> seen;
+  seen.reserve(points.size() * 2);
+  const double inv = 1.0 / cell;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto cx = static_cast<std::int64_t>(std::floor(points[i].x() * inv));
+    const auto cy = static_cast<std::int64_t>(std::floor(points[i].y() * inv));
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(cx) << 32) ^ (static_cast<std::uint64_t>(cy) & 0xffffffffULL);
+    if (seen.insert(key).second) kept.push_back(static_cast<int>(i));
+  }
+  return kept;
+}
+
+}  // namespace sparse_nav::core

@@ -1,0 +1,137 @@
+#include "sparse_nav/io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include "sparse_nav/core/input_error.hpp"
+
+namespace sparse_nav::io {
+namespace {
+
+using core::InputError;
+
+std::string reason(int err) { return std::strerror(err); }
+
+std::string directoryOf(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+/// A name no other writer (thread, process, crashed earlier run) uses: pid + per-process counter +
+/// random bits. O_EXCL below still guards against the unlikely collision.
+std::string temporaryNameFor(const std::string& path) {
+  static std::atomic<unsigned long> counter{0};
+  thread_local std::mt19937_64 rng{std::random_device{}()};
+  char suffix[64];
+  std::snprintf(suffix, sizeof(suffix), ".tmp.%ld.%lu.%08llx", static_cast<long>(::getpid()),
+                counter.fetch_add(1), static_cast<unsigned long long>(rng() & 0xffffffffULL));
+  return path + suffix;
+}
+
+/// Closes and unlinks the temporary file unless released; keeps every error path below short.
+class TempFile {
+ public:
+  TempFile(std::string name, int fd) : name_(std::move(name)), fd_(fd) {}
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!released_) ::unlink(name_.c_str());
+  }
+  int fd() const { return fd_; }
+  const std::string& name() const { return name_; }
+  /// Closes the descriptor, reporting close errors (on NFS they can be the first write error).
+  int close() {
+    const int rc = ::close(fd_);
+    fd_ = -1;
+    return rc;
+  }
+  void release() { released_ = true; }
+
+ private:
+  std::string name_;
+  int fd_;
+  bool released_ = false;
+};
+
+[[noreturn]] void fail(const std::string& what, const std::string& path, int err) {
+  throw InputError("cannot write '" + path + "': " + what + ": " + reason(err));
+}
+
+}  // namespace
+
+void writeFileAtomically(const std::string& path, const std::string& bytes) {
+  if (path.empty()) throw InputError("cannot write a file with an empty path");
+  int fd = -1;
+  std::string temp_name;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    temp_name = temporaryNameFor(path);
+    fd = ::open(temp_name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) fail("cannot create temporary file", path, errno);
+  }
+  if (fd < 0) fail("cannot create a unique temporary file", path, EEXIST);
+  TempFile temp(temp_name, fd);
+
+  const char* data = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(temp.fd(), data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write failed", path, errno);
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  // Data must be on disk before the rename makes it visible, or a crash could leave an empty
+  // file under the final name (the classic ext4 delayed-allocation surprise).
+  if (::fsync(temp.fd()) != 0) fail("fsync failed", path, errno);
+  if (temp.close() != 0) fail("close failed", path, errno);
+  if (::rename(temp.name().c_str(), path.c_str()) != 0) fail("rename failed", path, errno);
+  temp.release();
+
+  // Persist the directory entry too. Best effort: some file systems refuse fsync on directories,
+  // and the file's content is already safe.
+  const int dir_fd = ::open(directoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    ::fsync(dir_fd);
+    ::close(dir_fd);
+  }
+}
+
+std::string readFileBytes(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError("cannot open '" + path + "': " + reason(errno));
+  // Closes on every exit, including std::bad_alloc from append.
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  std::string bytes;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    bytes.reserve(static_cast<std::size_t>(st.st_size));
+  }
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n == 0) break;
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError("cannot read '" + path + "': " + reason(errno));
+    }
+    bytes.append(buffer, static_cast<std::size_t>(n));
+  }
+  return bytes;
+}
+
+}  // namespace sparse_nav::io

@@ -1,0 +1,41 @@
+// The format-independent entry points: open, survey, recognise the format, hand over.
+
+#include "sparse_nav/io/log_reader.hpp"
+
+#include <utility>
+
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/io/carmen_log.hpp"
+#include "sparse_nav/io/exp1_log.hpp"
+#include "sparse_nav/io/line_source.hpp"
+
+namespace sparse_nav::io {
+namespace {
+
+std::unique_ptr<LogReader> openLines(std::unique_ptr<LineSource> lines) {
+  // One full pass first: it finds empty and truncated files now, and tells the CARMEN reader
+  // which scan messages the log holds.
+  const LineSurvey survey = surveyLines(*lines);
+  if (survey.content_lines == 0) {
+    throw core::InputError(lines->name() + ": no scans: the log is empty or holds only comments");
+  }
+  if (looksLikeCarmen(survey.first_content_line)) {
+    return makeCarmenReader(std::move(lines), survey);
+  }
+  if (looksLikeExp1(survey.first_content_line)) return makeExp1Reader(std::move(lines));
+  throw core::InputError(lines->name() + ": unknown log format (first line: '" +
+                         printable(survey.first_content_line) +
+                         "'); expected a CARMEN log or a CoreSLAM exp1.dat");
+}
+
+}  // namespace
+
+std::unique_ptr<LogReader> openLog(const std::string& path) {
+  return openLines(openFileLines(path));
+}
+
+std::unique_ptr<LogReader> openLogFromString(std::string content, std::string name) {
+  return openLines(stringLines(std::move(content), std::move(name)));
+}
+
+}  // namespace sparse_nav::io

@@ -1,0 +1,318 @@
+#include "sparse_nav/io/map_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/io/atomic_file.hpp"
+#include "sparse_nav/io/crc32.hpp"
+
+namespace sparse_nav::io {
+namespace {
+
+using core::InputError;
+using core::MapSnapshot;
+
+constexpr std::size_t kHeaderSize = 76;
+constexpr std::size_t kKeyframeSize = 4 + 4 * 8;
+constexpr std::size_t kPointSize = 4 * 8 + 2 * 4 + 4;
+constexpr std::size_t kCrcSize = 4;
+
+// --- encoding: explicit little-endian bytes, independent of the host's layout and endianness ---
+
+class ByteWriter {
+ public:
+  explicit ByteWriter(std::size_t expected_size) { out_.reserve(expected_size); }
+  void bytes(const char* p, std::size_t n) { out_.append(p, n); }
+  void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
+  void u32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void u64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void f32(float v) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &v, sizeof(bits));
+    u32(bits);
+  }
+  void f64(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof(bits));
+    u64(bits);
+  }
+  std::string& str() { return out_; }
+
+ private:
+  std::string out_;
+};
+
+/// Bounds-checked reader: every read past the end is a "truncated" error naming what was being
+/// read, so no caller can forget a length check.
+class ByteReader {
+ public:
+  ByteReader(const std::string& bytes, const std::string& name)
+      : p_(reinterpret_cast<const unsigned char*>(bytes.data())),
+        size_(bytes.size()),
+        name_(name) {}
+
+  std::size_t pos() const { return pos_; }
+  std::size_t remaining() const { return size_ - pos_; }
+
+  std::uint32_t u32(const char* what) {
+    need(4, what);
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(p_[pos_ + i]) << (8 * i);
+    pos_ += 4;
+    return v;
+  }
+  std::uint64_t u64(const char* what) {
+    need(8, what);
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(p_[pos_ + i]) << (8 * i);
+    pos_ += 8;
+    return v;
+  }
+  float f32(const char* what) {
+    const std::uint32_t bits = u32(what);
+    float v;
+    std::memcpy(&v, &bits, sizeof(v));
+    return v;
+  }
+  double f64(const char* what) {
+    const std::uint64_t bits = u64(what);
+    double v;
+    std::memcpy(&v, &bits, sizeof(v));
+    return v;
+  }
+  std::uint8_t u8(const char* what) {
+    need(1, what);
+    return p_[pos_++];
+  }
+  void copy(void* dst, std::size_t n, const char* what) {
+    need(n, what);
+    if (n > 0) std::memcpy(dst, p_ + pos_, n);
+    pos_ += n;
+  }
+
+  [[noreturn]] void fail(const std::string& why) const {
+    throw InputError("map file '" + name_ + "': " + why);
+  }
+
+ private:
+  void need(std::size_t n, const char* what) const {
+    if (remaining() < n) {
+      fail("truncated: " + std::to_string(size_) + " bytes end inside the " + what + " at byte " +
+           std::to_string(pos_));
+    }
+  }
+
+  const unsigned char* p_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+  const std::string& name_;
+};
+
+// --- content validation, shared by writer (std::invalid_argument) and reader (InputError) ---
+
+bool finite(double v) { return std::isfinite(v); }
+
+std::string numberText(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
+  return buffer;
+}
+
+/// The first reason `map` is not a valid map, or "" if it is valid.
+std::string problemWith(const MapSnapshot& map) {
+  if (!finite(map.eps_d) || !(map.eps_d > 0.0)) {
+    return "eps_d must be finite and > 0, got " + numberText(map.eps_d);
+  }
+  if (!finite(map.free_resolution) || !(map.free_resolution > 0.0)) {
+    return "free_resolution must be finite and > 0, got " + numberText(map.free_resolution);
+  }
+  if (!finite(map.free_origin_x) || !finite(map.free_origin_y)) {
+    return "free-grid origin is not finite";
+  }
+  const std::uint64_t cells = std::uint64_t{map.free_width} * map.free_height;
+  if (cells > kMaxFreeCells) {
+    return "free grid of " + std::to_string(map.free_width) + " x " +
+           std::to_string(map.free_height) + " cells is absurdly large (limit " +
+           std::to_string(kMaxFreeCells) + ")";
+  }
+  if (map.free_cells.size() != cells) {
+    return "free_cells has " + std::to_string(map.free_cells.size()) +
+           " entries, width*height is " + std::to_string(cells);
+  }
+  std::vector<std::uint32_t> ids;
+  ids.reserve(map.keyframes.size());
+  for (std::size_t i = 0; i < map.keyframes.size(); ++i) {
+    const auto& kf = map.keyframes[i];
+    if (!finite(kf.stamp) || !kf.pose.isFinite()) {
+      return "keyframe " + std::to_string(i) + " (id " + std::to_string(kf.id) +
+             ") has a non-finite stamp or pose";
+    }
+    ids.push_back(kf.id);
+  }
+  std::sort(ids.begin(), ids.end());
+  const auto dup = std::adjacent_find(ids.begin(), ids.end());
+  if (dup != ids.end()) return "keyframe id " + std::to_string(*dup) + " appears twice";
+  for (std::size_t i = 0; i < map.points.size(); ++i) {
+    const auto& p = map.points[i];
+    if (!finite(p.x) || !finite(p.y) || !finite(p.local_x) || !finite(p.local_y) ||
+        !std::isfinite(p.normal_x) || !std::isfinite(p.normal_y)) {
+      return "point " + std::to_string(i) + " has non-finite coordinates";
+    }
+    if (!std::binary_search(ids.begin(), ids.end(), p.keyframe)) {
+      return "point " + std::to_string(i) + " references keyframe id " +
+             std::to_string(p.keyframe) + ", which does not exist";
+    }
+  }
+  return "";
+}
+
+/// Checks, before anything is allocated, that `count` records of `record_size` bytes fit in
+/// what is left before the checksum (a fuzzed count of 2^60 must fail here, not in new[]).
+void checkCountFits(const ByteReader& in, std::uint64_t count, std::size_t record_size,
+                    const char* what) {
+  const std::size_t available = in.remaining() > kCrcSize ? in.remaining() - kCrcSize : 0;
+  if (count > available / record_size) {
+    in.fail("truncated or corrupt: header says " + std::to_string(count) + " " + what + " (" +
+            std::to_string(record_size) + " bytes each) but only " + std::to_string(available) +
+            " bytes remain before the checksum");
+  }
+}
+
+}  // namespace
+
+std::string serializeMap(const MapSnapshot& map) {
+  const std::string problem = problemWith(map);
+  if (!problem.empty()) throw std::invalid_argument("serializeMap: invalid map: " + problem);
+
+  const std::size_t size = kHeaderSize + kKeyframeSize * map.keyframes.size() +
+                           kPointSize * map.points.size() + map.free_cells.size() + kCrcSize;
+  ByteWriter out(size);
+  out.bytes(kMapFileMagic, sizeof(kMapFileMagic));
+  out.u32(kMapFileVersion);
+  out.f64(map.eps_d);
+  out.f64(map.free_resolution);
+  out.f64(map.free_origin_x);
+  out.f64(map.free_origin_y);
+  out.u32(map.free_width);
+  out.u32(map.free_height);
+  out.u64(map.keyframes.size());
+  out.u64(map.points.size());
+  out.u64(map.free_cells.size());
+  for (const auto& kf : map.keyframes) {
+    out.u32(kf.id);
+    out.f64(kf.stamp);
+    out.f64(kf.pose.x);
+    out.f64(kf.pose.y);
+    out.f64(kf.pose.yaw);
+  }
+  for (const auto& p : map.points) {
+    out.f64(p.x);
+    out.f64(p.y);
+    out.f64(p.local_x);
+    out.f64(p.local_y);
+    out.f32(p.normal_x);
+    out.f32(p.normal_y);
+    out.u32(p.keyframe);
+  }
+  out.bytes(reinterpret_cast<const char*>(map.free_cells.data()), map.free_cells.size());
+  out.u32(crc32(out.str().data(), out.str().size()));
+  return std::move(out.str());
+}
+
+MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for_errors) {
+  ByteReader in(bytes, name_for_errors);
+
+  // Magic first, so that a wrong kind of file (PGM, gzip, text) is named as such rather than as
+  // "truncated" or "bad CRC".
+  const std::size_t magic_bytes = std::min(bytes.size(), sizeof(kMapFileMagic));
+  if (std::memcmp(bytes.data(), kMapFileMagic, magic_bytes) != 0) {
+    in.fail("bad magic: not a sparse_nav map file");
+  }
+  char magic[sizeof(kMapFileMagic)];
+  in.copy(magic, sizeof(magic), "magic");
+  const std::uint32_t version = in.u32("format version");
+  if (version != kMapFileVersion) {
+    in.fail("unsupported format version " + std::to_string(version) + " (this build reads " +
+            std::to_string(kMapFileVersion) + ")");
+  }
+
+  MapSnapshot map;
+  map.eps_d = in.f64("eps_d");
+  map.free_resolution = in.f64("free_resolution");
+  map.free_origin_x = in.f64("free-grid origin");
+  map.free_origin_y = in.f64("free-grid origin");
+  map.free_width = in.u32("free-grid width");
+  map.free_height = in.u32("free-grid height");
+  const std::uint64_t keyframe_count = in.u64("keyframe count");
+  const std::uint64_t point_count = in.u64("point count");
+  const std::uint64_t cell_count = in.u64("free-cell count");
+
+  const std::uint64_t cells = std::uint64_t{map.free_width} * map.free_height;
+  if (cell_count != cells) {
+    in.fail("free-cell count " + std::to_string(cell_count) + " != width*height (" +
+            std::to_string(map.free_width) + " x " + std::to_string(map.free_height) + ")");
+  }
+  if (cells > kMaxFreeCells) {
+    in.fail("free grid of " + std::to_string(map.free_width) + " x " +
+            std::to_string(map.free_height) + " cells is absurdly large (limit " +
+            std::to_string(kMaxFreeCells) + ")");
+  }
+
+  checkCountFits(in, keyframe_count, kKeyframeSize, "keyframes");
+  map.keyframes.resize(keyframe_count);
+  for (auto& kf : map.keyframes) {
+    kf.id = in.u32("keyframe id");
+    kf.stamp = in.f64("keyframe stamp");
+    kf.pose.x = in.f64("keyframe pose");
+    kf.pose.y = in.f64("keyframe pose");
+    kf.pose.yaw = in.f64("keyframe pose");
+  }
+  checkCountFits(in, point_count, kPointSize, "points");
+  map.points.resize(point_count);
+  for (auto& p : map.points) {
+    p.x = in.f64("point");
+    p.y = in.f64("point");
+    p.local_x = in.f64("point");
+    p.local_y = in.f64("point");
+    p.normal_x = in.f32("point normal");
+    p.normal_y = in.f32("point normal");
+    p.keyframe = in.u32("point keyframe id");
+  }
+  checkCountFits(in, cell_count, 1, "free cells");
+  map.free_cells.resize(cell_count);
+  in.copy(map.free_cells.data(), map.free_cells.size(), "free cells");
+
+  const std::size_t body_size = in.pos();
+  const std::uint32_t stored_crc = in.u32("checksum");
+  if (in.remaining() != 0) {
+    in.fail(std::to_string(in.remaining()) + " unexpected trailing bytes after the checksum");
+  }
+  const std::uint32_t actual_crc = crc32(bytes.data(), body_size);
+  if (stored_crc != actual_crc) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof(buffer), "CRC mismatch (stored %08x, computed %08x): corrupted",
+                  stored_crc, actual_crc);
+    in.fail(buffer);
+  }
+
+  const std::string problem = problemWith(map);
+  if (!problem.empty()) in.fail(problem);
+  return map;
+}
+
+void saveMap(const std::string& path, const MapSnapshot& map) {
+  writeFileAtomically(path, serializeMap(map));
+}
+
+MapSnapshot loadMap(const std::string& path) { return deserializeMap(readFileBytes(path), path); }
+
+}  // namespace sparse_nav::io
