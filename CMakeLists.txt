@@ -40,11 +40,9 @@ set_target_properties(sparse_nav_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- tools ---
 file(GLOB OFFLINE_SOURCES CONFIGURE_DEPENDS src/tools/sparse_nav_offline/*.cpp)
-if(OFFLINE_SOURCES)
-  add_executable(sparse_nav_offline ${OFFLINE_SOURCES})
-  target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
-  set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-endif()
+add_executable(sparse_nav_offline ${OFFLINE_SOURCES})
+target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
+set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # --- benchmarks (bench/*.cpp, one executable each) ---
 find_package(benchmark QUIET)
@@ -68,4 +66,12 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} sparse_nav_io gtest_main)
     target_compile_definitions(${name} PRIVATE SPARSE_NAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
+
+  # The offline tool end to end (exit codes, output files), as a shell script writing JUnit XML.
+  catkin_run_tests_target("tools" offline_tool_test "offline_tool_test.xml"
+    COMMAND bash ${PROJECT_SOURCE_DIR}/test/tools/offline_tool_test.sh
+            $<TARGET_FILE:sparse_nav_offline>
+            ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_tool_test.xml
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DEPENDENCIES sparse_nav_offline)
 endif()

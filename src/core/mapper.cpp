@@ -138,12 +138,15 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
   up.valid_points = static_cast<int>(sp.points.size());
   const std::uint32_t keyframe = next_keyframe_++;
 
+  const int node = static_cast<int>(trajectory_.size());
+  bool insert = false;
+  std::vector<Eigen::Vector2d> icp_pts;
   if (static_cast<int>(sp.points.size()) < config_.min_points) {
     up.status = ScanUpdate::Status::kTooFewPoints;
     ++counters_.too_few_points;
   } else if (map_.empty()) {
     up.status = ScanUpdate::Status::kFirst;
-    if (!config_.localization_only) insertScan(up.pose, sp, scan.stamp, keyframe, up);
+    insert = true;
   } else {
     // 2. Coarse search around the prior.
     Pose2 start = up.prior;
@@ -157,9 +160,9 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
       up.search_score = cr.score;
     }
     // 3. ICP against the map.
-    const auto icp_pts = config_.icp_subsample > 0.0
-                             ? pick(sp.points, voxelSubsample(sp.points, config_.icp_subsample))
-                             : sp.points;
+    icp_pts = config_.icp_subsample > 0.0
+                  ? pick(sp.points, voxelSubsample(sp.points, config_.icp_subsample))
+                  : sp.points;
     up.icp = alignIcp<2>(icp_pts, FieldTarget{field_, map_}, toIso(start), config_.icp);
     const Pose2 result = fromIso(up.icp.transform);
     // 4. Accept or reject.
@@ -173,13 +176,21 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
       up.status = ScanUpdate::Status::kRegistered;
       up.pose = result;
       ++counters_.registered;
-      // 5. Insert.
-      if (!config_.localization_only) insertScan(up.pose, sp, scan.stamp, keyframe, up);
+      insert = true;
     } else {
       up.status = ScanUpdate::Status::kRejected;
       ++counters_.rejected;
     }
   }
+
+  // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
+  if (graph_enabled_ && config_.loop_closure && !config_.localization_only) {
+    graph_.addNode(up.pose);
+    if (node > 0) updateGraph(node, icp_pts, increment, up);
+  }
+
+  // 5. Insert.
+  if (insert && !config_.localization_only) insertScan(up.pose, sp, scan.stamp, keyframe, up);
 
   if (initialized_) last_delta_ = Pose2::between(pose_, up.pose);
   pose_ = up.pose;
@@ -212,7 +223,19 @@ void Mapper::insertScan(const Pose2& pose, const ScanPoints& sp, double stamp,
   for (const auto& p : sp.points) ends.push_back(pose.transform(p));
   // No-return beams clear free space up to the configured ray length, but are no obstacles.
   for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
-  free_.addScan(pose.transform(sp.sensor_origin), ends);
+  // While stale (after a loop correction) the grid is rebuilt from scan_store_ when next read.
+  if (!free_stale_) free_.addScan(pose.transform(sp.sensor_origin), ends);
+  if (graph_enabled_ && config_.loop_closure) {
+    // Keep the rays in the base frame (decimated) to re-ray-cast after a loop correction.
+    StoredScan stored;
+    stored.origin = sp.sensor_origin.cast<float>();
+    std::vector<Eigen::Vector2d> base_ends = sp.points;
+    base_ends.insert(base_ends.end(), sp.no_return_ends.begin(), sp.no_return_ends.end());
+    for (int i : voxelSubsample(base_ends, 0.5 * config_.free_space.resolution))
+      stored.ends.push_back(base_ends[i].cast<float>());
+    scan_store_.resize(keyframe + 1);
+    scan_store_[keyframe] = std::move(stored);
+  }
 }
 
 MapSnapshot Mapper::snapshot() const {
@@ -231,7 +254,7 @@ MapSnapshot Mapper::snapshot() const {
     q.keyframe = p.keyframe;
     s.points.push_back(q);
   }
-  free_.toSnapshot(s);
+  freeSpace().toSnapshot(s);
   return s;
 }
 
@@ -261,6 +284,12 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   free_ = std::move(free);
   keyframes_ = s.keyframes;
   next_keyframe_ = max_kf;
+  // Loaded keyframes have no pose-graph nodes: loop closure stays off until reset().
+  graph_.clear();
+  graph_enabled_ = false;
+  scan_store_.clear();
+  free_stale_ = false;
+  trajectory_.clear();
   initialized_ = false;
   last_odometry_.reset();
   last_delta_ = Pose2();
@@ -272,6 +301,11 @@ void Mapper::reset() {
   free_.clear();
   keyframes_.clear();
   trajectory_.clear();
+  graph_.clear();
+  graph_enabled_ = true;
+  scan_store_.clear();
+  free_stale_ = false;
+  last_optimization_ = -1000000;
   counters_ = MapperCounters();
   initialized_ = false;
   pose_ = Pose2();

@@ -63,6 +63,11 @@ struct IcpResult {
   /// Smallest over largest eigenvalue of the translational part of the point-to-surface normal
   /// matrix sum n n^T: near 0 when some direction is unconstrained (a corridor), 1 at best.
   double degeneracy = 0.0;
+  /// Sum of J^T J of the point-to-surface residuals at the result, with the rotation taken about
+  /// the transform's own origin and the translation along the target axes (unscaled: divide by
+  /// the residual variance for an information matrix). Zero rows = unconstrained directions.
+  Eigen::Matrix<double, D == 2 ? 3 : 6, D == 2 ? 3 : 6> hessian = Eigen::Matrix < double,
+                                                        D == 2 ? 3 : 6, D == 2 ? 3 : 6 > ::Zero();
 };
 
 namespace icp_detail {
@@ -239,6 +244,8 @@ IcpResult<D> alignIcp(const std::vector<Eigen::Matrix<double, D, 1>>& source, co
   result.transform = t;
   const double gate = config.min_correspondence_distance;
   Eigen::Matrix<double, D, D> nn = Eigen::Matrix<double, D, D>::Zero();
+  Eigen::Matrix<double, P, P> hess = Eigen::Matrix<double, P, P>::Zero();
+  const Vec origin = t.translation();
   double sq = 0.0;
   int inliers = 0, with_normal = 0;
   Vec q, n;
@@ -253,8 +260,16 @@ IcpResult<D> alignIcp(const std::vector<Eigen::Matrix<double, D, 1>>& source, co
     if (has_n) {
       nn += n * n.transpose();
       ++with_normal;
+      const auto j = icp_detail::lineJacobian(Vec(p - origin), n);
+      hess += j * j.transpose();
+    } else {
+      for (int a = 0; a < D; ++a) {
+        const auto j = icp_detail::lineJacobian(Vec(p - origin), Vec(Vec::Unit(a)));
+        hess += j * j.transpose();
+      }
     }
   }
+  result.hessian = hess;
   result.inliers = inliers;
   result.inlier_ratio = static_cast<double>(inliers) / static_cast<double>(source.size());
   result.rms_residual = inliers > 0 ? std::sqrt(sq / inliers) : 0.0;

@@ -25,6 +25,7 @@
 #include "sparse_nav/core/map_snapshot.hpp"
 #include "sparse_nav/core/nearest_point_field.hpp"
 #include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/pose_graph.hpp"
 #include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/core/sparse_point_map.hpp"
 
@@ -69,6 +70,30 @@ struct MapperConfig {
   double max_correction_xy = 0.3;
   double max_correction_yaw = 0.1;
 
+  // Loop closure: a pose graph over all scans. When a registered scan matches points of "old"
+  // keyframes (older than loop_min_gap scans), it is registered again against the old points
+  // only (a loop edge to the old keyframe it matches most) and against the recent points only
+  // (the sequential edge), so the drift accumulated in between shows up as disagreement; when a
+  // loop edge disagrees with the current estimate by more than loop_trigger_*, the graph is
+  // optimised and the map re-anchored (points move with their keyframes, then the eps_D rule is
+  // applied again).
+  bool loop_closure = false;  ///< experimental: not yet better than without (bench/RESULTS.md)
+  int loop_min_gap = 50;      ///< scans
+  double loop_min_old_fraction = 0.2;  ///< of the scan's inliers
+  int loop_min_old_points = 20;
+  double loop_min_inlier_ratio = 0.4;  ///< old-only ICP inliers / scan points
+  double loop_max_rms = 0.06;          ///< m
+  double loop_trigger_xy = 0.03;       ///< m
+  double loop_trigger_yaw = 0.01;      ///< rad
+  int loop_min_scans_between_optimizations = 10;
+  double loop_huber = 3.0;  ///< Huber kernel on loop edges (Mahalanobis distance)
+  /// Information of a registration = ICP J^T J / sigma^2 scaled to this many independent points
+  /// (neighbouring scan points are correlated; without it the graph trusts ICP far too much).
+  double info_effective_points = 30.0;
+  double info_sigma_min = 0.02;
+  double info_floor_xy = 0.02;     ///< model-error floor on a registration's sigma (m)
+  double info_floor_yaw = 0.0087;  ///< ... and on its yaw sigma (rad), 0.5 deg
+
   /// Returns an empty string when valid, else a message naming the bad field.
   std::string validate() const;
 };
@@ -80,7 +105,9 @@ struct ScanUpdate {
   Pose2 pose;  ///< estimated robot base pose in the map frame
   double search_score = 0.0;
   IcpResult<2> icp;
-  int inserted = 0;  ///< points added to the map
+  int inserted = 0;          ///< points added to the map
+  bool loop_closed = false;  ///< a loop edge was added for this scan
+  bool optimized = false;    ///< the pose graph was optimised and the map re-anchored
   int valid_points = 0;
   ScanFilterStats filter;
 };
@@ -89,6 +116,7 @@ const char* toString(ScanUpdate::Status s);
 
 struct MapperCounters {
   std::size_t scans = 0, registered = 0, rejected = 0, too_few_points = 0;
+  std::size_t loop_edges = 0, optimizations = 0;
   ScanFilterStats filter;
 };
 
@@ -103,12 +131,15 @@ class Mapper {
 
   const MapperConfig& config() const { return config_; }
   const SparsePointMap2& map() const { return map_; }
-  const FreeSpaceGrid& freeSpace() const { return free_; }
+  /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).
+  const FreeSpaceGrid& freeSpace() const;
   const MapperCounters& counters() const { return counters_; }
   const Pose2& pose() const { return pose_; }
   /// The estimated pose of every scan processed since the last reset, in order (including
   /// rejected and too-few-points scans, at their prior). Loop closures may revise past entries.
   const std::vector<Pose2>& trajectory() const { return trajectory_; }
+  /// The back-end's pose graph (one node per scan while loop closure is on).
+  const PoseGraph2& graph() const { return graph_; }
   void setLocalizationOnly(bool on) { config_.localization_only = on; }
 
   /// The whole map state (points, keyframes, free space, parameters) as plain data.
@@ -125,13 +156,30 @@ class Mapper {
 
  private:
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
+  Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
+  Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp, int source_points) const;
+  /// Back-end step for scan `node` after a registration: edges, loop detection, optimisation.
+  void updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
+                   const std::optional<Pose2>& increment, ScanUpdate& update);
+  /// Moves every map point with its keyframe's node pose and rebuilds the lookups.
+  void reanchorMap(const std::vector<Pose2>& poses_before);
+  void rebuildFreeSpace() const;
   void insertScan(const Pose2& pose, const ScanPoints& scan, double stamp, std::uint32_t keyframe,
                   ScanUpdate& update);
 
   MapperConfig config_;
   SparsePointMap2 map_;
   NearestPointField field_;
-  FreeSpaceGrid free_;
+  mutable FreeSpaceGrid free_;  // rebuilt lazily (free_stale_) from scan_store_
+  mutable bool free_stale_ = false;
+  PoseGraph2 graph_;
+  bool graph_enabled_ = true;  ///< off after loadSnapshot (loaded keyframes have no nodes)
+  int last_optimization_ = -1000000;
+  struct StoredScan {
+    Eigen::Vector2f origin;             ///< sensor origin, base frame
+    std::vector<Eigen::Vector2f> ends;  ///< ray ends, base frame (decimated)
+  };
+  std::vector<StoredScan> scan_store_;  ///< per node, for re-ray-casting; empty ends: none
   std::vector<MapSnapshot::Keyframe> keyframes_;
   std::vector<Pose2> trajectory_;
   MapperCounters counters_;

@@ -101,6 +101,24 @@ class SparsePointMap {
     return best;
   }
 
+  /// Nearest map point within max_distance of q among those for which keep(index) is true.
+  template <typename Predicate>
+  std::optional<Neighbor> nearestIf(const Vector& q, double max_distance, Predicate&& keep) const {
+    Neighbor best;
+    best.squared_distance = max_distance * max_distance;
+    bool found = false;
+    forEachInCells(q, max_distance, [&](std::uint32_t i) {
+      const double d2 = (points_[i].position - q).squaredNorm();
+      if (d2 <= best.squared_distance && keep(i)) {
+        best = Neighbor{i, d2};
+        found = true;
+      }
+      return true;
+    });
+    if (!found) return std::nullopt;
+    return best;
+  }
+
   /// Indices of all map points within radius of q (unordered), appended to out.
   void radiusSearch(const Vector& q, double radius, std::vector<std::uint32_t>& out) const {
     const double r2 = radius * radius;

@@ -1,0 +1,204 @@
+// The mapper's back-end: pose-graph edges from each registration, loop detection against "old"
+// keyframes, optimisation and re-anchoring of the map. See MapperConfig's loop_* fields.
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "sparse_nav/core/mapper.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+Eigen::Isometry2d toIso(const Pose2& p) {
+  Eigen::Isometry2d t = Eigen::Isometry2d::Identity();
+  t.linear() = p.rotation();
+  t.translation() = p.translation();
+  return t;
+}
+
+Pose2 fromIso(const Eigen::Isometry2d& t) {
+  return {t.translation().x(), t.translation().y(), std::atan2(t.linear()(1, 0), t.linear()(0, 0))};
+}
+
+/// ICP target over the map points of old (keyframe < split) or of recent keyframes only.
+struct AgeFilteredTarget {
+  const SparsePointMap2& map;
+  std::uint32_t split;
+  bool old;
+  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
+               Eigen::Vector2d& normal) const {
+    const auto nb = map.nearestIf(q, max_distance, [this](std::uint32_t i) {
+      return (map.point(i).keyframe < split) == old;
+    });
+    if (!nb) return false;
+    point = map.point(nb->index).position;
+    normal = map.point(nb->index).normal;
+    return true;
+  }
+};
+
+}  // namespace
+
+Eigen::Matrix3d Mapper::odometryInformation(const SearchWindow& w) const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  const double sxy = std::max(w.xy / k, 0.01), syaw = std::max(w.yaw / k, 0.002);
+  return Eigen::Vector3d(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (syaw * syaw)).asDiagonal();
+}
+
+Eigen::Matrix3d Mapper::registrationInformation(const IcpResult<2>& icp, int source_points) const {
+  (void)source_points;
+  // ICP's J^T J is about the result's origin along the map axes; the graph's error is in the
+  // robot frame: H_local = A^T H A with A = diag(R, 1).
+  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
+  a.topLeftCorner<2, 2>() = icp.transform.linear();
+  const Eigen::Matrix3d h = a.transpose() * icp.hessian * a;
+  const double sigma = std::max(icp.rms_residual, config_.info_sigma_min);
+  const double scale = config_.info_effective_points / std::max(1, icp.inliers);
+  const Eigen::Matrix3d info = h * (scale / (sigma * sigma));
+  // ICP's own covariance is optimistic (the map is not the truth; far points' errors are
+  // correlated): add a model-error floor to the covariance before inverting back.
+  const Eigen::Matrix3d floor = Eigen::Vector3d(config_.info_floor_xy * config_.info_floor_xy,
+                                                config_.info_floor_xy * config_.info_floor_xy,
+                                                config_.info_floor_yaw * config_.info_floor_yaw)
+                                    .asDiagonal();
+  Eigen::Matrix3d cov = (info + 1e-6 * Eigen::Matrix3d::Identity()).inverse() + floor;
+  return cov.inverse();
+}
+
+void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
+                         const std::optional<Pose2>& increment, ScanUpdate& up) {
+  const Pose2 prev = trajectory_.back();  // == graph node node - 1
+  PoseGraphEdge seq;
+  seq.from = node - 1;
+  seq.to = node;
+  seq.measurement = Pose2::between(prev, up.pose);
+  seq.information = odometryInformation(windowFor(increment));
+  if (up.status != ScanUpdate::Status::kRegistered) {
+    graph_.addEdge(seq);
+    return;
+  }
+
+  // Which keyframes does the registered scan match? Old = more than loop_min_gap scans ago.
+  const auto split = static_cast<std::uint32_t>(std::max(0, node - config_.loop_min_gap));
+  const double gate2 =
+      config_.icp.min_correspondence_distance * config_.icp.min_correspondence_distance;
+  std::unordered_map<std::uint32_t, int> old_votes;
+  int matched = 0, matched_old = 0;
+  for (const auto& p : icp_points) {
+    const Eigen::Vector2d w = up.pose.transform(p);
+    const std::int32_t i = field_.nearestIndex(w);
+    if (i < 0) continue;
+    const auto& mp = map_.point(static_cast<std::uint32_t>(i));
+    if ((mp.position - w).squaredNorm() > gate2) continue;
+    ++matched;
+    if (mp.keyframe < split) {
+      ++matched_old;
+      ++old_votes[mp.keyframe];
+    }
+  }
+  const bool revisit = split > 0 && matched_old >= config_.loop_min_old_points &&
+                       matched_old >= config_.loop_min_old_fraction * matched;
+  if (!revisit) {
+    seq.information += registrationInformation(up.icp, static_cast<int>(icp_points.size()));
+    graph_.addEdge(seq);
+    return;
+  }
+
+  // Sequential edge from the recent points only, so that the snap onto the old map (the loop)
+  // is not hidden inside the sequential measurement.
+  if (matched - matched_old >= config_.loop_min_old_points) {
+    const IcpResult<2> recent =
+        alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, false}, toIso(up.pose), config_.icp);
+    if (recent.inliers >= config_.loop_min_old_points &&
+        recent.rms_residual <= config_.max_rms_residual) {
+      seq.measurement = Pose2::between(prev, fromIso(recent.transform));
+      seq.information += registrationInformation(recent, static_cast<int>(icp_points.size()));
+    }
+  }
+  graph_.addEdge(seq);
+
+  // Loop edge from the old points only, to the old keyframe matched most.
+  const IcpResult<2> old =
+      alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, true}, toIso(up.pose), config_.icp);
+  if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
+      old.inlier_ratio < config_.loop_min_inlier_ratio * matched_old / std::max(1, matched))
+    return;
+  const auto best =
+      std::max_element(old_votes.begin(), old_votes.end(),
+                       [](const auto& a, const auto& b) { return a.second < b.second; });
+  PoseGraphEdge loop;
+  loop.from = static_cast<int>(best->first);
+  loop.to = node;
+  loop.measurement = Pose2::between(graph_.nodes()[loop.from], fromIso(old.transform));
+  loop.information = registrationInformation(old, static_cast<int>(icp_points.size()));
+  loop.huber_delta = config_.loop_huber;
+  graph_.addEdge(loop);
+  ++counters_.loop_edges;
+  up.loop_closed = true;
+
+  const Eigen::Vector3d e = graph_.edgeError(loop);
+  const bool disagrees = std::hypot(e.x(), e.y()) > config_.loop_trigger_xy ||
+                         std::abs(e.z()) > config_.loop_trigger_yaw;
+  if (!disagrees || node - last_optimization_ < config_.loop_min_scans_between_optimizations)
+    return;
+
+  // Optimise, then move the map with its keyframes.
+  std::vector<Pose2> before = trajectory_;
+  before.push_back(up.pose);
+  graph_.optimize(10);
+  const auto& nodes = graph_.nodes();
+  for (int k = 0; k < node; ++k) trajectory_[k] = nodes[k];
+  up.pose = nodes[node];
+  for (auto& kf : keyframes_)
+    if (kf.id < nodes.size()) kf.pose = nodes[kf.id];
+  reanchorMap(before);
+  free_stale_ = true;
+  last_optimization_ = node;
+  ++counters_.optimizations;
+  up.optimized = true;
+}
+
+void Mapper::reanchorMap(const std::vector<Pose2>& before) {
+  const auto& nodes = graph_.nodes();
+  const std::vector<SparsePointMap2::Point> points = map_.points();
+  map_.clear();
+  field_.clear();
+  // Re-insert in the original order, so where corrected points now crowd each other, the
+  // oldest keeps its place (the eps_D rule again).
+  for (const auto& p : points) {
+    const std::uint32_t kf = p.keyframe;
+    if (kf >= nodes.size() || kf >= before.size()) continue;
+    const Pose2& now = nodes[kf];
+    const Eigen::Vector2d w = now.transform(p.local);
+    const Eigen::Vector2d n = Eigen::Rotation2Dd(now.yaw - before[kf].yaw) * p.normal;
+    const auto index = map_.insert(w, p.local, n, kf);
+    if (!index) continue;
+    field_.addPoint(w, static_cast<std::int32_t>(*index), [this](std::int32_t j) {
+      return map_.point(static_cast<std::uint32_t>(j)).position;
+    });
+  }
+}
+
+void Mapper::rebuildFreeSpace() const {
+  free_.clear();
+  std::vector<Eigen::Vector2d> ends;
+  const std::size_t n = std::min(scan_store_.size(), trajectory_.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const StoredScan& s = scan_store_[k];
+    if (s.ends.empty()) continue;
+    const Pose2& pose = trajectory_[k];
+    ends.clear();
+    for (const auto& e : s.ends) ends.push_back(pose.transform(e.cast<double>()));
+    free_.addScan(pose.transform(s.origin.cast<double>()), ends);
+  }
+  free_stale_ = false;
+}
+
+const FreeSpaceGrid& Mapper::freeSpace() const {
+  if (free_stale_) rebuildFreeSpace();
+  return free_;
+}
+
+}  // namespace sparse_nav::core

@@ -1,0 +1,111 @@
+// sparse_nav_offline eval: ATE and RPE (docs/BENCHMARKS.md) of a TUM trajectory against the
+// pose fields of a log. Matching is by order: the map command writes exactly one line per scan,
+// so pose i belongs to scan i; a count mismatch means the files do not belong together.
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/trajectory_metrics.hpp"
+#include "sparse_nav/io/json_writer.hpp"
+#include "sparse_nav/io/log_reader.hpp"
+#include "sparse_nav/io/tum.hpp"
+
+namespace sparse_nav::offline {
+namespace {
+
+constexpr std::size_t kRpeOffsets[] = {1, 10, 50};
+
+struct Reference {
+  std::vector<core::Pose2> poses;
+  std::vector<double> stamps;
+};
+
+Reference readReference(const std::string& path) {
+  auto reader = io::openLog(path);
+  Reference ref;
+  io::LogRecord record;
+  while (reader->next(record)) {
+    if (!record.has_logged_pose)
+      throw core::InputError(path + ":" + std::to_string(record.line) +
+                             ": scan without a pose field; not a reference log");
+    ref.poses.push_back(record.logged_pose);
+    ref.stamps.push_back(record.scan.stamp);
+  }
+  if (ref.poses.empty()) throw core::InputError(path + ": the log holds no scans");
+  return ref;
+}
+
+/// "n/a" for the NaN of an RPE without pairs.
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "n/a";
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.*f", decimals, v);
+  return text;
+}
+
+}  // namespace
+
+int runEval(const std::vector<std::string>& argv) {
+  const Args args(argv, {{"--json", true}}, {"REFERENCE_LOG", "TRAJ.tum"});
+  if (args.help()) {
+    printCommandHelp("eval");
+    return 0;
+  }
+  const std::string& log = args.positional()[0];
+  const std::string& tum = args.positional()[1];
+  const Reference ref = readReference(log);
+  const std::vector<io::StampedPose> stamped = io::readTum(tum);
+  if (stamped.size() != ref.poses.size())
+    throw core::InputError(tum + " has " + std::to_string(stamped.size()) + " poses but " + log +
+                           " has " + std::to_string(ref.poses.size()) +
+                           " scans (poses are matched to scans by order)");
+  std::vector<core::Pose2> estimate;
+  estimate.reserve(stamped.size());
+  std::size_t stamp_mismatches = 0;
+  for (std::size_t i = 0; i < stamped.size(); ++i) {
+    estimate.push_back(stamped[i].pose);
+    if (std::abs(stamped[i].stamp - ref.stamps[i]) > 1e-3) ++stamp_mismatches;
+  }
+  // Not fatal (a trajectory from another tool may use other stamps), but worth a look.
+  if (stamp_mismatches > 0)
+    std::fprintf(stderr, "%s: warning: %zu of %zu stamps differ from the log's by > 1 ms\n",
+                 kProgram, stamp_mismatches, stamped.size());
+
+  const core::AteResult ate = core::computeAte(estimate, ref.poses);
+  std::vector<core::RpeResult> rpe;
+  for (const std::size_t k : kRpeOffsets) rpe.push_back(core::computeRpe(estimate, ref.poses, k));
+
+  std::printf("%s vs %s: %zu poses\n", tum.c_str(), log.c_str(), estimate.size());
+  std::printf("ATE  rmse %s m  mean %s m  max %s m\n", fixed(ate.rmse_m, 4).c_str(),
+              fixed(ate.mean_m, 4).c_str(), fixed(ate.max_m, 4).c_str());
+  std::printf("RPE  %5s  %6s  %9s  %9s\n", "k", "pairs", "trans m", "rot deg");
+  for (const auto& r : rpe)
+    std::printf("     %5zu  %6zu  %9s  %9s\n", r.k, r.pairs, fixed(r.mean_trans_m, 4).c_str(),
+                fixed(r.mean_rot_deg, 3).c_str());
+
+  if (args.has("--json")) {
+    io::Json j = io::Json::object();
+    j["reference"] = log;
+    j["trajectory"] = tum;
+    j["scans"] = estimate.size();
+    j["ate_rmse_m"] = ate.rmse_m;
+    j["ate_mean_m"] = ate.mean_m;
+    j["ate_max_m"] = ate.max_m;
+    for (const auto& r : rpe) {
+      io::Json& e = j["rpe"][std::to_string(r.k)];
+      e["trans_m"] = r.mean_trans_m;  // NaN (no pairs) is written as null
+      e["rot_deg"] = r.mean_rot_deg;
+      e["pairs"] = r.pairs;
+    }
+    io::writeJson(args.required("--json"), j);
+  }
+  return 0;
+}
+
+}  // namespace sparse_nav::offline

@@ -1,0 +1,109 @@
+// sparse_nav_offline: offline SLAM and evaluation on recorded logs, no roscore needed.
+// The contract (subcommands, output files, exit codes) is docs/DESIGN.md, "Offline tool".
+// Exit codes: 0 ok, 1 the job failed, 2 bad usage or unreadable input, each failure with one
+// line on stderr.
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "sparse_nav/core/input_error.hpp"
+
+namespace sparse_nav::offline {
+
+const std::vector<Command> kCommands = {
+    {"map", "LOG --out DIR [options]",
+     "Builds a map from a CARMEN (.log/.clf, gzip too) or CoreSLAM exp1 log. Writes\n"
+     "    DIR/trajectory.tum (one line per scan), map.pcd, map.png, map.pgm + map.yaml\n"
+     "    (map_server, 0.05 m), map (sparse map file) and stats.json.",
+     "    --out DIR          output directory, created if missing\n"
+     "    --eps METRES       minimum distance between map points (default 0.2)\n"
+     "    --odometry MODE    log: the log's odometry is the prior; none: ignore it (default log)\n"
+     "    --init MODE        correlative: coarse search before ICP; none: plain ICP\n"
+     "                       (default correlative)\n"
+     "    --icp METRIC       point-to-line or point-to-point (default point-to-line)\n"
+     "    --loop-closure M   off or on: pose-graph back-end, experimental (default off)\n"
+     "    --quiet            no progress bar, no summary on stdout\n",
+     runMap},
+    {"eval", "REFERENCE_LOG TRAJ.tum [--json FILE]",
+     "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields;\n"
+     "    pose i is compared with scan i, so both must have one entry per scan.",
+     "    --json FILE        also write the numbers as JSON\n", runEval},
+    // plan: a later row here, with runPlan declared in commands.hpp.
+};
+
+std::string commandUsage(const Command& c) {
+  return std::string("  ") + kProgram + " " + c.name + " " + c.synopsis + "\n    " + c.summary +
+         "\n" + c.options;
+}
+
+void printCommandHelp(const std::string& name) {
+  for (const auto& c : kCommands)
+    if (name == c.name) std::cout << "Usage:\n" << commandUsage(c);
+}
+
+namespace {
+
+std::string usage() {
+  std::string text = std::string("Usage: ") + kProgram +
+                     " COMMAND [ARGS]\nOffline 2D SLAM on recorded laser logs.\n\nCommands:\n";
+  for (const auto& c : kCommands) text += commandUsage(c) + "\n";
+  text +=
+      "Exit codes: 0 ok, 1 the job failed, 2 bad usage or unreadable input.\n"
+      "Run '" +
+      std::string(kProgram) + " COMMAND --help' for one command.\n";
+  return text;
+}
+
+/// Error messages stay on one line even if a library puts a newline in one.
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+int fail(int code, const std::string& message) {
+  std::cout.flush();
+  std::cerr << kProgram << ": " << oneLine(message) << std::endl;
+  return code;
+}
+
+int run(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::cout << usage();
+    return 2;
+  }
+  if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << usage();
+    return 0;
+  }
+  const Command* command = nullptr;
+  for (const auto& c : kCommands)
+    if (args[0] == c.name) command = &c;
+  if (command == nullptr)
+    return fail(2, "unknown command '" + args[0] + "' (try '" + kProgram + " --help')");
+
+  try {
+    return command->run(std::vector<std::string>(args.begin() + 1, args.end()));
+  } catch (const UsageError& e) {
+    return fail(2, std::string(command->name) + ": " + e.what() + " (try '" + kProgram + " " +
+                       command->name + " --help')");
+  } catch (const core::InputError& e) {
+    return fail(2, e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(1, std::string(command->name) + " failed: out of memory");
+  } catch (const std::exception& e) {
+    return fail(1, std::string(command->name) + " failed: " + e.what());
+  }
+}
+
+}  // namespace
+}  // namespace sparse_nav::offline
+
+int main(int argc, char** argv) { return sparse_nav::offline::run(argc, argv); }

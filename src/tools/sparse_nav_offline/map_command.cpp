@@ -1,0 +1,245 @@
+// sparse_nav_offline map: runs the SLAM over a whole log and writes the result files of
+// docs/DESIGN.md ("Offline tool"). The log's pose fields are the reference trajectory and are
+// never given to the mapper; only its odometry is, and not even that with --odometry none.
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "map_picture.hpp"
+#include "progress_bar.hpp"
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/io/image.hpp"
+#include "sparse_nav/io/json_writer.hpp"
+#include "sparse_nav/io/log_reader.hpp"
+#include "sparse_nav/io/map_file.hpp"
+#include "sparse_nav/io/map_server_map.hpp"
+#include "sparse_nav/io/pcd.hpp"
+#include "sparse_nav/io/tum.hpp"
+#include "timing_summary.hpp"
+
+namespace sparse_nav::offline {
+namespace {
+
+constexpr double kOccupancyResolution = 0.05;  ///< map.pgm cell edge (m)
+using Clock = std::chrono::steady_clock;
+
+struct MapOptions {
+  std::string log, out;
+  std::string odometry, init, icp, loop_closure;
+  bool quiet = false;
+  core::MapperConfig config;
+};
+
+MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
+  const Args args(argv,
+                  {{"--out", true},
+                   {"--eps", true},
+                   {"--odometry", true},
+                   {"--init", true},
+                   {"--icp", true},
+                   {"--loop-closure", true},
+                   {"--quiet", false}},
+                  {"LOG"});
+  help = args.help();
+  MapOptions o;
+  if (help) return o;
+  o.log = args.positional()[0];
+  o.out = args.required("--out");
+  o.odometry = args.choice("--odometry", {"log", "none"});
+  o.init = args.choice("--init", {"correlative", "none"});
+  o.icp = args.choice("--icp", {"point-to-line", "point-to-point"});
+  o.loop_closure = args.choice("--loop-closure", {"off", "on"});
+  o.quiet = args.has("--quiet");
+  o.config.loop_closure = o.loop_closure == "on";
+  o.config.map.eps_d = args.number("--eps", o.config.map.eps_d);
+  o.config.init =
+      o.init == "none" ? core::MapperConfig::Init::kNone : core::MapperConfig::Init::kCorrelative;
+  o.config.icp.metric = o.icp == "point-to-point" ? core::IcpConfig::Metric::kPointToPoint
+                                                  : core::IcpConfig::Metric::kPointToLine;
+  // A bad value is the user's mistake (exit 2), not a failed job.
+  if (const std::string problem = o.config.map.validate(); !problem.empty())
+    throw UsageError("--eps: " + problem);
+  if (const std::string problem = o.config.validate(); !problem.empty()) throw UsageError(problem);
+  return o;
+}
+
+/// mkdir -p; a clear message when DIR is a file or not writable.
+void makeOutputDirectory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw core::InputError(dir + ": cannot create output directory: " + ec.message());
+  if (!std::filesystem::is_directory(dir, ec)) throw core::InputError(dir + ": not a directory");
+}
+
+/// Scans in the log, for the progress bar's total: a second parse, done only for a terminal.
+std::size_t countScans(const std::string& log) {
+  auto reader = io::openLog(log);
+  io::LogRecord record;
+  std::size_t n = 0;
+  while (reader->next(record)) ++n;
+  return n;
+}
+
+double peakRssMib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: KiB
+}
+
+struct RunResult {
+  std::vector<double> stamps;
+  std::vector<double> scan_ms;
+  std::size_t beams = 0;  ///< largest beam count of a scan
+  std::size_t odometry_scans = 0;
+  std::string format;
+  double wall_s = 0.0;
+};
+
+RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
+  RunResult r;
+  // The counting pass stays outside the wall time, so wall_s does not depend on the terminal.
+  const bool show_progress = !o.quiet && ProgressBar::stderrIsTerminal();
+  const std::size_t total = show_progress ? countScans(o.log) : 0;
+  const auto wall_start = Clock::now();
+  auto reader = io::openLog(o.log);
+  r.format = reader->formatName();
+  ProgressBar progress(total, show_progress);
+
+  io::LogRecord record;
+  while (reader->next(record)) {
+    std::optional<core::Pose2> odometry;
+    if (o.odometry == "log" && record.has_odometry) {
+      odometry = record.odometry;
+      ++r.odometry_scans;
+    }
+    // record.logged_pose is the reference: deliberately not used here.
+    const auto t0 = Clock::now();
+    mapper.processScan(record.scan, odometry);
+    const auto t1 = Clock::now();
+    r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    r.stamps.push_back(record.scan.stamp);
+    r.beams = std::max(r.beams, record.scan.ranges.size());
+    progress.update(r.stamps.size());
+  }
+  progress.finish();
+  if (r.stamps.empty()) throw core::InputError(o.log + ": the log holds no scans");
+  r.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return r;
+}
+
+void writeTrajectory(const std::string& path, const RunResult& r,
+                     const std::vector<core::Pose2>& trajectory) {
+  // One line per input scan, or evaluation by order would silently compare the wrong poses.
+  if (trajectory.size() != r.stamps.size())
+    throw std::logic_error("mapper returned " + std::to_string(trajectory.size()) + " poses for " +
+                           std::to_string(r.stamps.size()) + " scans");
+  std::vector<io::StampedPose> poses(trajectory.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) poses[i] = {r.stamps[i], trajectory[i]};
+  io::writeTum(path, poses);
+}
+
+void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
+  core::OccupancyGridData grid =
+      core::renderOccupancy(mapper.map(), mapper.freeSpace(), kOccupancyResolution);
+  if (grid.width == 0) {  // nothing observed at all: still a valid (unknown) map_server map
+    grid.width = grid.height = 1;
+    grid.cells.assign(1, core::kOccupancyUnknown);
+  }
+  io::writeMapServerMap(dir + "/map.pgm", dir + "/map.yaml", grid.cells, grid.width, grid.height,
+                        grid.resolution, grid.origin_x, grid.origin_y);
+}
+
+io::Json statsJson(const MapOptions& o, const RunResult& r, const core::Mapper& mapper) {
+  const auto& c = mapper.counters();
+  const TimingSummary t = summarizeTimes(r.scan_ms);
+  io::Json s = io::Json::object();
+  s["log"] = o.log;
+  s["format"] = r.format;
+  s["scans"] = r.stamps.size();
+  s["registered"] = c.registered;
+  s["rejected"] = c.rejected;
+  s["too_few_points"] = c.too_few_points;
+  s["odometry_scans"] = r.odometry_scans;
+  s["map_points"] = mapper.map().size();
+  s["per_scan_ms"]["median"] = t.median;
+  s["per_scan_ms"]["p90"] = t.p90;
+  s["per_scan_ms"]["p99"] = t.p99;
+  s["per_scan_ms"]["max"] = t.max;
+  s["per_scan_ms"]["mean"] = t.mean;
+  s["wall_s"] = r.wall_s;
+  s["peak_rss_mib"] = peakRssMib();
+  s["map_memory_mib"] = static_cast<double>(mapper.memoryBytes()) / (1024.0 * 1024.0);
+  s["beams"] = r.beams;
+  s["filtered"]["valid"] = c.filter.valid;
+  s["filtered"]["nan_or_inf"] = c.filter.nan_or_inf;
+  s["filtered"]["below_min"] = c.filter.below_min;
+  s["filtered"]["max_range"] = c.filter.max_range;
+  s["config"]["eps_d"] = o.config.map.eps_d;
+  s["config"]["odometry"] = o.odometry;
+  s["config"]["init"] = o.init;
+  s["config"]["icp"] = o.icp;
+  s["config"]["loop_closure"] = o.loop_closure;
+  s["loop_edges"] = c.loop_edges;
+  s["optimizations"] = c.optimizations;
+  return s;
+}
+
+void printSummary(const MapOptions& o, const RunResult& r, const core::Mapper& mapper) {
+  const auto& c = mapper.counters();
+  const TimingSummary t = summarizeTimes(r.scan_ms);
+  std::printf("%s (%s): %zu scans, %zu registered, %zu rejected, %zu too few points\n",
+              o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
+              c.too_few_points);
+  std::printf("map: %zu points; per scan median %.2f ms, p99 %.2f ms (%zu beams); wall %.2f s\n",
+              mapper.map().size(), t.median, t.p99, r.beams, r.wall_s);
+  std::printf("wrote %s/{trajectory.tum,map.pcd,map.png,map.pgm,map.yaml,map,stats.json}\n",
+              o.out.c_str());
+}
+
+}  // namespace
+
+int runMap(const std::vector<std::string>& argv) {
+  bool help = false;
+  const MapOptions o = parseMapOptions(argv, help);
+  if (help) {
+    printCommandHelp("map");
+    return 0;
+  }
+  // Before the run: a bad --out should not cost a whole SLAM run first.
+  makeOutputDirectory(o.out);
+  core::Mapper mapper(o.config);
+  const RunResult r = runMapper(o, mapper);
+
+  const std::string& dir = o.out;
+  writeTrajectory(dir + "/trajectory.tum", r, mapper.trajectory());
+  std::vector<Eigen::Vector3f> cloud;
+  cloud.reserve(mapper.map().size());
+  for (const auto& p : mapper.map().points())
+    cloud.emplace_back(static_cast<float>(p.position.x()), static_cast<float>(p.position.y()),
+                       0.0f);
+  io::writePcd(dir + "/map.pcd", cloud);
+  io::writePng(dir + "/map.png",
+               renderMapPicture(mapper.map(), mapper.freeSpace(), mapper.trajectory()));
+  writeOccupancy(dir, mapper);
+  io::saveMap(dir + "/map", mapper.snapshot());
+  // stats.json last: its presence says the other files are complete.
+  io::writeJson(dir + "/stats.json", statsJson(o, r, mapper));
+  if (!o.quiet) printSummary(o, r, mapper);
+  return 0;
+}
+
+}  // namespace sparse_nav::offline
