@@ -69,9 +69,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # The offline tool end to end (exit codes, output files), as a shell script writing JUnit XML.
   catkin_run_tests_target("tools" offline_tool_test "offline_tool_test.xml"
-    COMMAND bash ${PROJECT_SOURCE_DIR}/test/tools/offline_tool_test.sh
-            $<TARGET_FILE:sparse_nav_offline>
-            ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_tool_test.xml
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/offline_tool_test.sh ${CMAKE_BINARY_DIR}/bin/sparse_nav_offline ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_tool_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DEPENDENCIES sparse_nav_offline)
 endif()
