@@ -45,14 +45,15 @@ target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
 set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # --- benchmarks (bench/*.cpp, one executable each) ---
-find_package(benchmark QUIET)
+# bench/*_micro.cpp are Google Benchmark programs; the others are plain dataset benchmarks.
+find_package(benchmark REQUIRED)
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sparse_nav_io)
-  if(benchmark_FOUND)
-    target_link_libraries(${name} PRIVATE benchmark::benchmark)
+  if(name MATCHES "_micro$")
+    target_link_libraries(${name} PRIVATE benchmark::benchmark_main)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()

@@ -165,13 +165,16 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
                   : sp.points;
     up.icp = alignIcp<2>(icp_pts, FieldTarget{field_, map_}, toIso(start), config_.icp);
     const Pose2 result = fromIso(up.icp.transform);
-    // 4. Accept or reject.
+    // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
+    // taken as it is, so that the comparison shows what the robust front end adds.
+    const bool plain = config_.init == MapperConfig::Init::kNone;
     const bool ok =
-        up.icp.inlier_ratio >= config_.min_inlier_ratio &&
-        up.icp.rms_residual <= config_.max_rms_residual &&
-        std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
-        std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw &&
-        result.isFinite();
+        result.isFinite() && up.icp.inliers >= 3 &&
+        (plain ||
+         (up.icp.inlier_ratio >= config_.min_inlier_ratio &&
+          up.icp.rms_residual <= config_.max_rms_residual &&
+          std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
+          std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
     if (ok) {
       up.status = ScanUpdate::Status::kRegistered;
       up.pose = result;

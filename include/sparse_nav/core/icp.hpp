@@ -36,6 +36,12 @@ struct IcpConfig {
   double cauchy_scale = 0.05;                 ///< kCauchy: residual scale c (m)
   double convergence_translation = 1e-4;      ///< stop when an update moves less (m)
   double convergence_rotation = 1e-4;         ///< ... and rotates less (rad)
+  /// Point-to-line only: a Gaussian prior on the displacement from the initial pose, relative to
+  /// a residual of residual_sigma. It only matters in directions the scan does not constrain.
+  /// 0 disables it.
+  double prior_sigma_xy = 0.1;    ///< m
+  double prior_sigma_yaw = 0.05;  ///< rad
+  double residual_sigma = 0.03;   ///< m
   std::string validate() const {
     if (max_iterations < 1 || max_iterations > 1000)
       return "icp max_iterations must be in [1, 1000]";
@@ -47,6 +53,8 @@ struct IcpConfig {
     if (!(cauchy_scale > 0.0)) return "icp cauchy_scale must be > 0";
     if (!(convergence_translation > 0.0) || !(convergence_rotation > 0.0))
       return "icp convergence thresholds must be > 0";
+    if (!(prior_sigma_xy >= 0.0) || !(prior_sigma_yaw >= 0.0) || !(residual_sigma > 0.0))
+      return "icp prior_sigma_xy/prior_sigma_yaw must be >= 0 and residual_sigma > 0";
     return {};
   }
 };
@@ -200,34 +208,64 @@ IcpResult<D> alignIcp(const std::vector<Eigen::Matrix<double, D, 1>>& source, co
     if (config.metric == IcpConfig::Metric::kPointToPoint) {
       delta = icp_detail::rigidFit<D>(ps, qs, w);
     } else {
-      // Gauss-Newton on the mixed point-to-line / point-to-point residuals at the current pose.
+      // Gauss-Newton on the mixed point-to-line / point-to-point residuals at the current pose,
+      // with the rotation about the current sensor origin c (well conditioned, and it makes the
+      // prior below a plain difference).
+      const Vec c = t.translation();
       Eigen::Matrix<double, P, P> h = Eigen::Matrix<double, P, P>::Zero();
       Eigen::Matrix<double, P, 1> g = Eigen::Matrix<double, P, 1>::Zero();
       for (std::size_t i = 0; i < m; ++i) {
         if (w[i] <= 0.0) continue;
+        const Vec lever = ps[i] - c;
         if (ns[i].squaredNorm() > 0.5) {
-          const auto j = icp_detail::lineJacobian(ps[i], ns[i]);
+          const auto j = icp_detail::lineJacobian(lever, ns[i]);
           const double r = ns[i].dot(ps[i] - qs[i]);
           h += w[i] * j * j.transpose();
           g += w[i] * j * r;
         } else {
           // Point-to-point: one residual per axis, with the axis as the "normal".
           for (int a = 0; a < D; ++a) {
-            const Vec e = Vec::Unit(a);
-            const auto j = icp_detail::lineJacobian(ps[i], e);
+            const auto j = icp_detail::lineJacobian(lever, Vec(Vec::Unit(a)));
             const double r = ps[i][a] - qs[i][a];
             h += w[i] * j * j.transpose();
             g += w[i] * j * r;
           }
         }
       }
+      // Prior on the displacement from the initial pose: it only matters where the scan does not
+      // constrain the pose (a corridor's long axis), where it stops the solution sliding away.
+      if (config.prior_sigma_xy > 0.0) {
+        const double wt = config.residual_sigma * config.residual_sigma /
+                          (config.prior_sigma_xy * config.prior_sigma_xy);
+        const Vec d = c - initial.translation();
+        for (int a = 0; a < D; ++a) {
+          h(a, a) += wt;
+          g[a] += wt * d[a];
+        }
+      }
+      if constexpr (D == 2) {
+        if (config.prior_sigma_yaw > 0.0) {
+          const double wr = config.residual_sigma * config.residual_sigma /
+                            (config.prior_sigma_yaw * config.prior_sigma_yaw);
+          const double dyaw = std::atan2(
+              (t.linear() * initial.linear().transpose())(1, 0),
+              (t.linear() * initial.linear().transpose())(0, 0));
+          h(2, 2) += wr;
+          g[2] += wr * dyaw;
+        }
+      }
       h += 1e-9 * Eigen::Matrix<double, P, P>::Identity();
       const Eigen::Matrix<double, P, 1> step = -h.ldlt().solve(g);
       if (!step.allFinite()) break;
-      delta = icp_detail::updateFromDelta(step);
+      // delta = Trans(c + dt) * Rot * Trans(-c): rotate about the sensor origin.
+      const Iso local = icp_detail::updateFromDelta(step);
+      delta = Iso::Identity();
+      delta.linear() = local.linear();
+      delta.translation() = c + local.translation() - local.linear() * c;
     }
+    const Vec before = t.translation();
     t = delta * t;
-    const double dt = delta.translation().norm();
+    const double dt = (t.translation() - before).norm();
     double rot = 0.0;
     if constexpr (D == 2) {
       rot = std::abs(std::atan2(delta.linear()(1, 0), delta.linear()(0, 0)));

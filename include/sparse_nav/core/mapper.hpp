@@ -11,6 +11,7 @@
 //   inlier_ratio >= min_inlier_ratio, rms_residual <= max_rms_residual, and the ICP result lies
 //   within max_correction_xy / max_correction_yaw of the search result (ICP did not run away).
 // Otherwise the scan keeps the prior pose, is counted as rejected and is not inserted.
+// With init = kNone (the poster's plain loop) every finite ICP result is accepted.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,0 +1,129 @@
+// Micro-benchmarks of the SLAM core's inner operations on a synthetic 40 x 40 m office-like
+// point set, so that a change to one of them shows up in isolation. Run:
+//   build/bin/core_micro --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "sparse_nav/core/correlative_matcher.hpp"
+#include "sparse_nav/core/icp.hpp"
+#include "sparse_nav/core/nearest_point_field.hpp"
+#include "sparse_nav/core/sparse_point_map.hpp"
+
+namespace {
+
+using sparse_nav::core::NearestPointField;
+using sparse_nav::core::Pose2;
+using sparse_nav::core::SparsePointMap2;
+
+/// Walls of a grid of 4 x 4 m rooms, sampled every 2 cm with 1 cm noise.
+std::vector<Eigen::Vector2d> officeWalls() {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<Eigen::Vector2d> pts;
+  for (int k = 0; k <= 10; ++k)
+    for (double t = 0.0; t < 40.0; t += 0.02) {
+      pts.emplace_back(4.0 * k + noise(rng), t);
+      pts.emplace_back(t, 4.0 * k + noise(rng));
+    }
+  return pts;
+}
+
+struct Fixture {
+  SparsePointMap2 map;
+  NearestPointField field;
+  Fixture() {
+    for (const auto& p : officeWalls()) {
+      const auto i = map.insert(p, p, Eigen::Vector2d::Zero(), 0);
+      if (i) field.addPoint(p, static_cast<std::int32_t>(*i), [this](std::int32_t j) {
+        return map.point(static_cast<std::uint32_t>(j)).position;
+      });
+    }
+  }
+};
+
+const Fixture& fixture() {
+  static const Fixture f;
+  return f;
+}
+
+void BM_SparseMapInsertRefused(benchmark::State& state) {
+  const Fixture& f = fixture();
+  SparsePointMap2 map = f.map;  // copy: inserts near existing points are refused by eps_D
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0.0, 40.0);
+  for (auto _ : state) {
+    const Eigen::Vector2d p(4.0 * static_cast<int>(u(rng) / 4.0) + 0.05, u(rng));
+    benchmark::DoNotOptimize(map.insert(p, p, Eigen::Vector2d::Zero(), 1));
+  }
+}
+BENCHMARK(BM_SparseMapInsertRefused);
+
+void BM_SparseMapNearest(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 40.0);
+  for (auto _ : state) benchmark::DoNotOptimize(f.map.nearest({u(rng), u(rng)}, 0.5));
+}
+BENCHMARK(BM_SparseMapNearest);
+
+void BM_FieldNearest(benchmark::State& state) {
+  const Fixture& f = fixture();
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 40.0);
+  for (auto _ : state) benchmark::DoNotOptimize(f.field.nearestIndex({u(rng), u(rng)}));
+}
+BENCHMARK(BM_FieldNearest);
+
+/// A 180-beam-like scan of the office from (10.5, 10.5): every 5th wall point within 8 m.
+std::vector<Eigen::Vector2d> scanAt(const Pose2& pose) {
+  std::vector<Eigen::Vector2d> scan;
+  const auto walls = officeWalls();
+  for (std::size_t i = 0; i < walls.size(); i += 5)
+    if ((walls[i] - pose.translation()).norm() < 8.0) scan.push_back(pose.inverse().transform(walls[i]));
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t i = 0; i < scan.size(); i += std::max<std::size_t>(1, scan.size() / 180)) out.push_back(scan[i]);
+  return out;
+}
+
+void BM_CorrelativeSearch(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const Pose2 truth(10.5, 10.7, 0.3);
+  const auto scan = scanAt(truth);
+  sparse_nav::core::SearchWindow w;
+  w.xy = 0.3;
+  w.yaw = 0.15;
+  const Pose2 prior(10.6, 10.6, 0.33);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        sparse_nav::core::correlativeSearch(scan, scan, f.field, prior, w, {}));
+  state.counters["points"] = static_cast<double>(scan.size());
+}
+BENCHMARK(BM_CorrelativeSearch);
+
+struct FieldTarget {
+  const Fixture& f;
+  bool nearest(const Eigen::Vector2d& q, double d, Eigen::Vector2d& p, Eigen::Vector2d& n) const {
+    const auto nb = f.map.nearest(q, d);
+    if (!nb) return false;
+    p = f.map.point(nb->index).position;
+    n = Eigen::Vector2d::Zero();
+    return true;
+  }
+};
+
+void BM_IcpPointToPoint(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const Pose2 truth(10.5, 10.7, 0.3);
+  const auto scan = scanAt(truth);
+  Eigen::Isometry2d init = Eigen::Isometry2d::Identity();
+  init.linear() = Pose2(0, 0, 0.32).rotation();
+  init.translation() = Eigen::Vector2d(10.55, 10.65);
+  sparse_nav::core::IcpConfig config;
+  config.metric = sparse_nav::core::IcpConfig::Metric::kPointToPoint;
+  for (auto _ : state) benchmark::DoNotOptimize(sparse_nav::core::alignIcp<2>(scan, FieldTarget{f}, init, config));
+}
+BENCHMARK(BM_IcpPointToPoint);
+
+}  // namespace
