@@ -36,9 +36,10 @@ struct Fixture {
   Fixture() {
     for (const auto& p : officeWalls()) {
       const auto i = map.insert(p, p, Eigen::Vector2d::Zero(), 0);
-      if (i) field.addPoint(p, static_cast<std::int32_t>(*i), [this](std::int32_t j) {
-        return map.point(static_cast<std::uint32_t>(j)).position;
-      });
+      if (i)
+        field.addPoint(p, static_cast<std::int32_t>(*i), [this](std::int32_t j) {
+          return map.point(static_cast<std::uint32_t>(j)).position;
+        });
     }
   }
 };
@@ -81,9 +82,11 @@ std::vector<Eigen::Vector2d> scanAt(const Pose2& pose) {
   std::vector<Eigen::Vector2d> scan;
   const auto walls = officeWalls();
   for (std::size_t i = 0; i < walls.size(); i += 5)
-    if ((walls[i] - pose.translation()).norm() < 8.0) scan.push_back(pose.inverse().transform(walls[i]));
+    if ((walls[i] - pose.translation()).norm() < 8.0)
+      scan.push_back(pose.inverse().transform(walls[i]));
   std::vector<Eigen::Vector2d> out;
-  for (std::size_t i = 0; i < scan.size(); i += std::max<std::size_t>(1, scan.size() / 180)) out.push_back(scan[i]);
+  for (std::size_t i = 0; i < scan.size(); i += std::max<std::size_t>(1, scan.size() / 180))
+    out.push_back(scan[i]);
   return out;
 }
 
@@ -122,7 +125,8 @@ void BM_IcpPointToPoint(benchmark::State& state) {
   init.translation() = Eigen::Vector2d(10.55, 10.65);
   sparse_nav::core::IcpConfig config;
   config.metric = sparse_nav::core::IcpConfig::Metric::kPointToPoint;
-  for (auto _ : state) benchmark::DoNotOptimize(sparse_nav::core::alignIcp<2>(scan, FieldTarget{f}, init, config));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sparse_nav::core::alignIcp<2>(scan, FieldTarget{f}, init, config));
 }
 BENCHMARK(BM_IcpPointToPoint);
 

@@ -32,7 +32,8 @@ Pass run(const std::string& log, Mapper& mapper) {
   auto reader = sparse_nav::io::openLog(log);
   sparse_nav::io::LogRecord r;
   while (reader->next(r)) {
-    const std::optional<Pose2> odom = r.has_odometry ? std::optional<Pose2>(r.odometry) : std::nullopt;
+    const std::optional<Pose2> odom =
+        r.has_odometry ? std::optional<Pose2>(r.odometry) : std::nullopt;
     const auto t0 = std::chrono::steady_clock::now();
     mapper.processScan(r.scan, odom);
     pass.ms.push_back(
@@ -72,11 +73,12 @@ int main(int argc, char** argv) {
     mapper.setPose(mapper.trajectory().front());
     const Pass second = run(argv[1], mapper);
     const std::size_t size_after_second = mapper.map().size();
-    std::printf("\nRe-mapping the same log in its own map: %zu -> %zu points (+%.2f %%), "
-                "second-pass median %.3f ms, %zu rejected in total\n",
-                size_after_first, size_after_second,
-                100.0 * (static_cast<double>(size_after_second) - size_after_first) / size_after_first,
-                median(second.ms), mapper.counters().rejected);
+    std::printf(
+        "\nRe-mapping the same log in its own map: %zu -> %zu points (+%.2f %%), "
+        "second-pass median %.3f ms, %zu rejected in total\n",
+        size_after_first, size_after_second,
+        100.0 * (static_cast<double>(size_after_second) - size_after_first) / size_after_first,
+        median(second.ms), mapper.counters().rejected);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "slam_scaling: %s\n", e.what());
     return 2;

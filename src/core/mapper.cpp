@@ -7,17 +7,6 @@
 namespace sparse_nav::core {
 namespace {
 
-Eigen::Isometry2d toIso(const Pose2& p) {
-  Eigen::Isometry2d t = Eigen::Isometry2d::Identity();
-  t.linear() = p.rotation();
-  t.translation() = p.translation();
-  return t;
-}
-
-Pose2 fromIso(const Eigen::Isometry2d& t) {
-  return {t.translation().x(), t.translation().y(), std::atan2(t.linear()(1, 0), t.linear()(0, 0))};
-}
-
 /// ICP target: the field's nearest-point lookup, then the exact point and normal from the map.
 struct FieldTarget {
   const NearestPointField& field;
@@ -163,8 +152,8 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
     icp_pts = config_.icp_subsample > 0.0
                   ? pick(sp.points, voxelSubsample(sp.points, config_.icp_subsample))
                   : sp.points;
-    up.icp = alignIcp<2>(icp_pts, FieldTarget{field_, map_}, toIso(start), config_.icp);
-    const Pose2 result = fromIso(up.icp.transform);
+    up.icp = alignIcp<2>(icp_pts, FieldTarget{field_, map_}, start.toIsometry(), config_.icp);
+    const Pose2 result = Pose2::fromIsometry(up.icp.transform);
     // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
     // taken as it is, so that the comparison shows what the robust front end adds.
     const bool plain = config_.init == MapperConfig::Init::kNone;

@@ -11,17 +11,6 @@
 namespace sparse_nav::core {
 namespace {
 
-Eigen::Isometry2d toIso(const Pose2& p) {
-  Eigen::Isometry2d t = Eigen::Isometry2d::Identity();
-  t.linear() = p.rotation();
-  t.translation() = p.translation();
-  return t;
-}
-
-Pose2 fromIso(const Eigen::Isometry2d& t) {
-  return {t.translation().x(), t.translation().y(), std::atan2(t.linear()(1, 0), t.linear()(0, 0))};
-}
-
 /// ICP target over the map points of old (keyframe < split) or of recent keyframes only.
 struct AgeFilteredTarget {
   const SparsePointMap2& map;
@@ -109,19 +98,19 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   // Sequential edge from the recent points only, so that the snap onto the old map (the loop)
   // is not hidden inside the sequential measurement.
   if (matched - matched_old >= config_.loop_min_old_points) {
-    const IcpResult<2> recent =
-        alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, false}, toIso(up.pose), config_.icp);
+    const IcpResult<2> recent = alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, false},
+                                            up.pose.toIsometry(), config_.icp);
     if (recent.inliers >= config_.loop_min_old_points &&
         recent.rms_residual <= config_.max_rms_residual) {
-      seq.measurement = Pose2::between(prev, fromIso(recent.transform));
+      seq.measurement = Pose2::between(prev, Pose2::fromIsometry(recent.transform));
       seq.information += registrationInformation(recent, static_cast<int>(icp_points.size()));
     }
   }
   graph_.addEdge(seq);
 
   // Loop edge from the old points only, to the old keyframe matched most.
-  const IcpResult<2> old =
-      alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, true}, toIso(up.pose), config_.icp);
+  const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, true},
+                                       up.pose.toIsometry(), config_.icp);
   if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
       old.inlier_ratio < config_.loop_min_inlier_ratio * matched_old / std::max(1, matched))
     return;
@@ -131,7 +120,7 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   PoseGraphEdge loop;
   loop.from = static_cast<int>(best->first);
   loop.to = node;
-  loop.measurement = Pose2::between(graph_.nodes()[loop.from], fromIso(old.transform));
+  loop.measurement = Pose2::between(graph_.nodes()[loop.from], Pose2::fromIsometry(old.transform));
   loop.information = registrationInformation(old, static_cast<int>(icp_points.size()));
   loop.huber_delta = config_.loop_huber;
   graph_.addEdge(loop);

@@ -58,8 +58,14 @@ void estimateScanNormals(const std::vector<Eigen::Vector2d>& points,
                          std::vector<Eigen::Vector2d>& normals) {
   const int n = static_cast<int>(points.size());
   normals.assign(points.size(), Eigen::Vector2d::Zero());
-  const double r2 = radius * radius;
   for (int i = 0; i < n; ++i) {
+    // Far returns are sparse (1 deg beams are 0.5 m apart at 30 m): widen the neighbourhood to a
+    // few beam spacings there, or far walls would get no normal at all.
+    double spacing = 1e9;
+    if (i > 0) spacing = std::min(spacing, (points[i] - points[i - 1]).norm());
+    if (i + 1 < n) spacing = std::min(spacing, (points[i] - points[i + 1]).norm());
+    const double r = std::max(radius, std::min(3.0 * spacing, 4.0 * radius));
+    const double r2 = r * r;
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
     int count = 0;

@@ -19,10 +19,18 @@ TEST(PoseGraph, ClosesANoisyLoop) {
     const double t = step * 0.5;
     Pose2 p;
     switch (side) {
-      case 0: p = {t, 0, 0}; break;
-      case 1: p = {5, t, M_PI / 2}; break;
-      case 2: p = {5 - t, 5, M_PI}; break;
-      default: p = {0, 5 - t, -M_PI / 2}; break;
+      case 0:
+        p = {t, 0, 0};
+        break;
+      case 1:
+        p = {5, t, M_PI / 2};
+        break;
+      case 2:
+        p = {5 - t, 5, M_PI};
+        break;
+      default:
+        p = {0, 5 - t, -M_PI / 2};
+        break;
     }
     truth.push_back(p);
   }

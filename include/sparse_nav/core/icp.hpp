@@ -247,9 +247,8 @@ IcpResult<D> alignIcp(const std::vector<Eigen::Matrix<double, D, 1>>& source, co
         if (config.prior_sigma_yaw > 0.0) {
           const double wr = config.residual_sigma * config.residual_sigma /
                             (config.prior_sigma_yaw * config.prior_sigma_yaw);
-          const double dyaw = std::atan2(
-              (t.linear() * initial.linear().transpose())(1, 0),
-              (t.linear() * initial.linear().transpose())(0, 0));
+          const double dyaw = std::atan2((t.linear() * initial.linear().transpose())(1, 0),
+                                         (t.linear() * initial.linear().transpose())(0, 0));
           h(2, 2) += wr;
           g[2] += wr * dyaw;
         }

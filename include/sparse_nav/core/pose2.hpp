@@ -2,6 +2,7 @@
 // SE(2) pose in REP-103 units (metres, radians, yaw counter-clockwise about +z).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace sparse_nav::core {
@@ -44,6 +45,16 @@ struct Pose2 {
   }
   /// Relative pose from a to b: a.inverse() * b.
   static Pose2 between(const Pose2& a, const Pose2& b) { return a.inverse() * b; }
+  Eigen::Isometry2d toIsometry() const {
+    Eigen::Isometry2d t = Eigen::Isometry2d::Identity();
+    t.linear() = rotation();
+    t.translation() = translation();
+    return t;
+  }
+  static Pose2 fromIsometry(const Eigen::Isometry2d& t) {
+    return {t.translation().x(), t.translation().y(),
+            std::atan2(t.linear()(1, 0), t.linear()(0, 0))};
+  }
   bool isFinite() const { return std::isfinite(x) && std::isfinite(y) && std::isfinite(yaw); }
 };
 

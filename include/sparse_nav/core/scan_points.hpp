@@ -31,7 +31,8 @@ struct ScanPoints {
 ScanPoints scanToPoints(const LaserScan& scan, const ScanPointsConfig& config);
 
 /// Fills `normals` for `points` (ordered along the scan): PCA over the neighbours within
-/// `radius` among the `window` previous and next points. Zero when fewer than 3 neighbours or
+/// `radius` (widened to three beam spacings, at most 4 x radius, where returns are sparse) among
+/// the `window` previous and next points. Zero when fewer than 3 neighbours or
 /// the neighbourhood is not line-like.
 void estimateScanNormals(const std::vector<Eigen::Vector2d>& points,
                          const Eigen::Vector2d& sensor_origin, double radius, int window,

@@ -2,13 +2,13 @@
 // Line-by-line access to text logs (plain or gzip) and field splitting with file:line errors.
 // Shared by the log readers; every failure is a core::InputError naming the file and line.
 
-#include "sparse_nav/io/number_format.hpp"
 #include <cstddef>
 #include <map>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
+#include "sparse_nav/io/number_format.hpp"
 
 namespace sparse_nav::io {
 
