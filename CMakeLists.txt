@@ -13,7 +13,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-find_package(catkin REQUIRED)
+# ROS layer (src/ros, src/nodelets): only these targets see ROS headers.
+set(SPARSE_NAV_CATKIN_COMPONENTS
+  roscpp nodelet pluginlib tf2 tf2_ros sensor_msgs nav_msgs geometry_msgs std_msgs std_srvs)
+find_package(catkin REQUIRED COMPONENTS ${SPARSE_NAV_CATKIN_COMPONENTS} rostest)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -22,7 +25,8 @@ find_package(tsl-robin-map REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sparse_nav_core sparse_nav_io
+  LIBRARIES sparse_nav_core sparse_nav_io sparse_nav_ros sparse_nav_nodelets
+  CATKIN_DEPENDS ${SPARSE_NAV_CATKIN_COMPONENTS}
 )
 
 # --- sparse_nav_core: every algorithm; Eigen, CGAL and std only (no ROS, no I/O libraries) ---
@@ -37,6 +41,20 @@ file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 add_library(sparse_nav_io ${IO_SOURCES})
 target_link_libraries(sparse_nav_io PUBLIC sparse_nav_core ZLIB::ZLIB PNG::PNG)
 set_target_properties(sparse_nav_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- sparse_nav_ros: message conversions and parameter loading (the only ROS-aware headers) ---
+file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
+add_library(sparse_nav_ros ${ROS_SOURCES})
+target_include_directories(sparse_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(sparse_nav_ros PUBLIC sparse_nav_core ${catkin_LIBRARIES})
+set_target_properties(sparse_nav_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS})
+
+# --- sparse_nav_nodelets: one file per nodelet, registered in nodelets.xml ---
+file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
+add_library(sparse_nav_nodelets ${NODELET_SOURCES})
+target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros)
+add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS})
 
 # --- tools ---
 file(GLOB OFFLINE_SOURCES CONFIGURE_DEPENDS src/tools/sparse_nav_offline/*.cpp)
@@ -67,6 +85,13 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name} sparse_nav_io gtest_main)
     target_compile_definitions(${name} PRIVATE SPARSE_NAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
+
+  # test/ros: conversions without roscore; the nodelet pipeline as a rostest (one manager).
+  catkin_add_gtest(conversions_test test/ros/conversions_test.cpp)
+  target_link_libraries(conversions_test sparse_nav_ros gtest_main)
+  add_rostest_gtest(slam_pipeline_test test/ros/slam_pipeline.test test/ros/slam_pipeline_test.cpp)
+  target_link_libraries(slam_pipeline_test sparse_nav_ros)
+  add_dependencies(slam_pipeline_test sparse_nav_nodelets)
 
   # The offline tool end to end (exit codes, output files), as a shell script writing JUnit XML.
   catkin_run_tests_target("tools" offline_tool_test "offline_tool_test.xml"

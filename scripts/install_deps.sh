@@ -11,7 +11,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   catkin python3-catkin-pkg python3-empy python3-rospkg python3-rosunit \
   ros-base-dev libroscpp-dev libnodelet-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev \
   libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev \
-  libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libstd-msgs-dev libvisualization-msgs-dev \
+  libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libstd-msgs-dev libstd-srvs-dev libvisualization-msgs-dev \
   libmove-base-msgs-dev libactionlib-dev libactionlib-msgs-dev \
   librosbag-dev librosbag-storage-dev python3-rosbag python3-rosnode python3-rosmsg \
   librostest-dev python3-rostest python3-roslaunch \

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace sparse_nav::core {
 namespace {
@@ -59,10 +60,21 @@ std::string MapperConfig::validate() const {
   if (!(icp_subsample >= 0.0) || !(search_subsample >= 0.0))
     return "icp_subsample and search_subsample must be >= 0";
   if (!(normal_radius > 0.0)) return "normal_radius must be > 0";
-  for (double v : {odom_alpha1, odom_alpha2, odom_alpha3, odom_alpha4, window_sigmas,
-                   window_xy_base, window_yaw_base, window_xy_max, window_yaw_max,
-                   window_xy_no_odometry, window_yaw_no_odometry})
-    if (!(v >= 0.0) || !std::isfinite(v)) return "search window parameters must be >= 0";
+  const std::pair<const char*, double> windows[] = {
+      {"odom_alpha1", odom_alpha1},
+      {"odom_alpha2", odom_alpha2},
+      {"odom_alpha3", odom_alpha3},
+      {"odom_alpha4", odom_alpha4},
+      {"window_sigmas", window_sigmas},
+      {"window_xy_base", window_xy_base},
+      {"window_yaw_base", window_yaw_base},
+      {"window_xy_max", window_xy_max},
+      {"window_yaw_max", window_yaw_max},
+      {"window_xy_no_odometry", window_xy_no_odometry},
+      {"window_yaw_no_odometry", window_yaw_no_odometry}};
+  for (const auto& [name, v] : windows)
+    if (!(v >= 0.0) || !std::isfinite(v))
+      return std::string(name) + " must be a finite value >= 0, got " + std::to_string(v);
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
     return "min_inlier_ratio must be in [0, 1]";
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";

@@ -1,0 +1,83 @@
+# sparse_nav/Slam parameters (private, ~name), with their defaults. Load into the nodelet's
+# namespace: <rosparam file="$(find sparse_nav)/config/slam.yaml" command="load"/>.
+# A bad value refuses to start the nodelet with the parameter's name in the error.
+# The mapper parameters are core::MapperConfig (docs/ARCHITECTURE.md, "Mapper parameters").
+
+# --- frames and timing (nodelet) ---
+map_frame: map              # frame of the map, of pose and trajectory
+odom_frame: odom            # odometry frame; tf odom -> base_frame is the prior
+base_frame: base_link       # robot base; the frame of the incoming `points`
+use_odometry: true          # false: constant-velocity prior, tf map -> base_frame is published
+map_publish_period: 1.0     # s (wall); map_points and map are published only when changed
+map_resolution: 0.05        # m per cell of the published occupancy grid
+tf_timeout: 0.1             # s to wait for odom -> base_frame at the cloud stamp
+transform_tolerance: 0.1    # s the published map -> odom is future-dated by
+time_jump_tolerance: 1.0    # s: a stamp older than the last by more resets the map
+
+# --- mapper (core::MapperConfig) ---
+eps_d: 0.2                  # m, minimum distance between map points (the poster's eps_D)
+init: correlative           # correlative | none (the poster's plain loop: prior, then ICP)
+localization_only: false    # register against the map, never insert
+min_points: 20              # clouds with fewer valid points are not registered
+icp_subsample: 0.08         # m, voxel edge for the ICP source points
+search_subsample: 0.2       # m, voxel edge for the correlative search points
+normal_radius: 0.3          # m, neighbourhood for scan normals
+odom_alpha1: 0.05           # rotation noise per radian of rotation
+odom_alpha2: 0.03           # rotation noise per metre of translation (rad/m)
+odom_alpha3: 0.05           # translation noise per metre of translation
+odom_alpha4: 0.01           # translation noise per radian of rotation (m/rad)
+window_sigmas: 3.0          # search window = base + sigmas * odometry-model sigma
+window_xy_base: 0.1         # m
+window_yaw_base: 0.035      # rad (2 deg)
+window_xy_max: 0.8          # m
+window_yaw_max: 0.6         # rad
+window_xy_no_odometry: 0.3  # m, fixed window without odometry
+window_yaw_no_odometry: 0.25  # rad
+min_inlier_ratio: 0.3       # acceptance: ICP inliers / points
+max_rms_residual: 0.1       # m, acceptance: ICP RMS residual
+max_correction_xy: 0.3      # m, acceptance: ICP result vs search result
+max_correction_yaw: 0.1     # rad
+loop_closure: false         # experimental pose-graph back end (bench/RESULTS.md)
+loop:
+  min_gap: 50               # scans between a scan and the keyframes it may close a loop with
+  min_old_fraction: 0.2     # of the scan's inliers on old keyframes
+  min_old_points: 20
+  min_inlier_ratio: 0.4
+  max_rms: 0.06             # m
+  trigger_xy: 0.03          # m, disagreement that triggers an optimisation
+  trigger_yaw: 0.01         # rad
+  min_scans_between_optimizations: 10
+  huber: 3.0                # Huber kernel on loop edges (Mahalanobis)
+  info_effective_points: 30.0  # registration information scaled to this many points
+  info_sigma_min: 0.02      # m
+  info_floor_xy: 0.02       # m
+  info_floor_yaw: 0.0087    # rad
+field:                      # nearest-point field used by ICP and the search
+  resolution: 0.05          # m
+  radius: 0.6               # m, must be >= icp/max_correspondence_distance
+  score_sigma: 0.12         # m
+free_space:                 # observed-free-space grid
+  resolution: 0.1           # m
+  max_ray_length: 12.0      # m
+scan:
+  min_range: 0.05           # m, nearer points are dropped
+  max_range: 40.0           # m, farther points are dropped
+icp:
+  metric: point_to_line     # point_to_line | point_to_point (the poster's)
+  rejection: cauchy         # cauchy | trimmed
+  max_iterations: 20
+  max_correspondence_distance: 0.5   # m, first iteration's gate
+  min_correspondence_distance: 0.15  # m, the gate shrinks to this
+  trim_ratio: 0.8           # trimmed: fraction of correspondences kept
+  cauchy_scale: 0.05        # m
+  convergence_translation: 0.0001  # m
+  convergence_rotation: 0.0001     # rad
+  prior_sigma_xy: 0.1       # m, pull towards the search result (0 disables)
+  prior_sigma_yaw: 0.05     # rad
+  residual_sigma: 0.03      # m
+search:                     # correlative search (Olson 2009)
+  coarse_yaw_step: 0.026    # rad (1.5 deg)
+  fine_yaw_step: 0.0087     # rad (0.5 deg)
+  coarse_candidates: 3
+  translation_penalty: 0.05
+  rotation_penalty: 0.05

@@ -1,0 +1,58 @@
+#pragma once
+// Conversions between ROS messages and the ROS-free core types (cartographer_ros'
+// msg_conversion): free functions only, each with a round-trip test in
+// test/ros/conversions_test.cpp. This header and params.hpp are the only ROS-aware headers.
+
+#include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Transform.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/time.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2/LinearMath/Transform.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/laser_scan.hpp"
+#include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/core/pose2.hpp"
+
+namespace sparse_nav::ros_conversions {
+
+/// ros::Time <-> seconds as a double (the core's time unit).
+double toSeconds(const ros::Time& t);
+ros::Time toRosTime(double seconds);
+
+/// A LaserScan message as a core scan (laser_in_base = identity: the caller sets the mounting).
+/// The message is taken as it is; check it first with checkLaserScan().
+core::LaserScan fromMsg(const sensor_msgs::LaserScan& msg);
+
+/// Empty when the scan's fields are consistent, else what is wrong: non-finite or zero angle
+/// increment, angle_max not matching angle_min + (n - 1) * angle_increment, bad range limits.
+/// An empty `ranges` is consistent (it simply gives no points).
+std::string checkLaserScan(const sensor_msgs::LaserScan& msg);
+
+/// Planar poses as 3D transforms (z = 0, rotation about +z only). The 3D -> 2D direction drops
+/// z, roll and pitch; yaw is taken from the rotation's x axis projected on the plane.
+geometry_msgs::Transform toTransformMsg(const core::Pose2& p);
+core::Pose2 fromTransformMsg(const geometry_msgs::Transform& t);
+tf2::Transform toTf2(const core::Pose2& p);
+core::Pose2 fromTf2(const tf2::Transform& t);
+geometry_msgs::Pose toPoseMsg(const core::Pose2& p);
+core::Pose2 fromPoseMsg(const geometry_msgs::Pose& p);
+
+/// Planar points as a PointCloud2 with float32 fields x, y, z (z = 0), dense, unorganised
+/// (height 1). The header (frame, stamp) is the caller's.
+void toPointCloud2(const std::vector<Eigen::Vector2d>& points, sensor_msgs::PointCloud2& cloud);
+/// The x, y of every finite point of a cloud with float32 x and y fields (any layout, any other
+/// fields). Returns false, with `error` set, when the cloud has no float32 x/y fields or its
+/// sizes are inconsistent.
+bool fromPointCloud2(const sensor_msgs::PointCloud2& cloud, std::vector<Eigen::Vector2d>& points,
+                     std::string* error = nullptr);
+
+/// A rendered occupancy grid as a message (info.map_load_time, header are the caller's).
+void toOccupancyGridMsg(const core::OccupancyGridData& grid, nav_msgs::OccupancyGrid& msg);
+
+}  // namespace sparse_nav::ros_conversions

@@ -1,0 +1,45 @@
+#pragma once
+// Loads the core config structs from ROS parameters. Only this module knows parameter names;
+// config/slam.yaml lists every one with its default, docs/ARCHITECTURE.md explains them.
+// Errors are values: a message naming the parameter, never an exit() (a nodelet shares its
+// process with others).
+
+#include <ros/node_handle.h>
+
+#include <string>
+
+#include "sparse_nav/core/mapper.hpp"
+
+namespace sparse_nav::ros_params {
+
+/// Reads `name` into `value` when it is set; leaves the default otherwise. Returns an error
+/// naming the parameter when it is set with the wrong type (ints are accepted for doubles).
+std::string get(const ros::NodeHandle& nh, const std::string& name, double& value);
+std::string get(const ros::NodeHandle& nh, const std::string& name, int& value);
+std::string get(const ros::NodeHandle& nh, const std::string& name, bool& value);
+std::string get(const ros::NodeHandle& nh, const std::string& name, std::string& value);
+
+/// Fills `config` (starting from its current values, normally the defaults) from the private
+/// node handle `nh`:
+///   eps_d, init (correlative|none), localization_only, min_points, icp_subsample,
+///   search_subsample, normal_radius, odom_alpha1..4, window_sigmas, window_xy_base,
+///   window_yaw_base, window_xy_max, window_yaw_max, window_xy_no_odometry,
+///   window_yaw_no_odometry, min_inlier_ratio, max_rms_residual, max_correction_xy,
+///   max_correction_yaw, loop_closure, loop/{min_gap, min_old_fraction, min_old_points,
+///   min_inlier_ratio, max_rms, trigger_xy, trigger_yaw, min_scans_between_optimizations, huber,
+///   info_effective_points, info_sigma_min, info_floor_xy, info_floor_yaw},
+///   field/{resolution, radius, score_sigma}, free_space/{resolution, max_ray_length},
+///   scan/{min_range, max_range}, icp/{metric (point_to_line|point_to_point),
+///   rejection (cauchy|trimmed), max_iterations, max_correspondence_distance,
+///   min_correspondence_distance, trim_ratio, cauchy_scale, convergence_translation,
+///   convergence_rotation, prior_sigma_xy, prior_sigma_yaw, residual_sigma},
+///   search/{coarse_yaw_step, fine_yaw_step, coarse_candidates, translation_penalty,
+///   rotation_penalty}.
+/// Then validates. Returns an empty string on success, else a message that starts with the
+/// name of the offending parameter (or parameter group).
+std::string loadMapperConfig(const ros::NodeHandle& nh, core::MapperConfig& config);
+
+/// The effective configuration, one "name: value" per line, for logging once at start.
+std::string describe(const core::MapperConfig& config);
+
+}  // namespace sparse_nav::ros_params
