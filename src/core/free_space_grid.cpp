@@ -82,7 +82,12 @@ void FreeSpaceGrid::toSnapshot(MapSnapshot& s) const {
 }
 
 void FreeSpaceGrid::fromSnapshot(const MapSnapshot& s) {
-  if (!(s.free_resolution > 0.0)) throw std::invalid_argument("free-space resolution must be > 0");
+  if (!(s.free_resolution > 0.0) || !std::isfinite(s.free_resolution))
+    throw std::invalid_argument("free-space resolution must be > 0");
+  if (!std::isfinite(s.free_origin_x) || !std::isfinite(s.free_origin_y) ||
+      std::abs(s.free_origin_x / s.free_resolution) > 1e8 ||
+      std::abs(s.free_origin_y / s.free_resolution) > 1e8)
+    throw std::invalid_argument("free-space origin is not finite or out of range");
   if (static_cast<std::size_t>(s.free_width) * s.free_height != s.free_cells.size())
     throw std::invalid_argument("free-space cell count does not match width * height");
   config_.resolution = s.free_resolution;

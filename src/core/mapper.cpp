@@ -57,8 +57,24 @@ std::string MapperConfig::validate() const {
            ") must be >= icp max_correspondence_distance (" +
            std::to_string(icp.max_correspondence_distance) + ")";
   if (min_points < 3) return "min_points must be >= 3";
-  if (!(icp_subsample >= 0.0) || !(search_subsample >= 0.0))
-    return "icp_subsample and search_subsample must be >= 0";
+  if (!(icp_subsample >= 0.0)) return "icp_subsample must be >= 0 (0: no subsampling)";
+  if (!(search_subsample > 0.0)) return "search_subsample must be > 0";
+  if (loop_min_gap < 1) return "loop_min_gap must be >= 1";
+  if (!(loop_min_old_fraction >= 0.0 && loop_min_old_fraction <= 1.0))
+    return "loop_min_old_fraction must be in [0, 1]";
+  if (loop_min_old_points < 3) return "loop_min_old_points must be >= 3";
+  if (!(loop_min_inlier_ratio >= 0.0 && loop_min_inlier_ratio <= 1.0))
+    return "loop_min_inlier_ratio must be in [0, 1]";
+  if (!(loop_max_rms > 0.0)) return "loop_max_rms must be > 0";
+  if (!(loop_trigger_xy >= 0.0)) return "loop_trigger_xy must be >= 0";
+  if (!(loop_trigger_yaw >= 0.0)) return "loop_trigger_yaw must be >= 0";
+  if (loop_min_scans_between_optimizations < 0)
+    return "loop_min_scans_between_optimizations must be >= 0";
+  if (!(loop_huber >= 0.0)) return "loop_huber must be >= 0";
+  if (!(info_effective_points > 0.0)) return "info_effective_points must be > 0";
+  if (!(info_sigma_min > 0.0)) return "info_sigma_min must be > 0";
+  if (!(info_floor_xy >= 0.0)) return "info_floor_xy must be >= 0";
+  if (!(info_floor_yaw >= 0.0)) return "info_floor_yaw must be >= 0";
   if (!(normal_radius > 0.0)) return "normal_radius must be > 0";
   const std::pair<const char*, double> windows[] = {
       {"odom_alpha1", odom_alpha1},
@@ -200,7 +216,9 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
   pose_ = up.pose;
   trajectory_.push_back(up.pose);
   initialized_ = true;
-  if (odom) last_odometry_ = odom;
+  // A scan without odometry breaks the odometry chain: the next increment must not span it
+  // (its motion was already extrapolated at constant velocity).
+  last_odometry_ = odom;
   return up;
 }
 

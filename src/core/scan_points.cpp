@@ -25,12 +25,17 @@ ScanPoints scanToPoints(const LaserScan& scan, const ScanPointsConfig& config) {
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
     const double r = scan.ranges[i];
     const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    if (!std::isfinite(a)) {
+      // A NaN angle_min/angle_increment makes every beam unusable, whatever its range.
+      ++out.stats.nan_or_inf;
+      continue;
+    }
     if (!std::isfinite(r)) {
       // +inf is how ROS drivers report "no return" (REP-117); NaN is an invalid measurement.
       ++out.stats.nan_or_inf;
-      if (r > 0.0 && std::isfinite(a))
-        out.no_return_ends.push_back(scan.laser_in_base.transform(
-            {config.max_range * std::cos(a), config.max_range * std::sin(a)}));
+      if (r > 0.0)
+        out.no_return_ends.push_back(
+            scan.laser_in_base.transform({hi * std::cos(a), hi * std::sin(a)}));
       continue;
     }
     if (r < lo) {

@@ -23,8 +23,11 @@ struct Segment {
 
 /// An 8 x 6 m room with an inner wall and two boxes: no symmetry the search could confuse.
 std::vector<Segment> room() {
-  std::vector<Segment> s = {{{0, 0}, {8, 0}}, {{8, 0}, {8, 6}}, {{8, 6}, {0, 6}},
-                            {{0, 6}, {0, 0}}, {{5.0, 0}, {5.0, 2.0}}};
+  std::vector<Segment> s = {{{0, 0}, {8, 0}},
+                            {{8, 0}, {8, 6}},
+                            {{8, 6}, {0, 6}},
+                            {{0, 6}, {0, 0}},
+                            {{5.0, 0}, {5.0, 2.0}}};
   auto box = [&s](Vec lo, Vec hi) {
     s.push_back({{lo.x(), lo.y()}, {hi.x(), lo.y()}});
     s.push_back({{hi.x(), lo.y()}, {hi.x(), hi.y()}});
@@ -123,8 +126,10 @@ TEST(CorrelativeMatcher, FindsThePoseFromAFarPriorAndIcpRefinesIt) {
   const auto segs = room();
   const double res = rm.field.config().resolution;
   const Pose2 truths[] = {{3.1, 2.4, 0.3}, {6.0, 1.5, -2.0}, {2.0, 5.0, 1.2}, {4.2, 3.3, 3.0}};
-  const Pose2 offsets[] = {{0.3, -0.4, 20.0 * M_PI / 180}, {-0.4, -0.3, -20.0 * M_PI / 180},
-                           {0.0, 0.5, -20.0 * M_PI / 180}, {-0.5, 0.0, 20.0 * M_PI / 180}};
+  const Pose2 offsets[] = {{0.3, -0.4, 20.0 * M_PI / 180},
+                           {-0.4, -0.3, -20.0 * M_PI / 180},
+                           {0.0, 0.5, -20.0 * M_PI / 180},
+                           {-0.5, 0.0, 20.0 * M_PI / 180}};
   std::uint32_t seed = 1;
   for (const Pose2& truth : truths) {
     for (const Pose2& off : offsets) {
@@ -169,7 +174,8 @@ TEST(CorrelativeMatcher, ThePriorWinsWhenItIsRight) {
   const auto fine = pick(pts, voxelSubsample(pts, 0.2));
   const CorrelativeResult r =
       correlativeSearch(coarse, fine, rm.field, truth, SearchWindow(), CorrelativeConfig());
-  EXPECT_LE(std::hypot(r.pose.x - truth.x, r.pose.y - truth.y), rm.field.config().resolution + 1e-9);
+  EXPECT_LE(std::hypot(r.pose.x - truth.x, r.pose.y - truth.y),
+            rm.field.config().resolution + 1e-9);
   EXPECT_LE(std::abs(normalizeAngle(r.pose.yaw - truth.yaw)), M_PI / 180.0);
 }
 

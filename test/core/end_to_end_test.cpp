@@ -57,11 +57,12 @@ TEST(EndToEnd, IntelLogWithDefaultConfig) {
 
   const AteResult ate = computeAte(mapper.trajectory(), reference);
   const auto& c = mapper.counters();
-  std::printf("intel: %zu scans, ATE rmse %.4f m (mean %.4f, max %.4f), registered %zu, "
-              "rejected %zu, too few points %zu, %zu map points\n",
-              n, ate.rmse_m, ate.mean_m, ate.max_m, c.registered, c.rejected, c.too_few_points,
-              mapper.map().size());
-  EXPECT_LT(ate.rmse_m, 0.25);
+  std::printf(
+      "intel: %zu scans, ATE rmse %.4f m (mean %.4f, max %.4f), registered %zu, "
+      "rejected %zu, too few points %zu, %zu map points\n",
+      n, ate.rmse_m, ate.mean_m, ate.max_m, c.registered, c.rejected, c.too_few_points,
+      mapper.map().size());
+  EXPECT_LT(ate.rmse_m, 0.15);
   EXPECT_LE(static_cast<double>(c.rejected + c.too_few_points), 0.05 * static_cast<double>(n));
   EXPECT_EQ(c.scans, n);
 }

@@ -91,8 +91,7 @@ TEST(FreeSpaceGrid, FanOfRaysMarksTheRaysOnly) {
     // cases (checked in aggregate below), the end cell is not, and behind it nothing is.
     EXPECT_EQ(grid.freeCount(e), 0) << "end cell " << e.transpose();
     for (double t = len + 2 * kRes; t < len + 1.0; t += 0.5 * kRes)
-      EXPECT_EQ(grid.freeCount(o + t * dir), 0) << "behind the end of the ray to "
-                                                << e.transpose();
+      EXPECT_EQ(grid.freeCount(o + t * dir), 0) << "behind the end of the ray to " << e.transpose();
   }
   // Most samples along the rays fall in a marked cell exactly.
   int on = 0, total = 0;
@@ -135,7 +134,8 @@ FreeSpaceGrid sampleGrid() {
   std::vector<Eigen::Vector2d> ends;
   for (int i = 0; i < 90; ++i) {
     const double a = 2.0 * M_PI * i / 90;
-    ends.push_back(Eigen::Vector2d(-3.1, 2.2) + (1.0 + 0.03 * i) * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    ends.push_back(Eigen::Vector2d(-3.1, 2.2) +
+                   (1.0 + 0.03 * i) * Eigen::Vector2d(std::cos(a), std::sin(a)));
   }
   grid.addScan({-3.1, 2.2}, ends);
   grid.addScan({4.0, -5.0}, {Eigen::Vector2d(6.0, -7.5), Eigen::Vector2d(2.0, -5.0)});

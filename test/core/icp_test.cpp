@@ -25,8 +25,8 @@ struct Segment {
 /// A 6 x 4 m room with two oblique walls and a rotated box: structured in every direction.
 std::vector<Segment> structuredScene() {
   std::vector<Segment> s = {
-      {{0, 0}, {6, 0}},         {{6, 0}, {6, 4}},       {{6, 4}, {0, 4}}, {{0, 4}, {0, 0}},
-      {{1.0, 1.0}, {2.5, 2.2}}, {{4.0, 0.8}, {4.8, 2.5}},
+      {{0, 0}, {6, 0}}, {{6, 0}, {6, 4}},         {{6, 4}, {0, 4}},
+      {{0, 4}, {0, 0}}, {{1.0, 1.0}, {2.5, 2.2}}, {{4.0, 0.8}, {4.8, 2.5}},
   };
   const Vec c(3.0, 3.0);
   const Eigen::Rotation2Dd r(0.35);
@@ -146,12 +146,11 @@ TEST(Icp, RecoversKnownTransformsWithNoiseOutliersAndPartialOverlap) {
       int inliers = 0;
       const auto source = makeSource(scene, truth, o, &inliers);
       const IcpResult<2> r = alignIcp<2>(source, target, Iso::Identity(), cfg);
-      const std::string what = std::string(c.metric == IcpConfig::Metric::kPointToLine
-                                               ? "point-to-line"
-                                               : "point-to-point") +
-                               (c.rejection == IcpConfig::Rejection::kCauchy ? " cauchy" : " trimmed") +
-                               " truth " + std::to_string(tr[0]) + "," + std::to_string(tr[1]) +
-                               "," + std::to_string(tr[2]);
+      const std::string what =
+          std::string(c.metric == IcpConfig::Metric::kPointToLine ? "point-to-line"
+                                                                  : "point-to-point") +
+          (c.rejection == IcpConfig::Rejection::kCauchy ? " cauchy" : " trimmed") + " truth " +
+          std::to_string(tr[0]) + "," + std::to_string(tr[1]) + "," + std::to_string(tr[2]);
       const Vec dt = r.transform.translation() - truth.translation();
       const double dyaw = std::abs(normalizeAngle(yawOf(r.transform) - yawOf(truth)));
       if (std::getenv("ICP_TEST_VERBOSE"))
@@ -200,7 +199,8 @@ TEST(Icp, IterationCapIsRespected) {
   const MapTarget target(sample(scene, 0.04, 0.0));
   SourceOptions o;
   const auto source = makeSource(scene, iso(0.2, 0.1, 0.08), o);
-  for (const IcpConfig::Metric m : {IcpConfig::Metric::kPointToLine, IcpConfig::Metric::kPointToPoint}) {
+  for (const IcpConfig::Metric m :
+       {IcpConfig::Metric::kPointToLine, IcpConfig::Metric::kPointToPoint}) {
     for (const int cap : {1, 2, 3, 7}) {
       IcpConfig cfg;
       cfg.metric = m;
@@ -272,7 +272,9 @@ TEST(Icp, ConfigValidateRejectsBadValues) {
       {"max_iterations", [](IcpConfig& c) { c.max_iterations = 1001; }},
       {"max_correspondence_distance", [](IcpConfig& c) { c.max_correspondence_distance = 0.0; }},
       {"max_correspondence_distance",
-       [](IcpConfig& c) { c.max_correspondence_distance = std::numeric_limits<double>::quiet_NaN(); }},
+       [](IcpConfig& c) {
+         c.max_correspondence_distance = std::numeric_limits<double>::quiet_NaN();
+       }},
       {"min_correspondence_distance", [](IcpConfig& c) { c.min_correspondence_distance = 0.0; }},
       {"min_correspondence_distance", [](IcpConfig& c) { c.min_correspondence_distance = 0.6; }},
       {"trim_ratio", [](IcpConfig& c) { c.trim_ratio = 0.0; }},

@@ -124,7 +124,7 @@ struct DriveResult {
 };
 
 DriveResult drive(Mapper& mapper, const std::vector<Pose2>& truth, const std::vector<Pose2>& odom,
-          Scanner& scanner, double t0 = 0.0) {
+                  Scanner& scanner, double t0 = 0.0) {
   DriveResult run;
   for (std::size_t i = 0; i < truth.size(); ++i) {
     run.updates.push_back(mapper.processScan(scanner.scan(truth[i], t0 + 0.1 * i), odom[i]));
@@ -236,7 +236,8 @@ TEST(Mapper, TooFewPointsKeepsThePrior) {
   LaserScan s = scanner.scan(truth[i], 0.1 * i);
   int kept = 0;
   for (std::size_t b = 0; b < s.ranges.size(); ++b)
-    if (b % 7 != 0 || kept++ >= cfg.min_points) s.ranges[b] = std::numeric_limits<float>::quiet_NaN();
+    if (b % 7 != 0 || kept++ >= cfg.min_points)
+      s.ranges[b] = std::numeric_limits<float>::quiet_NaN();
   const ScanUpdate up = mapper.processScan(s, odom[i]);
   EXPECT_EQ(up.valid_points, cfg.min_points);
   EXPECT_NE(up.status, ScanUpdate::Status::kTooFewPoints);

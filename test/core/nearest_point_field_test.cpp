@@ -110,10 +110,9 @@ TEST(NearestPointField, ScoresDecreaseWithDistance) {
       EXPECT_EQ(score, 0) << d;
     }
   }
-  EXPECT_GT(by_distance.front().second, s.atGlobal(GrowingGrid<std::uint8_t>::globalCell(
-                                                        p.x() + 0.2, 1.0 / s.resolution()),
-                                                    GrowingGrid<std::uint8_t>::globalCell(
-                                                        p.y(), 1.0 / s.resolution())));
+  EXPECT_GT(by_distance.front().second,
+            s.atGlobal(GrowingGrid<std::uint8_t>::globalCell(p.x() + 0.2, 1.0 / s.resolution()),
+                       GrowingGrid<std::uint8_t>::globalCell(p.y(), 1.0 / s.resolution())));
 
   // Many points: the score follows the distance to the nearest point (ties aside).
   const Filled f = fill(8, 200, 2.0);
@@ -137,8 +136,7 @@ TEST(NearestPointField, CoarseScoreBoundsEveryFineScoreItCovers) {
     const Filled f = fill(seed, 150, 2.5);
     const auto& fine = f.field.scores();
     const auto& coarse = f.field.coarseScores();
-    ASSERT_DOUBLE_EQ(coarse.resolution(),
-                     NearestPointField::kCoarseFactor * fine.resolution());
+    ASSERT_DOUBLE_EQ(coarse.resolution(), NearestPointField::kCoarseFactor * fine.resolution());
     const int k = NearestPointField::kCoarseFactor;
     int nonzero = 0, tight = 0;
     for (int ly = 0; ly < fine.height(); ++ly) {

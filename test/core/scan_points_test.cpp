@@ -30,19 +30,19 @@ TEST(ScanPoints, InvalidReadingsAreDroppedAndCounted) {
   const float inf = std::numeric_limits<float>::infinity();
   // config: min_range 0.05, max_range 40; scan: range_min 0.1, range_max 10.
   const std::vector<float> ranges = {
-      1.0f,    // valid
-      nan,     // nan_or_inf
-      inf,     // nan_or_inf (no return: free-space end)
-      -inf,    // nan_or_inf
-      -1.0f,   // below_min (negative)
-      0.0f,    // below_min
-      0.03f,   // below config min_range
-      0.08f,   // above config min_range, below the scan's range_min
-      0.1f,    // exactly range_min: valid
-      10.0f,   // == range_max: max_range (no return)
-      12.0f,   // > range_max: max_range
-      9.99f,   // valid
-      2.5f,    // valid
+      1.0f,   // valid
+      nan,    // nan_or_inf
+      inf,    // nan_or_inf (no return: free-space end)
+      -inf,   // nan_or_inf
+      -1.0f,  // below_min (negative)
+      0.0f,   // below_min
+      0.03f,  // below config min_range
+      0.08f,  // above config min_range, below the scan's range_min
+      0.1f,   // exactly range_min: valid
+      10.0f,  // == range_max: max_range (no return)
+      12.0f,  // > range_max: max_range
+      9.99f,  // valid
+      2.5f,   // valid
   };
   const LaserScan scan = makeScan(ranges, -0.6, 0.1);
   ScanPointsConfig cfg;

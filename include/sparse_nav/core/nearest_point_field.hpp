@@ -73,6 +73,8 @@ class NearestPointField {
 template <typename PositionOf>
 void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
                                  PositionOf&& position_of) {
+  if (!p.allFinite() || std::abs(p.x()) * inv_res_ > 1e8 || std::abs(p.y()) * inv_res_ > 1e8)
+    return;
   const int gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
   const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;

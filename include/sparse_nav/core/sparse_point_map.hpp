@@ -71,7 +71,7 @@ class SparsePointMap {
   /// Adds p if no map point is closer than eps_D. Returns the new index or nullopt.
   std::optional<std::uint32_t> insert(const Vector& p, const Vector& local, const Vector& normal,
                                       std::uint32_t keyframe) {
-    if (hasPointWithin(p, config_.eps_d)) return std::nullopt;
+    if (!p.allFinite() || hasPointWithin(p, config_.eps_d)) return std::nullopt;
     return insertUnchecked(p, local, normal, keyframe);
   }
 
@@ -154,6 +154,11 @@ class SparsePointMap {
   /// around q; stops early when f returns false.
   template <typename F>
   void forEachInCells(const Vector& q, double radius, F&& f) const {
+    // Non-finite or absurdly far queries have no neighbours (and must not overflow the keys).
+    constexpr double kLimit = 1e9;
+    if (!q.allFinite() || !(radius >= 0.0) || radius > kLimit) return;
+    for (int d = 0; d < D; ++d)
+      if (std::abs(q[d]) * inv_cell_ > kLimit || radius * inv_cell_ > kLimit) return;
     CellKey lo, hi;
     for (int d = 0; d < D; ++d) {
       lo[d] = static_cast<std::int32_t>(std::floor((q[d] - radius) * inv_cell_));
