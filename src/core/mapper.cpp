@@ -5,24 +5,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sparse_nav/core/icp_targets.hpp"
+
 namespace sparse_nav::core {
 namespace {
-
-/// ICP target: the field's nearest-point lookup, then the exact point and normal from the map.
-struct FieldTarget {
-  const NearestPointField& field;
-  const SparsePointMap2& map;
-  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
-               Eigen::Vector2d& normal) const {
-    const std::int32_t i = field.nearestIndex(q);
-    if (i < 0) return false;
-    const auto& p = map.point(static_cast<std::uint32_t>(i));
-    if ((p.position - q).squaredNorm() > max_distance * max_distance) return false;
-    point = p.position;
-    normal = p.normal;
-    return true;
-  }
-};
 
 std::vector<Eigen::Vector2d> pick(const std::vector<Eigen::Vector2d>& pts,
                                   const std::vector<int>& idx) {
@@ -180,7 +166,7 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
     icp_pts = config_.icp_subsample > 0.0
                   ? pick(sp.points, voxelSubsample(sp.points, config_.icp_subsample))
                   : sp.points;
-    up.icp = alignIcp<2>(icp_pts, FieldTarget{field_, map_}, start.toIsometry(), config_.icp);
+    up.icp = alignIcp<2>(icp_pts, FieldIcpTarget{field_, map_}, start.toIsometry(), config_.icp);
     const Pose2 result = Pose2::fromIsometry(up.icp.transform);
     // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
     // taken as it is, so that the comparison shows what the robust front end adds.

@@ -6,29 +6,10 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "sparse_nav/core/icp_targets.hpp"
 #include "sparse_nav/core/mapper.hpp"
 
 namespace sparse_nav::core {
-namespace {
-
-/// ICP target over the map points of old (keyframe < split) or of recent keyframes only.
-struct AgeFilteredTarget {
-  const SparsePointMap2& map;
-  std::uint32_t split;
-  bool old;
-  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
-               Eigen::Vector2d& normal) const {
-    const auto nb = map.nearestIf(q, max_distance, [this](std::uint32_t i) {
-      return (map.point(i).keyframe < split) == old;
-    });
-    if (!nb) return false;
-    point = map.point(nb->index).position;
-    normal = map.point(nb->index).normal;
-    return true;
-  }
-};
-
-}  // namespace
 
 Eigen::Matrix3d Mapper::odometryInformation(const SearchWindow& w) const {
   const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
@@ -98,7 +79,7 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   // Sequential edge from the recent points only, so that the snap onto the old map (the loop)
   // is not hidden inside the sequential measurement.
   if (matched - matched_old >= config_.loop_min_old_points) {
-    const IcpResult<2> recent = alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, false},
+    const IcpResult<2> recent = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, false},
                                             up.pose.toIsometry(), config_.icp);
     if (recent.inliers >= config_.loop_min_old_points &&
         recent.rms_residual <= config_.max_rms_residual) {
@@ -109,7 +90,7 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   graph_.addEdge(seq);
 
   // Loop edge from the old points only, to the old keyframe matched most.
-  const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredTarget{map_, split, true},
+  const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true},
                                        up.pose.toIsometry(), config_.icp);
   if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
       old.inlier_ratio < config_.loop_min_inlier_ratio * matched_old / std::max(1, matched))

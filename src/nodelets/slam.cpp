@@ -112,14 +112,6 @@ class SlamNodelet : public nodelet::Nodelet {
   double time_jump_tolerance_ = 1.0;
   core::MapperConfig config_;
 
-  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
-  ros::Subscriber points_sub_;
-  ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
-  ros::ServiceServer reset_srv_;
-  ros::WallTimer map_timer_;
-
   // mutex_ guards everything below: the mapper, the per-scan stamps of its trajectory, the
   // map version counters and the last stamp seen (time-jump detection).
   std::mutex mutex_;
@@ -131,6 +123,16 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_;
   // Counters of skipped clouds (under mutex_ as well, they are reported by the timer).
   std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0;
+
+  // The ROS handles come last so they are destroyed first: no callback can then run against a
+  // destroyed mutex_ or mapper_ while the nodelet unloads.
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  ros::Subscriber points_sub_;
+  ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
+  ros::ServiceServer reset_srv_;
+  ros::WallTimer map_timer_;
 };
 
 std::string SlamNodelet::loadParameters() {

@@ -8,18 +8,20 @@
 #include <vector>
 
 #include "sparse_nav/core/icp.hpp"
+#include "sparse_nav/core/icp_targets.hpp"
 #include "sparse_nav/core/nearest_point_field.hpp"
 #include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/core/sparse_point_map.hpp"
+
+#include "synthetic_world.hpp"
 
 namespace sparse_nav::core {
 namespace {
 
 using Vec = Eigen::Vector2d;
 
-struct Segment {
-  Vec a, b;
-};
+using testing::castRay;
+using testing::Segment;
 
 /// An 8 x 6 m room with an inner wall and two boxes: no symmetry the search could confuse.
 std::vector<Segment> room() {
@@ -28,30 +30,10 @@ std::vector<Segment> room() {
                             {{8, 6}, {0, 6}},
                             {{0, 6}, {0, 0}},
                             {{5.0, 0}, {5.0, 2.0}}};
-  auto box = [&s](Vec lo, Vec hi) {
-    s.push_back({{lo.x(), lo.y()}, {hi.x(), lo.y()}});
-    s.push_back({{hi.x(), lo.y()}, {hi.x(), hi.y()}});
-    s.push_back({{hi.x(), hi.y()}, {lo.x(), hi.y()}});
-    s.push_back({{lo.x(), hi.y()}, {lo.x(), lo.y()}});
-  };
+  auto box = [&s](Vec lo, Vec hi) { testing::addBox(s, lo, hi); };
   box({1.5, 3.8}, {2.3, 4.4});
   box({6.2, 4.0}, {6.8, 5.2});
   return s;
-}
-
-/// Range along the ray, infinity when it hits nothing.
-double castRay(const std::vector<Segment>& segs, const Vec& o, const Vec& dir) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& s : segs) {
-    const Vec e = s.b - s.a;
-    const double den = dir.x() * e.y() - dir.y() * e.x();
-    if (std::abs(den) < 1e-12) continue;
-    const Vec w = s.a - o;
-    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
-    const double u = (w.x() * dir.y() - w.y() * dir.x()) / den;
-    if (t > 1e-9 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
-  }
-  return best;
 }
 
 /// A 360-beam scan of the room from `pose`, as base-frame points (range noise `sigma`).
@@ -99,21 +81,6 @@ struct RoomMap {
   }
 };
 
-/// The mapper's ICP target: the field's lookup, then the exact point and normal from the map.
-struct FieldTarget {
-  const NearestPointField& field;
-  const SparsePointMap2& map;
-  bool nearest(const Vec& q, double max_distance, Vec& point, Vec& normal) const {
-    const std::int32_t i = field.nearestIndex(q);
-    if (i < 0) return false;
-    const auto& p = map.point(static_cast<std::uint32_t>(i));
-    if ((p.position - q).squaredNorm() > max_distance * max_distance) return false;
-    point = p.position;
-    normal = p.normal;
-    return true;
-  }
-};
-
 Eigen::Isometry2d toIso(const Pose2& p) {
   Eigen::Isometry2d t = Eigen::Isometry2d::Identity();
   t.linear() = p.rotation();
@@ -155,7 +122,7 @@ TEST(CorrelativeMatcher, FindsThePoseFromAFarPriorAndIcpRefinesIt) {
       EXPECT_GT(r.candidates, 1000) << what;
 
       const IcpResult<2> icp =
-          alignIcp<2>(pick(pts, voxelSubsample(pts, 0.08)), FieldTarget{rm.field, rm.map},
+          alignIcp<2>(pick(pts, voxelSubsample(pts, 0.08)), FieldIcpTarget{rm.field, rm.map},
                       toIso(r.pose), IcpConfig());
       const Eigen::Vector2d t = icp.transform.translation();
       const double yaw = std::atan2(icp.transform.linear()(1, 0), icp.transform.linear()(0, 0));

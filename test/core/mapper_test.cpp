@@ -13,43 +13,25 @@
 #include <string>
 #include <vector>
 
+#include "synthetic_world.hpp"
+
 namespace sparse_nav::core {
 namespace {
 
 using Vec = Eigen::Vector2d;
 
-struct Segment {
-  Vec a, b;
-};
+using testing::castRay;
+using testing::Segment;
 
 /// An 8 x 6 m room with three interior boxes.
 std::vector<Segment> world() {
   std::vector<Segment> s;
-  auto box = [&s](Vec lo, Vec hi) {
-    s.push_back({{lo.x(), lo.y()}, {hi.x(), lo.y()}});
-    s.push_back({{hi.x(), lo.y()}, {hi.x(), hi.y()}});
-    s.push_back({{hi.x(), hi.y()}, {lo.x(), hi.y()}});
-    s.push_back({{lo.x(), hi.y()}, {lo.x(), lo.y()}});
-  };
+  auto box = [&s](Vec lo, Vec hi) { testing::addBox(s, lo, hi); };
   box({0.0, 0.0}, {8.0, 6.0});
   box({2.0, 1.5}, {2.6, 2.1});
   box({5.5, 3.5}, {6.3, 4.0});
   box({3.5, 4.3}, {4.0, 4.9});
   return s;
-}
-
-double castRay(const std::vector<Segment>& segs, const Vec& o, const Vec& dir) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& s : segs) {
-    const Vec e = s.b - s.a;
-    const double den = dir.x() * e.y() - dir.y() * e.x();
-    if (std::abs(den) < 1e-12) continue;
-    const Vec w = s.a - o;
-    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
-    const double u = (w.x() * dir.y() - w.y() * dir.x()) / den;
-    if (t > 1e-9 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
-  }
-  return best;
 }
 
 /// A simulated 180-beam, 180 deg scanner mounted 10 cm ahead of the base.

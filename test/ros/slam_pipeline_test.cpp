@@ -24,6 +24,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include "sparse_nav/ros/conversions.hpp"
 
@@ -122,6 +123,7 @@ class Pipeline : public ::testing::Test {
   void onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++points_received_;
+    points_stamps_.insert(msg->header.stamp);
     last_points_frame_ = msg->header.frame_id;
     cv_.notify_all();
   }
@@ -153,6 +155,7 @@ class Pipeline : public ::testing::Test {
   std::mutex mutex_;  // guards everything below (written by the subscriber callbacks)
   std::condition_variable cv_;
   std::size_t points_received_ = 0;
+  std::set<ros::Time> points_stamps_;
   std::string last_points_frame_;
   std::map<ros::Time, core::Pose2> poses_, truth_;
   nav_msgs::OccupancyGrid::ConstPtr map_;
@@ -178,7 +181,7 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   }
 
   constexpr int kSteps = 60;
-  std::size_t points_before_bad = 0;
+  ros::Time bad_stamp;
   for (int k = 1; k <= kSteps; ++k) {
     if (k == 20) {
       // All-NaN: the bridge publishes an empty cloud, SLAM keeps the odometry prior.
@@ -189,17 +192,16 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
     }
     if (k == 30) {
       // Mismatched ranges / angles: dropped by the bridge (no cloud, no pose).
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        points_before_bad = points_received_;
-      }
-      sendScan(k, [](sensor_msgs::LaserScan& s) { s.ranges.resize(100); });
+      bad_stamp = sendScan(k, [](sensor_msgs::LaserScan& s) { s.ranges.resize(100); });
     }
     const ros::Time stamp = sendScan(k);
     ASSERT_TRUE(waitFor([&] { return posed(stamp); }, 5.0)) << "no pose for scan " << k;
     if (k == 30) {
+      // Clouds on one topic arrive in order: once the next scan's cloud is here, the bad scan's
+      // cloud would have been too.
+      ASSERT_TRUE(waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
       std::lock_guard<std::mutex> lock(mutex_);
-      EXPECT_EQ(points_received_, points_before_bad + 1) << "the mismatched scan was not dropped";
+      EXPECT_EQ(points_stamps_.count(bad_stamp), 0u) << "the mismatched scan was not dropped";
     }
   }
 

@@ -1,0 +1,47 @@
+#pragma once
+// ICP targets over the 2D sparse map (see alignIcp's Target requirements in icp.hpp).
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "sparse_nav/core/nearest_point_field.hpp"
+#include "sparse_nav/core/sparse_point_map.hpp"
+
+namespace sparse_nav::core {
+
+/// The fast path: the field's nearest-point lookup (one array read), then the exact point and
+/// normal from the map; farther than max_distance counts as no correspondence.
+struct FieldIcpTarget {
+  const NearestPointField& field;
+  const SparsePointMap2& map;
+  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
+               Eigen::Vector2d& normal) const {
+    const std::int32_t i = field.nearestIndex(q);
+    if (i < 0) return false;
+    const auto& p = map.point(static_cast<std::uint32_t>(i));
+    if ((p.position - q).squaredNorm() > max_distance * max_distance) return false;
+    point = p.position;
+    normal = p.normal;
+    return true;
+  }
+};
+
+/// Only the map points of old keyframes (keyframe < split, `old` true) or of recent ones
+/// (`old` false), through the exact hash-grid query: used to tell a loop from the recent drift.
+struct AgeFilteredIcpTarget {
+  const SparsePointMap2& map;
+  std::uint32_t split;
+  bool old;
+  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
+               Eigen::Vector2d& normal) const {
+    const auto nb = map.nearestIf(q, max_distance, [this](std::uint32_t i) {
+      return (map.point(i).keyframe < split) == old;
+    });
+    if (!nb) return false;
+    point = map.point(nb->index).position;
+    normal = map.point(nb->index).normal;
+    return true;
+  }
+};
+
+}  // namespace sparse_nav::core
