@@ -32,8 +32,15 @@ rm -rf "$build/test_results"
 cmake --build "$build" --target run_tests -j1 > "$build/run_tests.log" 2>&1 || true
 grep -E '^\[ *(OK|FAILED|PASSED) *\]|tests? ran|FAILED TEST' "$build/run_tests.log" | tail -n 40 || true
 catkin_test_results --verbose "$build/test_results" | tail -n 30
-catkin_test_results "$build/test_results" > /dev/null
+summary=$(catkin_test_results "$build/test_results" | tail -n 1) || {
+  echo "$summary"
+  exit 1
+}
+# "Summary: N tests, E errors, F failures, S skipped" -> the plain closing line CI reads.
+read -r total errors failures skipped < <(echo "$summary" | grep -oE '[0-9]+' | head -n 4 | xargs)
+[ "${total:-0}" -gt 0 ] || { echo "no test ran" >&2; exit 1; }
 
 echo "== fuzz (${FUZZ_SECONDS:-30} s per target)"
 bash scripts/fuzz.sh
 echo "test.sh: all passed"
+echo "$((total - errors - failures - skipped)) passed, $((errors + failures)) failed, $skipped skipped"
