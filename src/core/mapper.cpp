@@ -130,7 +130,7 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
     increment = Pose2::between(*last_odometry_, *odom);
     up.prior = pose_ * *increment;
   } else {
-    // Constant velocity: scale the last motion by the time since it, when stamps allow.
+    // Constant velocity: the last scan-to-scan motion again (per scan, not per second).
     up.prior = pose_ * last_delta_;
   }
   up.pose = up.prior;

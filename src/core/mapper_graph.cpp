@@ -17,8 +17,7 @@ Eigen::Matrix3d Mapper::odometryInformation(const SearchWindow& w) const {
   return Eigen::Vector3d(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (syaw * syaw)).asDiagonal();
 }
 
-Eigen::Matrix3d Mapper::registrationInformation(const IcpResult<2>& icp, int source_points) const {
-  (void)source_points;
+Eigen::Matrix3d Mapper::registrationInformation(const IcpResult<2>& icp) const {
   // ICP's J^T J is about the result's origin along the map axes; the graph's error is in the
   // robot frame: H_local = A^T H A with A = diag(R, 1).
   Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
@@ -71,7 +70,7 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   const bool revisit = split > 0 && matched_old >= config_.loop_min_old_points &&
                        matched_old >= config_.loop_min_old_fraction * matched;
   if (!revisit) {
-    seq.information += registrationInformation(up.icp, static_cast<int>(icp_points.size()));
+    seq.information += registrationInformation(up.icp);
     graph_.addEdge(seq);
     return;
   }
@@ -84,7 +83,7 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
     if (recent.inliers >= config_.loop_min_old_points &&
         recent.rms_residual <= config_.max_rms_residual) {
       seq.measurement = Pose2::between(prev, Pose2::fromIsometry(recent.transform));
-      seq.information += registrationInformation(recent, static_cast<int>(icp_points.size()));
+      seq.information += registrationInformation(recent);
     }
   }
   graph_.addEdge(seq);
@@ -102,7 +101,7 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   loop.from = static_cast<int>(best->first);
   loop.to = node;
   loop.measurement = Pose2::between(graph_.nodes()[loop.from], Pose2::fromIsometry(old.transform));
-  loop.information = registrationInformation(old, static_cast<int>(icp_points.size()));
+  loop.information = registrationInformation(old);
   loop.huber_delta = config_.loop_huber;
   graph_.addEdge(loop);
   ++counters_.loop_edges;

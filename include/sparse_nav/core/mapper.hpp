@@ -158,7 +158,7 @@ class Mapper {
  private:
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
-  Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp, int source_points) const;
+  Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
   /// Back-end step for scan `node` after a registration: edges, loop detection, optimisation.
   void updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
                    const std::optional<Pose2>& increment, ScanUpdate& update);
