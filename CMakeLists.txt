@@ -15,18 +15,25 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 # ROS layer (src/ros, src/nodelets): only these targets see ROS headers.
 set(SPARSE_NAV_CATKIN_COMPONENTS
-  roscpp nodelet pluginlib tf2 tf2_ros sensor_msgs nav_msgs geometry_msgs std_msgs std_srvs)
-find_package(catkin REQUIRED COMPONENTS ${SPARSE_NAV_CATKIN_COMPONENTS} rostest)
+  roscpp nodelet pluginlib tf2 tf2_ros sensor_msgs nav_msgs geometry_msgs std_msgs std_srvs
+  visualization_msgs actionlib actionlib_msgs move_base_msgs rosbag_storage)
+find_package(catkin REQUIRED COMPONENTS
+  ${SPARSE_NAV_CATKIN_COMPONENTS} message_generation rostest)
+
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(tsl-robin-map REQUIRED)
 
+# srv/: only what std_srvs / nav_msgs do not already have (SaveMap, LoadMap, GoToPlace).
+add_service_files(DIRECTORY srv)
+generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES sparse_nav_core sparse_nav_io sparse_nav_ros sparse_nav_nodelets
-  CATKIN_DEPENDS ${SPARSE_NAV_CATKIN_COMPONENTS}
+  CATKIN_DEPENDS ${SPARSE_NAV_CATKIN_COMPONENTS} message_runtime
 )
 
 # --- sparse_nav_core: every algorithm; Eigen, CGAL and std only (no ROS, no I/O libraries) ---
@@ -48,13 +55,13 @@ add_library(sparse_nav_ros ${ROS_SOURCES})
 target_include_directories(sparse_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(sparse_nav_ros PUBLIC sparse_nav_core ${catkin_LIBRARIES})
 set_target_properties(sparse_nav_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
-add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS})
+add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- sparse_nav_nodelets: one file per nodelet, registered in nodelets.xml ---
 file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(sparse_nav_nodelets ${NODELET_SOURCES})
 target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros)
-add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS})
+add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- tools ---
 file(GLOB OFFLINE_SOURCES CONFIGURE_DEPENDS src/tools/sparse_nav_offline/*.cpp)
@@ -89,9 +96,14 @@ if(CATKIN_ENABLE_TESTING)
   # test/ros: conversions without roscore; the nodelet pipeline as a rostest (one manager).
   catkin_add_gtest(conversions_test test/ros/conversions_test.cpp)
   target_link_libraries(conversions_test sparse_nav_ros gtest_main)
-  add_rostest_gtest(slam_pipeline_test test/ros/slam_pipeline.test test/ros/slam_pipeline_test.cpp)
-  target_link_libraries(slam_pipeline_test sparse_nav_ros)
-  add_dependencies(slam_pipeline_test sparse_nav_nodelets)
+  # Every test/ros/NAME.test with a test/ros/NAME_test.cpp is a rostest (nodelets in one manager).
+  file(GLOB ROSTEST_LAUNCH_FILES CONFIGURE_DEPENDS test/ros/*.test)
+  foreach(launch ${ROSTEST_LAUNCH_FILES})
+    get_filename_component(name ${launch} NAME_WE)
+    add_rostest_gtest(${name}_test ${launch} test/ros/${name}_test.cpp)
+    target_link_libraries(${name}_test sparse_nav_ros)
+    add_dependencies(${name}_test sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp)
+  endforeach()
 
   # The offline tool end to end (exit codes, output files), as a shell script writing JUnit XML.
   catkin_run_tests_target("tools" offline_tool_test "offline_tool_test.xml"
