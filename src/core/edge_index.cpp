@@ -1,0 +1,124 @@
+#include "sparse_nav/core/edge_index.hpp"
+
+#include <tsl/robin_set.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+#include "sparse_nav/core/voronoi_diagram.hpp"
+
+namespace sparse_nav::core {
+namespace {
+constexpr double kMaxCells = 4.0e6;
+}
+
+EdgeIndex::EdgeIndex(const PlannerGraph& graph) {
+  const auto& vs = graph.vertices();
+  const auto& es = graph.edges();
+  if (es.empty()) return;
+  double x0 = vs[es[0].u].x(), y0 = vs[es[0].u].y(), x1 = x0, y1 = y0, total = 0.0;
+  for (const auto& e : es) {
+    for (int v : {e.u, e.v}) {
+      x0 = std::min(x0, vs[v].x());
+      y0 = std::min(y0, vs[v].y());
+      x1 = std::max(x1, vs[v].x());
+      y1 = std::max(y1, vs[v].y());
+    }
+    total += e.length;
+  }
+  // A few mean edge lengths per cell keeps both the cell lists and the per-edge cell count small.
+  cell_ = std::clamp(3.0 * total / es.size(), 0.05, 5.0);
+  while (((x1 - x0) / cell_ + 1.0) * ((y1 - y0) / cell_ + 1.0) > kMaxCells) cell_ *= 2.0;
+  inv_cell_ = 1.0 / cell_;
+  origin_x_ = x0;
+  origin_y_ = y0;
+  width_ = static_cast<int>(std::floor((x1 - x0) * inv_cell_)) + 1;
+  height_ = static_cast<int>(std::floor((y1 - y0) * inv_cell_)) + 1;
+  const auto cellRange = [&](const PlannerGraph::Edge& e, int& cx0, int& cy0, int& cx1, int& cy1) {
+    const Eigen::Vector2d& a = vs[e.u];
+    const Eigen::Vector2d& b = vs[e.v];
+    cx0 = std::min(width_ - 1, static_cast<int>((std::min(a.x(), b.x()) - x0) * inv_cell_));
+    cy0 = std::min(height_ - 1, static_cast<int>((std::min(a.y(), b.y()) - y0) * inv_cell_));
+    cx1 = std::min(width_ - 1, static_cast<int>((std::max(a.x(), b.x()) - x0) * inv_cell_));
+    cy1 = std::min(height_ - 1, static_cast<int>((std::max(a.y(), b.y()) - y0) * inv_cell_));
+  };
+  offsets_.assign(static_cast<std::size_t>(width_) * height_ + 1, 0);
+  int cx0, cy0, cx1, cy1;
+  for (const auto& e : es) {
+    cellRange(e, cx0, cy0, cx1, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx)
+        ++offsets_[static_cast<std::size_t>(cy) * width_ + cx + 1];
+  }
+  for (std::size_t c = 0; c + 1 < offsets_.size(); ++c) offsets_[c + 1] += offsets_[c];
+  edges_.resize(offsets_.back());
+  std::vector<std::uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
+  for (std::size_t k = 0; k < es.size(); ++k) {
+    cellRange(es[k], cx0, cy0, cx1, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx)
+        edges_[fill[static_cast<std::size_t>(cy) * width_ + cx]++] = static_cast<int>(k);
+  }
+}
+
+void EdgeIndex::visitByDistance(
+    const PlannerGraph& graph, const Eigen::Vector2d& p, double max_distance,
+    const std::function<bool(int, double, const Eigen::Vector2d&)>& visit) const {
+  if (edges_.empty() || !std::isfinite(p.x()) || !std::isfinite(p.y())) return;
+  const auto& vs = graph.vertices();
+  const auto& es = graph.edges();
+  const double fx = std::floor((p.x() - origin_x_) * inv_cell_);
+  const double fy = std::floor((p.y() - origin_y_) * inv_cell_);
+  const double gap = std::max({0.0, -fx, fx - (width_ - 1), -fy, fy - (height_ - 1)});
+  if ((gap - 1.0) * cell_ > max_distance) return;
+  const int k0 = static_cast<int>(gap);
+  const int k_max = std::min(k0 + width_ + height_ + 1,
+                             static_cast<int>(std::ceil(max_distance * inv_cell_)) + 1);
+
+  struct Candidate {
+    double distance;
+    int edge;
+    Eigen::Vector2d point;
+    bool operator>(const Candidate& o) const { return distance > o.distance; }
+  };
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> heap;
+  tsl::robin_set<int> seen;
+  const auto addCell = [&](long cx, long cy) {
+    if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_) return;
+    const std::size_t c = static_cast<std::size_t>(cy) * width_ + cx;
+    for (std::uint32_t k = offsets_[c]; k < offsets_[c + 1]; ++k) {
+      const int e = edges_[k];
+      if (!seen.insert(e).second) continue;
+      const Eigen::Vector2d q = closestPointOnSegment(p, vs[es[e].u], vs[es[e].v]);
+      const double d = (q - p).norm();
+      if (d <= max_distance) heap.push({d, e, q});
+    }
+  };
+  const long ix = static_cast<long>(fx), iy = static_cast<long>(fy);
+  for (int k = 0; k <= k_max; ++k) {
+    if (k >= k0) {
+      if (k == 0) {
+        addCell(ix, iy);
+      } else {
+        for (long x = ix - k; x <= ix + k; ++x) {
+          addCell(x, iy - k);
+          addCell(x, iy + k);
+        }
+        for (long y = iy - k + 1; y <= iy + k - 1; ++y) {
+          addCell(ix - k, y);
+          addCell(ix + k, y);
+        }
+      }
+    }
+    // Every edge within k cells of p has now been seen: hand those over, nearest first.
+    const double settled = k == k_max ? max_distance : k * cell_;
+    while (!heap.empty() && heap.top().distance <= settled) {
+      const Candidate c = heap.top();
+      heap.pop();
+      if (!visit(c.edge, c.distance, c.point)) return;
+    }
+  }
+}
+
+}  // namespace sparse_nav::core

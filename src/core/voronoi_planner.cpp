@@ -1,0 +1,350 @@
+#include "sparse_nav/core/voronoi_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "sparse_nav/core/convex_hull.hpp"
+#include "sparse_nav/core/edge_index.hpp"
+#include "sparse_nav/core/path_shortcut.hpp"
+#include "sparse_nav/core/planner_graph.hpp"
+#include "sparse_nav/core/site_index.hpp"
+#include "sparse_nav/core/voronoi_diagram.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer), format, a, b, c, d);
+  return buffer;
+}
+
+bool finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+}  // namespace
+
+std::string VoronoiPlannerConfig::validate() const {
+  if (!(robot_radius > 0.0) || !std::isfinite(robot_radius))
+    return "robot_radius must be > 0 m, got " + std::to_string(robot_radius);
+  if (!(safety_margin >= 0.0) || !std::isfinite(safety_margin))
+    return "safety_margin must be >= 0 m, got " + std::to_string(safety_margin);
+  if (!(free_sample_step > 0.0) || !std::isfinite(free_sample_step))
+    return "free_sample_step must be > 0 m, got " + std::to_string(free_sample_step);
+  if (!(max_connection_distance > 0.0) || !std::isfinite(max_connection_distance))
+    return "max_connection_distance must be > 0 m, got " + std::to_string(max_connection_distance);
+  if (max_connection_candidates < 1)
+    return "max_connection_candidates must be >= 1, got " +
+           std::to_string(max_connection_candidates);
+  return {};
+}
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kEmptyMap:
+      return "empty_map";
+    case PlanStatus::kNonFiniteInput:
+      return "non_finite_input";
+    case PlanStatus::kStartInCollision:
+      return "start_in_collision";
+    case PlanStatus::kGoalInCollision:
+      return "goal_in_collision";
+    case PlanStatus::kStartOutsideMap:
+      return "start_outside_map";
+    case PlanStatus::kGoalOutsideMap:
+      return "goal_outside_map";
+    case PlanStatus::kStartNotConnectable:
+      return "start_not_connectable";
+    case PlanStatus::kGoalNotConnectable:
+      return "goal_not_connectable";
+    case PlanStatus::kNoPath:
+      return "no_path";
+  }
+  return "unknown";
+}
+
+struct VoronoiPlanner::Impl {
+  VoronoiPlannerConfig config;
+  std::optional<FreeMask> mask;
+  double free_step = 0.05;
+  std::vector<Eigen::Vector2d> sites;
+  std::vector<VoronoiEdge> edges;
+  std::vector<Eigen::Vector2d> hull_vertices;
+  ConvexPolygon hull;
+  PlannerGraph graph;
+  SiteIndex site_index;
+  EdgeIndex edge_index;
+  PlannerBuildTimings timings;
+
+  /// Observed free space at every sample of a-b (ends included); the hull without a mask
+  /// (convex, so both ends inside suffice).
+  bool freeAlong(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+    if (!mask) return hull.contains(a) && hull.contains(b);
+    const double length = (b - a).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / free_step)));
+    for (int i = 0; i <= n; ++i)
+      if (!mask->isFree(a + (b - a) * (static_cast<double>(i) / n))) return false;
+    return true;
+  }
+  bool insideMap(const Eigen::Vector2d& p) const {
+    return mask ? mask->isFree(p) : hull.contains(p);
+  }
+
+  struct Connection {
+    int edge = 0;
+    Eigen::Vector2d point;
+  };
+  /// The nearest reachable edge of each graph component near p (nearest component first):
+  /// always the poster's "nearest edge", plus a way onto other parts of the graph when the
+  /// nearest one is an island that does not lead to the goal.
+  std::vector<Connection> connect(const Eigen::Vector2d& p) const {
+    std::vector<Connection> out;
+    std::vector<int> components;
+    int tried = 0;
+    edge_index.visitByDistance(
+        graph, p, config.max_connection_distance, [&](int e, double, const Eigen::Vector2d& q) {
+          if (++tried > config.max_connection_candidates) return false;
+          const int component = graph.component(graph.edges()[e].u);
+          if (std::find(components.begin(), components.end(), component) != components.end())
+            return true;
+          if (site_index.segmentIsClear(p, q, config.robot_radius) && freeAlong(p, q)) {
+            out.push_back({e, q});
+            components.push_back(component);
+          }
+          return true;
+        });
+    return out;
+  }
+
+  /// Exact minimum site distance along a polyline.
+  double pathClearance(const std::vector<Eigen::Vector2d>& path) const {
+    if (path.empty()) return 0.0;
+    double best = site_index.nearestDistance(path.front());
+    for (std::size_t i = 1; i < path.size(); ++i)
+      best = site_index.segmentClearance(path[i - 1], path[i], best);
+    return best;
+  }
+};
+
+VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
+                               const VoronoiPlannerConfig& config,
+                               std::optional<FreeMask> free_mask)
+    : impl_(std::make_unique<Impl>()) {
+  if (const std::string error = config.validate(); !error.empty())
+    throw std::invalid_argument("VoronoiPlannerConfig: " + error);
+  if (free_mask) {
+    if (const std::string error = free_mask->validate(); !error.empty())
+      throw std::invalid_argument("FreeMask: " + error);
+  }
+  Impl& m = *impl_;
+  m.config = config;
+  m.mask = std::move(free_mask);
+  if (m.mask) m.free_step = std::min(config.free_sample_step, m.mask->resolution);
+  const auto t_begin = Clock::now();
+
+  // 1. Voronoi diagram (dual of the Delaunay triangulation) with exact edge clearances.
+  auto t0 = Clock::now();
+  VoronoiDiagram diagram = computeVoronoiDiagram(sites);
+  m.sites = diagram.sites;
+  m.timings.voronoi_ms = msSince(t0);
+
+  // 2. Convex hull by Graham's scan (Andrew's monotone chain).
+  t0 = Clock::now();
+  m.hull_vertices = convexHull(m.sites);
+  m.hull = ConvexPolygon(m.hull_vertices);
+  m.timings.hull_ms = msSince(t0);
+
+  // 3. Prune: outside/crossing the hull (a segment is inside a convex polygon iff both ends
+  //    are), clearance below robot_radius + safety_margin, through unobserved space.
+  t0 = Clock::now();
+  std::vector<char> vertex_inside(diagram.vertices.size());
+  for (std::size_t v = 0; v < diagram.vertices.size(); ++v)
+    vertex_inside[v] = m.hull.contains(diagram.vertices[v]);
+  m.edges.reserve(diagram.edges.size());
+  const double required = config.edgeClearance();
+  for (const auto& e : diagram.edges) {
+    VoronoiEdge out;
+    out.a = diagram.vertices[e.u];
+    out.b = diagram.vertices[e.v];
+    out.clearance = e.clearance;
+    if (!vertex_inside[e.u] || !vertex_inside[e.v])
+      out.state = EdgeState::kPrunedHull;
+    else if (e.clearance < required)
+      out.state = EdgeState::kPrunedClearance;
+    else if (m.mask && !m.freeAlong(out.a, out.b))
+      out.state = EdgeState::kPrunedFreeSpace;
+    m.edges.push_back(out);
+  }
+  m.timings.prune_ms = msSince(t0);
+
+  // 4. Graph over the kept edges (vertex ids = merged circumcentres), spatial indices.
+  t0 = Clock::now();
+  std::vector<int> id(diagram.vertices.size(), -1);
+  std::vector<Eigen::Vector2d> vertices;
+  std::vector<PlannerGraph::Edge> graph_edges;
+  for (std::size_t k = 0; k < diagram.edges.size(); ++k) {
+    if (m.edges[k].state != EdgeState::kKept) continue;
+    const auto& e = diagram.edges[k];
+    for (int v : {e.u, e.v})
+      if (id[v] < 0) {
+        id[v] = static_cast<int>(vertices.size());
+        vertices.push_back(diagram.vertices[v]);
+      }
+    graph_edges.push_back({id[e.u], id[e.v], (m.edges[k].b - m.edges[k].a).norm(), e.clearance});
+  }
+  m.graph = PlannerGraph(std::move(vertices), std::move(graph_edges));
+  m.site_index = SiteIndex(m.sites, std::clamp(config.edgeClearance(), 0.1, 2.0));
+  m.edge_index = EdgeIndex(m.graph);
+  m.timings.graph_ms = msSince(t0);
+  m.timings.total_ms = msSince(t_begin);
+}
+
+VoronoiPlanner::~VoronoiPlanner() = default;
+VoronoiPlanner::VoronoiPlanner(VoronoiPlanner&&) noexcept = default;
+VoronoiPlanner& VoronoiPlanner::operator=(VoronoiPlanner&&) noexcept = default;
+
+const VoronoiPlannerConfig& VoronoiPlanner::config() const { return impl_->config; }
+const std::vector<Eigen::Vector2d>& VoronoiPlanner::sites() const { return impl_->sites; }
+const std::vector<VoronoiEdge>& VoronoiPlanner::edges() const { return impl_->edges; }
+const std::vector<Eigen::Vector2d>& VoronoiPlanner::hull() const { return impl_->hull_vertices; }
+const PlannerBuildTimings& VoronoiPlanner::buildTimings() const { return impl_->timings; }
+const PlannerGraph& VoronoiPlanner::graph() const { return impl_->graph; }
+double VoronoiPlanner::clearanceAt(const Eigen::Vector2d& p) const {
+  return impl_->site_index.nearestDistance(p);
+}
+double VoronoiPlanner::segmentClearance(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
+  const double upper = std::min(clearanceAt(a), clearanceAt(b));
+  return impl_->site_index.segmentClearance(a, b, upper);
+}
+
+PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const {
+  const Impl& m = *impl_;
+  const auto t_begin = Clock::now();
+  PlanResult r;
+  const auto fail = [&](PlanStatus status, std::string reason) {
+    r.status = status;
+    r.reason = std::move(reason);
+    r.total_ms = msSince(t_begin);
+    return r;
+  };
+  if (!finite(start) || !finite(goal))
+    return fail(PlanStatus::kNonFiniteInput, "start or goal has a non-finite coordinate");
+  if (m.graph.edgeCount() == 0)
+    return fail(PlanStatus::kEmptyMap,
+                m.sites.size() < 3
+                    ? fmt("the map has %.0f distinct points; a Voronoi graph needs 3 or more",
+                          static_cast<double>(m.sites.size()))
+                    : fmt("no Voronoi edge of the %.0f map points has clearance >= %.3f m inside "
+                          "the hull and observed free space",
+                          static_cast<double>(m.sites.size()), m.config.edgeClearance()));
+  const double radius = m.config.robot_radius;
+  const struct {
+    const Eigen::Vector2d& p;
+    const char* name;
+    PlanStatus collision, outside;
+  } ends[] = {{start, "start", PlanStatus::kStartInCollision, PlanStatus::kStartOutsideMap},
+              {goal, "goal", PlanStatus::kGoalInCollision, PlanStatus::kGoalOutsideMap}};
+  for (const auto& end : ends) {
+    const double clearance = m.site_index.nearestDistance(end.p);
+    if (clearance < radius)
+      return fail(end.collision,
+                  std::string(end.name) +
+                      fmt(" (%.3f, %.3f) is %.3f m from the nearest map point, closer than "
+                          "robot_radius %.3f m",
+                          end.p.x(), end.p.y(), clearance, radius));
+    if (!m.insideMap(end.p))
+      return fail(end.outside,
+                  std::string(end.name) +
+                      fmt(" (%.3f, %.3f) is outside the observed map", end.p.x(), end.p.y()) +
+                      (m.mask ? " (not in observed free space)" : " (outside the convex hull)"));
+  }
+
+  // Join start and goal to the graph through virtual nodes: S = n, G = n + 1, then the split
+  // points on the edges they reach.
+  auto t0 = Clock::now();
+  const auto start_links = m.connect(start);
+  const auto goal_links = m.connect(goal);
+  r.connect_ms = msSince(t0);
+  const auto not_connectable = [&](const char* name, const Eigen::Vector2d& p) {
+    return std::string(name) +
+           fmt(" (%.3f, %.3f) reaches no graph edge within %.2f m by a straight segment with "
+               "clearance >= %.3f m",
+               p.x(), p.y(), m.config.max_connection_distance, radius);
+  };
+  if (start_links.empty())
+    return fail(PlanStatus::kStartNotConnectable, not_connectable("start", start));
+  if (goal_links.empty())
+    return fail(PlanStatus::kGoalNotConnectable, not_connectable("goal", goal));
+
+  t0 = Clock::now();
+  const int n = static_cast<int>(m.graph.vertexCount());
+  std::vector<Eigen::Vector2d> positions{start, goal};
+  std::vector<VirtualEdge> extra;
+  const auto& gv = m.graph.vertices();
+  const auto& ge = m.graph.edges();
+  std::vector<int> start_split, goal_split;
+  const auto link = [&](int end_node, const Impl::Connection& c, std::vector<int>& split) {
+    const int q = n + static_cast<int>(positions.size());
+    positions.push_back(c.point);
+    split.push_back(q);
+    const auto& e = ge[c.edge];
+    extra.push_back({end_node, q, (positions[end_node - n] - c.point).norm()});
+    extra.push_back({q, e.u, (gv[e.u] - c.point).norm()});
+    extra.push_back({q, e.v, (gv[e.v] - c.point).norm()});
+  };
+  for (const auto& c : start_links) link(n, c, start_split);
+  for (const auto& c : goal_links) link(n + 1, c, goal_split);
+  // Both on one edge: the piece of that edge between the two split points.
+  for (std::size_t i = 0; i < start_links.size(); ++i)
+    for (std::size_t j = 0; j < goal_links.size(); ++j)
+      if (start_links[i].edge == goal_links[j].edge)
+        extra.push_back(
+            {start_split[i], goal_split[j], (start_links[i].point - goal_links[j].point).norm()});
+  const GraphPath found = aStar(m.graph, n, n + 1, extra, positions);
+  r.astar_ms = msSince(t0);
+  if (!found.found)
+    return fail(PlanStatus::kNoPath,
+                fmt("no path: start (%.3f, %.3f) and goal (%.3f, %.3f) are on parts of the "
+                    "Voronoi graph that do not meet at this clearance",
+                    start.x(), start.y(), goal.x(), goal.y()));
+
+  t0 = Clock::now();
+  for (int v : found.vertices) {
+    const Eigen::Vector2d& p = v < n ? gv[v] : positions[v - n];
+    if (r.path_unshortcut.empty() || (p - r.path_unshortcut.back()).norm() > 1e-9)
+      r.path_unshortcut.push_back(p);
+  }
+  if (r.path_unshortcut.size() == 1) r.path_unshortcut.push_back(goal);  // start == goal
+  r.length_unshortcut = pathLength(r.path_unshortcut);
+  const double unshortcut_clearance = m.pathClearance(r.path_unshortcut);
+  if (m.config.shortcut) {
+    // Keep the bound the graph path already meets: edgeClearance, or less if start or goal
+    // stand closer to a wall than that.
+    const double bound = std::min(m.config.edgeClearance(), unshortcut_clearance) - 1e-9;
+    r.path =
+        shortcutPath(r.path_unshortcut, [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+          return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
+        });
+    r.min_clearance = m.pathClearance(r.path);
+  } else {
+    r.path = r.path_unshortcut;
+    r.min_clearance = unshortcut_clearance;
+  }
+  r.length = pathLength(r.path);
+  r.shortcut_ms = msSince(t0);
+  r.status = PlanStatus::kOk;
+  r.total_ms = msSince(t_begin);
+  return r;
+}
+
+}  // namespace sparse_nav::core

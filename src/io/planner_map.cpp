@@ -1,0 +1,73 @@
+#include "sparse_nav/io/planner_map.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/io/map_file.hpp"
+
+namespace sparse_nav::io {
+namespace {
+constexpr int kOccupiedMin = 65;  // map_saver's occupied threshold (percent)
+constexpr int kFreeMax = 25;      // map_saver's free threshold (percent)
+
+bool isFreeValue(std::int8_t v) { return v >= 0 && v <= kFreeMax; }
+}  // namespace
+
+PlannerMap plannerMapFromSnapshot(const core::MapSnapshot& snapshot) {
+  PlannerMap out;
+  out.source = "sparse_map";
+  out.sites.reserve(snapshot.points.size());
+  for (const auto& p : snapshot.points) out.sites.emplace_back(p.x, p.y);
+  out.free = core::freeMaskFromSnapshot(snapshot);
+  return out;
+}
+
+PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
+  PlannerMap out;
+  out.source = "map_server";
+  const int w = map.width, h = map.height;
+  auto& mask = out.free;
+  mask.resolution = map.resolution;
+  mask.origin_x = map.origin_x;
+  mask.origin_y = map.origin_y;
+  mask.origin_yaw = map.origin_yaw;
+  mask.width = w;
+  mask.height = h;
+  mask.free.assign(static_cast<std::size_t>(w) * h, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      mask.free[static_cast<std::size_t>(y) * w + x] = isFreeValue(map.at(x, y));
+  const double c = std::cos(map.origin_yaw), s = std::sin(map.origin_yaw);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (map.at(x, y) < kOccupiedMin) continue;
+      bool touches_free = false;
+      for (int dy = -1; dy <= 1 && !touches_free; ++dy)
+        for (int dx = -1; dx <= 1 && !touches_free; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if ((dx || dy) && nx >= 0 && ny >= 0 && nx < w && ny < h &&
+              mask.free[static_cast<std::size_t>(ny) * w + nx])
+            touches_free = true;
+        }
+      if (!touches_free) continue;
+      const double lx = (x + 0.5) * map.resolution, ly = (y + 0.5) * map.resolution;
+      out.sites.emplace_back(map.origin_x + c * lx - s * ly, map.origin_y + s * lx + c * ly);
+    }
+  return out;
+}
+
+PlannerMap loadPlannerMap(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw core::InputError("cannot open map '" + path + "': " + std::strerror(errno));
+  char magic[sizeof(kMapFileMagic)] = {};
+  in.read(magic, sizeof(magic));
+  const bool sparse = in.gcount() == static_cast<std::streamsize>(sizeof(magic)) &&
+                      std::memcmp(magic, kMapFileMagic, sizeof(magic)) == 0;
+  in.close();
+  if (sparse) return plannerMapFromSnapshot(loadMap(path));
+  return plannerMapFromMapServer(readMapServerMap(path));
+}
+
+}  // namespace sparse_nav::io
