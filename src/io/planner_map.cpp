@@ -40,20 +40,27 @@ PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
     for (int x = 0; x < w; ++x)
       mask.free[static_cast<std::size_t>(y) * w + x] = isFreeValue(map.at(x, y));
   const double c = std::cos(map.origin_yaw), s = std::sin(map.origin_yaw);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      if (map.at(x, y) < kOccupiedMin) continue;
-      bool touches_free = false;
-      for (int dy = -1; dy <= 1 && !touches_free; ++dy)
-        for (int dx = -1; dx <= 1 && !touches_free; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if ((dx || dy) && nx >= 0 && ny >= 0 && nx < w && ny < h &&
-              mask.free[static_cast<std::size_t>(ny) * w + nx])
-            touches_free = true;
-        }
-      if (!touches_free) continue;
-      const double lx = (x + 0.5) * map.resolution, ly = (y + 0.5) * map.resolution;
-      out.sites.emplace_back(map.origin_x + c * lx - s * ly, map.origin_y + s * lx + c * ly);
+  const auto addSite = [&](int x, int y) {
+    const double lx = (x + 0.5) * map.resolution, ly = (y + 0.5) * map.resolution;
+    out.sites.emplace_back(map.origin_x + c * lx - s * ly, map.origin_y + s * lx + c * ly);
+  };
+  const auto isFree = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < w && y < h && mask.free[static_cast<std::size_t>(y) * w + x];
+  };
+  const auto touchesFree = [&](int x, int y) {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if ((dx || dy) && isFree(x + dx, y + dy)) return true;
+    return false;
+  };
+  // Every cell that is not free and has a free 8-neighbour, including the ring of cells just
+  // outside the image (the end of the known world).
+  for (int y = -1; y <= h; ++y)
+    for (int x = -1; x <= w; ++x) {
+      if (isFree(x, y) || !touchesFree(x, y)) continue;
+      const bool inside = x >= 0 && y >= 0 && x < w && y < h;
+      addSite(x, y);
+      if (!inside || map.at(x, y) < kOccupiedMin) ++out.frontier_sites;
     }
   return out;
 }

@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "sparse_nav/core/free_mask.hpp"
+#include "sparse_nav/core/planner_graph.hpp"
 
 namespace sparse_nav::core {
 
-class PlannerGraph;
 
 struct VoronoiPlannerConfig {
   /// Radius of the robot's footprint circle (m). An edge is kept when its clearance (distance to

@@ -9,6 +9,10 @@
 //    time. Free = occupancy 0..25 (map_saver's free range); unknown (-1) is never free.
 //    8 neighbours rather than 4 so that a wall cell touching free space only at a corner (a
 //    diagonal wall) is still a site, and a diagonal chain of wall cells leaves no gap.
+//    Unknown cells (and the cells just outside the image) with a free 8-neighbour are sites
+//    too: the planner never enters unknown space, so for it a frontier is a wall. Without them
+//    free space that reaches the image border or an unknown region has no Voronoi edges (they
+//    leave the hull or the free mask), so start and goal there could not be joined to the graph.
 
 #include <Eigen/Core>
 #include <string>
@@ -24,6 +28,7 @@ struct PlannerMap {
   std::vector<Eigen::Vector2d> sites;  ///< map frame (m)
   core::FreeMask free;                 ///< observed free space
   std::string source;                  ///< "sparse_map" or "map_server"
+  std::size_t frontier_sites = 0;      ///< map_server: sites on unknown cells (see above)
 };
 
 PlannerMap plannerMapFromSnapshot(const core::MapSnapshot& snapshot);

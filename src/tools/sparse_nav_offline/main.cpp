@@ -34,7 +34,19 @@ const std::vector<Command> kCommands = {
      "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields;\n"
      "    pose i is compared with scan i, so both must have one entry per scan.",
      "    --json FILE        also write the numbers as JSON\n", runEval},
-    // plan: a later row here, with runPlan declared in commands.hpp.
+    {"plan", "--map MAP --from A --to B --out DIR [options]",
+     "Plans a path on a map with the Voronoi planner. MAP is a sparse map file (from 'map')\n"
+     "    or a map_server YAML; A and B are x,y[,yaw] (m, rad) or place names. Writes\n"
+     "    DIR/plan.png and DIR/plan.json (path, length, clearance, graph size, ms per stage,\n"
+     "    or the failure reason). Exit 1 when there is no plan (plan.json says why).",
+     "    --map MAP          sparse map file or map_server YAML\n"
+     "    --from A, --to B   x,y[,yaw] or a name from --places\n"
+     "    --places FILE      named places (places: Name: [x, y, yaw])\n"
+     "    --robot-radius R   robot radius, the clearance every edge needs (default 0.25 m)\n"
+     "    --safety-margin M  extra clearance for graph edges (default 0 m)\n"
+     "    --shortcut MODE    on or off: line-of-sight shortcutting (default on)\n"
+     "    --out DIR          output directory, created if missing\n",
+     runPlan},
 };
 
 std::string commandUsage(const Command& c) {

@@ -7,17 +7,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
 #include "map_picture.hpp"
+#include "output_dir.hpp"
 #include "progress_bar.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
@@ -75,14 +74,6 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
     throw UsageError("--eps: " + problem);
   if (const std::string problem = o.config.validate(); !problem.empty()) throw UsageError(problem);
   return o;
-}
-
-/// mkdir -p; a clear message when DIR is a file or not writable.
-void makeOutputDirectory(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw core::InputError(dir + ": cannot create output directory: " + ec.message());
-  if (!std::filesystem::is_directory(dir, ec)) throw core::InputError(dir + ": not a directory");
 }
 
 /// Scans in the log, for the progress bar's total: a second parse, done only for a terminal.

@@ -1,0 +1,345 @@
+// Planner benchmark: the Voronoi planner (core/voronoi_planner.hpp) against an 8-connected grid
+// A* baseline on the same maps, with the same robot radius.
+//   Usage: planner_maps [--maps DIR] [--log LOG] [--pairs 100] [--repeats 7] [--seed 1]
+//                       [--radius R] [--map-radius NAME=R ...]
+// Maps: cave, maze, warehouse008 from DIR (default ../shared/maps; skipped with a message when
+// absent) and the sparse map the SLAM builds from LOG (default data/intel-odom.log.gz, mapped
+// here with the default MapperConfig). Per map: build time per stage (median of --repeats),
+// then --pairs seeded random start/goal pairs drawn from the cells the grid baseline may use,
+// planned by both. Prints Markdown tables (bench/RESULTS.md).
+//
+// The grid baseline lives here, not in the product: cells of the map's free mask at its
+// resolution whose centre is at least R from every site (an exact distance transform: the
+// nearest-site distance of each cell centre), 8 neighbours (diagonals only when both side cells
+// are usable, so no corner is cut), octile heuristic, a binary heap.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+#include <queue>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/site_index.hpp"
+#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/io/log_reader.hpp"
+#include "sparse_nav/io/planner_map.hpp"
+
+namespace core = sparse_nav::core;
+namespace io = sparse_nav::io;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+/// The baseline's grid: the free mask's cells (axis-aligned masks only).
+struct Grid {
+  const core::FreeMask* mask = nullptr;
+  std::vector<char> usable;
+  std::vector<double> clearance;
+  Eigen::Vector2d centre(int i) const {
+    return {mask->origin_x + (i % mask->width + 0.5) * mask->resolution,
+            mask->origin_y + (i / mask->width + 0.5) * mask->resolution};
+  }
+};
+
+Grid buildGrid(const core::FreeMask& mask, const core::SiteIndex& sites, double radius) {
+  Grid g;
+  g.mask = &mask;
+  const std::size_t n = mask.free.size();
+  g.usable.assign(n, 0);
+  g.clearance.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!mask.free[i]) continue;
+    g.clearance[i] = sites.nearestDistance(g.centre(static_cast<int>(i)));
+    g.usable[i] = g.clearance[i] >= radius;
+  }
+  return g;
+}
+
+struct GridResult {
+  bool found = false;
+  double length = 0.0;
+  std::vector<Eigen::Vector2d> path;
+};
+
+GridResult gridAStar(const Grid& g, int start, int goal) {
+  const int w = g.mask->width, h = g.mask->height;
+  const double res = g.mask->resolution;
+  const std::size_t n = g.usable.size();
+  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
+  std::vector<int> parent(n, -1);
+  std::vector<char> closed(n, 0);
+  const int gx = goal % w, gy = goal / w;
+  const auto heuristic = [&](int i) {
+    const int dx = std::abs(i % w - gx), dy = std::abs(i / w - gy);
+    return res * (std::max(dx, dy) + (std::sqrt(2.0) - 1.0) * std::min(dx, dy));
+  };
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  cost[start] = 0.0;
+  open.emplace(heuristic(start), start);
+  static const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  while (!open.empty()) {
+    const int v = open.top().second;
+    open.pop();
+    if (closed[v]) continue;
+    closed[v] = 1;
+    if (v == goal) break;
+    const int x = v % w, y = v / w;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + dx[k], ny = y + dy[k];
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      const int u = ny * w + nx;
+      if (!g.usable[u] || closed[u]) continue;
+      if (k >= 4 && (!g.usable[y * w + nx] || !g.usable[ny * w + x])) continue;
+      const double c = cost[v] + (k >= 4 ? std::sqrt(2.0) : 1.0) * res;
+      if (c < cost[u]) {
+        cost[u] = c;
+        parent[u] = v;
+        open.emplace(c + heuristic(u), u);
+      }
+    }
+  }
+  GridResult r;
+  if (!closed[goal]) return r;
+  r.found = true;
+  r.length = cost[goal];
+  for (int v = goal; v >= 0; v = parent[v]) r.path.push_back(g.centre(v));
+  std::reverse(r.path.begin(), r.path.end());
+  return r;
+}
+
+double polylineClearance(const core::SiteIndex& sites, const std::vector<Eigen::Vector2d>& path) {
+  if (path.empty()) return 0.0;
+  double best = sites.nearestDistance(path.front());
+  for (std::size_t i = 1; i < path.size(); ++i)
+    best = sites.segmentClearance(path[i - 1], path[i], best);
+  return best;
+}
+
+struct NamedMap {
+  std::string name;
+  io::PlannerMap map;
+  double radius;
+};
+
+io::PlannerMap mapLog(const std::string& log) {
+  core::Mapper mapper{core::MapperConfig()};
+  auto reader = io::openLog(log);
+  io::LogRecord r;
+  while (reader->next(r))
+    mapper.processScan(r.scan,
+                       r.has_odometry ? std::optional<core::Pose2>(r.odometry) : std::nullopt);
+  return io::plannerMapFromSnapshot(mapper.snapshot());
+}
+
+struct Row {
+  std::string name;
+  double radius = 0.0;
+  std::size_t sites = 0, vertices = 0, edges = 0;
+  double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0;
+  int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
+  double query_median = 0, query_p90 = 0, full_median = 0, grid_median = 0, grid_p90 = 0;
+  double ratio_short = 0, ratio_unshort = 0, ratio_short_p90 = 0;
+  double min_clearance = 0, grid_min_clearance = 0;
+};
+
+Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
+  Row row;
+  row.name = m.name;
+  row.radius = m.radius;
+  core::VoronoiPlannerConfig config;
+  config.robot_radius = m.radius;
+  std::vector<double> vor, hull, prune, graph, total;
+  std::optional<core::VoronoiPlanner> planner;
+  for (int k = 0; k < repeats; ++k) {
+    planner.emplace(m.map.sites, config, m.map.free);
+    const auto& t = planner->buildTimings();
+    vor.push_back(t.voronoi_ms);
+    hull.push_back(t.hull_ms);
+    prune.push_back(t.prune_ms);
+    graph.push_back(t.graph_ms);
+    total.push_back(t.total_ms);
+  }
+  row.voronoi = quantile(vor, 0.5);
+  row.hull = quantile(hull, 0.5);
+  row.prune = quantile(prune, 0.5);
+  row.graph = quantile(graph, 0.5);
+  row.total = quantile(total, 0.5);
+  row.sites = planner->sites().size();
+  row.vertices = planner->graph().vertexCount();
+  row.edges = planner->graph().edgeCount();
+
+  const core::SiteIndex sites(planner->sites(), std::max(0.1, m.radius));
+  const Grid grid = buildGrid(m.map.free, sites, m.radius);
+  std::vector<int> usable;
+  for (std::size_t i = 0; i < grid.usable.size(); ++i)
+    if (grid.usable[i]) usable.push_back(static_cast<int>(i));
+  if (usable.empty()) return row;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, usable.size() - 1);
+  std::vector<double> query_ms, full_ms, grid_ms, ratio_s, ratio_u;
+  row.min_clearance = row.grid_min_clearance = std::numeric_limits<double>::infinity();
+  row.pairs = pairs;
+  for (int k = 0; k < pairs; ++k) {
+    const int a = usable[pick(rng)], b = usable[pick(rng)];
+    const Eigen::Vector2d start = grid.centre(a), goal = grid.centre(b);
+    const core::PlanResult r = planner->plan(start, goal);
+    auto t0 = Clock::now();
+    const GridResult gr = gridAStar(grid, a, b);
+    grid_ms.push_back(msSince(t0));
+    query_ms.push_back(r.connect_ms + r.astar_ms);
+    full_ms.push_back(r.total_ms);
+    row.planned += r.ok();
+    row.grid_planned += gr.found;
+    if (r.ok()) row.min_clearance = std::min(row.min_clearance, r.min_clearance);
+    if (gr.found)
+      row.grid_min_clearance = std::min(row.grid_min_clearance, polylineClearance(sites, gr.path));
+    if (gr.found && !r.ok()) {
+      ++row.misses;
+      std::fprintf(stderr, "# %s miss: (%.3f, %.3f) -> (%.3f, %.3f), grid %.2f m: %s\n",
+                   m.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), gr.length,
+                   r.reason.c_str());
+    }
+    if (!gr.found && r.ok()) ++row.extra;
+    if (gr.found && r.ok() && gr.length > 0.0) {
+      ratio_s.push_back(r.length / gr.length);
+      ratio_u.push_back(r.length_unshortcut / gr.length);
+    }
+  }
+  row.query_median = quantile(query_ms, 0.5);
+  row.query_p90 = quantile(query_ms, 0.9);
+  row.full_median = quantile(full_ms, 0.5);
+  row.grid_median = quantile(grid_ms, 0.5);
+  row.grid_p90 = quantile(grid_ms, 0.9);
+  row.ratio_short = quantile(ratio_s, 0.5);
+  row.ratio_short_p90 = quantile(ratio_s, 0.9);
+  row.ratio_unshort = quantile(ratio_u, 0.5);
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string maps_dir = "../shared/maps", log = "data/intel-odom.log.gz";
+  int pairs = 100, repeats = 7;
+  unsigned seed = 1;
+  double radius = 0.25;
+  std::map<std::string, double> map_radius;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "planner_maps: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--maps")
+      maps_dir = next();
+    else if (a == "--log")
+      log = next();
+    else if (a == "--pairs")
+      pairs = std::atoi(next().c_str());
+    else if (a == "--repeats")
+      repeats = std::max(1, std::atoi(next().c_str()));
+    else if (a == "--seed")
+      seed = static_cast<unsigned>(std::atoi(next().c_str()));
+    else if (a == "--radius")
+      radius = std::atof(next().c_str());
+    else if (a == "--map-radius") {
+      const std::string v = next();
+      const auto eq = v.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "planner_maps: --map-radius NAME=R\n");
+        return 2;
+      }
+      map_radius[v.substr(0, eq)] = std::atof(v.c_str() + eq + 1);
+    } else {
+      std::fprintf(stderr, "planner_maps: unknown argument '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  try {
+    std::vector<NamedMap> maps;
+    const auto radiusFor = [&](const std::string& name) {
+      return map_radius.count(name) ? map_radius[name] : radius;
+    };
+    if (std::filesystem::is_directory(maps_dir)) {
+      for (const char* name : {"cave", "maze", "warehouse008"}) {
+        const std::string path = maps_dir + "/" + name + ".yaml";
+        if (!std::filesystem::exists(path)) {
+          std::printf("# skipping %s: %s not found\n", name, path.c_str());
+          continue;
+        }
+        maps.push_back({name, io::loadPlannerMap(path), radiusFor(name)});
+      }
+    } else {
+      std::printf("# skipping cave, maze, warehouse008: %s is absent\n", maps_dir.c_str());
+    }
+    if (std::filesystem::exists(log)) {
+      const auto t0 = Clock::now();
+      maps.push_back({"intel (SLAM)", mapLog(log), radiusFor("intel")});
+      std::printf("# mapped %s in %.1f s\n", log.c_str(), msSince(t0) / 1000.0);
+    } else {
+      std::printf("# skipping the SLAM map: %s not found\n", log.c_str());
+    }
+    std::vector<Row> rows;
+    for (const auto& m : maps) rows.push_back(benchmarkMap(m, pairs, repeats, seed));
+
+    std::printf("\nBuild (median of %d builds, ms):\n\n", repeats);
+    std::printf(
+        "| map | radius m | sites | graph vertices | graph edges | voronoi | hull | prune | "
+        "graph | total | total per 1,000 sites |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& r : rows)
+      std::printf("| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+                  r.name.c_str(), r.radius, r.sites, r.vertices, r.edges, r.voronoi, r.hull,
+                  r.prune, r.graph, r.total, 1000.0 * r.total / std::max<std::size_t>(r.sites, 1));
+    std::printf("\nQueries (%d seeded random pairs of grid-usable cells per map, seed %u):\n\n",
+                pairs, seed);
+    std::printf(
+        "| map | planned | grid planned | misses | query ms median / p90 (connect + A*) | "
+        "with shortcut ms | grid A* ms median / p90 | length / grid (shortcut) median / p90 | "
+        "length / grid (graph path) median | min clearance m | grid min clearance m |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& r : rows)
+      std::printf(
+          "| %s | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f / %.3f | %.3f | "
+          "%.3f | %.3f |\n",
+          r.name.c_str(), r.planned, r.pairs, r.grid_planned, r.pairs, r.misses, r.query_median,
+          r.query_p90, r.full_median, r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90,
+          r.ratio_unshort, r.min_clearance, r.grid_min_clearance);
+    bool clearance_ok = true;
+    for (const auto& r : rows)
+      if (r.planned > 0 && r.min_clearance < r.radius - 1e-9) clearance_ok = false;
+    std::printf("\nVoronoi paths keep clearance >= radius on every map: %s\n",
+                clearance_ok ? "yes" : "NO");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "planner_maps: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
