@@ -132,6 +132,40 @@ GridResult gridAStar(const Grid& g, int start, int goal) {
   return r;
 }
 
+/// The cells of the largest 8-connected component of usable cells (same moves as gridAStar):
+/// pairs drawn from it are all connected for the grid, so every Voronoi failure is a miss.
+std::vector<int> largestComponent(const Grid& g) {
+  const int w = g.mask->width, h = g.mask->height;
+  std::vector<int> label(g.usable.size(), -1), best, current, stack;
+  int next = 0;
+  for (std::size_t s = 0; s < g.usable.size(); ++s) {
+    if (!g.usable[s] || label[s] >= 0) continue;
+    current.clear();
+    label[s] = next;
+    stack.push_back(static_cast<int>(s));
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      current.push_back(v);
+      const int x = v % w, y = v / w;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if ((!dx && !dy) || nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+          const int u = ny * w + nx;
+          if (!g.usable[u] || label[u] >= 0) continue;
+          if (dx && dy && (!g.usable[y * w + nx] || !g.usable[ny * w + x])) continue;
+          label[u] = next;
+          stack.push_back(u);
+        }
+    }
+    ++next;
+    if (current.size() > best.size()) best.swap(current);
+  }
+  std::sort(best.begin(), best.end());
+  return best;
+}
+
 double polylineClearance(const core::SiteIndex& sites, const std::vector<Eigen::Vector2d>& path) {
   if (path.empty()) return 0.0;
   double best = sites.nearestDistance(path.front());
@@ -161,6 +195,8 @@ struct Row {
   double radius = 0.0;
   std::size_t sites = 0, vertices = 0, edges = 0;
   double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0;
+  std::size_t component_cells = 0;
+  double connect_median = 0, astar_median = 0;
   int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
   double query_median = 0, query_p90 = 0, full_median = 0, grid_median = 0, grid_p90 = 0;
   double ratio_short = 0, ratio_unshort = 0, ratio_short_p90 = 0;
@@ -195,13 +231,12 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
 
   const core::SiteIndex sites(planner->sites(), std::max(0.1, m.radius));
   const Grid grid = buildGrid(m.map.free, sites, m.radius);
-  std::vector<int> usable;
-  for (std::size_t i = 0; i < grid.usable.size(); ++i)
-    if (grid.usable[i]) usable.push_back(static_cast<int>(i));
+  const std::vector<int> usable = largestComponent(grid);
+  row.component_cells = usable.size();
   if (usable.empty()) return row;
   std::mt19937 rng(seed);
   std::uniform_int_distribution<std::size_t> pick(0, usable.size() - 1);
-  std::vector<double> query_ms, full_ms, grid_ms, ratio_s, ratio_u;
+  std::vector<double> connect_ms, astar_ms, query_ms, full_ms, grid_ms, ratio_s, ratio_u;
   row.min_clearance = row.grid_min_clearance = std::numeric_limits<double>::infinity();
   row.pairs = pairs;
   for (int k = 0; k < pairs; ++k) {
@@ -212,6 +247,8 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
     const GridResult gr = gridAStar(grid, a, b);
     grid_ms.push_back(msSince(t0));
     query_ms.push_back(r.connect_ms + r.astar_ms);
+    connect_ms.push_back(r.connect_ms);
+    astar_ms.push_back(r.astar_ms);
     full_ms.push_back(r.total_ms);
     row.planned += r.ok();
     row.grid_planned += gr.found;
@@ -231,6 +268,8 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
     }
   }
   row.query_median = quantile(query_ms, 0.5);
+  row.connect_median = quantile(connect_ms, 0.5);
+  row.astar_median = quantile(astar_ms, 0.5);
   row.query_p90 = quantile(query_ms, 0.9);
   row.full_median = quantile(full_ms, 0.5);
   row.grid_median = quantile(grid_ms, 0.5);
@@ -318,20 +357,24 @@ int main(int argc, char** argv) {
       std::printf("| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
                   r.name.c_str(), r.radius, r.sites, r.vertices, r.edges, r.voronoi, r.hull,
                   r.prune, r.graph, r.total, 1000.0 * r.total / std::max<std::size_t>(r.sites, 1));
-    std::printf("\nQueries (%d seeded random pairs of grid-usable cells per map, seed %u):\n\n",
-                pairs, seed);
     std::printf(
-        "| map | planned | grid planned | misses | query ms median / p90 (connect + A*) | "
+        "\nQueries (%d seeded random pairs of cells in the largest connected component of "
+        "grid-usable cells, seed %u):\n\n",
+        pairs, seed);
+    std::printf(
+        "| map | component cells | planned | grid planned | misses | query ms median / p90 "
+        "(connect + A*) | connect / A* ms median | "
         "with shortcut ms | grid A* ms median / p90 | length / grid (shortcut) median / p90 | "
         "length / grid (graph path) median | min clearance m | grid min clearance m |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : rows)
       std::printf(
-          "| %s | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f | %.2f / %.2f | %.3f / %.3f | %.3f | "
-          "%.3f | %.3f |\n",
-          r.name.c_str(), r.planned, r.pairs, r.grid_planned, r.pairs, r.misses, r.query_median,
-          r.query_p90, r.full_median, r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90,
-          r.ratio_unshort, r.min_clearance, r.grid_min_clearance);
+          "| %s | %zu | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f / %.3f | %.3f | %.2f / %.2f | "
+          "%.3f / %.3f | %.3f | %.3f | %.3f |\n",
+          r.name.c_str(), r.component_cells, r.planned, r.pairs, r.grid_planned, r.pairs, r.misses,
+          r.query_median, r.query_p90, r.connect_median, r.astar_median, r.full_median,
+          r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90, r.ratio_unshort,
+          r.min_clearance, r.grid_min_clearance);
     bool clearance_ok = true;
     for (const auto& r : rows)
       if (r.planned > 0 && r.min_clearance < r.radius - 1e-9) clearance_ok = false;

@@ -65,6 +65,12 @@ GraphPath aStar(const PlannerGraph& graph, int source, int target,
   std::vector<double> g(total, inf);
   std::vector<int> parent(total, -1);
   std::vector<char> closed(total, 0);
+  // Only the few vertices an extra edge touches scan the extra list.
+  std::vector<char> touched(total, 0);
+  for (const auto& e : extra) {
+    if (e.u < 0 || e.v < 0 || e.u >= total || e.v >= total) return result;
+    touched[e.u] = touched[e.v] = 1;
+  }
 
   // Binary heap of (f, vertex) with lazy deletion: a vertex may be queued several times; stale
   // entries (already closed) are skipped when popped.
@@ -89,6 +95,7 @@ GraphPath aStar(const PlannerGraph& graph, int source, int target,
     if (v < n)
       for (const auto* it = graph.neighboursBegin(v); it != graph.neighboursEnd(v); ++it)
         if (!closed[it->vertex]) relax(v, it->vertex, graph.edges()[it->edge].length);
+    if (!touched[v]) continue;
     for (const auto& e : extra) {
       if (e.u == v && !closed[e.v]) relax(v, e.v, e.length);
       if (e.v == v && !closed[e.u]) relax(v, e.u, e.length);
