@@ -96,27 +96,74 @@ double SiteIndex::nearestDistance(const Eigen::Vector2d& p) const {
   return std::sqrt(best2);
 }
 
+template <typename Reach, typename Visit>
+void SiteIndex::forCellsNearSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                    Reach&& reach, Visit&& visit) const {
+  // The box around the segment, minus the cells whose centre is farther from the segment than
+  // reach + half a cell diagonal: a long diagonal segment then costs cells along it, not its
+  // whole bounding box. `reach` may shrink during the visit (segmentClearance).
+  const double r0 = reach();
+  const double half_diagonal = 0.7072 * cell_;
+  const double fx0 = std::floor((std::min(a.x(), b.x()) - r0 - origin_x_) * inv_cell_);
+  const double fy0 = std::floor((std::min(a.y(), b.y()) - r0 - origin_y_) * inv_cell_);
+  const double fx1 = std::floor((std::max(a.x(), b.x()) + r0 - origin_x_) * inv_cell_);
+  const double fy1 = std::floor((std::max(a.y(), b.y()) + r0 - origin_y_) * inv_cell_);
+  if (!(fx1 >= 0.0 && fy1 >= 0.0 && fx0 < width_ && fy0 < height_)) return;
+  const int cx0 = static_cast<int>(std::max(fx0, 0.0));
+  const int cy0 = static_cast<int>(std::max(fy0, 0.0));
+  const int cx1 = static_cast<int>(std::min(fx1, width_ - 1.0));
+  const int cy1 = static_cast<int>(std::min(fy1, height_ - 1.0));
+  const Eigen::Vector2d d = b - a;
+  for (int cy = cy0; cy <= cy1; ++cy) {
+    // The part of the segment within reach of this row, widened by reach: its x range.
+    const double band0 = origin_y_ + cy * cell_ - r0, band1 = origin_y_ + (cy + 1) * cell_ + r0;
+    double t0 = 0.0, t1 = 1.0;
+    if (std::abs(d.y()) > 1e-12) {
+      const double ta = (band0 - a.y()) / d.y(), tb = (band1 - a.y()) / d.y();
+      t0 = std::max(0.0, std::min(ta, tb));
+      t1 = std::min(1.0, std::max(ta, tb));
+      if (t0 > t1) continue;
+    } else if (a.y() < band0 || a.y() > band1) {
+      continue;
+    }
+    const double xa = a.x() + t0 * d.x(), xb = a.x() + t1 * d.x();
+    const int rx0 = std::max(
+        cx0, static_cast<int>(std::floor((std::min(xa, xb) - r0 - origin_x_) * inv_cell_)));
+    const int rx1 = std::min(
+        cx1, static_cast<int>(std::floor((std::max(xa, xb) + r0 - origin_x_) * inv_cell_)));
+    for (int cx = rx0; cx <= rx1; ++cx) {
+      const std::size_t c = static_cast<std::size_t>(cy) * width_ + cx;
+      if (offsets_[c] == offsets_[c + 1]) continue;
+      const Eigen::Vector2d centre(origin_x_ + (cx + 0.5) * cell_, origin_y_ + (cy + 0.5) * cell_);
+      if (pointSegmentDistance(centre, a, b) > reach() + half_diagonal) continue;
+      for (std::uint32_t k = offsets_[c]; k < offsets_[c + 1]; ++k)
+        if (!visit(sites_[k])) return;
+    }
+  }
+}
+
 double SiteIndex::segmentClearance(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                                    double upper) const {
   if (sites_.empty() || !(upper > 0.0)) return std::max(upper, 0.0);
   double best = upper;
-  forCellsInBox(std::min(a.x(), b.x()) - upper, std::min(a.y(), b.y()) - upper,
-                std::max(a.x(), b.x()) + upper, std::max(a.y(), b.y()) + upper,
-                [&](const Eigen::Vector2d& s) {
-                  best = std::min(best, pointSegmentDistance(s, a, b));
-                  return true;
-                });
+  forCellsNearSegment(
+      a, b, [&] { return best; },
+      [&](const Eigen::Vector2d& s) {
+        best = std::min(best, pointSegmentDistance(s, a, b));
+        return true;
+      });
   return best;
 }
 
 bool SiteIndex::segmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r) const {
   bool clear = true;
   const double r2 = r * r;
-  forCellsInBox(std::min(a.x(), b.x()) - r, std::min(a.y(), b.y()) - r, std::max(a.x(), b.x()) + r,
-                std::max(a.y(), b.y()) + r, [&](const Eigen::Vector2d& s) {
-                  if ((s - closestPointOnSegment(s, a, b)).squaredNorm() < r2) clear = false;
-                  return clear;
-                });
+  forCellsNearSegment(
+      a, b, [r] { return r; },
+      [&](const Eigen::Vector2d& s) {
+        if ((s - closestPointOnSegment(s, a, b)).squaredNorm() < r2) clear = false;
+        return clear;
+      });
   return clear;
 }
 

@@ -73,6 +73,9 @@ const char* toString(PlanStatus status) {
   return "unknown";
 }
 
+/// Candidates examined after the first reachable edge (see Impl::connect).
+constexpr int kExtraCandidates = 24;
+
 struct VoronoiPlanner::Impl {
   VoronoiPlannerConfig config;
   std::optional<FreeMask> mask;
@@ -110,14 +113,18 @@ struct VoronoiPlanner::Impl {
   std::vector<Connection> connect(const Eigen::Vector2d& p) const {
     std::vector<Connection> out;
     std::vector<int> components;
-    int tried = 0;
+    int tried = 0, first_found = 0;
     edge_index.visitByDistance(
         graph, p, config.max_connection_distance, [&](int e, double, const Eigen::Vector2d& q) {
           if (++tried > config.max_connection_candidates) return false;
+          // Past the nearest reachable edge, only a few more candidates: enough to step onto
+          // a neighbouring part of the graph, without paying for every edge within 5 m.
+          if (!out.empty() && tried > first_found + kExtraCandidates) return false;
           const int component = graph.component(graph.edges()[e].u);
           if (std::find(components.begin(), components.end(), component) != components.end())
             return true;
           if (site_index.segmentIsClear(p, q, config.robot_radius) && freeAlong(p, q)) {
+            if (out.empty()) first_found = tried;
             out.push_back({e, q});
             components.push_back(component);
           }
@@ -319,6 +326,24 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
                     start.x(), start.y(), goal.x(), goal.y()));
 
   t0 = Clock::now();
+  // The graph edges' clearances are exact already; only the virtual segments (to and from the
+  // split points) are measured, with the edges' minimum as the search bound.
+  double unshortcut_clearance =
+      std::min(m.site_index.nearestDistance(start), m.site_index.nearestDistance(goal));
+  for (std::size_t i = 1; i < found.vertices.size(); ++i) {
+    const int a = found.vertices[i - 1], b = found.vertices[i];
+    if (a < n && b < n)
+      for (const auto* it = m.graph.neighboursBegin(a); it != m.graph.neighboursEnd(a); ++it)
+        if (it->vertex == b)
+          unshortcut_clearance = std::min(unshortcut_clearance, ge[it->edge].clearance);
+  }
+  for (std::size_t i = 1; i < found.vertices.size(); ++i) {
+    const int a = found.vertices[i - 1], b = found.vertices[i];
+    if (a < n && b < n) continue;
+    const Eigen::Vector2d& pa = a < n ? gv[a] : positions[a - n];
+    const Eigen::Vector2d& pb = b < n ? gv[b] : positions[b - n];
+    unshortcut_clearance = m.site_index.segmentClearance(pa, pb, unshortcut_clearance);
+  }
   for (int v : found.vertices) {
     const Eigen::Vector2d& p = v < n ? gv[v] : positions[v - n];
     if (r.path_unshortcut.empty() || (p - r.path_unshortcut.back()).norm() > 1e-9)
@@ -326,7 +351,6 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   }
   if (r.path_unshortcut.size() == 1) r.path_unshortcut.push_back(goal);  // start == goal
   r.length_unshortcut = pathLength(r.path_unshortcut);
-  const double unshortcut_clearance = m.pathClearance(r.path_unshortcut);
   if (m.config.shortcut) {
     // Keep the bound the graph path already meets: edgeClearance, or less if start or goal
     // stand closer to a wall than that.

@@ -26,6 +26,9 @@ class SiteIndex {
   bool segmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r) const;
 
  private:
+  template <typename Reach, typename Visit>
+  void forCellsNearSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, Reach&& reach,
+                           Visit&& visit) const;
   template <typename Visit>
   void forCellsInBox(double x0, double y0, double x1, double y1, Visit&& visit) const;
 

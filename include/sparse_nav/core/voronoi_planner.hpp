@@ -27,7 +27,6 @@
 
 namespace sparse_nav::core {
 
-
 struct VoronoiPlannerConfig {
   /// Radius of the robot's footprint circle (m). An edge is kept when its clearance (distance to
   /// the nearest map point, minimised along the edge) is >= robot_radius + safety_margin.
