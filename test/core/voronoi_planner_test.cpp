@@ -1,0 +1,393 @@
+#include "sparse_nav/core/voronoi_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+#include <stdexcept>
+
+#include "planner_fixtures.hpp"
+#include "sparse_nav/core/convex_hull.hpp"
+#include "sparse_nav/core/voronoi_diagram.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using test::addBox;
+using test::addWall;
+using test::makeMask;
+using test::room10;
+using test::twoRooms;
+
+VoronoiPlannerConfig config(double radius = 0.25) {
+  VoronoiPlannerConfig c;
+  c.robot_radius = radius;
+  return c;
+}
+
+double bruteClearance(const std::vector<Eigen::Vector2d>& sites, const Eigen::Vector2d& a,
+                      const Eigen::Vector2d& b) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& s : sites) best = std::min(best, pointSegmentDistance(s, a, b));
+  return best;
+}
+
+double brutePathClearance(const std::vector<Eigen::Vector2d>& sites,
+                          const std::vector<Eigen::Vector2d>& path) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < path.size(); ++i)
+    best = std::min(best, bruteClearance(sites, path[i - 1], path[i]));
+  return best;
+}
+
+TEST(VoronoiPlanner, TenByTenRoom) {
+  const auto sites = room10();
+  const VoronoiPlanner planner(sites, config());
+  EXPECT_GT(planner.graph().edgeCount(), 0u);
+  const PlanResult r = planner.plan({1.0, 2.0}, {8.5, 7.0});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.path.front(), Eigen::Vector2d(1.0, 2.0));
+  EXPECT_EQ(r.path.back(), Eigen::Vector2d(8.5, 7.0));
+  const double straight = (Eigen::Vector2d(8.5, 7.0) - Eigen::Vector2d(1.0, 2.0)).norm();
+  EXPECT_GE(r.length_unshortcut, straight - 1e-9);
+  EXPECT_GE(r.length_unshortcut, r.length - 1e-9);
+  // The room is empty: the shortcut path is the straight line.
+  EXPECT_NEAR(r.length, straight, 1e-9);
+  EXPECT_EQ(r.path.size(), 2u);
+  EXPECT_GE(r.min_clearance, 0.25);
+  EXPECT_NEAR(r.min_clearance, brutePathClearance(planner.sites(), r.path), 1e-9);
+  // The medial axis of a square meets at its centre, 5 m from every wall.
+  double best = 0.0;
+  for (const auto& e : planner.edges()) best = std::max(best, e.clearance);
+  EXPECT_NEAR(best, std::hypot(5.0, 0.05), 0.05);
+}
+
+TEST(VoronoiPlanner, WithoutShortcutPathFollowsTheGraph) {
+  auto c = config();
+  c.shortcut = false;
+  const VoronoiPlanner planner(room10(), c);
+  const PlanResult r = planner.plan({1.0, 2.0}, {8.5, 7.0});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.path.size(), r.path_unshortcut.size());
+  EXPECT_DOUBLE_EQ(r.length, r.length_unshortcut);
+  EXPECT_GT(r.path.size(), 3u);
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), 0.25);
+}
+
+TEST(VoronoiPlanner, DoorNarrowerThanTheRobotIsPruned) {
+  // Gap 0.4 m between the door posts: clearance 0.2 m < radius 0.25 m.
+  const VoronoiPlanner planner(twoRooms(0.4), config());
+  const PlanResult r = planner.plan({2.5, 2.5}, {7.5, 2.5});
+  EXPECT_EQ(r.status, PlanStatus::kNoPath) << r.reason;
+  EXPECT_FALSE(r.reason.empty());
+  // The door's own Voronoi edge exists, with clearance 0.2 m, and is pruned for clearance.
+  bool door_edge = false;
+  for (const auto& e : planner.edges())
+    if (pointSegmentDistance({5.0, 2.5}, e.a, e.b) < 1e-9) {  // through the door's centre
+      EXPECT_NEAR(e.clearance, 0.2, 1e-9);
+      door_edge = true;
+      EXPECT_EQ(e.state, EdgeState::kPrunedClearance);
+    }
+  EXPECT_TRUE(door_edge);
+}
+
+TEST(VoronoiPlanner, DoorWiderThanTheRobotIsKept) {
+  // Gap 0.7 m: clearance 0.35 m.
+  const VoronoiPlanner planner(twoRooms(0.7), config());
+  const PlanResult r = planner.plan({2.5, 2.5}, {7.5, 4.0});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_GE(r.min_clearance, 0.25);
+  EXPECT_LE(r.min_clearance, 0.35 + 1e-9);  // it goes through the door
+  bool through_door = false;
+  for (std::size_t i = 1; i < r.path.size(); ++i) {
+    const Eigen::Vector2d a = r.path[i - 1], b = r.path[i];
+    if ((a.x() - 5.0) * (b.x() - 5.0) <= 0.0) {
+      const double t = (5.0 - a.x()) / (b.x() - a.x());
+      const double y = a.y() + t * (b.y() - a.y());
+      through_door = std::abs(y - 2.5) <= 0.35 - 0.25 + 1e-9;
+    }
+  }
+  EXPECT_TRUE(through_door);
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), 0.25 - 1e-9);
+  // A bigger robot no longer fits.
+  const VoronoiPlanner big(twoRooms(0.7), config(0.4));
+  EXPECT_EQ(big.plan({2.5, 2.5}, {7.5, 4.0}).status, PlanStatus::kNoPath);
+}
+
+std::vector<Eigen::Vector2d> clutter(unsigned seed) {
+  std::vector<Eigen::Vector2d> sites;
+  addBox(sites, 0.0, 0.0, 12.0, 8.0, 0.2);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5), a(0.0, M_PI);
+  for (int k = 0; k < 12; ++k) {
+    const Eigen::Vector2d c(x(rng), y(rng));
+    const double t = a(rng);
+    const Eigen::Vector2d d(std::cos(t), std::sin(t));
+    addWall(sites, c - 0.7 * d, c + 0.7 * d, 0.2);
+  }
+  return sites;
+}
+
+TEST(VoronoiPlanner, EveryEdgeClearanceIsExactAgainstBruteForce) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const auto sites = clutter(seed);
+    const VoronoiPlanner planner(sites, config(0.3));
+    std::size_t kept = 0;
+    for (const auto& e : planner.edges()) {
+      // The two generating sites are the nearest along the whole edge.
+      ASSERT_NEAR(e.clearance, bruteClearance(planner.sites(), e.a, e.b), 1e-9);
+      if (e.state == EdgeState::kKept) {
+        ++kept;
+        EXPECT_GE(bruteClearance(planner.sites(), e.a, e.b), 0.3);
+      }
+    }
+    EXPECT_GT(kept, 20u);
+    for (const auto& e : planner.graph().edges()) EXPECT_GE(e.clearance, 0.3);
+  }
+}
+
+TEST(VoronoiDiagram, ClearanceMinimumCanBeInteriorOrAtAnEnd) {
+  const Eigen::Vector2d p(0.0, -1.0), q(0.0, 1.0);                           // bisector: the x axis
+  EXPECT_NEAR(voronoiClearance({-2.0, 0.0}, {3.0, 0.0}, p, q), 1.0, 1e-12);  // crosses p-q
+  EXPECT_NEAR(voronoiClearance({2.0, 0.0}, {3.0, 0.0}, p, q), std::sqrt(5.0), 1e-12);  // an end
+}
+
+TEST(VoronoiDiagram, DuplicatesAndNonFinitePointsAreDropped) {
+  std::vector<Eigen::Vector2d> pts = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0, 0}, {1, 1}};
+  pts.emplace_back(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  const VoronoiDiagram d = computeVoronoiDiagram(pts);
+  EXPECT_EQ(d.sites.size(), 4u);
+  // Four cocircular points: two triangles with one circumcentre, merged into one vertex.
+  EXPECT_EQ(d.vertices.size(), 1u);
+  EXPECT_TRUE(d.edges.empty());
+}
+
+TEST(ConvexHull, MembershipOfSitesEdgesAndOutsidePoints) {
+  const auto sites = clutter(4);
+  const VoronoiPlanner planner(sites, config());
+  const ConvexPolygon hull(planner.hull());
+  ASSERT_GE(planner.hull().size(), 4u);
+  for (const auto& s : planner.sites()) EXPECT_TRUE(hull.contains(s, 1e-9));
+  for (const auto& e : planner.edges()) {
+    const bool inside = hull.contains(e.a) && hull.contains(e.b);
+    EXPECT_EQ(inside, e.state != EdgeState::kPrunedHull);
+  }
+  EXPECT_FALSE(hull.contains({-0.1, 4.0}));
+  EXPECT_FALSE(hull.contains({12.1, 4.0}));
+  EXPECT_FALSE(hull.contains({6.0, 8.01}));
+  EXPECT_TRUE(hull.contains({6.0, 4.0}));
+  // Counter-clockwise.
+  const auto& h = planner.hull();
+  double area = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const auto& a = h[i];
+    const auto& b = h[(i + 1) % h.size()];
+    area += a.x() * b.y() - a.y() * b.x();
+  }
+  EXPECT_NEAR(area / 2.0, 96.0, 1e-9);
+}
+
+double dijkstra(const PlannerGraph& g, int s, int t) {
+  std::vector<double> d(g.vertexCount(), std::numeric_limits<double>::infinity());
+  using E = std::pair<double, int>;
+  std::priority_queue<E, std::vector<E>, std::greater<E>> q;
+  d[s] = 0.0;
+  q.emplace(0.0, s);
+  while (!q.empty()) {
+    const auto [dv, v] = q.top();
+    q.pop();
+    if (dv > d[v]) continue;
+    for (const auto& e : g.edges()) {
+      const int u = e.u == v ? e.v : e.v == v ? e.u : -1;
+      if (u >= 0 && dv + e.length < d[u]) {
+        d[u] = dv + e.length;
+        q.emplace(d[u], u);
+      }
+    }
+  }
+  return d[t];
+}
+
+TEST(AStar, OptimalOnThePlannerGraphAgainstDijkstra) {
+  const VoronoiPlanner planner(clutter(5), config(0.2));
+  const PlannerGraph& g = planner.graph();
+  ASSERT_GT(g.vertexCount(), 50u);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(g.vertexCount()) - 1);
+  int connected = 0;
+  for (int k = 0; k < 60; ++k) {
+    const int s = pick(rng), t = pick(rng);
+    const double expected = dijkstra(g, s, t);
+    const GraphPath p = aStar(g, s, t);
+    EXPECT_EQ(p.found, std::isfinite(expected));
+    EXPECT_EQ(p.found, g.component(s) == g.component(t));
+    if (!p.found) continue;
+    ++connected;
+    EXPECT_NEAR(p.cost, expected, 1e-9);
+    ASSERT_EQ(p.vertices.front(), s);
+    ASSERT_EQ(p.vertices.back(), t);
+    double length = 0.0;
+    for (std::size_t i = 1; i < p.vertices.size(); ++i)
+      length += (g.vertices()[p.vertices[i]] - g.vertices()[p.vertices[i - 1]]).norm();
+    EXPECT_NEAR(length, p.cost, 1e-9);
+  }
+  EXPECT_GT(connected, 10);
+}
+
+TEST(AStar, VirtualNodesAndParallelEdges) {
+  // 0 -(1)- 1 -(1)- 2, plus a long parallel edge 0-2 and virtual node 3 near 2.
+  const PlannerGraph g({{0, 0}, {1, 0}, {2, 0}},
+                       {{0, 1, 1.0, 1.0}, {1, 2, 1.0, 1.0}, {0, 2, 5.0, 1.0}, {1, 1, 0.0, 1.0}});
+  EXPECT_EQ(g.edgeCount(), 3u);  // the self-loop is dropped
+  const GraphPath p = aStar(g, 0, 3, {{2, 3, 0.5}}, {{2.5, 0.0}});
+  ASSERT_TRUE(p.found);
+  EXPECT_NEAR(p.cost, 2.5, 1e-12);
+  EXPECT_EQ(p.vertices, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_FALSE(aStar(g, 0, 3).found);
+  EXPECT_FALSE(aStar(g, 0, 9).found);
+}
+
+TEST(VoronoiPlanner, StartAndGoalAtWallsAndCorners) {
+  const VoronoiPlanner planner(room10(), config());
+  // Next to a wall (clearance 0.27 m), in a corner (0.3 m from both walls), on both sides.
+  const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> cases = {
+      {{0.27, 5.0}, {9.73, 5.0}}, {{0.3, 0.3}, {9.7, 9.7}}, {{0.3, 9.7}, {5.0, 0.27}}};
+  for (const auto& [s, g] : cases) {
+    const PlanResult r = planner.plan(s, g);
+    ASSERT_TRUE(r.ok()) << r.reason;
+    EXPECT_GE(r.min_clearance, 0.25);
+    EXPECT_GE(brutePathClearance(planner.sites(), r.path_unshortcut), 0.25 - 1e-9);
+  }
+  // A corner joined to the graph: the graph path ends with the connecting segment.
+  auto c = config();
+  c.shortcut = false;
+  const VoronoiPlanner graph_only(room10(), c);
+  const PlanResult r = graph_only.plan({0.3, 0.3}, {0.3, 9.7});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_GE(brutePathClearance(graph_only.sites(), r.path), 0.25 - 1e-9);
+}
+
+TEST(VoronoiPlanner, StartBehindAWallJoinsTheEdgeItCanReach) {
+  // A wall at x = 3 from y = 0 to 8 in the 10 x 10 room: a start just left of it must not be
+  // joined through the wall to the (nearer) edges right of it.
+  auto sites = room10();
+  addWall(sites, {3.0, 0.0}, {3.0, 8.0});
+  auto c = config();
+  c.shortcut = false;
+  const VoronoiPlanner planner(sites, c);
+  const PlanResult r = planner.plan({2.6, 4.0}, {6.0, 4.0});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_GT(r.length, 8.0);  // around the wall's end at y = 8
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), 0.25 - 1e-9);
+}
+
+TEST(VoronoiPlanner, FailureReasons) {
+  const VoronoiPlanner planner(room10(), config());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    Eigen::Vector2d start, goal;
+    PlanStatus status;
+  };
+  const std::vector<Case> cases = {
+      {{nan, 1.0}, {5.0, 5.0}, PlanStatus::kNonFiniteInput},
+      {{5.0, 5.0}, {inf, 1.0}, PlanStatus::kNonFiniteInput},
+      {{0.1, 5.0}, {5.0, 5.0}, PlanStatus::kStartInCollision},
+      {{5.0, 5.0}, {9.9, 9.9}, PlanStatus::kGoalInCollision},
+      {{-3.0, 5.0}, {5.0, 5.0}, PlanStatus::kStartOutsideMap},
+      {{5.0, 5.0}, {5.0, 13.0}, PlanStatus::kGoalOutsideMap},
+  };
+  for (const auto& c : cases) {
+    const PlanResult r = planner.plan(c.start, c.goal);
+    EXPECT_EQ(r.status, c.status) << toString(c.status) << ": " << r.reason;
+    EXPECT_FALSE(r.reason.empty());
+    EXPECT_TRUE(r.path.empty());
+  }
+  // Not connectable: only the square's diagonals survive; (1, 3) is 1.41 m from them.
+  auto near = config();
+  near.max_connection_distance = 0.5;
+  const VoronoiPlanner short_reach(room10(), near);
+  EXPECT_EQ(short_reach.plan({1.0, 3.0}, {5.0, 5.0}).status, PlanStatus::kStartNotConnectable);
+  EXPECT_EQ(short_reach.plan({5.0, 5.0}, {1.0, 3.0}).status, PlanStatus::kGoalNotConnectable);
+  // No path: the narrow door.
+  EXPECT_EQ(VoronoiPlanner(twoRooms(0.4), config()).plan({2.5, 2.5}, {7.5, 2.5}).status,
+            PlanStatus::kNoPath);
+  // Empty maps: nothing, two points, a line of points.
+  EXPECT_EQ(VoronoiPlanner({}, config()).plan({0, 0}, {1, 1}).status, PlanStatus::kEmptyMap);
+  EXPECT_EQ(VoronoiPlanner({{0, 0}, {1, 0}}, config()).plan({0, 0}, {1, 1}).status,
+            PlanStatus::kEmptyMap);
+  std::vector<Eigen::Vector2d> line;
+  addWall(line, {0, 0}, {10, 0});
+  EXPECT_EQ(VoronoiPlanner(line, config()).plan({0, 0}, {1, 1}).status, PlanStatus::kEmptyMap);
+  for (PlanStatus s : {PlanStatus::kOk, PlanStatus::kNoPath, PlanStatus::kEmptyMap})
+    EXPECT_STRNE(toString(s), "unknown");
+}
+
+TEST(VoronoiPlanner, FreeMaskPrunesUnobservedSpace) {
+  // Only the left room of the two-room map was observed; the door is wide.
+  const auto sites = twoRooms(0.7);
+  const FreeMask mask = makeMask(-1.0, -1.0, 11.0, 6.0, 0.1, [](const Eigen::Vector2d& p) {
+    return p.x() > 0.0 && p.x() < 5.0 && p.y() > 0.0 && p.y() < 5.0;
+  });
+  const VoronoiPlanner planner(sites, config(), mask);
+  std::size_t free_pruned = 0;
+  for (const auto& e : planner.edges()) free_pruned += e.state == EdgeState::kPrunedFreeSpace;
+  EXPECT_GT(free_pruned, 0u);
+  for (const auto& e : planner.graph().edges()) {
+    EXPECT_LT(planner.graph().vertices()[e.u].x(), 5.0);
+    EXPECT_LT(planner.graph().vertices()[e.v].x(), 5.0);
+  }
+  EXPECT_EQ(planner.plan({2.5, 2.5}, {7.5, 2.5}).status, PlanStatus::kGoalOutsideMap);
+  EXPECT_TRUE(planner.plan({1.0, 1.0}, {4.0, 4.0}).ok());
+  // A mask of the wrong size is refused.
+  FreeMask bad = mask;
+  bad.free.pop_back();
+  EXPECT_THROW(VoronoiPlanner(sites, config(), bad), std::invalid_argument);
+}
+
+TEST(VoronoiPlanner, ShortcutKeepsClearanceAndNeverLengthens) {
+  for (unsigned seed : {11u, 12u, 13u}) {
+    const VoronoiPlanner planner(clutter(seed), config(0.25));
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5);
+    int planned = 0;
+    for (int k = 0; k < 30; ++k) {
+      const Eigen::Vector2d s(x(rng), y(rng)), g(x(rng), y(rng));
+      const PlanResult r = planner.plan(s, g);
+      if (!r.ok()) continue;
+      ++planned;
+      EXPECT_LE(r.length, r.length_unshortcut + 1e-9);
+      EXPECT_GE(r.min_clearance, 0.25);
+      EXPECT_NEAR(r.min_clearance, brutePathClearance(planner.sites(), r.path), 1e-9);
+      EXPECT_GE(brutePathClearance(planner.sites(), r.path_unshortcut), 0.25 - 1e-9);
+    }
+    EXPECT_GT(planned, 5);
+  }
+}
+
+TEST(VoronoiPlannerConfig, ValidateNamesTheField) {
+  EXPECT_EQ(VoronoiPlannerConfig().validate(), "");
+  auto c = config();
+  c.robot_radius = 0.0;
+  EXPECT_NE(c.validate().find("robot_radius"), std::string::npos);
+  c = config();
+  c.safety_margin = -1.0;
+  EXPECT_NE(c.validate().find("safety_margin"), std::string::npos);
+  c = config();
+  c.max_connection_candidates = 0;
+  EXPECT_NE(c.validate().find("max_connection_candidates"), std::string::npos);
+  EXPECT_THROW(VoronoiPlanner(room10(), c), std::invalid_argument);
+}
+
+TEST(VoronoiPlanner, SafetyMarginAppliesToEdgesNotToTheStart) {
+  auto c = config(0.25);
+  c.safety_margin = 0.1;  // door 0.7 m: clearance 0.35 >= 0.35 is kept, 0.6 m is not
+  EXPECT_TRUE(VoronoiPlanner(twoRooms(0.7), c).plan({0.27, 2.5}, {7.5, 2.5}).ok());
+  EXPECT_EQ(VoronoiPlanner(twoRooms(0.6), c).plan({2.5, 2.5}, {7.5, 2.5}).status,
+            PlanStatus::kNoPath);
+}
+
+}  // namespace
+}  // namespace sparse_nav::core
