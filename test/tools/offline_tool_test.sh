@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end test of the sparse_nav_offline binary: the map and eval commands on the Intel log,
+# End-to-end test of the sparse_nav_offline binary: the map and eval commands on the Intel log, plan
+# on that map and on a small map_server room,
 # and the exit-code contract of docs/DESIGN.md (0 ok, 2 bad usage or unreadable input with one
 # line on stderr). Usage: offline_tool_test.sh PATH/TO/sparse_nav_offline [JUNIT.xml]
 # With JUNIT.xml it also writes a JUnit result file (what catkin_test_results reads).
@@ -132,6 +133,86 @@ if grep -q '900' "$tmp/stderr" && grep -q '910' "$tmp/stderr"; then ok "eval nam
 else not_ok "eval names both counts" "$(cat "$tmp/stderr")"; fi
 expect_exit2 "eval: missing TUM" "$bin" eval "$log" "$tmp/no-such.tum"
 expect_exit2 "eval: missing log" "$bin" eval "$tmp/no-such.log" "$out/trajectory.tum"
+
+# --- plan: on a small map_server map and on the sparse map just built ---
+cat > "$tmp/places.yaml" << 'PLACES'
+# Named places in the map frame (m, rad)
+places:
+  Hall: [0.0, 0.0, 0.0]
+  Lab: [4.0, 0.0, 1.57]
+PLACES
+# A 10 x 10 m room (0.1 m cells) with a wall at x = 5 from y = 0 to 9; free elsewhere.
+python3 - "$tmp/room.pgm" "$tmp/room.yaml" << 'PY'
+import sys
+w = h = 100
+rows = []
+for j in range(h):  # image row 0 is the top (highest y)
+    y = h - 1 - j
+    rows.append(bytes(0 if x in (0, w - 1) or y in (0, h - 1) or (x == 50 and y < 90) else 254
+                      for x in range(w)))
+open(sys.argv[1], "wb").write(b"P5\n%d %d\n255\n" % (w, h) + b"".join(rows))
+open(sys.argv[2], "w").write("image: room.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\n"
+                             "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+PY
+"$bin" plan --map "$tmp/room.yaml" --from 2,2 --to 8,2 --out "$tmp/plan1" > "$tmp/plan.stdout" 2> "$tmp/plan.stderr"
+rc=$?
+sed 's/^/# /' "$tmp/plan.stdout"
+if [[ $rc -eq 0 ]]; then ok "plan exits 0"; else not_ok "plan exits 0" "exit $rc: $(cat "$tmp/plan.stderr")"; fi
+for f in plan.png plan.json; do
+  if [[ -s $tmp/plan1/$f ]]; then ok "plan wrote $f"; else not_ok "plan wrote $f"; fi
+done
+missing=""
+for key in success reason path length_m length_unshortcut_m min_clearance_m sites graph_vertices \
+    graph_edges voronoi_ms hull_ms prune_ms graph_ms astar_ms total_ms; do
+  grep -qs "\"$key\":" "$tmp/plan1/plan.json" || missing="$missing $key"
+done
+if [[ -z $missing ]]; then ok "plan.json has the keys"; else not_ok "plan.json keys" "missing:$missing"; fi
+if grep -qs '"success": true' "$tmp/plan1/plan.json"; then ok "plan.json: success"; else not_ok "plan.json: success"; fi
+# Around the wall's end at y = 9: longer than 2 x 7 m.
+len=$(sed -n 's/^ *"length_m": \([0-9.]*\),*$/\1/p' "$tmp/plan1/plan.json" 2> /dev/null)
+if [[ -n $len ]] && awk -v l="$len" 'BEGIN { exit !(l > 14.0 && l < 18.0) }'; then ok "plan goes around the wall ($len m)"
+else not_ok "plan goes around the wall" "length '$len'"; fi
+if head -c 8 "$tmp/plan1/plan.png" 2> /dev/null | od -An -c | grep -q 'P   N   G'; then ok "plan.png is a PNG"
+else not_ok "plan.png is a PNG"; fi
+
+# The sparse map file from 'map', with place names.
+"$bin" plan --map "$out/map" --places "$tmp/places.yaml" --from Hall --to Lab --shortcut off \
+  --out "$tmp/plan2" > "$tmp/plan.stdout" 2> "$tmp/plan.stderr"
+rc=$?
+if [[ $rc -le 1 ]] && grep -qs '"map_source": "sparse_map"' "$tmp/plan2/plan.json"; then
+  ok "plan on the sparse map file (exit $rc)"
+else not_ok "plan on the sparse map file" "exit $rc: $(cat "$tmp/plan.stderr")"; fi
+
+# No path: the goal is outside the room. Exit 1, plan.json with the reason, one stderr line.
+"$bin" plan --map "$tmp/room.yaml" --from 2,2 --to 20,20 --out "$tmp/plan3" > /dev/null 2> "$tmp/plan.stderr"
+rc=$?
+if [[ $rc -eq 1 ]]; then ok "plan: unreachable goal exits 1"; else not_ok "plan: unreachable goal exits 1" "exit $rc"; fi
+if grep -qs '"success": false' "$tmp/plan3/plan.json" && grep -qs '"reason": "goal' "$tmp/plan3/plan.json"; then
+  ok "plan.json says why"; else not_ok "plan.json says why" "$(head -c 300 "$tmp/plan3/plan.json" 2> /dev/null)"; fi
+if [[ $(wc -l < "$tmp/plan.stderr") -eq 1 ]]; then ok "plan failure: one line on stderr"
+else not_ok "plan failure: one line on stderr" "$(cat "$tmp/plan.stderr")"; fi
+# No path: the gap above the wall (1.0 m between the wall cells' centres) is too narrow for a
+# robot of radius 0.6 m.
+"$bin" plan --map "$tmp/room.yaml" --from 2,2 --to 8,2 --robot-radius 0.6 --out "$tmp/plan4" > /dev/null 2>&1
+rc=$?
+if [[ $rc -eq 1 ]] && grep -qs '"status": "no_path"' "$tmp/plan4/plan.json"; then ok "plan: robot wider than the gap: no_path, exit 1"
+else not_ok "plan: robot wider than the gap: no_path, exit 1" "exit $rc: $(grep -s '"status"' "$tmp/plan4/plan.json")"; fi
+
+# Bad input: exit 2 with one line.
+expect_exit2 "plan: missing map" "$bin" plan --map "$tmp/no-such.yaml" --from 0,0 --to 1,1 --out "$tmp/p5"
+expect_exit2 "plan: bad map file" "$bin" plan --map "$out/map.png" --from 0,0 --to 1,1 --out "$tmp/p5"
+head -c 100 "$out/map" > "$tmp/truncated.map" 2> /dev/null
+expect_exit2 "plan: truncated sparse map" "$bin" plan --map "$tmp/truncated.map" --from 0,0 --to 1,1 --out "$tmp/p5"
+expect_exit2 "plan: unknown place" "$bin" plan --map "$tmp/room.yaml" --places "$tmp/places.yaml" --from Hall --to Attic --out "$tmp/p5"
+if grep -q "Attic" "$tmp/stderr"; then ok "plan names the unknown place"; else not_ok "plan names the unknown place" "$(cat "$tmp/stderr")"; fi
+expect_exit2 "plan: place name without --places" "$bin" plan --map "$tmp/room.yaml" --from Hall --to 1,1 --out "$tmp/p5"
+printf 'places:\n  Hall: [1, 2]\n' > "$tmp/bad-places.yaml"
+expect_exit2 "plan: bad places file" "$bin" plan --map "$tmp/room.yaml" --places "$tmp/bad-places.yaml" --from 0,0 --to 1,1 --out "$tmp/p5"
+if grep -q "bad-places.yaml:2:" "$tmp/stderr"; then ok "places error names file:line"; else not_ok "places error names file:line" "$(cat "$tmp/stderr")"; fi
+expect_exit2 "plan: missing --to" "$bin" plan --map "$tmp/room.yaml" --from 0,0 --out "$tmp/p5"
+expect_exit2 "plan: bad --robot-radius" "$bin" plan --map "$tmp/room.yaml" --from 0,0 --to 1,1 --robot-radius -1 --out "$tmp/p5"
+expect_exit2 "plan: bad --shortcut" "$bin" plan --map "$tmp/room.yaml" --from 0,0 --to 1,1 --shortcut maybe --out "$tmp/p5"
+if "$bin" plan --help | grep -q -- '--robot-radius'; then ok "plan --help"; else not_ok "plan --help"; fi
 
 echo "# $((SECONDS - start)) s"
 if [[ -n $junit ]]; then
