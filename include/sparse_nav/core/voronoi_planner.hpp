@@ -7,8 +7,11 @@
 //   4. A* with f = g + h (g: travelled length, h: Euclidean distance to the goal).
 // The graph is built once per map version (the constructor); plan() is const and can be called
 // from several threads at once. Start and goal are joined to the nearest graph *edge* they reach
-// by a collision-free straight segment (the edge is split there). docs/ARCHITECTURE.md,
-// "Planner", explains the clearance test and how it relates to the poster's width test.
+// by a collision-free straight segment (the edge is split there at the point closest to them;
+// candidates are tried nearest first). A few more candidates after the first reachable one may
+// add joins to *other* connected parts of the graph, so that an isolated fragment next to the
+// start does not hide the corridor behind it; A* then chooses. docs/ARCHITECTURE.md, "Planner",
+// explains the clearance test and how it relates to the poster's width test.
 //
 //   core::VoronoiPlannerConfig config;
 //   config.robot_radius = 0.25;
