@@ -9,7 +9,8 @@ namespace {
 
 constexpr io::Rgb kFree{225, 225, 225};
 constexpr io::Rgb kPoint{0, 0, 0};
-constexpr io::Rgb kPruned{245, 170, 170};
+constexpr io::Rgb kPruned{245, 170, 170};      ///< clearance or free space
+constexpr io::Rgb kPrunedHull{240, 228, 210};  ///< outside or crossing the hull: faint
 constexpr io::Rgb kKept{0, 160, 60};
 constexpr io::Rgb kHull{240, 140, 0};
 constexpr io::Rgb kGraphPath{140, 180, 250};
@@ -79,7 +80,11 @@ io::RgbImage renderPlanPicture(const core::VoronoiPlanner& planner, const core::
       }
     }
   for (const auto& e : planner.edges())
-    if (e.state != core::EdgeState::kKept) line(e.a, e.b, kPruned, 1);
+    if (e.state == core::EdgeState::kPrunedHull) line(e.a, e.b, kPrunedHull, 1);
+  for (const auto& e : planner.edges())
+    if (e.state == core::EdgeState::kPrunedClearance ||
+        e.state == core::EdgeState::kPrunedFreeSpace)
+      line(e.a, e.b, kPruned, 1);
   for (const auto& e : planner.edges())
     if (e.state == core::EdgeState::kKept) line(e.a, e.b, kKept, 1);
   const auto& hull = planner.hull();
