@@ -63,7 +63,7 @@ GraphPath aStar(const PlannerGraph& graph, int source, int target,
   const Eigen::Vector2d goal = position(target);
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> g(total, inf);
-  std::vector<int> parent(total, -1);
+  std::vector<int> parent(total, -1), parent_edge(total, 0);
   std::vector<char> closed(total, 0);
   // Only the few vertices an extra edge touches scan the extra list.
   std::vector<char> touched(total, 0);
@@ -78,11 +78,12 @@ GraphPath aStar(const PlannerGraph& graph, int source, int target,
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   g[source] = 0.0;
   open.emplace((position(source) - goal).norm(), source);
-  const auto relax = [&](int from, int to, double length) {
+  const auto relax = [&](int from, int to, double length, int edge) {
     const double candidate = g[from] + length;
     if (candidate < g[to]) {
       g[to] = candidate;
       parent[to] = from;
+      parent_edge[to] = edge;
       open.emplace(candidate + (position(to) - goal).norm(), to);
     }
   };
@@ -94,18 +95,24 @@ GraphPath aStar(const PlannerGraph& graph, int source, int target,
     if (v == target) break;
     if (v < n)
       for (const auto* it = graph.neighboursBegin(v); it != graph.neighboursEnd(v); ++it)
-        if (!closed[it->vertex]) relax(v, it->vertex, graph.edges()[it->edge].length);
+        if (!closed[it->vertex]) relax(v, it->vertex, graph.edges()[it->edge].length, it->edge);
     if (!touched[v]) continue;
-    for (const auto& e : extra) {
-      if (e.u == v && !closed[e.v]) relax(v, e.v, e.length);
-      if (e.v == v && !closed[e.u]) relax(v, e.u, e.length);
+    for (std::size_t j = 0; j < extra.size(); ++j) {
+      const auto& e = extra[j];
+      const int id = -1 - static_cast<int>(j);
+      if (e.u == v && !closed[e.v]) relax(v, e.v, e.length, id);
+      if (e.v == v && !closed[e.u]) relax(v, e.u, e.length, id);
     }
   }
   if (!closed[target]) return result;
   result.found = true;
   result.cost = g[target];
-  for (int v = target; v >= 0; v = parent[v]) result.vertices.push_back(v);
+  for (int v = target; v >= 0; v = parent[v]) {
+    result.vertices.push_back(v);
+    if (v != source) result.edges.push_back(parent_edge[v]);
+  }
   std::reverse(result.vertices.begin(), result.vertices.end());
+  std::reverse(result.edges.begin(), result.edges.end());
   return result;
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "sparse_nav/core/chain_graph.hpp"
 #include "sparse_nav/core/convex_hull.hpp"
 #include "sparse_nav/core/edge_index.hpp"
 #include "sparse_nav/core/path_shortcut.hpp"
@@ -85,6 +86,7 @@ struct VoronoiPlanner::Impl {
   std::vector<Eigen::Vector2d> hull_vertices;
   ConvexPolygon hull;
   PlannerGraph graph;
+  ChainGraph chains;
   SiteIndex site_index;
   EdgeIndex edge_index;
   PlannerBuildTimings timings;
@@ -212,6 +214,7 @@ VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
   m.graph = PlannerGraph(std::move(vertices), std::move(graph_edges));
   m.site_index = SiteIndex(m.sites, std::clamp(config.edgeClearance(), 0.1, 2.0));
   m.edge_index = EdgeIndex(m.graph);
+  m.chains = ChainGraph(m.graph);
   m.timings.graph_ms = msSince(t0);
   m.timings.total_ms = msSince(t_begin);
 }
@@ -293,31 +296,53 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   if (goal_links.empty())
     return fail(PlanStatus::kGoalNotConnectable, not_connectable("goal", goal));
 
+  // A* on the contracted graph (chain_graph.hpp). Virtual nodes: S = n, G = n + 1, then one
+  // split point per join; a split point on chain c at arc length s links to c's two ends (s and
+  // length - s away), and start and goal split points on one chain link to each other.
   t0 = Clock::now();
-  const int n = static_cast<int>(m.graph.vertexCount());
-  std::vector<Eigen::Vector2d> positions{start, goal};
-  std::vector<VirtualEdge> extra;
+  const PlannerGraph& cg = m.chains.graph();
+  const auto& chains = m.chains.chains();
   const auto& gv = m.graph.vertices();
   const auto& ge = m.graph.edges();
-  std::vector<int> start_split, goal_split;
-  const auto link = [&](int end_node, const Impl::Connection& c, std::vector<int>& split) {
-    const int q = n + static_cast<int>(positions.size());
-    positions.push_back(c.point);
-    split.push_back(q);
-    const auto& e = ge[c.edge];
-    extra.push_back({end_node, q, (positions[end_node - n] - c.point).norm()});
-    extra.push_back({q, e.u, (gv[e.u] - c.point).norm()});
-    extra.push_back({q, e.v, (gv[e.v] - c.point).norm()});
+  const int n = static_cast<int>(cg.vertexCount());
+  std::vector<Eigen::Vector2d> positions{start, goal};
+  std::vector<VirtualEdge> extra;
+  struct Split {
+    int node, chain, index;  ///< virtual node id; chain; index of the split edge in the chain
+    double arc;              ///< arc length along the chain from its first vertex
   };
-  for (const auto& c : start_links) link(n, c, start_split);
-  for (const auto& c : goal_links) link(n + 1, c, goal_split);
-  // Both on one edge: the piece of that edge between the two split points.
-  for (std::size_t i = 0; i < start_links.size(); ++i)
-    for (std::size_t j = 0; j < goal_links.size(); ++j)
-      if (start_links[i].edge == goal_links[j].edge)
-        extra.push_back(
-            {start_split[i], goal_split[j], (start_links[i].point - goal_links[j].point).norm()});
-  const GraphPath found = aStar(m.graph, n, n + 1, extra, positions);
+  struct Meta {
+    enum Kind { kEnd, kToFirst, kToLast, kAlong } kind;
+    int split = 0, other = 0;  ///< indices into splits
+  };
+  std::vector<Split> splits;
+  std::vector<Meta> meta;
+  const auto addExtra = [&](int u, int v, double length, Meta info) {
+    extra.push_back({u, v, length});
+    meta.push_back(info);
+  };
+  std::vector<int> start_splits, goal_splits;
+  const auto link = [&](int end_node, const Impl::Connection& c, std::vector<int>& list) {
+    const int chain = m.chains.chainOf(c.edge), index = m.chains.indexInChain(c.edge);
+    const auto& ch = chains[chain];
+    const double arc = ch.prefix[index] + (c.point - gv[ch.vertices[index]]).norm();
+    const int node = n + static_cast<int>(positions.size());
+    positions.push_back(c.point);
+    const int id = static_cast<int>(splits.size());
+    splits.push_back({node, chain, index, arc});
+    list.push_back(id);
+    addExtra(end_node, node, (positions[end_node - n] - c.point).norm(), {Meta::kEnd, id, 0});
+    addExtra(node, ch.a, arc, {Meta::kToFirst, id, 0});
+    addExtra(node, ch.b, std::max(0.0, ch.length() - arc), {Meta::kToLast, id, 0});
+  };
+  for (const auto& c : start_links) link(n, c, start_splits);
+  for (const auto& c : goal_links) link(n + 1, c, goal_splits);
+  for (int i : start_splits)
+    for (int j : goal_splits)
+      if (splits[i].chain == splits[j].chain)
+        addExtra(splits[i].node, splits[j].node, std::abs(splits[i].arc - splits[j].arc),
+                 {Meta::kAlong, i, j});
+  const GraphPath found = aStar(cg, n, n + 1, extra, positions);
   r.astar_ms = msSince(t0);
   if (!found.found)
     return fail(PlanStatus::kNoPath,
@@ -325,30 +350,83 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
                     "Voronoi graph that do not meet at this clearance",
                     start.x(), start.y(), goal.x(), goal.y()));
 
+  // Expand back into Voronoi vertices. Whole Voronoi edges bring their exact clearance; the
+  // pieces to and from split points are measured, bounded by the running minimum.
   t0 = Clock::now();
-  // The graph edges' clearances are exact already; only the virtual segments (to and from the
-  // split points) are measured, with the edges' minimum as the search bound.
   double unshortcut_clearance =
       std::min(m.site_index.nearestDistance(start), m.site_index.nearestDistance(goal));
-  for (std::size_t i = 1; i < found.vertices.size(); ++i) {
-    const int a = found.vertices[i - 1], b = found.vertices[i];
-    if (a < n && b < n)
-      for (const auto* it = m.graph.neighboursBegin(a); it != m.graph.neighboursEnd(a); ++it)
-        if (it->vertex == b)
-          unshortcut_clearance = std::min(unshortcut_clearance, ge[it->edge].clearance);
+  std::vector<Eigen::Vector2d>& out = r.path_unshortcut;
+  out.push_back(start);
+  const auto append = [&](const Eigen::Vector2d& p, int full_edge) {
+    unshortcut_clearance = full_edge >= 0
+                               ? std::min(unshortcut_clearance, ge[full_edge].clearance)
+                               : m.site_index.segmentClearance(out.back(), p, unshortcut_clearance);
+    out.push_back(p);
+  };
+  // Chain vertices from index `from` to index `to` (either direction).
+  const auto walkChain = [&](const ChainGraph::Chain& ch, int from, int to) {
+    const int step = to >= from ? 1 : -1;
+    for (int i = from;; i += step) {
+      const bool first = i == from;
+      const int edge = step > 0 ? (i > 0 ? ch.edges[i - 1] : -1) : ch.edges[i];
+      // The first step starts at the path's current end: a split point (partial edge) or, when
+      // walking on from a junction, measured anyway (cheap, and exact either way).
+      append(gv[ch.vertices[i]], first ? -1 : edge);
+      if (i == to) break;
+    }
+  };
+  for (std::size_t k = 0; k < found.edges.size(); ++k) {
+    const int from = found.vertices[k], to = found.vertices[k + 1], e = found.edges[k];
+    if (e >= 0) {  // a whole chain
+      const auto& ch = chains[m.chains.chainOfGraphEdge(e)];
+      const int last = static_cast<int>(ch.vertices.size()) - 1;
+      if (from == ch.a)
+        for (int i = 1; i <= last; ++i) append(gv[ch.vertices[i]], ch.edges[i - 1]);
+      else
+        for (int i = last - 1; i >= 0; --i) append(gv[ch.vertices[i]], ch.edges[i]);
+      continue;
+    }
+    const Meta& info = meta[-1 - e];
+    const Split& sp = splits[info.split];
+    const auto& ch = chains[sp.chain];
+    const int last = static_cast<int>(ch.vertices.size()) - 1;
+    switch (info.kind) {
+      case Meta::kEnd:
+        append(positions[to - n], -1);
+        break;
+      case Meta::kToFirst:  // split point <-> vertices[0]: edges index .. 0
+        if (from == sp.node)
+          walkChain(ch, sp.index, 0);
+        else {
+          if (sp.index >= 1) walkChain(ch, 1, sp.index);
+          append(positions[sp.node - n], -1);
+        }
+        break;
+      case Meta::kToLast:  // split point <-> vertices[last]
+        if (from == sp.node)
+          walkChain(ch, sp.index + 1, last);
+        else {
+          if (last - 1 >= sp.index + 1) walkChain(ch, last - 1, sp.index + 1);
+          append(positions[sp.node - n], -1);
+        }
+        break;
+      case Meta::kAlong: {  // start split -> goal split on one chain
+        const Split& sg = splits[info.other];
+        if (sp.arc <= sg.arc) {
+          if (sg.index > sp.index) walkChain(ch, sp.index + 1, sg.index);
+        } else if (sp.index > sg.index) {
+          walkChain(ch, sp.index, sg.index + 1);
+        }
+        append(positions[sg.node - n], -1);
+        break;
+      }
+    }
   }
-  for (std::size_t i = 1; i < found.vertices.size(); ++i) {
-    const int a = found.vertices[i - 1], b = found.vertices[i];
-    if (a < n && b < n) continue;
-    const Eigen::Vector2d& pa = a < n ? gv[a] : positions[a - n];
-    const Eigen::Vector2d& pb = b < n ? gv[b] : positions[b - n];
-    unshortcut_clearance = m.site_index.segmentClearance(pa, pb, unshortcut_clearance);
-  }
-  for (int v : found.vertices) {
-    const Eigen::Vector2d& p = v < n ? gv[v] : positions[v - n];
-    if (r.path_unshortcut.empty() || (p - r.path_unshortcut.back()).norm() > 1e-9)
-      r.path_unshortcut.push_back(p);
-  }
+  // Drop repeated points (a split at a vertex, start on the graph).
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (kept == 0 || (out[i] - out[kept - 1]).norm() > 1e-9) out[kept++] = out[i];
+  out.resize(kept);
   if (r.path_unshortcut.size() == 1) r.path_unshortcut.push_back(goal);  // start == goal
   r.length_unshortcut = pathLength(r.path_unshortcut);
   if (m.config.shortcut) {

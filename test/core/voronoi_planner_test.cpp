@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "planner_fixtures.hpp"
+#include "sparse_nav/core/chain_graph.hpp"
 #include "sparse_nav/core/convex_hull.hpp"
 #include "sparse_nav/core/voronoi_diagram.hpp"
 
@@ -236,6 +237,47 @@ TEST(AStar, OptimalOnThePlannerGraphAgainstDijkstra) {
   EXPECT_GT(connected, 10);
 }
 
+TEST(ChainGraph, ContractionKeepsShortestPathsAndCoversEveryEdge) {
+  const VoronoiPlanner planner(clutter(6), config(0.2));
+  const PlannerGraph& full = planner.graph();
+  const ChainGraph chains(full);
+  EXPECT_LT(chains.graph().vertexCount(), full.vertexCount() / 2);
+  // Every full edge is in exactly one chain, at the index it claims.
+  std::vector<int> seen(full.edgeCount(), 0);
+  for (std::size_t c = 0; c < chains.chains().size(); ++c) {
+    const auto& ch = chains.chains()[c];
+    ASSERT_EQ(ch.vertices.size(), ch.edges.size() + 1);
+    for (std::size_t i = 0; i < ch.edges.size(); ++i) {
+      ++seen[ch.edges[i]];
+      EXPECT_EQ(chains.chainOf(ch.edges[i]), static_cast<int>(c));
+      EXPECT_EQ(chains.indexInChain(ch.edges[i]), static_cast<int>(i));
+      const auto& e = full.edges()[ch.edges[i]];
+      EXPECT_TRUE((e.u == ch.vertices[i] && e.v == ch.vertices[i + 1]) ||
+                  (e.v == ch.vertices[i] && e.u == ch.vertices[i + 1]));
+    }
+  }
+  for (int count : seen) EXPECT_EQ(count, 1);
+  // Junction -> full vertex, then A* on both graphs agrees.
+  std::vector<int> full_vertex(chains.graph().vertexCount(), -1);
+  for (const auto& ch : chains.chains()) {
+    full_vertex[ch.a] = ch.vertices.front();
+    full_vertex[ch.b] = ch.vertices.back();
+  }
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(full_vertex.size()) - 1);
+  int compared = 0;
+  for (int k = 0; k < 80; ++k) {
+    const int a = pick(rng), b = pick(rng);
+    const GraphPath contracted = aStar(chains.graph(), a, b);
+    const GraphPath direct = aStar(full, full_vertex[a], full_vertex[b]);
+    EXPECT_EQ(contracted.found, direct.found);
+    if (!direct.found) continue;
+    ++compared;
+    EXPECT_NEAR(contracted.cost, direct.cost, 1e-9);
+  }
+  EXPECT_GT(compared, 10);
+}
+
 TEST(AStar, VirtualNodesAndParallelEdges) {
   // 0 -(1)- 1 -(1)- 2, plus a long parallel edge 0-2 and virtual node 3 near 2.
   const PlannerGraph g({{0, 0}, {1, 0}, {2, 0}},
@@ -245,6 +287,7 @@ TEST(AStar, VirtualNodesAndParallelEdges) {
   ASSERT_TRUE(p.found);
   EXPECT_NEAR(p.cost, 2.5, 1e-12);
   EXPECT_EQ(p.vertices, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(p.edges, (std::vector<int>{0, 1, -1}));  // graph edges 0, 1, then extra[0]
   EXPECT_FALSE(aStar(g, 0, 3).found);
   EXPECT_FALSE(aStar(g, 0, 9).found);
 }
@@ -353,7 +396,7 @@ TEST(VoronoiPlanner, ShortcutKeepsClearanceAndNeverLengthens) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5);
     int planned = 0;
-    for (int k = 0; k < 30; ++k) {
+    for (int k = 0; k < 60; ++k) {
       const Eigen::Vector2d s(x(rng), y(rng)), g(x(rng), y(rng));
       const PlanResult r = planner.plan(s, g);
       if (!r.ok()) continue;
@@ -362,6 +405,13 @@ TEST(VoronoiPlanner, ShortcutKeepsClearanceAndNeverLengthens) {
       EXPECT_GE(r.min_clearance, 0.25);
       EXPECT_NEAR(r.min_clearance, brutePathClearance(planner.sites(), r.path), 1e-9);
       EXPECT_GE(brutePathClearance(planner.sites(), r.path_unshortcut), 0.25 - 1e-9);
+      // The graph path never doubles back on itself (an expansion of the contracted graph
+      // that walked a chain too far would).
+      const auto& p = r.path_unshortcut;
+      for (std::size_t i = 2; i < p.size(); ++i) {
+        const Eigen::Vector2d d1 = p[i - 1] - p[i - 2], d2 = p[i] - p[i - 1];
+        EXPECT_GT(d1.dot(d2), -0.9999 * d1.norm() * d2.norm()) << "at point " << i - 1;
+      }
     }
     EXPECT_GT(planned, 5);
   }

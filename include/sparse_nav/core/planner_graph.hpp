@@ -54,6 +54,9 @@ struct GraphPath {
   bool found = false;
   double cost = 0.0;          ///< sum of edge lengths (m)
   std::vector<int> vertices;  ///< source, ..., target (graph or virtual ids)
+  /// edges[i] took vertices[i] to vertices[i + 1]: a graph edge index k >= 0, or -1 - j for
+  /// extra[j].
+  std::vector<int> edges;
 };
 
 /// A* from `source` to `target` over the graph plus `extra` edges. `positions` gives the
