@@ -1,9 +1,12 @@
 #pragma once
 // Optional last step of the planner: greedy line-of-sight shortcutting. From each kept point the
-// path jumps to the farthest following point that is still visible through a run of visible
-// points (the first blocked one stops the run), so the cost is linear in the path length.
-// Visibility is the caller's test, which keeps the clearance bound (site distance >= bound) and
-// observed free space.
+// path jumps to a far following point it can see: galloping forward (2, 3, 5, 9, ... points on)
+// until one is hidden, then bisecting between the last visible and that one — O(log n) tests
+// per jump instead of one per point, which matters because the Voronoi path of a grid map has a
+// vertex every few centimetres. Visibility is not monotone along the path, so this finds *a*
+// far visible point, not always the farthest; every kept segment is tested, so the result is
+// always valid. Visibility is the caller's test, which keeps the clearance bound (site distance
+// >= bound) and observed free space.
 
 #include <Eigen/Core>
 #include <functional>
