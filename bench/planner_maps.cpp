@@ -1,10 +1,11 @@
 // Planner benchmark: the Voronoi planner (core/voronoi_planner.hpp) against an 8-connected grid
 // A* baseline on the same maps, with the same robot radius.
-//   Usage: planner_maps [--maps DIR] [--log LOG] [--pairs 100] [--repeats 7] [--seed 1]
+//   Usage: planner_maps [--maps DIR] [--log LOG] [--pairs 100] [--repeats 15] [--seed 1]
 //                       [--radius R] [--map-radius NAME=R ...]
 // Maps: cave, maze, warehouse008 from DIR (default ../shared/maps; skipped with a message when
 // absent) and the sparse map the SLAM builds from LOG (default data/intel-odom.log.gz, mapped
-// here with the default MapperConfig). Per map: build time per stage (median of --repeats),
+// here with the default MapperConfig). Per map: build time per stage (median of --repeats, and
+// the fastest build: the machine is shared, the minimum is the least disturbed run),
 // then --pairs seeded random start/goal pairs drawn from the cells the grid baseline may use,
 // planned by both. Prints Markdown tables (bench/RESULTS.md).
 //
@@ -194,7 +195,7 @@ struct Row {
   std::string name;
   double radius = 0.0;
   std::size_t sites = 0, vertices = 0, edges = 0;
-  double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0;
+  double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0, total_min = 0;
   std::size_t component_cells = 0;
   double connect_median = 0, astar_median = 0;
   int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
@@ -225,6 +226,7 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.prune = quantile(prune, 0.5);
   row.graph = quantile(graph, 0.5);
   row.total = quantile(total, 0.5);
+  row.total_min = quantile(total, 0.0);
   row.sites = planner->sites().size();
   row.vertices = planner->graph().vertexCount();
   row.edges = planner->graph().edgeCount();
@@ -284,7 +286,7 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
 
 int main(int argc, char** argv) {
   std::string maps_dir = "../shared/maps", log = "data/intel-odom.log.gz";
-  int pairs = 100, repeats = 7;
+  int pairs = 100, repeats = 15;
   unsigned seed = 1;
   double radius = 0.25;
   std::map<std::string, double> map_radius;
@@ -352,11 +354,15 @@ int main(int argc, char** argv) {
     std::printf("\nBuild (median of %d builds, ms):\n\n", repeats);
     std::printf(
         "| map | radius m | sites | graph vertices | graph edges | voronoi | hull | prune | "
-        "graph | total | total per 1,000 sites |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "graph | total (min) | total per 1,000 sites (min) "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : rows)
-      std::printf("| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
-                  r.name.c_str(), r.radius, r.sites, r.vertices, r.edges, r.voronoi, r.hull,
-                  r.prune, r.graph, r.total, 1000.0 * r.total / std::max<std::size_t>(r.sites, 1));
+      std::printf(
+          "| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f (%.2f) | %.2f (%.2f) "
+          "|\n",
+          r.name.c_str(), r.radius, r.sites, r.vertices, r.edges, r.voronoi, r.hull, r.prune,
+          r.graph, r.total, r.total_min, 1000.0 * r.total / std::max<std::size_t>(r.sites, 1),
+          1000.0 * r.total_min / std::max<std::size_t>(r.sites, 1));
     std::printf(
         "\nQueries (%d seeded random pairs of cells in the largest connected component of "
         "grid-usable cells, seed %u):\n\n",
