@@ -53,7 +53,7 @@ set_target_properties(sparse_nav_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
 add_library(sparse_nav_ros ${ROS_SOURCES})
 target_include_directories(sparse_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(sparse_nav_ros PUBLIC sparse_nav_core ${catkin_LIBRARIES})
+target_link_libraries(sparse_nav_ros PUBLIC sparse_nav_io ${catkin_LIBRARIES})
 set_target_properties(sparse_nav_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 

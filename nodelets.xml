@@ -12,4 +12,12 @@
       pose, trajectory, map_points and the occupancy grid.
     </description>
   </class>
+  <class name="sparse_nav/Planner" type="sparse_nav::PlannerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>
+      Voronoi / convex-hull planner with A*: builds the pruned Voronoi graph of the map points,
+      answers make_plan (nav_msgs/GetPlan), rviz goals and ~go_to_place, publishes plan and
+      ~graph markers.
+    </description>
+  </class>
 </library>

@@ -1,0 +1,34 @@
+# sparse_nav/Planner parameters (defaults). Load with
+#   <rosparam file="$(find sparse_nav)/config/planner.yaml" command="load"/>
+# Places: <rosparam file="$(find sparse_nav)/config/places.yaml" command="load"/> (a `places:`
+# dictionary NAME: [x, y, yaw] in the map frame, m and rad).
+
+# Robot footprint radius (m). A Voronoi edge is kept when its clearance (exact distance to the
+# nearest map point, minimised along the edge) is >= robot_radius + safety_margin; this is the
+# poster's "gap narrower than the robot's width" test (a gap of width w gives clearance w / 2).
+robot_radius: 0.25
+# Extra clearance demanded of graph edges (m); start, goal and their connecting segments need
+# robot_radius only, so a robot standing close to a wall can still leave it.
+safety_margin: 0.05
+# Free-space samples along edges and segments (m), <= the map's resolution.
+free_sample_step: 0.05
+# Start and goal join the nearest graph edge reachable by a collision-free straight segment, at
+# most this far (m), trying at most max_connection_candidates edges (nearest first).
+max_connection_distance: 5.0
+max_connection_candidates: 200
+# Greedy line-of-sight shortcutting of the graph path, keeping the clearance bound.
+shortcut: true
+
+map_frame: map
+base_frame: base_link
+# Sites of the Voronoi diagram: map_points (the SLAM's sparse points), occupancy (occupied cells
+# of `map` that touch free space, for map_server maps), or auto (map_points once any arrived).
+sites: auto
+# Plan only through cells the `map` grid shows free; without a grid the planner waits for one.
+require_observed_free: true
+# Wall-time period (s) of the check for a changed map; the graph is rebuilt then, off the lock.
+rebuild_period: 0.5
+# How long to wait for the robot pose / a goal frame's tf (s).
+tf_timeout: 0.2
+# At most this many pruned edges are drawn in ~graph (0: none).
+max_pruned_markers: 20000

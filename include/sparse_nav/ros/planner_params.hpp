@@ -1,0 +1,47 @@
+#pragma once
+// Parameters of the sparse_nav/Planner nodelet: the core planner config plus the ROS-side
+// settings, and the named places (`rosparam load config/places.yaml` into the nodelet's
+// namespace gives `~places/NAME: [x, y, yaw]`). Errors are values naming the parameter.
+
+#include <ros/node_handle.h>
+
+#include <map>
+#include <string>
+
+#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/voronoi_planner.hpp"
+
+namespace sparse_nav::ros_params {
+
+/// Where the planner takes its Voronoi sites from.
+enum class PlannerSites {
+  kAuto,       ///< map_points when any have arrived, else the occupancy grid
+  kMapPoints,  ///< the SLAM's sparse points (sensor_msgs/PointCloud2 `map_points`)
+  kOccupancy,  ///< occupied cells of `map` that touch free space (map_server maps)
+};
+
+struct PlannerNodeParams {
+  core::VoronoiPlannerConfig planner;
+  std::string map_frame = "map";
+  std::string base_frame = "base_link";
+  PlannerSites sites = PlannerSites::kAuto;
+  /// Plan only through cells the `map` grid shows free (observed free space). Without a grid
+  /// the planner waits for one when true, and uses the convex hull alone when false.
+  bool require_observed_free = true;
+  double rebuild_period = 0.5;  ///< s between checks for a changed map (wall time)
+  double tf_timeout = 0.2;      ///< s to wait for the robot pose / goal frame
+  /// Markers of pruned edges are capped at this many (0: none), to keep rviz responsive.
+  int max_pruned_markers = 20000;
+};
+
+/// Fills `params` from the private node handle: robot_radius, safety_margin, free_sample_step,
+/// max_connection_distance, max_connection_candidates, shortcut, map_frame, base_frame,
+/// sites (auto|map_points|occupancy), require_observed_free, rebuild_period, tf_timeout,
+/// max_pruned_markers. Returns "" or a message starting with the parameter's name.
+std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& params);
+
+/// Reads `~places` (a dict NAME -> [x, y, yaw], m and rad, map frame) into `places`. A missing
+/// `places` parameter gives an empty map; a malformed entry an error naming it.
+std::string loadPlaces(const ros::NodeHandle& nh, std::map<std::string, core::Pose2>& places);
+
+}  // namespace sparse_nav::ros_params

@@ -1,0 +1,357 @@
+// sparse_nav/Planner: the poster's Voronoi / convex-hull planner with A* (core::VoronoiPlanner)
+// behind ROS interfaces.
+//
+//   subscribes  map_points            (sensor_msgs/PointCloud2, latched, from Slam): the sites
+//               map                   (nav_msgs/OccupancyGrid, latched, from Slam or map_server):
+//                                     observed free space, and the sites when there are no
+//                                     map_points (or sites: occupancy)
+//               move_base_simple/goal (geometry_msgs/PoseStamped, rviz "2D Nav Goal")
+//   publishes   plan                  (nav_msgs/Path, map frame) for goals and ~go_to_place
+//               ~graph                (visualization_msgs/MarkerArray, latched): kept and pruned
+//                                     edges, hull, the last plan's connectors
+//   services    make_plan             (nav_msgs/GetPlan, the standard one; an empty start frame
+//                                     means "from the robot's pose"; `tolerance` is not used:
+//                                     the goal is planned exactly or the reason is logged)
+//               ~go_to_place          (sparse_nav/GoToPlace): plan to a place of ~places and
+//                                     publish it on `plan`
+//   parameters  see config/planner.yaml (ros_params::loadPlannerParams).
+//
+// The graph is rebuilt on a wall timer when a new map arrived (at most every rebuild_period),
+// outside the lock; queries use the planner current at their start (a shared_ptr to a const,
+// thread-safe VoronoiPlanner), so a rebuild never blocks a query nor a query a rebuild.
+// Everything runs on the multi-threaded callback queue. mutex_ guards the members marked so.
+// tf: the robot pose and goals in other frames are looked up at the latest common time
+// (ros::Time(0)): goals are fixed places, and a plan starts where the robot is now.
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/GetPlan.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Path.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sparse_nav/GoToPlace.h>
+#include <tf2/exceptions.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/planner_graph.hpp"
+#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/io/planner_map.hpp"
+#include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/params.hpp"
+#include "sparse_nav/ros/planner_conversions.hpp"
+#include "sparse_nav/ros/planner_params.hpp"
+
+namespace sparse_nav {
+
+namespace conv = ros_conversions;
+using ros_params::PlannerSites;
+
+class PlannerNodelet : public nodelet::Nodelet {
+ public:
+  PlannerNodelet() = default;
+
+ private:
+  void onInit() override;
+  void mapPointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void gridCallback(const nav_msgs::OccupancyGrid::ConstPtr& msg);
+  void goalCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  bool makePlanService(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res);
+  bool goToPlaceService(GoToPlace::Request& req, GoToPlace::Response& res);
+  void rebuildTimerCallback(const ros::WallTimerEvent& event);
+
+  /// `pose` in the map frame; nullopt with `error` set when the tf is missing.
+  std::optional<core::Pose2> toMapFrame(const geometry_msgs::PoseStamped& pose,
+                                        std::string& error) const;
+  std::optional<core::Pose2> robotPose(std::string& error) const;
+  /// Plans from `start` to `goal` (map frame); on failure `path` stays empty and `reason` says
+  /// why. Updates the markers with the plan's connectors.
+  bool plan(const core::Pose2& start, const core::Pose2& goal, nav_msgs::Path& path,
+            std::string& reason);
+  void publishMarkers(const core::VoronoiPlanner& planner, const core::PlanResult* plan);
+
+  // Parameters: written in onInit only.
+  ros_params::PlannerNodeParams params_;
+  std::map<std::string, core::Pose2> places_;
+
+  // mutex_ guards the inputs, their version and the current planner pointer. A planner, once
+  // built, is immutable and shared with queries that may outlive its replacement.
+  mutable std::mutex mutex_;
+  std::vector<Eigen::Vector2d> map_points_;
+  bool have_map_points_ = false;
+  std::optional<io::MapServerMap> grid_;
+  std::uint64_t input_version_ = 0, built_version_ = 0;
+  std::shared_ptr<const core::VoronoiPlanner> planner_;
+  std::size_t bad_inputs_ = 0, failed_plans_ = 0;
+
+  // ROS handles last: destroyed first, so no callback runs against destroyed members.
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Subscriber map_points_sub_, grid_sub_, goal_sub_;
+  ros::Publisher plan_pub_, graph_pub_;
+  ros::ServiceServer make_plan_srv_, go_to_place_srv_;
+  ros::WallTimer rebuild_timer_;
+};
+
+void PlannerNodelet::onInit() {
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  std::string error = ros_params::loadPlannerParams(pnh, params_);
+  if (error.empty()) error = ros_params::loadPlaces(pnh, places_);
+  if (!error.empty()) {
+    NODELET_ERROR("Planner not started: %s", error.c_str());
+    return;
+  }
+  std::string names;
+  for (const auto& [name, pose] : places_)
+    names += (names.empty() ? "" : ", ") + name + " (" + std::to_string(pose.x) + ", " +
+             std::to_string(pose.y) + ", " + std::to_string(pose.yaw) + ")";
+  const char* sites = params_.sites == PlannerSites::kMapPoints   ? "map_points"
+                      : params_.sites == PlannerSites::kOccupancy ? "occupancy"
+                                                                  : "auto";
+  NODELET_INFO(
+      "Planner: robot_radius %.3f m, safety_margin %.3f m, shortcut %s, sites %s, "
+      "require_observed_free %s, map_frame %s, base_frame %s, rebuild_period %.2f s; places: %s",
+      params_.planner.robot_radius, params_.planner.safety_margin,
+      params_.planner.shortcut ? "on" : "off", sites,
+      params_.require_observed_free ? "true" : "false", params_.map_frame.c_str(),
+      params_.base_frame.c_str(), params_.rebuild_period, names.empty() ? "none" : names.c_str());
+
+  ros::NodeHandle& nh = getMTNodeHandle();
+  ros::NodeHandle& mt_pnh = getMTPrivateNodeHandle();
+  tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  plan_pub_ = nh.advertise<nav_msgs::Path>("plan", 1);
+  graph_pub_ = mt_pnh.advertise<visualization_msgs::MarkerArray>("graph", 1, true);
+  make_plan_srv_ = nh.advertiseService("make_plan", &PlannerNodelet::makePlanService, this);
+  go_to_place_srv_ =
+      mt_pnh.advertiseService("go_to_place", &PlannerNodelet::goToPlaceService, this);
+  rebuild_timer_ = nh.createWallTimer(ros::WallDuration(params_.rebuild_period),
+                                      &PlannerNodelet::rebuildTimerCallback, this);
+  if (params_.sites != PlannerSites::kOccupancy)
+    map_points_sub_ = nh.subscribe("map_points", 1, &PlannerNodelet::mapPointsCallback, this);
+  grid_sub_ = nh.subscribe("map", 1, &PlannerNodelet::gridCallback, this);
+  goal_sub_ = nh.subscribe("move_base_simple/goal", 1, &PlannerNodelet::goalCallback, this);
+}
+
+void PlannerNodelet::mapPointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  std::vector<Eigen::Vector2d> points;
+  std::string error;
+  if (msg->header.frame_id != params_.map_frame) {
+    error = "frame '" + msg->header.frame_id + "' is not map_frame '" + params_.map_frame + "'";
+  } else if (!conv::fromPointCloud2(*msg, points, &error)) {
+    // error is set
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!error.empty()) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(5.0, "Planner: ignoring map_points: %s (%zu ignored)", error.c_str(),
+                          bad_inputs_);
+    return;
+  }
+  map_points_ = std::move(points);
+  have_map_points_ = true;
+  ++input_version_;
+}
+
+void PlannerNodelet::gridCallback(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
+  io::MapServerMap grid;
+  std::string error;
+  if (msg->header.frame_id != params_.map_frame)
+    error = "frame '" + msg->header.frame_id + "' is not map_frame '" + params_.map_frame + "'";
+  else
+    conv::fromOccupancyGridMsg(*msg, grid, &error);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!error.empty()) {
+    ++bad_inputs_;
+    NODELET_WARN_THROTTLE(5.0, "Planner: ignoring map: %s (%zu ignored)", error.c_str(),
+                          bad_inputs_);
+    return;
+  }
+  grid_ = std::move(grid);
+  ++input_version_;
+}
+
+void PlannerNodelet::rebuildTimerCallback(const ros::WallTimerEvent&) {
+  std::vector<Eigen::Vector2d> sites;
+  std::optional<io::MapServerMap> grid;
+  bool use_points = false;
+  std::uint64_t version = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (input_version_ == built_version_) return;
+    use_points = params_.sites == PlannerSites::kMapPoints ||
+                 (params_.sites == PlannerSites::kAuto && have_map_points_);
+    if (params_.require_observed_free && !grid_) return;  // wait for the free space
+    if (use_points && !have_map_points_) return;          // sites: map_points, none yet
+    if (!use_points && !grid_) return;
+    version = input_version_;
+    if (use_points) sites = map_points_;
+    grid = grid_;
+  }
+
+  // Build outside the lock.
+  std::optional<core::FreeMask> mask;
+  if (grid) {
+    io::PlannerMap from_grid = io::plannerMapFromMapServer(*grid);
+    if (!use_points) sites = std::move(from_grid.sites);
+    if (params_.require_observed_free) mask = std::move(from_grid.free);
+  }
+  std::shared_ptr<const core::VoronoiPlanner> planner;
+  try {
+    planner = std::make_shared<const core::VoronoiPlanner>(sites, params_.planner, mask);
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    built_version_ = version;
+    ++bad_inputs_;
+    NODELET_ERROR_THROTTLE(5.0, "Planner: graph not built: %s", e.what());
+    return;
+  }
+  const core::PlannerBuildTimings& t = planner->buildTimings();
+  NODELET_DEBUG(
+      "Planner: graph rebuilt from %zu sites (%s): %zu vertices, %zu edges; voronoi %.2f, hull "
+      "%.2f, prune %.2f, graph %.2f, total %.2f ms",
+      planner->sites().size(), use_points ? "map_points" : "occupancy",
+      planner->graph().vertexCount(), planner->graph().edgeCount(), t.voronoi_ms, t.hull_ms,
+      t.prune_ms, t.graph_ms, t.total_ms);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    planner_ = planner;
+    built_version_ = version;
+  }
+  publishMarkers(*planner, nullptr);
+}
+
+std::optional<core::Pose2> PlannerNodelet::toMapFrame(const geometry_msgs::PoseStamped& pose,
+                                                      std::string& error) const {
+  const core::Pose2 local = conv::fromPoseMsg(pose.pose);
+  if (!local.isFinite()) {
+    error = "the pose has a non-finite coordinate or orientation";
+    return std::nullopt;
+  }
+  if (pose.header.frame_id.empty() || pose.header.frame_id == params_.map_frame) return local;
+  try {
+    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(
+        params_.map_frame, pose.header.frame_id, ros::Time(0), ros::Duration(params_.tf_timeout));
+    return conv::fromTransformMsg(t.transform) * local;
+  } catch (const tf2::TransformException& e) {
+    error = "no tf " + params_.map_frame + " <- " + pose.header.frame_id + ": " + e.what();
+    return std::nullopt;
+  }
+}
+
+std::optional<core::Pose2> PlannerNodelet::robotPose(std::string& error) const {
+  try {
+    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(
+        params_.map_frame, params_.base_frame, ros::Time(0), ros::Duration(params_.tf_timeout));
+    return conv::fromTransformMsg(t.transform);
+  } catch (const tf2::TransformException& e) {
+    error =
+        "no robot pose (tf " + params_.map_frame + " <- " + params_.base_frame + "): " + e.what();
+    return std::nullopt;
+  }
+}
+
+bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav_msgs::Path& path,
+                          std::string& reason) {
+  conv::toPathMsg({}, std::nullopt, params_.map_frame, ros::Time::now(), path);
+  std::shared_ptr<const core::VoronoiPlanner> planner;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    planner = planner_;
+  }
+  if (!planner) {
+    reason = "no map yet (waiting for map_points / map)";
+    return false;
+  }
+  const core::PlanResult r = planner->plan(start.translation(), goal.translation());
+  if (!r.ok()) {
+    reason = std::string(core::toString(r.status)) + ": " + r.reason;
+    return false;
+  }
+  conv::toPathMsg(r.path, goal.yaw, params_.map_frame, ros::Time::now(), path);
+  NODELET_INFO(
+      "Planner: planned (%.2f, %.2f) -> (%.2f, %.2f): %zu poses, %.2f m (%.2f m before "
+      "shortcutting), min clearance %.3f m, %.3f ms",
+      start.x, start.y, goal.x, goal.y, r.path.size(), r.length, r.length_unshortcut,
+      r.min_clearance, r.total_ms);
+  publishMarkers(*planner, &r);
+  return true;
+}
+
+void PlannerNodelet::publishMarkers(const core::VoronoiPlanner& planner,
+                                    const core::PlanResult* plan) {
+  visualization_msgs::MarkerArray::Ptr markers(new visualization_msgs::MarkerArray);
+  conv::toGraphMarkers(planner, plan, params_.max_pruned_markers, params_.map_frame,
+                       ros::Time::now(), *markers);
+  graph_pub_.publish(markers);
+}
+
+void PlannerNodelet::goalCallback(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  std::string error;
+  const std::optional<core::Pose2> goal = toMapFrame(*msg, error);
+  const std::optional<core::Pose2> start = goal ? robotPose(error) : std::nullopt;
+  nav_msgs::Path::Ptr path(new nav_msgs::Path);
+  if (!goal || !start || !plan(*start, *goal, *path, error)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++failed_plans_;
+    NODELET_WARN("Planner: goal (%s) not planned: %s", msg->header.frame_id.c_str(), error.c_str());
+    return;
+  }
+  plan_pub_.publish(path);
+}
+
+bool PlannerNodelet::makePlanService(nav_msgs::GetPlan::Request& req,
+                                     nav_msgs::GetPlan::Response& res) {
+  std::string error;
+  std::optional<core::Pose2> start =
+      req.start.header.frame_id.empty() ? robotPose(error) : toMapFrame(req.start, error);
+  const std::optional<core::Pose2> goal = start ? toMapFrame(req.goal, error) : std::nullopt;
+  if (!start || !goal || !plan(*start, *goal, res.plan, error)) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++failed_plans_;
+    NODELET_WARN("Planner: make_plan failed (%zu failures): %s", failed_plans_, error.c_str());
+    res.plan.poses.clear();
+  }
+  return true;  // GetPlan reports failure as an empty path
+}
+
+bool PlannerNodelet::goToPlaceService(GoToPlace::Request& req, GoToPlace::Response& res) {
+  res.success = false;
+  const auto it = places_.find(req.place);
+  if (it == places_.end()) {
+    std::string known;
+    for (const auto& [name, pose] : places_) known += (known.empty() ? "" : ", ") + name;
+    res.message =
+        "unknown place '" + req.place + "' (known: " + (known.empty() ? "none" : known) + ")";
+  } else {
+    std::string error;
+    const std::optional<core::Pose2> start = robotPose(error);
+    if (start && plan(*start, it->second, res.plan, error)) {
+      res.success = true;
+      res.message =
+          "planned to " + req.place + ": " + std::to_string(res.plan.poses.size()) + " poses";
+      nav_msgs::Path::Ptr path(new nav_msgs::Path(res.plan));
+      plan_pub_.publish(path);
+    } else {
+      res.message = "no plan to " + req.place + ": " + error;
+    }
+  }
+  if (!res.success) NODELET_WARN("Planner: go_to_place: %s", res.message.c_str());
+  return true;
+}
+
+}  // namespace sparse_nav
+
+PLUGINLIB_EXPORT_CLASS(sparse_nav::PlannerNodelet, nodelet::Nodelet)
