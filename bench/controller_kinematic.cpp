@@ -39,18 +39,21 @@ int main(int argc, char** argv) {
   const std::vector<double> radii = {0.05, 0.2, 0.4, 0.7, 1.0, 2.0, 4.0};
   const int bearings = 12, headings = 12;
 
-  std::printf("controller_kinematic: rate %.0f Hz, %zu goals x %zu radii x %d bearings x %d "
-              "headings\n",
-              rate, goals.size(), radii.size(), bearings, headings);
-  std::printf("limits: v %.2f (reverse %.2f) m/s, w %.2f rad/s, a %.2f m/s^2, alpha %.2f "
-              "rad/s^2; tolerances %.2f m, %.1f deg\n\n",
-              config.limits.max_linear_velocity, config.limits.max_reverse_velocity,
-              config.limits.max_angular_velocity, config.limits.max_linear_acceleration,
-              config.limits.max_angular_acceleration, config.xy_tolerance,
-              config.yaw_tolerance * 180.0 / M_PI);
-  std::printf("| radius m | runs | reached | time median / max s | max xy err m | max yaw err "
-              "deg | max |v| | max |w| | max |a| | max |alpha| | reverse runs | stage-2 w sign "
-              "changes median / max |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "controller_kinematic: rate %.0f Hz, %zu goals x %zu radii x %d bearings x %d "
+      "headings\n",
+      rate, goals.size(), radii.size(), bearings, headings);
+  std::printf(
+      "limits: v %.2f (reverse %.2f) m/s, w %.2f rad/s, a %.2f m/s^2, alpha %.2f "
+      "rad/s^2; tolerances %.2f m, %.1f deg\n\n",
+      config.limits.max_linear_velocity, config.limits.max_reverse_velocity,
+      config.limits.max_angular_velocity, config.limits.max_linear_acceleration,
+      config.limits.max_angular_acceleration, config.xy_tolerance,
+      config.yaw_tolerance * 180.0 / M_PI);
+  std::printf(
+      "| radius m | runs | reached | time median / max s | max xy err m | max yaw err "
+      "deg | max |v| | max |w| | max |a| | max |alpha| | reverse runs | stage-2 w sign "
+      "changes median / max |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   const auto wall_start = std::chrono::steady_clock::now();
   int total = 0, total_reached = 0;
   double all_v = 0, all_w = 0, all_a = 0, all_alpha = 0;
@@ -71,10 +74,11 @@ int main(int argc, char** argv) {
             ++reached;
             times.push_back(r.time);
           } else {
-            std::printf("  NOT REACHED: start (%.2f, %.2f, %.2f) goal (%.2f, %.2f, %.2f): xy %.3f "
-                        "yaw %.2f deg\n",
-                        start.x, start.y, start.yaw, goal.x, goal.y, goal.yaw, r.final_xy_error,
-                        r.final_yaw_error * 180 / M_PI);
+            std::printf(
+                "  NOT REACHED: start (%.2f, %.2f, %.2f) goal (%.2f, %.2f, %.2f): xy %.3f "
+                "yaw %.2f deg\n",
+                start.x, start.y, start.yaw, goal.x, goal.y, goal.yaw, r.final_xy_error,
+                r.final_yaw_error * 180 / M_PI);
           }
           if (r.used_reverse) ++reverse_runs;
           sign_changes.push_back(r.stage2_w_sign_changes);
@@ -87,11 +91,12 @@ int main(int argc, char** argv) {
         }
       }
     }
-    std::printf("| %.2f | %d | %d | %.2f / %.2f | %.3f | %.2f | %.3f | %.3f | %.3f | %.3f | %d | "
-                "%.0f / %.0f |\n",
-                radius, runs, reached, percentile(times, 0.5), percentile(times, 1.0), max_xy,
-                max_yaw, max_v, max_w, max_a, max_alpha, reverse_runs,
-                percentile(sign_changes, 0.5), percentile(sign_changes, 1.0));
+    std::printf(
+        "| %.2f | %d | %d | %.2f / %.2f | %.3f | %.2f | %.3f | %.3f | %.3f | %.3f | %d | "
+        "%.0f / %.0f |\n",
+        radius, runs, reached, percentile(times, 0.5), percentile(times, 1.0), max_xy, max_yaw,
+        max_v, max_w, max_a, max_alpha, reverse_runs, percentile(sign_changes, 0.5),
+        percentile(sign_changes, 1.0));
     total += runs;
     total_reached += reached;
     all_v = std::max(all_v, max_v);

@@ -29,8 +29,8 @@ std::vector<PathPoint> straightPath(const Pose2& from, const Pose2& to, double s
 }
 
 RolloutResult rolloutKinematic(const TwoStageControllerConfig& config, const Pose2& start,
-                               const Pose2& goal, const std::vector<PathPoint>& path,
-                               double period, double max_time) {
+                               const Pose2& goal, const std::vector<PathPoint>& path, double period,
+                               double max_time) {
   TwoStageController controller(config);
   controller.reset(path, goal);
   RolloutResult r;

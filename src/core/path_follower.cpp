@@ -57,8 +57,7 @@ std::string PurePursuitConfig::validate() const {
   if (!non_negative(approach_distance)) return "approach_distance must be >= 0";
   if (!(non_negative(min_approach_velocity) && min_approach_velocity <= desired_linear_velocity))
     return "min_approach_velocity must be in [0, desired_linear_velocity]";
-  if (!(non_negative(min_regulated_velocity) &&
-        min_regulated_velocity <= desired_linear_velocity))
+  if (!(non_negative(min_regulated_velocity) && min_regulated_velocity <= desired_linear_velocity))
     return "min_regulated_velocity must be in [0, desired_linear_velocity]";
   if (!(positive(rotate_to_heading_angle) && rotate_to_heading_angle <= M_PI))
     return "rotate_to_heading_angle must be in (0, pi]";
@@ -80,7 +79,10 @@ PurePursuitResult followPath(const Pose2& pose, double current_speed,
                              const PurePursuitConfig& c, const ClearanceFunction& clearance) {
   PurePursuitResult r;
   const Eigen::Vector2d robot(pose.x, pose.y);
-  progress = project(robot, path, progress, c.progress_search_distance);
+  progress = project(
+      robot, path, progress,
+      progress.initialized ? c.progress_search_distance : std::numeric_limits<double>::infinity());
+  progress.initialized = true;
   r.remaining_length = remainingPathLength(path, progress);
 
   // Adaptive lookahead (the paper's §3.1).

@@ -36,8 +36,11 @@ bool goalIsBehind(const PolarCoordinates& p) {
 VelocityCommand regulatePose(const PolarCoordinates& p, bool reverse,
                              const PolarRegulatorConfig& c) {
   if (!reverse) return {c.k_rho * p.rho, c.k_alpha * p.alpha + c.k_beta * p.beta};
-  const double alpha = normalizeAngle(p.alpha + M_PI);
-  const double beta = normalizeAngle(p.beta + M_PI);
+  // On the goal itself polarCoordinates() gives alpha = 0, beta = -theta: the virtual robot's
+  // alpha'' = 0 and beta'' = -theta'' = -theta are the same numbers.
+  const bool at_goal = p.rho <= 1e-12;
+  const double alpha = at_goal ? 0.0 : normalizeAngle(p.alpha + M_PI);
+  const double beta = at_goal ? p.beta : normalizeAngle(p.beta + M_PI);
   return {-c.k_rho * p.rho, c.k_alpha * alpha + c.k_beta * beta};
 }
 

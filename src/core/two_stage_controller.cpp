@@ -7,22 +7,32 @@ namespace sparse_nav::core::control {
 
 const char* toString(ControllerPhase phase) {
   switch (phase) {
-    case ControllerPhase::kIdle: return "idle";
-    case ControllerPhase::kFollowPath: return "follow_path";
-    case ControllerPhase::kRegulatePose: return "regulate_pose";
-    case ControllerPhase::kRotateToGoal: return "rotate_to_goal";
-    case ControllerPhase::kStopping: return "stopping";
-    case ControllerPhase::kSucceeded: return "succeeded";
+    case ControllerPhase::kIdle:
+      return "idle";
+    case ControllerPhase::kFollowPath:
+      return "follow_path";
+    case ControllerPhase::kRegulatePose:
+      return "regulate_pose";
+    case ControllerPhase::kRotateToGoal:
+      return "rotate_to_goal";
+    case ControllerPhase::kStopping:
+      return "stopping";
+    case ControllerPhase::kSucceeded:
+      return "succeeded";
   }
   return "?";
 }
 
 const char* toString(ControllerStatus status) {
   switch (status) {
-    case ControllerStatus::kIdle: return "idle";
-    case ControllerStatus::kActive: return "active";
-    case ControllerStatus::kSucceeded: return "succeeded";
-    case ControllerStatus::kInvalidInput: return "invalid_input";
+    case ControllerStatus::kIdle:
+      return "idle";
+    case ControllerStatus::kActive:
+      return "active";
+    case ControllerStatus::kSucceeded:
+      return "succeeded";
+    case ControllerStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "?";
 }
@@ -36,8 +46,7 @@ std::string TwoStageControllerConfig::validate() const {
   if (!(std::isfinite(switch_out_distance) && switch_out_distance > switch_in_distance))
     return "switch_out_distance must be > switch_in_distance (hysteresis)";
   if (!positive(xy_tolerance)) return "xy_tolerance must be > 0";
-  if (!(switch_in_distance > xy_tolerance))
-    return "switch_in_distance must be > xy_tolerance";
+  if (!(switch_in_distance > xy_tolerance)) return "switch_in_distance must be > xy_tolerance";
   if (!(positive(yaw_tolerance) && yaw_tolerance < M_PI)) return "yaw_tolerance must be in (0, pi)";
   if (!(positive(position_reached_fraction) && position_reached_fraction <= 1.0))
     return "position_reached_fraction must be in (0, 1]";
@@ -48,8 +57,7 @@ std::string TwoStageControllerConfig::validate() const {
   return "";
 }
 
-TwoStageController::TwoStageController(const TwoStageControllerConfig& config)
-    : config_(config) {
+TwoStageController::TwoStageController(const TwoStageControllerConfig& config) : config_(config) {
   if (const std::string e = config_.validate(); !e.empty()) throw std::invalid_argument(e);
 }
 
@@ -90,8 +98,8 @@ VelocityCommand TwoStageController::stage2Command(const Pose2& pose, ControllerO
     reverse_ = config_.regulator.allow_reverse && goalIsBehind(p);
   };
   if (phase_ == ControllerPhase::kRotateToGoal || phase_ == ControllerPhase::kStopping) {
-    if (p.rho > config_.xy_tolerance || (phase_ == ControllerPhase::kStopping &&
-                                          std::abs(yaw_error) > config_.yaw_tolerance))
+    if (p.rho > config_.xy_tolerance ||
+        (phase_ == ControllerPhase::kStopping && std::abs(yaw_error) > config_.yaw_tolerance))
       enterRegulation();
   }
   if (phase_ == ControllerPhase::kRegulatePose &&
@@ -103,9 +111,12 @@ VelocityCommand TwoStageController::stage2Command(const Pose2& pose, ControllerO
 
   out.reverse = reverse_;
   switch (phase_) {
-    case ControllerPhase::kRegulatePose: return regulatePose(p, reverse_, config_.regulator);
-    case ControllerPhase::kRotateToGoal: return {0.0, config_.rotate_gain * yaw_error};
-    default: return {0.0, 0.0};
+    case ControllerPhase::kRegulatePose:
+      return regulatePose(p, reverse_, config_.regulator);
+    case ControllerPhase::kRotateToGoal:
+      return {0.0, config_.rotate_gain * yaw_error};
+    default:
+      return {0.0, 0.0};
   }
 }
 

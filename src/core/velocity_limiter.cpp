@@ -22,7 +22,8 @@ VelocityCommand scaleToVelocityLimits(const VelocityCommand& desired,
                                       const VelocityLimits& limits) {
   if (!desired.isFinite()) return {};
   double scale = 1.0;
-  const double v_bound = desired.v >= 0.0 ? limits.max_linear_velocity : limits.max_reverse_velocity;
+  const double v_bound =
+      desired.v >= 0.0 ? limits.max_linear_velocity : limits.max_reverse_velocity;
   if (std::abs(desired.v) > v_bound) scale = std::min(scale, v_bound / std::abs(desired.v));
   if (std::abs(desired.w) > limits.max_angular_velocity)
     scale = std::min(scale, limits.max_angular_velocity / std::abs(desired.w));

@@ -5,8 +5,9 @@
 //   the paper, not from Nav2's code).
 //
 // Per cycle:
-//  1. Progress: the robot's projection onto the path, searched forward from the last one (the
-//     path is never followed backwards, so a path that loops near itself is not short-cut).
+//  1. Progress: the robot's projection onto the path, searched forward from the last one within
+//     progress_search_distance (the path is never followed backwards, and a path that loops
+//     back near itself is not short-cut); the first call after a reset searches the whole path.
 //  2. Adaptive lookahead L = clamp(|v| * lookahead_time, min_lookahead, max_lookahead).
 //  3. Carrot: the first point on the path at distance L from the robot after the projection
 //     (the path's end if it is nearer); in the base frame (x_c, y_c).
@@ -48,19 +49,19 @@ struct PathPoint {
 using ClearanceFunction = std::function<double(const Eigen::Vector2d&)>;
 
 struct PurePursuitConfig {
-  double desired_linear_velocity = 0.5;  ///< m/s, v_max of the regulation (before limits)
-  double lookahead_time = 1.5;           ///< s
-  double min_lookahead = 0.3;            ///< m
-  double max_lookahead = 0.9;            ///< m
-  double regulated_min_radius = 0.9;     ///< m, slow down on tighter curvature radii
-  double clearance_distance = 0.5;       ///< m, slow down when clearance is below this
-  double clearance_gain = 1.0;           ///< scale of the proximity heuristic, in (0, 1]
-  double approach_distance = 0.6;        ///< m of path left where the approach slow-down starts
-  double min_approach_velocity = 0.05;   ///< m/s
-  double min_regulated_velocity = 0.1;   ///< m/s, floor of the curvature/proximity heuristics
+  double desired_linear_velocity = 0.5;    ///< m/s, v_max of the regulation (before limits)
+  double lookahead_time = 1.5;             ///< s
+  double min_lookahead = 0.3;              ///< m
+  double max_lookahead = 0.9;              ///< m
+  double regulated_min_radius = 0.9;       ///< m, slow down on tighter curvature radii
+  double clearance_distance = 0.5;         ///< m, slow down when clearance is below this
+  double clearance_gain = 1.0;             ///< scale of the proximity heuristic, in (0, 1]
+  double approach_distance = 0.6;          ///< m of path left where the approach slow-down starts
+  double min_approach_velocity = 0.05;     ///< m/s
+  double min_regulated_velocity = 0.1;     ///< m/s, floor of the curvature/proximity heuristics
   double rotate_to_heading_angle = 0.785;  ///< rad, turn in place when the carrot is further off
-  double rotate_gain = 1.5;              ///< 1/s, w = gain * angle while turning in place
-  double progress_search_distance = 2.0;  ///< m of path searched ahead of the last projection
+  double rotate_gain = 1.5;                ///< 1/s, w = gain * angle while turning in place
+  double progress_search_distance = 2.0;   ///< m of path searched ahead of the last projection
   std::string validate() const;
 };
 
@@ -70,10 +71,11 @@ struct PathProgress {
   double t = 0.0;           ///< position on that segment, [0, 1]
   /// Turning in place (rotate to heading); left when the carrot is within half the angle.
   bool rotating = false;
+  bool initialized = false;  ///< false: the next projection searches the whole path
 };
 
 struct PurePursuitResult {
-  VelocityCommand command;   ///< desired, unlimited
+  VelocityCommand command;           ///< desired, unlimited
   Eigen::Vector2d carrot{0.0, 0.0};  ///< map frame
   double lookahead = 0.0;
   double curvature = 0.0;

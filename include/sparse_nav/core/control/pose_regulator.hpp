@@ -36,11 +36,11 @@
 namespace sparse_nav::core::control {
 
 struct PolarRegulatorConfig {
-  double k_rho = 1.0;      ///< 1/s
-  double k_alpha = 2.7;    ///< 1/s
-  double k_beta = -0.5;    ///< 1/s
+  double k_rho = 1.0;                    ///< 1/s
+  double k_alpha = 2.7;                  ///< 1/s
+  double k_beta = -0.5;                  ///< 1/s
   bool require_strong_stability = true;  ///< validate() checks k_alpha + 5/3 k_beta - 2/pi k_rho
-  bool allow_reverse = true;  ///< drive backwards to a goal that is behind
+  bool allow_reverse = true;             ///< drive backwards to a goal that is behind
   /// Returns "" or the first violated condition by name: "k_rho > 0", "k_beta < 0",
   /// "k_alpha - k_rho > 0", "k_alpha + 5/3 k_beta - 2/pi k_rho > 0 (strong stability)".
   std::string validate() const;

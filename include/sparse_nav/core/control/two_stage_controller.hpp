@@ -43,10 +43,10 @@ struct TwoStageControllerConfig {
   PurePursuitConfig follower;
   PolarRegulatorConfig regulator;
   VelocityLimits limits;
-  double switch_in_distance = 0.5;   ///< m, d_in: enter stage 2
-  double switch_out_distance = 0.8;  ///< m, d_out > d_in: back to stage 1
-  double xy_tolerance = 0.10;        ///< m
-  double yaw_tolerance = 0.0872664626;  ///< rad (5 deg)
+  double switch_in_distance = 0.5;         ///< m, d_in: enter stage 2
+  double switch_out_distance = 0.8;        ///< m, d_out > d_in: back to stage 1
+  double xy_tolerance = 0.10;              ///< m
+  double yaw_tolerance = 0.0872664626;     ///< rad (5 deg)
   double position_reached_fraction = 0.5;  ///< of xy_tolerance: polar law -> rotate in place
   double yaw_reached_fraction = 0.5;       ///< of yaw_tolerance: rotate in place -> stop
   double rotate_gain = 1.5;                ///< 1/s, final rotation in place
@@ -54,7 +54,14 @@ struct TwoStageControllerConfig {
   std::string validate() const;  ///< "" or a message naming the bad field (nested: follower.*)
 };
 
-enum class ControllerPhase { kIdle, kFollowPath, kRegulatePose, kRotateToGoal, kStopping, kSucceeded };
+enum class ControllerPhase {
+  kIdle,
+  kFollowPath,
+  kRegulatePose,
+  kRotateToGoal,
+  kStopping,
+  kSucceeded
+};
 enum class ControllerStatus { kIdle, kActive, kSucceeded, kInvalidInput };
 
 const char* toString(ControllerPhase phase);
@@ -64,7 +71,7 @@ struct ControllerOutput {
   VelocityCommand command;  ///< limited: send this
   ControllerPhase phase = ControllerPhase::kIdle;
   ControllerStatus status = ControllerStatus::kIdle;
-  std::string reason;       ///< why the status is kInvalidInput
+  std::string reason;             ///< why the status is kInvalidInput
   double distance_to_goal = 0.0;  ///< m, straight line
   double yaw_error = 0.0;         ///< rad, goal yaw - robot yaw, normalised
   PolarCoordinates polar;         ///< valid in stage 2 phases

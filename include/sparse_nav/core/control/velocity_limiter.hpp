@@ -15,12 +15,12 @@ struct VelocityCommand {
 };
 
 struct VelocityLimits {
-  double max_linear_velocity = 0.5;           ///< m/s, forward
-  double max_reverse_velocity = 0.2;          ///< m/s, magnitude of the fastest backward speed
-  double max_angular_velocity = 1.5;          ///< rad/s
-  double max_linear_acceleration = 0.8;       ///< m/s^2, also the deceleration limit
-  double max_angular_acceleration = 3.0;      ///< rad/s^2
-  std::string validate() const;               ///< "" or a message naming the bad field
+  double max_linear_velocity = 0.5;       ///< m/s, forward
+  double max_reverse_velocity = 0.2;      ///< m/s, magnitude of the fastest backward speed
+  double max_angular_velocity = 1.5;      ///< rad/s
+  double max_linear_acceleration = 0.8;   ///< m/s^2, also the deceleration limit
+  double max_angular_acceleration = 3.0;  ///< rad/s^2
+  std::string validate() const;           ///< "" or a message naming the bad field
 };
 
 /// Scales (v, w) by one factor in [0, 1] so that the velocity bounds hold: the curvature w / v,
