@@ -5,18 +5,6 @@
 
 namespace sparse_nav::core::control {
 
-Pose2 integrateUnicycle(const Pose2& p, const VelocityCommand& c, double dt) {
-  const double dyaw = c.w * dt;
-  if (std::abs(dyaw) < 1e-9) {
-    const double mid = p.yaw + 0.5 * dyaw;
-    return {p.x + c.v * dt * std::cos(mid), p.y + c.v * dt * std::sin(mid),
-            normalizeAngle(p.yaw + dyaw)};
-  }
-  const double r = c.v / c.w;
-  return {p.x + r * (std::sin(p.yaw + dyaw) - std::sin(p.yaw)),
-          p.y - r * (std::cos(p.yaw + dyaw) - std::cos(p.yaw)), normalizeAngle(p.yaw + dyaw)};
-}
-
 std::vector<PathPoint> straightPath(const Pose2& from, const Pose2& to, double spacing) {
   const double length = std::hypot(to.x - from.x, to.y - from.y);
   const int n = std::max(1, static_cast<int>(std::ceil(length / spacing)));

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sparse_nav/core/control/two_stage_controller.hpp"
+#include "sparse_nav/core/control/unicycle.hpp"
 
 namespace sparse_nav::core::control {
 
@@ -24,9 +25,6 @@ struct RolloutResult {
   bool entered_stage2 = false;
   int steps = 0;
 };
-
-/// Unicycle motion over dt with constant (v, w), exact arc.
-Pose2 integrateUnicycle(const Pose2& pose, const VelocityCommand& c, double dt);
 
 /// Runs the controller from `start` (at rest) along `path` to `goal` at `period` s per cycle.
 RolloutResult rolloutKinematic(const TwoStageControllerConfig& config, const Pose2& start,

@@ -1,0 +1,78 @@
+#include "sparse_nav/core/sim/occupancy_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sparse_nav::core::sim {
+
+std::string OccupancyWorld::validate() const {
+  if (width <= 0 || height <= 0) return "width and height must be > 0";
+  if (!(std::isfinite(resolution) && resolution > 0.0)) return "resolution must be > 0";
+  if (!std::isfinite(origin_x) || !std::isfinite(origin_y)) return "origin must be finite";
+  if (occupied.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height))
+    return "occupied has " + std::to_string(occupied.size()) + " cells, expected width * height";
+  return "";
+}
+
+bool OccupancyWorld::cellOccupied(int cx, int cy) const {
+  if (cx < 0 || cy < 0 || cx >= width || cy >= height) return true;
+  return occupied[static_cast<std::size_t>(cy) * static_cast<std::size_t>(width) + cx] != 0;
+}
+
+bool OccupancyWorld::occupiedAt(double x, double y) const {
+  return cellOccupied(static_cast<int>(std::floor((x - origin_x) / resolution)),
+                      static_cast<int>(std::floor((y - origin_y) / resolution)));
+}
+
+double OccupancyWorld::castRay(double x, double y, double angle, double max_range) const {
+  const double inf = std::numeric_limits<double>::infinity();
+  // Grid coordinates (cells), so a cell is the unit square.
+  const double gx = (x - origin_x) / resolution, gy = (y - origin_y) / resolution;
+  int cx = static_cast<int>(std::floor(gx)), cy = static_cast<int>(std::floor(gy));
+  if (cx < 0 || cy < 0 || cx >= width || cy >= height) return inf;
+  if (cellOccupied(cx, cy)) return 0.0;
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  // Ray parameter (in cells) at the next vertical / horizontal cell boundary, and per cell.
+  const double t_delta_x = std::abs(dx) > 1e-15 ? 1.0 / std::abs(dx) : inf;
+  const double t_delta_y = std::abs(dy) > 1e-15 ? 1.0 / std::abs(dy) : inf;
+  double t_max_x = std::abs(dx) > 1e-15 ? (dx > 0 ? cx + 1 - gx : gx - cx) * t_delta_x : inf;
+  double t_max_y = std::abs(dy) > 1e-15 ? (dy > 0 ? cy + 1 - gy : gy - cy) * t_delta_y : inf;
+  const double t_limit = max_range / resolution;
+  while (true) {
+    double t;
+    if (t_max_x < t_max_y) {
+      t = t_max_x;
+      t_max_x += t_delta_x;
+      cx += step_x;
+    } else {
+      t = t_max_y;
+      t_max_y += t_delta_y;
+      cy += step_y;
+    }
+    if (t > t_limit) return inf;
+    if (cx < 0 || cy < 0 || cx >= width || cy >= height) return inf;
+    if (occupied[static_cast<std::size_t>(cy) * static_cast<std::size_t>(width) + cx] != 0)
+      return t * resolution;
+  }
+}
+
+bool OccupancyWorld::discCollides(double x, double y, double radius) const {
+  const double gx = (x - origin_x) / resolution, gy = (y - origin_y) / resolution;
+  const double r = radius / resolution, r2 = r * r;
+  const int x0 = static_cast<int>(std::floor(gx - r)), x1 = static_cast<int>(std::floor(gx + r));
+  const int y0 = static_cast<int>(std::floor(gy - r)), y1 = static_cast<int>(std::floor(gy + r));
+  for (int cy = y0; cy <= y1; ++cy) {
+    for (int cx = x0; cx <= x1; ++cx) {
+      if (!cellOccupied(cx, cy)) continue;
+      // Closest point of the cell square to the centre.
+      const double px = std::clamp(gx, static_cast<double>(cx), cx + 1.0);
+      const double py = std::clamp(gy, static_cast<double>(cy), cy + 1.0);
+      if ((px - gx) * (px - gx) + (py - gy) * (py - gy) < r2) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace sparse_nav::core::sim
