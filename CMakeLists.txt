@@ -16,7 +16,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # ROS layer (src/ros, src/nodelets): only these targets see ROS headers.
 set(SPARSE_NAV_CATKIN_COMPONENTS
   roscpp nodelet pluginlib tf2 tf2_ros sensor_msgs nav_msgs geometry_msgs std_msgs std_srvs
-  visualization_msgs actionlib actionlib_msgs move_base_msgs rosbag_storage)
+  visualization_msgs actionlib actionlib_msgs move_base_msgs rosbag_storage rosgraph_msgs)
 find_package(catkin REQUIRED COMPONENTS
   ${SPARSE_NAV_CATKIN_COMPONENTS} message_generation rostest)
 
@@ -60,7 +60,7 @@ add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_gener
 # --- sparse_nav_nodelets: one file per nodelet, registered in nodelets.xml ---
 file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(sparse_nav_nodelets ${NODELET_SOURCES})
-target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros)
+target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros sparse_nav_io)  # io: the simulator reads map_server worlds
 add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- tools ---

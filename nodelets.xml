@@ -12,4 +12,12 @@
       pose, trajectory, map_points and the occupancy grid.
     </description>
   </class>
+  <class name="sparse_nav/Simulator" type="sparse_nav::SimulatorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>
+      2D simulator for tests and demos: a map_server world, a differential-drive base driven by
+      cmd_vel (limits, collisions counted), a noisy laser (scan), drifting odometry (odom, tf
+      odom->base_link), ground_truth, and /clock at a configurable speed-up.
+    </description>
+  </class>
 </library>

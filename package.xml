@@ -35,6 +35,7 @@
   <depend>actionlib_msgs</depend>
   <depend>move_base_msgs</depend>
   <depend>rosbag_storage</depend>
+  <depend>rosgraph_msgs</depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
 

@@ -1,0 +1,53 @@
+# sparse_nav/Simulator parameters (private, ~name) with their defaults. Units: m, rad, s.
+# Every node of a simulated run needs /use_sim_time: true (the simulator drives /clock).
+
+world: ""                    # map_server YAML of the world (required), e.g. $(find sparse_nav)/data/worlds/flat.yaml
+unknown_is_occupied: true    # unknown (-1) cells are obstacles (else free); occupancy >= 50 is an obstacle
+start_x: 0.0                 # start pose of base_frame in ground_truth_frame; must be collision-free
+start_y: 0.0
+start_yaw: 0.0
+
+# Frames (REP-105)
+ground_truth_frame: map      # frame of the ground_truth pose (the world's map frame)
+odom_frame: odom             # odometry frame; odometry starts at the identity
+base_frame: base_link
+laser_frame: laser           # scan frame; static tf base_frame -> laser_frame from laser/x, y, yaw
+
+# Time
+speedup: 10.0                # sim seconds per wall second; 0 = as fast as possible
+step: 0.01                   # physics step (s of sim time), also the /clock resolution
+start_time: 1.0              # sim time at start (> 0: time 0 means "no clock" to roscpp)
+max_steps_per_tick: 1000     # steps one timer tick may run to catch up; beyond: lag is counted and dropped
+cmd_timeout: 0.5             # sim s: a cmd_vel older than this commands a stop (ramped by the base's limits)
+
+# Base: a disc on a differential drive; commands pass through these limits (like a motor controller)
+robot_radius: 0.2
+max_linear_velocity: 1.0
+max_reverse_velocity: 0.5    # magnitude
+max_angular_velocity: 2.0
+max_linear_acceleration: 1.5
+max_angular_acceleration: 4.0
+
+# Laser
+scan_rate: 10.0              # Hz of sim time (rounded to a whole number of steps)
+laser:
+  beams: 360
+  field_of_view: 6.283185307 # rad, centred on the laser's +x; 2 pi = full circle without a duplicate beam
+  range_min: 0.05
+  range_max: 10.0
+  noise_sigma: 0.01          # m, Gaussian range noise
+  no_return: range_max       # how a beam without a return is reported: range_max or inf (REP-117)
+  x: 0.1                     # mounting in base_frame
+  y: 0.0
+  yaw: 0.0
+
+# Odometry: Probabilistic Robotics §5.4 motion model applied to each published increment
+# (variance coefficients, as in amcl), so the drift per metre depends on odom_rate.
+odom_rate: 50.0              # Hz of sim time; odom, tf odom -> base_frame and ground_truth
+odom:
+  alpha1: 0.002              # rotation noise from rotation
+  alpha2: 0.0005             # rotation noise from translation
+  alpha3: 0.002              # translation noise from translation
+  alpha4: 0.0005             # translation noise from rotation
+
+seed: 1                      # laser and odometry noise; same seed, same commands -> same run

@@ -1,0 +1,389 @@
+// sparse_nav/Simulator: a 2D world for tests and demos, standing in for the laser driver, the
+// odometry driver and the base (core::sim: OccupancyWorld, DiffDriveBase, LaserSimulator,
+// OdometryNoise). It owns simulated time and drives /clock, so every node runs with
+// use_sim_time.
+//
+//   subscribes  cmd_vel       (geometry_msgs/Twist; older than ~cmd_timeout sim-seconds: the
+//                              base is commanded to stop; non-finite: ignored and counted)
+//   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; every step)
+//               scan          (sensor_msgs/LaserScan, frame ~laser_frame, ~scan_rate)
+//               odom          (nav_msgs/Odometry ~odom_frame -> ~base_frame, drifting, ~odom_rate)
+//               tf            ~odom_frame -> ~base_frame (with odom), static ~base_frame ->
+//               ~laser_frame ground_truth  (nav_msgs/Odometry ~ground_truth_frame -> ~base_frame,
+//               ~odom_rate) collisions    (std_msgs/UInt32, latched: contacts counted so far)
+//   parameters  config/simulator.yaml documents every one; a bad value refuses to start with a
+//               message naming the parameter.
+//
+// Time: a WallTimer ticks every ~step / ~speedup wall-seconds (at least 1 ms); each tick runs the
+// steps that are due for sim time = ~speedup x wall time since start (at most ~max_steps_per_tick:
+// beyond that the simulator is slower than asked; it then counts the lag and carries on from
+// where it is rather than racing to catch up). ~speedup 0 runs as fast as possible (steps for
+// up to 20 ms of wall time per tick, then lets the callbacks run). Sim time starts at
+// ~start_time (> 0: time 0 means "no clock yet" to roscpp).
+//
+// Threads: the timer and cmd_vel callbacks share the nodelet's single-threaded queue, so the
+// simulation state needs no mutex.
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
+#include <std_msgs/UInt32.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/sim/diff_drive_base.hpp"
+#include "sparse_nav/core/sim/laser_simulator.hpp"
+#include "sparse_nav/core/sim/odometry_noise.hpp"
+#include "sparse_nav/io/sim_world.hpp"
+#include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/params.hpp"
+
+namespace sparse_nav {
+
+namespace conv = ros_conversions;
+
+class SimulatorNodelet : public nodelet::Nodelet {
+ public:
+  SimulatorNodelet() = default;
+
+ private:
+  void onInit() override;
+  std::string loadParameters(const ros::NodeHandle& pnh);
+  void cmdCallback(const geometry_msgs::Twist::ConstPtr& msg);
+  void tick(const ros::WallTimerEvent& event);
+  void stepOnce();
+  void publishOdometry(const ros::Time& stamp);
+  void publishScan(const ros::Time& stamp);
+  void publishCollisions();
+  ros::Time simTime() const;
+
+  // Parameters.
+  std::string world_path_;
+  std::string ground_truth_frame_ = "map";
+  std::string odom_frame_ = "odom";
+  std::string base_frame_ = "base_link";
+  std::string laser_frame_ = "laser";
+  core::Pose2 start_;
+  double speedup_ = 10.0;
+  double step_ = 0.01;
+  double start_time_ = 1.0;
+  int max_steps_per_tick_ = 1000;
+  double cmd_timeout_ = 0.5;
+  double scan_rate_ = 10.0;
+  double odom_rate_ = 50.0;
+  bool unknown_is_occupied_ = true;
+  int seed_ = 1;
+  core::sim::DiffDriveConfig base_config_;
+  core::sim::LaserSimConfig laser_config_;
+  core::sim::OdometryNoiseConfig odom_config_;
+
+  // Simulation state (touched only from the single-threaded queue: tick and cmdCallback).
+  std::unique_ptr<core::sim::DiffDriveBase> base_;
+  std::unique_ptr<core::sim::LaserSimulator> laser_;
+  std::unique_ptr<core::sim::OdometryNoise> odom_noise_;
+  std::uint64_t step_index_ = 0;
+  int scan_every_ = 10, odom_every_ = 2;  ///< in steps
+  core::Pose2 odom_pose_;                 ///< base in the odom frame (starts at identity)
+  core::Pose2 true_at_last_odom_;         ///< ground truth at the last odometry update
+  core::control::VelocityCommand command_;
+  double last_command_time_ = -1e9;  ///< sim seconds
+  bool stale_ = true;
+  std::uint64_t last_published_collisions_ = 0;
+  std::chrono::steady_clock::time_point wall_start_;
+  std::uint64_t wall_start_step_ = 0;
+  std::size_t nan_commands_ = 0, stale_events_ = 0, lag_events_ = 0;
+
+  // ROS handles last: destroyed first, so no callback sees a half-destroyed nodelet.
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
+  ros::Publisher clock_pub_, scan_pub_, odom_pub_, ground_truth_pub_, collisions_pub_;
+  ros::Subscriber cmd_sub_;
+  ros::WallTimer timer_;
+};
+
+std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
+  std::string no_return = "range_max";
+  double laser_x = laser_config_.mounting.x, laser_y = laser_config_.mounting.y,
+         laser_yaw = laser_config_.mounting.yaw;
+  core::control::VelocityLimits& l = base_config_.limits;
+  for (const std::string& error : {
+           ros_params::get(pnh, "world", world_path_),
+           ros_params::get(pnh, "ground_truth_frame", ground_truth_frame_),
+           ros_params::get(pnh, "odom_frame", odom_frame_),
+           ros_params::get(pnh, "base_frame", base_frame_),
+           ros_params::get(pnh, "laser_frame", laser_frame_),
+           ros_params::get(pnh, "start_x", start_.x),
+           ros_params::get(pnh, "start_y", start_.y),
+           ros_params::get(pnh, "start_yaw", start_.yaw),
+           ros_params::get(pnh, "speedup", speedup_),
+           ros_params::get(pnh, "step", step_),
+           ros_params::get(pnh, "start_time", start_time_),
+           ros_params::get(pnh, "max_steps_per_tick", max_steps_per_tick_),
+           ros_params::get(pnh, "cmd_timeout", cmd_timeout_),
+           ros_params::get(pnh, "scan_rate", scan_rate_),
+           ros_params::get(pnh, "odom_rate", odom_rate_),
+           ros_params::get(pnh, "unknown_is_occupied", unknown_is_occupied_),
+           ros_params::get(pnh, "seed", seed_),
+           ros_params::get(pnh, "robot_radius", base_config_.robot_radius),
+           ros_params::get(pnh, "max_linear_velocity", l.max_linear_velocity),
+           ros_params::get(pnh, "max_reverse_velocity", l.max_reverse_velocity),
+           ros_params::get(pnh, "max_angular_velocity", l.max_angular_velocity),
+           ros_params::get(pnh, "max_linear_acceleration", l.max_linear_acceleration),
+           ros_params::get(pnh, "max_angular_acceleration", l.max_angular_acceleration),
+           ros_params::get(pnh, "laser/beams", laser_config_.beams),
+           ros_params::get(pnh, "laser/field_of_view", laser_config_.field_of_view),
+           ros_params::get(pnh, "laser/range_min", laser_config_.range_min),
+           ros_params::get(pnh, "laser/range_max", laser_config_.range_max),
+           ros_params::get(pnh, "laser/noise_sigma", laser_config_.noise_sigma),
+           ros_params::get(pnh, "laser/no_return", no_return),
+           ros_params::get(pnh, "laser/x", laser_x),
+           ros_params::get(pnh, "laser/y", laser_y),
+           ros_params::get(pnh, "laser/yaw", laser_yaw),
+           ros_params::get(pnh, "odom/alpha1", odom_config_.alpha1),
+           ros_params::get(pnh, "odom/alpha2", odom_config_.alpha2),
+           ros_params::get(pnh, "odom/alpha3", odom_config_.alpha3),
+           ros_params::get(pnh, "odom/alpha4", odom_config_.alpha4),
+       }) {
+    if (!error.empty()) return error;
+  }
+  if (world_path_.empty()) return "parameter world must name a map_server YAML file";
+  for (const auto& [name, frame] :
+       {std::pair<const char*, const std::string&>{"ground_truth_frame", ground_truth_frame_},
+        {"odom_frame", odom_frame_},
+        {"base_frame", base_frame_},
+        {"laser_frame", laser_frame_}})
+    if (frame.empty()) return std::string("parameter ") + name + " must not be empty";
+  if (!start_.isFinite()) return "parameter start_x/start_y/start_yaw must be finite";
+  if (!(std::isfinite(speedup_) && speedup_ >= 0.0 && speedup_ <= 1000.0))
+    return "parameter speedup must be in [0, 1000] (0: as fast as possible)";
+  if (!(std::isfinite(step_) && step_ >= 1e-4 && step_ <= 0.1))
+    return "parameter step must be in [0.0001, 0.1] s";
+  if (!(std::isfinite(start_time_) && start_time_ > 0.0)) return "parameter start_time must be > 0";
+  if (max_steps_per_tick_ < 1) return "parameter max_steps_per_tick must be >= 1";
+  if (!(std::isfinite(cmd_timeout_) && cmd_timeout_ > 0.0))
+    return "parameter cmd_timeout must be > 0";
+  if (!(std::isfinite(scan_rate_) && scan_rate_ > 0.0 && scan_rate_ <= 1.0 / step_))
+    return "parameter scan_rate must be in (0, 1 / step]";
+  if (!(std::isfinite(odom_rate_) && odom_rate_ > 0.0 && odom_rate_ <= 1.0 / step_))
+    return "parameter odom_rate must be in (0, 1 / step]";
+  if (seed_ < 0) return "parameter seed must be >= 0";
+  if (no_return == "range_max") {
+    laser_config_.no_return = core::sim::NoReturnReport::kRangeMax;
+  } else if (no_return == "inf") {
+    laser_config_.no_return = core::sim::NoReturnReport::kInfinity;
+  } else {
+    return "parameter laser/no_return must be range_max or inf";
+  }
+  laser_config_.mounting = core::Pose2(laser_x, laser_y, laser_yaw);
+  if (std::string e = base_config_.validate(); !e.empty()) {
+    // DiffDriveConfig names "robot_radius" or "limits.<field>"; the parameters are flat.
+    if (e.rfind("limits.", 0) == 0) e = e.substr(7);
+    return "parameter " + e;
+  }
+  if (std::string e = laser_config_.validate(); !e.empty()) return "parameter laser/" + e;
+  if (std::string e = odom_config_.validate(); !e.empty()) return "parameter odom/" + e;
+  return "";
+}
+
+void SimulatorNodelet::onInit() {
+  ros::NodeHandle& nh = getNodeHandle();
+  ros::NodeHandle& pnh = getPrivateNodeHandle();
+  if (const std::string error = loadParameters(pnh); !error.empty()) {
+    NODELET_ERROR("Simulator not started: %s", error.c_str());
+    return;
+  }
+  std::shared_ptr<core::sim::OccupancyWorld> world;
+  try {
+    world = std::make_shared<core::sim::OccupancyWorld>(
+        io::toSimWorld(io::readMapServerMap(world_path_), unknown_is_occupied_));
+  } catch (const core::InputError& e) {
+    NODELET_ERROR("Simulator not started: parameter world: %s", e.what());
+    return;
+  }
+  try {
+    base_ = std::make_unique<core::sim::DiffDriveBase>(base_config_, world, start_);
+    laser_ = std::make_unique<core::sim::LaserSimulator>(laser_config_,
+                                                         static_cast<std::uint64_t>(seed_));
+    odom_noise_ = std::make_unique<core::sim::OdometryNoise>(
+        odom_config_, static_cast<std::uint64_t>(seed_) + 1000003u);
+  } catch (const std::invalid_argument& e) {
+    NODELET_ERROR("Simulator not started: parameter start_x/start_y/robot_radius: %s", e.what());
+    return;
+  }
+  scan_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (scan_rate_ * step_))));
+  odom_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (odom_rate_ * step_))));
+  true_at_last_odom_ = start_;
+  NODELET_INFO(
+      "Simulator: world %s (%d x %d cells, %.3f m), start (%.2f, %.2f, %.2f), speedup %.1f%s, "
+      "step %.4f s, scan %.2f Hz (%d beams, fov %.3f rad, %.2f..%.2f m, sigma %.3f m, no return "
+      "%s), odom %.2f Hz (alphas %g %g %g %g), robot_radius %.2f m, v %.2f/-%.2f m/s, w %.2f "
+      "rad/s, a %.2f m/s^2, alpha %.2f rad/s^2, cmd_timeout %.2f s, seed %d",
+      world_path_.c_str(), world->width, world->height, world->resolution, start_.x, start_.y,
+      start_.yaw, speedup_, speedup_ == 0.0 ? " (as fast as possible)" : "", step_,
+      1.0 / (scan_every_ * step_), laser_config_.beams, laser_config_.field_of_view,
+      laser_config_.range_min, laser_config_.range_max, laser_config_.noise_sigma,
+      laser_config_.no_return == core::sim::NoReturnReport::kRangeMax ? "range_max" : "inf",
+      1.0 / (odom_every_ * step_), odom_config_.alpha1, odom_config_.alpha2, odom_config_.alpha3,
+      odom_config_.alpha4, base_config_.robot_radius, base_config_.limits.max_linear_velocity,
+      base_config_.limits.max_reverse_velocity, base_config_.limits.max_angular_velocity,
+      base_config_.limits.max_linear_acceleration, base_config_.limits.max_angular_acceleration,
+      cmd_timeout_, seed_);
+
+  tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
+  clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 10);
+  odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
+  ground_truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth", 10);
+  collisions_pub_ = nh.advertise<std_msgs::UInt32>("collisions", 1, /*latch=*/true);
+  publishCollisions();
+
+  geometry_msgs::TransformStamped laser;
+  laser.header.stamp = simTime();
+  laser.header.frame_id = base_frame_;
+  laser.child_frame_id = laser_frame_;
+  laser.transform = conv::toTransformMsg(laser_config_.mounting);
+  static_broadcaster_->sendTransform(laser);
+
+  cmd_sub_ = nh.subscribe("cmd_vel", 10, &SimulatorNodelet::cmdCallback, this);
+  wall_start_ = std::chrono::steady_clock::now();
+  const double period = speedup_ > 0.0 ? std::clamp(step_ / speedup_, 0.001, 0.02) : 0.001;
+  timer_ = nh.createWallTimer(ros::WallDuration(period), &SimulatorNodelet::tick, this);
+}
+
+ros::Time SimulatorNodelet::simTime() const {
+  return conv::toRosTime(start_time_ + static_cast<double>(step_index_) * step_);
+}
+
+void SimulatorNodelet::cmdCallback(const geometry_msgs::Twist::ConstPtr& msg) {
+  if (!std::isfinite(msg->linear.x) || !std::isfinite(msg->angular.z)) {
+    ++nan_commands_;
+    NODELET_WARN_THROTTLE(5.0, "Simulator: ignoring a non-finite cmd_vel (%zu so far)",
+                          nan_commands_);
+    return;
+  }
+  command_ = {msg->linear.x, msg->angular.z};
+  last_command_time_ = start_time_ + static_cast<double>(step_index_) * step_;
+  stale_ = false;
+}
+
+void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
+  const auto now = std::chrono::steady_clock::now();
+  if (speedup_ == 0.0) {
+    const auto until = now + std::chrono::milliseconds(20);
+    do {
+      stepOnce();
+    } while (std::chrono::steady_clock::now() < until);
+    return;
+  }
+  const double wall = std::chrono::duration<double>(now - wall_start_).count();
+  const auto due = wall_start_step_ + static_cast<std::uint64_t>(wall * speedup_ / step_);
+  if (due <= step_index_) return;
+  std::uint64_t steps = due - step_index_;
+  if (steps > static_cast<std::uint64_t>(max_steps_per_tick_)) {
+    ++lag_events_;
+    NODELET_WARN_THROTTLE(10.0,
+                          "Simulator: slower than speedup %.1f (%zu ticks lagged); carrying on "
+                          "from the current sim time",
+                          speedup_, lag_events_);
+    steps = static_cast<std::uint64_t>(max_steps_per_tick_);
+  }
+  for (std::uint64_t i = 0; i < steps; ++i) stepOnce();
+  if (due > step_index_) {  // lagged: re-anchor so the backlog is dropped, not raced
+    wall_start_ = now;
+    wall_start_step_ = step_index_;
+  }
+}
+
+void SimulatorNodelet::stepOnce() {
+  const double t = start_time_ + static_cast<double>(step_index_) * step_;
+  if (!stale_ && t - last_command_time_ > cmd_timeout_) {
+    stale_ = true;
+    ++stale_events_;
+    NODELET_DEBUG("Simulator: cmd_vel older than %.2f s, stopping (%zu times)", cmd_timeout_,
+                  stale_events_);
+  }
+  base_->step(stale_ ? core::control::VelocityCommand{} : command_, step_);
+  ++step_index_;
+  const ros::Time stamp = simTime();
+  rosgraph_msgs::Clock::Ptr clock(new rosgraph_msgs::Clock);
+  clock->clock = stamp;
+  clock_pub_.publish(clock);
+  if (step_index_ % static_cast<std::uint64_t>(odom_every_) == 0) publishOdometry(stamp);
+  if (step_index_ % static_cast<std::uint64_t>(scan_every_) == 0) publishScan(stamp);
+  if (base_->collisions() != last_published_collisions_) publishCollisions();
+}
+
+void SimulatorNodelet::publishOdometry(const ros::Time& stamp) {
+  const core::Pose2& truth = base_->pose();
+  odom_pose_ = odom_noise_->apply(odom_pose_, core::Pose2::between(true_at_last_odom_, truth));
+  true_at_last_odom_ = truth;
+  const core::control::VelocityCommand& v = base_->velocity();
+
+  nav_msgs::Odometry::Ptr odom(new nav_msgs::Odometry);
+  odom->header.stamp = stamp;
+  odom->header.frame_id = odom_frame_;
+  odom->child_frame_id = base_frame_;
+  odom->pose.pose = conv::toPoseMsg(odom_pose_);
+  odom->twist.twist.linear.x = v.v;
+  odom->twist.twist.angular.z = v.w;
+  geometry_msgs::TransformStamped tf;
+  tf.header = odom->header;
+  tf.child_frame_id = base_frame_;
+  tf.transform = conv::toTransformMsg(odom_pose_);
+  tf_broadcaster_->sendTransform(tf);
+  odom_pub_.publish(odom);
+
+  nav_msgs::Odometry::Ptr gt(new nav_msgs::Odometry);
+  gt->header.stamp = stamp;
+  gt->header.frame_id = ground_truth_frame_;
+  gt->child_frame_id = base_frame_;
+  gt->pose.pose = conv::toPoseMsg(truth);
+  gt->twist.twist.linear.x = v.v;
+  gt->twist.twist.angular.z = v.w;
+  ground_truth_pub_.publish(gt);
+}
+
+void SimulatorNodelet::publishScan(const ros::Time& stamp) {
+  const core::LaserScan s =
+      laser_->scan(base_->world(), base_->pose(), start_time_ + step_index_ * step_);
+  sensor_msgs::LaserScan::Ptr msg(new sensor_msgs::LaserScan);
+  msg->header.stamp = stamp;
+  msg->header.frame_id = laser_frame_;
+  msg->angle_min = static_cast<float>(s.angle_min);
+  msg->angle_increment = static_cast<float>(s.angle_increment);
+  msg->angle_max = static_cast<float>(s.angle_min + (static_cast<double>(s.ranges.size()) - 1) *
+                                                        s.angle_increment);
+  msg->time_increment = 0.0f;  // the whole scan is taken at once
+  msg->scan_time = static_cast<float>(scan_every_ * step_);
+  msg->range_min = static_cast<float>(s.range_min);
+  msg->range_max = static_cast<float>(s.range_max);
+  msg->ranges = s.ranges;
+  scan_pub_.publish(msg);
+}
+
+void SimulatorNodelet::publishCollisions() {
+  last_published_collisions_ = base_ ? base_->collisions() : 0;
+  std_msgs::UInt32::Ptr msg(new std_msgs::UInt32);
+  msg->data = static_cast<std::uint32_t>(last_published_collisions_);
+  collisions_pub_.publish(msg);
+  if (last_published_collisions_ > 0)
+    NODELET_WARN_THROTTLE(2.0, "Simulator: collision (%llu so far)",
+                          static_cast<unsigned long long>(last_published_collisions_));
+}
+
+}  // namespace sparse_nav
+
+PLUGINLIB_EXPORT_CLASS(sparse_nav::SimulatorNodelet, nodelet::Nodelet)
