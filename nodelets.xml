@@ -12,4 +12,12 @@
       pose, trajectory, map_points and the occupancy grid.
     </description>
   </class>
+  <class name="sparse_nav/Controller" type="sparse_nav::ControllerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>
+      Two-stage non-linear controller (Regulated Pure Pursuit, then the polar pose law of
+      Aicardi et al. / Astolfi): follows plan or move_base action goals (via make_plan) onto the
+      goal pose, publishes cmd_vel, stops for obstacles in the laser scan and replans.
+    </description>
+  </class>
 </library>

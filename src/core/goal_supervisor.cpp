@@ -1,0 +1,106 @@
+#include "sparse_nav/core/control/goal_supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace sparse_nav::core::control {
+
+namespace {
+bool nonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
+}  // namespace
+
+std::string SafetyConfig::validate() const {
+  if (!positive(robot_radius)) return "robot_radius must be > 0";
+  if (!nonNegative(footprint_margin)) return "footprint_margin must be >= 0";
+  if (!nonNegative(stop_margin)) return "stop_margin must be >= 0";
+  if (!positive(max_deceleration)) return "max_deceleration must be > 0";
+  if (!nonNegative(min_check_distance)) return "min_check_distance must be >= 0";
+  return "";
+}
+
+bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const SafetyConfig& c) {
+  const double half_width = c.robot_radius + c.footprint_margin;
+  if (!std::isfinite(v)) v = 0.0;
+  const double braking = v * v / (2.0 * c.max_deceleration) + c.stop_margin;
+  const double reach = c.robot_radius + std::max(c.min_check_distance, braking);
+  const bool turning_in_place = std::abs(v) < 1e-3;
+  for (const Eigen::Vector2d& p : points) {
+    if (!p.allFinite()) continue;
+    if (p.norm() < half_width) return true;  // inside the footprint (plus margin)
+    if (turning_in_place) continue;
+    const double along = v > 0.0 ? p.x() : -p.x();
+    if (along > 0.0 && along < reach && std::abs(p.y()) < half_width) return true;
+  }
+  return false;
+}
+
+std::string SupervisorConfig::validate() const {
+  if (!nonNegative(progress_timeout)) return "progress_timeout must be >= 0 (0: never)";
+  if (!positive(progress_epsilon)) return "progress_epsilon must be > 0";
+  if (!nonNegative(yaw_weight)) return "yaw_weight must be >= 0";
+  if (!positive(blocked_timeout)) return "blocked_timeout must be > 0";
+  if (!positive(replan_period)) return "replan_period must be > 0";
+  return "";
+}
+
+const char* toString(SupervisorVerdict v) {
+  switch (v) {
+    case SupervisorVerdict::kContinue:
+      return "continue";
+    case SupervisorVerdict::kReplan:
+      return "replan";
+    case SupervisorVerdict::kAbortNoProgress:
+      return "no_progress";
+    case SupervisorVerdict::kAbortBlocked:
+      return "blocked";
+  }
+  return "unknown";
+}
+
+GoalSupervisor::GoalSupervisor(const SupervisorConfig& config) : config_(config) {
+  if (const std::string e = config_.validate(); !e.empty()) throw std::invalid_argument(e);
+}
+
+void GoalSupervisor::start(double now) {
+  best_ = std::numeric_limits<double>::infinity();
+  last_progress_time_ = now;
+  blocked_since_ = -1.0;
+  last_replan_ = now;
+  last_now_ = now;
+  started_ = true;
+}
+
+SupervisorVerdict GoalSupervisor::update(double now, double distance, double yaw_error,
+                                         bool blocked) {
+  if (!started_ || now < last_now_) start(now);
+  last_now_ = now;
+  const double measure = distance + config_.yaw_weight * std::abs(yaw_error);
+  if (std::isfinite(measure) && measure < best_ - config_.progress_epsilon) {
+    best_ = measure;
+    last_progress_time_ = now;
+  }
+  if (blocked) {
+    if (blocked_since_ < 0.0) {
+      blocked_since_ = now;
+      last_replan_ = now;
+      return SupervisorVerdict::kReplan;  // ask for a way around at once
+    }
+    if (now - blocked_since_ >= config_.blocked_timeout) return SupervisorVerdict::kAbortBlocked;
+    if (now - last_replan_ >= config_.replan_period) {
+      last_replan_ = now;
+      return SupervisorVerdict::kReplan;
+    }
+    // Standing still while blocked is not "no progress": the blocked clock decides.
+    last_progress_time_ = now;
+    return SupervisorVerdict::kContinue;
+  }
+  blocked_since_ = -1.0;
+  if (config_.progress_timeout > 0.0 && now - last_progress_time_ >= config_.progress_timeout)
+    return SupervisorVerdict::kAbortNoProgress;
+  return SupervisorVerdict::kContinue;
+}
+
+}  // namespace sparse_nav::core::control

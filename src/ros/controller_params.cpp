@@ -1,0 +1,119 @@
+#include "sparse_nav/ros/controller_params.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "sparse_nav/ros/params.hpp"
+
+namespace sparse_nav::ros_params {
+
+namespace {
+
+/// One table drives loading and describing (as for the mapper), so they cannot drift apart.
+struct Entry {
+  std::string name;
+  double* d = nullptr;
+  bool* b = nullptr;
+};
+
+std::vector<Entry> table(ControllerNodeParams& p) {
+  auto d = [](std::string n, double& v) { return Entry{std::move(n), &v, nullptr}; };
+  auto b = [](std::string n, bool& v) { return Entry{std::move(n), nullptr, &v}; };
+  auto& c = p.controller;
+  return {
+      d("follower/desired_linear_velocity", c.follower.desired_linear_velocity),
+      d("follower/lookahead_time", c.follower.lookahead_time),
+      d("follower/min_lookahead", c.follower.min_lookahead),
+      d("follower/max_lookahead", c.follower.max_lookahead),
+      d("follower/regulated_min_radius", c.follower.regulated_min_radius),
+      d("follower/clearance_distance", c.follower.clearance_distance),
+      d("follower/clearance_gain", c.follower.clearance_gain),
+      d("follower/approach_distance", c.follower.approach_distance),
+      d("follower/min_approach_velocity", c.follower.min_approach_velocity),
+      d("follower/min_regulated_velocity", c.follower.min_regulated_velocity),
+      d("follower/rotate_to_heading_angle", c.follower.rotate_to_heading_angle),
+      d("follower/rotate_gain", c.follower.rotate_gain),
+      d("follower/progress_search_distance", c.follower.progress_search_distance),
+      d("regulator/k_rho", c.regulator.k_rho),
+      d("regulator/k_alpha", c.regulator.k_alpha),
+      d("regulator/k_beta", c.regulator.k_beta),
+      b("regulator/require_strong_stability", c.regulator.require_strong_stability),
+      b("regulator/allow_reverse", c.regulator.allow_reverse),
+      d("limits/max_linear_velocity", c.limits.max_linear_velocity),
+      d("limits/max_reverse_velocity", c.limits.max_reverse_velocity),
+      d("limits/max_angular_velocity", c.limits.max_angular_velocity),
+      d("limits/max_linear_acceleration", c.limits.max_linear_acceleration),
+      d("limits/max_angular_acceleration", c.limits.max_angular_acceleration),
+      d("switch_in_distance", c.switch_in_distance),
+      d("switch_out_distance", c.switch_out_distance),
+      d("xy_tolerance", c.xy_tolerance),
+      d("yaw_tolerance", c.yaw_tolerance),
+      d("position_reached_fraction", c.position_reached_fraction),
+      d("yaw_reached_fraction", c.yaw_reached_fraction),
+      d("rotate_gain", c.rotate_gain),
+      d("safety/robot_radius", p.safety.robot_radius),
+      d("safety/footprint_margin", p.safety.footprint_margin),
+      d("safety/stop_margin", p.safety.stop_margin),
+      d("safety/min_check_distance", p.safety.min_check_distance),
+      d("supervisor/progress_timeout", p.supervisor.progress_timeout),
+      d("supervisor/progress_epsilon", p.supervisor.progress_epsilon),
+      d("supervisor/yaw_weight", p.supervisor.yaw_weight),
+      d("supervisor/blocked_timeout", p.supervisor.blocked_timeout),
+      d("supervisor/replan_period", p.supervisor.replan_period),
+      d("control_rate", p.control_rate),
+      d("pose_timeout", p.pose_timeout),
+      d("scan_timeout", p.scan_timeout),
+      d("plan_timeout", p.plan_timeout),
+      d("max_plan_age", p.max_plan_age),
+      b("use_scan", p.use_scan),
+  };
+}
+
+}  // namespace
+
+std::string loadControllerParams(const ros::NodeHandle& nh, ControllerNodeParams& p) {
+  for (const Entry& e : table(p)) {
+    const std::string error = e.d ? get(nh, e.name, *e.d) : get(nh, e.name, *e.b);
+    if (!error.empty()) return error;
+  }
+  for (const std::string& error :
+       {get(nh, "map_frame", p.map_frame), get(nh, "base_frame", p.base_frame)})
+    if (!error.empty()) return error;
+  // The safety check brakes with the controller's own deceleration limit.
+  p.safety.max_deceleration = p.controller.limits.max_linear_acceleration;
+  p.controller.nominal_period = 1.0 / std::max(p.control_rate, 1e-3);
+  if (const std::string e = p.controller.validate(); !e.empty()) return "parameter " + e;
+  if (const std::string e = p.safety.validate(); !e.empty()) return "parameter safety/" + e;
+  if (const std::string e = p.supervisor.validate(); !e.empty()) return "parameter supervisor/" + e;
+  if (p.map_frame.empty()) return "parameter map_frame must not be empty";
+  if (p.base_frame.empty()) return "parameter base_frame must not be empty";
+  if (p.map_frame == p.base_frame) return "parameter map_frame must differ from base_frame";
+  if (!(p.control_rate >= 1.0 && p.control_rate <= 1000.0))
+    return "parameter control_rate must be in [1, 1000] Hz";
+  if (!(p.pose_timeout > 0.0) || !std::isfinite(p.pose_timeout))
+    return "parameter pose_timeout must be > 0 s";
+  if (!(p.scan_timeout >= 0.0) || !std::isfinite(p.scan_timeout))
+    return "parameter scan_timeout must be >= 0 s";
+  if (!(p.plan_timeout > 0.0) || !std::isfinite(p.plan_timeout))
+    return "parameter plan_timeout must be > 0 s";
+  if (!(p.max_plan_age >= 0.0) || !std::isfinite(p.max_plan_age))
+    return "parameter max_plan_age must be >= 0 s";
+  return {};
+}
+
+std::string describe(ControllerNodeParams& p) {
+  std::ostringstream os;
+  for (const Entry& e : table(p)) {
+    os << e.name << ": ";
+    if (e.d)
+      os << *e.d;
+    else
+      os << (*e.b ? "true" : "false");
+    os << "\n";
+  }
+  os << "map_frame: " << p.map_frame << "\nbase_frame: " << p.base_frame;
+  return os.str();
+}
+
+}  // namespace sparse_nav::ros_params
