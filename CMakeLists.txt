@@ -69,6 +69,12 @@ add_executable(sparse_nav_offline ${OFFLINE_SOURCES})
 target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
 set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# carmen_to_bag: CARMEN/exp1 log -> rosbag (rosbag_storage, no roscore); shares the CLI's parser.
+file(GLOB CARMEN_TO_BAG_SOURCES CONFIGURE_DEPENDS src/tools/carmen_to_bag/*.cpp)
+add_executable(carmen_to_bag ${CARMEN_TO_BAG_SOURCES} src/tools/sparse_nav_offline/args.cpp)
+target_link_libraries(carmen_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
+set_target_properties(carmen_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 # --- benchmarks (bench/*.cpp, one executable each) ---
 # bench/*_micro.cpp are Google Benchmark programs; the others are plain dataset benchmarks.
 find_package(benchmark REQUIRED)
