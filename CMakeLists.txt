@@ -66,7 +66,8 @@ add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_
 # --- tools ---
 file(GLOB OFFLINE_SOURCES CONFIGURE_DEPENDS src/tools/sparse_nav_offline/*.cpp)
 add_executable(sparse_nav_offline ${OFFLINE_SOURCES})
-target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
+# sparse_nav_ros: rosbag input goes through the nodelets' conversions (no roscore needed).
+target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
 set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # carmen_to_bag: CARMEN/exp1 log -> rosbag (rosbag_storage, no roscore); shares the CLI's parser.

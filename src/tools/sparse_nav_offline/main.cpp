@@ -18,9 +18,11 @@ namespace sparse_nav::offline {
 
 const std::vector<Command> kCommands = {
     {"map", "LOG --out DIR [options]",
-     "Builds a map from a CARMEN (.log/.clf, gzip too) or CoreSLAM exp1 log. Writes\n"
-     "    DIR/trajectory.tum (one line per scan), map.pcd, map.png, map.pgm + map.yaml\n"
-     "    (map_server, 0.05 m), map (sparse map file) and stats.json.",
+     "Builds a map from a CARMEN (.log/.clf, gzip too) or CoreSLAM exp1 log, or from a\n"
+     "    rosbag (LaserScan; odometry from tf or an Odometry topic; converted as the\n"
+     "    LaserBridge + Slam nodelets do). Writes DIR/trajectory.tum (one line per scan),\n"
+     "    map.pcd, map.png, map.pgm + map.yaml (map_server, 0.05 m), map (sparse map file)\n"
+     "    and stats.json.",
      "    --out DIR          output directory, created if missing\n"
      "    --eps METRES       minimum distance between map points (default 0.2)\n"
      "    --odometry MODE    log: the log's odometry is the prior; none: ignore it (default log)\n"
@@ -28,6 +30,12 @@ const std::vector<Command> kCommands = {
      "                       (default correlative)\n"
      "    --icp METRIC       point-to-line or point-to-point (default point-to-line)\n"
      "    --loop-closure M   off or on: pose-graph back-end, experimental (default off)\n"
+     "    rosbag input only:\n"
+     "    --scan-topic T     sensor_msgs/LaserScan topic (default scan; '/scan' matches too)\n"
+     "    --base-frame F     robot base frame (default base_link)\n"
+     "    --odom-frame F     odometry frame: tf F -> base frame is the prior (default odom);\n"
+     "                       a bag without that tf is mapped without odometry\n"
+     "    --odom-topic T     take the prior from this nav_msgs/Odometry topic instead of tf\n"
      "    --quiet            no progress bar, no summary on stdout\n",
      runMap},
     {"eval", "REFERENCE_LOG TRAJ.tum [--json FILE]",

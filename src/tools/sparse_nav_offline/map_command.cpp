@@ -1,6 +1,9 @@
 // sparse_nav_offline map: runs the SLAM over a whole log and writes the result files of
 // docs/DESIGN.md ("Offline tool"). The log's pose fields are the reference trajectory and are
 // never given to the mapper; only its odometry is, and not even that with --odometry none.
+// A rosbag (recognised by its magic) goes through the nodelet pipeline's own conversions and
+// core entry point (bag_scans.hpp, cloud_registration.hpp), so that `map` on a bag gives the
+// trajectory the LaserBridge + Slam nodelets give when the bag is replayed.
 
 #include <sys/resource.h>
 
@@ -16,6 +19,8 @@
 #include <vector>
 
 #include "args.hpp"
+#include "bag_scans.hpp"
+#include "cloud_registration.hpp"
 #include "commands.hpp"
 #include "map_picture.hpp"
 #include "progress_bar.hpp"
@@ -42,6 +47,8 @@ struct MapOptions {
   std::string odometry, init, icp, loop_closure;
   bool quiet = false;
   core::MapperConfig config;
+  bool bag = false;  ///< the input is a rosbag
+  BagScanOptions bag_options;
 };
 
 MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
@@ -52,6 +59,10 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--init", true},
                    {"--icp", true},
                    {"--loop-closure", true},
+                   {"--scan-topic", true},
+                   {"--base-frame", true},
+                   {"--odom-frame", true},
+                   {"--odom-topic", true},
                    {"--quiet", false}},
                   {"LOG"});
   help = args.help();
@@ -74,6 +85,21 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   if (const std::string problem = o.config.map.validate(); !problem.empty())
     throw UsageError("--eps: " + problem);
   if (const std::string problem = o.config.validate(); !problem.empty()) throw UsageError(problem);
+
+  o.bag = looksLikeRosbag(o.log);
+  for (const char* name : {"--scan-topic", "--base-frame", "--odom-frame", "--odom-topic"}) {
+    if (!args.has(name)) continue;
+    if (!o.bag) throw UsageError(std::string(name) + " is for rosbag input only");
+    if (args.value(name, "").empty()) throw UsageError(std::string(name) + " needs a value");
+  }
+  BagScanOptions& b = o.bag_options;
+  b.scan_topic = args.value("--scan-topic", b.scan_topic);
+  b.base_frame = args.value("--base-frame", b.base_frame);
+  b.odom_frame = args.value("--odom-frame", b.odom_frame);
+  b.odom_topic = args.value("--odom-topic", "");
+  b.use_odometry = o.odometry == "log";
+  b.scan = o.config.scan;  // the LaserBridge's scan/min_range, scan/max_range defaults
+  if (b.base_frame == b.odom_frame) throw UsageError("--base-frame and --odom-frame must differ");
   return o;
 }
 
@@ -102,6 +128,13 @@ double peakRssMib() {
 
 struct RunResult {
   std::vector<double> stamps;
+  /// Bag input only: per scan, its entry in mapper.trajectory(), or none for a scan the nodelet
+  /// pipeline would have skipped (held_pose then holds the pose at that moment).
+  std::vector<std::optional<std::size_t>> mapper_index;
+  std::vector<core::Pose2> held_pose;
+  std::size_t bad_scans = 0, no_laser_tf = 0, no_odometry = 0;
+  std::string odometry_source;
+  core::ScanFilterStats bridge_filtered;
   std::vector<double> scan_ms;
   std::size_t beams = 0;  ///< largest beam count of a scan
   std::size_t odometry_scans = 0;
@@ -139,6 +172,64 @@ RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
   if (r.stamps.empty()) throw core::InputError(o.log + ": the log holds no scans");
   r.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   return r;
+}
+
+void printNewNotes(const BagScanSource& source, std::size_t& printed) {
+  for (; printed < source.notes().size(); ++printed)
+    std::cerr << kProgram << ": note: " << source.notes()[printed] << std::endl;
+}
+
+RunResult runBagMapper(const MapOptions& o, core::Mapper& mapper) {
+  RunResult r;
+  const auto wall_start = Clock::now();
+  BagScanSource source(o.log, o.bag_options);
+  r.format = "rosbag sensor_msgs/LaserScan";
+  r.odometry_source = source.odometrySource();
+  std::size_t notes_printed = 0;
+  printNewNotes(source, notes_printed);
+  ProgressBar progress(source.scanCount(), !o.quiet && ProgressBar::stderrIsTerminal());
+
+  BagScan scan;
+  while (source.next(scan)) {
+    printNewNotes(source, notes_printed);
+    r.stamps.push_back(scan.stamp);
+    r.beams = std::max(r.beams, scan.beams);
+    if (scan.status == BagScan::Status::kOk) {
+      if (scan.odometry) ++r.odometry_scans;
+      const auto t0 = Clock::now();
+      registerCloud(mapper, scan.points, scan.stamp, scan.odometry);
+      const auto t1 = Clock::now();
+      r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      r.mapper_index.push_back(mapper.trajectory().size() - 1);
+      r.held_pose.emplace_back();
+    } else {
+      // The nodelets would skip this scan (no pose for it); it still gets its line.
+      std::size_t& count = scan.status == BagScan::Status::kBadScan     ? r.bad_scans
+                           : scan.status == BagScan::Status::kNoLaserTf ? r.no_laser_tf
+                                                                        : r.no_odometry;
+      if (++count == 1)
+        std::cerr << kProgram << ": note: scan at " << scan.stamp << " s skipped as the "
+                  << "nodelets would skip it (" << scan.problem << "); further ones counted in "
+                  << "stats.json" << std::endl;
+      r.mapper_index.emplace_back();
+      r.held_pose.push_back(mapper.pose());
+    }
+    progress.update(r.stamps.size());
+  }
+  progress.finish();
+  r.bridge_filtered = source.filtered();
+  r.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return r;
+}
+
+/// One pose per input scan, in input order.
+std::vector<core::Pose2> scanTrajectory(const RunResult& r, const core::Mapper& mapper) {
+  if (r.mapper_index.empty()) return mapper.trajectory();
+  std::vector<core::Pose2> out;
+  out.reserve(r.mapper_index.size());
+  for (std::size_t i = 0; i < r.mapper_index.size(); ++i)
+    out.push_back(r.mapper_index[i] ? mapper.trajectory().at(*r.mapper_index[i]) : r.held_pose[i]);
+  return out;
 }
 
 void writeTrajectory(const std::string& path, const RunResult& r,
@@ -195,6 +286,18 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::Mapper& 
   s["config"]["loop_closure"] = o.loop_closure;
   s["loop_edges"] = c.loop_edges;
   s["optimizations"] = c.optimizations;
+  if (o.bag) {
+    s["bag"]["scan_topic"] = o.bag_options.scan_topic;
+    s["bag"]["odometry_source"] = r.odometry_source;
+    s["bag"]["skipped_bad_scan"] = r.bad_scans;
+    s["bag"]["skipped_no_laser_tf"] = r.no_laser_tf;
+    s["bag"]["skipped_no_odometry"] = r.no_odometry;
+    // The bridge's filter (the mapper's "filtered" counts the synthetic scan of the cloud).
+    s["bag"]["bridge_filtered"]["valid"] = r.bridge_filtered.valid;
+    s["bag"]["bridge_filtered"]["nan_or_inf"] = r.bridge_filtered.nan_or_inf;
+    s["bag"]["bridge_filtered"]["below_min"] = r.bridge_filtered.below_min;
+    s["bag"]["bridge_filtered"]["max_range"] = r.bridge_filtered.max_range;
+  }
   return s;
 }
 
@@ -222,18 +325,18 @@ int runMap(const std::vector<std::string>& argv) {
   // Before the run: a bad --out should not cost a whole SLAM run first.
   makeOutputDirectory(o.out);
   core::Mapper mapper(o.config);
-  const RunResult r = runMapper(o, mapper);
+  const RunResult r = o.bag ? runBagMapper(o, mapper) : runMapper(o, mapper);
+  const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);
 
   const std::string& dir = o.out;
-  writeTrajectory(dir + "/trajectory.tum", r, mapper.trajectory());
+  writeTrajectory(dir + "/trajectory.tum", r, trajectory);
   std::vector<Eigen::Vector3f> cloud;
   cloud.reserve(mapper.map().size());
   for (const auto& p : mapper.map().points())
     cloud.emplace_back(static_cast<float>(p.position.x()), static_cast<float>(p.position.y()),
                        0.0f);
   io::writePcd(dir + "/map.pcd", cloud);
-  io::writePng(dir + "/map.png",
-               renderMapPicture(mapper.map(), mapper.freeSpace(), mapper.trajectory()));
+  io::writePng(dir + "/map.png", renderMapPicture(mapper.map(), mapper.freeSpace(), trajectory));
   writeOccupancy(dir, mapper);
   io::saveMap(dir + "/map", mapper.snapshot());
   // stats.json last: its presence says the other files are complete.
