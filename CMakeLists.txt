@@ -60,7 +60,8 @@ add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_gener
 # --- sparse_nav_nodelets: one file per nodelet, registered in nodelets.xml ---
 file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(sparse_nav_nodelets ${NODELET_SOURCES})
-target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros)
+# Slam saves and loads map files (~save_map, ~load_map).
+target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros sparse_nav_io)
 add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- tools ---

@@ -117,6 +117,42 @@ SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
 }
 
 ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
+  return registerPoints(scanToPoints(scan, config_.scan), scan.stamp, odometry);
+}
+
+ScanUpdate Mapper::processPoints(const std::vector<Eigen::Vector2d>& points,
+                                 const Eigen::Vector2d& sensor_origin, double stamp,
+                                 const std::optional<Pose2>& odometry,
+                                 const std::vector<Eigen::Vector2d>& no_return_ends) {
+  ScanPoints sp;
+  sp.sensor_origin = sensor_origin.allFinite() ? sensor_origin : Eigen::Vector2d::Zero();
+  sp.points.reserve(points.size());
+  // The same range window as scanToPoints, measured from the sensor. The slack keeps points
+  // that scanToPoints itself produced at exactly min_range / max_range (rounding of cos/sin).
+  const double lo = config_.scan.min_range * (1.0 - 1e-9);
+  const double hi = config_.scan.max_range * (1.0 + 1e-9);
+  for (const Eigen::Vector2d& p : points) {
+    if (!p.allFinite()) {
+      ++sp.stats.nan_or_inf;
+      continue;
+    }
+    const double r = (p - sp.sensor_origin).norm();
+    if (r < lo) {
+      ++sp.stats.below_min;
+    } else if (r > hi) {
+      ++sp.stats.max_range;
+    } else {
+      ++sp.stats.valid;
+      sp.points.push_back(p);
+    }
+  }
+  for (const Eigen::Vector2d& p : no_return_ends)
+    if (p.allFinite()) sp.no_return_ends.push_back(p);
+  return registerPoints(std::move(sp), stamp, odometry);
+}
+
+ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
+                                  const std::optional<Pose2>& odometry) {
   ScanUpdate up;
   ++counters_.scans;
   const std::optional<Pose2> odom =
@@ -135,7 +171,6 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
   }
   up.pose = up.prior;
 
-  ScanPoints sp = scanToPoints(scan, config_.scan);
   up.filter = sp.stats;
   counters_.filter.add(sp.stats);
   up.valid_points = static_cast<int>(sp.points.size());
@@ -196,7 +231,7 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
   }
 
   // 5. Insert.
-  if (insert && !config_.localization_only) insertScan(up.pose, sp, scan.stamp, keyframe, up);
+  if (insert && !config_.localization_only) insertScan(up.pose, sp, stamp, keyframe, up);
 
   if (initialized_) last_delta_ = Pose2::between(pose_, up.pose);
   pose_ = up.pose;

@@ -160,6 +160,49 @@ bool fromPointCloud2(const sensor_msgs::PointCloud2& cloud, std::vector<Eigen::V
   return true;
 }
 
+void toViewpointCloud2(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& viewpoint,
+                       sensor_msgs::PointCloud2& cloud) {
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  const auto f32 = sensor_msgs::PointField::FLOAT32;
+  modifier.setPointCloud2Fields(6, "x", 1, f32, "y", 1, f32, "z", 1, f32, "vp_x", 1, f32, "vp_y", 1,
+                                f32, "vp_z", 1, f32);
+  modifier.resize(points.size());
+  cloud.height = 1;
+  cloud.width = static_cast<std::uint32_t>(points.size());
+  cloud.is_dense = true;
+  cloud.is_bigendian = false;
+  const float vp[3] = {static_cast<float>(viewpoint.x()), static_cast<float>(viewpoint.y()),
+                       static_cast<float>(viewpoint.z())};
+  // The six fields are consecutive float32 (setPointCloud2Fields packs them in order).
+  std::uint8_t* out = cloud.data.data();
+  for (const Eigen::Vector3d& p : points) {
+    const float xyz[3] = {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                          static_cast<float>(p.z())};
+    std::memcpy(out, xyz, sizeof xyz);
+    std::memcpy(out + sizeof xyz, vp, sizeof vp);
+    out += cloud.point_step;
+  }
+}
+
+bool viewpointOf(const sensor_msgs::PointCloud2& cloud, Eigen::Vector2d& viewpoint) {
+  int vx = -1, vy = -1;
+  for (const sensor_msgs::PointField& f : cloud.fields) {
+    if (f.datatype != sensor_msgs::PointField::FLOAT32 || f.count < 1) continue;
+    if (f.name == "vp_x") vx = static_cast<int>(f.offset);
+    if (f.name == "vp_y") vy = static_cast<int>(f.offset);
+  }
+  if (vx < 0 || vy < 0 || cloud.width == 0 || cloud.height == 0 ||
+      cloud.point_step < static_cast<std::uint32_t>(std::max(vx, vy) + 4) ||
+      cloud.data.size() < cloud.point_step)
+    return false;
+  float x, y;
+  std::memcpy(&x, cloud.data.data() + vx, sizeof x);
+  std::memcpy(&y, cloud.data.data() + vy, sizeof y);
+  if (!std::isfinite(x) || !std::isfinite(y)) return false;
+  viewpoint = Eigen::Vector2d(x, y);
+  return true;
+}
+
 void toOccupancyGridMsg(const core::OccupancyGridData& grid, nav_msgs::OccupancyGrid& msg) {
   msg.info.resolution = static_cast<float>(grid.resolution);
   msg.info.width = static_cast<std::uint32_t>(grid.width);

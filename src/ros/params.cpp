@@ -157,10 +157,9 @@ std::string loadMapperConfig(const ros::NodeHandle& nh, core::MapperConfig& conf
 
   // The core's messages name the field; the prefix names the parameter group it came from.
   const std::pair<const char*, std::string> groups[] = {
-      {"", c.map.validate()},  // names eps_d itself          {"field/", c.field.validate()},
-      {"free_space/", c.free_space.validate()},
-      {"scan/", c.scan.validate()},
-      {"icp/", c.icp.validate()},
+      {"", c.map.validate()},  // names eps_d itself
+      {"field/", c.field.validate()},   {"free_space/", c.free_space.validate()},
+      {"scan/", c.scan.validate()},     {"icp/", c.icp.validate()},
       {"search/", c.search.validate()},
   };
   for (const auto& [group, error] : groups)

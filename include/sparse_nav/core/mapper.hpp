@@ -130,6 +130,19 @@ class Mapper {
   /// Registers one scan. `odometry` is the robot's odometry pose at the scan time, if any.
   ScanUpdate processScan(const LaserScan& scan, const std::optional<Pose2>& odometry);
 
+  /// Registers one scan given as points (e.g. a ROS PointCloud2 from LaserBridge): `points` are
+  /// the valid returns in the base frame, in beam order (normals come from scan neighbours),
+  /// `sensor_origin` the laser's position in the base frame (ray-casting, normal orientation),
+  /// `no_return_ends` optional ends of beams without a return (they clear free space only).
+  /// Non-finite points and points outside config().scan's range window around the sensor are
+  /// dropped and counted. It shares processScan's code path after the scan-to-points step, so
+  ///   processPoints(p.points, p.sensor_origin, stamp, odom, p.no_return_ends)
+  /// with p = scanToPoints(scan, config().scan) gives the same pose and map as processScan.
+  ScanUpdate processPoints(const std::vector<Eigen::Vector2d>& points,
+                           const Eigen::Vector2d& sensor_origin, double stamp,
+                           const std::optional<Pose2>& odometry,
+                           const std::vector<Eigen::Vector2d>& no_return_ends = {});
+
   const MapperConfig& config() const { return config_; }
   const SparsePointMap2& map() const { return map_; }
   /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).
@@ -156,6 +169,8 @@ class Mapper {
   std::size_t memoryBytes() const;
 
  private:
+  /// Steps 2-5 of the loop on points already in the base frame (both entry points end here).
+  ScanUpdate registerPoints(ScanPoints sp, double stamp, const std::optional<Pose2>& odometry);
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
   Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;

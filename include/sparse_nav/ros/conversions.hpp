@@ -12,6 +12,7 @@
 #include <tf2/LinearMath/Transform.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,18 @@ void toPointCloud2(const std::vector<Eigen::Vector2d>& points, sensor_msgs::Poin
 /// sizes are inconsistent.
 bool fromPointCloud2(const sensor_msgs::PointCloud2& cloud, std::vector<Eigen::Vector2d>& points,
                      std::string* error = nullptr);
+
+/// The cloud LaserBridge publishes: base-frame points with float32 fields x, y, z and the
+/// laser's origin in the base frame at the scan stamp as float32 fields vp_x, vp_y, vp_z (the
+/// names of PCL's PointWithViewpoint), the same for every point of one cloud. It is how several
+/// lasers share one `points` topic: each cloud says where its rays started (free-space
+/// ray-casting, normal orientation), and no laser frame has to be looked up downstream.
+void toViewpointCloud2(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& viewpoint,
+                       sensor_msgs::PointCloud2& cloud);
+/// The viewpoint (vp_x, vp_y) of a cloud's first point. False when the cloud has no float32
+/// vp_x/vp_y fields, no points, or a non-finite viewpoint (the caller then assumes the base
+/// origin). Call after fromPointCloud2 accepted the cloud's layout.
+bool viewpointOf(const sensor_msgs::PointCloud2& cloud, Eigen::Vector2d& viewpoint);
 
 /// A rendered occupancy grid as a message (info.map_load_time, header are the caller's).
 void toOccupancyGridMsg(const core::OccupancyGridData& grid, nav_msgs::OccupancyGrid& msg);

@@ -1,0 +1,49 @@
+#pragma once
+// The parameters of the sparse_nav/Slam nodelet (frames, mode, map file, timing) plus the core
+// MapperConfig, loaded and validated in one place so that a bad value refuses to start the
+// nodelet with the parameter's name, and so that the loader is testable without the nodelet
+// (test/ros/slam_params_test.cpp). config/slam.yaml documents every parameter.
+
+#include <ros/node_handle.h>
+
+#include <optional>
+#include <string>
+
+#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/pose2.hpp"
+
+namespace sparse_nav::ros_params {
+
+struct SlamParams {
+  enum class Mode { kMapping, kLocalization };
+
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";  ///< "" (or use_odometry false): no odometry prior
+  std::string base_frame = "base_link";
+  bool use_odometry = true;
+  Mode mode = Mode::kMapping;
+  /// Default path of ~save_map / ~load_map; loaded at start in localization mode when set.
+  std::string map_file;
+  /// Pose of the base in the map at start of localization (after a map load); [x, y, yaw].
+  std::optional<core::Pose2> initial_pose;
+  double map_publish_period = 1.0;   ///< s, wall
+  double map_resolution = 0.05;      ///< m, occupancy grid
+  int tf_queue_size = 20;            ///< clouds waiting in the tf MessageFilter for odometry
+  double transform_tolerance = 0.1;  ///< s the map -> odom tf is future-dated by
+  double time_jump_tolerance = 1.0;  ///< s a stamp may go back before the map is reset
+  core::MapperConfig mapper;
+
+  /// True when clouds wait for (and are registered with) tf odom_frame <- base_frame.
+  bool odometry() const { return use_odometry && !odom_frame.empty(); }
+};
+
+const char* toString(SlamParams::Mode mode);
+
+/// Fills `params` (starting from its current values) from the private node handle and
+/// validates them. Returns "" or a message starting with "parameter NAME".
+std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params);
+
+/// The effective nodelet parameters (not the mapper's), one line, for logging at start.
+std::string describe(const SlamParams& params);
+
+}  // namespace sparse_nav::ros_params

@@ -1,0 +1,101 @@
+#include "sparse_nav/ros/slam_params.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "sparse_nav/ros/params.hpp"
+
+namespace sparse_nav::ros_params {
+
+const char* toString(SlamParams::Mode mode) {
+  return mode == SlamParams::Mode::kLocalization ? "localization" : "mapping";
+}
+
+namespace {
+
+std::string loadInitialPose(const ros::NodeHandle& pnh, std::optional<core::Pose2>& pose) {
+  if (!pnh.hasParam("initial_pose")) return {};
+  std::vector<double> v;
+  if (!pnh.getParam("initial_pose", v))
+    return "parameter initial_pose must be a list [x, y, yaw] of numbers (or [] for none)";
+  if (v.empty()) {
+    pose.reset();
+    return {};
+  }
+  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+    return "parameter initial_pose must be [x, y, yaw] (3 finite numbers, m and rad), got " +
+           std::to_string(v.size()) + " values";
+  pose = core::Pose2(v[0], v[1], v[2]);
+  return {};
+}
+
+}  // namespace
+
+std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
+  SlamParams p = params;
+  std::string mode = toString(p.mode);
+  for (const std::string& error : {
+           get(pnh, "map_frame", p.map_frame),
+           get(pnh, "odom_frame", p.odom_frame),
+           get(pnh, "base_frame", p.base_frame),
+           get(pnh, "use_odometry", p.use_odometry),
+           get(pnh, "mode", mode),
+           get(pnh, "map_file", p.map_file),
+           loadInitialPose(pnh, p.initial_pose),
+           get(pnh, "map_publish_period", p.map_publish_period),
+           get(pnh, "map_resolution", p.map_resolution),
+           get(pnh, "tf_queue_size", p.tf_queue_size),
+           get(pnh, "transform_tolerance", p.transform_tolerance),
+           get(pnh, "time_jump_tolerance", p.time_jump_tolerance),
+       })
+    if (!error.empty()) return error;
+  if (mode == "mapping") {
+    p.mode = SlamParams::Mode::kMapping;
+  } else if (mode == "localization") {
+    p.mode = SlamParams::Mode::kLocalization;
+  } else {
+    return "parameter mode must be mapping or localization, got '" + mode + "'";
+  }
+  if (p.map_frame.empty()) return "parameter map_frame must not be empty";
+  if (p.base_frame.empty()) return "parameter base_frame must not be empty";
+  if (p.map_frame == p.base_frame || (p.odometry() && p.map_frame == p.odom_frame))
+    return "parameter map_frame must differ from odom_frame and base_frame";
+  if (p.odometry() && p.odom_frame == p.base_frame)
+    return "parameter odom_frame must differ from base_frame";
+  if (!(p.map_publish_period >= 0.01) || p.map_publish_period > 3600.0)
+    return "parameter map_publish_period must be in [0.01, 3600] s";
+  if (!(p.map_resolution >= 0.005) || p.map_resolution > 10.0)
+    return "parameter map_resolution must be in [0.005, 10] m";
+  if (p.tf_queue_size < 1 || p.tf_queue_size > 10000)
+    return "parameter tf_queue_size must be in [1, 10000]";
+  if (!(p.transform_tolerance >= 0.0) || p.transform_tolerance > 10.0)
+    return "parameter transform_tolerance must be in [0, 10] s";
+  if (!(p.time_jump_tolerance >= 0.0) || !std::isfinite(p.time_jump_tolerance))
+    return "parameter time_jump_tolerance must be >= 0 s";
+  if (const std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
+  if (p.mapper.localization_only && p.mode == SlamParams::Mode::kMapping && pnh.hasParam("mode"))
+    return "parameter localization_only contradicts mode: mapping (use mode: localization)";
+  if (p.mapper.localization_only) p.mode = SlamParams::Mode::kLocalization;
+  p.mapper.localization_only = p.mode == SlamParams::Mode::kLocalization;
+  params = p;
+  return {};
+}
+
+std::string describe(const SlamParams& p) {
+  std::ostringstream out;
+  out << "mode " << toString(p.mode) << ", map_frame " << p.map_frame << ", odom_frame "
+      << (p.odometry() ? p.odom_frame : std::string("(none: constant velocity)")) << ", base_frame "
+      << p.base_frame << ", map_file '" << p.map_file << "', initial_pose ";
+  if (p.initial_pose)
+    out << "[" << p.initial_pose->x << ", " << p.initial_pose->y << ", " << p.initial_pose->yaw
+        << "]";
+  else
+    out << "none";
+  out << ", map_publish_period " << p.map_publish_period << " s, map_resolution "
+      << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", transform_tolerance "
+      << p.transform_tolerance << " s, time_jump_tolerance " << p.time_jump_tolerance << " s";
+  return out.str();
+}
+
+}  // namespace sparse_nav::ros_params
