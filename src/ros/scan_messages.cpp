@@ -1,7 +1,5 @@
 #include "sparse_nav/ros/scan_messages.hpp"
 
-#include <sensor_msgs/point_cloud2_iterator.h>
-
 #include "sparse_nav/ros/conversions.hpp"
 
 namespace sparse_nav::ros_conversions {
@@ -34,17 +32,14 @@ void scanToBaseCloud(const sensor_msgs::LaserScan& msg, const tf2::Transform& ba
   if (stats) stats->add(sp.stats);
   cloud.header.stamp = msg.header.stamp;
   cloud.header.frame_id = base_frame;
-  toPointCloud2(sp.points, cloud);
-  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(sp.points.size());
   for (const Eigen::Vector2d& p : sp.points) {
     const tf2::Vector3 b = base_from_laser * tf2::Vector3(p.x(), p.y(), 0.0);
-    *x = static_cast<float>(b.x());
-    *y = static_cast<float>(b.y());
-    *z = static_cast<float>(b.z());
-    ++x;
-    ++y;
-    ++z;
+    points.emplace_back(b.x(), b.y(), b.z());
   }
+  const tf2::Vector3& o = base_from_laser.getOrigin();
+  toViewpointCloud2(points, Eigen::Vector3d(o.x(), o.y(), o.z()), cloud);
 }
 
 }  // namespace sparse_nav::ros_conversions

@@ -27,8 +27,9 @@ sensor_msgs::LaserScan toLaserScanMsg(const core::LaserScan& scan, const std::st
 
 /// The LaserBridge's conversion: the valid readings of `msg` (core::scanToPoints with
 /// `config`; the counts are added to `*stats` when given) moved into the base frame with the
-/// full 3D `base_from_laser`, as a float32 x, y, z cloud in `base_frame` with the scan's stamp.
-/// The message must have passed checkLaserScan().
+/// full 3D `base_from_laser`, as a toViewpointCloud2 cloud (float32 x, y, z and the laser
+/// origin as vp_x, vp_y, vp_z) in `base_frame` with the scan's stamp. No-return beams give no
+/// point (the cloud carries returns only). The message must have passed checkLaserScan().
 void scanToBaseCloud(const sensor_msgs::LaserScan& msg, const tf2::Transform& base_from_laser,
                      const core::ScanPointsConfig& config, const std::string& base_frame,
                      sensor_msgs::PointCloud2& cloud, core::ScanFilterStats* stats = nullptr);

@@ -223,6 +223,7 @@ bool BagScanSource::next(BagScan& out) {
   std::string error;
   if (!conv::fromPointCloud2(cloud, out.points, &error))
     throw std::logic_error("scanToBaseCloud made an unreadable cloud: " + error);
+  conv::viewpointOf(cloud, out.sensor_origin);  // none for an empty cloud: the base origin
   if (d.has_odometry) {
     out.odometry = d.odometryAt(msg->header.stamp, error);
     if (!out.odometry) {

@@ -3,8 +3,8 @@
 // roscore): each sensor_msgs/LaserScan is checked and converted exactly as the LaserBridge
 // nodelet does (ros_conversions::checkLaserScan, scanToBaseCloud with the full 3D tf
 // base_frame <- laser frame at the scan stamp, float32 cloud), and read back as the Slam nodelet
-// reads the cloud (fromPointCloud2). The odometry prior is tf odom_frame -> base_frame at the
-// scan stamp (a tf2::BufferCore holding every /tf and /tf_static message of the bag, so the
+// reads the cloud (fromPointCloud2, viewpointOf). The odometry prior is tf odom_frame -> base_frame
+// at the scan stamp (a tf2::BufferCore holding every /tf and /tf_static message of the bag, so the
 // interpolation is tf's own), or a nav_msgs/Odometry topic interpolated the same way.
 //
 // Differences from the nodelet pipeline, each reported by notes():
@@ -48,6 +48,8 @@ struct BagScan {
   double stamp = 0.0;   ///< header stamp, seconds
   std::size_t beams = 0;
   std::vector<Eigen::Vector2d> points;  ///< base frame, as the Slam nodelet reads them
+  /// The cloud's viewpoint (the laser origin in the base frame) as the Slam nodelet reads it.
+  Eigen::Vector2d sensor_origin = Eigen::Vector2d::Zero();
   std::optional<core::Pose2> odometry;  ///< odom_frame <- base_frame at the stamp
 };
 

@@ -11,8 +11,10 @@
 
 namespace sparse_nav::offline {
 
-/// Registers base-frame `points` (stamp in seconds) as the Slam nodelet does.
+/// Registers base-frame `points` seen from `sensor_origin` (the cloud's viewpoint, the base
+/// origin when it has none; stamp in seconds) as the Slam nodelet does: Mapper::processPoints.
 core::ScanUpdate registerCloud(core::Mapper& mapper, const std::vector<Eigen::Vector2d>& points,
-                               double stamp, const std::optional<core::Pose2>& odometry);
+                               const Eigen::Vector2d& sensor_origin, double stamp,
+                               const std::optional<core::Pose2>& odometry);
 
 }  // namespace sparse_nav::offline

@@ -197,7 +197,7 @@ RunResult runBagMapper(const MapOptions& o, core::Mapper& mapper) {
     if (scan.status == BagScan::Status::kOk) {
       if (scan.odometry) ++r.odometry_scans;
       const auto t0 = Clock::now();
-      registerCloud(mapper, scan.points, scan.stamp, scan.odometry);
+      registerCloud(mapper, scan.points, scan.sensor_origin, scan.stamp, scan.odometry);
       const auto t1 = Clock::now();
       r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       r.mapper_index.push_back(mapper.trajectory().size() - 1);
