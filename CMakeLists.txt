@@ -77,6 +77,15 @@ add_executable(carmen_to_bag ${CARMEN_TO_BAG_SOURCES} src/tools/sparse_nav_offli
 target_link_libraries(carmen_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
 set_target_properties(carmen_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# bag_player: replays a bag into the nodelets with flow control (launch/offline_mapping.launch);
+# in the package's libexec directory, where roslaunch looks for type="bag_player".
+file(GLOB BAG_PLAYER_SOURCES CONFIGURE_DEPENDS src/tools/bag_player/*.cpp)
+add_executable(bag_player ${BAG_PLAYER_SOURCES})
+target_link_libraries(bag_player PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
+add_dependencies(bag_player ${PROJECT_NAME}_generate_messages_cpp)
+set_target_properties(bag_player PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # --- benchmarks (bench/*.cpp, one executable each) ---
 # bench/*_micro.cpp are Google Benchmark programs; the others are plain dataset benchmarks.
 find_package(benchmark REQUIRED)

@@ -1,6 +1,7 @@
 // sparse_nav_offline eval: ATE and RPE (docs/BENCHMARKS.md) of a TUM trajectory against the
-// pose fields of a log. Matching is by order: the map command writes exactly one line per scan,
-// so pose i belongs to scan i; a count mismatch means the files do not belong together.
+// pose fields of a log, or against another TUM trajectory (a REFERENCE ending in ".tum"). Matching
+// is by order: the map command writes exactly one line per scan, so pose i belongs to scan i; a
+// count mismatch means the files do not belong together.
 
 #include <cmath>
 #include <cstdio>
@@ -26,7 +27,23 @@ struct Reference {
   std::vector<double> stamps;
 };
 
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 Reference readReference(const std::string& path) {
+  if (endsWith(path, ".tum")) {
+    // Another trajectory as the reference, e.g. the nodelet pipeline's against this tool's on
+    // the same bag.
+    Reference ref;
+    for (const io::StampedPose& p : io::readTum(path)) {
+      ref.poses.push_back(p.pose);
+      ref.stamps.push_back(p.stamp);
+    }
+    if (ref.poses.empty()) throw core::InputError(path + ": no poses");
+    return ref;
+  }
   auto reader = io::openLog(path);
   Reference ref;
   io::LogRecord record;
@@ -52,7 +69,7 @@ std::string fixed(double v, int decimals) {
 }  // namespace
 
 int runEval(const std::vector<std::string>& argv) {
-  const Args args(argv, {{"--json", true}}, {"REFERENCE_LOG", "TRAJ.tum"});
+  const Args args(argv, {{"--json", true}}, {"REFERENCE", "TRAJ.tum"});
   if (args.help()) {
     printCommandHelp("eval");
     return 0;

@@ -38,9 +38,10 @@ const std::vector<Command> kCommands = {
      "    --odom-topic T     take the prior from this nav_msgs/Odometry topic instead of tf\n"
      "    --quiet            no progress bar, no summary on stdout\n",
      runMap},
-    {"eval", "REFERENCE_LOG TRAJ.tum [--json FILE]",
-     "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields;\n"
-     "    pose i is compared with scan i, so both must have one entry per scan.",
+    {"eval", "REFERENCE TRAJ.tum [--json FILE]",
+     "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields, or\n"
+     "    against another trajectory when REFERENCE ends in .tum; pose i is compared with\n"
+     "    scan i, so both must have one entry per scan.",
      "    --json FILE        also write the numbers as JSON\n", runEval},
     // plan: a later row here, with runPlan declared in commands.hpp.
 };

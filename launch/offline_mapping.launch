@@ -1,0 +1,47 @@
+<!-- Maps a rosbag with the nodelet pipeline (slam.launch) as fast as it keeps up, then writes
+     the results and exits:
+       roslaunch sparse_nav offline_mapping.launch bag:=FILE out:=DIR [rviz:=true]
+     bag_player (src/tools/bag_player) publishes /clock, /tf, /tf_static, odom and scan from the
+     bag and waits for each scan's pose before the next one (no scan dropped; a scan without a
+     result within result_timeout wall seconds is counted as dropped and reported). At the end
+     it writes DIR/map (the Slam's ~save_map), DIR/map.pgm + DIR/map.yaml (the latched `map`
+     grid), DIR/trajectory.tum (one line per scan, as sparse_nav_offline map writes it) and
+     DIR/replay.json (scans, results, dropped, wall time, real-time factor). It is required:
+     when it exits, roslaunch shuts everything down. -->
+<launch>
+  <arg name="bag"/>
+  <arg name="out"/>
+  <arg name="rviz" default="false"/>
+  <!-- topics in the bag (matched with or without a leading '/') -->
+  <arg name="bag_scan_topic" default="scan"/>
+  <arg name="bag_odom_topic" default="odom"/>
+  <arg name="base_frame" default="base_link"/>
+  <arg name="odom_frame" default="odom"/>
+  <arg name="use_odometry" default="true"/>
+  <arg name="result_timeout" default="10.0"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find sparse_nav)/launch/slam.launch">
+    <arg name="scan_topic" value="scan"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
+    <arg name="odom_frame" value="$(arg odom_frame)"/>
+    <arg name="use_odometry" value="$(arg use_odometry)"/>
+  </include>
+  <!-- After the include, so these win over config/slam.yaml: a shorter map period makes the
+       final map arrive sooner after the last scan. -->
+  <param name="slam/map_publish_period" value="0.5"/>
+
+  <node pkg="sparse_nav" type="bag_player" name="bag_player" required="true" output="screen">
+    <param name="bag" value="$(arg bag)"/>
+    <param name="out" value="$(arg out)"/>
+    <param name="scan_topic" value="$(arg bag_scan_topic)"/>
+    <param name="odom_topic" value="$(arg bag_odom_topic)"/>
+    <param name="save_map_service" value="slam/save_map"/>
+    <param name="result_timeout" value="$(arg result_timeout)"/>
+    <param name="map_settle" value="1.5"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find sparse_nav)/rviz/slam.rviz"/>
+</launch>

@@ -1,0 +1,418 @@
+// bag_player: replays a rosbag into the SLAM nodelets with flow control, then collects the
+// results. `rosbag play` cannot wait for a consumer, so on a loaded machine it either drops
+// scans (queues overflow) or must play slowly; this node publishes one scan, waits for the Slam
+// nodelet's `pose` with that scan's stamp, and only then goes on, so it runs as fast as the
+// pipeline keeps up and drops nothing. A scan without a result within ~result_timeout (wall
+// seconds) is counted as dropped and reported.
+//
+//   reads       ~bag with the rosbag_storage API: /tf, /tf_static (tf2_msgs/TFMessage),
+//               ~scan_topic (sensor_msgs/LaserScan), ~odom_topic (nav_msgs/Odometry)
+//   publishes   /clock (rosgraph_msgs/Clock: the bag's record times, never backwards), /tf,
+//               /tf_static (latched, every static transform so far), scan, odom
+//   subscribes  pose (Slam's per-scan result), trajectory (nav_msgs/Path), map (latched grid)
+//   calls       ~save_map_service (sparse_nav/SaveMap) at the end
+//   writes      ~out/map (the Slam's map file, via ~save_map_service), ~out/map.pgm +
+//               ~out/map.yaml (the last `map` grid, io/map_server_map.hpp), ~out/trajectory.tum
+//               (one line per scan, bag order, from the final `trajectory`), ~out/replay.json
+//               (scans, results, dropped, wall time, bag duration, real-time factor)
+//   exit code   0: every scan got its result and every file was written; 1 otherwise.
+//
+// Order: everything recorded up to a scan's record time (tf, odom) is published before the
+// scan, so the scan's odometry is in the tf buffer when its cloud reaches the Slam's tf filter.
+// While waiting, the clock creeps forward (1 ms per 10 ms wall, never past the next message's
+// record time) so that a tf wait in a consumer, which sleeps in sim time, cannot stall forever.
+
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/exceptions.h>
+#include <rosbag/view.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sparse_nav/SaveMap.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/io/json_writer.hpp"
+#include "sparse_nav/io/map_server_map.hpp"
+#include "sparse_nav/io/tum.hpp"
+#include "sparse_nav/ros/conversions.hpp"
+
+namespace sparse_nav::bag_player {
+namespace {
+
+namespace conv = ros_conversions;
+using WallClock = std::chrono::steady_clock;
+
+std::string withoutSlash(const std::string& name) {
+  return !name.empty() && name[0] == '/' ? name.substr(1) : name;
+}
+bool sameTopic(const std::string& a, const std::string& b) {
+  return withoutSlash(a) == withoutSlash(b);
+}
+double secondsSince(WallClock::time_point t) {
+  return std::chrono::duration<double>(WallClock::now() - t).count();
+}
+
+struct Params {
+  std::string bag, out;
+  std::string scan_topic = "scan", odom_topic = "odom";
+  std::string save_map_service = "slam/save_map";
+  double result_timeout = 10.0;  ///< wall s per scan
+  double start_timeout = 60.0;   ///< wall s for the consumers to connect
+  double map_settle = 2.5;       ///< wall s to wait for a last map after the final trajectory
+};
+
+/// What the consumers send back; filled on the spinner thread, read by the main thread.
+class Results {
+ public:
+  void onPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    poses_.insert(msg->header.stamp);
+    changed_.notify_all();
+  }
+  void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    trajectory_ = msg;
+    map_after_trajectory_ = false;
+    changed_.notify_all();
+  }
+  void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    map_ = msg;
+    map_after_trajectory_ = true;
+    changed_.notify_all();
+  }
+  /// Waits up to `seconds` (wall) for a pose stamped `stamp`, calling `idle` every 10 ms.
+  template <typename Idle>
+  bool waitForPose(const ros::Time& stamp, double seconds, Idle idle) {
+    const auto deadline = WallClock::now() + std::chrono::duration<double>(seconds);
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!poses_.count(stamp)) {
+      if (WallClock::now() >= deadline || !ros::ok()) return false;
+      changed_.wait_for(lock, std::chrono::milliseconds(10));
+      if (!poses_.count(stamp)) {
+        lock.unlock();
+        idle();
+        lock.lock();
+      }
+    }
+    return true;
+  }
+  /// Waits for a trajectory whose stamps are exactly `stamps` (in any order) and returns it.
+  nav_msgs::Path::ConstPtr waitForTrajectory(const std::multiset<ros::Time>& stamps,
+                                             double seconds) {
+    const auto deadline = WallClock::now() + std::chrono::duration<double>(seconds);
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (ros::ok()) {
+      if (trajectory_ && trajectory_->poses.size() == stamps.size()) {
+        std::multiset<ros::Time> got;
+        for (const auto& p : trajectory_->poses) got.insert(p.header.stamp);
+        if (got == stamps) return trajectory_;
+      }
+      if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) break;
+    }
+    return nullptr;
+  }
+  /// The latest map: one published after the final trajectory if it comes within `seconds`
+  /// (the Slam timer publishes the map right after the trajectory when it changed), else the
+  /// latched one (the map did not change since it).
+  nav_msgs::OccupancyGrid::ConstPtr finalMap(double seconds) {
+    const auto deadline = WallClock::now() + std::chrono::duration<double>(seconds);
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait_until(lock, deadline, [&] { return map_after_trajectory_ || !ros::ok(); });
+    return map_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::set<ros::Time> poses_;
+  nav_msgs::Path::ConstPtr trajectory_;
+  nav_msgs::OccupancyGrid::ConstPtr map_;
+  bool map_after_trajectory_ = false;
+};
+
+bool loadParams(const ros::NodeHandle& pnh, Params& p) {
+  pnh.param("bag", p.bag, p.bag);
+  pnh.param("out", p.out, p.out);
+  pnh.param("scan_topic", p.scan_topic, p.scan_topic);
+  pnh.param("odom_topic", p.odom_topic, p.odom_topic);
+  pnh.param("save_map_service", p.save_map_service, p.save_map_service);
+  pnh.param("result_timeout", p.result_timeout, p.result_timeout);
+  pnh.param("start_timeout", p.start_timeout, p.start_timeout);
+  pnh.param("map_settle", p.map_settle, p.map_settle);
+  if (p.bag.empty()) {
+    ROS_ERROR("bag_player: parameter ~bag (the bag file) is required");
+    return false;
+  }
+  if (p.out.empty()) {
+    ROS_ERROR("bag_player: parameter ~out (the output directory) is required");
+    return false;
+  }
+  if (!(p.result_timeout > 0.0) || !(p.start_timeout > 0.0) || !(p.map_settle >= 0.0)) {
+    ROS_ERROR("bag_player: ~result_timeout and ~start_timeout must be > 0, ~map_settle >= 0");
+    return false;
+  }
+  return true;
+}
+
+enum class Kind { kStatic, kTf, kOdom, kScan };
+
+struct Item {
+  std::shared_ptr<const rosbag::MessageInstance> message;  // not assignable: held by pointer
+  Kind kind;
+  ros::Time time;  ///< record time
+};
+
+/// The bag's messages we replay, by record time; at equal times the scan comes last, so that
+/// the tf and odometry recorded with it are out before it.
+std::vector<Item> readItems(rosbag::View& view, const Params& p) {
+  std::vector<Item> items;
+  for (const rosbag::MessageInstance& m : view) {
+    const std::string& topic = m.getTopic();
+    std::optional<Kind> kind;
+    if (sameTopic(topic, "tf_static"))
+      kind = Kind::kStatic;
+    else if (sameTopic(topic, "tf"))
+      kind = Kind::kTf;
+    else if (sameTopic(topic, p.odom_topic) && m.getDataType() == "nav_msgs/Odometry")
+      kind = Kind::kOdom;
+    else if (sameTopic(topic, p.scan_topic) && m.getDataType() == "sensor_msgs/LaserScan")
+      kind = Kind::kScan;
+    if (kind)
+      items.push_back({std::make_shared<const rosbag::MessageInstance>(m), *kind, m.getTime()});
+  }
+  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    if (a.time != b.time) return a.time < b.time;
+    return (a.kind == Kind::kScan) < (b.kind == Kind::kScan);
+  });
+  return items;
+}
+
+int run() {
+  ros::NodeHandle nh, pnh("~");
+  Params p;
+  if (!loadParams(pnh, p)) return 1;
+
+  rosbag::Bag bag;
+  std::vector<Item> items;
+  std::unique_ptr<rosbag::View> view;
+  try {
+    bag.open(p.bag, rosbag::bagmode::Read);
+    view = std::make_unique<rosbag::View>(bag);
+    items = readItems(*view, p);
+  } catch (const rosbag::BagException& e) {
+    ROS_ERROR("bag_player: %s: not a readable rosbag: %s", p.bag.c_str(), e.what());
+    return 1;
+  }
+  const std::size_t scans_in_bag = static_cast<std::size_t>(std::count_if(
+      items.begin(), items.end(), [](const Item& i) { return i.kind == Kind::kScan; }));
+  if (scans_in_bag == 0) {
+    ROS_ERROR("bag_player: %s has no sensor_msgs/LaserScan on '%s'", p.bag.c_str(),
+              p.scan_topic.c_str());
+    return 1;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(p.out, ec);
+  if (!std::filesystem::is_directory(p.out, ec)) {
+    ROS_ERROR("bag_player: cannot create output directory %s", p.out.c_str());
+    return 1;
+  }
+  const std::string out = std::filesystem::absolute(p.out).string();
+
+  ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  ros::Publisher tf_pub = nh.advertise<tf2_msgs::TFMessage>("/tf", 1000);
+  ros::Publisher static_pub = nh.advertise<tf2_msgs::TFMessage>("/tf_static", 10, true);
+  ros::Publisher scan_pub = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
+  ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("odom", 1000);
+  Results results;
+  ros::Subscriber pose_sub = nh.subscribe("pose", 100, &Results::onPose, &results);
+  ros::Subscriber trajectory_sub = nh.subscribe("trajectory", 2, &Results::onTrajectory, &results);
+  ros::Subscriber map_sub = nh.subscribe("map", 2, &Results::onMap, &results);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  ros::Time clock = items.front().time;
+  auto publishClock = [&](const ros::Time& t) {
+    if (t > clock) clock = t;  // never backwards: tf listeners clear their buffer on a jump back
+    rosgraph_msgs::Clock msg;
+    msg.clock = clock;
+    clock_pub.publish(msg);
+  };
+
+  // Wait for the pipeline: a scan subscriber (LaserBridge), tf and clock subscribers, a pose
+  // publisher (Slam) and the save service.
+  const auto start_wait = WallClock::now();
+  while (ros::ok() && (scan_pub.getNumSubscribers() == 0 || tf_pub.getNumSubscribers() == 0 ||
+                       clock_pub.getNumSubscribers() == 0 || pose_sub.getNumPublishers() == 0 ||
+                       !ros::service::exists(p.save_map_service, false))) {
+    if (secondsSince(start_wait) > p.start_timeout) {
+      ROS_ERROR(
+          "bag_player: the pipeline did not come up within %.0f s (subscribers: scan %u, /tf "
+          "%u, /clock %u; pose publishers %u; service %s %s)",
+          p.start_timeout, scan_pub.getNumSubscribers(), tf_pub.getNumSubscribers(),
+          clock_pub.getNumSubscribers(), pose_sub.getNumPublishers(), p.save_map_service.c_str(),
+          ros::service::exists(p.save_map_service, false) ? "up" : "missing");
+      return 1;
+    }
+    publishClock(clock);
+    ros::WallDuration(0.05).sleep();
+  }
+  ROS_INFO("bag_player: %s: %zu scans, pipeline up after %.1f s; replaying", p.bag.c_str(),
+           scans_in_bag, secondsSince(start_wait));
+
+  const auto replay_start = WallClock::now();
+  std::map<std::string, geometry_msgs::TransformStamped> statics;
+  std::vector<ros::Time> scan_stamps;  // bag order
+  std::vector<bool> got_result;
+  std::vector<double> wait_ms;
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < items.size() && ros::ok(); ++i) {
+    const Item& item = items[i];
+    const ros::Time t = item.time;
+    publishClock(t);
+    if (item.kind == Kind::kStatic || item.kind == Kind::kTf) {
+      const auto msg = item.message->instantiate<tf2_msgs::TFMessage>();
+      if (!msg) continue;
+      if (item.kind == Kind::kTf) {
+        tf_pub.publish(msg);
+      } else {
+        for (const auto& tr : msg->transforms) statics[tr.child_frame_id] = tr;
+        tf2_msgs::TFMessage all;
+        for (const auto& [child, tr] : statics) all.transforms.push_back(tr);
+        static_pub.publish(all);
+      }
+    } else if (item.kind == Kind::kOdom) {
+      if (const auto msg = item.message->instantiate<nav_msgs::Odometry>()) odom_pub.publish(msg);
+    } else {
+      const auto msg = item.message->instantiate<sensor_msgs::LaserScan>();
+      if (!msg) continue;
+      const ros::Time stamp = msg->header.stamp;
+      scan_stamps.push_back(stamp);
+      const ros::Time limit = i + 1 < items.size() ? items[i + 1].time : t + ros::Duration(3600.0);
+      auto creep = [&]() {  // every 10 ms of waiting: 1 ms of sim time
+        if (clock + ros::Duration(0.001) < limit) publishClock(clock + ros::Duration(0.001));
+      };
+      const auto t0 = WallClock::now();
+      scan_pub.publish(msg);
+      const bool ok = results.waitForPose(stamp, p.result_timeout, creep);
+      wait_ms.push_back(secondsSince(t0) * 1e3);
+      got_result.push_back(ok);
+      if (!ok) {
+        ++dropped;
+        ROS_WARN(
+            "bag_player: no pose for the scan stamped %.6f within %.1f s: dropped (%zu so far)",
+            stamp.toSec(), p.result_timeout, dropped);
+      }
+    }
+  }
+  const double replay_s = secondsSince(replay_start);
+  if (!ros::ok()) return 1;
+
+  // The final trajectory: exactly the stamps of the scans that got a result.
+  std::multiset<ros::Time> expected;
+  for (std::size_t k = 0; k < scan_stamps.size(); ++k)
+    if (got_result[k]) expected.insert(scan_stamps[k]);
+  bool ok = dropped == 0;
+  const nav_msgs::Path::ConstPtr path = results.waitForTrajectory(expected, p.result_timeout + 5.0);
+  if (!path) {
+    ROS_ERROR("bag_player: no trajectory with the %zu scans' stamps arrived", expected.size());
+    ok = false;
+  } else {
+    std::multimap<ros::Time, core::Pose2> by_stamp;
+    for (const auto& ps : path->poses)
+      by_stamp.emplace(ps.header.stamp, conv::fromPoseMsg(ps.pose));
+    std::vector<io::StampedPose> tum;
+    for (std::size_t k = 0; k < scan_stamps.size(); ++k) {
+      if (!got_result[k]) continue;  // no line: the scan was dropped (reported above)
+      const auto it = by_stamp.find(scan_stamps[k]);
+      tum.push_back({conv::toSeconds(it->first), it->second});
+      by_stamp.erase(it);  // equal stamps: in order
+    }
+    io::writeTum(out + "/trajectory.tum", tum);
+  }
+
+  // map.pgm + map.yaml from the final occupancy grid.
+  const nav_msgs::OccupancyGrid::ConstPtr grid = results.finalMap(p.map_settle);
+  if (grid && grid->info.width > 0 && grid->info.height > 0) {
+    const std::vector<std::int8_t> cells(grid->data.begin(), grid->data.end());
+    io::writeMapServerMap(out + "/map.pgm", out + "/map.yaml", cells,
+                          static_cast<int>(grid->info.width), static_cast<int>(grid->info.height),
+                          grid->info.resolution, grid->info.origin.position.x,
+                          grid->info.origin.position.y);
+  } else {
+    ROS_ERROR("bag_player: no occupancy grid on 'map': map.pgm/map.yaml not written");
+    ok = false;
+  }
+
+  // The map file, written by the Slam nodelet itself.
+  SaveMap save;
+  save.request.path = out + "/map";
+  if (!ros::service::call(p.save_map_service, save) || !save.response.success) {
+    ROS_ERROR("bag_player: %s failed: %s", p.save_map_service.c_str(),
+              save.response.message.c_str());
+    ok = false;
+  }
+
+  const double wall_s = secondsSince(replay_start);
+  const double bag_s = (items.back().time - items.front().time).toSec();
+  std::vector<double> sorted = wait_ms;
+  std::sort(sorted.begin(), sorted.end());
+  auto quantile = [&](double q) {
+    return sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(q * (sorted.size() - 1))];
+  };
+  io::Json j = io::Json::object();
+  j["bag"] = p.bag;
+  j["scans"] = scans_in_bag;
+  j["results"] = scans_in_bag - dropped;
+  j["dropped"] = dropped;
+  j["bag_duration_s"] = bag_s;
+  j["replay_wall_s"] = replay_s;
+  j["wall_s"] = wall_s;
+  j["real_time_factor"] = replay_s > 0.0 ? bag_s / replay_s : 0.0;
+  j["result_wait_ms"]["median"] = quantile(0.5);
+  j["result_wait_ms"]["p99"] = quantile(0.99);
+  j["result_wait_ms"]["max"] = sorted.empty() ? 0.0 : sorted.back();
+  j["ok"] = ok;
+  io::writeJson(out + "/replay.json", j);
+  std::printf(
+      "bag_player: %zu scans, %zu results, %zu dropped; bag %.1f s replayed in %.2f s wall "
+      "(real-time factor %.0f); result wait median %.2f ms, p99 %.2f ms; wrote %s/{map,map.pgm,"
+      "map.yaml,trajectory.tum,replay.json}%s\n",
+      scans_in_bag, scans_in_bag - dropped, dropped, bag_s, replay_s,
+      replay_s > 0.0 ? bag_s / replay_s : 0.0, quantile(0.5), quantile(0.99), out.c_str(),
+      ok ? "" : " (INCOMPLETE, see the errors above)");
+  std::fflush(stdout);
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace sparse_nav::bag_player
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "bag_player");
+  int code = 1;
+  try {
+    code = sparse_nav::bag_player::run();
+  } catch (const std::exception& e) {
+    ROS_ERROR("bag_player: failed: %s", e.what());
+  }
+  ros::shutdown();
+  return code;
+}
