@@ -126,5 +126,11 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("tools" offline_tool_test "offline_tool_test.xml"
     COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/offline_tool_test.sh ${CMAKE_BINARY_DIR}/bin/sparse_nav_offline ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_tool_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    DEPENDENCIES sparse_nav_offline)
+    DEPENDENCIES sparse_nav_offline carmen_to_bag)
+
+  # launch/offline_mapping.launch end to end (bag_player + nodelets, its own master), same style.
+  catkin_run_tests_target("tools" offline_mapping_test "offline_mapping_test.xml"
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/offline_mapping_test.sh ${CMAKE_BINARY_DIR}/bin ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_mapping_test.xml"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DEPENDENCIES sparse_nav_offline carmen_to_bag bag_player sparse_nav_nodelets)
 endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# End-to-end test of the sparse_nav_offline binary: the map and eval commands on the Intel log,
-# and the exit-code contract of docs/DESIGN.md (0 ok, 2 bad usage or unreadable input with one
+# End-to-end test of the sparse_nav_offline binary: the map and eval commands on the Intel log
+# and on rosbags (the bundled Intel bag, the scan_tools demo bag), carmen_to_bag (found beside
+# it), and the exit-code contract of docs/DESIGN.md (0 ok, 2 bad usage or unreadable input with one
 # line on stderr). Usage: offline_tool_test.sh PATH/TO/sparse_nav_offline [JUNIT.xml]
 # With JUNIT.xml it also writes a JUnit result file (what catkin_test_results reads).
 set -uo pipefail
@@ -27,23 +28,32 @@ not_ok() {
   cases+=("<testcase classname=\"offline_tool\" name=\"$(xml_escape "$1")\"><failure message=\"$(xml_escape "${2:-failed}")\"/></testcase>")
 }
 
-# expect_exit2 NAME CMD...: exit code 2 and exactly one line on stderr, naming the tool.
+# expect_exit2 NAME CMD...: exit code 2 and exactly one line on stderr, naming the tool
+# (sparse_nav_offline, or $tool when set).
 expect_exit2() {
   local name=$1
   shift
+  local prefix=${tool:-sparse_nav_offline}
   "$@" > "$tmp/stdout" 2> "$tmp/stderr"
   local rc=$?
   local lines
   lines=$(wc -l < "$tmp/stderr")
   if [[ $rc -ne 2 ]]; then
     not_ok "$name" "exit $rc, expected 2 (stderr: $(head -c 300 "$tmp/stderr"))"
-  elif [[ $lines -ne 1 ]] || ! grep -q '^sparse_nav_offline: ' "$tmp/stderr"; then
-    not_ok "$name" "expected one 'sparse_nav_offline: ...' line on stderr, got $lines: $(head -c 300 "$tmp/stderr")"
+  elif [[ $lines -ne 1 ]] || ! grep -q "^$prefix: " "$tmp/stderr"; then
+    not_ok "$name" "expected one '$prefix: ...' line on stderr, got $lines: $(head -c 300 "$tmp/stderr")"
   else
     ok "$name"
     echo "#   $(cat "$tmp/stderr")"
   fi
 }
+
+# ate REFERENCE TRAJ: the ATE rmse printed by eval, empty on failure.
+ate_of() {
+  "$bin" eval "$1" "$2" 2> /dev/null | awk '$1 == "ATE" && $2 == "rmse" { print $3 }'
+}
+# lines_of FILE: its line count, empty when missing.
+lines_of() { { wc -l < "$1"; } 2> /dev/null; }
 
 # --- help and usage ---
 if "$bin" --help > "$tmp/help" 2>&1 && grep -q '^Usage: ' "$tmp/help" && grep -q ' map ' "$tmp/help" &&
@@ -132,6 +142,80 @@ if grep -q '900' "$tmp/stderr" && grep -q '910' "$tmp/stderr"; then ok "eval nam
 else not_ok "eval names both counts" "$(cat "$tmp/stderr")"; fi
 expect_exit2 "eval: missing TUM" "$bin" eval "$log" "$tmp/no-such.tum"
 expect_exit2 "eval: missing log" "$bin" eval "$tmp/no-such.log" "$out/trajectory.tum"
+
+# --- rosbag input (the nodelets' conversions; no roscore) ---
+ibag=$root/data/intel-odom.bag
+demo=$root/data/scan_tools_demo.bag
+"$bin" map "$ibag" --out "$tmp/bag" --quiet > "$tmp/bag.stdout" 2> "$tmp/bag.stderr"
+rc=$?
+if [[ $rc -eq 0 ]]; then ok "map on the Intel bag exits 0"; else not_ok "map on the Intel bag" "exit $rc: $(cat "$tmp/bag.stderr")"; fi
+lines=$(lines_of "$tmp/bag/trajectory.tum")
+if [[ $lines -eq 910 ]]; then ok "Intel bag: 910 trajectory lines"; else not_ok "Intel bag: 910 trajectory lines" "got $lines"; fi
+for f in map.pcd map.png map.pgm map.yaml map stats.json; do
+  if [[ -s $tmp/bag/$f ]]; then ok "Intel bag: wrote $f"; else not_ok "Intel bag: wrote $f"; fi
+done
+if grep -qs '"odometry_source": "tf odom -> base_link"' "$tmp/bag/stats.json" && grep -qs '"skipped_no_odometry": 0,' "$tmp/bag/stats.json"; then
+  ok "Intel bag: odometry from tf, none skipped"; else not_ok "Intel bag: odometry from tf" "$(grep -A6 '"bag"' "$tmp/bag/stats.json")"; fi
+if [[ ! -s $tmp/bag.stderr ]]; then ok "Intel bag: nothing on stderr"; else not_ok "Intel bag: stderr" "$(head -c 300 "$tmp/bag.stderr")"; fi
+ate=$(ate_of "$log" "$tmp/bag/trajectory.tum")
+# The float32 beam angles of a LaserScan shift beams by < 1e-7 rad, which alone moves this run
+# from 0.085 to about 0.19 m (bench/RESULTS.md); the bound is the tool test's usual one.
+if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a < 0.3) }'; then ok "Intel bag: ATE $ate m < 0.3 m against the reference"
+else not_ok "Intel bag: ATE below 0.3 m" "got '$ate'"; fi
+ate=$(ate_of "$tmp/bag/trajectory.tum" "$tmp/bag/trajectory.tum")
+if [[ $ate == 0.0000 ]]; then ok "eval with a TUM reference: a trajectory against itself is 0"
+else not_ok "eval with a TUM reference" "got '$ate'"; fi
+"$bin" map "$ibag" --out "$tmp/bag-topic" --quiet --odom-topic odom 2> "$tmp/stderr"
+ate=$(ate_of "$tmp/bag/trajectory.tum" "$tmp/bag-topic/trajectory.tum")
+# Odometry sampled at the scan stamps: the topic and tf give the same prior, so the same run.
+if [[ $ate == 0.0000 ]]; then ok "Intel bag: --odom-topic odom gives the tf run's trajectory"
+else not_ok "Intel bag: --odom-topic odom" "ATE against the tf run '$ate': $(head -c 300 "$tmp/stderr")"; fi
+
+"$bin" map "$demo" --out "$tmp/demo" --quiet > /dev/null 2> "$tmp/demo.stderr"
+rc=$?
+if [[ $rc -eq 0 ]]; then ok "map on the scan_tools demo bag (no odometry, no tf) exits 0"
+else not_ok "map on the demo bag" "exit $rc: $(cat "$tmp/demo.stderr")"; fi
+lines=$(lines_of "$tmp/demo/trajectory.tum")
+if [[ $lines -eq 360 ]]; then ok "demo bag: 360 trajectory lines"; else not_ok "demo bag: 360 trajectory lines" "got $lines"; fi
+if grep -q 'no odometry in the bag' "$tmp/demo.stderr"; then ok "demo bag: says on stderr that it runs without odometry"
+else not_ok "demo bag: no-odometry note" "$(cat "$tmp/demo.stderr")"; fi
+points=$(grep -o '"map_points": [0-9]*' "$tmp/demo/stats.json" 2> /dev/null | grep -o '[0-9]*$')
+if [[ -n $points && $points -gt 20 ]]; then ok "demo bag: $points map points"; else not_ok "demo bag: map points" "got '$points'"; fi
+
+expect_exit2 "map: bag without the scan topic" "$bin" map "$ibag" --out "$tmp/o7" --scan-topic nope
+if grep -q '/scan (sensor_msgs/LaserScan)' "$tmp/stderr"; then ok "missing topic: the message lists the bag's topics"
+else not_ok "missing topic: list of topics" "$(cat "$tmp/stderr")"; fi
+expect_exit2 "map: --scan-topic on a CARMEN log" "$bin" map "$log" --out "$tmp/o7" --scan-topic scan
+expect_exit2 "map: --odom-topic that is not Odometry" "$bin" map "$ibag" --out "$tmp/o7" --odom-topic scan
+head -c 300000 "$ibag" > "$tmp/truncated.bag"
+expect_exit2 "map: truncated bag" "$bin" map "$tmp/truncated.bag" --out "$tmp/o8"
+
+# --- carmen_to_bag ---
+c2b=$(dirname "$bin")/carmen_to_bag
+if [[ -x $c2b ]]; then
+  if "$c2b" --help | grep -q -- '--max-scans'; then ok "carmen_to_bag --help"; else not_ok "carmen_to_bag --help"; fi
+  "$c2b" "$log" "$tmp/head.bag" --max-scans 200 --quiet 2> "$tmp/stderr"
+  rc=$?
+  if [[ $rc -eq 0 ]] && head -c 12 "$tmp/head.bag" | grep -q '#ROSBAG V2.0'; then ok "carmen_to_bag: 200 scans to a bag"
+  else not_ok "carmen_to_bag: 200 scans" "exit $rc: $(cat "$tmp/stderr")"; fi
+  "$bin" map "$tmp/head.bag" --out "$tmp/head" --quiet 2> /dev/null
+  lines=$(lines_of "$tmp/head/trajectory.tum")
+  if [[ $lines -eq 200 ]]; then ok "carmen_to_bag: the 200-scan bag maps to 200 lines"
+  else not_ok "carmen_to_bag: 200-scan bag" "got $lines lines"; fi
+  "$c2b" "$log" "$tmp/full.bag" --quiet
+  if cmp -s "$tmp/full.bag" "$ibag"; then ok "carmen_to_bag remakes data/intel-odom.bag byte for byte"
+  else not_ok "carmen_to_bag remakes data/intel-odom.bag" "the bundled bag differs from a fresh conversion"; fi
+  tool=carmen_to_bag
+  expect_exit2 "carmen_to_bag: no arguments" "$c2b"
+  expect_exit2 "carmen_to_bag: missing log" "$c2b" "$tmp/no-such.log" "$tmp/x.bag"
+  expect_exit2 "carmen_to_bag: bad --max-scans" "$c2b" "$log" "$tmp/x.bag" --max-scans 0
+  expect_exit2 "carmen_to_bag: stamps must be > 0" "$c2b" "$log" "$tmp/x.bag" --time-offset -1e6
+  if [[ ! -e $tmp/x.bag ]] && ! ls "$tmp"/x.bag.partial-* > /dev/null 2>&1; then ok "carmen_to_bag: a failed run leaves no file"
+  else not_ok "carmen_to_bag: a failed run leaves no file" "$(ls "$tmp")"; fi
+  unset tool
+else
+  not_ok "carmen_to_bag built" "$c2b missing"
+fi
 
 echo "# $((SECONDS - start)) s"
 if [[ -n $junit ]]; then

@@ -39,6 +39,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -67,6 +68,17 @@ bool sameTopic(const std::string& a, const std::string& b) {
 }
 double secondsSince(WallClock::time_point t) {
   return std::chrono::duration<double>(WallClock::now() - t).count();
+}
+
+/// The shortest decimal that is `f` as a float32, as a double: the grid's float32 resolution
+/// 0.05f is written as 0.05 (what map_saver writes), not 0.05000000074505806.
+double shortestDecimal(float f) {
+  char text[32];
+  for (int digits = 1; digits <= 9; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, static_cast<double>(f));
+    if (std::strtof(text, nullptr) == f) return std::strtod(text, nullptr);
+  }
+  return f;
 }
 
 struct Params {
@@ -354,7 +366,7 @@ int run() {
     const std::vector<std::int8_t> cells(grid->data.begin(), grid->data.end());
     io::writeMapServerMap(out + "/map.pgm", out + "/map.yaml", cells,
                           static_cast<int>(grid->info.width), static_cast<int>(grid->info.height),
-                          grid->info.resolution, grid->info.origin.position.x,
+                          shortestDecimal(grid->info.resolution), grid->info.origin.position.x,
                           grid->info.origin.position.y);
   } else {
     ROS_ERROR("bag_player: no occupancy grid on 'map': map.pgm/map.yaml not written");

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# End-to-end test of launch/offline_mapping.launch: the first 200 scans of the bundled Intel log
+# as a bag (carmen_to_bag), replayed into the LaserBridge + Slam nodelets by bag_player with
+# flow control. Checks the contract: roslaunch exits 0, DIR/{map,map.pgm,map.yaml,
+# trajectory.tum} exist, one trajectory line per scan in the bag, no scan dropped; and that the
+# nodelet pipeline's trajectory is sparse_nav_offline's on the same bag (ATE between them
+# <= 1 cm). Its own ROS master on a free port, so it can run beside other ROS tests.
+# Usage: offline_mapping_test.sh BUILD_BIN_DIR [JUNIT.xml]  (needs the devel space's env, as
+# run_tests gives it, or `source build/devel/setup.bash`).
+set -uo pipefail
+
+bindir=${1:?usage: $0 BUILD_BIN_DIR [JUNIT.xml]}
+junit=${2:-}
+bindir=$(cd "$bindir" && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
+log=$root/data/intel-odom.log.gz
+scans=200
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+start=$SECONDS
+
+cases=()
+xml_escape() { sed -e 's/&/\&amp;/g' -e 's/</\&lt;/g' -e 's/>/\&gt;/g' -e 's/"/\&quot;/g' <<< "$1"; }
+ok() {
+  echo "ok - $1"
+  cases+=("<testcase classname=\"offline_mapping\" name=\"$(xml_escape "$1")\"/>")
+}
+not_ok() {
+  echo "not ok - $1${2:+: $2}"
+  failures=$((failures + 1))
+  cases+=("<testcase classname=\"offline_mapping\" name=\"$(xml_escape "$1")\"><failure message=\"$(xml_escape "${2:-failed}")\"/></testcase>")
+}
+
+"$bindir/carmen_to_bag" "$log" "$tmp/head.bag" --max-scans $scans --quiet
+if [[ -s $tmp/head.bag ]]; then ok "carmen_to_bag: $scans scans"; else not_ok "carmen_to_bag: $scans scans"; fi
+
+port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$port ROS_LOG_DIR=$tmp/ros_log ROS_HOME=$tmp/ros_home
+out=$tmp/out
+timeout 600 roslaunch -p "$port" sparse_nav offline_mapping.launch bag:="$tmp/head.bag" out:="$out" \
+  > "$tmp/launch.log" 2>&1
+rc=$?
+grep -a 'bag_player: .* scans, ' "$tmp/launch.log" | sed 's/^/# /'
+if [[ $rc -eq 0 ]]; then ok "roslaunch exits 0"; else not_ok "roslaunch exits 0" "exit $rc: $(tail -c 600 "$tmp/launch.log")"; fi
+for f in map map.pgm map.yaml trajectory.tum replay.json; do
+  if [[ -s $out/$f ]]; then ok "wrote $f"; else not_ok "wrote $f" "$(grep -a 'ERROR' "$tmp/launch.log" | head -c 600)"; fi
+done
+lines=$({ wc -l < "$out/trajectory.tum"; } 2> /dev/null)
+if [[ $lines -eq $scans ]]; then ok "trajectory.tum: one line per scan ($scans)"
+else not_ok "trajectory.tum: one line per scan" "got '$lines', expected $scans"; fi
+if grep -qs '"dropped": 0,' "$out/replay.json" && grep -qs "\"results\": $scans," "$out/replay.json" &&
+    grep -qs '"ok": true' "$out/replay.json"; then ok "replay.json: $scans results, none dropped"
+else not_ok "replay.json: none dropped" "$(cat "$out/replay.json" 2> /dev/null)"; fi
+if head -c 2 "$out/map.pgm" 2> /dev/null | grep -q P5 && grep -qs '^image: map.pgm$' "$out/map.yaml" &&
+    grep -qs '^resolution: 0.05$' "$out/map.yaml"; then ok "map.pgm / map.yaml in map_server format"
+else not_ok "map.pgm / map.yaml" "$(head -c 300 "$out/map.yaml" 2> /dev/null)"; fi
+if head -c 8 "$out/map" 2> /dev/null | grep -q 'SNAVMAP'; then ok "map is a sparse map file"
+else not_ok "map is a sparse map file"; fi
+
+# Same bag, same trajectory: the offline tool uses the nodelets' conversions and entry point.
+"$bindir/sparse_nav_offline" map "$tmp/head.bag" --out "$tmp/offline" --quiet 2> "$tmp/offline.stderr"
+ate=$("$bindir/sparse_nav_offline" eval "$tmp/offline/trajectory.tum" "$out/trajectory.tum" \
+  2> "$tmp/eval.stderr" | awk '$1 == "ATE" && $2 == "rmse" { print $3 }')
+if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a <= 0.01) }'; then
+  ok "nodelet pipeline vs sparse_nav_offline on the same bag: ATE $ate m <= 0.01 m"
+else
+  not_ok "nodelet pipeline vs sparse_nav_offline: ATE <= 0.01 m" "got '$ate': $(cat "$tmp/offline.stderr" "$tmp/eval.stderr" | head -c 300)"
+fi
+
+echo "# $((SECONDS - start)) s"
+if [[ -n $junit ]]; then
+  mkdir -p "$(dirname "$junit")"
+  {
+    echo '<?xml version="1.0" encoding="UTF-8"?>'
+    echo "<testsuite name=\"offline_mapping_test\" tests=\"${#cases[@]}\" failures=\"$failures\" errors=\"0\" time=\"$((SECONDS - start))\">"
+    printf '  %s\n' "${cases[@]}"
+    echo '</testsuite>'
+  } > "$junit"
+fi
+if [[ $failures -gt 0 ]]; then
+  echo "offline_mapping_test: $failures failed"
+  exit 1
+fi
+echo "offline_mapping_test: all passed"
