@@ -113,6 +113,8 @@ if(CATKIN_ENABLE_TESTING)
   # test/ros: conversions without roscore; the nodelet pipeline as a rostest (one manager).
   catkin_add_gtest(conversions_test test/ros/conversions_test.cpp)
   target_link_libraries(conversions_test sparse_nav_ros gtest_main)
+  catkin_add_gtest(scan_messages_test test/ros/scan_messages_test.cpp)
+  target_link_libraries(scan_messages_test sparse_nav_ros sparse_nav_io gtest_main)
   # Every test/ros/NAME.test with a test/ros/NAME_test.cpp is a rostest (nodelets in one manager).
   file(GLOB ROSTEST_LAUNCH_FILES CONFIGURE_DEPENDS test/ros/*.test)
   foreach(launch ${ROSTEST_LAUNCH_FILES})
