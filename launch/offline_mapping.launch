@@ -17,6 +17,7 @@
   <arg name="bag_odom_topic" default="odom"/>
   <arg name="base_frame" default="base_link"/>
   <arg name="odom_frame" default="odom"/>
+  <!-- false for a bag without odometry (the Slam then uses a constant-velocity prior) -->
   <arg name="use_odometry" default="true"/>
   <arg name="result_timeout" default="10.0"/>
 
@@ -37,6 +38,9 @@
     <param name="out" value="$(arg out)"/>
     <param name="scan_topic" value="$(arg bag_scan_topic)"/>
     <param name="odom_topic" value="$(arg bag_odom_topic)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="odom_frame" value="$(arg odom_frame)"/>
+    <param name="use_odometry" value="$(arg use_odometry)"/>
     <param name="save_map_service" value="slam/save_map"/>
     <param name="result_timeout" value="$(arg result_timeout)"/>
     <param name="map_settle" value="1.5"/>

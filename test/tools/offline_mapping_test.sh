@@ -4,7 +4,7 @@
 # flow control. Checks the contract: roslaunch exits 0, DIR/{map,map.pgm,map.yaml,
 # trajectory.tum} exist, one trajectory line per scan in the bag, no scan dropped; and that the
 # nodelet pipeline's trajectory is sparse_nav_offline's on the same bag (ATE between them
-# <= 1 cm). Its own ROS master on a free port, so it can run beside other ROS tests.
+# <= 1 cm); the same for the scan_tools demo bag (no odometry, no tf). Its own ROS master on a free port, so it can run beside other ROS tests.
 # Usage: offline_mapping_test.sh BUILD_BIN_DIR [JUNIT.xml]  (needs the devel space's env, as
 # run_tests gives it, or `source build/devel/setup.bash`).
 set -uo pipefail
@@ -67,6 +67,24 @@ if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a <= 0.01) }'; then
 else
   not_ok "nodelet pipeline vs sparse_nav_offline: ATE <= 0.01 m" "got '$ate': $(cat "$tmp/offline.stderr" "$tmp/eval.stderr" | head -c 300)"
 fi
+
+# A bag without odometry and without tf (the scan_tools demo bag): use_odometry:=false, the
+# laser assumed at the base origin by both tools.
+demo=$root/data/scan_tools_demo.bag
+timeout 600 roslaunch -p "$port" sparse_nav offline_mapping.launch bag:="$demo" out:="$tmp/demo" \
+  use_odometry:=false > "$tmp/demo.log" 2>&1
+rc=$?
+grep -a 'bag_player: .* scans, ' "$tmp/demo.log" | sed 's/^/# /'
+lines=$({ wc -l < "$tmp/demo/trajectory.tum"; } 2> /dev/null)
+if [[ $rc -eq 0 && $lines -eq 360 ]] && grep -qs '"dropped": 0,' "$tmp/demo/replay.json"; then
+  ok "demo bag (no odometry, no tf), use_odometry:=false: 360 lines, none dropped"
+else not_ok "demo bag: 360 lines, none dropped" "exit $rc, $lines lines: $(grep -a 'ERROR\|WARN' "$tmp/demo.log" | head -c 600)"; fi
+"$bindir/sparse_nav_offline" map "$demo" --out "$tmp/demo-offline" --quiet 2> /dev/null
+ate=$("$bindir/sparse_nav_offline" eval "$tmp/demo-offline/trajectory.tum" "$tmp/demo/trajectory.tum" \
+  2> /dev/null | awk '$1 == "ATE" && $2 == "rmse" { print $3 }')
+if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a <= 0.01) }'; then
+  ok "demo bag: nodelets vs sparse_nav_offline ATE $ate m <= 0.01 m"
+else not_ok "demo bag: nodelets vs sparse_nav_offline" "got '$ate'"; fi
 
 echo "# $((SECONDS - start)) s"
 if [[ -n $junit ]]; then

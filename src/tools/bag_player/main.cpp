@@ -84,6 +84,8 @@ double shortestDecimal(float f) {
 struct Params {
   std::string bag, out;
   std::string scan_topic = "scan", odom_topic = "odom";
+  std::string base_frame = "base_link", odom_frame = "odom";
+  bool use_odometry = true;  ///< the Slam's: only to warn about a bag without odometry
   std::string save_map_service = "slam/save_map";
   double result_timeout = 10.0;  ///< wall s per scan
   double start_timeout = 60.0;   ///< wall s for the consumers to connect
@@ -165,6 +167,9 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   pnh.param("out", p.out, p.out);
   pnh.param("scan_topic", p.scan_topic, p.scan_topic);
   pnh.param("odom_topic", p.odom_topic, p.odom_topic);
+  pnh.param("base_frame", p.base_frame, p.base_frame);
+  pnh.param("odom_frame", p.odom_frame, p.odom_frame);
+  pnh.param("use_odometry", p.use_odometry, p.use_odometry);
   pnh.param("save_map_service", p.save_map_service, p.save_map_service);
   pnh.param("result_timeout", p.result_timeout, p.result_timeout);
   pnh.param("start_timeout", p.start_timeout, p.start_timeout);
@@ -240,6 +245,46 @@ int run() {
               p.scan_topic.c_str());
     return 1;
   }
+
+  // What the bag's tf holds: a bag without any tf for its laser frame (the scan_tools demo bags)
+  // gets an identity base_frame -> laser, as sparse_nav_offline map assumes for such bags; a
+  // leading '/' on the scan's frame is dropped (tf2 rejects it), as the offline tool does.
+  std::set<std::string> tf_children;
+  bool odometry_edge = false;
+  std::string laser_frame;
+  for (const Item& item : items) {
+    if (item.kind == Kind::kScan && laser_frame.empty()) {
+      if (const auto scan = item.message->instantiate<sensor_msgs::LaserScan>())
+        laser_frame = withoutSlash(scan->header.frame_id);
+    }
+    if (item.kind != Kind::kTf && item.kind != Kind::kStatic) continue;
+    if (const auto msg = item.message->instantiate<tf2_msgs::TFMessage>())
+      for (const auto& t : msg->transforms) {
+        tf_children.insert(withoutSlash(t.child_frame_id));
+        odometry_edge |= withoutSlash(t.header.frame_id) == p.odom_frame &&
+                         withoutSlash(t.child_frame_id) == p.base_frame;
+      }
+  }
+  std::optional<geometry_msgs::TransformStamped> assumed_mounting;
+  if (!laser_frame.empty() && laser_frame != p.base_frame && !tf_children.count(laser_frame)) {
+    ROS_WARN(
+        "bag_player: the bag has no tf for the laser frame '%s': publishing an identity %s -> "
+        "%s (the laser at the base origin), as sparse_nav_offline map assumes",
+        laser_frame.c_str(), p.base_frame.c_str(), laser_frame.c_str());
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = items.front().time;
+    t.header.frame_id = p.base_frame;
+    t.child_frame_id = laser_frame;
+    t.transform.rotation.w = 1.0;
+    assumed_mounting = t;
+  }
+  if (p.use_odometry && !odometry_edge)
+    ROS_WARN(
+        "bag_player: the bag has no tf %s -> %s: with use_odometry true the Slam waits for "
+        "odometry and every scan will be dropped; for a bag without odometry pass "
+        "use_odometry:=false",
+        p.odom_frame.c_str(), p.base_frame.c_str());
+
   std::error_code ec;
   std::filesystem::create_directories(p.out, ec);
   if (!std::filesystem::is_directory(p.out, ec)) {
@@ -291,6 +336,12 @@ int run() {
 
   const auto replay_start = WallClock::now();
   std::map<std::string, geometry_msgs::TransformStamped> statics;
+  if (assumed_mounting) {
+    statics[assumed_mounting->child_frame_id] = *assumed_mounting;
+    tf2_msgs::TFMessage all;
+    all.transforms.push_back(*assumed_mounting);
+    static_pub.publish(all);
+  }
   std::vector<ros::Time> scan_stamps;  // bag order
   std::vector<bool> got_result;
   std::vector<double> wait_ms;
@@ -315,6 +366,7 @@ int run() {
     } else {
       const auto msg = item.message->instantiate<sensor_msgs::LaserScan>();
       if (!msg) continue;
+      msg->header.frame_id = withoutSlash(msg->header.frame_id);
       const ros::Time stamp = msg->header.stamp;
       scan_stamps.push_back(stamp);
       const ros::Time limit = i + 1 < items.size() ? items[i + 1].time : t + ros::Duration(3600.0);
