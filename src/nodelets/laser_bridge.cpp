@@ -1,26 +1,32 @@
 // sparse_nav/LaserBridge: the bridge from any laser driver to the SLAM nodelet.
 //
 //   subscribes  scan    (sensor_msgs/LaserScan, laser frame)
-//   publishes   points  (sensor_msgs/PointCloud2 x, y, z float32, base frame, stamp = scan stamp)
-//   parameters  ~base_frame (base_link), ~tf_timeout (0.1 s), ~scan/min_range (0.05 m),
-//               ~scan/max_range (40 m): readings outside [min_range, max_range) are dropped.
+//   publishes   points  (sensor_msgs/PointCloud2, base frame, stamp = scan stamp; float32
+//                        x, y, z and vp_x, vp_y, vp_z = the laser's origin in the base frame)
+//   parameters  see config/laser_bridge.yaml: ~base_frame, ~tf_timeout, ~scan/min_range,
+//               ~scan/max_range, ~angle_min, ~angle_max, ~deskew, ~odom_frame.
 //
 // Per scan: the message is checked (inconsistent ranges/angles: dropped, counted, throttled
-// warning); NaN, inf, too-near and out-of-window readings are dropped and counted
-// (core::scanToPoints); the points are moved into the base frame with the full 3D tf
-// base_frame <- laser frame at the scan stamp (so an upside-down laser is handled), and
-// published. No tf at the stamp: throttled warning, scan skipped and counted; never identity.
-// An all-invalid scan still gives an (empty) cloud, so downstream sees one cloud per scan.
+// warning); NaN, inf, too-near, beyond-range and out-of-window readings are dropped and counted
+// (a throttled summary every 30 s when anything was dropped); the points are moved into the base
+// frame with the full 3D tf base_frame <- laser frame at the scan stamp (so an upside-down laser
+// is handled), optionally de-skewed (below), and published. No tf at the stamp: throttled
+// warning, scan skipped and counted; never identity. An all-invalid or empty scan still gives an
+// (empty) cloud, so downstream sees one cloud per scan.
 //
-// Several lasers: run one bridge per laser, each publishing its own `points` topic (remap);
-// the SLAM nodelet takes one cloud topic (merging comes with a later issue).
-// Not yet: de-skewing over the sweep with time_increment.
+// De-skew (deskew: true): tf odom_frame <- base_frame at the first and the last beam's time
+// (stamp + (n-1) * time_increment) gives the motion over the sweep, interpolated per beam
+// (ros/scan_projection.hpp). Without that tf (or time_increment 0) the scan is published
+// without de-skew, counted, with a throttled warning.
+//
+// Several lasers: one bridge per laser (remap each one's `scan`), all publishing into the same
+// `points` topic. Each cloud carries its laser's origin (vp_*) so that Slam ray-casts free
+// space from the right place without knowing the laser frames.
 
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <sensor_msgs/point_cloud2_iterator.h>
 #include <tf2/LinearMath/Transform.h>
 #include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
@@ -28,11 +34,12 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
-#include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
+#include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav {
 
@@ -44,59 +51,101 @@ class LaserBridgeNodelet : public nodelet::Nodelet {
 
  private:
   void onInit() override;
+  std::string loadParameters();
   void scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg);
+  /// The base's motion over the sweep from the odometry tf, or nullopt (counted, warned).
+  std::optional<core::Pose2> sweepMotion(const sensor_msgs::LaserScan& msg);
 
+  // Parameters: written in onInit only.
   std::string base_frame_ = "base_link";
+  std::string odom_frame_ = "odom";
   double tf_timeout_ = 0.1;
-  core::ScanPointsConfig scan_config_;
+  bool deskew_ = false;
+  conv::ScanProjectionConfig config_;
 
+  // Counters: touched only in scanCallback, which the nodelet's single-threaded callback queue
+  // never runs concurrently with itself, so they need no mutex.
+  std::size_t scans_ = 0, bad_scans_ = 0, no_tf_scans_ = 0, not_deskewed_ = 0;
+  std::size_t out_of_window_ = 0;
+  core::ScanFilterStats filtered_;
+
+  // ROS handles last: destroyed first.
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber scan_sub_;
   ros::Publisher points_pub_;
-
-  // Counters: touched only in scanCallback, which the nodelet's single-threaded callback queue
-  // never runs concurrently with itself, so they need no mutex.
-  std::size_t scans_ = 0;
-  std::size_t bad_scans_ = 0;
-  std::size_t no_tf_scans_ = 0;
-  core::ScanFilterStats filtered_;
 };
 
-void LaserBridgeNodelet::onInit() {
-  ros::NodeHandle& nh = getNodeHandle();
+std::string LaserBridgeNodelet::loadParameters() {
   ros::NodeHandle& pnh = getPrivateNodeHandle();
   for (const std::string& error :
        {ros_params::get(pnh, "base_frame", base_frame_),
-        ros_params::get(pnh, "tf_timeout", tf_timeout_),
-        ros_params::get(pnh, "scan/min_range", scan_config_.min_range),
-        ros_params::get(pnh, "scan/max_range", scan_config_.max_range)}) {
-    if (!error.empty()) {
-      NODELET_ERROR("LaserBridge not started: %s", error.c_str());
-      return;
-    }
+        ros_params::get(pnh, "odom_frame", odom_frame_),
+        ros_params::get(pnh, "tf_timeout", tf_timeout_), ros_params::get(pnh, "deskew", deskew_),
+        ros_params::get(pnh, "scan/min_range", config_.min_range),
+        ros_params::get(pnh, "scan/max_range", config_.max_range),
+        ros_params::get(pnh, "angle_min", config_.angle_min),
+        ros_params::get(pnh, "angle_max", config_.angle_max)})
+    if (!error.empty()) return error;
+  if (base_frame_.empty()) return "parameter base_frame must not be empty";
+  if (deskew_ && odom_frame_.empty())
+    return "parameter odom_frame must not be empty when deskew is true";
+  if (!(tf_timeout_ >= 0.0) || tf_timeout_ > 10.0)
+    return "parameter tf_timeout must be in [0, 10] s";
+  if (const std::string error = config_.validate(); !error.empty()) {
+    // Name the parameter as it is spelled: scan/min_range, scan/max_range, angle_min, ...
+    const bool range = error.rfind("m", 0) == 0;
+    return "parameter " + std::string(range ? "scan/" : "") + error;
   }
-  if (base_frame_.empty()) {
-    NODELET_ERROR("LaserBridge not started: parameter base_frame must not be empty");
-    return;
-  }
-  if (!(tf_timeout_ >= 0.0) || tf_timeout_ > 10.0) {
-    NODELET_ERROR("LaserBridge not started: parameter tf_timeout must be in [0, 10] s");
-    return;
-  }
-  if (const std::string error = scan_config_.validate(); !error.empty()) {
-    NODELET_ERROR("LaserBridge not started: parameter scan/: %s", error.c_str());
+  return {};
+}
+
+void LaserBridgeNodelet::onInit() {
+  if (const std::string error = loadParameters(); !error.empty()) {
+    NODELET_ERROR("LaserBridge not started: %s", error.c_str());
     return;
   }
   NODELET_INFO(
-      "LaserBridge: base_frame %s, tf_timeout %.3f s, scan/min_range %.3f m, "
-      "scan/max_range %.3f m",
-      base_frame_.c_str(), tf_timeout_, scan_config_.min_range, scan_config_.max_range);
+      "LaserBridge: base_frame %s, tf_timeout %.3f s, scan/min_range %.3f m, scan/max_range "
+      "%.3f m, angle_min %.3f rad, angle_max %.3f rad, deskew %s (odom_frame %s)",
+      base_frame_.c_str(), tf_timeout_, config_.min_range, config_.max_range, config_.angle_min,
+      config_.angle_max, deskew_ ? "true" : "false", odom_frame_.c_str());
 
+  ros::NodeHandle& nh = getNodeHandle();
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
   points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points", 10);
   scan_sub_ = nh.subscribe("scan", 10, &LaserBridgeNodelet::scanCallback, this);
+}
+
+std::optional<core::Pose2> LaserBridgeNodelet::sweepMotion(const sensor_msgs::LaserScan& msg) {
+  const double duration = conv::sweepDuration(msg);
+  if (duration == 0.0) {
+    ++not_deskewed_;
+    NODELET_WARN_THROTTLE(30.0,
+                          "LaserBridge: deskew on but scans from '%s' have no time_increment; "
+                          "published without de-skew (%zu)",
+                          msg.header.frame_id.c_str(), not_deskewed_);
+    return std::nullopt;
+  }
+  try {
+    const ros::Time start = msg.header.stamp;
+    const ros::Time end = start + ros::Duration(duration);
+    const core::Pose2 a = conv::fromTransformMsg(
+        tf_buffer_->lookupTransform(odom_frame_, base_frame_, start, ros::Duration(tf_timeout_))
+            .transform);
+    const core::Pose2 b = conv::fromTransformMsg(
+        tf_buffer_->lookupTransform(odom_frame_, base_frame_, end, ros::Duration(tf_timeout_))
+            .transform);
+    return core::Pose2::between(a, b);
+  } catch (const tf2::TransformException& e) {
+    ++not_deskewed_;
+    NODELET_WARN_THROTTLE(5.0,
+                          "LaserBridge: no tf %s <- %s over the sweep, published without "
+                          "de-skew (%zu): %s",
+                          odom_frame_.c_str(), base_frame_.c_str(), not_deskewed_, e.what());
+    return std::nullopt;
+  }
 }
 
 void LaserBridgeNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg) {
@@ -126,29 +175,25 @@ void LaserBridgeNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& ms
     return;
   }
 
-  // Points in the laser frame first (identity mounting), then the full 3D transform.
-  const core::ScanPoints sp = core::scanToPoints(conv::fromMsg(*msg), scan_config_);
-  filtered_.add(sp.stats);
+  const std::optional<core::Pose2> motion =
+      deskew_ && !msg->ranges.empty() ? sweepMotion(*msg) : std::nullopt;
+  const conv::ProjectedScan projected = conv::projectScan(*msg, base_from_laser, config_, motion);
+  filtered_.add(projected.stats);
+  out_of_window_ += projected.out_of_window;
 
   sensor_msgs::PointCloud2::Ptr cloud(new sensor_msgs::PointCloud2);
   cloud->header.stamp = msg->header.stamp;
   cloud->header.frame_id = base_frame_;
-  conv::toPointCloud2(sp.points, *cloud);
-  sensor_msgs::PointCloud2Iterator<float> x(*cloud, "x"), y(*cloud, "y"), z(*cloud, "z");
-  for (const Eigen::Vector2d& p : sp.points) {
-    const tf2::Vector3 b = base_from_laser * tf2::Vector3(p.x(), p.y(), 0.0);
-    *x = static_cast<float>(b.x());
-    *y = static_cast<float>(b.y());
-    *z = static_cast<float>(b.z());
-    ++x;
-    ++y;
-    ++z;
-  }
-  NODELET_DEBUG_THROTTLE(10.0,
-                         "LaserBridge: %zu scans, readings valid %zu, nan/inf %zu, "
-                         "below min %zu, max range %zu",
-                         scans_, filtered_.valid, filtered_.nan_or_inf, filtered_.below_min,
-                         filtered_.max_range);
+  conv::toViewpointCloud2(projected.points, projected.viewpoint, *cloud);
+  if (filtered_.nan_or_inf + filtered_.below_min + filtered_.max_range + out_of_window_ +
+          bad_scans_ + no_tf_scans_ >
+      0)
+    NODELET_INFO_THROTTLE(30.0,
+                          "LaserBridge: %zu scans (%zu dropped as inconsistent, %zu without "
+                          "tf); readings valid %zu, nan/inf %zu, below min %zu, max range or "
+                          "beyond %zu, out of window %zu",
+                          scans_, bad_scans_, no_tf_scans_, filtered_.valid, filtered_.nan_or_inf,
+                          filtered_.below_min, filtered_.max_range, out_of_window_);
   points_pub_.publish(cloud);  // not touched after this: zero-copy to nodelets in the manager
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav {
 namespace {
@@ -140,6 +141,100 @@ TEST(Conversions, OccupancyGrid) {
   expectPoseNear(conv::fromPoseMsg(msg.info.origin), core::Pose2(-1.0, 2.5, 0.0));
   ASSERT_EQ(msg.data.size(), 6u);
   for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(msg.data[i], grid.cells[i]);
+}
+
+TEST(Conversions, ViewpointCloudRoundTrip) {
+  const std::vector<Eigen::Vector3d> points = {{1.0, 2.0, 0.3}, {-3.5, 0.25, 0.3}};
+  sensor_msgs::PointCloud2 cloud;
+  conv::toViewpointCloud2(points, Eigen::Vector3d(0.2, -0.1, 0.3), cloud);
+  ASSERT_EQ(cloud.fields.size(), 6u);
+  EXPECT_EQ(cloud.fields[3].name, "vp_x");
+  std::vector<Eigen::Vector2d> back;
+  std::string error;
+  ASSERT_TRUE(conv::fromPointCloud2(cloud, back, &error)) << error;
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_TRUE(back[1].isApprox(Eigen::Vector2d(-3.5, 0.25), 1e-6));
+  Eigen::Vector2d vp;
+  ASSERT_TRUE(conv::viewpointOf(cloud, vp));
+  EXPECT_TRUE(vp.isApprox(Eigen::Vector2d(0.2, -0.1), 1e-6));
+  sensor_msgs::PointCloud2 plain, empty;
+  conv::toPointCloud2({{1.0, 2.0}}, plain);
+  EXPECT_FALSE(conv::viewpointOf(plain, vp));  // no vp fields: the caller uses the base origin
+  conv::toViewpointCloud2({}, Eigen::Vector3d(0.2, -0.1, 0.3), empty);
+  EXPECT_FALSE(conv::viewpointOf(empty, vp));
+}
+
+sensor_msgs::LaserScan fourBeams() {
+  sensor_msgs::LaserScan msg;
+  msg.header.frame_id = "laser";
+  msg.angle_min = 0.0f;
+  msg.angle_increment = static_cast<float>(M_PI / 2);
+  msg.angle_max = static_cast<float>(3 * M_PI / 2);
+  msg.range_min = 0.1f;
+  msg.range_max = 10.0f;
+  msg.ranges = {1.0f, 2.0f, 3.0f, 4.0f};
+  return msg;
+}
+
+TEST(ScanProjection, ClassifiesEveryReading) {
+  sensor_msgs::LaserScan msg = fourBeams();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  msg.ranges = {nan, inf, 0.05f, 10.0f, 2.0f, 9.0f, -1.0f, 1.0f};
+  msg.angle_increment = static_cast<float>(M_PI / 8);
+  msg.angle_max = msg.angle_min + 7 * msg.angle_increment;
+  ASSERT_EQ(conv::checkLaserScan(msg), "");
+  conv::ScanProjectionConfig config;
+  config.max_range = 8.0;             // 9 m: beyond the window
+  config.angle_max = 6.5 * M_PI / 8;  // the last beam (7 pi / 8): out of window
+  const conv::ProjectedScan p = conv::projectScan(msg, tf2::Transform::getIdentity(), config);
+  EXPECT_EQ(p.stats.nan_or_inf, 2u);
+  EXPECT_EQ(p.stats.below_min, 2u);  // 0.05 and -1
+  EXPECT_EQ(p.stats.max_range, 2u);  // 10 (no return) and 9 (beyond max_range)
+  EXPECT_EQ(p.out_of_window, 1u);
+  EXPECT_EQ(p.stats.valid, 1u);
+  ASSERT_EQ(p.points.size(), 1u);
+  EXPECT_NEAR(p.points[0].x(), 2.0 * std::cos(M_PI / 2), 1e-6);
+  EXPECT_NEAR(p.points[0].y(), 2.0, 1e-6);
+  conv::ScanProjectionConfig bad;
+  bad.angle_min = 1.0;
+  bad.angle_max = 0.5;
+  EXPECT_NE(bad.validate().find("angle_min"), std::string::npos);
+}
+
+TEST(ScanProjection, MountingAndViewpoint) {
+  const sensor_msgs::LaserScan msg = fourBeams();
+  tf2::Quaternion q;
+  q.setRPY(M_PI, 0.0, 0.0);  // upside down: the laser's +y is the base's -y
+  const tf2::Transform mount(q, tf2::Vector3(0.5, 0.1, 0.3));
+  const conv::ProjectedScan p = conv::projectScan(msg, mount, conv::ScanProjectionConfig());
+  ASSERT_EQ(p.points.size(), 4u);
+  EXPECT_TRUE(p.viewpoint.isApprox(Eigen::Vector3d(0.5, 0.1, 0.3), 1e-9));
+  EXPECT_TRUE(p.points[0].isApprox(Eigen::Vector3d(1.5, 0.1, 0.3), 1e-6));
+  EXPECT_TRUE(p.points[1].isApprox(Eigen::Vector3d(0.5, -1.9, 0.3), 1e-6));
+}
+
+TEST(ScanProjection, DeskewMovesEachBeamByItsShareOfTheSweep) {
+  sensor_msgs::LaserScan msg = fourBeams();
+  msg.time_increment = 0.01f;
+  EXPECT_NEAR(conv::sweepDuration(msg), 0.03, 1e-6);
+  // The base drove 0.3 m forward during the sweep: beam i is seen from x = 0.1 * i.
+  const core::Pose2 motion(0.3, 0.0, 0.0);
+  const conv::ProjectedScan p =
+      conv::projectScan(msg, tf2::Transform::getIdentity(), conv::ScanProjectionConfig(), motion);
+  ASSERT_EQ(p.points.size(), 4u);
+  EXPECT_NEAR(p.points[0].x(), 1.0, 1e-6);  // first beam: no correction
+  EXPECT_NEAR(p.points[1].x(), 0.1, 1e-6);
+  EXPECT_NEAR(p.points[1].y(), 2.0, 1e-6);
+  EXPECT_NEAR(p.points[2].x(), -3.0 + 0.2, 1e-6);
+  EXPECT_NEAR(p.points[3].x(), 0.3, 1e-6);  // last beam: the whole motion
+  EXPECT_NEAR(p.points[3].y(), -4.0, 1e-6);
+  // A turn: the last beam rotates by the sweep's yaw.
+  const conv::ProjectedScan r =
+      conv::projectScan(msg, tf2::Transform::getIdentity(), conv::ScanProjectionConfig(),
+                        core::Pose2(0.0, 0.0, M_PI / 2));
+  EXPECT_NEAR(r.points[3].x(), 4.0, 1e-6);
+  EXPECT_NEAR(r.points[3].y(), 0.0, 1e-6);
 }
 
 }  // namespace
