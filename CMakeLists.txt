@@ -102,7 +102,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(launch ${ROSTEST_LAUNCH_FILES})
     get_filename_component(name ${launch} NAME_WE)
     add_rostest_gtest(${name}_test ${launch} test/ros/${name}_test.cpp)
-    target_link_libraries(${name}_test sparse_nav_ros)
+    target_link_libraries(${name}_test sparse_nav_ros sparse_nav_io)
     add_dependencies(${name}_test sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp)
   endforeach()
 

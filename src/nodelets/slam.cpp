@@ -72,6 +72,17 @@ using ros_params::SlamParams;
 class SlamNodelet : public nodelet::Nodelet {
  public:
   SlamNodelet() = default;
+  SlamNodelet(const SlamNodelet&) = delete;
+  SlamNodelet& operator=(const SlamNodelet&) = delete;
+  /// Tear-down order matters: tf2_ros::MessageFilter's destructor (ROS 1) re-registers a
+  /// transformable callback on the buffer that it never removes, so the listener (the only
+  /// writer into the buffer) must be gone before the filter, or an arriving tf calls into a
+  /// destroyed filter (boost::lock_error, the manager aborts).
+  ~SlamNodelet() override {
+    points_sub_.shutdown();
+    tf_listener_.reset();
+    tf_filter_.reset();
+  }
 
  private:
   using CloudFilter = tf2_ros::MessageFilter<sensor_msgs::PointCloud2>;
