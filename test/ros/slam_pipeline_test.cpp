@@ -2,7 +2,9 @@
 // synthetic room: static tf base_link -> laser, tf odom -> base_link (perfect odometry) and
 // LaserScans ray-cast in an 8 x 6 m rectangle from a pose moving 5 cm per scan. Scans are sent
 // in lock step (the next one after the pose for the last one arrived), and every wait is on a
-// condition with a deadline.
+// condition with a deadline. Bad input on the way: all-NaN, all-inf, all-max-range and empty
+// scans (empty clouds, the odometry prior), mismatched ranges/angles (dropped), a laser frame
+// without tf (skipped, warned), and time jumping back (map reset, said once).
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -26,6 +28,9 @@
 #include <mutex>
 #include <set>
 
+#include <nav_msgs/Path.h>
+
+#include "room_world.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 
 namespace sparse_nav {
@@ -61,6 +66,7 @@ class Pipeline : public ::testing::Test {
     pose_sub_ = nh_.subscribe("pose", 100, &Pipeline::onPose, this);
     map_sub_ = nh_.subscribe("map", 1, &Pipeline::onMap, this);
     map_points_sub_ = nh_.subscribe("map_points", 1, &Pipeline::onMapPoints, this);
+    trajectory_sub_ = nh_.subscribe("trajectory", 1, &Pipeline::onTrajectory, this);
     geometry_msgs::TransformStamped laser;
     laser.header.stamp = ros::Time::now();
     laser.header.frame_id = "base_link";
@@ -86,7 +92,7 @@ class Pipeline : public ::testing::Test {
   ros::Time sendScan(int k, const std::function<void(sensor_msgs::LaserScan&)>& spoil = {}) {
     const core::Pose2 base = truePose(k);
     // Stamps strictly increase even when the wall clock is coarse.
-    ros::Time stamp = ros::Time::now();
+    ros::Time stamp = ros::Time::now() - time_offset_;
     if (stamp <= last_sent_) stamp = last_sent_ + ros::Duration(0.001);
     last_sent_ = stamp;
     geometry_msgs::TransformStamped odom;
@@ -137,6 +143,11 @@ class Pipeline : public ::testing::Test {
     map_ = msg;
     cv_.notify_all();
   }
+  void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    trajectory_ = msg;
+    cv_.notify_all();
+  }
   void onMapPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     map_points_ = msg;
@@ -145,12 +156,15 @@ class Pipeline : public ::testing::Test {
 
   ros::NodeHandle nh_;
   ros::Publisher scan_pub_;
-  ros::Subscriber points_sub_, pose_sub_, map_sub_, map_points_sub_;
+  ros::Subscriber points_sub_, pose_sub_, map_sub_, map_points_sub_, trajectory_sub_;
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_{tf_buffer_};
   ros::Time last_sent_;
+  ros::Duration time_offset_;  ///< subtracted from now(): a bag that restarts
+  room::Waiter rosout_waiter_;
+  room::RosoutWatcher rosout_{nh_, rosout_waiter_};
 
   std::mutex mutex_;  // guards everything below (written by the subscriber callbacks)
   std::condition_variable cv_;
@@ -160,6 +174,7 @@ class Pipeline : public ::testing::Test {
   std::map<ros::Time, core::Pose2> poses_, truth_;
   nav_msgs::OccupancyGrid::ConstPtr map_;
   sensor_msgs::PointCloud2::ConstPtr map_points_;
+  nav_msgs::Path::ConstPtr trajectory_;
 };
 
 TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
@@ -181,7 +196,7 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   }
 
   constexpr int kSteps = 60;
-  ros::Time bad_stamp;
+  ros::Time bad_stamp, no_tf_stamp;
   for (int k = 1; k <= kSteps; ++k) {
     if (k == 20) {
       // All-NaN: the bridge publishes an empty cloud, SLAM keeps the odometry prior.
@@ -190,9 +205,34 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
       });
       ASSERT_TRUE(waitFor([&] { return posed(nan_stamp); }, 5.0)) << "all-NaN scan stalled SLAM";
     }
+    // All-inf (REP-117 "no return"), all-max-range and empty scans: empty clouds, and SLAM
+    // keeps the odometry prior.
+    const std::map<int, std::function<void(sensor_msgs::LaserScan&)>> empty_clouds = {
+        {10,
+         [](sensor_msgs::LaserScan& s) {
+           std::fill(s.ranges.begin(), s.ranges.end(), std::numeric_limits<float>::infinity());
+         }},
+        {15,
+         [](sensor_msgs::LaserScan& s) {
+           std::fill(s.ranges.begin(), s.ranges.end(), s.range_max);
+         }},
+        {25,
+         [](sensor_msgs::LaserScan& s) {
+           s.ranges.clear();
+           s.angle_max = s.angle_min;
+         }},
+    };
+    if (empty_clouds.count(k)) {
+      const ros::Time empty_stamp = sendScan(k, empty_clouds.at(k));
+      ASSERT_TRUE(waitFor([&] { return posed(empty_stamp); }, 5.0)) << "empty cloud " << k;
+    }
     if (k == 30) {
       // Mismatched ranges / angles: dropped by the bridge (no cloud, no pose).
       bad_stamp = sendScan(k, [](sensor_msgs::LaserScan& s) { s.ranges.resize(100); });
+    }
+    if (k == 35) {
+      // A laser frame nobody publishes tf for: skipped with a (throttled) warning.
+      no_tf_stamp = sendScan(k, [](sensor_msgs::LaserScan& s) { s.header.frame_id = "nowhere"; });
     }
     const ros::Time stamp = sendScan(k);
     ASSERT_TRUE(waitFor([&] { return posed(stamp); }, 5.0)) << "no pose for scan " << k;
@@ -202,6 +242,14 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
       ASSERT_TRUE(waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
       std::lock_guard<std::mutex> lock(mutex_);
       EXPECT_EQ(points_stamps_.count(bad_stamp), 0u) << "the mismatched scan was not dropped";
+    }
+    if (k == 35) {
+      ASSERT_TRUE(waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        EXPECT_EQ(points_stamps_.count(no_tf_stamp), 0u) << "a scan without tf was published";
+      }
+      EXPECT_TRUE(rosout_.waitForText("no tf base_link <- nowhere", 10.0));
     }
   }
 
@@ -247,6 +295,32 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   EXPECT_EQ(map_points_->header.frame_id, "map");
   EXPECT_GT(map_points_->width, 50u);
   lock.unlock();
+
+  // Time jumps back 100 s (a bag restarted): the map is reset, once, and SLAM goes on.
+  const ros::Time old_timeline = last_sent_ - ros::Duration(50.0);  // jumped stamps are older
+  time_offset_ = ros::Duration(100.0);
+  last_sent_ = ros::Time();
+  bool resumed = false;  // the first clouds may wait for odometry of the new timeline
+  for (int attempt = 0; attempt < 50 && !resumed; ++attempt) {
+    const ros::Time stamp = sendScan(kSteps);
+    resumed = waitFor([&] { return posed(stamp); }, 0.5);
+  }
+  ASSERT_TRUE(resumed) << "no pose after the time jump";
+  for (int k = kSteps + 1; k <= kSteps + 3; ++k) {
+    const ros::Time stamp = sendScan(k);
+    ASSERT_TRUE(waitFor([&] { return posed(stamp); }, 5.0)) << "no pose after the jump " << k;
+  }
+  EXPECT_TRUE(rosout_.waitForText("time jumped back", 5.0));
+  EXPECT_EQ(rosout_.count("time jumped back"), 1u) << "the jump must be reported once";
+  // The published trajectory holds the new timeline only.
+  EXPECT_TRUE(waitFor(
+      [&] {
+        return trajectory_ && !trajectory_->poses.empty() && trajectory_->poses.size() <= 60 &&
+               trajectory_->poses.front().header.stamp < old_timeline &&
+               trajectory_->poses.back().header.stamp == last_sent_;
+      },
+      10.0))
+      << "trajectory not reset by the time jump";
 
   // ~reset forgets the map: the next published map and map_points are empty.
   std_srvs::Trigger reset;
