@@ -60,14 +60,31 @@ add_dependencies(sparse_nav_ros ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_gener
 # --- sparse_nav_nodelets: one file per nodelet, registered in nodelets.xml ---
 file(GLOB NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 add_library(sparse_nav_nodelets ${NODELET_SOURCES})
-target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros sparse_nav_io)  # io: the simulator reads map_server worlds
+# io: Slam saves and loads map files; the simulator reads map_server worlds.
+target_link_libraries(sparse_nav_nodelets PUBLIC sparse_nav_ros sparse_nav_io)
 add_dependencies(sparse_nav_nodelets ${catkin_EXPORTED_TARGETS} ${PROJECT_NAME}_generate_messages_cpp)
 
 # --- tools ---
 file(GLOB OFFLINE_SOURCES CONFIGURE_DEPENDS src/tools/sparse_nav_offline/*.cpp)
 add_executable(sparse_nav_offline ${OFFLINE_SOURCES})
-target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io)
+# sparse_nav_ros: rosbag input goes through the nodelets' conversions (no roscore needed).
+target_link_libraries(sparse_nav_offline PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
 set_target_properties(sparse_nav_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# carmen_to_bag: CARMEN/exp1 log -> rosbag (rosbag_storage, no roscore); shares the CLI's parser.
+file(GLOB CARMEN_TO_BAG_SOURCES CONFIGURE_DEPENDS src/tools/carmen_to_bag/*.cpp)
+add_executable(carmen_to_bag ${CARMEN_TO_BAG_SOURCES} src/tools/sparse_nav_offline/args.cpp)
+target_link_libraries(carmen_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
+set_target_properties(carmen_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# bag_player: replays a bag into the nodelets with flow control (launch/offline_mapping.launch);
+# in the package's libexec directory, where roslaunch looks for type="bag_player".
+file(GLOB BAG_PLAYER_SOURCES CONFIGURE_DEPENDS src/tools/bag_player/*.cpp)
+add_executable(bag_player ${BAG_PLAYER_SOURCES})
+target_link_libraries(bag_player PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
+add_dependencies(bag_player ${PROJECT_NAME}_generate_messages_cpp)
+set_target_properties(bag_player PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # --- benchmarks (bench/*.cpp, one executable each) ---
 # bench/*_micro.cpp are Google Benchmark programs; the others are plain dataset benchmarks.
@@ -96,12 +113,14 @@ if(CATKIN_ENABLE_TESTING)
   # test/ros: conversions without roscore; the nodelet pipeline as a rostest (one manager).
   catkin_add_gtest(conversions_test test/ros/conversions_test.cpp)
   target_link_libraries(conversions_test sparse_nav_ros gtest_main)
+  catkin_add_gtest(scan_messages_test test/ros/scan_messages_test.cpp)
+  target_link_libraries(scan_messages_test sparse_nav_ros sparse_nav_io gtest_main)
   # Every test/ros/NAME.test with a test/ros/NAME_test.cpp is a rostest (nodelets in one manager).
   file(GLOB ROSTEST_LAUNCH_FILES CONFIGURE_DEPENDS test/ros/*.test)
   foreach(launch ${ROSTEST_LAUNCH_FILES})
     get_filename_component(name ${launch} NAME_WE)
     add_rostest_gtest(${name}_test ${launch} test/ros/${name}_test.cpp)
-    target_link_libraries(${name}_test sparse_nav_ros)
+    target_link_libraries(${name}_test sparse_nav_ros sparse_nav_io)
     add_dependencies(${name}_test sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp)
   endforeach()
 
@@ -109,5 +128,11 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("tools" offline_tool_test "offline_tool_test.xml"
     COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/offline_tool_test.sh ${CMAKE_BINARY_DIR}/bin/sparse_nav_offline ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_tool_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    DEPENDENCIES sparse_nav_offline)
+    DEPENDENCIES sparse_nav_offline carmen_to_bag)
+
+  # launch/offline_mapping.launch end to end (bag_player + nodelets, its own master), same style.
+  catkin_run_tests_target("tools" offline_mapping_test "offline_mapping_test.xml"
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/offline_mapping_test.sh ${CMAKE_BINARY_DIR}/bin ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_mapping_test.xml"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DEPENDENCIES sparse_nav_offline carmen_to_bag bag_player sparse_nav_nodelets)
 endif()

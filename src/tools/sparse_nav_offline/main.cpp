@@ -18,9 +18,11 @@ namespace sparse_nav::offline {
 
 const std::vector<Command> kCommands = {
     {"map", "LOG --out DIR [options]",
-     "Builds a map from a CARMEN (.log/.clf, gzip too) or CoreSLAM exp1 log. Writes\n"
-     "    DIR/trajectory.tum (one line per scan), map.pcd, map.png, map.pgm + map.yaml\n"
-     "    (map_server, 0.05 m), map (sparse map file) and stats.json.",
+     "Builds a map from a CARMEN (.log/.clf, gzip too) or CoreSLAM exp1 log, or from a\n"
+     "    rosbag (LaserScan; odometry from tf or an Odometry topic; converted as the\n"
+     "    LaserBridge + Slam nodelets do). Writes DIR/trajectory.tum (one line per scan),\n"
+     "    map.pcd, map.png, map.pgm + map.yaml (map_server, 0.05 m), map (sparse map file)\n"
+     "    and stats.json.",
      "    --out DIR          output directory, created if missing\n"
      "    --eps METRES       minimum distance between map points (default 0.2)\n"
      "    --odometry MODE    log: the log's odometry is the prior; none: ignore it (default log)\n"
@@ -28,11 +30,18 @@ const std::vector<Command> kCommands = {
      "                       (default correlative)\n"
      "    --icp METRIC       point-to-line or point-to-point (default point-to-line)\n"
      "    --loop-closure M   off or on: pose-graph back-end, experimental (default off)\n"
+     "    rosbag input only:\n"
+     "    --scan-topic T     sensor_msgs/LaserScan topic (default scan; '/scan' matches too)\n"
+     "    --base-frame F     robot base frame (default base_link)\n"
+     "    --odom-frame F     odometry frame: tf F -> base frame is the prior (default odom);\n"
+     "                       a bag without that tf is mapped without odometry\n"
+     "    --odom-topic T     take the prior from this nav_msgs/Odometry topic instead of tf\n"
      "    --quiet            no progress bar, no summary on stdout\n",
      runMap},
-    {"eval", "REFERENCE_LOG TRAJ.tum [--json FILE]",
-     "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields;\n"
-     "    pose i is compared with scan i, so both must have one entry per scan.",
+    {"eval", "REFERENCE TRAJ.tum [--json FILE]",
+     "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields, or\n"
+     "    against another trajectory when REFERENCE ends in .tum; pose i is compared with\n"
+     "    scan i, so both must have one entry per scan.",
      "    --json FILE        also write the numbers as JSON\n", runEval},
     {"plan", "--map MAP --from A --to B --out DIR [options]",
      "Plans a path on a map with the Voronoi planner. MAP is a sparse map file (from 'map')\n"
