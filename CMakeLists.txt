@@ -77,6 +77,12 @@ add_executable(carmen_to_bag ${CARMEN_TO_BAG_SOURCES} src/tools/sparse_nav_offli
 target_link_libraries(carmen_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
 set_target_properties(carmen_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# nav_benchmark: the closed-loop benchmark's driver (bench/closed_loop.launch), in libexec.
+add_executable(nav_benchmark src/tools/nav_benchmark/main.cpp)
+target_link_libraries(nav_benchmark PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
+set_target_properties(nav_benchmark PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
 # bag_player: replays a bag into the nodelets with flow control (launch/offline_mapping.launch);
 # in the package's libexec directory, where roslaunch looks for type="bag_player".
 file(GLOB BAG_PLAYER_SOURCES CONFIGURE_DEPENDS src/tools/bag_player/*.cpp)

@@ -14,7 +14,7 @@ follower:
   desired_linear_velocity: 0.5
   lookahead_time: 1.5
   min_lookahead: 0.3
-  max_lookahead: 0.9
+  max_lookahead: 0.6            # 0.9 m cut the corner of the flat's 0.8 m kitchen door
   regulated_min_radius: 0.9      # slow down on curvature radii below this
   clearance_distance: 0.5        # slow down when the nearest laser return is nearer
   clearance_gain: 1.0

@@ -143,6 +143,10 @@ void SlamNodelet::onInit() {
     NODELET_ERROR("Slam not started: parameter %s", e.what());
     return;
   }
+  // Mapping from a known start (e.g. the simulator's start pose): the map frame is then the
+  // frame initial_pose is given in, so named places in that frame stay valid.
+  if (params_.mode == SlamParams::Mode::kMapping && params_.initial_pose)
+    mapper_->setPose(*params_.initial_pose);
   if (params_.mode == SlamParams::Mode::kLocalization && !params_.map_file.empty()) {
     if (const std::string error = loadMapFile(params_.map_file); !error.empty()) {
       NODELET_ERROR("Slam not started: parameter map_file: %s", error.c_str());

@@ -21,6 +21,7 @@ struct Command {
 int runMap(const std::vector<std::string>& args);
 int runEval(const std::vector<std::string>& args);
 int runPlan(const std::vector<std::string>& args);
+int runSimMap(const std::vector<std::string>& args);
 
 extern const std::vector<Command> kCommands;
 

@@ -56,6 +56,22 @@ const std::vector<Command> kCommands = {
      "    --shortcut MODE    on or off: line-of-sight shortcutting (default on)\n"
      "    --out DIR          output directory, created if missing\n",
      runPlan},
+    {"simmap", "--world MAP.yaml --start x,y,yaw --out DIR [options]",
+     "Maps a simulated world without ROS: the simulator core's robot (noisy 360-beam laser,\n"
+     "    drifting odometry) drives a tour planned on the true world and driven by the\n"
+     "    two-stage controller; every scan goes through the Mapper, reading only the odometry.\n"
+     "    The map frame is the world frame. Writes DIR/map (sparse map file), DIR/map.pgm +\n"
+     "    map.yaml and DIR/simmap.json (legs, scans, pose error against the truth, collisions).",
+     "    --world MAP.yaml   map_server world (as the Simulator nodelet reads it)\n"
+     "    --start x,y,yaw    start pose in the world (m, rad), or auto (a random free pose)\n"
+     "    --tour FILE        visit these places (places file) instead of random waypoints\n"
+     "    --waypoints N      random free waypoints to visit (default 25)\n"
+     "    --seed N           waypoints, laser and odometry noise (default 1)\n"
+     "    --eps METRES       minimum distance between map points (default 0.2)\n"
+     "    --robot-radius R   clearance of the tour's paths (default 0.25 m)\n"
+     "    --quiet            no summary on stdout\n"
+     "    --out DIR          output directory, created if missing\n",
+     runSimMap},
 };
 
 std::string commandUsage(const Command& c) {

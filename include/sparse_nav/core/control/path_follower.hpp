@@ -52,7 +52,7 @@ struct PurePursuitConfig {
   double desired_linear_velocity = 0.5;    ///< m/s, v_max of the regulation (before limits)
   double lookahead_time = 1.5;             ///< s
   double min_lookahead = 0.3;              ///< m
-  double max_lookahead = 0.9;              ///< m
+  double max_lookahead = 0.6;              ///< m (0.9 cut the corner of a 0.8 m door)
   double regulated_min_radius = 0.9;       ///< m, slow down on tighter curvature radii
   double clearance_distance = 0.5;         ///< m, slow down when clearance is below this
   double clearance_gain = 1.0;             ///< scale of the proximity heuristic, in (0, 1]

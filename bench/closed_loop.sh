@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Closed-loop benchmark of the whole stack in the simulator (issue 5's targets): for each world,
+#  1. `sparse_nav_offline simmap` maps it (the simulator core's robot drives a tour; the same
+#     Mapper as the Slam nodelet, odometry only) -> MAP;
+#  2. bench/closed_loop.launch runs Simulator + LaserBridge + Slam (localization on MAP) +
+#     Planner + Controller, and nav_benchmark sends GOALS seeded random move_base goals, scored
+#     against the simulator's ground truth.
+# Usage: bench/closed_loop.sh [BUILD_DIR] [OUT_DIR]; env GOALS (50), SPEEDUP (20), WORLDS
+# (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+out=${2:-$here/bench_out/closed_loop}
+goals=${GOALS:-50}
+speedup=${SPEEDUP:-20}
+export PATH=/usr/bin:$PATH
+# shellcheck disable=SC1091
+source "$build/devel/setup.bash"
+export ROS_PACKAGE_PATH=$here:${ROS_PACKAGE_PATH:-}
+worlds=${WORLDS:-}
+if [[ -z $worlds ]]; then
+  worlds="$here/data/worlds/flat.yaml"
+  for m in cave maze warehouse008; do
+    [[ -f $here/../shared/maps/$m.yaml ]] && worlds="$worlds $here/../shared/maps/$m.yaml"
+  done
+fi
+mkdir -p "$out"
+for world in $worlds; do
+  name=$(basename "$world" .yaml)
+  start=auto
+  [[ $name == flat ]] && start=0.7,0.8,3.14
+  echo "== $name: mapping ($start)"
+  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" --out "$out/$name-map"
+  start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
+  echo "== $name: $goals goals from $start"
+  ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
+    start:="$start" out:="$out/$name.json" goals:="$goals" speedup:="$speedup" > "$out/$name.log" 2>&1 || true
+  grep "nav_benchmark: .*reached (" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
+done

@@ -1,0 +1,59 @@
+<!-- The navigation stack in one nodelet manager: LaserBridge -> Slam -> Planner -> Controller.
+     Included by sim.launch (with the Simulator) and robot.launch (with the robot's drivers).
+       map:=FILE   localization on a map file saved by ~save_map (mode localization);
+                   empty: mapping (the map frame starts at initial_pose)
+       places:=FILE  named places (config/places.yaml format) for ~go_to_place -->
+<launch>
+  <arg name="manager" default="sparse_nav_manager"/>
+  <arg name="start_manager" default="true"/>
+  <arg name="scan_topic" default="scan"/>
+  <arg name="base_frame" default="base_link"/>
+  <arg name="odom_frame" default="odom"/>
+  <arg name="map_frame" default="map"/>
+  <arg name="map" default=""/>
+  <arg name="places" default="$(find sparse_nav)/config/places.yaml"/>
+  <!-- [x, y, yaw] of the robot in the map frame at start: the first pose of a new map, or the
+       pose to localize from in a loaded one -->
+  <arg name="initial_pose" default="[0.0, 0.0, 0.0]"/>
+  <arg name="robot_radius" default="0.25"/>
+
+  <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
+        args="manager" output="screen">
+    <param name="num_worker_threads" value="4"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="laser_bridge"
+        args="load sparse_nav/LaserBridge $(arg manager)" output="screen">
+    <remap from="scan" to="$(arg scan_topic)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="slam" args="load sparse_nav/Slam $(arg manager)"
+        output="screen">
+    <rosparam file="$(find sparse_nav)/config/slam.yaml" command="load"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="odom_frame" value="$(arg odom_frame)"/>
+    <param name="map_frame" value="$(arg map_frame)"/>
+    <param name="mode" value="$(eval 'mapping' if arg('map') == '' else 'localization')"/>
+    <param name="map_file" value="$(arg map)"/>
+    <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="planner" args="load sparse_nav/Planner $(arg manager)"
+        output="screen">
+    <rosparam file="$(find sparse_nav)/config/planner.yaml" command="load"/>
+    <rosparam file="$(arg places)" command="load"/>
+    <param name="robot_radius" value="$(arg robot_radius)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="map_frame" value="$(arg map_frame)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="controller"
+        args="load sparse_nav/Controller $(arg manager)" output="screen">
+    <rosparam file="$(find sparse_nav)/config/controller.yaml" command="load"/>
+    <param name="safety/robot_radius" value="$(arg robot_radius)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="map_frame" value="$(arg map_frame)"/>
+    <remap from="scan" to="$(arg scan_topic)"/>
+  </node>
+</launch>

@@ -1,0 +1,43 @@
+<!-- The whole stack in the 2D simulator (sim time, /clock from the Simulator):
+       roslaunch sparse_nav sim.launch [world:=MAP.yaml] [places:=PLACES.yaml]
+                 [start:=x,y,yaw] [map:=MAPFILE] [speedup:=10] [rviz:=true]
+     Then "Move to the fridge!":
+       rosservice call /planner/go_to_place Fridge
+     or a move_base action goal / an rviz "2D Nav Goal". -->
+<launch>
+  <arg name="world" default="$(find sparse_nav)/data/worlds/flat.yaml"/>
+  <arg name="places" default="$(find sparse_nav)/config/places.yaml"/>
+  <arg name="start" default="0.7,0.8,0.0"/>
+  <arg name="map" default=""/>
+  <arg name="speedup" default="10.0"/>
+  <arg name="rviz" default="true"/>
+  <arg name="robot_radius" default="0.25"/>
+  <arg name="manager" default="sparse_nav_manager"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
+    <param name="num_worker_threads" value="4"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="simulator"
+        args="load sparse_nav/Simulator $(arg manager)" output="screen">
+    <rosparam file="$(find sparse_nav)/config/simulator.yaml" command="load"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="speedup" value="$(arg speedup)"/>
+    <param name="start_x" value="$(eval float(arg('start').split(',')[0]))"/>
+    <param name="start_y" value="$(eval float(arg('start').split(',')[1]))"/>
+    <param name="start_yaw" value="$(eval float(arg('start').split(',')[2]))"/>
+  </node>
+
+  <include file="$(find sparse_nav)/launch/navigation.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+    <arg name="map" value="$(arg map)"/>
+    <arg name="places" value="$(arg places)"/>
+    <arg name="initial_pose" value="[$(arg start)]"/>
+    <arg name="robot_radius" value="$(arg robot_radius)"/>
+  </include>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find sparse_nav)/rviz/navigation.rviz"/>
+</launch>

@@ -1,0 +1,363 @@
+// nav_benchmark: the closed-loop benchmark's driver (bench/closed_loop.launch). With the whole
+// stack running in the Simulator (sim.launch, localization on a map the stack built), it sends
+// `~goals` seeded random goal poses in free space one after the other as move_base action goals
+// (each goal's start is where the last one ended) and measures against the simulator's ground
+// truth: reached within ~xy_tolerance / ~yaw_tolerance, time to goal (sim s), driven length,
+// minimum clearance of the robot centre to the true walls (exact Euclidean distance transform of
+// the world), collisions (the simulator's count), and stage-2 oscillation (sign changes of the
+// commanded w while the true distance to the goal is below ~stage2_distance). A goal that fails
+// is checked with an 8-connected grid search on the true world (cells with clearance >= robot
+// radius): "grid-reachable" failures are the ones the target forbids. Writes ~out (JSON) and
+// exits 0 (the launch file marks it required, so roslaunch then ends).
+
+#include <actionlib/client/simple_action_client.h>
+#include <geometry_msgs/Twist.h>
+#include <move_base_msgs/MoveBaseAction.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <std_msgs/UInt32.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <mutex>
+#include <queue>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/io/json_writer.hpp"
+#include "sparse_nav/io/map_server_map.hpp"
+#include "sparse_nav/ros/conversions.hpp"
+
+namespace sparse_nav {
+namespace {
+
+namespace conv = ros_conversions;
+
+/// Exact squared Euclidean distance transform, 1D pass (Felzenszwalb & Huttenlocher 2012).
+void edt1d(const std::vector<double>& f, std::vector<double>& d, int n) {
+  std::vector<int> v(n);
+  std::vector<double> z(n + 1);
+  int k = 0;
+  v[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  for (int q = 1; q < n; ++q) {
+    auto meet = [&](int a) { return ((f[q] + q * q) - (f[a] + a * a)) / (2.0 * q - 2.0 * a); };
+    double s = meet(v[k]);
+    while (s <= z[k]) {  // z[0] = -inf ends the loop
+      --k;
+      s = meet(v[k]);
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = std::numeric_limits<double>::infinity();
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    d[q] = (q - v[k]) * (q - v[k]) + f[v[k]];
+  }
+}
+
+/// Distance (m) from every cell centre to the nearest obstacle cell centre (occupied or unknown).
+struct Clearance {
+  int w = 0, h = 0;
+  double res = 0.0, ox = 0.0, oy = 0.0;
+  std::vector<double> dist;
+  std::vector<std::uint8_t> free;
+
+  explicit Clearance(const io::MapServerMap& m)
+      : w(m.width), h(m.height), res(m.resolution), ox(m.origin_x), oy(m.origin_y) {
+    const double inf = 1e20;
+    std::vector<double> grid(static_cast<std::size_t>(w) * h);
+    free.resize(grid.size());
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      free[i] = m.occupancy[i] >= 0 && m.occupancy[i] <= 25;
+      grid[i] = free[i] ? inf : 0.0;
+    }
+    std::vector<double> f(std::max(w, h)), d(std::max(w, h));
+    for (int x = 0; x < w; ++x) {
+      for (int y = 0; y < h; ++y) f[y] = grid[static_cast<std::size_t>(y) * w + x];
+      edt1d(f, d, h);
+      for (int y = 0; y < h; ++y) grid[static_cast<std::size_t>(y) * w + x] = d[y];
+    }
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) f[x] = grid[static_cast<std::size_t>(y) * w + x];
+      edt1d(f, d, w);
+      for (int x = 0; x < w; ++x) grid[static_cast<std::size_t>(y) * w + x] = d[x];
+    }
+    dist.resize(grid.size());
+    for (std::size_t i = 0; i < grid.size(); ++i) dist[i] = std::sqrt(grid[i]) * res;
+  }
+  bool cell(double x, double y, int& cx, int& cy) const {
+    cx = static_cast<int>(std::floor((x - ox) / res));
+    cy = static_cast<int>(std::floor((y - oy) / res));
+    return cx >= 0 && cy >= 0 && cx < w && cy < h;
+  }
+  double at(double x, double y) const {
+    int cx, cy;
+    return cell(x, y, cx, cy) ? dist[static_cast<std::size_t>(cy) * w + cx] : 0.0;
+  }
+  /// 8-connected search over cells with clearance >= radius.
+  bool reachable(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius) const {
+    int ax, ay, bx, by;
+    if (!cell(a.x(), a.y(), ax, ay) || !cell(b.x(), b.y(), bx, by)) return false;
+    auto ok = [&](int x, int y) {
+      return x >= 0 && y >= 0 && x < w && y < h &&
+             dist[static_cast<std::size_t>(y) * w + x] >= radius;
+    };
+    if (!ok(ax, ay) || !ok(bx, by)) return false;
+    std::vector<std::uint8_t> seen(dist.size(), 0);
+    std::queue<std::pair<int, int>> q;
+    q.push({ax, ay});
+    seen[static_cast<std::size_t>(ay) * w + ax] = 1;
+    while (!q.empty()) {
+      const auto [x, y] = q.front();
+      q.pop();
+      if (x == bx && y == by) return true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if ((dx || dy) && ok(nx, ny) && !seen[static_cast<std::size_t>(ny) * w + nx]) {
+            seen[static_cast<std::size_t>(ny) * w + nx] = 1;
+            q.push({nx, ny});
+          }
+        }
+    }
+    return false;
+  }
+};
+
+class Benchmark {
+ public:
+  Benchmark() : pnh_("~") {
+    pnh_.param("goals", goals_, 50);
+    pnh_.param("seed", seed_, 1);
+    pnh_.param("world", world_, std::string());
+    pnh_.param("out", out_, std::string());
+    pnh_.param("min_goal_clearance", min_goal_clearance_, 0.45);
+    pnh_.param("robot_radius", robot_radius_, 0.25);
+    pnh_.param("goal_timeout", goal_timeout_, 180.0);
+    pnh_.param("xy_tolerance", xy_tolerance_, 0.10);
+    pnh_.param("yaw_tolerance", yaw_tolerance_, 5.0 * M_PI / 180.0);
+    pnh_.param("stage2_distance", stage2_distance_, 0.5);
+    pnh_.param("max_goal_distance", max_goal_distance_, 0.0);
+    gt_sub_ = nh_.subscribe("ground_truth", 10, &Benchmark::onTruth, this);
+    collisions_sub_ = nh_.subscribe("collisions", 10, &Benchmark::onCollisions, this);
+    cmd_sub_ = nh_.subscribe("cmd_vel", 100, &Benchmark::onCmd, this);
+  }
+
+  int run() {
+    const io::MapServerMap world = io::readMapServerMap(world_);
+    const Clearance clearance(world);
+    Client client("move_base", true);
+    if (!client.waitForServer(ros::Duration(60.0))) {
+      ROS_ERROR("nav_benchmark: no move_base action server");
+      return 1;
+    }
+    if (!waitWall([&] { return have_truth_; }, 60.0)) {
+      ROS_ERROR("nav_benchmark: no ground_truth");
+      return 1;
+    }
+    ros::WallDuration(3.0).sleep();  // the planner builds its graph from the latched map
+
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed_));
+    const double x0 = world.origin_x, y0 = world.origin_y;
+    std::uniform_real_distribution<double> ux(x0, x0 + world.width * world.resolution),
+        uy(y0, y0 + world.height * world.resolution), uyaw(-M_PI, M_PI);
+    io::Json results = io::Json::array();
+    int reached = 0, failed_reachable = 0, total_collisions = 0, oscillations_total = 0;
+    std::vector<double> times;
+    const ros::WallTime wall0 = ros::WallTime::now();
+    const ros::Time sim0 = ros::Time::now();
+    for (int i = 0; i < goals_ && ros::ok(); ++i) {
+      core::Pose2 goal;
+      const core::Pose2 start = truth();
+      for (int tries = 0; tries < 100000; ++tries) {
+        goal = core::Pose2(ux(rng), uy(rng), uyaw(rng));
+        if (clearance.at(goal.x, goal.y) < min_goal_clearance_) continue;
+        if (max_goal_distance_ > 0.0 &&
+            (goal.translation() - start.translation()).norm() > max_goal_distance_)
+          continue;
+        if (clearance.reachable(start.translation(), goal.translation(), robot_radius_)) break;
+      }
+      const bool grid_ok =
+          clearance.reachable(start.translation(), goal.translation(), robot_radius_);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        tracking_ = true;
+        goal_ = goal;
+        length_ = 0.0;
+        min_clearance_ = std::numeric_limits<double>::infinity();
+        sign_changes_ = 0;
+        last_w_sign_ = 0;
+        collisions_at_start_ = collisions_;
+        clearance_ = &clearance;
+      }
+      move_base_msgs::MoveBaseGoal g;
+      g.target_pose.header.frame_id = "map";
+      g.target_pose.header.stamp = ros::Time::now();
+      g.target_pose.pose = conv::toPoseMsg(goal);
+      const ros::Time t0 = ros::Time::now();
+      client.sendGoal(g);
+      bool done = false;
+      while (ros::ok() && !(done = client.getState().isDone()) &&
+             (ros::Time::now() - t0).toSec() < goal_timeout_)
+        ros::WallDuration(0.01).sleep();
+      if (!done) client.cancelGoal();
+      const double elapsed = (ros::Time::now() - t0).toSec();
+      ros::WallDuration(0.3).sleep();  // the last ground truth and collision messages
+      const core::Pose2 end = truth();
+      io::Json r = io::Json::object();
+      double length, min_clear;
+      int osc, coll;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        tracking_ = false;
+        length = length_;
+        min_clear = min_clearance_;
+        osc = sign_changes_;
+        coll = static_cast<int>(collisions_ - collisions_at_start_);
+      }
+      const double xy_err = (end.translation() - goal.translation()).norm();
+      const double yaw_err = std::abs(core::normalizeAngle(end.yaw - goal.yaw));
+      const std::string state = done ? client.getState().toString() : "TIMEOUT";
+      const bool ok = state == "SUCCEEDED" && xy_err <= xy_tolerance_ && yaw_err <= yaw_tolerance_;
+      reached += ok;
+      if (!ok && grid_ok) ++failed_reachable;
+      total_collisions += coll;
+      oscillations_total += osc;
+      if (ok) times.push_back(elapsed);
+      r["goal"] = io::Json::array();
+      r["goal"].push_back(goal.x);
+      r["goal"].push_back(goal.y);
+      r["goal"].push_back(goal.yaw);
+      r["state"] = state;
+      r["text"] = done ? client.getState().getText() : std::string("no result within goal_timeout");
+      r["reached"] = ok;
+      r["xy_error_m"] = xy_err;
+      r["yaw_error_deg"] = yaw_err * 180.0 / M_PI;
+      r["time_s"] = elapsed;
+      r["length_m"] = length;
+      r["straight_m"] = (goal.translation() - start.translation()).norm();
+      r["min_clearance_m"] = min_clear;
+      r["collisions"] = coll;
+      r["stage2_w_sign_changes"] = osc;
+      r["grid_reachable"] = grid_ok;
+      results.push_back(r);
+      ROS_INFO(
+          "nav_benchmark: goal %d/%d (%.2f, %.2f, %.0f deg): %s%s, error %.3f m %.1f deg, "
+          "%.1f s, %.2f m, clearance %.3f m, %d collisions, %d w sign changes",
+          i + 1, goals_, goal.x, goal.y, goal.yaw * 180 / M_PI, state.c_str(),
+          ok ? "" : " (not reached)", xy_err, yaw_err * 180 / M_PI, elapsed, length, min_clear,
+          coll, osc);
+    }
+    std::sort(times.begin(), times.end());
+    const double wall = (ros::WallTime::now() - wall0).toSec();
+    const double sim = (ros::Time::now() - sim0).toSec();
+    io::Json summary = io::Json::object();
+    summary["world"] = world_;
+    summary["goals"] = goals_;
+    summary["reached"] = reached;
+    summary["success_rate"] = goals_ > 0 ? static_cast<double>(reached) / goals_ : 0.0;
+    summary["failed_but_grid_reachable"] = failed_reachable;
+    summary["collisions"] = total_collisions;
+    summary["stage2_w_sign_changes_total"] = oscillations_total;
+    summary["time_to_goal_median_s"] = times.empty() ? 0.0 : times[times.size() / 2];
+    summary["time_to_goal_max_s"] = times.empty() ? 0.0 : times.back();
+    summary["sim_s"] = sim;
+    summary["wall_s"] = wall;
+    summary["real_time_factor"] = wall > 0.0 ? sim / wall : 0.0;
+    summary["goals_detail"] = results;
+    if (!out_.empty()) io::writeJson(out_, summary);
+    std::printf(
+        "nav_benchmark: %s: %d/%d reached (%.1f %%), %d failed but grid-reachable, %d "
+        "collisions, median time to goal %.1f s, %d stage-2 w sign changes, %.0f sim s in "
+        "%.0f wall s (%.1fx)\n",
+        world_.c_str(), reached, goals_, 100.0 * reached / std::max(goals_, 1), failed_reachable,
+        total_collisions, times.empty() ? 0.0 : times[times.size() / 2], oscillations_total, sim,
+        wall, wall > 0 ? sim / wall : 0.0);
+    return 0;
+  }
+
+ private:
+  using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
+
+  template <typename F>
+  bool waitWall(F f, double s) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(s);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (f()) return true;
+      }
+      ros::WallDuration(0.05).sleep();
+    }
+    return false;
+  }
+  core::Pose2 truth() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return truth_;
+  }
+  void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const core::Pose2 p = conv::fromPoseMsg(m->pose.pose);
+    if (tracking_ && have_truth_) {
+      length_ += (p.translation() - truth_.translation()).norm();
+      if (clearance_) min_clearance_ = std::min(min_clearance_, clearance_->at(p.x, p.y));
+    }
+    truth_ = p;
+    have_truth_ = true;
+  }
+  void onCollisions(const std_msgs::UInt32::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    collisions_ = m->data;
+  }
+  void onCmd(const geometry_msgs::Twist::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!tracking_ || (truth_.translation() - goal_.translation()).norm() > stage2_distance_)
+      return;
+    const double w = m->angular.z;
+    const int sign = w > 1e-3 ? 1 : (w < -1e-3 ? -1 : 0);
+    if (sign != 0) {
+      if (last_w_sign_ != 0 && sign != last_w_sign_) ++sign_changes_;
+      last_w_sign_ = sign;
+    }
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_;
+  int goals_ = 50, seed_ = 1;
+  std::string world_, out_;
+  double min_goal_clearance_, robot_radius_, goal_timeout_, xy_tolerance_, yaw_tolerance_,
+      stage2_distance_, max_goal_distance_;
+
+  std::mutex mutex_;  // guards the members below (subscriber threads vs run())
+  core::Pose2 truth_, goal_;
+  bool have_truth_ = false, tracking_ = false;
+  double length_ = 0.0, min_clearance_ = 0.0;
+  int sign_changes_ = 0, last_w_sign_ = 0;
+  std::uint32_t collisions_ = 0, collisions_at_start_ = 0;
+  const Clearance* clearance_ = nullptr;
+};
+
+}  // namespace
+}  // namespace sparse_nav
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "nav_benchmark");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  try {
+    sparse_nav::Benchmark b;
+    return b.run();
+  } catch (const std::exception& e) {
+    ROS_ERROR("nav_benchmark: %s", e.what());
+    return 2;
+  }
+}

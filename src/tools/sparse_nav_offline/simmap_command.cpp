@@ -1,0 +1,271 @@
+// sparse_nav_offline simmap: maps a simulated world without ROS. The robot of the simulator core
+// (differential drive, noisy 360-beam laser, drifting odometry) drives a scripted tour: each
+// leg is planned by the Voronoi planner on the true world and driven by the two-stage
+// controller; every scan goes through the same Mapper as the Slam nodelet, reading only the
+// noisy odometry. The result is the map file the stack would have built on that drive, e.g. for
+// localization in sim.launch (map:=...) and the closed-loop benchmark.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "output_dir.hpp"
+#include "sparse_nav/core/control/two_stage_controller.hpp"
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/core/sim/diff_drive_base.hpp"
+#include "sparse_nav/core/sim/laser_simulator.hpp"
+#include "sparse_nav/core/sim/odometry_noise.hpp"
+#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/io/json_writer.hpp"
+#include "sparse_nav/io/map_file.hpp"
+#include "sparse_nav/io/map_server_map.hpp"
+#include "sparse_nav/io/places.hpp"
+#include "sparse_nav/io/planner_map.hpp"
+#include "sparse_nav/io/sim_world.hpp"
+
+namespace sparse_nav::offline {
+
+namespace {
+
+namespace ctl = core::control;
+
+constexpr double kPhysicsStep = 0.01;  // s
+constexpr int kControlEvery = 5;       // 20 Hz
+constexpr int kScanEvery = 10;         // 10 Hz
+constexpr int kOdomEvery = 2;          // 50 Hz
+
+core::Pose2 parsePose(const std::string& option, const std::string& text) {
+  double v[3] = {0.0, 0.0, 0.0};
+  int n = 0;
+  std::size_t pos = 0;
+  while (n < 3 && pos <= text.size()) {
+    const std::size_t comma = text.find(',', pos);
+    const std::string part =
+        text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    try {
+      std::size_t used = 0;
+      v[n] = std::stod(part, &used);
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw UsageError(option + " '" + text + "': expected x,y,yaw (m, m, rad)");
+    }
+    ++n;
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  if (n != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+    throw UsageError(option + " '" + text + "': expected x,y,yaw (m, m, rad)");
+  return {v[0], v[1], v[2]};
+}
+
+/// Waypoints in tour order: nearest first from the start, greedily.
+std::vector<core::Pose2> orderGreedily(std::vector<core::Pose2> points, core::Pose2 from) {
+  std::vector<core::Pose2> tour;
+  while (!points.empty()) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < points.size(); ++i)
+      if ((points[i].translation() - from.translation()).norm() <
+          (points[best].translation() - from.translation()).norm())
+        best = i;
+    from = points[best];
+    tour.push_back(from);
+    points.erase(points.begin() + static_cast<long>(best));
+  }
+  return tour;
+}
+
+/// `count` random poses in free space at least `clearance` from the walls (seeded).
+std::vector<core::Pose2> randomWaypoints(const core::VoronoiPlanner& planner,
+                                         const core::FreeMask& free, int count, double clearance,
+                                         std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& s : planner.sites()) {
+    x0 = std::min(x0, s.x());
+    y0 = std::min(y0, s.y());
+    x1 = std::max(x1, s.x());
+    y1 = std::max(y1, s.y());
+  }
+  std::uniform_real_distribution<double> ux(x0, x1), uy(y0, y1), uyaw(-M_PI, M_PI);
+  std::vector<core::Pose2> out;
+  for (int tries = 0; tries < 100000 && static_cast<int>(out.size()) < count; ++tries) {
+    const Eigen::Vector2d p(ux(rng), uy(rng));
+    if (free.isFree(p) && planner.clearanceAt(p) >= clearance)
+      out.emplace_back(p.x(), p.y(), uyaw(rng));
+  }
+  return out;
+}
+
+}  // namespace
+
+int runSimMap(const std::vector<std::string>& argv) {
+  const Args args(argv,
+                  {{"--world"},
+                   {"--out"},
+                   {"--start"},
+                   {"--tour"},
+                   {"--waypoints"},
+                   {"--seed"},
+                   {"--eps"},
+                   {"--robot-radius"},
+                   {"--quiet", false}},
+                  {});
+  if (args.help()) {
+    printCommandHelp("simmap");
+    return 0;
+  }
+  const std::string world_path = args.required("--world");
+  const std::string out = args.required("--out");
+  const std::string start_text = args.required("--start");
+  const auto seed = static_cast<std::uint64_t>(args.number("--seed", 1.0));
+  const double radius = args.number("--robot-radius", 0.25);
+  const int waypoint_count = static_cast<int>(args.number("--waypoints", 25.0));
+  const bool quiet = args.has("--quiet");
+  if (!(radius > 0.0)) throw UsageError("--robot-radius must be > 0");
+  if (waypoint_count < 1 && !args.has("--tour")) throw UsageError("--waypoints must be >= 1");
+
+  const io::MapServerMap world_map = io::readMapServerMap(world_path);
+  const auto world = std::make_shared<const core::sim::OccupancyWorld>(io::toSimWorld(world_map));
+  const io::PlannerMap truth = io::plannerMapFromMapServer(world_map);
+  core::VoronoiPlannerConfig planner_config;
+  planner_config.robot_radius = radius;
+  planner_config.safety_margin = 0.1;
+  const core::VoronoiPlanner planner(truth.sites, planner_config, truth.free);
+
+  core::Pose2 start;
+  if (start_text == "auto") {
+    const auto picked = randomWaypoints(planner, truth.free, 1, radius + 0.3, seed + 7);
+    if (picked.empty()) throw core::InputError(world_path + ": no free start pose found");
+    start = picked.front();
+  } else {
+    start = parsePose("--start", start_text);
+  }
+  std::vector<core::Pose2> waypoints;
+  if (args.has("--tour")) {
+    for (const auto& [name, pose] : io::readPlaces(args.value("--tour", "")))
+      waypoints.push_back(pose);
+  } else {
+    waypoints = randomWaypoints(planner, truth.free, waypoint_count, radius + 0.2, seed);
+  }
+  waypoints = orderGreedily(waypoints, start);
+  waypoints.push_back(start);  // close the loop: back to where the map began
+  makeOutputDirectory(out);
+
+  core::sim::DiffDriveConfig base_config;
+  base_config.robot_radius = 0.2;
+  core::sim::DiffDriveBase base(base_config, world, start);
+  core::sim::LaserSimulator laser(core::sim::LaserSimConfig{}, seed);
+  core::sim::OdometryNoise odom_noise(core::sim::OdometryNoiseConfig{}, seed + 1);
+  ctl::TwoStageControllerConfig control_config;
+  ctl::TwoStageController controller(control_config);
+
+  core::MapperConfig mapper_config;
+  mapper_config.map.eps_d = args.number("--eps", mapper_config.map.eps_d);
+  core::Mapper mapper(mapper_config);
+  mapper.setPose(start);  // the map frame is the world frame: places stay valid
+
+  core::Pose2 odom, odom_at_scan, truth_at_odom = start;
+  double t = 1.0;
+  long step = 0;
+  int legs_done = 0, legs_failed = 0;
+  std::vector<double> errors;
+  const auto wall0 = std::chrono::steady_clock::now();
+  ctl::VelocityCommand command;
+  for (const core::Pose2& goal : waypoints) {
+    const core::PlanResult plan = planner.plan(base.pose().translation(), goal.translation());
+    if (!plan.ok()) {
+      ++legs_failed;
+      if (!quiet)
+        std::fprintf(stderr, "simmap: leg to (%.2f, %.2f) skipped: %s\n", goal.x, goal.y,
+                     plan.reason.c_str());
+      continue;
+    }
+    std::vector<ctl::PathPoint> path;
+    for (const auto& p : plan.path) path.push_back({p.x(), p.y()});
+    controller.reset(path, goal);
+    const double deadline =
+        t + 60.0 + 4.0 * plan.length / control_config.limits.max_linear_velocity;
+    bool reached = false;
+    while (t < deadline && !reached) {
+      if (step % kControlEvery == 0) {
+        // The controller drives on the mapper's estimate plus the odometry since its last scan,
+        // as the nodelets do through tf map -> odom -> base_link.
+        const ctl::ControllerOutput c =
+            controller.compute(mapper.pose() * core::Pose2::between(odom_at_scan, odom),
+                               base.velocity(), kControlEvery * kPhysicsStep);
+        command = c.command;
+        reached = c.status == ctl::ControllerStatus::kSucceeded;
+      }
+      base.step(command, kPhysicsStep);
+      t += kPhysicsStep;
+      ++step;
+      if (step % kOdomEvery == 0) {
+        odom = odom_noise.apply(odom, core::Pose2::between(truth_at_odom, base.pose()));
+        truth_at_odom = base.pose();
+      }
+      if (step % kScanEvery == 0) {
+        const core::ScanUpdate up = mapper.processScan(laser.scan(*world, base.pose(), t), odom);
+        odom_at_scan = odom;
+        errors.push_back((up.pose.translation() - base.pose().translation()).norm());
+      }
+    }
+    reached ? ++legs_done : ++legs_failed;
+    if (!quiet)
+      std::fprintf(
+          stderr,
+          "simmap: leg to (%.2f, %.2f, %.2f): %s at (%.2f, %.2f, %.2f), %llu collisions so far\n",
+          goal.x, goal.y, goal.yaw, reached ? "reached" : "NOT reached", base.pose().x,
+          base.pose().y, base.pose().yaw, static_cast<unsigned long long>(base.collisions()));
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  io::saveMap(out + "/map", mapper.snapshot());
+  const core::OccupancyGridData grid =
+      core::renderOccupancy(mapper.map(), mapper.freeSpace(), 0.05);
+  io::writeMapServerMap(out + "/map.pgm", out + "/map.yaml", grid.cells, grid.width, grid.height,
+                        grid.resolution, grid.origin_x, grid.origin_y);
+  double sq = 0.0, worst = 0.0;
+  for (double e : errors) {
+    sq += e * e;
+    worst = std::max(worst, e);
+  }
+  const double rmse = errors.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(errors.size()));
+  io::Json j = io::Json::object();
+  j["world"] = world_path;
+  j["start"] = io::Json::array();
+  j["start"].push_back(start.x);
+  j["start"].push_back(start.y);
+  j["start"].push_back(start.yaw);
+  j["legs"] = static_cast<int>(waypoints.size());
+  j["legs_reached"] = legs_done;
+  j["legs_failed"] = legs_failed;
+  j["scans"] = static_cast<long>(errors.size());
+  j["registered"] = static_cast<long>(mapper.counters().registered);
+  j["rejected"] = static_cast<long>(mapper.counters().rejected);
+  j["map_points"] = static_cast<long>(mapper.map().size());
+  j["pose_error_rmse_m"] = rmse;
+  j["pose_error_max_m"] = worst;
+  j["sim_time_s"] = t - 1.0;
+  j["wall_s"] = wall_s;
+  j["collisions"] = static_cast<long>(base.collisions());
+  io::writeJson(out + "/simmap.json", j);
+  if (!quiet)
+    std::printf(
+        "simmap: %d/%zu legs reached, %zu scans, %zu map points, pose error rmse %.3f m "
+        "max %.3f m, %zu collisions, %.0f s simulated in %.1f s\n",
+        legs_done, waypoints.size(), errors.size(), mapper.map().size(), rmse, worst,
+        static_cast<std::size_t>(base.collisions()), t - 1.0, wall_s);
+  return legs_done > 0 ? 0 : 1;
+}
+
+}  // namespace sparse_nav::offline
