@@ -55,8 +55,8 @@ rotate_gain: 1.5
 # braking distance v^2 / (2 a) + stop_margin ahead) stops the robot and asks for a new plan.
 safety:
   robot_radius: 0.25
-  footprint_margin: 0.05
-  stop_margin: 0.15
+  footprint_margin: 0.0       # the planner already keeps robot_radius + its safety_margin
+  stop_margin: 0.10
   min_check_distance: 0.10
 
 # Goal supervision: abort without progress, or when blocked for too long.

@@ -8,8 +8,9 @@
 # poster's "gap narrower than the robot's width" test (a gap of width w gives clearance w / 2).
 robot_radius: 0.25
 # Extra clearance demanded of graph edges (m); start, goal and their connecting segments need
-# robot_radius only, so a robot standing close to a wall can still leave it.
-safety_margin: 0.05
+# robot_radius only, so a robot standing close to a wall can still leave it. 0.15 m: the
+# controller's pure pursuit cuts corners of the shortcut path by up to ~0.1 m at its lookahead.
+safety_margin: 0.15
 # Free-space samples along edges and segments (m), <= the map's resolution.
 free_sample_step: 0.05
 # Start and goal join the nearest graph edge reachable by a collision-free straight segment, at

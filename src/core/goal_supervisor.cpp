@@ -21,7 +21,8 @@ std::string SafetyConfig::validate() const {
   return "";
 }
 
-bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const SafetyConfig& c) {
+bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const SafetyConfig& c,
+                   Eigen::Vector2d* hit) {
   const double half_width = c.robot_radius + c.footprint_margin;
   if (!std::isfinite(v)) v = 0.0;
   const double braking = v * v / (2.0 * c.max_deceleration) + c.stop_margin;
@@ -29,10 +30,71 @@ bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const S
   const bool turning_in_place = std::abs(v) < 1e-3;
   for (const Eigen::Vector2d& p : points) {
     if (!p.allFinite()) continue;
-    if (p.norm() < half_width) return true;  // inside the footprint (plus margin)
-    if (turning_in_place) continue;
     const double along = v > 0.0 ? p.x() : -p.x();
-    if (along > 0.0 && along < reach && std::abs(p.y()) < half_width) return true;
+    const bool inside = p.norm() < half_width ||  // inside the footprint (plus margin)
+                        (!turning_in_place && along > 0.0 && along < reach &&
+                         std::abs(p.y()) < half_width);
+    if (inside) {
+      if (hit) *hit = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+namespace {
+double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+}  // namespace
+
+bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& robot,
+                    const std::vector<Eigen::Vector2d>& path, double length, double half_width,
+                    Eigen::Vector2d* hit) {
+  if (path.empty() || !robot.allFinite()) return false;
+  // The nearest path vertex or segment point ahead of which the robot drives.
+  std::size_t nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double d = segmentDistance(robot, path[i], path[i + 1]);
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  // The stretch to check: robot -> projection on segment `nearest`, then along the path.
+  std::vector<Eigen::Vector2d> stretch{robot};
+  if (path.size() == 1) {
+    stretch.push_back(path[0]);
+  } else {
+    const Eigen::Vector2d a = path[nearest], b = path[nearest + 1];
+    const Eigen::Vector2d ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double t = l2 > 0.0 ? std::clamp((robot - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    stretch.push_back(a + t * ab);
+    double left = length;
+    Eigen::Vector2d from = stretch.back();
+    for (std::size_t i = nearest + 1; i < path.size() && left > 0.0; ++i) {
+      const double d = (path[i] - from).norm();
+      if (d >= left) {
+        stretch.push_back(from + (path[i] - from) * (left / d));
+        break;
+      }
+      stretch.push_back(path[i]);
+      left -= d;
+      from = path[i];
+    }
+  }
+  for (const Eigen::Vector2d& p : points) {
+    if (!p.allFinite()) continue;
+    for (std::size_t i = 0; i + 1 < stretch.size(); ++i)
+      if (segmentDistance(p, stretch[i], stretch[i + 1]) < half_width) {
+        if (hit) *hit = p;
+        return true;
+      }
   }
   return false;
 }

@@ -481,12 +481,34 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
         const double v_check =
             blocked_ ? last_direction_ * params_.controller.follower.desired_linear_velocity
                      : last_v;
-        const bool obstacle =
-            params_.use_scan && ctl::obstacleAhead(scan_points_, v_check, params_.safety);
+        Eigen::Vector2d hit(0.0, 0.0);
+        bool obstacle = false;
+        if (params_.use_scan && path_.size() >= 2) {
+          // Along the path (see obstacleOnPath): returns in map coordinates.
+          std::vector<Eigen::Vector2d> in_map, path;
+          in_map.reserve(scan_points_.size());
+          for (const auto& p : scan_points_) in_map.push_back(pose->transform(p));
+          path.reserve(path_.size());
+          for (const auto& p : path_) path.emplace_back(p.x, p.y);
+          const double length =
+              v_check * v_check / (2.0 * params_.safety.max_deceleration) +
+              params_.safety.stop_margin + params_.safety.robot_radius;
+          obstacle = ctl::obstacleOnPath(in_map, pose->translation(), path, length,
+                                         params_.safety.robot_radius +
+                                             params_.safety.footprint_margin,
+                                         &hit);
+          if (obstacle) hit = pose->inverse().transform(hit);
+        } else if (params_.use_scan) {
+          obstacle = ctl::obstacleAhead(scan_points_, v_check, params_.safety, &hit);
+        }
         const bool blocked_now = active && !need_plan_ && (obstacle || scan_stale);
         if (blocked_now && !blocked_) {
-          NODELET_WARN("Controller: %s: stopping",
-                       obstacle ? "obstacle in the braking corridor" : "no recent scan");
+          if (obstacle)
+            NODELET_WARN("Controller: obstacle in the braking corridor at (%.2f, %.2f) m in %s "
+                         "(v %.2f m/s): stopping",
+                         hit.x(), hit.y(), params_.base_frame.c_str(), v_check);
+          else
+            NODELET_WARN("Controller: no scan for scan_timeout: stopping");
           controller_->cancel();  // the core ramps to zero within the limits
         } else if (!blocked_now && blocked_ && active) {
           NODELET_INFO("Controller: the way is clear again, resuming");

@@ -10,7 +10,9 @@ namespace sparse_nav::core::control {
 namespace {
 
 TEST(ObstacleAhead, CorridorGrowsWithSpeedAndFollowsTheDirection) {
-  SafetyConfig c;  // radius 0.25, margin 0.05, stop margin 0.15, decel 0.8
+  SafetyConfig c;
+  c.footprint_margin = 0.05;
+  c.stop_margin = 0.15;  // radius 0.25, decel 0.8
   const std::vector<Eigen::Vector2d> ahead{{0.55, 0.0}};
   EXPECT_FALSE(obstacleAhead(ahead, 0.0, c)) << "turning in place checks the footprint only";
   // reach at v = 0.1: 0.25 + max(0.1, 0.00625 + 0.15) = 0.406 m -> 0.55 m is outside.
@@ -26,11 +28,31 @@ TEST(ObstacleAhead, CorridorGrowsWithSpeedAndFollowsTheDirection) {
 
 TEST(ObstacleAhead, SidewaysOnlyWithinTheFootprintWidth) {
   SafetyConfig c;
+  c.footprint_margin = 0.05;
+  c.stop_margin = 0.15;
   EXPECT_TRUE(obstacleAhead({{0.35, 0.29}}, 0.3, c));
   EXPECT_FALSE(obstacleAhead({{0.35, 0.31}}, 0.3, c));
   EXPECT_TRUE(obstacleAhead({{0.0, 0.29}}, 0.0, c)) << "inside the footprint disc";
   EXPECT_FALSE(obstacleAhead({{std::nan(""), 0.0}}, 0.3, c)) << "non-finite points are ignored";
   EXPECT_FALSE(obstacleAhead({}, 0.3, c));
+}
+
+TEST(ObstacleOnPath, OnlyReturnsNearTheStretchAheadCount) {
+  // An L-shaped path: east 2 m, then north 2 m; the robot at its start.
+  const std::vector<Eigen::Vector2d> path{{0.0, 0.0}, {2.0, 0.0}, {2.0, 2.0}};
+  const Eigen::Vector2d robot(0.0, 0.05);
+  Eigen::Vector2d hit;
+  EXPECT_TRUE(obstacleOnPath({{1.0, 0.1}}, robot, path, 1.5, 0.25, &hit));
+  EXPECT_EQ(hit, Eigen::Vector2d(1.0, 0.1));
+  EXPECT_FALSE(obstacleOnPath({{1.0, 0.4}}, robot, path, 1.5, 0.25)) << "beside the path";
+  EXPECT_FALSE(obstacleOnPath({{1.8, 0.0}}, robot, path, 1.5, 0.25)) << "beyond the stretch";
+  // Around the corner: 2.5 m of path reach 0.5 m up the second leg.
+  EXPECT_TRUE(obstacleOnPath({{2.1, 0.4}}, robot, path, 2.5, 0.25));
+  EXPECT_FALSE(obstacleOnPath({{2.1, 0.8}}, robot, path, 2.5, 0.25));
+  // Behind the robot does not count; a robot off the path checks its way back to it.
+  EXPECT_FALSE(obstacleOnPath({{-0.5, 0.0}}, robot, path, 1.5, 0.25));
+  EXPECT_TRUE(obstacleOnPath({{0.5, 0.5}}, {0.5, 1.0}, path, 0.5, 0.25));
+  EXPECT_FALSE(obstacleOnPath({{0.5, 0.5}}, robot, {}, 1.0, 0.25)) << "no path";
 }
 
 TEST(SafetyConfig, ValidateNamesTheField) {

@@ -103,7 +103,7 @@ class SimNavigation : public ::testing::Test {
 };
 
 ros::AsyncSpinner* SimNavigation::spinner_ = nullptr;
-SimNavigation::Client* SimNavigation::client_ = nullptr;
+Client* SimNavigation::client_ = nullptr;
 ros::Subscriber SimNavigation::truth_sub_, SimNavigation::collisions_sub_,
     SimNavigation::status_sub_;
 std::mutex SimNavigation::mutex_;

@@ -18,16 +18,28 @@ namespace sparse_nav::core::control {
 
 struct SafetyConfig {
   double robot_radius = 0.25;        ///< m
-  double footprint_margin = 0.05;    ///< m added to the radius sideways and ahead
-  double stop_margin = 0.15;         ///< m added to the braking distance
+  double footprint_margin = 0.0;     ///< m added to the radius sideways and ahead
+  double stop_margin = 0.10;         ///< m added to the braking distance
   double max_deceleration = 0.8;     ///< m/s^2, as the velocity limits' linear acceleration
   double min_check_distance = 0.10;  ///< m: the corridor ahead is at least this long
   std::string validate() const;
 };
 
 /// True when one of `points` (base frame: x forward, y left; m) lies in the braking corridor for
-/// linear velocity `v` (m/s; negative = backwards).
-bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const SafetyConfig& c);
+/// linear velocity `v` (m/s; negative = backwards). `hit`, when given, receives the first such
+/// point (for the log).
+bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const SafetyConfig& c,
+                   Eigen::Vector2d* hit = nullptr);
+
+/// True when one of `points` (map frame) lies within `half_width` of the stretch of `path` the
+/// robot will drive while braking: from the robot's position to its nearest path point, then
+/// `length` metres along the path. The planner keeps the path at least robot_radius +
+/// safety_margin from every map point, so a return this close to it is something new in the way
+/// (a person, a chair); door frames beside a path that turns through a door are not, as they
+/// would be for a straight corridor ahead of a robot that is still turning.
+bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& robot,
+                    const std::vector<Eigen::Vector2d>& path, double length, double half_width,
+                    Eigen::Vector2d* hit = nullptr);
 
 struct SupervisorConfig {
   double progress_timeout = 20.0;  ///< s without progress -> abort (0: never)
