@@ -35,30 +35,42 @@ EdgeIndex::EdgeIndex(const PlannerGraph& graph) {
   origin_y_ = y0;
   width_ = static_cast<int>(std::floor((x1 - x0) * inv_cell_)) + 1;
   height_ = static_cast<int>(std::floor((y1 - y0) * inv_cell_)) + 1;
-  const auto cellRange = [&](const PlannerGraph::Edge& e, int& cx0, int& cy0, int& cx1, int& cy1) {
+  // The cells an edge passes through: the boxes of pieces no longer than a cell (so a long
+  // diagonal edge costs cells along it, not its whole bounding box), deduplicated.
+  std::vector<std::uint32_t> cells;
+  const auto cellsOf = [&](const PlannerGraph::Edge& e) {
+    cells.clear();
     const Eigen::Vector2d& a = vs[e.u];
     const Eigen::Vector2d& b = vs[e.v];
-    cx0 = std::min(width_ - 1, static_cast<int>((std::min(a.x(), b.x()) - x0) * inv_cell_));
-    cy0 = std::min(height_ - 1, static_cast<int>((std::min(a.y(), b.y()) - y0) * inv_cell_));
-    cx1 = std::min(width_ - 1, static_cast<int>((std::max(a.x(), b.x()) - x0) * inv_cell_));
-    cy1 = std::min(height_ - 1, static_cast<int>((std::max(a.y(), b.y()) - y0) * inv_cell_));
+    const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() * inv_cell_)));
+    for (int i = 0; i < pieces; ++i) {
+      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(i) / pieces);
+      const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(i + 1) / pieces);
+      const auto cell = [&](double v, double origin, int size) {
+        return std::clamp(static_cast<int>(std::floor((v - origin) * inv_cell_)), 0, size - 1);
+      };
+      const int cx0 = cell(std::min(p.x(), q.x()), x0, width_);
+      const int cx1 = cell(std::max(p.x(), q.x()), x0, width_);
+      const int cy0 = cell(std::min(p.y(), q.y()), y0, height_);
+      const int cy1 = cell(std::max(p.y(), q.y()), y0, height_);
+      for (int cy = cy0; cy <= cy1; ++cy)
+        for (int cx = cx0; cx <= cx1; ++cx)
+          cells.push_back(static_cast<std::uint32_t>(cy) * width_ + cx);
+    }
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   };
   offsets_.assign(static_cast<std::size_t>(width_) * height_ + 1, 0);
-  int cx0, cy0, cx1, cy1;
   for (const auto& e : es) {
-    cellRange(e, cx0, cy0, cx1, cy1);
-    for (int cy = cy0; cy <= cy1; ++cy)
-      for (int cx = cx0; cx <= cx1; ++cx)
-        ++offsets_[static_cast<std::size_t>(cy) * width_ + cx + 1];
+    cellsOf(e);
+    for (std::uint32_t c : cells) ++offsets_[c + 1];
   }
   for (std::size_t c = 0; c + 1 < offsets_.size(); ++c) offsets_[c + 1] += offsets_[c];
   edges_.resize(offsets_.back());
   std::vector<std::uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
   for (std::size_t k = 0; k < es.size(); ++k) {
-    cellRange(es[k], cx0, cy0, cx1, cy1);
-    for (int cy = cy0; cy <= cy1; ++cy)
-      for (int cx = cx0; cx <= cx1; ++cx)
-        edges_[fill[static_cast<std::size_t>(cy) * width_ + cx]++] = static_cast<int>(k);
+    cellsOf(es[k]);
+    for (std::uint32_t c : cells) edges_[fill[c]++] = static_cast<int>(k);
   }
 }
 
