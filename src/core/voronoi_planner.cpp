@@ -433,10 +433,15 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     // Keep the bound the graph path already meets: edgeClearance, or less if start or goal
     // stand closer to a wall than that.
     const double bound = std::min(m.config.edgeClearance(), unshortcut_clearance) - 1e-9;
-    r.path =
-        shortcutPath(r.path_unshortcut, [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-          return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
-        });
+    const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
+    };
+    // Greedy from either end sees different corners; keep the shorter result.
+    r.path = shortcutPath(r.path_unshortcut, visible);
+    std::vector<Eigen::Vector2d> reversed(r.path_unshortcut.rbegin(), r.path_unshortcut.rend());
+    reversed = shortcutPath(reversed, visible);
+    if (pathLength(reversed) < pathLength(r.path))
+      r.path.assign(reversed.rbegin(), reversed.rend());
     r.min_clearance = m.pathClearance(r.path);
   } else {
     r.path = r.path_unshortcut;
