@@ -57,8 +57,10 @@ EdgeIndex::EdgeIndex(const PlannerGraph& graph) {
         for (int cx = cx0; cx <= cx1; ++cx)
           cells.push_back(static_cast<std::uint32_t>(cy) * width_ + cx);
     }
-    std::sort(cells.begin(), cells.end());
-    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    if (pieces > 1) {  // neighbouring pieces share cells
+      std::sort(cells.begin(), cells.end());
+      cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    }
   };
   offsets_.assign(static_cast<std::size_t>(width_) * height_ + 1, 0);
   for (const auto& e : es) {
