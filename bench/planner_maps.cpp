@@ -14,6 +14,8 @@
 // nearest-site distance of each cell centre), 8 neighbours (diagonals only when both side cells
 // are usable, so no corner is cut), octile heuristic, a binary heap.
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -43,6 +45,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// CPU time of this thread (ms): on a shared machine it leaves out the time spent waiting for a
+/// core, which wall time includes.
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -195,7 +205,7 @@ struct Row {
   std::string name;
   double radius = 0.0;
   std::size_t sites = 0, vertices = 0, edges = 0;
-  double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0, total_min = 0;
+  double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0, total_min = 0, cpu = 0;
   std::size_t component_cells = 0;
   double connect_median = 0, astar_median = 0;
   int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
@@ -210,10 +220,12 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.radius = m.radius;
   core::VoronoiPlannerConfig config;
   config.robot_radius = m.radius;
-  std::vector<double> vor, hull, prune, graph, total;
+  std::vector<double> vor, hull, prune, graph, total, cpu;
   std::optional<core::VoronoiPlanner> planner;
   for (int k = 0; k < repeats; ++k) {
+    const double c0 = threadCpuMs();
     planner.emplace(m.map.sites, config, m.map.free);
+    cpu.push_back(threadCpuMs() - c0);
     const auto& t = planner->buildTimings();
     vor.push_back(t.voronoi_ms);
     hull.push_back(t.hull_ms);
@@ -227,6 +239,7 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.graph = quantile(graph, 0.5);
   row.total = quantile(total, 0.5);
   row.total_min = quantile(total, 0.0);
+  row.cpu = quantile(cpu, 0.5);
   row.sites = planner->sites().size();
   row.vertices = planner->graph().vertexCount();
   row.edges = planner->graph().edgeCount();
@@ -351,18 +364,20 @@ int main(int argc, char** argv) {
     std::vector<Row> rows;
     for (const auto& m : maps) rows.push_back(benchmarkMap(m, pairs, repeats, seed));
 
-    std::printf("\nBuild (median of %d builds, ms):\n\n", repeats);
+    std::printf("\nBuild (median of %d builds, wall ms; CPU = this thread's CPU time, median):\n\n",
+                repeats);
     std::printf(
         "| map | radius m | sites | graph vertices | graph edges | voronoi | hull | prune | "
-        "graph | total (min) | total per 1,000 sites (min) "
-        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (const auto& r : rows)
+        "graph | total (min) | total per 1,000 sites (min) | CPU ms | CPU per 1,000 sites |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& r : rows) {
+      const double k = 1000.0 / std::max<std::size_t>(r.sites, 1);
       std::printf(
           "| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f (%.2f) | %.2f (%.2f) "
-          "|\n",
+          "| %.2f | %.2f |\n",
           r.name.c_str(), r.radius, r.sites, r.vertices, r.edges, r.voronoi, r.hull, r.prune,
-          r.graph, r.total, r.total_min, 1000.0 * r.total / std::max<std::size_t>(r.sites, 1),
-          1000.0 * r.total_min / std::max<std::size_t>(r.sites, 1));
+          r.graph, r.total, r.total_min, k * r.total, k * r.total_min, r.cpu, k * r.cpu);
+    }
     std::printf(
         "\nQueries (%d seeded random pairs of cells in the largest connected component of "
         "grid-usable cells, seed %u):\n\n",
