@@ -138,8 +138,8 @@ expect_exit2 "eval: missing log" "$bin" eval "$tmp/no-such.log" "$out/trajectory
 cat > "$tmp/places.yaml" << 'PLACES'
 # Named places in the map frame (m, rad)
 places:
-  Hall: [0.0, 0.0, 0.0]
-  Lab: [4.0, 0.0, 1.57]
+  Hall: [16.35, -20.05, 0.0]
+  Lab: [-5.95, 3.55, 1.57]
 PLACES
 # A 10 x 10 m room (0.1 m cells) with a wall at x = 5 from y = 0 to 9; free elsewhere.
 python3 - "$tmp/room.pgm" "$tmp/room.yaml" << 'PY'
@@ -179,9 +179,13 @@ else not_ok "plan.png is a PNG"; fi
 "$bin" plan --map "$out/map" --places "$tmp/places.yaml" --from Hall --to Lab --shortcut off \
   --out "$tmp/plan2" > "$tmp/plan.stdout" 2> "$tmp/plan.stderr"
 rc=$?
-if [[ $rc -le 1 ]] && grep -qs '"map_source": "sparse_map"' "$tmp/plan2/plan.json"; then
-  ok "plan on the sparse map file (exit $rc)"
-else not_ok "plan on the sparse map file" "exit $rc: $(cat "$tmp/plan.stderr")"; fi
+sed 's/^/# /' "$tmp/plan.stdout"
+if [[ $rc -eq 0 ]] && grep -qs '"map_source": "sparse_map"' "$tmp/plan2/plan.json"; then
+  ok "plan across the Intel lab on the sparse map file"
+else not_ok "plan across the Intel lab on the sparse map file" "exit $rc: $(cat "$tmp/plan.stderr")"; fi
+clearance=$(sed -n 's/^ *"min_clearance_m": \([0-9.]*\),*$/\1/p' "$tmp/plan2/plan.json" 2> /dev/null)
+if [[ -n $clearance ]] && awk -v c="$clearance" 'BEGIN { exit !(c >= 0.25) }'; then ok "Intel plan keeps 0.25 m ($clearance m)"
+else not_ok "Intel plan keeps 0.25 m" "min_clearance_m '$clearance'"; fi
 
 # No path: the goal is outside the room. Exit 1, plan.json with the reason, one stderr line.
 "$bin" plan --map "$tmp/room.yaml" --from 2,2 --to 20,20 --out "$tmp/plan3" > /dev/null 2> "$tmp/plan.stderr"
