@@ -279,6 +279,14 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
                       (m.mask ? " (not in observed free space)" : " (outside the convex hull)"));
   }
 
+  if ((goal - start).norm() <= 1e-9) {  // already there: no detour to the graph and back
+    r.path = r.path_unshortcut = {start, goal};
+    r.min_clearance = m.site_index.nearestDistance(start);
+    r.status = PlanStatus::kOk;
+    r.total_ms = msSince(t_begin);
+    return r;
+  }
+
   // Join start and goal to the graph through virtual nodes: S = n, G = n + 1, then the split
   // points on the edges they reach.
   auto t0 = Clock::now();

@@ -7,6 +7,7 @@
 #include <queue>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 #include "planner_fixtures.hpp"
 #include "sparse_nav/core/chain_graph.hpp"
@@ -63,6 +64,19 @@ TEST(VoronoiPlanner, TenByTenRoom) {
   double best = 0.0;
   for (const auto& e : planner.edges()) best = std::max(best, e.clearance);
   EXPECT_NEAR(best, std::hypot(5.0, 0.05), 0.05);
+}
+
+TEST(VoronoiPlanner, StartEqualsGoal) {
+  auto c = config();
+  c.shortcut = false;
+  const VoronoiPlanner planner(room10(), c);
+  const PlanResult r = planner.plan({2.0, 3.0}, {2.0, 3.0});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.path.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.length, 0.0);
+  EXPECT_NEAR(r.min_clearance, 2.0, 1e-9);
+  // The checks still apply.
+  EXPECT_EQ(planner.plan({0.1, 3.0}, {0.1, 3.0}).status, PlanStatus::kStartInCollision);
 }
 
 TEST(VoronoiPlanner, WithoutShortcutPathFollowsTheGraph) {
@@ -415,6 +429,28 @@ TEST(VoronoiPlanner, ShortcutKeepsClearanceAndNeverLengthens) {
     }
     EXPECT_GT(planned, 5);
   }
+}
+
+TEST(VoronoiPlanner, ConcurrentQueriesGiveTheSameAnswers) {
+  const VoronoiPlanner planner(clutter(21), config());
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> queries;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5);
+  for (int k = 0; k < 40; ++k) queries.push_back({{x(rng), y(rng)}, {x(rng), y(rng)}});
+  std::vector<PlanResult> expected;
+  for (const auto& [s, g] : queries) expected.push_back(planner.plan(s, g));
+  std::vector<std::vector<PlanResult>> got(4);
+  std::vector<std::thread> threads;
+  for (auto& out : got)
+    threads.emplace_back([&planner, &queries, &out] {
+      for (const auto& [s, g] : queries) out.push_back(planner.plan(s, g));
+    });
+  for (auto& t : threads) t.join();
+  for (const auto& out : got)
+    for (std::size_t k = 0; k < queries.size(); ++k) {
+      EXPECT_EQ(out[k].status, expected[k].status);
+      EXPECT_EQ(out[k].path, expected[k].path);
+    }
 }
 
 TEST(VoronoiPlannerConfig, ValidateNamesTheField) {
