@@ -279,6 +279,14 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
                       (m.mask ? " (not in observed free space)" : " (outside the convex hull)"));
   }
 
+  if ((goal - start).norm() <= 1e-9) {  // already there: no detour to the graph and back
+    r.path = r.path_unshortcut = {start, goal};
+    r.min_clearance = m.site_index.nearestDistance(start);
+    r.status = PlanStatus::kOk;
+    r.total_ms = msSince(t_begin);
+    return r;
+  }
+
   // Join start and goal to the graph through virtual nodes: S = n, G = n + 1, then the split
   // points on the edges they reach.
   auto t0 = Clock::now();
@@ -433,10 +441,15 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     // Keep the bound the graph path already meets: edgeClearance, or less if start or goal
     // stand closer to a wall than that.
     const double bound = std::min(m.config.edgeClearance(), unshortcut_clearance) - 1e-9;
-    r.path =
-        shortcutPath(r.path_unshortcut, [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-          return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
-        });
+    const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
+    };
+    // Greedy from either end sees different corners; keep the shorter result.
+    r.path = shortcutPath(r.path_unshortcut, visible);
+    std::vector<Eigen::Vector2d> reversed(r.path_unshortcut.rbegin(), r.path_unshortcut.rend());
+    reversed = shortcutPath(reversed, visible);
+    if (pathLength(reversed) < pathLength(r.path))
+      r.path.assign(reversed.rbegin(), reversed.rend());
     r.min_clearance = m.pathClearance(r.path);
   } else {
     r.path = r.path_unshortcut;
