@@ -34,8 +34,8 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--beams") == 0) beams = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--world") == 0) world_path = argv[i + 1];
   }
-  auto world = std::make_shared<core::sim::OccupancyWorld>(
-      io::toSimWorld(io::readMapServerMap(world_path)));
+  auto world =
+      std::make_shared<core::sim::OccupancyWorld>(io::toSimWorld(io::readMapServerMap(world_path)));
   core::sim::DiffDriveBase base(core::sim::DiffDriveConfig{}, world, core::Pose2(3.5, 3.0, 0.0));
   core::sim::LaserSimConfig laser_config;
   laser_config.beams = beams;
@@ -71,10 +71,11 @@ int main(int argc, char** argv) {
   std::printf("simulator_speed: %s, %.0f sim s, step %.3f s, %d beams at 10 Hz, odometry 50 Hz\n",
               world_path.c_str(), sim_seconds, step, beams);
   std::printf("wall %.3f s -> max speed-up x%.0f (sim s per wall s)\n", wall, sim_seconds / wall);
-  std::printf("per step (physics + share of scans) %.2f us; per scan %.1f us; collisions %llu, "
-              "blocked steps %llu (checksum %.3f)\n",
-              1e6 * wall / steps, 1e6 * scan_seconds / scans,
-              static_cast<unsigned long long>(base.collisions()),
-              static_cast<unsigned long long>(base.blockedSteps()), checksum);
+  std::printf(
+      "per step (physics + share of scans) %.2f us; per scan %.1f us; collisions %llu, "
+      "blocked steps %llu (checksum %.3f)\n",
+      1e6 * wall / steps, 1e6 * scan_seconds / scans,
+      static_cast<unsigned long long>(base.collisions()),
+      static_cast<unsigned long long>(base.blockedSteps()), checksum);
   return 0;
 }

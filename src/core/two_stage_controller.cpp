@@ -81,6 +81,7 @@ std::string TwoStageController::reset(const std::vector<PathPoint>& path, const 
   progress_ = PathProgress{};
   phase_ = ControllerPhase::kFollowPath;
   reverse_ = false;
+  have_previous_ = false;  // ramp from the measured velocity
   return "";
 }
 

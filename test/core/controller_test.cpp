@@ -415,6 +415,19 @@ TEST(TwoStageController, InvalidInputStopsWithinLimitsAndSaysWhy) {
   EXPECT_NE(c.reset(bad, {1, 0, 0}).find("path point 3"), std::string::npos);
 }
 
+TEST(TwoStageController, ANewGoalRampsFromTheMeasuredVelocity) {
+  const TwoStageControllerConfig cfg;
+  TwoStageController c(cfg);
+  ASSERT_EQ(c.reset(lineAlongX(5.0), {5, 0, 0}), "");
+  // Moving at 0.4 m/s (someone else drove), a new goal behind: no jump to zero or reverse.
+  ASSERT_EQ(c.reset({}, {-3, 0, 0}), "");
+  const ControllerOutput out = c.compute({0, 0, 0}, {0.4, 0.0}, 0.05);
+  EXPECT_NEAR(out.command.v, 0.4 - cfg.limits.max_linear_acceleration * 0.05, 1e-12);
+  // A measured velocity beyond the bounds starts from the bound.
+  ASSERT_EQ(c.reset({}, {3, 0, 0}), "");
+  EXPECT_LE(c.compute({0, 0, 0}, {2.0, 0.0}, 0.05).command.v, cfg.limits.max_linear_velocity);
+}
+
 TEST(TwoStageController, PropertyLimitsHoldOverRandomSequences) {
   // Random goals, paths, poses jumping around (including NaN), random dt: the command sequence
   // never breaks a velocity or acceleration limit.

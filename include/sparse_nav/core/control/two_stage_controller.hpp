@@ -89,7 +89,9 @@ class TwoStageController {
   /// means "regulate straight to the goal" (stage 2 at once, or stage 1 along the segment to
   /// the goal when further than switch_in_distance). Returns "" or why the input is refused
   /// (non-finite goal or path point, negative clearance); on refusal the controller is idle.
-  /// The ramp continues from the previous command, so a new goal mid-motion is smooth.
+  /// The first compute() after a reset ramps from the *measured* velocity (clamped to the
+  /// bounds), so a new goal mid-motion, or after a pause in which something else moved or
+  /// stopped the robot, starts from what the base is doing.
   std::string reset(const std::vector<PathPoint>& path, const Pose2& goal);
   /// Forgets the goal; compute() then ramps to zero and reports kIdle.
   void cancel();
