@@ -106,8 +106,13 @@ VelocityCommand TwoStageController::stage2Command(const Pose2& pose, ControllerO
   if (phase_ == ControllerPhase::kRegulatePose &&
       p.rho < config_.position_reached_fraction * config_.xy_tolerance)
     phase_ = ControllerPhase::kRotateToGoal;
-  if (phase_ == ControllerPhase::kRotateToGoal &&
-      std::abs(yaw_error) < config_.yaw_reached_fraction * config_.yaw_tolerance)
+  // Stop only when the yaw is close AND braking from the current turn rate (at the angular
+  // deceleration limit) would still end close: the polar law may hand over while turning fast.
+  const double w = last_command_.w;
+  const double braking = w * std::abs(w) / (2.0 * config_.limits.max_angular_acceleration);
+  const double yaw_target = config_.yaw_reached_fraction * config_.yaw_tolerance;
+  if (phase_ == ControllerPhase::kRotateToGoal && std::abs(yaw_error) < yaw_target &&
+      std::abs(yaw_error - braking) < yaw_target)
     phase_ = ControllerPhase::kStopping;
 
   out.reverse = reverse_;

@@ -508,6 +508,10 @@ TEST(TwoStageController, KinematicGridEveryStartReachesTheGoalWithinLimits) {
           EXPECT_TRUE(r.reached) << "start " << start.x << " " << start.y << " " << start.yaw
                                  << ": xy " << r.final_xy_error << " yaw " << r.final_yaw_error;
           if (r.reached) ++reached;
+          // No overshoot at the stop: the final yaw stays inside the rotate-in-place target
+          // (a hand-over from the polar law while turning fast used to overshoot it).
+          EXPECT_LE(std::abs(r.final_yaw_error),
+                    cfg.yaw_reached_fraction * cfg.yaw_tolerance + 1e-3);
           EXPECT_LE(r.max_forward_v, l.max_linear_velocity);
           EXPECT_LE(r.max_reverse_v, l.max_reverse_velocity);
           EXPECT_LE(r.max_abs_w, l.max_angular_velocity);

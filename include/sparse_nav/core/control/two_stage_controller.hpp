@@ -15,7 +15,10 @@
 //                                   arrive with a yaw residual of a few degrees; the robot then
 //                                   turns in place (w = rotate_gain * yaw error). Back to
 //                                   kRegulatePose if rho exceeds xy_tolerance;
-//   kRotateToGoal -> kStopping      when |yaw error| < yaw_reached_fraction * yaw_tolerance;
+//   kRotateToGoal -> kStopping      when |yaw error| < yaw_reached_fraction * yaw_tolerance, and
+//                                   so is the error left after braking from the current turn
+//                                   rate at the angular deceleration limit (w|w| / 2 alpha_max;
+//                                   the polar law can hand over while turning fast);
 //   kStopping     -> kSucceeded     when the limited command has ramped to exactly zero and the
 //                                   pose is inside xy_tolerance and yaw_tolerance (else back to
 //                                   kRegulatePose).
