@@ -15,7 +15,10 @@
 //                                   arrive with a yaw residual of a few degrees; the robot then
 //                                   turns in place (w = rotate_gain * yaw error). Back to
 //                                   kRegulatePose if rho exceeds xy_tolerance;
-//   kRotateToGoal -> kStopping      when |yaw error| < yaw_reached_fraction * yaw_tolerance;
+//   kRotateToGoal -> kStopping      when |yaw error| < yaw_reached_fraction * yaw_tolerance, and
+//                                   so is the error left after braking from the current turn
+//                                   rate at the angular deceleration limit (w|w| / 2 alpha_max;
+//                                   the polar law can hand over while turning fast);
 //   kStopping     -> kSucceeded     when the limited command has ramped to exactly zero and the
 //                                   pose is inside xy_tolerance and yaw_tolerance (else back to
 //                                   kRegulatePose).
@@ -89,7 +92,9 @@ class TwoStageController {
   /// means "regulate straight to the goal" (stage 2 at once, or stage 1 along the segment to
   /// the goal when further than switch_in_distance). Returns "" or why the input is refused
   /// (non-finite goal or path point, negative clearance); on refusal the controller is idle.
-  /// The ramp continues from the previous command, so a new goal mid-motion is smooth.
+  /// The first compute() after a reset ramps from the *measured* velocity (clamped to the
+  /// bounds), so a new goal mid-motion, or after a pause in which something else moved or
+  /// stopped the robot, starts from what the base is doing.
   std::string reset(const std::vector<PathPoint>& path, const Pose2& goal);
   /// Forgets the goal; compute() then ramps to zero and reports kIdle.
   void cancel();
