@@ -7,7 +7,7 @@
 #     against the simulator's ground truth.
 # Usage: bench/closed_loop.sh [BUILD_DIR] [OUT_DIR]; env GOALS (50), SPEEDUP (20), WORLDS
 # (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present).
-set -euo pipefail
+set -eo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 out=${2:-$here/bench_out/closed_loop}
@@ -28,9 +28,10 @@ mkdir -p "$out"
 for world in $worlds; do
   name=$(basename "$world" .yaml)
   start=auto
-  [[ $name == flat ]] && start=0.7,0.8,3.14
+  tour=()
+  [[ $name == flat ]] && start=0.7,0.8,3.14 && tour=(--tour "$here/config/places.yaml")
   echo "== $name: mapping ($start)"
-  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" --out "$out/$name-map"
+  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" "${tour[@]}" --out "$out/$name-map"
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   echo "== $name: $goals goals from $start"
   ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \

@@ -88,8 +88,19 @@ bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
       from = path[i];
     }
   }
+  // Only returns ahead of the robot count: a robot that stopped next to a wall (or was pushed
+  // there) must be free to drive away from it.
+  // "Ahead" is the direction of the path where the robot is on it.
+  const Eigen::Vector2d ahead =
+      path.size() == 1 ? Eigen::Vector2d(path[0] - robot) : Eigen::Vector2d(path[nearest + 1] - path[nearest]);
+  // A robot off its path drives back to it first: that way is ahead too.
+  const Eigen::Vector2d back = stretch[1] - robot;
+  const bool off_path = back.norm() > 0.05;
+  if (ahead.squaredNorm() < 1e-12 && !off_path) return false;
   for (const Eigen::Vector2d& p : points) {
     if (!p.allFinite()) continue;
+    const Eigen::Vector2d d = p - robot;
+    if (!(d.dot(ahead) > 0.0 || (off_path && d.dot(back) > 0.0))) continue;
     for (std::size_t i = 0; i + 1 < stretch.size(); ++i)
       if (segmentDistance(p, stretch[i], stretch[i + 1]) < half_width) {
         if (hit) *hit = p;
@@ -97,6 +108,26 @@ bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
       }
   }
   return false;
+}
+
+double remainingPathLength(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& robot) {
+  if (path.empty()) return 0.0;
+  if (path.size() == 1) return (path[0] - robot).norm();
+  std::size_t nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double d = segmentDistance(robot, path[i], path[i + 1]);
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  const Eigen::Vector2d a = path[nearest], ab = path[nearest + 1] - path[nearest];
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((robot - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  double length = best + (1.0 - t) * std::sqrt(l2);
+  for (std::size_t i = nearest + 1; i + 1 < path.size(); ++i) length += (path[i + 1] - path[i]).norm();
+  return length;
 }
 
 std::string SupervisorConfig::validate() const {

@@ -519,9 +519,15 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
         command = out.command;
         publish = true;
         if (active && !need_plan_) {
-          const ctl::SupervisorVerdict verdict =
-              supervisor_->update(now.toSec(), std::hypot(goal_.x - pose->x, goal_.y - pose->y),
-                                  core::normalizeAngle(goal_.yaw - pose->yaw), blocked_);
+          std::vector<Eigen::Vector2d> path;
+          path.reserve(path_.size());
+          for (const auto& p : path_) path.emplace_back(p.x, p.y);
+          // Progress is measured along the path: it may lead away from the goal first.
+          const double remaining =
+              path.empty() ? std::hypot(goal_.x - pose->x, goal_.y - pose->y)
+                           : ctl::remainingPathLength(path, pose->translation());
+          const ctl::SupervisorVerdict verdict = supervisor_->update(
+              now.toSec(), remaining, core::normalizeAngle(goal_.yaw - pose->yaw), blocked_);
           if (out.status == ctl::ControllerStatus::kSucceeded) {
             report.kind = Report::Kind::kSucceeded;
             report.source = source_;

@@ -53,6 +53,16 @@ TEST(ObstacleOnPath, OnlyReturnsNearTheStretchAheadCount) {
   EXPECT_FALSE(obstacleOnPath({{-0.5, 0.0}}, robot, path, 1.5, 0.25));
   EXPECT_TRUE(obstacleOnPath({{0.5, 0.5}}, {0.5, 1.0}, path, 0.5, 0.25));
   EXPECT_FALSE(obstacleOnPath({{0.5, 0.5}}, robot, {}, 1.0, 0.25)) << "no path";
+  EXPECT_FALSE(obstacleOnPath({{0.0, 0.25}}, robot, path, 1.5, 0.25)) << "beside the robot";
+}
+
+TEST(RemainingPathLength, AlongTheLegsFromTheProjection) {
+  const std::vector<Eigen::Vector2d> path{{0.0, 0.0}, {2.0, 0.0}, {2.0, 2.0}};
+  EXPECT_NEAR(remainingPathLength(path, {0.0, 0.0}), 4.0, 1e-12);
+  EXPECT_NEAR(remainingPathLength(path, {1.0, 0.3}), 0.3 + 1.0 + 2.0, 1e-12);
+  EXPECT_NEAR(remainingPathLength(path, {2.0, 1.5}), 0.5, 1e-12);
+  EXPECT_NEAR(remainingPathLength({{1.0, 1.0}}, {0.0, 0.0}), std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(remainingPathLength({}, {0.0, 0.0}), 0.0);
 }
 
 TEST(SafetyConfig, ValidateNamesTheField) {

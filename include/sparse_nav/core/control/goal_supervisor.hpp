@@ -33,13 +33,19 @@ bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const S
 
 /// True when one of `points` (map frame) lies within `half_width` of the stretch of `path` the
 /// robot will drive while braking: from the robot's position to its nearest path point, then
-/// `length` metres along the path. The planner keeps the path at least robot_radius +
+/// `length` metres along the path, and ahead of the robot (a robot stopped beside a wall can
+/// leave it). The planner keeps the path at least robot_radius +
 /// safety_margin from every map point, so a return this close to it is something new in the way
 /// (a person, a chair); door frames beside a path that turns through a door are not, as they
 /// would be for a straight corridor ahead of a robot that is still turning.
 bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& robot,
                     const std::vector<Eigen::Vector2d>& path, double length, double half_width,
                     Eigen::Vector2d* hit = nullptr);
+
+/// The length still to drive: robot -> its nearest point on `path` -> along the path to its end
+/// (the supervisor's progress measure: a path that first leads away from the goal, around a
+/// wall, still makes progress). The straight distance to the last point without a path.
+double remainingPathLength(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& robot);
 
 struct SupervisorConfig {
   double progress_timeout = 20.0;  ///< s without progress -> abort (0: never)
