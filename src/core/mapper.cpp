@@ -117,13 +117,30 @@ SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
 }
 
 ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
-  return registerPoints(scanToPoints(scan, config_.scan), scan.stamp, odometry);
+  std::vector<ScanPoints> parts(1);
+  parts[0] = scanToPoints(scan, config_.scan);
+  return registerPoints(std::move(parts), scan.stamp, odometry);
+}
+
+ScanUpdate Mapper::processPoints(const std::vector<SensorPoints>& sensors, double stamp,
+                                 const std::optional<Pose2>& odometry) {
+  std::vector<ScanPoints> parts;
+  parts.reserve(sensors.size());
+  for (const SensorPoints& s : sensors) parts.push_back(filterPoints(s));
+  return registerPoints(std::move(parts), stamp, odometry);
 }
 
 ScanUpdate Mapper::processPoints(const std::vector<Eigen::Vector2d>& points,
                                  const Eigen::Vector2d& sensor_origin, double stamp,
                                  const std::optional<Pose2>& odometry,
                                  const std::vector<Eigen::Vector2d>& no_return_ends) {
+  return processPoints({SensorPoints{points, sensor_origin, no_return_ends}}, stamp, odometry);
+}
+
+ScanPoints Mapper::filterPoints(const SensorPoints& sensor) const {
+  const std::vector<Eigen::Vector2d>& points = sensor.points;
+  const Eigen::Vector2d& sensor_origin = sensor.sensor_origin;
+  const std::vector<Eigen::Vector2d>& no_return_ends = sensor.no_return_ends;
   ScanPoints sp;
   sp.sensor_origin = sensor_origin.allFinite() ? sensor_origin : Eigen::Vector2d::Zero();
   sp.points.reserve(points.size());
@@ -148,10 +165,10 @@ ScanUpdate Mapper::processPoints(const std::vector<Eigen::Vector2d>& points,
   }
   for (const Eigen::Vector2d& p : no_return_ends)
     if (p.allFinite()) sp.no_return_ends.push_back(p);
-  return registerPoints(std::move(sp), stamp, odometry);
+  return sp;
 }
 
-ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
+ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                                   const std::optional<Pose2>& odometry) {
   ScanUpdate up;
   ++counters_.scans;
@@ -171,15 +188,21 @@ ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
   }
   up.pose = up.prior;
 
-  up.filter = sp.stats;
-  counters_.filter.add(sp.stats);
-  up.valid_points = static_cast<int>(sp.points.size());
+  // Registration uses the points of all parts (lasers) together; one part is used as it is.
+  std::vector<Eigen::Vector2d> merged;
+  for (const ScanPoints& part : parts) {
+    up.filter.add(part.stats);
+    if (parts.size() > 1) merged.insert(merged.end(), part.points.begin(), part.points.end());
+  }
+  const std::vector<Eigen::Vector2d>& points = parts.size() == 1 ? parts[0].points : merged;
+  counters_.filter.add(up.filter);
+  up.valid_points = static_cast<int>(points.size());
   const std::uint32_t keyframe = next_keyframe_++;
 
   const int node = static_cast<int>(trajectory_.size());
   bool insert = false;
   std::vector<Eigen::Vector2d> icp_pts;
-  if (static_cast<int>(sp.points.size()) < config_.min_points) {
+  if (static_cast<int>(points.size()) < config_.min_points) {
     up.status = ScanUpdate::Status::kTooFewPoints;
     ++counters_.too_few_points;
   } else if (map_.empty()) {
@@ -189,9 +212,8 @@ ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
     // 2. Coarse search around the prior.
     Pose2 start = up.prior;
     if (config_.init == MapperConfig::Init::kCorrelative) {
-      const auto coarse_pts =
-          pick(sp.points, voxelSubsample(sp.points, 2.0 * config_.search_subsample));
-      const auto fine_pts = pick(sp.points, voxelSubsample(sp.points, config_.search_subsample));
+      const auto coarse_pts = pick(points, voxelSubsample(points, 2.0 * config_.search_subsample));
+      const auto fine_pts = pick(points, voxelSubsample(points, config_.search_subsample));
       const CorrelativeResult cr = correlativeSearch(coarse_pts, fine_pts, field_, up.prior,
                                                      windowFor(increment), config_.search);
       start = cr.pose;
@@ -199,8 +221,8 @@ ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
     }
     // 3. ICP against the map.
     icp_pts = config_.icp_subsample > 0.0
-                  ? pick(sp.points, voxelSubsample(sp.points, config_.icp_subsample))
-                  : sp.points;
+                  ? pick(points, voxelSubsample(points, config_.icp_subsample))
+                  : points;
     up.icp = alignIcp<2>(icp_pts, FieldIcpTarget{field_, map_}, start.toIsometry(), config_.icp);
     const Pose2 result = Pose2::fromIsometry(up.icp.transform);
     // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
@@ -231,7 +253,7 @@ ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
   }
 
   // 5. Insert.
-  if (insert && !config_.localization_only) insertScan(up.pose, sp, stamp, keyframe, up);
+  if (insert && !config_.localization_only) insertScan(up.pose, parts, stamp, keyframe, up);
 
   if (initialized_) last_delta_ = Pose2::between(pose_, up.pose);
   pose_ = up.pose;
@@ -243,37 +265,48 @@ ScanUpdate Mapper::registerPoints(ScanPoints sp, double stamp,
   return up;
 }
 
-void Mapper::insertScan(const Pose2& pose, const ScanPoints& sp, double stamp,
+void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
                         std::uint32_t keyframe, ScanUpdate& up) {
-  std::vector<Eigen::Vector2d> normals;
-  estimateScanNormals(sp.points, sp.sensor_origin, config_.normal_radius, 6, normals);
   const Eigen::Matrix2d rot = pose.rotation();
   int inserted = 0;
-  for (std::size_t i = 0; i < sp.points.size(); ++i) {
-    const Eigen::Vector2d w = pose.transform(sp.points[i]);
-    const auto index = map_.insert(w, sp.points[i], rot * normals[i], keyframe);
-    if (!index) continue;
-    field_.addPoint(w, static_cast<std::int32_t>(*index), [this](std::int32_t j) {
-      return map_.point(static_cast<std::uint32_t>(j)).position;
-    });
-    ++inserted;
+  for (const ScanPoints& sp : parts) {
+    // Normals from each laser's own beam neighbours, facing that laser.
+    std::vector<Eigen::Vector2d> normals;
+    estimateScanNormals(sp.points, sp.sensor_origin, config_.normal_radius, 6, normals);
+    for (std::size_t i = 0; i < sp.points.size(); ++i) {
+      const Eigen::Vector2d w = pose.transform(sp.points[i]);
+      const auto index = map_.insert(w, sp.points[i], rot * normals[i], keyframe);
+      if (!index) continue;
+      field_.addPoint(w, static_cast<std::int32_t>(*index), [this](std::int32_t j) {
+        return map_.point(static_cast<std::uint32_t>(j)).position;
+      });
+      ++inserted;
+    }
   }
   if (inserted > 0) keyframes_.push_back({keyframe, stamp, pose});
   up.inserted = inserted;
 
-  std::vector<Eigen::Vector2d> ends;
-  ends.reserve(sp.points.size() + sp.no_return_ends.size());
-  for (const auto& p : sp.points) ends.push_back(pose.transform(p));
-  // No-return beams clear free space up to the configured ray length, but are no obstacles.
-  for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
-  // While stale (after a loop correction) the grid is rebuilt from scan_store_ when next read.
-  if (!free_stale_) free_.addScan(pose.transform(sp.sensor_origin), ends);
+  StoredScan stored;
+  std::vector<Eigen::Vector2d> base_ends;
+  for (const ScanPoints& sp : parts) {
+    std::vector<Eigen::Vector2d> ends;
+    ends.reserve(sp.points.size() + sp.no_return_ends.size());
+    for (const auto& p : sp.points) ends.push_back(pose.transform(p));
+    // No-return beams clear free space up to the configured ray length, but are no obstacles.
+    for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
+    // While stale (after a loop correction) the grid is rebuilt from scan_store_ when next read.
+    if (!free_stale_) free_.addScan(pose.transform(sp.sensor_origin), ends);
+    if (graph_enabled_ && config_.loop_closure) {
+      base_ends.insert(base_ends.end(), sp.points.begin(), sp.points.end());
+      base_ends.insert(base_ends.end(), sp.no_return_ends.begin(), sp.no_return_ends.end());
+    }
+  }
   if (graph_enabled_ && config_.loop_closure) {
-    // Keep the rays in the base frame (decimated) to re-ray-cast after a loop correction.
-    StoredScan stored;
-    stored.origin = sp.sensor_origin.cast<float>();
-    std::vector<Eigen::Vector2d> base_ends = sp.points;
-    base_ends.insert(base_ends.end(), sp.no_return_ends.begin(), sp.no_return_ends.end());
+    // Keep the rays in the base frame (decimated) to re-ray-cast after a loop correction. With
+    // several lasers they are stored from the first one's origin (an approximation of the
+    // experimental back end: free space behind the robot is cleared from the front laser).
+    stored.origin = parts.empty() ? Eigen::Vector2f(Eigen::Vector2f::Zero())
+                                  : Eigen::Vector2f(parts[0].sensor_origin.cast<float>());
     for (int i : voxelSubsample(base_ends, 0.5 * config_.free_space.resolution))
       stored.ends.push_back(base_ends[i].cast<float>());
     scan_store_.resize(keyframe + 1);

@@ -47,6 +47,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -94,6 +95,15 @@ class SlamNodelet : public nodelet::Nodelet {
                     tf2_ros::FilterFailureReason reason);
   /// A cloud whose odometry is available (or no odometry is used): register and publish.
   void processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  /// One cloud, parsed, with the odometry at its stamp.
+  struct Cloud {
+    ros::Time stamp;
+    core::SensorPoints sensor;
+    bool has_viewpoint = false;
+    std::optional<core::Pose2> odometry;
+  };
+  /// Registers clouds of one instant (one per laser; the first one's stamp) and publishes.
+  void registerGroup(const std::vector<Cloud>& group);
   void initialPoseCallback(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
   void mapTimerCallback(const ros::WallTimerEvent& event);
   bool resetService(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -118,6 +128,10 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_;   ///< newest cloud stamp seen since the last reset
   bool have_map_ = false;  ///< localization: a map was loaded (clouds wait for one)
   std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0, no_map_ = 0;
+
+  /// Clouds of the current instant waiting for the other lasers (lasers > 1). Touched only on
+  /// the single-threaded queue (cloud callbacks), so not under mutex_.
+  std::vector<Cloud> group_;
 
   // The ROS handles come last so they are destroyed first: no callback can then run against a
   // destroyed mutex_ or mapper_ while the nodelet unloads (the filter before the tf buffer).
@@ -214,6 +228,7 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
       }
       tf_buffer_->clear();
       if (tf_filter_) tf_filter_->clear();
+      group_.clear();
       last_stamp_ = stamp;  // the new timeline
     }
     if (last_stamp_.isZero() || stamp > last_stamp_) last_stamp_ = stamp;
@@ -238,24 +253,24 @@ void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
 }
 
 void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-  const ros::Time stamp = msg->header.stamp;
-  std::vector<Eigen::Vector2d> points;
-  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // clouds without a viewpoint: the base
+  Cloud cloud;
+  cloud.stamp = msg->header.stamp;
   std::string error;
-  if (!conv::fromPointCloud2(*msg, points, &error)) {
+  if (!conv::fromPointCloud2(*msg, cloud.sensor.points, &error)) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++bad_clouds_;
     NODELET_WARN_THROTTLE(5.0, "Slam: dropping cloud: %s (%zu dropped)", error.c_str(),
                           bad_clouds_);
     return;
   }
-  conv::viewpointOf(*msg, origin);
+  // Clouds without a viewpoint (not from LaserBridge) are taken as seen from the base origin.
+  cloud.has_viewpoint = conv::viewpointOf(*msg, cloud.sensor.sensor_origin);
 
-  std::optional<core::Pose2> odom_pose;
   if (params_.odometry()) {
     try {  // available: the filter let the cloud through
-      odom_pose = conv::fromTransformMsg(
-          tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, stamp).transform);
+      cloud.odometry = conv::fromTransformMsg(
+          tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, cloud.stamp)
+              .transform);
     } catch (const tf2::TransformException& e) {  // e.g. the buffer was cleared since
       std::lock_guard<std::mutex> lock(mutex_);
       ++no_odometry_;
@@ -264,6 +279,55 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                             e.what());
       return;
     }
+  }
+  if (params_.lasers == 1) {
+    std::vector<Cloud> one(1, std::move(cloud));
+    registerGroup(one);
+    return;
+  }
+  // Several lasers: gather one cloud per laser (viewpoint) within merge_window of the first.
+  const auto same_laser = [&](const Cloud& c) {
+    return c.has_viewpoint && cloud.has_viewpoint &&
+           (c.sensor.sensor_origin - cloud.sensor.sensor_origin).norm() < 1e-3;
+  };
+  if (!group_.empty() &&
+      (std::abs((cloud.stamp - group_.front().stamp).toSec()) > params_.merge_window ||
+       std::any_of(group_.begin(), group_.end(), same_laser))) {
+    registerGroup(group_);  // a laser missed this round: register what came
+    group_.clear();
+  }
+  group_.push_back(std::move(cloud));
+  if (static_cast<int>(group_.size()) >= params_.lasers) {
+    registerGroup(group_);
+    group_.clear();
+  }
+}
+
+void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
+  // The earliest cloud gives the stamp (lasers' clouds may arrive in any order).
+  std::vector<const Cloud*> group;
+  for (const Cloud& c : clouds) group.push_back(&c);
+  std::sort(group.begin(), group.end(),
+            [](const Cloud* a, const Cloud* b) { return a->stamp < b->stamp; });
+  const Cloud& first = *group.front();
+  const ros::Time stamp = first.stamp;
+  // Later clouds into the base frame at the first one's stamp, by the odometry in between
+  // (without odometry the few ms between lasers are neglected).
+  std::vector<core::SensorPoints> sensors;
+  sensors.reserve(group.size());
+  for (const Cloud* cloud : group) {
+    const Cloud& c = *cloud;
+    if (&c == &first || !first.odometry || !c.odometry) {
+      sensors.push_back(c.sensor);
+      continue;
+    }
+    const core::Pose2 first_from_c = core::Pose2::between(*first.odometry, *c.odometry);
+    core::SensorPoints moved;
+    moved.sensor_origin = first_from_c.transform(c.sensor.sensor_origin);
+    moved.points.reserve(c.sensor.points.size());
+    for (const Eigen::Vector2d& p : c.sensor.points)
+      moved.points.push_back(first_from_c.transform(p));
+    sensors.push_back(std::move(moved));
   }
 
   core::ScanUpdate update;
@@ -277,8 +341,8 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                             no_map_);
       return;
     }
-    ++clouds_;
-    update = mapper_->processPoints(points, origin, conv::toSeconds(stamp), odom_pose);
+    clouds_ += group.size();
+    update = mapper_->processPoints(sensors, conv::toSeconds(stamp), first.odometry);
     stamps_.push_back(stamp);
     if (update.inserted > 0 || update.optimized) ++map_version_;
     ++trajectory_version_;
@@ -289,9 +353,9 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   geometry_msgs::TransformStamped tf;
   tf.header.stamp = stamp + ros::Duration(params_.transform_tolerance);
   tf.header.frame_id = params_.map_frame;
-  if (odom_pose) {
+  if (first.odometry) {
     tf.child_frame_id = params_.odom_frame;
-    tf.transform = conv::toTransformMsg(update.pose * odom_pose->inverse());
+    tf.transform = conv::toTransformMsg(update.pose * first.odometry->inverse());
   } else {
     tf.child_frame_id = params_.base_frame;
     tf.transform = conv::toTransformMsg(update.pose);

@@ -46,6 +46,8 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "map_publish_period", p.map_publish_period),
            get(pnh, "map_resolution", p.map_resolution),
            get(pnh, "tf_queue_size", p.tf_queue_size),
+           get(pnh, "lasers", p.lasers),
+           get(pnh, "merge_window", p.merge_window),
            get(pnh, "transform_tolerance", p.transform_tolerance),
            get(pnh, "time_jump_tolerance", p.time_jump_tolerance),
        })
@@ -69,6 +71,9 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter map_resolution must be in [0.005, 10] m";
   if (p.tf_queue_size < 1 || p.tf_queue_size > 10000)
     return "parameter tf_queue_size must be in [1, 10000]";
+  if (p.lasers < 1 || p.lasers > 16) return "parameter lasers must be in [1, 16]";
+  if (!(p.merge_window >= 0.0) || p.merge_window > 1.0)
+    return "parameter merge_window must be in [0, 1] s";
   if (!(p.transform_tolerance >= 0.0) || p.transform_tolerance > 10.0)
     return "parameter transform_tolerance must be in [0, 10] s";
   if (!(p.time_jump_tolerance >= 0.0) || !std::isfinite(p.time_jump_tolerance))
@@ -93,8 +98,9 @@ std::string describe(const SlamParams& p) {
   else
     out << "none";
   out << ", map_publish_period " << p.map_publish_period << " s, map_resolution "
-      << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", transform_tolerance "
-      << p.transform_tolerance << " s, time_jump_tolerance " << p.time_jump_tolerance << " s";
+      << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", lasers " << p.lasers
+      << ", merge_window " << p.merge_window << " s, transform_tolerance " << p.transform_tolerance
+      << " s, time_jump_tolerance " << p.time_jump_tolerance << " s";
   return out.str();
 }
 

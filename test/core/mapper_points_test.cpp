@@ -80,5 +80,44 @@ TEST(MapperPoints, DropsAndCountsNonFiniteAndOutOfWindowPoints) {
   EXPECT_TRUE(empty.pose.isFinite());
 }
 
+/// Points of a laser at `origin` (base frame, facing `yaw`) seeing a 180 deg half of a square
+/// room of half-size 4 m around the base at `base` (world).
+SensorPoints halfRoom(const Pose2& base, const Eigen::Vector2d& origin, double yaw) {
+  SensorPoints s;
+  s.sensor_origin = origin;
+  const Eigen::Vector2d o = base.transform(origin);
+  for (int i = 0; i <= 180; ++i) {
+    const double a = base.yaw + yaw - M_PI / 2 + i * M_PI / 180;
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    double t = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 2; ++k)
+      if (std::abs(d[k]) > 1e-9) t = std::min(t, ((d[k] > 0 ? 4.0 : -4.0) - o[k]) / d[k]);
+    s.points.push_back(base.inverse().transform(o + t * d));
+  }
+  return s;
+}
+
+TEST(MapperPoints, SeveralLasersRegisterTogether) {
+  Mapper mapper{MapperConfig()};
+  const Eigen::Vector2d front(0.3, 0.0), rear(-0.25, 0.05);
+  const ScanUpdate first = mapper.processPoints(
+      {halfRoom(Pose2(), front, 0.0), halfRoom(Pose2(), rear, M_PI)}, 0.0, Pose2());
+  EXPECT_EQ(first.status, ScanUpdate::Status::kFirst);
+  EXPECT_EQ(first.valid_points, 2 * 181);
+  bool behind = false, ahead = false;
+  for (const auto& p : mapper.map().points()) {
+    behind = behind || p.position.x() < -3.9;
+    ahead = ahead || p.position.x() > 3.9;
+  }
+  EXPECT_TRUE(behind && ahead) << "both lasers' points are in the map";
+  // The robot moved 0.2 m; odometry says 0.25 m: the registration corrects it.
+  const Pose2 truth(0.2, 0.05, 0.05);
+  const ScanUpdate next = mapper.processPoints(
+      {halfRoom(truth, front, 0.0), halfRoom(truth, rear, M_PI)}, 0.1, Pose2(0.25, 0.05, 0.05));
+  EXPECT_EQ(next.status, ScanUpdate::Status::kRegistered);
+  EXPECT_NEAR(next.pose.x, truth.x, 0.02);
+  EXPECT_NEAR(next.pose.y, truth.y, 0.02);
+}
+
 }  // namespace
 }  // namespace sparse_nav::core

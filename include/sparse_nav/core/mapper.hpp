@@ -32,6 +32,13 @@
 
 namespace sparse_nav::core {
 
+/// One laser's share of a scan, in the base frame (see Mapper::processPoints).
+struct SensorPoints {
+  std::vector<Eigen::Vector2d> points;  ///< valid returns, in beam order
+  Eigen::Vector2d sensor_origin = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> no_return_ends;  ///< optional: clear free space only
+};
+
 struct MapperConfig {
   enum class Init { kCorrelative, kNone };
 
@@ -142,6 +149,11 @@ class Mapper {
                            const Eigen::Vector2d& sensor_origin, double stamp,
                            const std::optional<Pose2>& odometry,
                            const std::vector<Eigen::Vector2d>& no_return_ends = {});
+  /// Several lasers at one instant (their points moved into the base frame at `stamp` by the
+  /// caller): registered together as one scan, while normals and free-space rays use each
+  /// laser's own origin. One element is exactly the single-laser processPoints above.
+  ScanUpdate processPoints(const std::vector<SensorPoints>& sensors, double stamp,
+                           const std::optional<Pose2>& odometry);
 
   const MapperConfig& config() const { return config_; }
   const SparsePointMap2& map() const { return map_; }
@@ -170,7 +182,10 @@ class Mapper {
 
  private:
   /// Steps 2-5 of the loop on points already in the base frame (both entry points end here).
-  ScanUpdate registerPoints(ScanPoints sp, double stamp, const std::optional<Pose2>& odometry);
+  ScanUpdate registerPoints(std::vector<ScanPoints> parts, double stamp,
+                            const std::optional<Pose2>& odometry);
+  /// processPoints' filter: non-finite and out-of-window points dropped and counted.
+  ScanPoints filterPoints(const SensorPoints& sensor) const;
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
   Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
@@ -180,8 +195,8 @@ class Mapper {
   /// Moves every map point with its keyframe's node pose and rebuilds the lookups.
   void reanchorMap(const std::vector<Pose2>& poses_before);
   void rebuildFreeSpace() const;
-  void insertScan(const Pose2& pose, const ScanPoints& scan, double stamp, std::uint32_t keyframe,
-                  ScanUpdate& update);
+  void insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
+                  std::uint32_t keyframe, ScanUpdate& update);
 
   MapperConfig config_;
   SparsePointMap2 map_;

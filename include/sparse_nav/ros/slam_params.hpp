@@ -26,9 +26,14 @@ struct SlamParams {
   std::string map_file;
   /// Pose of the base in the map at start of localization (after a map load); [x, y, yaw].
   std::optional<core::Pose2> initial_pose;
-  double map_publish_period = 1.0;   ///< s, wall
-  double map_resolution = 0.05;      ///< m, occupancy grid
-  int tf_queue_size = 20;            ///< clouds waiting in the tf MessageFilter for odometry
+  double map_publish_period = 1.0;  ///< s, wall
+  double map_resolution = 0.05;     ///< m, occupancy grid
+  int tf_queue_size = 20;           ///< clouds waiting in the tf MessageFilter for odometry
+  /// Lasers publishing into `points` (one LaserBridge each). With more than one, the clouds of
+  /// one instant (stamps within merge_window of the first, one per viewpoint) are registered
+  /// together as one scan.
+  int lasers = 1;
+  double merge_window = 0.05;        ///< s
   double transform_tolerance = 0.1;  ///< s the map -> odom tf is future-dated by
   double time_jump_tolerance = 1.0;  ///< s a stamp may go back before the map is reset
   core::MapperConfig mapper;
