@@ -81,6 +81,11 @@ foreach(src ${BENCH_SOURCES})
   if(name MATCHES "_micro$")
     target_link_libraries(${name} PRIVATE benchmark::benchmark_main)
   endif()
+  # bench/ros_*.cpp load the nodelets in-process (needs a ROS master, see bench/ros_overhead.sh).
+  if(name MATCHES "^ros_")
+    target_link_libraries(${name} PRIVATE sparse_nav_ros)
+    add_dependencies(${name} sparse_nav_nodelets)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
 
