@@ -3,21 +3,35 @@
 # A bad value refuses to start the nodelet with the parameter's name in the error.
 # The mapper parameters are core::MapperConfig (docs/ARCHITECTURE.md, "Mapper parameters").
 
-# --- frames and timing (nodelet) ---
+# --- frames, mode and timing (nodelet; ros/slam_params.hpp) ---
 map_frame: map              # frame of the map, of pose and trajectory
-odom_frame: odom            # odometry frame; tf odom -> base_frame is the prior
+odom_frame: odom            # odometry frame; tf odom -> base_frame is the prior. "" = none
 base_frame: base_link       # robot base; the frame of the incoming `points`
-use_odometry: true          # false: constant-velocity prior, tf map -> base_frame is published
+use_odometry: true          # false (or odom_frame ""): constant-velocity prior, and tf
+                            # map -> base_frame is published instead of map -> odom
+mode: mapping               # mapping | localization (register against a loaded map, no
+                            # insertion; the map comes from map_file at start or ~load_map)
+map_file: ""                # default path of ~save_map / ~load_map (request path ""); loaded
+                            # at start in localization mode (a bad file refuses to start)
+initial_pose: []            # [x, y, yaw] (m, rad) of the base in the map after a map load
+                            # (start or ~load_map); [] = the first cloud's odometry pose.
+                            # The `initialpose` topic (rviz "2D Pose Estimate") does the same
+                            # at any time.
+lasers: 1                   # LaserBridges publishing into `points`; > 1: the clouds of one
+                            # instant (one per laser origin) are registered together
+merge_window: 0.05          # s: clouds within this of the first of a group are one instant
 map_publish_period: 1.0     # s (wall); map_points and map are published only when changed
 map_resolution: 0.05        # m per cell of the published occupancy grid
-tf_timeout: 0.1             # s to wait for odom -> base_frame at the cloud stamp
+tf_queue_size: 20           # clouds waiting (tf2_ros::MessageFilter) for odom -> base_frame;
+                            # a cloud pushed out or older than the tf buffer is skipped, counted
 transform_tolerance: 0.1    # s the published map -> odom is future-dated by
-time_jump_tolerance: 1.0    # s: a stamp older than the last by more resets the map
+time_jump_tolerance: 1.0    # s: a stamp older than the newest by more resets the map
+                            # (localization: keeps the map, restarts the odometry chain)
 
 # --- mapper (core::MapperConfig) ---
 eps_d: 0.2                  # m, minimum distance between map points (the poster's eps_D)
 init: correlative           # correlative | none (the poster's plain loop: prior, then ICP)
-localization_only: false    # register against the map, never insert
+localization_only: false    # the same as mode: localization (kept for the offline tool's name)
 min_points: 20              # clouds with fewer valid points are not registered
 icp_subsample: 0.08         # m, voxel edge for the ICP source points
 search_subsample: 0.2       # m, voxel edge for the correlative search points
