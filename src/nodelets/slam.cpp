@@ -21,8 +21,9 @@
 // (odom_frame "" or use_odometry false) the prior is constant velocity and map -> base_frame is
 // published.
 //
-// Threads and locks: clouds and initialpose arrive on the nodelet's single-threaded queue; the
-// map timer and the services run on the multi-threaded queue, so rendering or saving a big map
+// Threads and locks: clouds and initialpose arrive on the nodelet's single-threaded queue; with
+// odometry, clouds are then registered on the tf filter's own thread (one at a time); the map
+// timer and the services run on the multi-threaded queue, so rendering or saving a big map
 // never delays a scan. mutex_ guards the mapper and its bookkeeping (see the members). Heavy
 // work holds it only to copy: the timer copies map + free space and renders / converts outside;
 // ~save_map takes a snapshot under it and serialises + writes outside; ~load_map reads and
@@ -34,6 +35,7 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
 #include <nodelet/nodelet.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/LoadMap.h>
@@ -75,12 +77,15 @@ class SlamNodelet : public nodelet::Nodelet {
   SlamNodelet() = default;
   SlamNodelet(const SlamNodelet&) = delete;
   SlamNodelet& operator=(const SlamNodelet&) = delete;
-  /// Tear-down order matters: tf2_ros::MessageFilter's destructor (ROS 1) re-registers a
-  /// transformable callback on the buffer that it never removes, so the listener (the only
-  /// writer into the buffer) must be gone before the filter, or an arriving tf calls into a
-  /// destroyed filter (boost::lock_error, the manager aborts).
+  /// Tear-down order matters (see the members): ROS 1's tf2_ros::MessageFilter destructor
+  /// calls removeByID on its callback queue and re-registers a transformable callback on the
+  /// buffer that it never removes. So the filter has a queue of its own (the nodelet's queue
+  /// may already be gone when the manager destroys the nodelet from a worker thread: that
+  /// aborted the manager with boost::lock_error), its thread stops first, and the listener
+  /// (the only writer into the buffer) is gone before the filter.
   ~SlamNodelet() override {
     points_sub_.shutdown();
+    if (filter_spinner_) filter_spinner_->stop();
     tf_listener_.reset();
     tf_filter_.reset();
   }
@@ -129,8 +134,9 @@ class SlamNodelet : public nodelet::Nodelet {
   bool have_map_ = false;  ///< localization: a map was loaded (clouds wait for one)
   std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0, no_map_ = 0;
 
-  /// Clouds of the current instant waiting for the other lasers (lasers > 1). Touched only on
-  /// the single-threaded queue (cloud callbacks), so not under mutex_.
+  /// Clouds of the current instant waiting for the other lasers (lasers > 1), guarded by
+  /// group_mutex_ (taken before mutex_, never while holding it).
+  std::mutex group_mutex_;
   std::vector<Cloud> group_;
 
   // The ROS handles come last so they are destroyed first: no callback can then run against a
@@ -138,7 +144,9 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  ros::CallbackQueue filter_queue_;  ///< the filter's callbacks (processCloud), own thread
   std::unique_ptr<CloudFilter> tf_filter_;
+  std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
   ros::Subscriber points_sub_, initial_pose_sub_;
   ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
   ros::ServiceServer reset_srv_, save_srv_, load_srv_;
@@ -173,15 +181,17 @@ void SlamNodelet::onInit() {
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
   tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   if (params_.odometry()) {
-    // Callbacks on the nodelet's single-threaded queue, like the subscription feeding it.
+    // The filter's callbacks run on a queue and thread of their own (see the destructor).
     tf_filter_ = std::make_unique<CloudFilter>(*tf_buffer_, params_.odom_frame,
-                                               params_.tf_queue_size, nh.getCallbackQueue());
+                                               params_.tf_queue_size, &filter_queue_);
     tf_filter_->registerCallback(
         [this](const sensor_msgs::PointCloud2::ConstPtr& msg) { processCloud(msg); });
     tf_filter_->registerFailureCallback(
         [this](const sensor_msgs::PointCloud2::ConstPtr& msg, tf2_ros::FilterFailureReason reason) {
           cloudDropped(msg, reason);
         });
+    filter_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &filter_queue_);
+    filter_spinner_->start();
   }
   pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   trajectory_pub_ = mt_nh.advertise<nav_msgs::Path>("trajectory", 1, true);
@@ -198,6 +208,7 @@ void SlamNodelet::onInit() {
 
 void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   const ros::Time stamp = msg->header.stamp;
+  bool jumped = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->header.frame_id != params_.base_frame) {
@@ -227,11 +238,16 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
         mapper_->setPose(mapper_->pose());
       }
       tf_buffer_->clear();
-      if (tf_filter_) tf_filter_->clear();
-      group_.clear();
+      jumped = true;
       last_stamp_ = stamp;  // the new timeline
     }
     if (last_stamp_.isZero() || stamp > last_stamp_) last_stamp_ = stamp;
+  }
+  if (jumped) {
+    // Outside mutex_: clear() waits for a running filter callback, which may want mutex_.
+    if (tf_filter_) tf_filter_->clear();
+    std::lock_guard<std::mutex> lock(group_mutex_);
+    group_.clear();
   }
   if (tf_filter_)
     tf_filter_->add(msg);
@@ -286,6 +302,7 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     return;
   }
   // Several lasers: gather one cloud per laser (viewpoint) within merge_window of the first.
+  std::lock_guard<std::mutex> lock(group_mutex_);
   const auto same_laser = [&](const Cloud& c) {
     return c.has_viewpoint && cloud.has_viewpoint &&
            (c.sensor.sensor_origin - cloud.sensor.sensor_origin).norm() < 1e-3;
