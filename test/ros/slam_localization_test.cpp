@@ -1,9 +1,10 @@
 // Localization mode (see slam_localization.test). The map is built in-process by the core
 // Mapper from the first 6 poses of the drive with only the front half of the laser (so it
-// misses the room behind the robot: a mapping Slam would add points there) and saved; the odometry frame is 3 m and
-// 0.5 rad away from that map, so the Slam can only localize once rviz-style initialpose tells
-// it where the robot is. Checked: clouds before a map are skipped (and said so), ~load_map
-// publishes the loaded map, poses follow the truth, the map does not grow, ~reset is refused.
+// misses the room behind the robot: a mapping Slam would add points there) and saved; the
+// odometry frame is 3 m and 0.5 rad away from that map, so the Slam can only localize once
+// rviz-style initialpose tells it where the robot is. Checked: clouds before a map are skipped
+// (and said so), ~load_map publishes the loaded map, poses follow the truth, the map does not
+// grow, ~reset is refused.
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -43,10 +44,9 @@ core::Pose2 odometryPose(int k) {
 
 sensor_msgs::LaserScan::Ptr scanAt(int k, const ros::Time& stamp, bool front_only = false) {
   const double inc = 2.0 * M_PI / 180;
-  return front_only ? room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI / 2,
-                                         inc, 91)
-                    : room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI, inc,
-                                         180);
+  return front_only
+             ? room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI / 2, inc, 91)
+             : room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI, inc, 180);
 }
 
 class Localization : public ::testing::Test {
