@@ -52,6 +52,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -85,6 +86,7 @@ class SlamNodelet : public nodelet::Nodelet {
   /// (the only writer into the buffer) is gone before the filter.
   ~SlamNodelet() override {
     points_sub_.shutdown();
+    rescue_timer_.stop();
     if (filter_spinner_) filter_spinner_->stop();
     tf_listener_.reset();
     tf_filter_.reset();
@@ -98,6 +100,14 @@ class SlamNodelet : public nodelet::Nodelet {
   void cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
   void cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
                     tf2_ros::FilterFailureReason reason);
+  /// ROS 1's MessageFilter::add registers the tf request before it queues the message, so a
+  /// tf arriving in between is consumed for nothing and the cloud waits forever (seen as a
+  /// silently missing pose in bench/ros_overhead). This timer finds clouds whose odometry has
+  /// been available for a while but were never delivered: re-added (in order) when nothing
+  /// newer was registered since, else skipped with a warning; both counted.
+  void rescueStuckClouds(const ros::WallTimerEvent& event);
+  /// Bookkeeping for rescueStuckClouds; false when `msg` is no longer tracked.
+  bool leaveFilter(const sensor_msgs::PointCloud2::ConstPtr& msg);
   /// A cloud whose odometry is available (or no odometry is used): register and publish.
   void processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
   /// One cloud, parsed, with the odometry at its stamp.
@@ -144,6 +154,16 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  // Clouds handed to the tf filter and not yet delivered or dropped, for the rescue timer (see
+  // rescueStuckClouds), guarded by in_filter_mutex_ (only tf's own buffer lock is
+  // taken under it). The newest stamp delivered tells whether a rescued cloud is still in order.
+  std::mutex in_filter_mutex_;
+  std::map<const sensor_msgs::PointCloud2*,
+           std::pair<sensor_msgs::PointCloud2::ConstPtr, ros::WallTime>>
+      in_filter_;
+  ros::Time newest_delivered_;
+  std::size_t rescued_ = 0, lost_in_filter_ = 0;
+  ros::WallTimer rescue_timer_;
   ros::CallbackQueue filter_queue_;  ///< the filter's callbacks (processCloud), own thread
   std::unique_ptr<CloudFilter> tf_filter_;
   std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
@@ -202,6 +222,9 @@ void SlamNodelet::onInit() {
   load_srv_ = mt_pnh.advertiseService("load_map", &SlamNodelet::loadMapService, this);
   map_timer_ = mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
                                      &SlamNodelet::mapTimerCallback, this);
+  if (tf_filter_)
+    rescue_timer_ =
+        mt_nh.createWallTimer(ros::WallDuration(0.1), &SlamNodelet::rescueStuckClouds, this);
   initial_pose_sub_ = nh.subscribe("initialpose", 2, &SlamNodelet::initialPoseCallback, this);
   points_sub_ = nh.subscribe("points", 10, &SlamNodelet::cloudCallback, this);
 }
@@ -245,18 +268,73 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   }
   if (jumped) {
     // Outside mutex_: clear() waits for a running filter callback, which may want mutex_.
-    if (tf_filter_) tf_filter_->clear();
+    if (tf_filter_) {
+      tf_filter_->clear();
+      std::lock_guard<std::mutex> lock(in_filter_mutex_);
+      in_filter_.clear();
+      newest_delivered_ = ros::Time();
+    }
     std::lock_guard<std::mutex> lock(group_mutex_);
     group_.clear();
   }
-  if (tf_filter_)
-    tf_filter_->add(msg);
-  else
+  if (!tf_filter_) {
     processCloud(msg);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(in_filter_mutex_);
+    in_filter_[msg.get()] = {msg, ros::WallTime::now()};
+  }
+  tf_filter_->add(msg);
+}
+
+bool SlamNodelet::leaveFilter(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(in_filter_mutex_);
+  if (in_filter_.erase(msg.get()) == 0) return false;
+  if (msg->header.stamp > newest_delivered_) newest_delivered_ = msg->header.stamp;
+  return true;
+}
+
+void SlamNodelet::rescueStuckClouds(const ros::WallTimerEvent&) {
+  const ros::WallTime now = ros::WallTime::now();
+  std::vector<sensor_msgs::PointCloud2::ConstPtr> readd;
+  std::size_t lost = 0, rescued = 0;
+  {
+    std::lock_guard<std::mutex> lock(in_filter_mutex_);
+    for (auto it = in_filter_.begin(); it != in_filter_.end();) {
+      const sensor_msgs::PointCloud2::ConstPtr& msg = it->second.first;
+      // Young clouds may just be on their way through the filter's queue.
+      if (now - it->second.second < ros::WallDuration(0.2) ||
+          !tf_buffer_->canTransform(params_.odom_frame, params_.base_frame, msg->header.stamp)) {
+        ++it;
+        continue;
+      }
+      if (msg->header.stamp > newest_delivered_) {
+        readd.push_back(msg);
+        rescued = ++rescued_;
+      } else {
+        lost = ++lost_in_filter_;
+      }
+      it = in_filter_.erase(it);
+    }
+    for (const auto& msg : readd) in_filter_[msg.get()] = {msg, now};
+  }
+  if (lost > 0)
+    NODELET_WARN_THROTTLE(5.0,
+                          "Slam: a cloud stuck in the tf filter was overtaken by newer ones, "
+                          "skipping (%zu skipped so)",
+                          lost);
+  if (readd.empty()) return;
+  NODELET_WARN_THROTTLE(5.0, "Slam: re-adding a cloud stuck in the tf filter (%zu so far)",
+                        rescued);
+  std::sort(readd.begin(), readd.end(),
+            [](const auto& a, const auto& b) { return a->header.stamp < b->header.stamp; });
+  for (const auto& msg : readd) tf_filter_->add(msg);  // transformable now: delivered at once
 }
 
 void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
                                tf2_ros::FilterFailureReason reason) {
+  if (!leaveFilter(msg)) return;  // a stale copy of a rescued cloud
   std::lock_guard<std::mutex> lock(mutex_);
   ++no_odometry_;
   const char* why = reason == tf2_ros::filter_failure_reasons::OutTheBack
@@ -269,6 +347,7 @@ void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
 }
 
 void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  if (tf_filter_ && !leaveFilter(msg)) return;  // rescued meanwhile, or the filter was cleared
   Cloud cloud;
   cloud.stamp = msg->header.stamp;
   std::string error;
