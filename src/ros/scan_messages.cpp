@@ -23,23 +23,4 @@ sensor_msgs::LaserScan toLaserScanMsg(const core::LaserScan& scan, const std::st
   return msg;
 }
 
-void scanToBaseCloud(const sensor_msgs::LaserScan& msg, const tf2::Transform& base_from_laser,
-                     const core::ScanPointsConfig& config, const std::string& base_frame,
-                     sensor_msgs::PointCloud2& cloud, core::ScanFilterStats* stats) {
-  // Points in the laser frame first (identity mounting), then the full 3D transform, so that an
-  // upside-down or tilted laser is handled.
-  const core::ScanPoints sp = core::scanToPoints(fromMsg(msg), config);
-  if (stats) stats->add(sp.stats);
-  cloud.header.stamp = msg.header.stamp;
-  cloud.header.frame_id = base_frame;
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(sp.points.size());
-  for (const Eigen::Vector2d& p : sp.points) {
-    const tf2::Vector3 b = base_from_laser * tf2::Vector3(p.x(), p.y(), 0.0);
-    points.emplace_back(b.x(), b.y(), b.z());
-  }
-  const tf2::Vector3& o = base_from_laser.getOrigin();
-  toViewpointCloud2(points, Eigen::Vector3d(o.x(), o.y(), o.z()), cloud);
-}
-
 }  // namespace sparse_nav::ros_conversions

@@ -1,14 +1,17 @@
-// LaserScan <-> SLAM points (ros/scan_messages.hpp), no roscore: carmen_to_bag's scans give the
-// reader's beams and readings, and the bridge conversion drops what the offline path drops.
+// Core scan -> LaserScan (ros/scan_messages.hpp, carmen_to_bag), no roscore: the message gives
+// the reader's beams and readings, and the bridge's projection (projectScan) drops what the
+// CARMEN path (core::scanToPoints) drops.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <string>
 
+#include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/scan_messages.hpp"
+#include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav {
 namespace {
@@ -88,49 +91,19 @@ TEST(ScanMessages, ReadingsAreCopiedAndDroppedAsTheOfflinePathDrops) {
   for (std::size_t i = 0; i < direct.points.size(); ++i)
     EXPECT_LT((via_msg.points[i] - direct.points[i]).norm(), 1e-5) << i;
 
-  // The bridge's cloud holds exactly the valid readings.
-  sensor_msgs::PointCloud2 cloud;
-  core::ScanFilterStats stats;
-  conv::scanToBaseCloud(msg, tf2::Transform::getIdentity(), config, "base_link", cloud, &stats);
-  EXPECT_EQ(cloud.width, direct.stats.valid);
-  EXPECT_EQ(stats.max_range, 3u);
-}
-
-TEST(ScanMessages, BaseCloudUsesTheFull3DMountingAndCarriesTheViewpoint) {
-  sensor_msgs::LaserScan msg;
-  msg.header.stamp = ros::Time(100, 5);
-  msg.header.frame_id = "laser";
-  msg.angle_min = -0.5f;
-  msg.angle_increment = 0.25f;
-  msg.angle_max = 0.5f;
-  msg.range_min = 0.1f;
-  msg.range_max = 30.0f;
-  msg.ranges = {1.0f, 2.0f, 30.0f, 3.0f, 4.0f};  // 30: no return, no point
-  ASSERT_EQ(conv::checkLaserScan(msg), "");
-  // Upside down (roll pi), 0.3 m ahead, 0.1 m left, 0.5 m up, yawed 0.2 rad.
-  tf2::Quaternion q;
-  q.setRPY(M_PI, 0.0, 0.2);
-  const tf2::Transform base_from_laser(q, tf2::Vector3(0.3, 0.1, 0.5));
-  sensor_msgs::PointCloud2 cloud;
-  conv::scanToBaseCloud(msg, base_from_laser, core::ScanPointsConfig(), "base_link", cloud);
-  EXPECT_EQ(cloud.header.frame_id, "base_link");
-  EXPECT_EQ(cloud.header.stamp, msg.header.stamp);
-  std::vector<Eigen::Vector2d> points;
-  ASSERT_TRUE(conv::fromPointCloud2(cloud, points));
-  ASSERT_EQ(points.size(), 4u);
-  const int beams[] = {0, 1, 3, 4};
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const double a = msg.angle_min + beams[k] * msg.angle_increment;
-    const double r = msg.ranges[beams[k]];
-    const tf2::Vector3 expected =
-        base_from_laser * tf2::Vector3(r * std::cos(a), r * std::sin(a), 0);
-    EXPECT_NEAR(points[k].x(), expected.x(), 1e-6) << k;
-    EXPECT_NEAR(points[k].y(), expected.y(), 1e-6) << k;
-  }
-  Eigen::Vector2d viewpoint;
-  ASSERT_TRUE(conv::viewpointOf(cloud, viewpoint));
-  EXPECT_NEAR(viewpoint.x(), 0.3, 1e-6);
-  EXPECT_NEAR(viewpoint.y(), 0.1, 1e-6);
+  // The bridge's projection keeps exactly the same readings, at the same points.
+  conv::ScanProjectionConfig projection;
+  projection.min_range = config.min_range;
+  projection.max_range = config.max_range;
+  const conv::ProjectedScan projected =
+      conv::projectScan(msg, tf2::Transform::getIdentity(), projection);
+  EXPECT_EQ(projected.stats.valid, direct.stats.valid);
+  EXPECT_EQ(projected.stats.nan_or_inf, direct.stats.nan_or_inf);
+  EXPECT_EQ(projected.stats.below_min, direct.stats.below_min);
+  EXPECT_EQ(projected.stats.max_range, direct.stats.max_range);
+  ASSERT_EQ(projected.points.size(), via_msg.points.size());
+  for (std::size_t i = 0; i < via_msg.points.size(); ++i)
+    EXPECT_EQ(projected.points[i].head<2>(), via_msg.points[i]) << i;
 }
 
 }  // namespace

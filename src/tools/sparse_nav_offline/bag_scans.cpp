@@ -15,7 +15,7 @@
 
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/ros/conversions.hpp"
-#include "sparse_nav/ros/scan_messages.hpp"
+#include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav::offline {
 
@@ -215,14 +215,18 @@ bool BagScanSource::next(BagScan& out) {
       }
     }
   }
+  const conv::ProjectedScan projected =
+      conv::projectScan(*msg, base_from_laser, d.options.projection);
+  d.filtered.add(projected.stats);
   sensor_msgs::PointCloud2 cloud;
-  conv::scanToBaseCloud(*msg, base_from_laser, d.options.scan, d.options.base_frame, cloud,
-                        &d.filtered);
+  cloud.header.stamp = msg->header.stamp;
+  cloud.header.frame_id = d.options.base_frame;
+  conv::toViewpointCloud2(projected.points, projected.viewpoint, cloud);
 
   // 2. The Slam nodelet: the cloud's points, the odometry at the stamp (skipped without it).
   std::string error;
   if (!conv::fromPointCloud2(cloud, out.points, &error))
-    throw std::logic_error("scanToBaseCloud made an unreadable cloud: " + error);
+    throw std::logic_error("toViewpointCloud2 made an unreadable cloud: " + error);
   conv::viewpointOf(cloud, out.sensor_origin);  // none for an empty cloud: the base origin
   if (d.has_odometry) {
     out.odometry = d.odometryAt(msg->header.stamp, error);

@@ -1,11 +1,12 @@
 #pragma once
 // Scans of a rosbag as the nodelet pipeline sees them, read with the rosbag_storage API (no
 // roscore): each sensor_msgs/LaserScan is checked and converted exactly as the LaserBridge
-// nodelet does (ros_conversions::checkLaserScan, scanToBaseCloud with the full 3D tf
-// base_frame <- laser frame at the scan stamp, float32 cloud), and read back as the Slam nodelet
-// reads the cloud (fromPointCloud2, viewpointOf). The odometry prior is tf odom_frame -> base_frame
-// at the scan stamp (a tf2::BufferCore holding every /tf and /tf_static message of the bag, so the
-// interpolation is tf's own), or a nav_msgs/Odometry topic interpolated the same way.
+// nodelet does with its default parameters (ros_conversions::checkLaserScan, projectScan with
+// the full 3D tf base_frame <- laser frame at the scan stamp, no de-skew, toViewpointCloud2:
+// float32), and read back as the Slam nodelet reads the cloud (fromPointCloud2, viewpointOf). The
+// odometry prior is tf odom_frame -> base_frame at the scan stamp (a tf2::BufferCore holding every
+// /tf and /tf_static message of the bag, so the interpolation is tf's own), or a nav_msgs/Odometry
+// topic interpolated the same way.
 //
 // Differences from the nodelet pipeline, each reported by notes():
 //  - a bag with no tf at all for the scan's frame: the laser is taken to be at the base origin
@@ -21,6 +22,7 @@
 #include "sparse_nav/core/laser_scan.hpp"
 #include "sparse_nav/core/pose2.hpp"
 #include "sparse_nav/core/scan_points.hpp"
+#include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav::offline {
 
@@ -33,7 +35,7 @@ struct BagScanOptions {
   std::string odom_frame = "odom";
   std::string odom_topic;  ///< empty: odometry from tf odom_frame -> base_frame
   bool use_odometry = true;
-  core::ScanPointsConfig scan;  ///< the bridge's reading filter
+  ros_conversions::ScanProjectionConfig projection;  ///< the bridge's reading filter
 };
 
 struct BagScan {

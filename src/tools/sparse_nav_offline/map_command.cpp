@@ -98,7 +98,9 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   b.odom_frame = args.value("--odom-frame", b.odom_frame);
   b.odom_topic = args.value("--odom-topic", "");
   b.use_odometry = o.odometry == "log";
-  b.scan = o.config.scan;  // the LaserBridge's scan/min_range, scan/max_range defaults
+  // The LaserBridge's scan/min_range, scan/max_range (its defaults are the mapper's).
+  b.projection.min_range = o.config.scan.min_range;
+  b.projection.max_range = o.config.scan.max_range;
   if (b.base_frame == b.odom_frame) throw UsageError("--base-frame and --odom-frame must differ");
   return o;
 }
