@@ -6,6 +6,13 @@
 // a missing, empty, comment-only, truncated or unrecognised file fails there, with one line that
 // names the file. Errors inside a record are thrown by next() as "file:line: message".
 // All errors are core::InputError.
+//
+// No-return readings: loggers write "no return" as the maximum range (exp1.dat's 0 mm becomes
+// 5.6 m, SICK logs write 80+ m). Ranges are float32 and range_max a double, and float32 may
+// round the maximum down (5.6 -> 5.5999999), which would turn every no-return into a return at
+// the maximum range. So a reading equal to range_max at float32 precision is stored as the next
+// float above range_max: it is >= range_max, a no-return, for the core (double range_max) and
+// for a LaserScan consumer (float32 range_max) alike.
 
 #include <cstddef>
 #include <memory>

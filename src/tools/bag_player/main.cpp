@@ -81,6 +81,9 @@ double shortestDecimal(float f) {
   return f;
 }
 
+/// Scans without a result, from the first one on, after which the replay gives up.
+constexpr std::size_t kGiveUpAfter = 3;
+
 struct Params {
   std::string bag, out;
   std::string scan_topic = "scan", odom_topic = "odom";
@@ -128,16 +131,19 @@ class Results {
     }
     return true;
   }
-  /// Waits for a trajectory whose stamps are exactly `stamps` (in any order) and returns it.
-  nav_msgs::Path::ConstPtr waitForTrajectory(const std::multiset<ros::Time>& stamps,
+  /// Waits for a trajectory holding every stamp of `stamps` (exactly those when `exact`; a
+  /// scan given up on may still have been mapped late) and returns it.
+  nav_msgs::Path::ConstPtr waitForTrajectory(const std::multiset<ros::Time>& stamps, bool exact,
                                              double seconds) {
     const auto deadline = WallClock::now() + std::chrono::duration<double>(seconds);
     std::unique_lock<std::mutex> lock(mutex_);
     while (ros::ok()) {
-      if (trajectory_ && trajectory_->poses.size() == stamps.size()) {
+      if (trajectory_ && trajectory_->poses.size() >= stamps.size()) {
         std::multiset<ros::Time> got;
         for (const auto& p : trajectory_->poses) got.insert(p.header.stamp);
-        if (got == stamps) return trajectory_;
+        if (exact ? got == stamps
+                  : std::includes(got.begin(), got.end(), stamps.begin(), stamps.end()))
+          return trajectory_;
       }
       if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) break;
     }
@@ -380,6 +386,14 @@ int run() {
       got_result.push_back(ok);
       if (!ok) {
         ++dropped;
+        if (dropped == scan_stamps.size() && dropped >= kGiveUpAfter) {
+          ROS_ERROR(
+              "bag_player: none of the first %zu scans got a result: giving up (is the Slam "
+              "waiting for odometry the bag does not have? then use_odometry:=false; does the "
+              "bag have tf %s -> the laser frame?)",
+              dropped, p.base_frame.c_str());
+          break;
+        }
         ROS_WARN(
             "bag_player: no pose for the scan stamped %.6f within %.1f s: dropped (%zu so far)",
             stamp.toSec(), p.result_timeout, dropped);
@@ -394,7 +408,8 @@ int run() {
   for (std::size_t k = 0; k < scan_stamps.size(); ++k)
     if (got_result[k]) expected.insert(scan_stamps[k]);
   bool ok = dropped == 0;
-  const nav_msgs::Path::ConstPtr path = results.waitForTrajectory(expected, p.result_timeout + 5.0);
+  const nav_msgs::Path::ConstPtr path =
+      results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
   if (!path) {
     ROS_ERROR("bag_player: no trajectory with the %zu scans' stamps arrived", expected.size());
     ok = false;
@@ -405,7 +420,7 @@ int run() {
     std::vector<io::StampedPose> tum;
     for (std::size_t k = 0; k < scan_stamps.size(); ++k) {
       if (!got_result[k]) continue;  // no line: the scan was dropped (reported above)
-      const auto it = by_stamp.find(scan_stamps[k]);
+      const auto it = by_stamp.find(scan_stamps[k]);  // there: the path holds every such stamp
       tum.push_back({conv::toSeconds(it->first), it->second});
       by_stamp.erase(it);  // equal stamps: in order
     }

@@ -78,8 +78,8 @@ struct BagScanSource::Impl {
   }
 
   void loadOdometryTopic() {
-    rosbag::View view(bag, [&](const rosbag::ConnectionInfo* c) {
-      return sameTopic(c->topic, options.odom_topic);
+    rosbag::View view(bag, [topic = options.odom_topic](const rosbag::ConnectionInfo* c) {
+      return sameTopic(c->topic, topic);
     });
     if (view.size() == 0)
       throw core::InputError(path + ": no topic '" + options.odom_topic + "' in the bag");
@@ -127,9 +127,10 @@ BagScanSource::BagScanSource(const std::string& path, const BagScanOptions& opti
   d.path = path;
   try {
     d.bag.open(path, rosbag::bagmode::Read);
-    d.scans = std::make_unique<rosbag::View>(d.bag, [&](const rosbag::ConnectionInfo* c) {
-      return sameTopic(c->topic, options.scan_topic);
-    });
+    d.scans = std::make_unique<rosbag::View>(
+        d.bag, [topic = options.scan_topic](const rosbag::ConnectionInfo* c) {
+          return sameTopic(c->topic, topic);
+        });
     if (d.scans->size() == 0) {
       rosbag::View all(d.bag);
       std::set<std::string> topics;
