@@ -3,7 +3,9 @@
        roslaunch sparse_nav offline_mapping.launch bag:=FILE out:=DIR [rviz:=true]
      bag_player (src/tools/bag_player) publishes /clock, /tf, /tf_static, odom and scan from the
      bag and waits for each scan's pose before the next one (no scan dropped; a scan without a
-     result within result_timeout wall seconds is counted as dropped and reported). At the end
+     result within result_timeout wall seconds is counted as dropped and reported; when none
+     of the first 3 scans gets one it gives up, e.g. a bag without odometry needs
+     use_odometry:=false). At the end
      it writes DIR/map (the Slam's ~save_map), DIR/map.pgm + DIR/map.yaml (the latched `map`
      grid), DIR/trajectory.tum (one line per scan, as sparse_nav_offline map writes it) and
      DIR/replay.json (scans, results, dropped, wall time, real-time factor). It is required:

@@ -3,7 +3,8 @@
 // scans (queues overflow) or must play slowly; this node publishes one scan, waits for the Slam
 // nodelet's `pose` with that scan's stamp, and only then goes on, so it runs as fast as the
 // pipeline keeps up and drops nothing. A scan without a result within ~result_timeout (wall
-// seconds) is counted as dropped and reported.
+// seconds) is counted as dropped and reported; when none of the first kGiveUpAfter scans gets
+// one, the replay gives up (the pipeline is not working, e.g. it waits for missing odometry).
 //
 //   reads       ~bag with the rosbag_storage API: /tf, /tf_static (tf2_msgs/TFMessage),
 //               ~scan_topic (sensor_msgs/LaserScan), ~odom_topic (nav_msgs/Odometry)
@@ -407,7 +408,10 @@ int run() {
   std::multiset<ros::Time> expected;
   for (std::size_t k = 0; k < scan_stamps.size(); ++k)
     if (got_result[k]) expected.insert(scan_stamps[k]);
-  bool ok = dropped == 0;
+  bool ok = dropped == 0 && scan_stamps.size() == scans_in_bag;
+  std::vector<std::string> written;
+  const std::size_t results_received =
+      static_cast<std::size_t>(std::count(got_result.begin(), got_result.end(), true));
   const nav_msgs::Path::ConstPtr path =
       results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
   if (!path) {
@@ -425,6 +429,7 @@ int run() {
       by_stamp.erase(it);  // equal stamps: in order
     }
     io::writeTum(out + "/trajectory.tum", tum);
+    written.push_back("trajectory.tum");
   }
 
   // map.pgm + map.yaml from the final occupancy grid.
@@ -435,6 +440,8 @@ int run() {
                           static_cast<int>(grid->info.width), static_cast<int>(grid->info.height),
                           shortestDecimal(grid->info.resolution), grid->info.origin.position.x,
                           grid->info.origin.position.y);
+    written.push_back("map.pgm");
+    written.push_back("map.yaml");
   } else {
     ROS_ERROR("bag_player: no occupancy grid on 'map': map.pgm/map.yaml not written");
     ok = false;
@@ -447,6 +454,8 @@ int run() {
     ROS_ERROR("bag_player: %s failed: %s", p.save_map_service.c_str(),
               save.response.message.c_str());
     ok = false;
+  } else {
+    written.push_back("map");
   }
 
   const double wall_s = secondsSince(replay_start);
@@ -459,7 +468,8 @@ int run() {
   io::Json j = io::Json::object();
   j["bag"] = p.bag;
   j["scans"] = scans_in_bag;
-  j["results"] = scans_in_bag - dropped;
+  j["scans_sent"] = scan_stamps.size();
+  j["results"] = results_received;
   j["dropped"] = dropped;
   j["bag_duration_s"] = bag_s;
   j["replay_wall_s"] = replay_s;
@@ -470,13 +480,15 @@ int run() {
   j["result_wait_ms"]["max"] = sorted.empty() ? 0.0 : sorted.back();
   j["ok"] = ok;
   io::writeJson(out + "/replay.json", j);
+  written.push_back("replay.json");
+  std::string files;
+  for (const std::string& f : written) files += (files.empty() ? "" : ",") + f;
   std::printf(
-      "bag_player: %zu scans, %zu results, %zu dropped; bag %.1f s replayed in %.2f s wall "
-      "(real-time factor %.0f); result wait median %.2f ms, p99 %.2f ms; wrote %s/{map,map.pgm,"
-      "map.yaml,trajectory.tum,replay.json}%s\n",
-      scans_in_bag, scans_in_bag - dropped, dropped, bag_s, replay_s,
+      "bag_player: %zu scans, %zu sent, %zu results, %zu dropped; bag %.1f s replayed in %.2f s "
+      "wall (real-time factor %.0f); result wait median %.2f ms, p99 %.2f ms; wrote %s/{%s}%s\n",
+      scans_in_bag, scan_stamps.size(), results_received, dropped, bag_s, replay_s,
       replay_s > 0.0 ? bag_s / replay_s : 0.0, quantile(0.5), quantile(0.99), out.c_str(),
-      ok ? "" : " (INCOMPLETE, see the errors above)");
+      files.c_str(), ok ? "" : " (INCOMPLETE, see the errors above)");
   std::fflush(stdout);
   return ok ? 0 : 1;
 }
