@@ -21,8 +21,9 @@
 // (odom_frame "" or use_odometry false) the prior is constant velocity and map -> base_frame is
 // published.
 //
-// Threads and locks: clouds and initialpose arrive on the nodelet's single-threaded queue; the
-// map timer and the services run on the multi-threaded queue, so rendering or saving a big map
+// Threads and locks: clouds and initialpose arrive on the nodelet's single-threaded queue; with
+// odometry, clouds are then registered on the tf filter's own thread (one at a time); the map
+// timer and the services run on the multi-threaded queue, so rendering or saving a big map
 // never delays a scan. mutex_ guards the mapper and its bookkeeping (see the members). Heavy
 // work holds it only to copy: the timer copies map + free space and renders / converts outside;
 // ~save_map takes a snapshot under it and serialises + writes outside; ~load_map reads and
@@ -34,6 +35,7 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
 #include <nodelet/nodelet.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/LoadMap.h>
@@ -47,6 +49,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -74,12 +77,15 @@ class SlamNodelet : public nodelet::Nodelet {
   SlamNodelet() = default;
   SlamNodelet(const SlamNodelet&) = delete;
   SlamNodelet& operator=(const SlamNodelet&) = delete;
-  /// Tear-down order matters: tf2_ros::MessageFilter's destructor (ROS 1) re-registers a
-  /// transformable callback on the buffer that it never removes, so the listener (the only
-  /// writer into the buffer) must be gone before the filter, or an arriving tf calls into a
-  /// destroyed filter (boost::lock_error, the manager aborts).
+  /// Tear-down order matters (see the members): ROS 1's tf2_ros::MessageFilter destructor
+  /// calls removeByID on its callback queue and re-registers a transformable callback on the
+  /// buffer that it never removes. So the filter has a queue of its own (the nodelet's queue
+  /// may already be gone when the manager destroys the nodelet from a worker thread: that
+  /// aborted the manager with boost::lock_error), its thread stops first, and the listener
+  /// (the only writer into the buffer) is gone before the filter.
   ~SlamNodelet() override {
     points_sub_.shutdown();
+    if (filter_spinner_) filter_spinner_->stop();
     tf_listener_.reset();
     tf_filter_.reset();
   }
@@ -94,6 +100,15 @@ class SlamNodelet : public nodelet::Nodelet {
                     tf2_ros::FilterFailureReason reason);
   /// A cloud whose odometry is available (or no odometry is used): register and publish.
   void processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  /// One cloud, parsed, with the odometry at its stamp.
+  struct Cloud {
+    ros::Time stamp;
+    core::SensorPoints sensor;
+    bool has_viewpoint = false;
+    std::optional<core::Pose2> odometry;
+  };
+  /// Registers clouds of one instant (one per laser; the first one's stamp) and publishes.
+  void registerGroup(const std::vector<Cloud>& group);
   void initialPoseCallback(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
   void mapTimerCallback(const ros::WallTimerEvent& event);
   bool resetService(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -119,12 +134,19 @@ class SlamNodelet : public nodelet::Nodelet {
   bool have_map_ = false;  ///< localization: a map was loaded (clouds wait for one)
   std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0, no_map_ = 0;
 
+  /// Clouds of the current instant waiting for the other lasers (lasers > 1), guarded by
+  /// group_mutex_ (taken before mutex_, never while holding it).
+  std::mutex group_mutex_;
+  std::vector<Cloud> group_;
+
   // The ROS handles come last so they are destroyed first: no callback can then run against a
   // destroyed mutex_ or mapper_ while the nodelet unloads (the filter before the tf buffer).
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
+  ros::CallbackQueue filter_queue_;  ///< the filter's callbacks (processCloud), own thread
   std::unique_ptr<CloudFilter> tf_filter_;
+  std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
   ros::Subscriber points_sub_, initial_pose_sub_;
   ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
   ros::ServiceServer reset_srv_, save_srv_, load_srv_;
@@ -159,15 +181,17 @@ void SlamNodelet::onInit() {
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
   tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   if (params_.odometry()) {
-    // Callbacks on the nodelet's single-threaded queue, like the subscription feeding it.
+    // The filter's callbacks run on a queue and thread of their own (see the destructor).
     tf_filter_ = std::make_unique<CloudFilter>(*tf_buffer_, params_.odom_frame,
-                                               params_.tf_queue_size, nh.getCallbackQueue());
+                                               params_.tf_queue_size, &filter_queue_);
     tf_filter_->registerCallback(
         [this](const sensor_msgs::PointCloud2::ConstPtr& msg) { processCloud(msg); });
     tf_filter_->registerFailureCallback(
         [this](const sensor_msgs::PointCloud2::ConstPtr& msg, tf2_ros::FilterFailureReason reason) {
           cloudDropped(msg, reason);
         });
+    filter_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &filter_queue_);
+    filter_spinner_->start();
   }
   pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   trajectory_pub_ = mt_nh.advertise<nav_msgs::Path>("trajectory", 1, true);
@@ -184,6 +208,7 @@ void SlamNodelet::onInit() {
 
 void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   const ros::Time stamp = msg->header.stamp;
+  bool jumped = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->header.frame_id != params_.base_frame) {
@@ -213,10 +238,16 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
         mapper_->setPose(mapper_->pose());
       }
       tf_buffer_->clear();
-      if (tf_filter_) tf_filter_->clear();
+      jumped = true;
       last_stamp_ = stamp;  // the new timeline
     }
     if (last_stamp_.isZero() || stamp > last_stamp_) last_stamp_ = stamp;
+  }
+  if (jumped) {
+    // Outside mutex_: clear() waits for a running filter callback, which may want mutex_.
+    if (tf_filter_) tf_filter_->clear();
+    std::lock_guard<std::mutex> lock(group_mutex_);
+    group_.clear();
   }
   if (tf_filter_)
     tf_filter_->add(msg);
@@ -238,24 +269,24 @@ void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
 }
 
 void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-  const ros::Time stamp = msg->header.stamp;
-  std::vector<Eigen::Vector2d> points;
-  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // clouds without a viewpoint: the base
+  Cloud cloud;
+  cloud.stamp = msg->header.stamp;
   std::string error;
-  if (!conv::fromPointCloud2(*msg, points, &error)) {
+  if (!conv::fromPointCloud2(*msg, cloud.sensor.points, &error)) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++bad_clouds_;
     NODELET_WARN_THROTTLE(5.0, "Slam: dropping cloud: %s (%zu dropped)", error.c_str(),
                           bad_clouds_);
     return;
   }
-  conv::viewpointOf(*msg, origin);
+  // Clouds without a viewpoint (not from LaserBridge) are taken as seen from the base origin.
+  cloud.has_viewpoint = conv::viewpointOf(*msg, cloud.sensor.sensor_origin);
 
-  std::optional<core::Pose2> odom_pose;
   if (params_.odometry()) {
     try {  // available: the filter let the cloud through
-      odom_pose = conv::fromTransformMsg(
-          tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, stamp).transform);
+      cloud.odometry = conv::fromTransformMsg(
+          tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, cloud.stamp)
+              .transform);
     } catch (const tf2::TransformException& e) {  // e.g. the buffer was cleared since
       std::lock_guard<std::mutex> lock(mutex_);
       ++no_odometry_;
@@ -264,6 +295,56 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                             e.what());
       return;
     }
+  }
+  if (params_.lasers == 1) {
+    std::vector<Cloud> one(1, std::move(cloud));
+    registerGroup(one);
+    return;
+  }
+  // Several lasers: gather one cloud per laser (viewpoint) within merge_window of the first.
+  std::lock_guard<std::mutex> lock(group_mutex_);
+  const auto same_laser = [&](const Cloud& c) {
+    return c.has_viewpoint && cloud.has_viewpoint &&
+           (c.sensor.sensor_origin - cloud.sensor.sensor_origin).norm() < 1e-3;
+  };
+  if (!group_.empty() &&
+      (std::abs((cloud.stamp - group_.front().stamp).toSec()) > params_.merge_window ||
+       std::any_of(group_.begin(), group_.end(), same_laser))) {
+    registerGroup(group_);  // a laser missed this round: register what came
+    group_.clear();
+  }
+  group_.push_back(std::move(cloud));
+  if (static_cast<int>(group_.size()) >= params_.lasers) {
+    registerGroup(group_);
+    group_.clear();
+  }
+}
+
+void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
+  // The earliest cloud gives the stamp (lasers' clouds may arrive in any order).
+  std::vector<const Cloud*> group;
+  for (const Cloud& c : clouds) group.push_back(&c);
+  std::sort(group.begin(), group.end(),
+            [](const Cloud* a, const Cloud* b) { return a->stamp < b->stamp; });
+  const Cloud& first = *group.front();
+  const ros::Time stamp = first.stamp;
+  // Later clouds into the base frame at the first one's stamp, by the odometry in between
+  // (without odometry the few ms between lasers are neglected).
+  std::vector<core::SensorPoints> sensors;
+  sensors.reserve(group.size());
+  for (const Cloud* cloud : group) {
+    const Cloud& c = *cloud;
+    if (&c == &first || !first.odometry || !c.odometry) {
+      sensors.push_back(c.sensor);
+      continue;
+    }
+    const core::Pose2 first_from_c = core::Pose2::between(*first.odometry, *c.odometry);
+    core::SensorPoints moved;
+    moved.sensor_origin = first_from_c.transform(c.sensor.sensor_origin);
+    moved.points.reserve(c.sensor.points.size());
+    for (const Eigen::Vector2d& p : c.sensor.points)
+      moved.points.push_back(first_from_c.transform(p));
+    sensors.push_back(std::move(moved));
   }
 
   core::ScanUpdate update;
@@ -277,8 +358,8 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                             no_map_);
       return;
     }
-    ++clouds_;
-    update = mapper_->processPoints(points, origin, conv::toSeconds(stamp), odom_pose);
+    clouds_ += group.size();
+    update = mapper_->processPoints(sensors, conv::toSeconds(stamp), first.odometry);
     stamps_.push_back(stamp);
     if (update.inserted > 0 || update.optimized) ++map_version_;
     ++trajectory_version_;
@@ -289,9 +370,9 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   geometry_msgs::TransformStamped tf;
   tf.header.stamp = stamp + ros::Duration(params_.transform_tolerance);
   tf.header.frame_id = params_.map_frame;
-  if (odom_pose) {
+  if (first.odometry) {
     tf.child_frame_id = params_.odom_frame;
-    tf.transform = conv::toTransformMsg(update.pose * odom_pose->inverse());
+    tf.transform = conv::toTransformMsg(update.pose * first.odometry->inverse());
   } else {
     tf.child_frame_id = params_.base_frame;
     tf.transform = conv::toTransformMsg(update.pose);

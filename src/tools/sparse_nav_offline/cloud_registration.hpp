@@ -12,7 +12,8 @@
 namespace sparse_nav::offline {
 
 /// Registers base-frame `points` seen from `sensor_origin` (the cloud's viewpoint, the base
-/// origin when it has none; stamp in seconds) as the Slam nodelet does: Mapper::processPoints.
+/// origin when it has none; stamp in seconds) as the Slam nodelet does with one laser:
+/// Mapper::processPoints with one SensorPoints.
 core::ScanUpdate registerCloud(core::Mapper& mapper, const std::vector<Eigen::Vector2d>& points,
                                const Eigen::Vector2d& sensor_origin, double stamp,
                                const std::optional<core::Pose2>& odometry);
