@@ -15,7 +15,7 @@
 
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/ros/conversions.hpp"
-#include "sparse_nav/ros/scan_messages.hpp"
+#include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav::offline {
 
@@ -78,8 +78,8 @@ struct BagScanSource::Impl {
   }
 
   void loadOdometryTopic() {
-    rosbag::View view(bag, [&](const rosbag::ConnectionInfo* c) {
-      return sameTopic(c->topic, options.odom_topic);
+    rosbag::View view(bag, [topic = options.odom_topic](const rosbag::ConnectionInfo* c) {
+      return sameTopic(c->topic, topic);
     });
     if (view.size() == 0)
       throw core::InputError(path + ": no topic '" + options.odom_topic + "' in the bag");
@@ -127,9 +127,10 @@ BagScanSource::BagScanSource(const std::string& path, const BagScanOptions& opti
   d.path = path;
   try {
     d.bag.open(path, rosbag::bagmode::Read);
-    d.scans = std::make_unique<rosbag::View>(d.bag, [&](const rosbag::ConnectionInfo* c) {
-      return sameTopic(c->topic, options.scan_topic);
-    });
+    d.scans = std::make_unique<rosbag::View>(
+        d.bag, [topic = options.scan_topic](const rosbag::ConnectionInfo* c) {
+          return sameTopic(c->topic, topic);
+        });
     if (d.scans->size() == 0) {
       rosbag::View all(d.bag);
       std::set<std::string> topics;
@@ -215,14 +216,18 @@ bool BagScanSource::next(BagScan& out) {
       }
     }
   }
+  const conv::ProjectedScan projected =
+      conv::projectScan(*msg, base_from_laser, d.options.projection);
+  d.filtered.add(projected.stats);
   sensor_msgs::PointCloud2 cloud;
-  conv::scanToBaseCloud(*msg, base_from_laser, d.options.scan, d.options.base_frame, cloud,
-                        &d.filtered);
+  cloud.header.stamp = msg->header.stamp;
+  cloud.header.frame_id = d.options.base_frame;
+  conv::toViewpointCloud2(projected.points, projected.viewpoint, cloud);
 
   // 2. The Slam nodelet: the cloud's points, the odometry at the stamp (skipped without it).
   std::string error;
   if (!conv::fromPointCloud2(cloud, out.points, &error))
-    throw std::logic_error("scanToBaseCloud made an unreadable cloud: " + error);
+    throw std::logic_error("toViewpointCloud2 made an unreadable cloud: " + error);
   conv::viewpointOf(cloud, out.sensor_origin);  // none for an empty cloud: the base origin
   if (d.has_odometry) {
     out.odometry = d.odometryAt(msg->header.stamp, error);
