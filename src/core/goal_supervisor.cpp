@@ -31,9 +31,9 @@ bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const S
   for (const Eigen::Vector2d& p : points) {
     if (!p.allFinite()) continue;
     const double along = v > 0.0 ? p.x() : -p.x();
-    const bool inside = p.norm() < half_width ||  // inside the footprint (plus margin)
-                        (!turning_in_place && along > 0.0 && along < reach &&
-                         std::abs(p.y()) < half_width);
+    const bool inside =
+        p.norm() < half_width ||  // inside the footprint (plus margin)
+        (!turning_in_place && along > 0.0 && along < reach && std::abs(p.y()) < half_width);
     if (inside) {
       if (hit) *hit = p;
       return true;
@@ -43,11 +43,34 @@ bool obstacleAhead(const std::vector<Eigen::Vector2d>& points, double v, const S
 }
 
 namespace {
-double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+/// Parameter in [0, 1] of the point of segment a-b nearest to p.
+double segmentParameter(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double l2 = ab.squaredNorm();
-  const double t = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
+  return l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+}
+double segmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b) {
+  return (a + segmentParameter(p, a, b) * (b - a) - p).norm();
+}
+/// Where the robot is on a path of >= 2 points: the nearest segment and the point on it.
+struct PathProjection {
+  std::size_t segment = 0;
+  double t = 0.0;
+  double distance = 0.0;
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();
+};
+PathProjection projectOnPath(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& p) {
+  PathProjection best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double t = segmentParameter(p, path[i], path[i + 1]);
+    const Eigen::Vector2d q = path[i] + t * (path[i + 1] - path[i]);
+    const double d = (q - p).norm();
+    if (d < best.distance) best = {i, t, d, q};
+  }
+  return best;
 }
 }  // namespace
 
@@ -55,26 +78,14 @@ bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
                     const std::vector<Eigen::Vector2d>& path, double length, double half_width,
                     Eigen::Vector2d* hit) {
   if (path.empty() || !robot.allFinite()) return false;
-  // The nearest path vertex or segment point ahead of which the robot drives.
-  std::size_t nearest = 0;
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const double d = segmentDistance(robot, path[i], path[i + 1]);
-    if (d < best) {
-      best = d;
-      nearest = i;
-    }
-  }
-  // The stretch to check: robot -> projection on segment `nearest`, then along the path.
+  // The stretch to check: robot -> its projection on the path, then along the path.
+  const PathProjection proj = projectOnPath(path, robot);
+  const std::size_t nearest = proj.segment;
   std::vector<Eigen::Vector2d> stretch{robot};
   if (path.size() == 1) {
     stretch.push_back(path[0]);
   } else {
-    const Eigen::Vector2d a = path[nearest], b = path[nearest + 1];
-    const Eigen::Vector2d ab = b - a;
-    const double l2 = ab.squaredNorm();
-    const double t = l2 > 0.0 ? std::clamp((robot - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    stretch.push_back(a + t * ab);
+    stretch.push_back(proj.point);
     double left = length;
     Eigen::Vector2d from = stretch.back();
     for (std::size_t i = nearest + 1; i < path.size() && left > 0.0; ++i) {
@@ -91,8 +102,9 @@ bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
   // Only returns ahead of the robot count: a robot that stopped next to a wall (or was pushed
   // there) must be free to drive away from it.
   // "Ahead" is the direction of the path where the robot is on it.
-  const Eigen::Vector2d ahead =
-      path.size() == 1 ? Eigen::Vector2d(path[0] - robot) : Eigen::Vector2d(path[nearest + 1] - path[nearest]);
+  const Eigen::Vector2d ahead = path.size() == 1
+                                    ? Eigen::Vector2d(path[0] - robot)
+                                    : Eigen::Vector2d(path[nearest + 1] - path[nearest]);
   // A robot off its path drives back to it first: that way is ahead too.
   const Eigen::Vector2d back = stretch[1] - robot;
   const bool off_path = back.norm() > 0.05;
@@ -113,20 +125,10 @@ bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
 double remainingPathLength(const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& robot) {
   if (path.empty()) return 0.0;
   if (path.size() == 1) return (path[0] - robot).norm();
-  std::size_t nearest = 0;
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const double d = segmentDistance(robot, path[i], path[i + 1]);
-    if (d < best) {
-      best = d;
-      nearest = i;
-    }
-  }
-  const Eigen::Vector2d a = path[nearest], ab = path[nearest + 1] - path[nearest];
-  const double l2 = ab.squaredNorm();
-  const double t = l2 > 0.0 ? std::clamp((robot - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  double length = best + (1.0 - t) * std::sqrt(l2);
-  for (std::size_t i = nearest + 1; i + 1 < path.size(); ++i) length += (path[i + 1] - path[i]).norm();
+  const PathProjection proj = projectOnPath(path, robot);
+  double length = proj.distance + (path[proj.segment + 1] - proj.point).norm();
+  for (std::size_t i = proj.segment + 1; i + 1 < path.size(); ++i)
+    length += (path[i + 1] - path[i]).norm();
   return length;
 }
 

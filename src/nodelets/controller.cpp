@@ -490,13 +490,11 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
           for (const auto& p : scan_points_) in_map.push_back(pose->transform(p));
           path.reserve(path_.size());
           for (const auto& p : path_) path.emplace_back(p.x, p.y);
-          const double length =
-              v_check * v_check / (2.0 * params_.safety.max_deceleration) +
-              params_.safety.stop_margin + params_.safety.robot_radius;
-          obstacle = ctl::obstacleOnPath(in_map, pose->translation(), path, length,
-                                         params_.safety.robot_radius +
-                                             params_.safety.footprint_margin,
-                                         &hit);
+          const double length = v_check * v_check / (2.0 * params_.safety.max_deceleration) +
+                                params_.safety.stop_margin + params_.safety.robot_radius;
+          obstacle = ctl::obstacleOnPath(
+              in_map, pose->translation(), path, length,
+              params_.safety.robot_radius + params_.safety.footprint_margin, &hit);
           if (obstacle) hit = pose->inverse().transform(hit);
         } else if (params_.use_scan) {
           obstacle = ctl::obstacleAhead(scan_points_, v_check, params_.safety, &hit);
@@ -504,9 +502,10 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
         const bool blocked_now = active && !need_plan_ && (obstacle || scan_stale);
         if (blocked_now && !blocked_) {
           if (obstacle)
-            NODELET_WARN("Controller: obstacle in the braking corridor at (%.2f, %.2f) m in %s "
-                         "(v %.2f m/s): stopping",
-                         hit.x(), hit.y(), params_.base_frame.c_str(), v_check);
+            NODELET_WARN(
+                "Controller: obstacle in the braking corridor at (%.2f, %.2f) m in %s "
+                "(v %.2f m/s): stopping",
+                hit.x(), hit.y(), params_.base_frame.c_str(), v_check);
           else
             NODELET_WARN("Controller: no scan for scan_timeout: stopping");
           controller_->cancel();  // the core ramps to zero within the limits
@@ -523,9 +522,9 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
           path.reserve(path_.size());
           for (const auto& p : path_) path.emplace_back(p.x, p.y);
           // Progress is measured along the path: it may lead away from the goal first.
-          const double remaining =
-              path.empty() ? std::hypot(goal_.x - pose->x, goal_.y - pose->y)
-                           : ctl::remainingPathLength(path, pose->translation());
+          const double remaining = path.empty()
+                                       ? std::hypot(goal_.x - pose->x, goal_.y - pose->y)
+                                       : ctl::remainingPathLength(path, pose->translation());
           const ctl::SupervisorVerdict verdict = supervisor_->update(
               now.toSec(), remaining, core::normalizeAngle(goal_.yaw - pose->yaw), blocked_);
           if (out.status == ctl::ControllerStatus::kSucceeded) {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "sparse_nav/ros/conversions.hpp"
+#include "wait_for.hpp"
 
 namespace sparse_nav {
 namespace {
@@ -35,14 +36,7 @@ using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
 // config/controller.yaml's limits.
 constexpr double kMaxV = 0.5, kMaxW = 1.5, kMaxA = 0.8, kMaxAlpha = 3.0;
 
-bool waitFor(const std::function<bool()>& condition, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    if (condition()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return condition();
-}
+using test::waitFor;
 
 struct Command {
   double v, w;

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "sparse_nav/ros/conversions.hpp"
+#include "wait_for.hpp"
 
 namespace sparse_nav {
 namespace {
@@ -82,14 +83,7 @@ geometry_msgs::PoseStamped poseStamped(double x, double y, double yaw,
   return p;
 }
 
-bool waitFor(const std::function<bool()>& condition, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    if (condition()) return true;
-    ros::WallDuration(0.02).sleep();
-  }
-  return condition();
-}
+using test::waitFor;
 
 class PlannerNode : public ::testing::Test {
  protected:

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "sparse_nav/ros/conversions.hpp"
+#include "wait_for.hpp"
 
 namespace sparse_nav {
 namespace {
@@ -27,14 +28,7 @@ using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
 const core::Pose2 kFridge(6.25, 3.6, 1.57);
 const core::Pose2 kLivingRoom(3.5, 3.0, 1.57);
 
-bool waitFor(const std::function<bool()>& condition, double seconds) {
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < deadline) {
-    if (condition()) return true;
-    ros::WallDuration(0.02).sleep();
-  }
-  return condition();
-}
+using test::waitFor;
 
 class SimNavigation : public ::testing::Test {
  protected:
