@@ -17,7 +17,13 @@
 #include <string>
 #include <vector>
 
+#include <geometry_msgs/TransformStamped.h>
+#include <gtest/gtest.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
 #include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/ros/conversions.hpp"
 
 namespace sparse_nav::room {
 
@@ -72,6 +78,48 @@ inline sensor_msgs::LaserScan::Ptr simulateScan(const core::Pose2& laser, const 
 }
 
 /// Condition waits with deadlines: callbacks change state under mutex() and call notify().
+/// A stamp strictly after `last` (the wall clock can be coarse); `last` becomes it.
+inline ros::Time nextStamp(ros::Time& last) {
+  ros::Time stamp = ros::Time::now();
+  if (stamp <= last) stamp = last + ros::Duration(0.001);
+  last = stamp;
+  return stamp;
+}
+
+/// tf odom -> base_link = `odometry` at `stamp`.
+inline void sendOdometry(tf2_ros::TransformBroadcaster& tf, const core::Pose2& odometry,
+                         const ros::Time& stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = "odom";
+  t.child_frame_id = "base_link";
+  t.transform = ros_conversions::toTransformMsg(odometry);
+  tf.sendTransform(t);
+}
+
+/// The static tf base_link -> laser.
+inline void sendLaserMounting(tf2_ros::StaticTransformBroadcaster& tf,
+                              const core::Pose2& laser_in_base) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = ros::Time::now();
+  t.header.frame_id = "base_link";
+  t.child_frame_id = "laser";
+  t.transform = ros_conversions::toTransformMsg(laser_in_base);
+  tf.sendTransform(t);
+}
+
+/// main() of a rostest: gtest and ROS set up, two spinner threads, all tests run.
+inline int runRosTests(int argc, char** argv, const char* node_name) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, node_name);
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int result = RUN_ALL_TESTS();
+  spinner.stop();
+  ros::shutdown();
+  return result;
+}
+
 class Waiter {
  public:
   std::mutex& mutex() { return mutex_; }

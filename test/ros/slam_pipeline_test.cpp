@@ -335,12 +335,5 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
 }  // namespace sparse_nav
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "slam_pipeline_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int result = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return result;
+  return sparse_nav::room::runRosTests(argc, argv, "slam_pipeline_test");
 }

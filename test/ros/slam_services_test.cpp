@@ -45,24 +45,12 @@ class Services : public ::testing::Test {
     scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10);
     pose_sub_ = nh_.subscribe("pose", 100, &Services::onPose, this);
     map_points_sub_ = nh_.subscribe("map_points", 1, &Services::onMapPoints, this);
-    geometry_msgs::TransformStamped laser;
-    laser.header.stamp = ros::Time::now();
-    laser.header.frame_id = "base_link";
-    laser.child_frame_id = "laser";
-    laser.transform = conv::toTransformMsg(kLaserInBase);
-    static_broadcaster_.sendTransform(laser);
+    room::sendLaserMounting(static_broadcaster_, kLaserInBase);
   }
 
   ros::Time sendScan(int k) {
-    ros::Time stamp = ros::Time::now();
-    if (stamp <= last_sent_) stamp = last_sent_ + ros::Duration(0.001);
-    last_sent_ = stamp;
-    geometry_msgs::TransformStamped odom;
-    odom.header.stamp = stamp;
-    odom.header.frame_id = "odom";
-    odom.child_frame_id = "base_link";
-    odom.transform = conv::toTransformMsg(odometryPose(k));
-    tf_broadcaster_.sendTransform(odom);
+    const ros::Time stamp = room::nextStamp(last_sent_);
+    room::sendOdometry(tf_broadcaster_, odometryPose(k), stamp);
     {
       std::lock_guard<std::mutex> lock(waiter_.mutex());
       truth_[stamp] = truePose(k);
@@ -205,12 +193,5 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
 }  // namespace sparse_nav
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "slam_services_test");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int result = RUN_ALL_TESTS();
-  spinner.stop();
-  ros::shutdown();
-  return result;
+  return sparse_nav::room::runRosTests(argc, argv, "slam_services_test");
 }
