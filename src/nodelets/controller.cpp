@@ -481,15 +481,17 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
         const double v_check =
             blocked_ ? last_direction_ * params_.controller.follower.desired_linear_velocity
                      : last_v;
+        // The path's points, for the safety check and the progress measure of this cycle.
+        std::vector<Eigen::Vector2d> path;
+        path.reserve(path_.size());
+        for (const auto& p : path_) path.emplace_back(p.x, p.y);
         Eigen::Vector2d hit(0.0, 0.0);
         bool obstacle = false;
-        if (params_.use_scan && path_.size() >= 2) {
+        if (params_.use_scan && path.size() >= 2) {
           // Along the path (see obstacleOnPath): returns in map coordinates.
-          std::vector<Eigen::Vector2d> in_map, path;
+          std::vector<Eigen::Vector2d> in_map;
           in_map.reserve(scan_points_.size());
           for (const auto& p : scan_points_) in_map.push_back(pose->transform(p));
-          path.reserve(path_.size());
-          for (const auto& p : path_) path.emplace_back(p.x, p.y);
           const double length = v_check * v_check / (2.0 * params_.safety.max_deceleration) +
                                 params_.safety.stop_margin + params_.safety.robot_radius;
           obstacle = ctl::obstacleOnPath(
@@ -518,9 +520,6 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
         command = out.command;
         publish = true;
         if (active && !need_plan_) {
-          std::vector<Eigen::Vector2d> path;
-          path.reserve(path_.size());
-          for (const auto& p : path_) path.emplace_back(p.x, p.y);
           // Progress is measured along the path: it may lead away from the goal first.
           const double remaining = path.empty()
                                        ? std::hypot(goal_.x - pose->x, goal_.y - pose->y)
