@@ -62,6 +62,15 @@ loop:
   trigger_yaw: 0.01         # rad
   min_scans_between_optimizations: 10
   huber: 3.0                # Huber kernel on loop edges (Mahalanobis)
+  wide_search: true         # also search old points alone +-window when old keyframes are near
+  search_interval: 5        # scans between wide searches
+  search_radius: 3.0        # m: an old keyframe this close triggers a wide search
+  points_radius: 12.0       # m: old points this close are searched
+  window_xy: 1.0            # m
+  window_yaw: 0.2           # rad
+  min_score: 0.5            # correlative score (0..1) a wide loop needs
+  wide_min_inlier_ratio: 0.6  # old-only ICP inliers / scan points
+  min_degeneracy: 0.05      # ICP degeneracy (0 = corridor) below which no loop edge is added
   info_effective_points: 30.0  # registration information scaled to this many points
   info_sigma_min: 0.02      # m
   info_floor_xy: 0.02       # m
@@ -70,6 +79,7 @@ field:                      # nearest-point field used by ICP and the search
   resolution: 0.05          # m
   radius: 0.6               # m, must be >= icp/max_correspondence_distance
   score_sigma: 0.12         # m
+  segment_half_length: 0.0  # m: > 0 scores points with a normal as wall pieces (see bench/RESULTS.md)
 free_space:                 # observed-free-space grid
   resolution: 0.1           # m
   max_ray_length: 12.0      # m

@@ -8,17 +8,6 @@
 #include "sparse_nav/core/icp_targets.hpp"
 
 namespace sparse_nav::core {
-namespace {
-
-std::vector<Eigen::Vector2d> pick(const std::vector<Eigen::Vector2d>& pts,
-                                  const std::vector<int>& idx) {
-  std::vector<Eigen::Vector2d> out;
-  out.reserve(idx.size());
-  for (int i : idx) out.push_back(pts[i]);
-  return out;
-}
-
-}  // namespace
 
 const char* toString(ScanUpdate::Status s) {
   switch (s) {
@@ -57,6 +46,20 @@ std::string MapperConfig::validate() const {
   if (loop_min_scans_between_optimizations < 0)
     return "loop_min_scans_between_optimizations must be >= 0";
   if (!(loop_huber >= 0.0)) return "loop_huber must be >= 0";
+  if (loop_search_interval < 1) return "loop_search_interval must be >= 1";
+  const std::pair<const char*, double> loop_positive[] = {
+      {"loop_search_radius", loop_search_radius},
+      {"loop_points_radius", loop_points_radius},
+      {"loop_window_xy", loop_window_xy},
+      {"loop_window_yaw", loop_window_yaw}};
+  for (const auto& [name, v] : loop_positive)
+    if (!(v > 0.0) || !std::isfinite(v))
+      return std::string(name) + " must be a finite value > 0, got " + std::to_string(v);
+  if (!(loop_min_score >= 0.0 && loop_min_score <= 1.0)) return "loop_min_score must be in [0, 1]";
+  if (!(loop_wide_min_inlier_ratio >= 0.0 && loop_wide_min_inlier_ratio <= 1.0))
+    return "loop_wide_min_inlier_ratio must be in [0, 1]";
+  if (!(loop_min_degeneracy >= 0.0 && loop_min_degeneracy <= 1.0))
+    return "loop_min_degeneracy must be in [0, 1]";
   if (!(info_effective_points > 0.0)) return "info_effective_points must be > 0";
   if (!(info_sigma_min > 0.0)) return "info_sigma_min must be > 0";
   if (!(info_floor_xy >= 0.0)) return "info_floor_xy must be >= 0";
@@ -275,11 +278,13 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
     estimateScanNormals(sp.points, sp.sensor_origin, config_.normal_radius, 6, normals);
     for (std::size_t i = 0; i < sp.points.size(); ++i) {
       const Eigen::Vector2d w = pose.transform(sp.points[i]);
-      const auto index = map_.insert(w, sp.points[i], rot * normals[i], keyframe);
+      const Eigen::Vector2d normal = rot * normals[i];
+      const auto index = map_.insert(w, sp.points[i], normal, keyframe);
       if (!index) continue;
-      field_.addPoint(w, static_cast<std::int32_t>(*index), [this](std::int32_t j) {
-        return map_.point(static_cast<std::uint32_t>(j)).position;
-      });
+      field_.addPoint(
+          w, static_cast<std::int32_t>(*index),
+          [this](std::int32_t j) { return map_.point(static_cast<std::uint32_t>(j)).position; },
+          normal);
       ++inserted;
     }
   }
@@ -348,9 +353,10 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
       throw std::invalid_argument("map point with non-finite coordinates");
     const auto i = map.insertUnchecked({p.x, p.y}, {p.local_x, p.local_y}, {p.normal_x, p.normal_y},
                                        p.keyframe);
-    field.addPoint({p.x, p.y}, static_cast<std::int32_t>(i), [&map](std::int32_t j) {
-      return map.point(static_cast<std::uint32_t>(j)).position;
-    });
+    field.addPoint(
+        {p.x, p.y}, static_cast<std::int32_t>(i),
+        [&map](std::int32_t j) { return map.point(static_cast<std::uint32_t>(j)).position; },
+        {p.normal_x, p.normal_y});
   }
   std::uint32_t max_kf = 0;
   for (const auto& k : s.keyframes) max_kf = std::max(max_kf, k.id + 1);
@@ -382,6 +388,7 @@ void Mapper::reset() {
   scan_store_.clear();
   free_stale_ = false;
   last_optimization_ = -1000000;
+  last_wide_search_ = -1000000;
   counters_ = MapperCounters();
   initialized_ = false;
   pose_ = Pose2();
@@ -390,11 +397,11 @@ void Mapper::reset() {
   next_keyframe_ = 0;
 }
 
-void Mapper::setPose(const Pose2& pose) {
+void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
   pose_ = pose;
   initialized_ = true;
   last_delta_ = Pose2();
-  last_odometry_.reset();
+  last_odometry_ = (odometry && odometry->isFinite()) ? odometry : std::nullopt;
 }
 
 std::size_t Mapper::memoryBytes() const {

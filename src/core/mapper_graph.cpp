@@ -72,6 +72,9 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   if (!revisit) {
     seq.information += registrationInformation(up.icp);
     graph_.addEdge(seq);
+    if (split > 0 && config_.loop_wide_search &&
+        node - last_wide_search_ >= config_.loop_search_interval)
+      searchWideLoop(node, icp_points, up);
     return;
   }
 
@@ -92,16 +95,88 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true},
                                        up.pose.toIsometry(), config_.icp);
   if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
-      old.inlier_ratio < config_.loop_min_inlier_ratio * matched_old / std::max(1, matched))
+      old.inlier_ratio < config_.loop_min_inlier_ratio * matched_old / std::max(1, matched) ||
+      old.degeneracy < config_.loop_min_degeneracy)
     return;
   const auto best =
       std::max_element(old_votes.begin(), old_votes.end(),
                        [](const auto& a, const auto& b) { return a.second < b.second; });
+  addLoopEdge(static_cast<int>(best->first), node, old, up);
+}
+
+bool Mapper::searchWideLoop(int node, const std::vector<Eigen::Vector2d>& icp_points,
+                            ScanUpdate& up) {
+  const auto split = static_cast<std::uint32_t>(std::max(0, node - config_.loop_min_gap));
+  const Eigen::Vector2d here(up.pose.x, up.pose.y);
+  const double r2 = config_.loop_search_radius * config_.loop_search_radius;
+  bool near_old = false;
+  for (const auto& kf : keyframes_) {
+    if (kf.id >= split) break;  // keyframes_ is in scan order
+    if ((Eigen::Vector2d(kf.pose.x, kf.pose.y) - here).squaredNorm() <= r2) {
+      near_old = true;
+      break;
+    }
+  }
+  if (!near_old) return false;
+  last_wide_search_ = node;
+
+  // A lookup of the old points around the robot only (coarser than the front end's: it is
+  // built for this one search).
+  std::vector<std::uint32_t> near;
+  map_.radiusSearch(here, config_.loop_points_radius, near);
+  std::vector<Eigen::Vector2d> old_pos;
+  std::vector<std::uint32_t> old_kf;
+  NearestPointField::Config fc;
+  fc.resolution = 0.1;
+  fc.radius = 0.4;
+  fc.score_sigma = 0.15;
+  fc.segment_half_length = config_.field.segment_half_length;
+  NearestPointField field(fc);
+  for (const std::uint32_t i : near) {
+    const auto& mp = map_.point(i);
+    if (mp.keyframe >= split) continue;
+    old_pos.push_back(mp.position);
+    old_kf.push_back(mp.keyframe);
+    field.addPoint(
+        mp.position, static_cast<std::int32_t>(old_pos.size() - 1),
+        [&old_pos](std::int32_t j) { return old_pos[static_cast<std::size_t>(j)]; }, mp.normal);
+  }
+  if (static_cast<int>(old_pos.size()) < config_.loop_min_old_points) return false;
+
+  const auto coarse_pts =
+      pick(icp_points, voxelSubsample(icp_points, 2.0 * config_.search_subsample));
+  const auto fine_pts = pick(icp_points, voxelSubsample(icp_points, config_.search_subsample));
+  const CorrelativeResult cr = correlativeSearch(
+      coarse_pts, fine_pts, field, up.pose,
+      SearchWindow{config_.loop_window_xy, config_.loop_window_yaw}, config_.search);
+  if (cr.score < config_.loop_min_score) return false;
+  const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true},
+                                       cr.pose.toIsometry(), config_.icp);
+  if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
+      old.inlier_ratio < config_.loop_wide_min_inlier_ratio ||
+      old.degeneracy < config_.loop_min_degeneracy)
+    return false;
+
+  // The old keyframe the aligned scan matches most.
+  std::unordered_map<std::uint32_t, int> votes;
+  const Pose2 result = Pose2::fromIsometry(old.transform);
+  for (const auto& p : icp_points) {
+    const std::int32_t i = field.nearestIndex(result.transform(p));
+    if (i >= 0) ++votes[old_kf[static_cast<std::size_t>(i)]];
+  }
+  if (votes.empty()) return false;
+  const auto best = std::max_element(
+      votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  addLoopEdge(static_cast<int>(best->first), node, old, up);
+  return true;
+}
+
+void Mapper::addLoopEdge(int from, int node, const IcpResult<2>& result, ScanUpdate& up) {
   PoseGraphEdge loop;
-  loop.from = static_cast<int>(best->first);
+  loop.from = from;
   loop.to = node;
-  loop.measurement = Pose2::between(graph_.nodes()[loop.from], Pose2::fromIsometry(old.transform));
-  loop.information = registrationInformation(old);
+  loop.measurement = Pose2::between(graph_.nodes()[from], Pose2::fromIsometry(result.transform));
+  loop.information = registrationInformation(result);
   loop.huber_delta = config_.loop_huber;
   graph_.addEdge(loop);
   ++counters_.loop_edges;
@@ -144,9 +219,9 @@ void Mapper::reanchorMap(const std::vector<Pose2>& before) {
     const Eigen::Vector2d n = Eigen::Rotation2Dd(now.yaw - before[kf].yaw) * p.normal;
     const auto index = map_.insert(w, p.local, n, kf);
     if (!index) continue;
-    field_.addPoint(w, static_cast<std::int32_t>(*index), [this](std::int32_t j) {
-      return map_.point(static_cast<std::uint32_t>(j)).position;
-    });
+    field_.addPoint(
+        w, static_cast<std::int32_t>(*index),
+        [this](std::int32_t j) { return map_.point(static_cast<std::uint32_t>(j)).position; }, n);
   }
 }
 

@@ -11,6 +11,9 @@ std::string NearestPointFieldConfig::validate() const {
     return "field radius must be in [resolution, 5] m, got " + std::to_string(radius);
   if (!(score_sigma > 0.0) || score_sigma > radius)
     return "score_sigma must be in (0, radius] m, got " + std::to_string(score_sigma);
+  if (!(segment_half_length >= 0.0) || segment_half_length > radius)
+    return "segment_half_length must be in [0, radius] m, got " +
+           std::to_string(segment_half_length);
   return {};
 }
 

@@ -109,4 +109,12 @@ std::vector<int> voxelSubsample(const std::vector<Eigen::Vector2d>& points, doub
   return kept;
 }
 
+std::vector<Eigen::Vector2d> pick(const std::vector<Eigen::Vector2d>& points,
+                                  const std::vector<int>& indices) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(indices.size());
+  for (const int i : indices) out.push_back(points[static_cast<std::size_t>(i)]);
+  return out;
+}
+
 }  // namespace sparse_nav::core

@@ -476,8 +476,21 @@ void SlamNodelet::initialPoseCallback(
     NODELET_WARN("Slam: ignoring a non-finite initialpose");
     return;
   }
+  // The odometry at the click's stamp (latest when unstamped), so that the motion between the
+  // click and the next scan is kept in that scan's prior.
+  std::optional<core::Pose2> odometry;
+  if (params_.odometry()) {
+    try {
+      odometry = conv::fromTransformMsg(
+          tf_buffer_->lookupTransform(params_.odom_frame, params_.base_frame, msg->header.stamp)
+              .transform);
+    } catch (const tf2::TransformException& e) {
+      NODELET_WARN("Slam: initialpose taken without odometry (tf %s <- %s: %s)",
+                   params_.odom_frame.c_str(), params_.base_frame.c_str(), e.what());
+    }
+  }
   std::lock_guard<std::mutex> lock(mutex_);
-  mapper_->setPose(pose);
+  mapper_->setPose(pose, odometry);
   NODELET_INFO("Slam: tracking restarted at initialpose (%.3f, %.3f, %.3f)", pose.x, pose.y,
                pose.yaw);
 }

@@ -84,6 +84,15 @@ TEST(BadInput, LoopClosureParametersAreValidated) {
   config = MapperConfig();
   config.loop_min_gap = -3;
   EXPECT_NE(config.validate().find("loop_min_gap"), std::string::npos);
+  config = MapperConfig();
+  config.loop_window_xy = std::nan("");
+  EXPECT_NE(config.validate().find("loop_window_xy"), std::string::npos);
+  config = MapperConfig();
+  config.loop_min_degeneracy = 1.5;
+  EXPECT_NE(config.validate().find("loop_min_degeneracy"), std::string::npos);
+  config = MapperConfig();
+  config.loop_search_interval = 0;
+  EXPECT_NE(config.validate().find("loop_search_interval"), std::string::npos);
 }
 
 // A scan without odometry between two with odometry: the motion over the gap is extrapolated

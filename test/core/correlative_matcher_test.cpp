@@ -53,12 +53,6 @@ std::vector<Vec> scanFrom(const std::vector<Segment>& segs, const Pose2& pose, d
   return pts;
 }
 
-std::vector<Vec> pick(const std::vector<Vec>& pts, const std::vector<int>& idx) {
-  std::vector<Vec> out;
-  for (int i : idx) out.push_back(pts[i]);
-  return out;
-}
-
 /// The map side: points every 5 cm with normals, in a SparsePointMap and a NearestPointField,
 /// inserted the way mapper.cpp does it.
 struct RoomMap {

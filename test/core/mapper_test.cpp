@@ -253,6 +253,39 @@ TEST(Mapper, LocalizationOnlyDoesNotChangeTheMap) {
   expectEpsRule(mapper.map());
 }
 
+// setPose with the odometry reading of that moment: the robot turns and drives before its first
+// scan, and that motion must be in the first scan's pose (it seeds the whole map). Without the
+// reading the first scan is placed at the set pose itself, off by the whole motion.
+TEST(Mapper, SetPoseWithOdometryKeepsTheMotionBeforeTheFirstScan) {
+  const Pose2 start(2.0, 1.5, 0.3);
+  const Pose2 odom_at_start(10.0, -4.0, 2.0);         // odometry has its own frame
+  const Pose2 motion(0.12, 0.03, 0.05);               // driven before the first scan
+  const Pose2 odom_at_scan = odom_at_start * motion;  // what odometry reads at the scan
+  Scanner scanner(21);
+  const LaserScan scan = scanner.scan(start * motion, 1.0);
+
+  Mapper with{MapperConfig()};
+  with.setPose(start, odom_at_start);
+  const ScanUpdate a = with.processScan(scan, odom_at_scan);
+  const Pose2 expected = start * motion;
+  EXPECT_NEAR(a.pose.x, expected.x, 1e-9);
+  EXPECT_NEAR(a.pose.y, expected.y, 1e-9);
+  EXPECT_NEAR(a.pose.yaw, expected.yaw, 1e-9);
+
+  Mapper without{MapperConfig()};
+  without.setPose(start);
+  const ScanUpdate b = without.processScan(scan, odom_at_scan);
+  EXPECT_NEAR(b.pose.x, start.x, 1e-9);  // the documented fallback: placed at the set pose
+  EXPECT_NEAR(b.pose.yaw, start.yaw, 1e-9);
+
+  // A non-finite reading is ignored, as a scan's would be.
+  Mapper nan_odometry{MapperConfig()};
+  nan_odometry.setPose(start, Pose2(std::nan(""), 0.0, 0.0));
+  const ScanUpdate c = nan_odometry.processScan(scan, odom_at_scan);
+  EXPECT_TRUE(c.pose.isFinite());
+  EXPECT_NEAR(c.pose.x, start.x, 1e-9);
+}
+
 TEST(Mapper, SnapshotRoundTrip) {
   const auto truth = lap(kLoop, true);
   const auto odom = noisyOdometry(truth, 11);

@@ -83,6 +83,36 @@ TEST(NearestPointField, CellNearestIsExactForTheCellCentre) {
   EXPECT_GT(checked, 1000);
 }
 
+// A point with a normal scores as a piece of wall: full score along the wall within
+// segment_half_length, falling off across it; the nearest-point lookup is unchanged.
+TEST(NearestPointField, PointWithNormalScoresAsAWallSegment) {
+  NearestPointFieldConfig config;
+  config.segment_half_length = 0.1;
+  NearestPointField field(config);
+  NearestPointField plain(config);
+  const Eigen::Vector2d p(1.025, 2.025), n(0.0, 1.0);  // a wall along x, facing +y
+  field.addPoint(
+      p, 0, [&p](std::int32_t) { return p; }, n);
+  plain.addPoint(p, 0, [&p](std::int32_t) { return p; });
+  const double inv = 1.0 / config.resolution;
+  const auto score = [inv](const NearestPointField& f, double x, double y) {
+    return f.scores().atGlobal(GrowingGrid<std::uint8_t>::globalCell(x, inv),
+                               GrowingGrid<std::uint8_t>::globalCell(y, inv));
+  };
+  // 0.1 m along the wall: as good as the point itself with a normal, lower without.
+  EXPECT_EQ(score(field, p.x() + 0.1, p.y()), score(field, p.x(), p.y()));
+  EXPECT_LT(score(plain, p.x() + 0.1, p.y()), score(plain, p.x(), p.y()));
+  // 0.1 m across the wall: the same fall-off as a plain point.
+  EXPECT_EQ(score(field, p.x(), p.y() + 0.1), score(plain, p.x(), p.y() + 0.1));
+  // Beyond the segment's end the score falls again.
+  EXPECT_LT(score(field, p.x() + 0.3, p.y()), score(field, p.x() + 0.1, p.y()));
+  // The nearest-point lookup does not depend on the normal.
+  EXPECT_EQ(field.nearestIndex({p.x() + 0.3, p.y()}), plain.nearestIndex({p.x() + 0.3, p.y()}));
+  // Invalid half lengths are refused.
+  config.segment_half_length = -0.1;
+  EXPECT_NE(config.validate(), "");
+}
+
 TEST(NearestPointField, ScoresDecreaseWithDistance) {
   // One point: the score of a cell is a non-increasing function of its centre's distance.
   NearestPointField field;

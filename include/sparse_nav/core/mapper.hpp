@@ -95,6 +95,19 @@ struct MapperConfig {
   double loop_trigger_yaw = 0.01;      ///< rad
   int loop_min_scans_between_optimizations = 10;
   double loop_huber = 3.0;  ///< Huber kernel on loop edges (Mahalanobis distance)
+  // Wide loop search: when the scan does not already match old points (drift has put the robot
+  // beside the old walls, not on them) but old keyframes lie within loop_search_radius, the scan
+  // is matched against the old points alone with a correlative search of +-loop_window_*, then
+  // ICP. Strict acceptance, because a wrong loop is worse than none.
+  bool loop_wide_search = true;
+  int loop_search_interval = 5;             ///< scans between wide searches
+  double loop_search_radius = 3.0;          ///< old keyframe this close to the estimate (m)
+  double loop_points_radius = 12.0;         ///< old points this close to the estimate are used (m)
+  double loop_window_xy = 1.0;              ///< m
+  double loop_window_yaw = 0.2;             ///< rad
+  double loop_min_score = 0.5;              ///< correlative score of the wide search (0..1)
+  double loop_wide_min_inlier_ratio = 0.6;  ///< old-only ICP inliers / scan points
+  double loop_min_degeneracy = 0.05;        ///< ICP degeneracy (0 = a corridor) of a wide loop
   /// Information of a registration = ICP J^T J / sigma^2 scaled to this many independent points
   /// (neighbouring scan points are correlated; without it the graph trusts ICP far too much).
   double info_effective_points = 30.0;
@@ -175,8 +188,11 @@ class Mapper {
   void loadSnapshot(const MapSnapshot& snapshot);
   /// Forgets map and trajectory.
   void reset();
-  /// Restarts pose tracking at `pose` (e.g. for localization in a loaded map).
-  void setPose(const Pose2& pose);
+  /// Restarts pose tracking at `pose` (e.g. for localization in a loaded map). `odometry` is the
+  /// odometry reading at that moment, if known: the next scan's prior then includes the motion
+  /// since (without it the next scan is placed at `pose` itself, and anything the robot moved in
+  /// between becomes an error of the whole map).
+  void setPose(const Pose2& pose, const std::optional<Pose2>& odometry = std::nullopt);
 
   std::size_t memoryBytes() const;
 
@@ -192,6 +208,11 @@ class Mapper {
   /// Back-end step for scan `node` after a registration: edges, loop detection, optimisation.
   void updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
                    const std::optional<Pose2>& increment, ScanUpdate& update);
+  /// Wide loop search of the registered scan `node` against old points only; adds the loop edge
+  /// and returns true when one is accepted.
+  bool searchWideLoop(int node, const std::vector<Eigen::Vector2d>& icp_points, ScanUpdate& up);
+  /// Adds a loop edge to `from` measured by `result` and optimises when it disagrees.
+  void addLoopEdge(int from, int node, const IcpResult<2>& result, ScanUpdate& up);
   /// Moves every map point with its keyframe's node pose and rebuilds the lookups.
   void reanchorMap(const std::vector<Pose2>& poses_before);
   void rebuildFreeSpace() const;
@@ -206,6 +227,7 @@ class Mapper {
   PoseGraph2 graph_;
   bool graph_enabled_ = true;  ///< off after loadSnapshot (loaded keyframes have no nodes)
   int last_optimization_ = -1000000;
+  int last_wide_search_ = -1000000;
   struct StoredScan {
     Eigen::Vector2f origin;             ///< sensor origin, base frame
     std::vector<Eigen::Vector2f> ends;  ///< ray ends, base frame (decimated)

@@ -7,6 +7,7 @@
 // 2D fast path; SparsePointMap's own nearest() stays the exact, dimension-generic query.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -19,6 +20,10 @@ struct NearestPointFieldConfig {
   double resolution = 0.05;   ///< cell edge (m)
   double radius = 0.6;        ///< cells farther than this from every point stay empty (m)
   double score_sigma = 0.12;  ///< score = exp(-d^2 / (2 sigma^2)), scaled to 0..255
+  /// A point added with a normal scores as a piece of wall of +-this length along the wall (d is
+  /// the distance to that segment), so that a sparse wall (points eps_D apart) scores as a
+  /// continuous line rather than a row of bumps whose period a search can alias on. 0: points.
+  double segment_half_length = 0.0;
   std::string validate() const;
 };
 
@@ -30,9 +35,11 @@ class NearestPointField {
 
   const Config& config() const { return config_; }
   /// Records map point `index` at position p. `positions` holds every point added so far,
-  /// by index (the map's storage), to compare distances against the current nearest.
+  /// by index (the map's storage), to compare distances against the current nearest. `normal`
+  /// (unit, or zero when unknown) shapes its score (see segment_half_length).
   template <typename PositionOf>
-  void addPoint(const Eigen::Vector2d& p, std::int32_t index, PositionOf&& position_of);
+  void addPoint(const Eigen::Vector2d& p, std::int32_t index, PositionOf&& position_of,
+                const Eigen::Vector2d& normal = Eigen::Vector2d::Zero());
   void clear();
 
   /// Nearest map point index for the cell containing p, or -1.
@@ -72,7 +79,7 @@ class NearestPointField {
 
 template <typename PositionOf>
 void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
-                                 PositionOf&& position_of) {
+                                 PositionOf&& position_of, const Eigen::Vector2d& normal) {
   if (!p.allFinite() || std::abs(p.x()) * inv_res_ > 1e8 || std::abs(p.y()) * inv_res_ > 1e8)
     return;
   const int gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
@@ -85,6 +92,8 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
                               floorDiv(gy + r));
   const double res = config_.resolution;
   const double r2max = config_.radius * config_.radius;
+  const double half_length = config_.segment_half_length;
+  const bool segment = half_length > 0.0 && normal.allFinite() && normal.squaredNorm() > 0.5;
   for (int y = gy - r; y <= gy + r; ++y) {
     const double cy = (y + 0.5) * res;
     const double dy = cy - p.y();
@@ -93,17 +102,24 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
       const double dx = cx - p.x();
       const double d2 = dx * dx + dy * dy;
       if (d2 > r2max) continue;
+      double score_d2 = d2;
+      if (segment) {
+        const double across = normal.x() * dx + normal.y() * dy;
+        const double along = std::abs(normal.x() * dy - normal.y() * dx);
+        const double beyond = std::max(0.0, along - half_length);
+        score_d2 = across * across + beyond * beyond;
+      }
+      const std::uint8_t score = scoreOf(score_d2);
+      std::uint8_t& fine = scores_.refGlobalUnchecked(x, y);
+      if (score > fine) fine = score;
+      std::uint8_t& coarse = coarse_scores_.refGlobalUnchecked(floorDiv(x), floorDiv(y));
+      if (score > coarse) coarse = score;
       std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
       if (n >= 0) {
         const Eigen::Vector2d q = position_of(n);
         if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
       }
       n = index;
-      const std::uint8_t score = scoreOf(d2);
-      std::uint8_t& fine = scores_.refGlobalUnchecked(x, y);
-      if (score > fine) fine = score;
-      std::uint8_t& coarse = coarse_scores_.refGlobalUnchecked(floorDiv(x), floorDiv(y));
-      if (score > coarse) coarse = score;
     }
   }
 }

@@ -42,4 +42,8 @@ void estimateScanNormals(const std::vector<Eigen::Vector2d>& points,
 /// voxel filter. Returns the indices kept.
 std::vector<int> voxelSubsample(const std::vector<Eigen::Vector2d>& points, double cell);
 
+/// The points at `indices`, in that order (e.g. the result of voxelSubsample).
+std::vector<Eigen::Vector2d> pick(const std::vector<Eigen::Vector2d>& points,
+                                  const std::vector<int>& indices);
+
 }  // namespace sparse_nav::core

@@ -61,7 +61,8 @@ const std::vector<Command> kCommands = {
      "    drifting odometry) drives a tour planned on the true world and driven by the\n"
      "    two-stage controller; every scan goes through the Mapper, reading only the odometry.\n"
      "    The map frame is the world frame. Writes DIR/map (sparse map file), DIR/map.pgm +\n"
-     "    map.yaml and DIR/simmap.json (legs, scans, pose error against the truth, collisions).",
+     "    map.yaml, DIR/trajectory.tum (the final estimate per scan), DIR/ground_truth.tum and\n"
+     "    DIR/simmap.json (legs, scans, pose error against the truth, collisions).",
      "    --world MAP.yaml   map_server world (as the Simulator nodelet reads it)\n"
      "    --start x,y,yaw    start pose in the world (m, rad), or auto (a random free pose)\n"
      "    --tour FILE        visit these places (places file) instead of random waypoints\n"
@@ -69,6 +70,7 @@ const std::vector<Command> kCommands = {
      "    --seed N           waypoints, laser and odometry noise (default 1)\n"
      "    --eps METRES       minimum distance between map points (default 0.2)\n"
      "    --robot-radius R   clearance of the tour's paths (default 0.25 m)\n"
+     "    --loop-closure M   off or on: the Mapper's pose-graph back end (default off)\n"
      "    --quiet            no summary on stdout\n"
      "    --out DIR          output directory, created if missing\n",
      runSimMap},

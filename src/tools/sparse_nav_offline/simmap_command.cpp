@@ -31,6 +31,7 @@
 #include "sparse_nav/io/places.hpp"
 #include "sparse_nav/io/planner_map.hpp"
 #include "sparse_nav/io/sim_world.hpp"
+#include "sparse_nav/io/tum.hpp"
 
 namespace sparse_nav::offline {
 
@@ -117,6 +118,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--seed"},
                    {"--eps"},
                    {"--robot-radius"},
+                   {"--loop-closure", true},
                    {"--quiet", false}},
                   {});
   if (args.help()) {
@@ -170,14 +172,17 @@ int runSimMap(const std::vector<std::string>& argv) {
 
   core::MapperConfig mapper_config;
   mapper_config.map.eps_d = args.number("--eps", mapper_config.map.eps_d);
+  mapper_config.loop_closure = args.choice("--loop-closure", {"off", "on"}) == "on";
   core::Mapper mapper(mapper_config);
-  mapper.setPose(start);  // the map frame is the world frame: places stay valid
-
   core::Pose2 odom, odom_at_scan, truth_at_odom = start;
+  // The map frame is the world frame, so places stay valid. The odometry reading at the start
+  // matters: the robot moves before its first scan, and that motion belongs in the first prior.
+  mapper.setPose(start, odom);
   double t = 1.0;
   long step = 0;
   int legs_done = 0, legs_failed = 0;
-  std::vector<double> errors;
+  std::vector<double> errors;                // online: the estimate when the scan was processed
+  std::vector<io::StampedPose> truth_poses;  // the simulator's pose at each scan
   const auto wall0 = std::chrono::steady_clock::now();
   ctl::VelocityCommand command;
   for (const core::Pose2& goal : waypoints) {
@@ -216,6 +221,7 @@ int runSimMap(const std::vector<std::string>& argv) {
         const core::ScanUpdate up = mapper.processScan(laser.scan(*world, base.pose(), t), odom);
         odom_at_scan = odom;
         errors.push_back((up.pose.translation() - base.pose().translation()).norm());
+        truth_poses.push_back({t, base.pose()});
       }
     }
     reached ? ++legs_done : ++legs_failed;
@@ -230,6 +236,18 @@ int runSimMap(const std::vector<std::string>& argv) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   io::saveMap(out + "/map", mapper.snapshot());
+  // The final trajectory (loop closures revise past poses) beside the truth, for `eval`.
+  std::vector<io::StampedPose> estimate = truth_poses;
+  double final_sq = 0.0;
+  const auto& trajectory = mapper.trajectory();
+  for (std::size_t i = 0; i < estimate.size() && i < trajectory.size(); ++i) {
+    estimate[i].pose = trajectory[i];
+    final_sq += (trajectory[i].translation() - truth_poses[i].pose.translation()).squaredNorm();
+  }
+  const double final_rmse =
+      estimate.empty() ? 0.0 : std::sqrt(final_sq / static_cast<double>(estimate.size()));
+  io::writeTum(out + "/trajectory.tum", estimate);
+  io::writeTum(out + "/ground_truth.tum", truth_poses);
   const core::OccupancyGridData grid =
       core::renderOccupancy(mapper.map(), mapper.freeSpace(), 0.05);
   io::writeMapServerMap(out + "/map.pgm", out + "/map.yaml", grid.cells, grid.width, grid.height,
@@ -255,6 +273,7 @@ int runSimMap(const std::vector<std::string>& argv) {
   j["map_points"] = static_cast<long>(mapper.map().size());
   j["pose_error_rmse_m"] = rmse;
   j["pose_error_max_m"] = worst;
+  j["final_trajectory_error_rmse_m"] = final_rmse;
   j["sim_time_s"] = t - 1.0;
   j["wall_s"] = wall_s;
   j["collisions"] = static_cast<long>(base.collisions());
@@ -262,8 +281,8 @@ int runSimMap(const std::vector<std::string>& argv) {
   if (!quiet)
     std::printf(
         "simmap: %d/%zu legs reached, %zu scans, %zu map points, pose error rmse %.3f m "
-        "max %.3f m, %zu collisions, %.0f s simulated in %.1f s\n",
-        legs_done, waypoints.size(), errors.size(), mapper.map().size(), rmse, worst,
+        "max %.3f m (final trajectory rmse %.3f m), %zu collisions, %.0f s simulated in %.1f s\n",
+        legs_done, waypoints.size(), errors.size(), mapper.map().size(), rmse, worst, final_rmse,
         static_cast<std::size_t>(base.collisions()), t - 1.0, wall_s);
   return legs_done > 0 ? 0 : 1;
 }
