@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <utility>
 
@@ -19,17 +21,75 @@ using FaceBase = CGAL::Triangulation_face_base_with_info_2<int, Kernel>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 
-/// Union-find over faces, to merge circumcentres that coincide (four or more cocircular sites —
-/// every square of a grid map — give several Delaunay triangles with one circumcentre).
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
+/// splitmix64's finaliser: a well-mixed 64-bit hash.
+std::uint64_t mix(std::uint64_t h) {
+  h ^= h >> 30;
+  h *= 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 27;
+  h *= 0x94D049BB133111EBull;
+  return h ^ (h >> 31);
+}
+
+/// The site moved by at most kJitter in x and y, by a hash of its coordinates' bits: the same
+/// point always moves the same way (equal points stay equal and are merged), and the result does
+/// not depend on the input order.
+Kernel::Point_2 jittered(const Eigen::Vector2d& p) {
+  std::uint64_t bx, by;
+  std::memcpy(&bx, &p.x(), sizeof bx);
+  std::memcpy(&by, &p.y(), sizeof by);
+  const std::uint64_t h = mix(bx ^ mix(by));
+  const double ux = static_cast<double>(h >> 40) * 0x1p-24 - 0.5;  // [-0.5, 0.5)
+  const double uy = static_cast<double>((h >> 16) & 0xFFFFFF) * 0x1p-24 - 0.5;
+  return {p.x() + 2.0 * kVoronoiJitter * ux, p.y() + 2.0 * kVoronoiJitter * uy};
+}
+
+/// Position of (x, y) on the Hilbert curve of a 2^16 x 2^16 grid.
+std::uint32_t hilbertIndex(std::uint32_t x, std::uint32_t y) {
+  constexpr std::uint32_t n = 1u << 16;
+  std::uint32_t d = 0;
+  for (std::uint32_t s = n / 2; s > 0; s /= 2) {
+    const std::uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+    d += s * s * ((3 * rx) ^ ry);
+    if (ry == 0) {
+      if (rx == 1) {
+        x = n - 1 - x;
+        y = n - 1 - y;
+      }
+      std::swap(x, y);
+    }
   }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
+  return d;
+}
+
+/// Indices of `points` in Hilbert-curve order (LSD radix sort on the 32-bit curve position).
+std::vector<std::uint32_t> hilbertOrder(const std::vector<Eigen::Vector2d>& points) {
+  double x0 = points[0].x(), y0 = points[0].y(), x1 = x0, y1 = y0;
+  for (const auto& p : points) {
+    x0 = std::min(x0, p.x());
+    y0 = std::min(y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
+  }
+  const double extent = std::max({x1 - x0, y1 - y0, 1e-300});
+  const double scale = 65535.0 / extent;
+  const std::size_t n = points.size();
+  std::vector<std::uint64_t> keys(n), tmp(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto qx = static_cast<std::uint32_t>((points[i].x() - x0) * scale);
+    const auto qy = static_cast<std::uint32_t>((points[i].y() - y0) * scale);
+    keys[i] = (static_cast<std::uint64_t>(hilbertIndex(qx, qy)) << 32) | i;
+  }
+  for (int shift = 32; shift < 64; shift += 8) {
+    std::size_t count[257] = {};
+    for (const auto k : keys) ++count[((k >> shift) & 0xFF) + 1];
+    for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
+    for (const auto k : keys) tmp[count[(k >> shift) & 0xFF]++] = k;
+    keys.swap(tmp);
+  }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(keys[i]);
+  return order;
+}
 
 }  // namespace
 
@@ -57,68 +117,121 @@ double voronoiClearance(const Eigen::Vector2d& c1, const Eigen::Vector2d& c2,
 
 VoronoiDiagram computeVoronoiDiagram(const std::vector<Eigen::Vector2d>& points) {
   VoronoiDiagram out;
-  std::vector<std::pair<Kernel::Point_2, int>> input;
-  input.reserve(points.size());
+  std::vector<Eigen::Vector2d> finite;
+  finite.reserve(points.size());
   for (const auto& p : points)
-    if (std::isfinite(p.x()) && std::isfinite(p.y()))
-      input.emplace_back(Kernel::Point_2(p.x(), p.y()), 0);
-  Delaunay dt;
-  dt.insert(input.begin(), input.end());  // spatially sorted insertion; duplicates merged
+    if (std::isfinite(p.x()) && std::isfinite(p.y())) finite.push_back(p);
+  if (finite.empty()) return out;
 
-  out.sites.reserve(dt.number_of_vertices());
-  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
-    v->info() = static_cast<int>(out.sites.size());
-    out.sites.emplace_back(v->point().x(), v->point().y());
+  // Insert along a Hilbert curve, each point located from the face of the previous one, so each
+  // location walk is short (what CGAL's range insert does with its spatial_sort, cheaper).
+  Delaunay dt;
+  out.sites.reserve(finite.size());
+  Delaunay::Face_handle hint;
+  for (const std::uint32_t i : hilbertOrder(finite)) {
+    const std::size_t before = dt.number_of_vertices();
+    const Delaunay::Vertex_handle v = dt.insert(jittered(finite[i]), hint);
+    if (dt.number_of_vertices() > before) {  // else a duplicate of an earlier point
+      v->info() = static_cast<int>(out.sites.size());
+      out.sites.push_back(finite[i]);
+    }
+    hint = v->face();
   }
   if (dt.dimension() < 2) return out;
 
+  // Circumcentres of the (jittered) triangles; infinite faces get id -1.
+  const Delaunay::Face_circulator first = dt.incident_faces(dt.infinite_vertex());
+  Delaunay::Face_circulator fc = first;
+  do fc->info() = -1;
+  while (++fc != first);
+  // Triangles whose circumcentre lies beyond the sites' bounding box by more than its size are
+  // treated like infinite ones: the jitter turns collinear sites on a straight stretch of the
+  // hull into slivers with centres up to ~spacing^2 / kVoronoiJitter away, and every edge there
+  // leaves the convex hull, which the planner prunes anyway.
+  Eigen::Vector2d lo = out.sites[0], hi = out.sites[0];
+  for (const auto& p : out.sites) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double reach = (hi - lo).norm();
+  lo.array() -= reach;
+  hi.array() += reach;
   std::vector<Eigen::Vector2d> centres;
   centres.reserve(dt.number_of_faces());
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-    f->info() = static_cast<int>(centres.size());
     const Kernel::Point_2 c = dt.circumcenter(f);
-    centres.emplace_back(c.x(), c.y());
-  }
-
-  // Dual edges; zero-length ones merge their two faces instead of becoming edges.
-  DisjointSets sets(static_cast<int>(centres.size()));
-  std::vector<VoronoiDiagram::Edge> raw;
-  raw.reserve(3 * out.sites.size());
-  for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-    const auto f = e->first;
-    const int i = e->second;
-    const auto g = f->neighbor(i);
-    if (dt.is_infinite(f) || dt.is_infinite(g)) continue;  // a ray: leaves the hull
-    const Eigen::Vector2d& c1 = centres[f->info()];
-    const Eigen::Vector2d& c2 = centres[g->info()];
-    const double scale = 1.0 + std::max(c1.cwiseAbs().maxCoeff(), c2.cwiseAbs().maxCoeff());
-    if ((c1 - c2).norm() <= 1e-12 * scale) {
-      sets.unite(f->info(), g->info());
+    if (!(c.x() >= lo.x() && c.y() >= lo.y() && c.x() <= hi.x() && c.y() <= hi.y())) {
+      f->info() = -1;
       continue;
     }
-    VoronoiDiagram::Edge edge;
-    edge.u = f->info();
-    edge.v = g->info();
-    edge.site_a = f->vertex(Delaunay::cw(i))->info();
-    edge.site_b = f->vertex(Delaunay::ccw(i))->info();
-    edge.clearance = voronoiClearance(c1, c2, out.sites[edge.site_a], out.sites[edge.site_b]);
-    raw.push_back(edge);
+    f->info() = static_cast<int>(centres.size());
+    centres.emplace_back(c.x(), c.y());
   }
+  const int face_count = static_cast<int>(centres.size());
 
-  std::vector<int> id(centres.size(), -1);
-  for (std::size_t f = 0; f < centres.size(); ++f) {
-    const int root = sets.find(static_cast<int>(f));
-    if (id[root] < 0) {
-      id[root] = static_cast<int>(out.vertices.size());
-      out.vertices.push_back(centres[root]);
+  // Dual edges, each once (from its lower-id face). Circumcentres closer than kVoronoiMerge are
+  // one vertex (cocircular sites, split apart by the jitter): union-find with path halving.
+  std::vector<int> parent(face_count);
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  out.edges.reserve(3 * out.sites.size());
+  const double merge2 = kVoronoiMerge * kVoronoiMerge;
+  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+    const int fi = f->info();
+    if (fi < 0) continue;
+    for (int i = 0; i < 3; ++i) {
+      const int gi = f->neighbor(i)->info();
+      if (gi < fi) continue;  // a ray (neighbour id -1) or seen from the other face
+      if ((centres[fi] - centres[gi]).squaredNorm() <= merge2) {
+        const int a = find(fi), b = find(gi);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        continue;
+      }
+      VoronoiDiagram::Edge edge;
+      edge.u = fi;
+      edge.v = gi;
+      edge.site_a = f->vertex(Delaunay::cw(i))->info();
+      edge.site_b = f->vertex(Delaunay::ccw(i))->info();
+      out.edges.push_back(edge);
     }
   }
-  out.edges.reserve(raw.size());
-  for (auto edge : raw) {
-    edge.u = id[sets.find(edge.u)];
-    edge.v = id[sets.find(edge.v)];
-    if (edge.u != edge.v) out.edges.push_back(edge);
+
+  // Vertex ids; a merged vertex sits at its lowest face's circumcentre, and `shift` is how far
+  // that moved each face's own centre.
+  std::vector<int> id(face_count);
+  std::vector<double> shift(face_count, 0.0);
+  out.vertices.reserve(face_count);
+  for (int f = 0; f < face_count; ++f) {
+    const int root = find(f);
+    if (root == f) {
+      id[f] = static_cast<int>(out.vertices.size());
+      out.vertices.push_back(centres[f]);
+    } else {
+      id[f] = id[root];
+      shift[f] = (centres[f] - centres[root]).norm();
+    }
   }
+
+  // Clearances on the stored segments, against the true (not jittered) sites; see the header
+  // for why subtracting `slack` makes them a lower bound for every site.
+  std::size_t kept = 0;
+  for (auto edge : out.edges) {
+    const double slack =
+        2.0 * kVoronoiJitter * std::sqrt(2.0) + 2.0 * std::max(shift[edge.u], shift[edge.v]);
+    edge.u = id[edge.u];
+    edge.v = id[edge.v];
+    if (edge.u == edge.v) continue;
+    const Eigen::Vector2d& a = out.vertices[edge.u];
+    const Eigen::Vector2d& b = out.vertices[edge.v];
+    const double da = pointSegmentDistance(out.sites[edge.site_a], a, b);
+    const double db = pointSegmentDistance(out.sites[edge.site_b], a, b);
+    edge.clearance = std::max(0.0, std::min(da, db) - slack);
+    out.edges[kept++] = edge;
+  }
+  out.edges.resize(kept);
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -151,8 +152,11 @@ TEST(VoronoiPlanner, EveryEdgeClearanceIsExactAgainstBruteForce) {
     const VoronoiPlanner planner(sites, config(0.3));
     std::size_t kept = 0;
     for (const auto& e : planner.edges()) {
-      // The two generating sites are the nearest along the whole edge.
-      ASSERT_NEAR(e.clearance, bruteClearance(planner.sites(), e.a, e.b), 1e-9);
+      // The two generating sites are the nearest along the whole edge: the stored clearance is
+      // a lower bound, below the exact one by the jitter slack only (voronoi_diagram.hpp).
+      const double exact = bruteClearance(planner.sites(), e.a, e.b);
+      ASSERT_LE(e.clearance, exact);
+      ASSERT_NEAR(e.clearance, exact, 1e-8);
       if (e.state == EdgeState::kKept) {
         ++kept;
         EXPECT_GE(bruteClearance(planner.sites(), e.a, e.b), 0.3);
@@ -177,6 +181,55 @@ TEST(VoronoiDiagram, DuplicatesAndNonFinitePointsAreDropped) {
   // Four cocircular points: two triangles with one circumcentre, merged into one vertex.
   EXPECT_EQ(d.vertices.size(), 1u);
   EXPECT_TRUE(d.edges.empty());
+}
+
+TEST(VoronoiDiagram, LatticeCocircularCentresAreMergedDespiteTheJitter) {
+  // A 3 x 3 lattice: four unit squares, each split into two triangles with one circumcentre.
+  // The jitter separates those two centres by ~1e-10 m; they must still be one vertex, and the
+  // four square centres joined by the four duals of the inner lattice edges.
+  std::vector<Eigen::Vector2d> pts;
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 3; ++x) pts.emplace_back(0.05 * x + 12.3, 0.05 * y - 4.56);
+  const VoronoiDiagram d = computeVoronoiDiagram(pts);
+  ASSERT_EQ(d.vertices.size(), 4u);
+  EXPECT_EQ(d.edges.size(), 4u);
+  for (const auto& v : d.vertices) {
+    const double fx = (v.x() - 12.3) / 0.05, fy = (v.y() + 4.56) / 0.05;
+    EXPECT_NEAR(fx - std::floor(fx), 0.5, 1e-6);
+    EXPECT_NEAR(fy - std::floor(fy), 0.5, 1e-6);
+  }
+  // The true sites are kept, not the jittered ones.
+  for (const auto& s : d.sites) EXPECT_TRUE(std::find(pts.begin(), pts.end(), s) != pts.end());
+}
+
+TEST(VoronoiPlanner, LatticeMapKeepsTheClearanceBoundAgainstBruteForce) {
+  // Grid-map-like sites (every wall cell centre on a 0.05 m lattice, cocircular everywhere):
+  // every kept edge's clearance is a lower bound of the brute-force one and >= the bound.
+  std::vector<Eigen::Vector2d> sites;
+  const auto cell = [&](int x, int y) { sites.emplace_back(0.05 * x + 0.025, 0.05 * y + 0.025); };
+  for (int x = 0; x <= 120; ++x) cell(x, 0), cell(x, 80);
+  for (int y = 1; y < 80; ++y) cell(0, y), cell(120, y);
+  for (int y = 0; y <= 50; ++y) cell(40, y), cell(41, y);                // a thick wall from below
+  for (int y = 30; y <= 80; ++y) cell(80, y);                            // a thin one from above
+  for (int x = 60; x <= 70; ++x) cell(x, 20), cell(x, 21), cell(x, 22);  // a block
+  const double radius = 0.3;
+  const VoronoiPlanner planner(sites, config(radius));
+  std::size_t kept = 0;
+  for (const auto& e : planner.edges()) {
+    const double exact = bruteClearance(planner.sites(), e.a, e.b);
+    ASSERT_LE(e.clearance, exact);
+    // Merged vertices moved by < kVoronoiMerge: the slack is at most twice that.
+    ASSERT_NEAR(e.clearance, exact, 2.0 * kVoronoiMerge + 1e-9);
+    if (e.state == EdgeState::kKept) {
+      ++kept;
+      EXPECT_GE(exact, radius);
+    }
+  }
+  EXPECT_GT(kept, 50u);
+  const PlanResult r = planner.plan({0.5, 0.5}, {5.5, 3.5});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path_unshortcut), radius);
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), radius);
 }
 
 TEST(ConvexHull, MembershipOfSitesEdgesAndOutsidePoints) {
@@ -469,8 +522,10 @@ TEST(VoronoiPlannerConfig, ValidateNamesTheField) {
 
 TEST(VoronoiPlanner, SafetyMarginAppliesToEdgesNotToTheStart) {
   auto c = config(0.25);
-  c.safety_margin = 0.1;  // door 0.7 m: clearance 0.35 >= 0.35 is kept, 0.6 m is not
-  EXPECT_TRUE(VoronoiPlanner(twoRooms(0.7), c).plan({0.27, 2.5}, {7.5, 2.5}).ok());
+  // Door 0.72 m: clearance 0.36 >= 0.35 is kept, 0.6 m is not. (Not exactly 0.7 m: the
+  // clearances are lower bounds ~1e-9 m below the exact value, voronoi_diagram.hpp.)
+  c.safety_margin = 0.1;
+  EXPECT_TRUE(VoronoiPlanner(twoRooms(0.72), c).plan({0.27, 2.5}, {7.5, 2.5}).ok());
   EXPECT_EQ(VoronoiPlanner(twoRooms(0.6), c).plan({2.5, 2.5}, {7.5, 2.5}).status,
             PlanStatus::kNoPath);
 }

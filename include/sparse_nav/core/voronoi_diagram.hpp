@@ -2,13 +2,31 @@
 // Step 1 of the planner: the Voronoi diagram of the map points as the dual of CGAL's
 // Delaunay_triangulation_2 (Epick kernel). Each finite Voronoi edge is the dual of one Delaunay
 // edge whose two triangles are both finite: it joins their circumcentres, and its generating
-// sites are the Delaunay edge's end points, so its clearance is exact (see voronoiClearance).
+// sites are the Delaunay edge's end points, so its clearance is exact up to a ~1e-9 m slack.
 // Rays (duals of hull edges) are skipped: they leave the convex hull, which step 3 prunes anyway.
+//
+// Speed: the sites of a map_server map are cell centres on a lattice, so every lattice square
+// has four cocircular sites and every wall row is collinear; CGAL's filtered predicates then
+// fall back to exact arithmetic for most in-circle tests. So the triangulation is built from the
+// sites each moved by at most kVoronoiJitter (1e-10 m, a hash of the coordinates: deterministic,
+// equal points move alike), which makes those tests decidable in doubles. Circumcentres that the
+// jitter split apart by less than kVoronoiMerge are merged again into one vertex. Clearances
+// are measured on the stored segments against the true sites, minus a slack that makes them a
+// lower bound (see Edge::clearance), so the clearance guarantee holds to the metre.
 
 #include <Eigen/Core>
 #include <vector>
 
 namespace sparse_nav::core {
+
+/// Largest per-axis displacement of a site in the triangulation (m). Far above the relative
+/// error of CGAL's static filters at indoor map scales (~1e-15 of the site spacing), far below
+/// anything a robot notices, and representable at |x| < 1e4 m (ulp < 2e-12 m).
+constexpr double kVoronoiJitter = 1e-10;
+/// Circumcentres closer than this (m) are one Voronoi vertex: the jitter moves the centres of
+/// cocircular sites apart by kVoronoiJitter times a shape factor (~ long / short side of the
+/// triangles, ~1e3 at most on indoor maps).
+constexpr double kVoronoiMerge = 1e-6;
 
 struct VoronoiDiagram {
   std::vector<Eigen::Vector2d> sites;  ///< distinct finite input points (CGAL merges equal ones)
@@ -17,7 +35,12 @@ struct VoronoiDiagram {
   struct Edge {
     int u = 0, v = 0;            ///< into vertices; never equal
     int site_a = 0, site_b = 0;  ///< the generating sites (into sites)
-    double clearance = 0.0;      ///< minimum distance to site_a/site_b along the edge (m)
+    /// Minimum distance along u-v to site_a/site_b (m), minus 2 (sqrt(2) kVoronoiJitter + s),
+    /// s = how far merging moved u or v: along the jittered edge no jittered site is nearer
+    /// than the two generators, so no true site is nearer than this value — a lower bound on
+    /// the exact clearance against every site, below it by at most ~1e-9 m (~2e-6 m at merged
+    /// vertices).
+    double clearance = 0.0;
   };
   std::vector<Edge> edges;
 };
