@@ -210,7 +210,8 @@ struct Row {
   double connect_median = 0, astar_median = 0;
   int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
   double query_median = 0, query_p90 = 0, full_median = 0, grid_median = 0, grid_p90 = 0;
-  double ratio_short = 0, ratio_unshort = 0, ratio_short_p90 = 0;
+  double ratio_short = 0, ratio_unshort = 0, ratio_short_p90 = 0, ratio_short_max = 0;
+  double full_p90 = 0;
   double min_clearance = 0, grid_min_clearance = 0;
 };
 
@@ -291,6 +292,8 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.grid_p90 = quantile(grid_ms, 0.9);
   row.ratio_short = quantile(ratio_s, 0.5);
   row.ratio_short_p90 = quantile(ratio_s, 0.9);
+  row.ratio_short_max = quantile(ratio_s, 1.0);
+  row.full_p90 = quantile(full_ms, 0.9);
   row.ratio_unshort = quantile(ratio_u, 0.5);
   return row;
 }
@@ -385,17 +388,18 @@ int main(int argc, char** argv) {
     std::printf(
         "| map | component cells | planned | grid planned | misses | query ms median / p90 "
         "(connect + A*) | connect / A* ms median | "
-        "with shortcut ms | grid A* ms median / p90 | length / grid (shortcut) median / p90 | "
-        "length / grid (graph path) median | min clearance m | grid min clearance m |\n"
+        "with shortcut ms median / p90 | grid A* ms median / p90 | length / grid (shortcut) "
+        "median / p90 / max | length / grid (graph path) median | min clearance m | grid min "
+        "clearance m |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : rows)
       std::printf(
-          "| %s | %zu | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f / %.3f | %.3f | %.2f / %.2f | "
-          "%.3f / %.3f | %.3f | %.3f | %.3f |\n",
+          "| %s | %zu | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f "
+          "| %.3f / %.3f / %.3f | %.3f | %.3f | %.3f |\n",
           r.name.c_str(), r.component_cells, r.planned, r.pairs, r.grid_planned, r.pairs, r.misses,
-          r.query_median, r.query_p90, r.connect_median, r.astar_median, r.full_median,
-          r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90, r.ratio_unshort,
-          r.min_clearance, r.grid_min_clearance);
+          r.query_median, r.query_p90, r.connect_median, r.astar_median, r.full_median, r.full_p90,
+          r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90, r.ratio_short_max,
+          r.ratio_unshort, r.min_clearance, r.grid_min_clearance);
     bool clearance_ok = true;
     for (const auto& r : rows)
       if (r.planned > 0 && r.min_clearance < r.radius - 1e-9) clearance_ok = false;

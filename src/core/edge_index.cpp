@@ -62,18 +62,21 @@ EdgeIndex::EdgeIndex(const PlannerGraph& graph) {
       cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
     }
   };
+  // (cell, edge) pairs in one pass, then a counting sort by cell.
+  std::vector<std::pair<std::uint32_t, int>> pairs;
+  pairs.reserve(2 * es.size());
   offsets_.assign(static_cast<std::size_t>(width_) * height_ + 1, 0);
-  for (const auto& e : es) {
-    cellsOf(e);
-    for (std::uint32_t c : cells) ++offsets_[c + 1];
+  for (std::size_t k = 0; k < es.size(); ++k) {
+    cellsOf(es[k]);
+    for (std::uint32_t c : cells) {
+      ++offsets_[c + 1];
+      pairs.emplace_back(c, static_cast<int>(k));
+    }
   }
   for (std::size_t c = 0; c + 1 < offsets_.size(); ++c) offsets_[c + 1] += offsets_[c];
   edges_.resize(offsets_.back());
   std::vector<std::uint32_t> fill(offsets_.begin(), offsets_.end() - 1);
-  for (std::size_t k = 0; k < es.size(); ++k) {
-    cellsOf(es[k]);
-    for (std::uint32_t c : cells) edges_[fill[c]++] = static_cast<int>(k);
-  }
+  for (const auto& [c, k] : pairs) edges_[fill[c]++] = k;
 }
 
 void EdgeIndex::visitByDistance(

@@ -42,6 +42,10 @@ std::string VoronoiPlannerConfig::validate() const {
     return "free_sample_step must be > 0 m, got " + std::to_string(free_sample_step);
   if (!(max_connection_distance > 0.0) || !std::isfinite(max_connection_distance))
     return "max_connection_distance must be > 0 m, got " + std::to_string(max_connection_distance);
+  if (!(shortcut_step > 0.0) || !std::isfinite(shortcut_step))
+    return "shortcut_step must be > 0 m, got " + std::to_string(shortcut_step);
+  if (shortcut_pull_sweeps < 0)
+    return "shortcut_pull_sweeps must be >= 0, got " + std::to_string(shortcut_pull_sweeps);
   if (max_connection_candidates < 1)
     return "max_connection_candidates must be >= 1, got " +
            std::to_string(max_connection_candidates);
@@ -97,8 +101,10 @@ struct VoronoiPlanner::Impl {
     if (!mask) return hull.contains(a) && hull.contains(b);
     const double length = (b - a).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(length / free_step)));
+    // The samples a + (b - a) i / n, interpolated in cell units (the transform is affine).
+    const Eigen::Vector2d ca = mask->cellCoordinates(a), d = mask->cellCoordinates(b) - ca;
     for (int i = 0; i <= n; ++i)
-      if (!mask->isFree(a + (b - a) * (static_cast<double>(i) / n))) return false;
+      if (!mask->isFreeAtCell(ca + d * (static_cast<double>(i) / n))) return false;
     return true;
   }
   bool insideMap(const Eigen::Vector2d& p) const {
@@ -201,6 +207,8 @@ VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
   std::vector<int> id(diagram.vertices.size(), -1);
   std::vector<Eigen::Vector2d> vertices;
   std::vector<PlannerGraph::Edge> graph_edges;
+  vertices.reserve(diagram.vertices.size());
+  graph_edges.reserve(diagram.edges.size());
   for (std::size_t k = 0; k < diagram.edges.size(); ++k) {
     if (m.edges[k].state != EdgeState::kKept) continue;
     const auto& e = diagram.edges[k];
@@ -444,12 +452,11 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
       return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
     };
-    // Greedy from either end sees different corners; keep the shorter result.
-    r.path = shortcutPath(r.path_unshortcut, visible);
-    std::vector<Eigen::Vector2d> reversed(r.path_unshortcut.rbegin(), r.path_unshortcut.rend());
-    reversed = shortcutPath(reversed, visible);
-    if (pathLength(reversed) < pathLength(r.path))
-      r.path.assign(reversed.rbegin(), reversed.rend());
+    // Greedy shortcut of the densified graph path, then string pulling around the inside of
+    // the bends. (Greedy from both ends and keeping the shorter, as before, gained < 1 % on
+    // top of the pulling for ~15 % more time; bench/RESULTS.md.)
+    r.path = shortcutPath(densifyPath(r.path_unshortcut, m.config.shortcut_step), visible);
+    r.path = pullTaut(std::move(r.path), visible, m.config.shortcut_pull_sweeps);
     r.min_clearance = m.pathClearance(r.path);
   } else {
     r.path = r.path_unshortcut;

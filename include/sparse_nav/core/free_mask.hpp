@@ -25,7 +25,10 @@ struct FreeMask {
   std::vector<std::uint8_t> free;  ///< row-major, row 0 = lowest y; 1 = free, 0 = not
 
   /// True when p lies in a free cell; everything outside the window is not free.
-  bool isFree(const Eigen::Vector2d& p) const {
+  bool isFree(const Eigen::Vector2d& p) const { return isFreeAtCell(cellCoordinates(p)); }
+  /// p in continuous cell units of the mask's frame (cell (i, j) covers [i, i+1) x [j, j+1)).
+  /// Affine in p, so the samples of a segment can be interpolated between its ends' values.
+  Eigen::Vector2d cellCoordinates(const Eigen::Vector2d& p) const {
     double x = p.x() - origin_x, y = p.y() - origin_y;
     if (origin_yaw != 0.0) {
       const double c = std::cos(origin_yaw), s = std::sin(origin_yaw);
@@ -33,7 +36,11 @@ struct FreeMask {
       x = lx;
       y = ly;
     }
-    const double fx = std::floor(x / resolution), fy = std::floor(y / resolution);
+    return {x / resolution, y / resolution};
+  }
+  /// isFree for a point given in cell units (cellCoordinates).
+  bool isFreeAtCell(const Eigen::Vector2d& cell) const {
+    const double fx = std::floor(cell.x()), fy = std::floor(cell.y());
     if (!(fx >= 0.0 && fy >= 0.0 && fx < width && fy < height)) return false;
     return free[static_cast<std::size_t>(fy) * static_cast<std::size_t>(width) +
                 static_cast<std::size_t>(fx)] != 0;

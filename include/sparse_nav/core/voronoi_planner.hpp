@@ -46,6 +46,11 @@ struct VoronoiPlannerConfig {
   int max_connection_candidates = 200;
   /// Greedy line-of-sight shortcutting of the graph path (keeps the clearance bound).
   bool shortcut = true;
+  /// Before shortcutting, graph path segments longer than this (m) are split, so a shortcut
+  /// may leave a long Voronoi edge part-way along.
+  double shortcut_step = 0.2;
+  /// Sweeps of string pulling after the shortcut (path_shortcut.hpp, pullTaut); 0 = none.
+  int shortcut_pull_sweeps = 3;
 
   double edgeClearance() const { return robot_radius + safety_margin; }
   /// "" or a message naming the bad field.
