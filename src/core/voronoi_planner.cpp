@@ -18,6 +18,9 @@
 namespace sparse_nav::core {
 namespace {
 
+/// Piece length for the clearance cone near a start or goal closer to a wall than the edges.
+constexpr double kConePiece = 0.1;  // m
+
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -446,12 +449,34 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   if (r.path_unshortcut.size() == 1) r.path_unshortcut.push_back(goal);  // start == goal
   r.length_unshortcut = pathLength(r.path_unshortcut);
   if (m.config.shortcut) {
-    // Keep the bound the graph path already meets: edgeClearance, or less if start or goal
-    // stand closer to a wall than that.
-    const double bound = std::min(m.config.edgeClearance(), unshortcut_clearance) - 1e-9;
+    // Keep the bound the graph path meets: edgeClearance everywhere, except that where start or
+    // goal stand closer to a wall than that, the path may leave them at their clearance and must
+    // gain clearance as fast as it moves away (a cone: bound = clearance at the end + distance
+    // from it). A single global "min of the two" bound would let string pulling hug every wall
+    // of the route at the start's clearance.
+    const double edge_bound = m.config.edgeClearance() - 1e-9;
+    const double start_clearance = m.site_index.nearestDistance(start) - 1e-9;
+    const double goal_clearance = m.site_index.nearestDistance(goal) - 1e-9;
     const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      return m.site_index.segmentIsClear(a, b, bound) && m.freeAlong(a, b);
+      if (!m.freeAlong(a, b)) return false;
+      // Lowest bound on a-b: at its point nearest to start or goal (bound varies by <= length).
+      const double lo = std::min({edge_bound, start_clearance + pointSegmentDistance(start, a, b),
+                                  goal_clearance + pointSegmentDistance(goal, a, b)});
+      if (lo >= edge_bound) return m.site_index.segmentIsClear(a, b, edge_bound);
+      // Near an end: pieces of at most kConePiece, each tested at the least bound on it.
+      const double length = (b - a).norm();
+      const int pieces = std::max(1, static_cast<int>(std::ceil(length / kConePiece)));
+      for (int k = 0; k < pieces; ++k) {
+        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / pieces);
+        const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k + 1) / pieces);
+        const double piece_bound =
+            std::min({edge_bound, start_clearance + pointSegmentDistance(start, p, q),
+                      goal_clearance + pointSegmentDistance(goal, p, q)});
+        if (!m.site_index.segmentIsClear(p, q, piece_bound)) return false;
+      }
+      return true;
     };
+
     // Greedy shortcut of the densified graph path, then string pulling around the inside of
     // the bends. (Greedy from both ends and keeping the shorter, as before, gained < 1 % on
     // top of the pulling for ~15 % more time; bench/RESULTS.md.)

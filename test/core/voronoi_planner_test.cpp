@@ -530,5 +530,43 @@ TEST(VoronoiPlanner, SafetyMarginAppliesToEdgesNotToTheStart) {
             PlanStatus::kNoPath);
 }
 
+// A start closer to a wall than the edges' bound may not lower the bound for the whole route
+// (it did: string pulling hugged every wall at the start's clearance). The path may leave the
+// start at its clearance (the connector to the graph only guarantees robot_radius), but a metre
+// away from start and goal it keeps radius + margin.
+TEST(VoronoiPlanner, CloseStartDoesNotLowerTheClearanceOfTheWholeRoute) {
+  auto c = config(0.25);
+  c.safety_margin = 0.15;
+  for (unsigned seed : {11u, 12u, 13u}) {
+    const VoronoiPlanner planner(clutter(seed), c);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5);
+    int close_starts = 0;
+    for (int k = 0; k < 3000 && close_starts < 15; ++k) {
+      const Eigen::Vector2d s(x(rng), y(rng)), g(x(rng), y(rng));
+      const double cs = planner.clearanceAt(s);
+      if (cs < 0.26 || cs > 0.33 || planner.clearanceAt(g) < 0.4) continue;
+      const PlanResult r = planner.plan(s, g);
+      if (!r.ok()) continue;
+      const auto& u = r.path_unshortcut;
+      if ((u[1] - s).norm() > 0.8 || (u[u.size() - 2] - g).norm() > 0.8) continue;  // long joins
+      ++close_starts;
+      for (std::size_t i = 1; i < r.path.size(); ++i) {
+        const Eigen::Vector2d a = r.path[i - 1], b = r.path[i];
+        const int pieces = 50;
+        for (int k2 = 0; k2 <= pieces; ++k2) {
+          const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k2) / pieces);
+          if ((p - s).norm() < 1.0 || (p - g).norm() < 1.0) continue;
+          double have = std::numeric_limits<double>::infinity();
+          for (const auto& site : planner.sites()) have = std::min(have, (site - p).norm());
+          ASSERT_GE(have, 0.4 - 1e-6) << "seed " << seed << " pair " << k << " at (" << p.x()
+                                      << ", " << p.y() << "), start clearance " << cs;
+        }
+      }
+    }
+    EXPECT_GT(close_starts, 3) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace sparse_nav::core
