@@ -227,6 +227,22 @@ expect_exit2 "plan: missing --to" "$bin" plan --map "$tmp/room.yaml" --from 0,0 
 expect_exit2 "plan: bad --robot-radius" "$bin" plan --map "$tmp/room.yaml" --from 0,0 --to 1,1 --robot-radius -1 --out "$tmp/p5"
 expect_exit2 "plan: bad --shortcut" "$bin" plan --map "$tmp/room.yaml" --from 0,0 --to 1,1 --shortcut maybe --out "$tmp/p5"
 if "$bin" plan --help | grep -q -- '--robot-radius'; then ok "plan --help"; else not_ok "plan --help"; fi
+# --- simmap: map the demo flat in simulation ---
+"$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --tour "$root/config/places.yaml" \
+  --out "$tmp/sim" --quiet > /dev/null 2> "$tmp/sim.stderr"
+rc=$?
+if [[ $rc -eq 0 ]]; then ok "simmap on the flat exits 0"; else not_ok "simmap on the flat exits 0" "exit $rc: $(cat "$tmp/sim.stderr")"; fi
+est_lines=$(lines_of "$tmp/sim/trajectory.tum")
+gt_lines=$(lines_of "$tmp/sim/ground_truth.tum")
+if [[ $est_lines -gt 500 && $est_lines -eq $gt_lines ]]; then ok "simmap: trajectory and ground truth, one line per scan ($est_lines)"
+else not_ok "simmap: trajectory and ground truth, one line per scan" "$est_lines vs $gt_lines"; fi
+legs=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['legs_reached'])" "$tmp/sim/simmap.json" 2> /dev/null)
+if [[ $legs == 9 ]]; then ok "simmap: 9/9 tour legs"; else not_ok "simmap: 9/9 tour legs" "got '$legs'"; fi
+ate=$("$bin" eval "$tmp/sim/ground_truth.tum" "$tmp/sim/trajectory.tum" --json "$tmp/sim/eval.json" > /dev/null 2>&1 &&
+  /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['ate_rmse_m'])" "$tmp/sim/eval.json")
+if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a < 0.06) }'; then ok "simmap: the flat's trajectory within 0.06 m ATE ($ate)"
+else not_ok "simmap: the flat's trajectory within 0.06 m ATE" "ate '$ate'"; fi
+expect_exit2 "simmap: bad --loop-closure" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --loop-closure maybe
 # --- rosbag input (the nodelets' conversions; no roscore) ---
 ibag=$root/data/intel-odom.bag
 demo=$root/data/scan_tools_demo.bag
