@@ -51,6 +51,7 @@ min_inlier_ratio: 0.3       # acceptance: ICP inliers / points
 max_rms_residual: 0.1       # m, acceptance: ICP RMS residual
 max_correction_xy: 0.3      # m, acceptance: ICP result vs search result
 max_correction_yaw: 0.1     # rad
+reject_back_faces: false    # ICP ignores map points facing away (far faces of walls thinner than eps_d); sim.launch: true
 loop_closure: false         # experimental pose-graph back end (bench/RESULTS.md)
 loop:
   min_gap: 50               # scans between a scan and the keyframes it may close a loop with

@@ -16,6 +16,9 @@
        pose to localize from in a loaded one -->
   <arg name="initial_pose" default="[0.0, 0.0, 0.0]"/>
   <arg name="robot_radius" default="0.25"/>
+  <!-- ICP ignores the far faces of walls thinner than eps_d (0.2 m): on for the simulated worlds
+       (0.1 m walls); on the real logs it is mixed (bench/RESULTS.md) -->
+  <arg name="reject_back_faces" default="false"/>
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen">
@@ -36,6 +39,7 @@
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="mode" value="$(eval 'mapping' if arg('map') == '' else 'localization')"/>
     <param name="map_file" value="$(arg map)"/>
+    <param name="reject_back_faces" value="$(arg reject_back_faces)"/>
     <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
   </node>
 

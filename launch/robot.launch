@@ -13,6 +13,8 @@
   <arg name="initial_pose" default="[0.0, 0.0, 0.0]"/>
   <arg name="places" default="$(find sparse_nav)/config/places.yaml"/>
   <arg name="robot_radius" default="0.25"/>
+  <!-- true: ICP ignores far faces of walls thinner than eps_d (see navigation.launch) -->
+  <arg name="reject_back_faces" default="false"/>
   <arg name="rviz" default="false"/>
 
   <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
@@ -25,6 +27,7 @@
     <arg name="initial_pose" value="$(arg initial_pose)"/>
     <arg name="places" value="$(arg places)"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
+    <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

@@ -12,6 +12,8 @@
   <arg name="speedup" default="10.0"/>
   <arg name="rviz" default="true"/>
   <arg name="robot_radius" default="0.25"/>
+  <!-- the simulated worlds' walls are 0.1 m, thinner than eps_d: ICP ignores their far faces -->
+  <arg name="reject_back_faces" default="true"/>
   <arg name="manager" default="sparse_nav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -36,6 +38,7 @@
     <arg name="places" value="$(arg places)"/>
     <arg name="initial_pose" value="[$(arg start)]"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
+    <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

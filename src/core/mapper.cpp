@@ -226,7 +226,10 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     icp_pts = config_.icp_subsample > 0.0
                   ? pick(points, voxelSubsample(points, config_.icp_subsample))
                   : points;
-    up.icp = alignIcp<2>(icp_pts, FieldIcpTarget{field_, map_}, start.toIsometry(), config_.icp);
+    const Eigen::Vector2d viewpoint(start.x, start.y);
+    up.icp = alignIcp<2>(
+        icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
+        start.toIsometry(), config_.icp);
     const Pose2 result = Pose2::fromIsometry(up.icp.transform);
     // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
     // taken as it is, so that the comparison shows what the robust front end adds.

@@ -64,6 +64,7 @@ std::vector<Entry> table(core::MapperConfig& c) {
       d("max_correction_xy", c.max_correction_xy),
       d("max_correction_yaw", c.max_correction_yaw),
       b("loop_closure", c.loop_closure),
+      b("reject_back_faces", c.reject_back_faces),
       i("loop/min_gap", c.loop_min_gap),
       d("loop/min_old_fraction", c.loop_min_old_fraction),
       i("loop/min_old_points", c.loop_min_old_points),

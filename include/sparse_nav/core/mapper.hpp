@@ -53,6 +53,11 @@ struct MapperConfig {
   bool localization_only = false;  ///< register against the map, never insert
   int min_points = 20;             ///< scans with fewer valid points are not registered
 
+  /// ICP ignores map points whose normal faces away from the robot: the far face of a wall
+  /// thinner than eps_D, of which the map keeps only the face seen first (icp_targets.hpp).
+  /// A large gain in the simulated worlds (0.1 m walls), mixed on the five real logs
+  /// (bench/RESULTS.md), hence off by default.
+  bool reject_back_faces = false;
   double icp_subsample = 0.08;    ///< voxel edge for the ICP source points (m)
   double search_subsample = 0.2;  ///< voxel edge for the correlative search points (m)
   double normal_radius = 0.3;     ///< neighbourhood for scan normals (m)

@@ -25,7 +25,7 @@ std::string get(const ros::NodeHandle& nh, const std::string& name, std::string&
 ///   search_subsample, normal_radius, odom_alpha1..4, window_sigmas, window_xy_base,
 ///   window_yaw_base, window_xy_max, window_yaw_max, window_xy_no_odometry,
 ///   window_yaw_no_odometry, min_inlier_ratio, max_rms_residual, max_correction_xy,
-///   max_correction_yaw, loop_closure, loop/{min_gap, min_old_fraction, min_old_points,
+///   max_correction_yaw, reject_back_faces, loop_closure, loop/{min_gap, min_old_fraction, min_old_points,
 ///   min_inlier_ratio, max_rms, trigger_xy, trigger_yaw, min_scans_between_optimizations, huber,
 ///   wide_search, search_interval, search_radius, points_radius, window_xy, window_yaw,
 ///   min_score, wide_min_inlier_ratio, min_degeneracy,

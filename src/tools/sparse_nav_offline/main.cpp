@@ -30,6 +30,8 @@ const std::vector<Command> kCommands = {
      "                       (default correlative)\n"
      "    --icp METRIC       point-to-line or point-to-point (default point-to-line)\n"
      "    --loop-closure M   off or on: pose-graph back-end, experimental (default off)\n"
+     "    --reject-back-faces M  off or on: ICP ignores far faces of walls thinner than\n"
+     "                       eps (default off)\n"
      "    rosbag input only:\n"
      "    --scan-topic T     sensor_msgs/LaserScan topic (default scan; '/scan' matches too)\n"
      "    --base-frame F     robot base frame (default base_link)\n"
@@ -71,6 +73,7 @@ const std::vector<Command> kCommands = {
      "    --eps METRES       minimum distance between map points (default 0.2)\n"
      "    --robot-radius R   clearance of the tour's paths (default 0.25 m)\n"
      "    --loop-closure M   off or on: the Mapper's pose-graph back end (default off)\n"
+     "    --reject-back-faces M  on or off: ICP ignores far faces of thin walls (default on)\n"
      "    --quiet            no summary on stdout\n"
      "    --out DIR          output directory, created if missing\n",
      runSimMap},

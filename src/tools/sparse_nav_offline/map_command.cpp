@@ -58,6 +58,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--init", true},
                    {"--icp", true},
                    {"--loop-closure", true},
+                   {"--reject-back-faces", true},
                    {"--scan-topic", true},
                    {"--base-frame", true},
                    {"--odom-frame", true},
@@ -75,6 +76,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   o.loop_closure = args.choice("--loop-closure", {"off", "on"});
   o.quiet = args.has("--quiet");
   o.config.loop_closure = o.loop_closure == "on";
+  o.config.reject_back_faces = args.choice("--reject-back-faces", {"off", "on"}) == "on";
   o.config.map.eps_d = args.number("--eps", o.config.map.eps_d);
   o.config.init =
       o.init == "none" ? core::MapperConfig::Init::kNone : core::MapperConfig::Init::kCorrelative;

@@ -119,6 +119,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--eps"},
                    {"--robot-radius"},
                    {"--loop-closure", true},
+                   {"--reject-back-faces", true},
                    {"--quiet", false}},
                   {});
   if (args.help()) {
@@ -173,6 +174,8 @@ int runSimMap(const std::vector<std::string>& argv) {
   core::MapperConfig mapper_config;
   mapper_config.map.eps_d = args.number("--eps", mapper_config.map.eps_d);
   mapper_config.loop_closure = args.choice("--loop-closure", {"off", "on"}) == "on";
+  // The simulated worlds' walls are thinner than eps_d, as in sim.launch.
+  mapper_config.reject_back_faces = args.choice("--reject-back-faces", {"on", "off"}) == "on";
   core::Mapper mapper(mapper_config);
   core::Pose2 odom, odom_at_scan, truth_at_odom = start;
   // The map frame is the world frame, so places stay valid. The odometry reading at the start
