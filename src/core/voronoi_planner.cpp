@@ -49,6 +49,8 @@ std::string VoronoiPlannerConfig::validate() const {
     return "shortcut_step must be > 0 m, got " + std::to_string(shortcut_step);
   if (shortcut_pull_sweeps < 0)
     return "shortcut_pull_sweeps must be >= 0, got " + std::to_string(shortcut_pull_sweeps);
+  if (!(shortcut_margin >= 0.0) || !std::isfinite(shortcut_margin))
+    return "shortcut_margin must be >= 0 m, got " + std::to_string(shortcut_margin);
   if (max_connection_candidates < 1)
     return "max_connection_candidates must be >= 1, got " +
            std::to_string(max_connection_candidates);
@@ -454,7 +456,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     // gain clearance as fast as it moves away (a cone: bound = clearance at the end + distance
     // from it). A single global "min of the two" bound would let string pulling hug every wall
     // of the route at the start's clearance.
-    const double edge_bound = m.config.edgeClearance() - 1e-9;
+    const double edge_bound = m.config.edgeClearance() + m.config.shortcut_margin - 1e-9;
     const double start_clearance = m.site_index.nearestDistance(start) - 1e-9;
     const double goal_clearance = m.site_index.nearestDistance(goal) - 1e-9;
     const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {

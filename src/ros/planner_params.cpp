@@ -43,6 +43,8 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
            get(nh, "max_connection_distance", p.planner.max_connection_distance),
            get(nh, "max_connection_candidates", p.planner.max_connection_candidates),
            get(nh, "shortcut", p.planner.shortcut),
+           get(nh, "shortcut_margin", p.planner.shortcut_margin),
+           get(nh, "shortcut_pull_sweeps", p.planner.shortcut_pull_sweeps),
            get(nh, "map_frame", p.map_frame),
            get(nh, "base_frame", p.base_frame),
            get(nh, "sites", sites),

@@ -515,6 +515,9 @@ TEST(VoronoiPlannerConfig, ValidateNamesTheField) {
   c.safety_margin = -1.0;
   EXPECT_NE(c.validate().find("safety_margin"), std::string::npos);
   c = config();
+  c.shortcut_margin = -0.1;
+  EXPECT_NE(c.validate().find("shortcut_margin"), std::string::npos);
+  c = config();
   c.max_connection_candidates = 0;
   EXPECT_NE(c.validate().find("max_connection_candidates"), std::string::npos);
   EXPECT_THROW(VoronoiPlanner(room10(), c), std::invalid_argument);
@@ -528,6 +531,40 @@ TEST(VoronoiPlanner, SafetyMarginAppliesToEdgesNotToTheStart) {
   EXPECT_TRUE(VoronoiPlanner(twoRooms(0.72), c).plan({0.27, 2.5}, {7.5, 2.5}).ok());
   EXPECT_EQ(VoronoiPlanner(twoRooms(0.6), c).plan({2.5, 2.5}, {7.5, 2.5}).status,
             PlanStatus::kNoPath);
+}
+
+// shortcut_margin: every shortcut segment keeps radius + safety_margin + shortcut_margin; only
+// pieces of the graph path itself (on its medial axis, e.g. through a door) may have less.
+TEST(VoronoiPlanner, ShortcutMarginKeepsPulledSegmentsFartherFromWalls) {
+  auto c = config(0.25);
+  c.shortcut_margin = 0.15;
+  int compared = 0, pulled = 0;
+  for (unsigned seed : {11u, 12u}) {
+    const VoronoiPlanner planner(clutter(seed), c);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5);
+    for (int k = 0; k < 200 && compared < 40; ++k) {
+      const Eigen::Vector2d s(x(rng), y(rng)), g(x(rng), y(rng));
+      // Ends well clear of walls, so the bound near them is the full one (no cone).
+      if (planner.clearanceAt(s) < 0.45 || planner.clearanceAt(g) < 0.45) continue;
+      const PlanResult r = planner.plan(s, g);
+      if (!r.ok()) continue;
+      ++compared;
+      const auto& u = r.path_unshortcut;
+      for (std::size_t i = 1; i < r.path.size(); ++i) {
+        const Eigen::Vector2d a = r.path[i - 1], b = r.path[i];
+        double off = std::numeric_limits<double>::infinity();  // midpoint to the graph path
+        for (std::size_t j = 1; j < u.size(); ++j)
+          off = std::min(off, pointSegmentDistance(0.5 * (a + b), u[j - 1], u[j]));
+        if (off < 1e-6) continue;  // a piece of the graph path
+        ++pulled;
+        EXPECT_GE(bruteClearance(planner.sites(), a, b), 0.40 - 1e-6)
+            << "seed " << seed << " pair " << k << " segment " << i;
+      }
+    }
+  }
+  EXPECT_GT(compared, 20);
+  EXPECT_GT(pulled, 20);
 }
 
 // A start closer to a wall than the edges' bound may not lower the bound for the whole route

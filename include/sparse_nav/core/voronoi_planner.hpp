@@ -51,6 +51,11 @@ struct VoronoiPlannerConfig {
   double shortcut_step = 0.2;
   /// Sweeps of string pulling after the shortcut (path_shortcut.hpp, pullTaut); 0 = none.
   int shortcut_pull_sweeps = 3;
+  /// Extra clearance (m) demanded of shortcut segments beyond robot_radius + safety_margin. A
+  /// taut path runs along its clearance bound round every corner, and a sparse map's corner can
+  /// lie up to eps_D beyond its last point; where a segment cannot keep this bound (a door) the
+  /// path keeps the graph's own segments, on the medial axis.
+  double shortcut_margin = 0.0;
 
   double edgeClearance() const { return robot_radius + safety_margin; }
   /// "" or a message naming the bad field.
