@@ -76,18 +76,6 @@ class Pipeline : public ::testing::Test {
     static_broadcaster_.sendTransform(laser);
   }
 
-  /// Waits until `done` holds (checked under mutex_) or `seconds` pass.
-  bool waitFor(const std::function<bool()>& done, double seconds) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    // Wakes on every message and at least every 10 ms (for conditions no callback signals).
-    while (!done()) {
-      if (!ros::ok() || std::chrono::steady_clock::now() >= deadline) return done();
-      cv_.wait_for(lock, std::chrono::milliseconds(10));
-    }
-    return true;
-  }
-
   /// Sends odom -> base_link for pose k and a scan ray-cast from it, both at a fresh stamp.
   ros::Time sendScan(int k, const std::function<void(sensor_msgs::LaserScan&)>& spoil = {}) {
     const core::Pose2 base = truePose(k);
@@ -117,7 +105,7 @@ class Pipeline : public ::testing::Test {
           rayCast(laser.x, laser.y, laser.yaw + scan->angle_min + i * scan->angle_increment)));
     if (spoil) spoil(*scan);
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<std::mutex> lock(waiter_.mutex());
       truth_[stamp] = base;
     }
     scan_pub_.publish(scan);
@@ -127,31 +115,31 @@ class Pipeline : public ::testing::Test {
   bool posed(const ros::Time& stamp) { return poses_.count(stamp) > 0; }
 
   void onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     ++points_received_;
     points_stamps_.insert(msg->header.stamp);
     last_points_frame_ = msg->header.frame_id;
-    cv_.notify_all();
+    waiter_.notify();
   }
   void onPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     poses_[msg->header.stamp] = conv::fromPoseMsg(msg->pose.pose);
-    cv_.notify_all();
+    waiter_.notify();
   }
   void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     map_ = msg;
-    cv_.notify_all();
+    waiter_.notify();
   }
   void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     trajectory_ = msg;
-    cv_.notify_all();
+    waiter_.notify();
   }
   void onMapPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     map_points_ = msg;
-    cv_.notify_all();
+    waiter_.notify();
   }
 
   ros::NodeHandle nh_;
@@ -163,11 +151,9 @@ class Pipeline : public ::testing::Test {
   tf2_ros::TransformListener tf_listener_{tf_buffer_};
   ros::Time last_sent_;
   ros::Duration time_offset_;  ///< subtracted from now(): a bag that restarts
-  room::Waiter rosout_waiter_;
-  room::RosoutWatcher rosout_{nh_, rosout_waiter_};
+  room::Waiter waiter_;        // its mutex guards everything below (written by the callbacks)
+  room::RosoutWatcher rosout_{nh_, waiter_};
 
-  std::mutex mutex_;  // guards everything below (written by the subscriber callbacks)
-  std::condition_variable cv_;
   std::size_t points_received_ = 0;
   std::set<ros::Time> points_stamps_;
   std::string last_points_frame_;
@@ -178,7 +164,7 @@ class Pipeline : public ::testing::Test {
 };
 
 TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
-  ASSERT_TRUE(waitFor([&] { return scan_pub_.getNumSubscribers() > 0; }, 30.0))
+  ASSERT_TRUE(waiter_.waitFor([&] { return scan_pub_.getNumSubscribers() > 0; }, 30.0))
       << "LaserBridge never subscribed to scan";
 
   // Warm-up: the robot stands at pose 0 until the whole chain (subscriptions, tf listeners) is
@@ -186,11 +172,11 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   bool connected = false;
   for (int attempt = 0; attempt < 100 && !connected; ++attempt) {
     const ros::Time stamp = sendScan(0);
-    connected = waitFor([&] { return posed(stamp); }, 0.3);
+    connected = waiter_.waitFor([&] { return posed(stamp); }, 0.3);
   }
   ASSERT_TRUE(connected) << "no pose for the first scans";
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     EXPECT_GT(points_received_, 0u);
     EXPECT_EQ(last_points_frame_, "base_link");
   }
@@ -203,7 +189,8 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
       const ros::Time nan_stamp = sendScan(k, [](sensor_msgs::LaserScan& s) {
         std::fill(s.ranges.begin(), s.ranges.end(), std::numeric_limits<float>::quiet_NaN());
       });
-      ASSERT_TRUE(waitFor([&] { return posed(nan_stamp); }, 5.0)) << "all-NaN scan stalled SLAM";
+      ASSERT_TRUE(waiter_.waitFor([&] { return posed(nan_stamp); }, 5.0))
+          << "all-NaN scan stalled SLAM";
     }
     // All-inf (REP-117 "no return"), all-max-range and empty scans: empty clouds, and SLAM
     // keeps the odometry prior.
@@ -224,7 +211,7 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
     };
     if (empty_clouds.count(k)) {
       const ros::Time empty_stamp = sendScan(k, empty_clouds.at(k));
-      ASSERT_TRUE(waitFor([&] { return posed(empty_stamp); }, 5.0)) << "empty cloud " << k;
+      ASSERT_TRUE(waiter_.waitFor([&] { return posed(empty_stamp); }, 5.0)) << "empty cloud " << k;
     }
     if (k == 30) {
       // Mismatched ranges / angles: dropped by the bridge (no cloud, no pose).
@@ -235,18 +222,18 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
       no_tf_stamp = sendScan(k, [](sensor_msgs::LaserScan& s) { s.header.frame_id = "nowhere"; });
     }
     const ros::Time stamp = sendScan(k);
-    ASSERT_TRUE(waitFor([&] { return posed(stamp); }, 5.0)) << "no pose for scan " << k;
+    ASSERT_TRUE(waiter_.waitFor([&] { return posed(stamp); }, 5.0)) << "no pose for scan " << k;
     if (k == 30) {
       // Clouds on one topic arrive in order: once the next scan's cloud is here, the bad scan's
       // cloud would have been too.
-      ASSERT_TRUE(waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
-      std::lock_guard<std::mutex> lock(mutex_);
+      ASSERT_TRUE(waiter_.waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
+      std::lock_guard<std::mutex> lock(waiter_.mutex());
       EXPECT_EQ(points_stamps_.count(bad_stamp), 0u) << "the mismatched scan was not dropped";
     }
     if (k == 35) {
-      ASSERT_TRUE(waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
+      ASSERT_TRUE(waiter_.waitFor([&] { return points_stamps_.count(stamp) > 0; }, 5.0));
       {
-        std::lock_guard<std::mutex> lock(mutex_);
+        std::lock_guard<std::mutex> lock(waiter_.mutex());
         EXPECT_EQ(points_stamps_.count(no_tf_stamp), 0u) << "a scan without tf was published";
       }
       EXPECT_TRUE(rosout_.waitForText("no tf base_link <- nowhere", 10.0));
@@ -255,7 +242,7 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
 
   // Every pose within 0.1 m of the truth.
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     double worst = 0.0, worst_yaw = 0.0;
     for (const auto& [stamp, pose] : poses_) {
       ASSERT_TRUE(truth_.count(stamp)) << "pose for a stamp never sent";
@@ -282,11 +269,11 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
 
   // The latched map and map points, after the last insertion.
   // (The timer publishes only changed maps; wait for one that holds the room.)
-  ASSERT_TRUE(waitFor(
+  ASSERT_TRUE(waiter_.waitFor(
       [&] { return map_ && map_points_ && map_->info.width > 100 && map_points_->width > 50; },
       10.0))
       << "map / map_points missing or empty";
-  std::unique_lock<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(waiter_.mutex());
   EXPECT_EQ(map_->header.frame_id, "map");
   EXPECT_GT(map_->info.width, 100u);  // > 5 m at 0.05 m
   EXPECT_GT(map_->info.height, 80u);
@@ -303,17 +290,18 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   bool resumed = false;  // the first clouds may wait for odometry of the new timeline
   for (int attempt = 0; attempt < 50 && !resumed; ++attempt) {
     const ros::Time stamp = sendScan(kSteps);
-    resumed = waitFor([&] { return posed(stamp); }, 0.5);
+    resumed = waiter_.waitFor([&] { return posed(stamp); }, 0.5);
   }
   ASSERT_TRUE(resumed) << "no pose after the time jump";
   for (int k = kSteps + 1; k <= kSteps + 3; ++k) {
     const ros::Time stamp = sendScan(k);
-    ASSERT_TRUE(waitFor([&] { return posed(stamp); }, 5.0)) << "no pose after the jump " << k;
+    ASSERT_TRUE(waiter_.waitFor([&] { return posed(stamp); }, 5.0))
+        << "no pose after the jump " << k;
   }
   EXPECT_TRUE(rosout_.waitForText("time jumped back", 5.0));
   EXPECT_EQ(rosout_.count("time jumped back"), 1u) << "the jump must be reported once";
   // The published trajectory holds the new timeline only.
-  EXPECT_TRUE(waitFor(
+  EXPECT_TRUE(waiter_.waitFor(
       [&] {
         return trajectory_ && !trajectory_->poses.empty() && trajectory_->poses.size() <= 60 &&
                trajectory_->poses.front().header.stamp < old_timeline &&
@@ -327,7 +315,8 @@ TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   ASSERT_TRUE(ros::service::waitForService("slam/reset", ros::Duration(5.0)));
   ASSERT_TRUE(ros::service::call("slam/reset", reset));
   EXPECT_TRUE(reset.response.success);
-  EXPECT_TRUE(waitFor([&] { return map_->info.width == 0 && map_points_->width == 0; }, 10.0))
+  EXPECT_TRUE(
+      waiter_.waitFor([&] { return map_->info.width == 0 && map_points_->width == 0; }, 10.0))
       << "no empty map after reset";
 }
 
