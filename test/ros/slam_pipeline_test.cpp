@@ -166,13 +166,18 @@ class Pipeline : public ::testing::Test {
 TEST_F(Pipeline, MapsASyntheticRoomAndSurvivesBadScans) {
   ASSERT_TRUE(waiter_.waitFor([&] { return scan_pub_.getNumSubscribers() > 0; }, 30.0))
       << "LaserBridge never subscribed to scan";
+  // The test's own subscriptions connect asynchronously too (a cloud published before the
+  // points link is up is never seen here): wait for the publishers behind them.
+  ASSERT_TRUE(waiter_.waitFor(
+      [&] { return points_sub_.getNumPublishers() > 0 && pose_sub_.getNumPublishers() > 0; }, 30.0))
+      << "points / pose publishers never connected to the test";
 
   // Warm-up: the robot stands at pose 0 until the whole chain (subscriptions, tf listeners) is
   // connected and a first pose comes back.
   bool connected = false;
   for (int attempt = 0; attempt < 100 && !connected; ++attempt) {
     const ros::Time stamp = sendScan(0);
-    connected = waiter_.waitFor([&] { return posed(stamp); }, 0.3);
+    connected = waiter_.waitFor([&] { return posed(stamp) && points_stamps_.count(stamp); }, 0.3);
   }
   ASSERT_TRUE(connected) << "no pose for the first scans";
   {
