@@ -114,6 +114,11 @@ TEST_F(TwoLasers, MergedCloudsMapBothSides) {
   ASSERT_TRUE(waiter_.waitFor(
       [&] { return front_pub_.getNumSubscribers() > 0 && rear_pub_.getNumSubscribers() > 0; },
       30.0));
+  // The test's own links connect asynchronously too: a cloud sent before they are up is never
+  // counted here (the count below expects every one). Both bridges share one link (one node).
+  ASSERT_TRUE(waiter_.waitFor(
+      [&] { return points_sub_.getNumPublishers() > 0 && pose_sub_.getNumPublishers() > 0; }, 30.0))
+      << "the bridges / SLAM never connected to the test";
   bool connected = false;
   for (int attempt = 0; attempt < 100 && !connected; ++attempt) {
     const ros::Time stamp = sendStep(0);
@@ -138,11 +143,22 @@ TEST_F(TwoLasers, MergedCloudsMapBothSides) {
     std::cout << "two lasers: worst pose error " << worst << " m over " << poses_.size()
               << " poses\n";
     EXPECT_LT(worst, 0.1);
-    std::size_t front = 0, rear = 0;
-    for (const Eigen::Vector2d& vp : viewpoints_) {
-      front += (vp - kFront.translation()).norm() < 1e-4;
-      rear += (vp - kRear.translation()).norm() < 1e-4;
-    }
+  }
+  // Every cloud of the 31 steps reaches the test too, though the last ones may come after the
+  // last pose (one link per topic, no order across topics).
+  std::size_t front = 0, rear = 0;
+  waiter_.waitFor(
+      [&] {
+        front = rear = 0;
+        for (const Eigen::Vector2d& vp : viewpoints_) {
+          front += (vp - kFront.translation()).norm() < 1e-4;
+          rear += (vp - kRear.translation()).norm() < 1e-4;
+        }
+        return front >= 31 && rear >= 31;
+      },
+      5.0);
+  {
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
     EXPECT_GE(front, 31u);
     EXPECT_GE(rear, 31u);
     EXPECT_EQ(front + rear, viewpoints_.size()) << "a cloud with a wrong viewpoint";
