@@ -280,6 +280,10 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
     if (!gr.found && r.ok()) ++row.extra;
     if (gr.found && r.ok() && gr.length > 0.0) {
       ratio_s.push_back(r.length / gr.length);
+      if (r.length > 1.1 * gr.length)
+        std::fprintf(stderr, "# %s long: (%.3f, %.3f) -> (%.3f, %.3f), %.2f m vs grid %.2f m\n",
+                     m.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), r.length,
+                     gr.length);
       ratio_u.push_back(r.length_unshortcut / gr.length);
     }
   }

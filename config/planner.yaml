@@ -17,16 +17,23 @@ free_sample_step: 0.05
 # most this far (m), trying at most max_connection_candidates edges (nearest first).
 max_connection_distance: 5.0
 max_connection_candidates: 200
-# Shortcutting of the graph path (densified greedy line of sight, then string pulling), keeping
-# the clearance bound.
+# Shortcutting of the graph path, keeping the clearance bound: the taut path through the
+# Delaunay edges the route crosses (funnel algorithm), or where that fails the densified greedy
+# line of sight plus string pulling.
 shortcut: true
 # Extra clearance of shortcut segments (m) beyond robot_radius + safety_margin: a pulled path
 # runs along its bound round corners, and a sparse map's corner (a door jamb) can lie up to
 # eps_d beyond its last map point. Where the bound cannot be kept (doors) the path stays on the
 # graph's medial axis.
 shortcut_margin: 0.1
-# Sweeps of string pulling after the greedy shortcut (0: greedy only).
+# Sweeps of string pulling after the greedy shortcut (0: greedy only); only used where the
+# funnel fails.
 shortcut_pull_sweeps: 3
+# Alternative routes shortcut as well (the shortest result wins): A* again with the edges of the
+# routes before made alternative_penalty (>= 1) times longer. The graph's shortest route is not
+# always the shortest once pulled taut (a block passed on its far side).
+shortcut_alternatives: 1
+alternative_penalty: 1.5
 
 map_frame: map
 base_frame: base_link

@@ -52,11 +52,15 @@ PlannerGraph::PlannerGraph(std::vector<Eigen::Vector2d> vertices, std::vector<Ed
 
 GraphPath aStar(const PlannerGraph& graph, int source, int target,
                 const std::vector<VirtualEdge>& extra,
-                const std::vector<Eigen::Vector2d>& positions) {
+                const std::vector<Eigen::Vector2d>& positions,
+                const std::vector<double>& edge_scale) {
   const int n = static_cast<int>(graph.vertexCount());
   const int total = n + static_cast<int>(positions.size());
   GraphPath result;
   if (source < 0 || target < 0 || source >= total || target >= total) return result;
+  const bool scaled = !edge_scale.empty();
+  if (scaled && edge_scale.size() != graph.edgeCount())
+    throw std::invalid_argument("aStar: edge_scale needs one factor per graph edge");
   const auto position = [&](int v) -> const Eigen::Vector2d& {
     return v < n ? graph.vertices()[v] : positions[v - n];
   };
@@ -95,7 +99,9 @@ GraphPath aStar(const PlannerGraph& graph, int source, int target,
     if (v == target) break;
     if (v < n)
       for (const auto* it = graph.neighboursBegin(v); it != graph.neighboursEnd(v); ++it)
-        if (!closed[it->vertex]) relax(v, it->vertex, graph.edges()[it->edge].length, it->edge);
+        if (!closed[it->vertex])
+          relax(v, it->vertex,
+                graph.edges()[it->edge].length * (scaled ? edge_scale[it->edge] : 1.0), it->edge);
     if (!touched[v]) continue;
     for (std::size_t j = 0; j < extra.size(); ++j) {
       const auto& e = extra[j];

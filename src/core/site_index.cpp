@@ -155,6 +155,23 @@ double SiteIndex::segmentClearance(const Eigen::Vector2d& a, const Eigen::Vector
   return best;
 }
 
+double SiteIndex::nearestSiteToSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                       double upper, Eigen::Vector2d* site) const {
+  if (sites_.empty() || !(upper > 0.0)) return std::max(upper, 0.0);
+  double best = upper;
+  forCellsNearSegment(
+      a, b, [&] { return best; },
+      [&](const Eigen::Vector2d& s) {
+        const double d = pointSegmentDistance(s, a, b);
+        if (d < best) {
+          best = d;
+          if (site) *site = s;
+        }
+        return true;
+      });
+  return best;
+}
+
 bool SiteIndex::segmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r) const {
   bool clear = true;
   const double r2 = r * r;

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
 #include "sparse_nav/core/chain_graph.hpp"
 #include "sparse_nav/core/convex_hull.hpp"
 #include "sparse_nav/core/edge_index.hpp"
+#include "sparse_nav/core/funnel_path.hpp"
 #include "sparse_nav/core/path_shortcut.hpp"
 #include "sparse_nav/core/planner_graph.hpp"
 #include "sparse_nav/core/site_index.hpp"
@@ -20,6 +21,15 @@ namespace {
 
 /// Piece length for the clearance cone near a start or goal closer to a wall than the edges.
 constexpr double kConePiece = 0.1;  // m
+/// The funnel's portals keep this much more than the bound (m), so that few of its corners
+/// need pushing out (see repair in plan()).
+constexpr double kFunnelSlack = 0.005;
+/// How far past the bound a repaired corner is pushed (m).
+constexpr double kPushSlack = 1e-4;
+/// Funnel reruns after moving portal ends off third sites before it gives up on the route.
+constexpr int kFunnelRounds = 8;
+/// Halvings of one funnel segment before the funnel gives up on the route.
+constexpr int kRepairDepth = 6;
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) {
@@ -51,6 +61,10 @@ std::string VoronoiPlannerConfig::validate() const {
     return "shortcut_pull_sweeps must be >= 0, got " + std::to_string(shortcut_pull_sweeps);
   if (!(shortcut_margin >= 0.0) || !std::isfinite(shortcut_margin))
     return "shortcut_margin must be >= 0 m, got " + std::to_string(shortcut_margin);
+  if (shortcut_alternatives < 0)
+    return "shortcut_alternatives must be >= 0, got " + std::to_string(shortcut_alternatives);
+  if (!(alternative_penalty >= 1.0) || !std::isfinite(alternative_penalty))
+    return "alternative_penalty must be >= 1, got " + std::to_string(alternative_penalty);
   if (max_connection_candidates < 1)
     return "max_connection_candidates must be >= 1, got " +
            std::to_string(max_connection_candidates);
@@ -98,6 +112,7 @@ struct VoronoiPlanner::Impl {
   ChainGraph chains;
   SiteIndex site_index;
   EdgeIndex edge_index;
+  TriangleMesh mesh;  ///< the Delaunay triangulation, for the funnel shortcut
   PlannerBuildTimings timings;
 
   /// Observed free space at every sample of a-b (ends included); the hull without a mask
@@ -176,6 +191,7 @@ VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
   auto t0 = Clock::now();
   VoronoiDiagram diagram = computeVoronoiDiagram(sites);
   m.sites = diagram.sites;
+  m.mesh = std::move(diagram.mesh);
   m.timings.voronoi_ms = msSince(t0);
 
   // 2. Convex hull by Graham's scan (Andrew's monotone chain).
@@ -371,84 +387,88 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
                     "Voronoi graph that do not meet at this clearance",
                     start.x(), start.y(), goal.x(), goal.y()));
 
-  // Expand back into Voronoi vertices. Whole Voronoi edges bring their exact clearance; the
-  // pieces to and from split points are measured, bounded by the running minimum.
+  // Expand a route back into Voronoi vertices. Whole Voronoi edges bring their exact clearance;
+  // the pieces to and from split points are measured, bounded by the running minimum.
   t0 = Clock::now();
-  double unshortcut_clearance =
-      std::min(m.site_index.nearestDistance(start), m.site_index.nearestDistance(goal));
-  std::vector<Eigen::Vector2d>& out = r.path_unshortcut;
-  out.push_back(start);
-  const auto append = [&](const Eigen::Vector2d& p, int full_edge) {
-    unshortcut_clearance = full_edge >= 0
-                               ? std::min(unshortcut_clearance, ge[full_edge].clearance)
-                               : m.site_index.segmentClearance(out.back(), p, unshortcut_clearance);
-    out.push_back(p);
-  };
-  // Chain vertices from index `from` to index `to` (either direction).
-  const auto walkChain = [&](const ChainGraph::Chain& ch, int from, int to) {
-    const int step = to >= from ? 1 : -1;
-    for (int i = from;; i += step) {
-      const bool first = i == from;
-      const int edge = step > 0 ? (i > 0 ? ch.edges[i - 1] : -1) : ch.edges[i];
-      // The first step starts at the path's current end: a split point (partial edge) or, when
-      // walking on from a junction, measured anyway (cheap, and exact either way).
-      append(gv[ch.vertices[i]], first ? -1 : edge);
-      if (i == to) break;
-    }
-  };
-  for (std::size_t k = 0; k < found.edges.size(); ++k) {
-    const int from = found.vertices[k], to = found.vertices[k + 1], e = found.edges[k];
-    if (e >= 0) {  // a whole chain
-      const auto& ch = chains[m.chains.chainOfGraphEdge(e)];
+  const auto expand = [&](const GraphPath& found, std::vector<Eigen::Vector2d>& out) {
+    double unshortcut_clearance =
+        std::min(m.site_index.nearestDistance(start), m.site_index.nearestDistance(goal));
+    out.clear();
+    out.push_back(start);
+    const auto append = [&](const Eigen::Vector2d& p, int full_edge) {
+      unshortcut_clearance =
+          full_edge >= 0 ? std::min(unshortcut_clearance, ge[full_edge].clearance)
+                         : m.site_index.segmentClearance(out.back(), p, unshortcut_clearance);
+      out.push_back(p);
+    };
+    // Chain vertices from index `from` to index `to` (either direction).
+    const auto walkChain = [&](const ChainGraph::Chain& ch, int from, int to) {
+      const int step = to >= from ? 1 : -1;
+      for (int i = from;; i += step) {
+        const bool first = i == from;
+        const int edge = step > 0 ? (i > 0 ? ch.edges[i - 1] : -1) : ch.edges[i];
+        // The first step starts at the path's current end: a split point (partial edge) or, when
+        // walking on from a junction, measured anyway (cheap, and exact either way).
+        append(gv[ch.vertices[i]], first ? -1 : edge);
+        if (i == to) break;
+      }
+    };
+    for (std::size_t k = 0; k < found.edges.size(); ++k) {
+      const int from = found.vertices[k], to = found.vertices[k + 1], e = found.edges[k];
+      if (e >= 0) {  // a whole chain
+        const auto& ch = chains[m.chains.chainOfGraphEdge(e)];
+        const int last = static_cast<int>(ch.vertices.size()) - 1;
+        if (from == ch.a)
+          for (int i = 1; i <= last; ++i) append(gv[ch.vertices[i]], ch.edges[i - 1]);
+        else
+          for (int i = last - 1; i >= 0; --i) append(gv[ch.vertices[i]], ch.edges[i]);
+        continue;
+      }
+      const Meta& info = meta[-1 - e];
+      const Split& sp = splits[info.split];
+      const auto& ch = chains[sp.chain];
       const int last = static_cast<int>(ch.vertices.size()) - 1;
-      if (from == ch.a)
-        for (int i = 1; i <= last; ++i) append(gv[ch.vertices[i]], ch.edges[i - 1]);
-      else
-        for (int i = last - 1; i >= 0; --i) append(gv[ch.vertices[i]], ch.edges[i]);
-      continue;
-    }
-    const Meta& info = meta[-1 - e];
-    const Split& sp = splits[info.split];
-    const auto& ch = chains[sp.chain];
-    const int last = static_cast<int>(ch.vertices.size()) - 1;
-    switch (info.kind) {
-      case Meta::kEnd:
-        append(positions[to - n], -1);
-        break;
-      case Meta::kToFirst:  // split point <-> vertices[0]: edges index .. 0
-        if (from == sp.node)
-          walkChain(ch, sp.index, 0);
-        else {
-          if (sp.index >= 1) walkChain(ch, 1, sp.index);
-          append(positions[sp.node - n], -1);
+      switch (info.kind) {
+        case Meta::kEnd:
+          append(positions[to - n], -1);
+          break;
+        case Meta::kToFirst:  // split point <-> vertices[0]: edges index .. 0
+          if (from == sp.node)
+            walkChain(ch, sp.index, 0);
+          else {
+            if (sp.index >= 1) walkChain(ch, 1, sp.index);
+            append(positions[sp.node - n], -1);
+          }
+          break;
+        case Meta::kToLast:  // split point <-> vertices[last]
+          if (from == sp.node)
+            walkChain(ch, sp.index + 1, last);
+          else {
+            if (last - 1 >= sp.index + 1) walkChain(ch, last - 1, sp.index + 1);
+            append(positions[sp.node - n], -1);
+          }
+          break;
+        case Meta::kAlong: {  // start split -> goal split on one chain
+          const Split& sg = splits[info.other];
+          if (sp.arc <= sg.arc) {
+            if (sg.index > sp.index) walkChain(ch, sp.index + 1, sg.index);
+          } else if (sp.index > sg.index) {
+            walkChain(ch, sp.index, sg.index + 1);
+          }
+          append(positions[sg.node - n], -1);
+          break;
         }
-        break;
-      case Meta::kToLast:  // split point <-> vertices[last]
-        if (from == sp.node)
-          walkChain(ch, sp.index + 1, last);
-        else {
-          if (last - 1 >= sp.index + 1) walkChain(ch, last - 1, sp.index + 1);
-          append(positions[sp.node - n], -1);
-        }
-        break;
-      case Meta::kAlong: {  // start split -> goal split on one chain
-        const Split& sg = splits[info.other];
-        if (sp.arc <= sg.arc) {
-          if (sg.index > sp.index) walkChain(ch, sp.index + 1, sg.index);
-        } else if (sp.index > sg.index) {
-          walkChain(ch, sp.index, sg.index + 1);
-        }
-        append(positions[sg.node - n], -1);
-        break;
       }
     }
-  }
-  // Drop repeated points (a split at a vertex, start on the graph).
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < out.size(); ++i)
-    if (kept == 0 || (out[i] - out[kept - 1]).norm() > 1e-9) out[kept++] = out[i];
-  out.resize(kept);
-  if (r.path_unshortcut.size() == 1) r.path_unshortcut.push_back(goal);  // start == goal
+    // Drop repeated points (a split at a vertex, start on the graph).
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if (kept == 0 || (out[i] - out[kept - 1]).norm() > 1e-9) out[kept++] = out[i];
+    out.resize(kept);
+    if (out.size() == 1) out.push_back(goal);  // start == goal
+    return unshortcut_clearance;
+  };
+  const double unshortcut_clearance = expand(found, r.path_unshortcut);
   r.length_unshortcut = pathLength(r.path_unshortcut);
   if (m.config.shortcut) {
     // Keep the bound the graph path meets: edgeClearance everywhere, except that where start or
@@ -482,8 +502,98 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     // Greedy shortcut of the densified graph path, then string pulling around the inside of
     // the bends. (Greedy from both ends and keeping the shorter, as before, gained < 1 % on
     // top of the pulling for ~15 % more time; bench/RESULTS.md.)
-    r.path = shortcutPath(densifyPath(r.path_unshortcut, m.config.shortcut_step), visible);
-    r.path = pullTaut(std::move(r.path), visible, m.config.shortcut_pull_sweeps);
+    // A segment that fails `visible` is split at the point nearest to the site that is too
+    // close, pushed out to the bound (the chord of a funnel corner cuts the site's circle).
+    const std::function<bool(const Eigen::Vector2d&, const Eigen::Vector2d&, int,
+                             std::vector<Eigen::Vector2d>&)>
+        repair = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, int depth,
+                     std::vector<Eigen::Vector2d>& out) {
+          if (visible(a, b)) {
+            out.push_back(b);
+            return true;
+          }
+          if (depth == 0) return false;
+          const double need = edge_bound + kPushSlack;
+          Eigen::Vector2d site;
+          const double d = m.site_index.nearestSiteToSegment(a, b, need, &site);
+          if (!(d > 1e-9) || d >= need) return false;  // not a clearance failure: free space
+          const Eigen::Vector2d t = closestPointOnSegment(site, a, b);
+          const Eigen::Vector2d pushed = site + (t - site) * (need / d);
+          if ((pushed - a).norm() < 1e-6 || (pushed - b).norm() < 1e-6) return false;
+          return repair(a, pushed, depth - 1, out) && repair(pushed, b, depth - 1, out);
+        };
+    // The taut path of the route's channel (funnel_path.hpp), tested and repaired; nullopt when
+    // that fails (then the greedy shortcut and string pulling below stand alone).
+    const auto funnel = [&](const std::vector<Eigen::Vector2d>& graph_path)
+        -> std::optional<std::vector<Eigen::Vector2d>> {
+      const auto portals = channelPortals(m.mesh, m.sites, graph_path);
+      if (!portals) return std::nullopt;
+      // A portal keeps clearance from its own two sites only: where a corner comes too close to
+      // a third one, its end moves inward along the portal until it clears that site, and the
+      // funnel runs again.
+      const double need = edge_bound + kFunnelSlack;
+      std::vector<PortalPoints> gates = shrinkPortals(*portals, m.sites, need);
+      std::vector<FunnelCorner> sources;
+      std::vector<Eigen::Vector2d> corners;
+      for (int round = 0;; ++round) {
+        corners = funnelPath(start, goal, gates, &sources);
+        bool moved = false;
+        for (const FunnelCorner& c : sources) {
+          PortalPoints& g = gates[c.portal];
+          Eigen::Vector2d& end = c.left ? g.left : g.right;
+          Eigen::Vector2d site;
+          const double d = m.site_index.nearestSiteToSegment(end, end, edge_bound, &site);
+          if (d >= edge_bound) continue;
+          if (round == kFunnelRounds) return std::nullopt;
+          const Eigen::Vector2d& other = c.left ? g.right : g.left;
+          const double span = (other - end).norm();
+          if (!(span > 1e-9)) return std::nullopt;  // collapsed and still too close
+          // The point end + t u (u towards the other end) at distance `need` from the site.
+          const Eigen::Vector2d u = (other - end) / span, w = end - site;
+          const double b = w.dot(u), disc = b * b - w.squaredNorm() + need * need;
+          const double t = -b + std::sqrt(std::max(0.0, disc));
+          end = t < span ? Eigen::Vector2d(end + t * u) : Eigen::Vector2d(other);
+          moved = true;
+        }
+        if (!moved) break;
+      }
+      std::vector<Eigen::Vector2d> out{corners.front()};
+      for (std::size_t k = 1; k < corners.size(); ++k)
+        if (!repair(out.back(), corners[k], kRepairDepth, out)) return std::nullopt;
+      return shortcutPath(out, visible);
+    };
+    const auto shorten = [&](const std::vector<Eigen::Vector2d>& graph_path) {
+      if (auto taut = funnel(graph_path)) return *std::move(taut);
+      return pullTaut(shortcutPath(densifyPath(graph_path, m.config.shortcut_step), visible),
+                      visible, m.config.shortcut_pull_sweeps);
+    };
+    r.path = shorten(r.path_unshortcut);
+    r.length = pathLength(r.path);
+    // The graph's shortest route is not always the one whose taut path is shortest: a route
+    // along the medial axis of open space is long on the graph and short when pulled (a block
+    // passed on its far side). Alternative routes: A* again with the edges of the routes found
+    // so far made longer, each shortcut too; the shortest taut path wins.
+    std::vector<double> scale;
+    std::vector<std::vector<int>> routes{found.edges};
+    for (int alt = 0; alt < m.config.shortcut_alternatives; ++alt) {
+      if (scale.empty()) scale.assign(cg.edgeCount(), 1.0);
+      for (int e : routes.back())
+        if (e >= 0) scale[e] = m.config.alternative_penalty;
+      const GraphPath other = aStar(cg, n, n + 1, extra, positions, scale);
+      if (!other.found || std::find(routes.begin(), routes.end(), other.edges) != routes.end())
+        break;
+      routes.push_back(other.edges);
+      std::vector<Eigen::Vector2d> other_graph_path;
+      expand(other, other_graph_path);
+      std::vector<Eigen::Vector2d> other_path = shorten(other_graph_path);
+      const double other_length = pathLength(other_path);
+      if (other_length < r.length - 1e-9) {
+        r.path = std::move(other_path);
+        r.length = other_length;
+        r.path_unshortcut = std::move(other_graph_path);
+        r.length_unshortcut = pathLength(r.path_unshortcut);
+      }
+    }
     r.min_clearance = m.pathClearance(r.path);
   } else {
     r.path = r.path_unshortcut;

@@ -45,6 +45,8 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
            get(nh, "shortcut", p.planner.shortcut),
            get(nh, "shortcut_margin", p.planner.shortcut_margin),
            get(nh, "shortcut_pull_sweeps", p.planner.shortcut_pull_sweeps),
+           get(nh, "shortcut_alternatives", p.planner.shortcut_alternatives),
+           get(nh, "alternative_penalty", p.planner.alternative_penalty),
            get(nh, "map_frame", p.map_frame),
            get(nh, "base_frame", p.base_frame),
            get(nh, "sites", sites),

@@ -63,8 +63,12 @@ struct GraphPath {
 /// coordinates of virtual node graph.vertexCount() + i; the heuristic is the Euclidean distance
 /// to the target (admissible and consistent because every edge length is at least the Euclidean
 /// distance of its ends), so the first time the target is popped its cost is optimal.
+/// `edge_scale`, when not empty (one factor >= 1 per graph edge), multiplies the graph edges'
+/// lengths: the search for an alternative route penalises the edges of the first one. Factors
+/// >= 1 keep the heuristic consistent; GraphPath::cost is then the scaled cost.
 GraphPath aStar(const PlannerGraph& graph, int source, int target,
                 const std::vector<VirtualEdge>& extra = {},
-                const std::vector<Eigen::Vector2d>& positions = {});
+                const std::vector<Eigen::Vector2d>& positions = {},
+                const std::vector<double>& edge_scale = {});
 
 }  // namespace sparse_nav::core

@@ -22,6 +22,10 @@ class SiteIndex {
   /// min(upper, exact distance from segment a-b to the nearest site): exact whenever the true
   /// value is below `upper`, so pass an upper bound (e.g. the clearance at an end point).
   double segmentClearance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double upper) const;
+  /// Like segmentClearance, and `*site` is set to the site at that distance (left alone when no
+  /// site is closer than `upper`).
+  double nearestSiteToSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double upper,
+                              Eigen::Vector2d* site) const;
   /// True when no site is closer than r to the segment a-b.
   bool segmentIsClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r) const;
 

@@ -17,6 +17,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "sparse_nav/core/triangle_mesh.hpp"
+
 namespace sparse_nav::core {
 
 /// Largest per-axis displacement of a site in the triangulation (m). Far above the relative
@@ -43,6 +45,8 @@ struct VoronoiDiagram {
     double clearance = 0.0;
   };
   std::vector<Edge> edges;
+  /// The Delaunay triangulation itself (of the true sites' indices; built on the jittered ones).
+  TriangleMesh mesh;
 };
 
 /// Minimum over the segment c1-c2 of the distance to site p, given that c1-c2 lies on the

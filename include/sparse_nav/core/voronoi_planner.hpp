@@ -56,6 +56,12 @@ struct VoronoiPlannerConfig {
   /// lie up to eps_D beyond its last point; where a segment cannot keep this bound (a door) the
   /// path keeps the graph's own segments, on the medial axis.
   double shortcut_margin = 0.0;
+  /// With shortcut: this many alternative routes are searched (A* with the edges of the routes
+  /// before made alternative_penalty times longer) and shortcut too; the shortest result wins.
+  /// The graph's shortest route is not always the shortest once pulled taut.
+  int shortcut_alternatives = 1;
+  /// Length factor (>= 1) on the edges of earlier routes in the alternative searches.
+  double alternative_penalty = 1.5;
 
   double edgeClearance() const { return robot_radius + safety_margin; }
   /// "" or a message naming the bad field.
