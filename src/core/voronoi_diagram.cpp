@@ -144,24 +144,6 @@ VoronoiDiagram computeVoronoiDiagram(const std::vector<Eigen::Vector2d>& points)
   Delaunay::Face_circulator fc = first;
   do fc->info() = -1;
   while (++fc != first);
-  // The triangle mesh: finite faces numbered in iteration order (info = mesh id from here on;
-  // infinite faces keep -1).
-  int mesh_count = 0;
-  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) f->info() = mesh_count++;
-  TriangleMesh& mesh = out.mesh;
-  mesh.corners.resize(mesh_count);
-  mesh.neighbours.resize(mesh_count);
-  mesh.site_triangle.assign(out.sites.size(), -1);
-  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-    const int t = f->info();
-    for (int i = 0; i < 3; ++i) {
-      const int site = f->vertex(i)->info();
-      mesh.corners[t][i] = site;
-      mesh.neighbours[t][i] = f->neighbor(i)->info();
-      mesh.site_triangle[site] = t;
-    }
-  }
-
   // Triangles whose circumcentre lies beyond the sites' bounding box by more than its size are
   // treated like infinite ones: the jitter turns collinear sites on a straight stretch of the
   // hull into slivers with centres up to ~spacing^2 / kVoronoiJitter away, and every edge there
@@ -174,18 +156,26 @@ VoronoiDiagram computeVoronoiDiagram(const std::vector<Eigen::Vector2d>& points)
   const double reach = (hi - lo).norm();
   lo.array() -= reach;
   hi.array() += reach;
+  // One pass numbers the finite faces (info = mesh id from here on; infinite faces keep -1),
+  // records their corners for the triangle mesh and computes the circumcentres; the dual-edge
+  // pass below fills the mesh's neighbours (it reads them anyway).
+  const std::size_t finite_faces = dt.number_of_faces();
+  TriangleMesh& mesh = out.mesh;
+  mesh.corners.resize(finite_faces);
+  mesh.neighbours.resize(finite_faces);
   std::vector<Eigen::Vector2d> centres;
-  centres.reserve(mesh_count);
-  std::vector<int> centre_of(mesh_count, -1);  // mesh id -> circumcentre id, -1 when far
+  centres.reserve(finite_faces);
+  std::vector<int> centre_of(finite_faces, -1);  // mesh id -> circumcentre id, -1 when far
+  int mesh_count = 0;
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+    const int t = mesh_count++;
+    f->info() = t;
+    for (int i = 0; i < 3; ++i) mesh.corners[t][i] = f->vertex(i)->info();
     const Kernel::Point_2 c = dt.circumcenter(f);
     if (!(c.x() >= lo.x() && c.y() >= lo.y() && c.x() <= hi.x() && c.y() <= hi.y())) continue;
-    centre_of[f->info()] = static_cast<int>(centres.size());
+    centre_of[t] = static_cast<int>(centres.size());
     centres.emplace_back(c.x(), c.y());
   }
-  const auto centreOf = [&](const Delaunay::Face_handle& f) {
-    return f->info() < 0 ? -1 : centre_of[f->info()];
-  };
   const int face_count = static_cast<int>(centres.size());
 
   // Dual edges, each once (from its lower-id face). Circumcentres closer than kVoronoiMerge are
@@ -199,10 +189,12 @@ VoronoiDiagram computeVoronoiDiagram(const std::vector<Eigen::Vector2d>& points)
   out.edges.reserve(3 * out.sites.size());
   const double merge2 = kVoronoiMerge * kVoronoiMerge;
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-    const int fi = centreOf(f);
+    auto& around = mesh.neighbours[f->info()];
+    for (int i = 0; i < 3; ++i) around[i] = f->neighbor(i)->info();
+    const int fi = centre_of[f->info()];
     if (fi < 0) continue;
     for (int i = 0; i < 3; ++i) {
-      const int gi = centreOf(f->neighbor(i));
+      const int gi = around[i] < 0 ? -1 : centre_of[around[i]];
       if (gi < fi) continue;  // a ray (neighbour id -1) or seen from the other face
       if ((centres[fi] - centres[gi]).squaredNorm() <= merge2) {
         const int a = find(fi), b = find(gi);

@@ -14,8 +14,6 @@ struct TriangleMesh {
   std::vector<std::array<int, 3>> corners;
   /// neighbours[t][i]: the triangle across the edge opposite corner i, -1 beyond the hull.
   std::vector<std::array<int, 3>> neighbours;
-  /// One triangle incident to each site (-1 for none).
-  std::vector<int> site_triangle;
 
   bool empty() const { return corners.empty(); }
   /// The triangle containing p (on its boundary counts), by a visibility walk from `hint`

@@ -142,6 +142,9 @@ int runSimMap(const std::vector<std::string>& argv) {
   core::VoronoiPlannerConfig planner_config;
   planner_config.robot_radius = radius;
   planner_config.safety_margin = 0.1;
+  // As config/planner.yaml: the taut shortcut runs along its bound round corners, and the
+  // controller drives on the mapper's estimate, which can be a few centimetres off.
+  planner_config.shortcut_margin = 0.1;
   const core::VoronoiPlanner planner(truth.sites, planner_config, truth.free);
 
   core::Pose2 start;
