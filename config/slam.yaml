@@ -52,6 +52,7 @@ max_rms_residual: 0.1       # m, acceptance: ICP RMS residual
 max_correction_xy: 0.3      # m, acceptance: ICP result vs search result
 max_correction_yaw: 0.1     # rad
 reject_back_faces: false    # ICP ignores map points facing away (far faces of walls thinner than eps_d); sim.launch: true
+degenerate_prior: 0.0       # ICP degeneracy below which the corridor axis comes partly from odometry (0 = off); sim.launch: 0.4
 loop_closure: false         # experimental pose-graph back end (bench/RESULTS.md)
 loop:
   min_gap: 50               # scans between a scan and the keyframes it may close a loop with

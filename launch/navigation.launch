@@ -19,6 +19,10 @@
   <!-- ICP ignores the far faces of walls thinner than eps_d (0.2 m): on for the simulated worlds
        (0.1 m walls); on the real logs it is mixed (bench/RESULTS.md) -->
   <arg name="reject_back_faces" default="false"/>
+  <!-- corridors: below this ICP degeneracy the position along the corridor comes partly from
+       odometry (0 = off); on for the simulator's odometry, worse with the shared logs' noisy
+       odometry (bench/RESULTS.md) -->
+  <arg name="degenerate_prior" default="0.0"/>
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen">
@@ -40,6 +44,7 @@
     <param name="mode" value="$(eval 'mapping' if arg('map') == '' else 'localization')"/>
     <param name="map_file" value="$(arg map)"/>
     <param name="reject_back_faces" value="$(arg reject_back_faces)"/>
+    <param name="degenerate_prior" value="$(arg degenerate_prior)"/>
     <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
   </node>
 

@@ -15,6 +15,8 @@
   <arg name="robot_radius" default="0.25"/>
   <!-- true: ICP ignores far faces of walls thinner than eps_d (see navigation.launch) -->
   <arg name="reject_back_faces" default="false"/>
+  <!-- > 0: along corridors trust odometry (see navigation.launch) -->
+  <arg name="degenerate_prior" default="0.0"/>
   <arg name="rviz" default="false"/>
 
   <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
@@ -28,6 +30,7 @@
     <arg name="places" value="$(arg places)"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
+    <arg name="degenerate_prior" value="$(arg degenerate_prior)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

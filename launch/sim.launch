@@ -14,6 +14,8 @@
   <arg name="robot_radius" default="0.25"/>
   <!-- the simulated worlds' walls are 0.1 m, thinner than eps_d: ICP ignores their far faces -->
   <arg name="reject_back_faces" default="true"/>
+  <!-- the maze's long corridors: their axis comes partly from the (simulated) odometry -->
+  <arg name="degenerate_prior" default="0.4"/>
   <arg name="manager" default="sparse_nav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -39,6 +41,7 @@
     <arg name="initial_pose" value="[$(arg start)]"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
+    <arg name="degenerate_prior" value="$(arg degenerate_prior)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

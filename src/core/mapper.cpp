@@ -65,6 +65,8 @@ std::string MapperConfig::validate() const {
   if (!(info_floor_xy >= 0.0)) return "info_floor_xy must be >= 0";
   if (!(info_floor_yaw >= 0.0)) return "info_floor_yaw must be >= 0";
   if (!(normal_radius > 0.0)) return "normal_radius must be > 0";
+  if (!(degenerate_prior >= 0.0 && degenerate_prior <= 1.0))
+    return "degenerate_prior must be in [0, 1]";
   const std::pair<const char*, double> windows[] = {
       {"odom_alpha1", odom_alpha1},
       {"odom_alpha2", odom_alpha2},
@@ -244,6 +246,17 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     if (ok) {
       up.status = ScanUpdate::Status::kRegistered;
       up.pose = result;
+      if (increment && up.icp.degeneracy < config_.degenerate_prior) {
+        // The weakest translational direction of the match (target axes = map axes).
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(
+            up.icp.hessian.topLeftCorner<2, 2>());
+        const Eigen::Vector2d weak = es.eigenvectors().col(0);
+        const double keep = up.icp.degeneracy / config_.degenerate_prior;  // of ICP's say
+        const Eigen::Vector2d moved(result.x - up.prior.x, result.y - up.prior.y);
+        const Eigen::Vector2d fixed = moved - (1.0 - keep) * weak.dot(moved) * weak;
+        up.pose.x = up.prior.x + fixed.x();
+        up.pose.y = up.prior.y + fixed.y();
+      }
       ++counters_.registered;
       insert = true;
     } else {

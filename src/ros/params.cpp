@@ -65,6 +65,7 @@ std::vector<Entry> table(core::MapperConfig& c) {
       d("max_correction_yaw", c.max_correction_yaw),
       b("loop_closure", c.loop_closure),
       b("reject_back_faces", c.reject_back_faces),
+      d("degenerate_prior", c.degenerate_prior),
       i("loop/min_gap", c.loop_min_gap),
       d("loop/min_old_fraction", c.loop_min_old_fraction),
       i("loop/min_old_points", c.loop_min_old_points),

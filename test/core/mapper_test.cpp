@@ -225,6 +225,51 @@ TEST(Mapper, TooFewPointsKeepsThePrior) {
   EXPECT_NE(up.status, ScanUpdate::Status::kTooFewPoints);
 }
 
+TEST(Mapper, DegeneratePriorTakesTheCorridorAxisFromOdometry) {
+  // A featureless corridor (walls at y = 0 and y = 2, ends beyond the 8 m range): the match pins
+  // y and yaw but not x. Odometry is exact along x and drifts 1 cm per scan sideways. With
+  // degenerate_prior = 1 the position along the corridor is the odometry's, and y is still
+  // corrected by the match.
+  std::vector<Segment> walls = {{{-100.0, 0.0}, {100.0, 0.0}}, {{-100.0, 2.0}, {100.0, 2.0}}};
+  const auto scan = [&walls](const Pose2& base, double stamp) {
+    LaserScan s;
+    s.stamp = stamp;
+    s.angle_min = -M_PI;
+    s.angle_increment = M_PI / 180.0;
+    s.range_min = 0.02;
+    s.range_max = 8.0;
+    for (int i = 0; i < 360; ++i) {
+      const double a = base.yaw + s.angle_min + i * s.angle_increment;
+      const double r = castRay(walls, base.translation(), Vec(std::cos(a), std::sin(a)));
+      s.ranges.push_back(r <= s.range_max ? static_cast<float>(r) : s.range_max);
+    }
+    return s;
+  };
+  MapperConfig cfg;
+  cfg.degenerate_prior = 1.0;
+  Mapper mapper(cfg);
+  double worst_x = 0.0, worst_y = 0.0, worst_degeneracy = 0.0;
+  int registered = 0;
+  for (int k = 0; k <= 100; ++k) {
+    const Pose2 truth(0.1 * k, 1.0, 0.0);
+    const Pose2 odom(0.1 * k, 1.0 + 0.01 * k, 0.0);
+    const ScanUpdate up = mapper.processScan(scan(truth, 0.1 * k), odom);
+    if (up.status != ScanUpdate::Status::kRegistered) continue;
+    ++registered;
+    worst_x = std::max(worst_x, std::abs(up.pose.x - truth.x));
+    worst_y = std::max(worst_y, std::abs(up.pose.y - truth.y));
+    worst_degeneracy = std::max(worst_degeneracy, up.icp.degeneracy);
+  }
+  EXPECT_GE(registered, 95);
+  EXPECT_LT(worst_degeneracy, 0.05) << "the corridor should be degenerate";
+  EXPECT_LT(worst_x, 1e-3) << "x must follow the (exact) odometry";
+  EXPECT_LT(worst_y, 0.03) << "y must still be corrected by the match (odometry: 1 m off)";
+
+  MapperConfig bad;
+  bad.degenerate_prior = 1.5;
+  EXPECT_NE(bad.validate().find("degenerate_prior"), std::string::npos);
+}
+
 TEST(Mapper, LocalizationOnlyDoesNotChangeTheMap) {
   const auto truth = lap(kLoop, true);
   const auto odom = noisyOdometry(truth, 7);

@@ -77,6 +77,13 @@ struct MapperConfig {
   double window_xy_no_odometry = 0.3;
   double window_yaw_no_odometry = 0.25;
 
+  /// Corridors: when the ICP degeneracy (smallest / largest eigenvalue of the translational
+  /// normal matrix, 0 in a featureless corridor) is below this, the accepted pose takes its
+  /// translation along the weakest direction partly from the odometry prior, with weight
+  /// 1 - degeneracy / degenerate_prior (all of it at 0). Along a corridor of a sparse map the
+  /// match only has the eps_D spacing of the wall points to go by, and jitters by it. 0 = off.
+  double degenerate_prior = 0.0;
+
   // Acceptance.
   double min_inlier_ratio = 0.3;
   double max_rms_residual = 0.1;

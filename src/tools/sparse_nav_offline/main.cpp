@@ -32,6 +32,8 @@ const std::vector<Command> kCommands = {
      "    --loop-closure M   off or on: pose-graph back-end, experimental (default off)\n"
      "    --reject-back-faces M  off or on: ICP ignores far faces of walls thinner than\n"
      "                       eps (default off)\n"
+     "    --degenerate-prior D  0..1: below this ICP degeneracy (a corridor) the position\n"
+     "                       along it comes partly from odometry (default 0 = off)\n"
      "    rosbag input only:\n"
      "    --scan-topic T     sensor_msgs/LaserScan topic (default scan; '/scan' matches too)\n"
      "    --base-frame F     robot base frame (default base_link)\n"
@@ -74,6 +76,7 @@ const std::vector<Command> kCommands = {
      "    --robot-radius R   clearance of the tour's paths (default 0.25 m)\n"
      "    --loop-closure M   off or on: the Mapper's pose-graph back end (default off)\n"
      "    --reject-back-faces M  on or off: ICP ignores far faces of thin walls (default on)\n"
+     "    --degenerate-prior D  0..1: in corridors trust odometry along them (default 0.4)\n"
      "    --quiet            no summary on stdout\n"
      "    --out DIR          output directory, created if missing\n",
      runSimMap},

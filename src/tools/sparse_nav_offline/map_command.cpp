@@ -59,6 +59,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--icp", true},
                    {"--loop-closure", true},
                    {"--reject-back-faces", true},
+                   {"--degenerate-prior", true},
                    {"--scan-topic", true},
                    {"--base-frame", true},
                    {"--odom-frame", true},
@@ -77,6 +78,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   o.quiet = args.has("--quiet");
   o.config.loop_closure = o.loop_closure == "on";
   o.config.reject_back_faces = args.choice("--reject-back-faces", {"off", "on"}) == "on";
+  o.config.degenerate_prior = args.number("--degenerate-prior", o.config.degenerate_prior);
   o.config.map.eps_d = args.number("--eps", o.config.map.eps_d);
   o.config.init =
       o.init == "none" ? core::MapperConfig::Init::kNone : core::MapperConfig::Init::kCorrelative;

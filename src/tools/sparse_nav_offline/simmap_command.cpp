@@ -120,6 +120,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--robot-radius"},
                    {"--loop-closure", true},
                    {"--reject-back-faces", true},
+                   {"--degenerate-prior", true},
                    {"--quiet", false}},
                   {});
   if (args.help()) {
@@ -179,6 +180,7 @@ int runSimMap(const std::vector<std::string>& argv) {
   mapper_config.loop_closure = args.choice("--loop-closure", {"off", "on"}) == "on";
   // The simulated worlds' walls are thinner than eps_d, as in sim.launch.
   mapper_config.reject_back_faces = args.choice("--reject-back-faces", {"on", "off"}) == "on";
+  mapper_config.degenerate_prior = args.number("--degenerate-prior", 0.4);
   core::Mapper mapper(mapper_config);
   core::Pose2 odom, odom_at_scan, truth_at_odom = start;
   // The map frame is the world frame, so places stay valid. The odometry reading at the start
