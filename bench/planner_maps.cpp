@@ -213,6 +213,7 @@ struct Row {
   double ratio_short = 0, ratio_unshort = 0, ratio_short_p90 = 0, ratio_short_max = 0;
   double full_p90 = 0;
   double min_clearance = 0, grid_min_clearance = 0;
+  double length_median = 0, grid_length_median = 0;  ///< over pairs both planned (m)
 };
 
 Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
@@ -253,6 +254,7 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_int_distribution<std::size_t> pick(0, usable.size() - 1);
   std::vector<double> connect_ms, astar_ms, query_ms, full_ms, grid_ms, ratio_s, ratio_u;
+  std::vector<double> lengths, grid_lengths;
   row.min_clearance = row.grid_min_clearance = std::numeric_limits<double>::infinity();
   row.pairs = pairs;
   for (int k = 0; k < pairs; ++k) {
@@ -280,10 +282,11 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
     if (!gr.found && r.ok()) ++row.extra;
     if (gr.found && r.ok() && gr.length > 0.0) {
       ratio_s.push_back(r.length / gr.length);
+      lengths.push_back(r.length);
+      grid_lengths.push_back(gr.length);
       if (r.length > 1.1 * gr.length)
         std::fprintf(stderr, "# %s long: (%.3f, %.3f) -> (%.3f, %.3f), %.2f m vs grid %.2f m\n",
-                     m.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), r.length,
-                     gr.length);
+                     m.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), r.length, gr.length);
       ratio_u.push_back(r.length_unshortcut / gr.length);
     }
   }
@@ -297,6 +300,8 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.ratio_short = quantile(ratio_s, 0.5);
   row.ratio_short_p90 = quantile(ratio_s, 0.9);
   row.ratio_short_max = quantile(ratio_s, 1.0);
+  row.length_median = quantile(lengths, 0.5);
+  row.grid_length_median = quantile(grid_lengths, 0.5);
   row.full_p90 = quantile(full_ms, 0.9);
   row.ratio_unshort = quantile(ratio_u, 0.5);
   return row;
@@ -393,17 +398,18 @@ int main(int argc, char** argv) {
         "| map | component cells | planned | grid planned | misses | query ms median / p90 "
         "(connect + A*) | connect / A* ms median | "
         "with shortcut ms median / p90 | grid A* ms median / p90 | length / grid (shortcut) "
-        "median / p90 / max | length / grid (graph path) median | min clearance m | grid min "
-        "clearance m |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "median / p90 / max | length / grid (graph path) median | length m median, Voronoi / "
+        "grid | min clearance m | grid min clearance m |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : rows)
       std::printf(
           "| %s | %zu | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f "
-          "| %.3f / %.3f / %.3f | %.3f | %.3f | %.3f |\n",
+          "| %.3f / %.3f / %.3f | %.3f | %.2f / %.2f | %.3f | %.3f |\n",
           r.name.c_str(), r.component_cells, r.planned, r.pairs, r.grid_planned, r.pairs, r.misses,
           r.query_median, r.query_p90, r.connect_median, r.astar_median, r.full_median, r.full_p90,
           r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90, r.ratio_short_max,
-          r.ratio_unshort, r.min_clearance, r.grid_min_clearance);
+          r.ratio_unshort, r.length_median, r.grid_length_median, r.min_clearance,
+          r.grid_min_clearance);
     bool clearance_ok = true;
     for (const auto& r : rows)
       if (r.planned > 0 && r.min_clearance < r.radius - 1e-9) clearance_ok = false;
