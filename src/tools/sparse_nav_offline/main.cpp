@@ -69,7 +69,10 @@ const std::vector<Command> kCommands = {
      "    DIR/simmap.json (legs, scans, pose error against the truth, collisions).",
      "    --world MAP.yaml   map_server world (as the Simulator nodelet reads it)\n"
      "    --start x,y,yaw    start pose in the world (m, rad), or auto (a random free pose)\n"
-     "    --tour FILE        visit these places (places file) instead of random waypoints\n"
+     "    --tour FILE        visit these places (places file), in nearest-first order\n"
+     "    --tour-mode M      without --tour: coverage (waypoints that together see every free\n"
+     "                       cell within 6 m, in order along planned paths) or random\n"
+     "                       (--waypoints seeded random ones; default coverage)\n"
      "    --waypoints N      random free waypoints to visit (default 25)\n"
      "    --seed N           waypoints, laser and odometry noise (default 1)\n"
      "    --eps METRES       minimum distance between map points (default 0.2)\n"

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -43,6 +44,9 @@ constexpr double kPhysicsStep = 0.01;  // s
 constexpr int kControlEvery = 5;       // 20 Hz
 constexpr int kScanEvery = 10;         // 10 Hz
 constexpr int kOdomEvery = 2;          // 50 Hz
+/// A coverage waypoint sees cells this close (m): within the laser's 10 m and the free-space
+/// grid's 12 m rays, with room for the walls' angle of view.
+constexpr double kCoverageReach = 6.0;
 
 core::Pose2 parsePose(const std::string& option, const std::string& text) {
   double v[3] = {0.0, 0.0, 0.0};
@@ -106,6 +110,81 @@ std::vector<core::Pose2> randomWaypoints(const core::VoronoiPlanner& planner,
   return out;
 }
 
+/// Waypoints that together see all of the world's free space: the free cells of a 1 m grid
+/// (at least 0.4 m from the walls, where goals are drawn) are to be covered, a cell counts as seen
+/// from a waypoint when it is within `reach` (m) and the straight line to it keeps 5 cm from
+/// every wall point; candidates are the cells the robot may stop at (clearance >= `clearance`),
+/// picked greedily by how many unseen cells each adds (set cover), until nothing is left to add.
+std::vector<core::Pose2> coverageWaypoints(const core::VoronoiPlanner& planner,
+                                           const core::FreeMask& free, double clearance,
+                                           double reach) {
+  constexpr double kCell = 1.0;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& s : planner.sites()) {
+    x0 = std::min(x0, s.x());
+    y0 = std::min(y0, s.y());
+    x1 = std::max(x1, s.x());
+    y1 = std::max(y1, s.y());
+  }
+  std::vector<Eigen::Vector2d> targets, candidates;
+  for (double y = y0 + 0.5 * kCell; y < y1; y += kCell)
+    for (double x = x0 + 0.5 * kCell; x < x1; x += kCell) {
+      const Eigen::Vector2d p(x, y);
+      if (!free.isFree(p)) continue;
+      const double c = planner.clearanceAt(p);
+      if (c >= 0.4) targets.push_back(p);
+      if (c >= clearance) candidates.push_back(p);
+    }
+  std::vector<std::vector<int>> sees(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    for (std::size_t k = 0; k < targets.size(); ++k)
+      if ((targets[k] - candidates[i]).norm() <= reach &&
+          planner.segmentClearance(candidates[i], targets[k]) >= 0.05)
+        sees[i].push_back(static_cast<int>(k));
+  std::vector<char> seen(targets.size(), 0);
+  std::vector<core::Pose2> out;
+  for (;;) {
+    std::size_t best = 0;
+    int best_gain = 0;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      int gain = 0;
+      for (int k : sees[i]) gain += !seen[k];
+      if (gain > best_gain) {
+        best_gain = gain;
+        best = i;
+      }
+    }
+    if (best_gain == 0) break;
+    for (int k : sees[best]) seen[k] = 1;
+    out.emplace_back(candidates[best].x(), candidates[best].y(), 0.0);
+  }
+  return out;
+}
+
+/// Tour order by planned path length: from where the robot is, the waypoint nearest along the
+/// planner's path next (unreachable ones last, in Euclidean order).
+std::vector<core::Pose2> orderByPath(std::vector<core::Pose2> points, core::Pose2 from,
+                                     const core::VoronoiPlanner& planner) {
+  std::vector<core::Pose2> tour;
+  while (!points.empty()) {
+    std::size_t best = 0;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const core::PlanResult r = planner.plan(from.translation(), points[i].translation());
+      const double cost =
+          r.ok() ? r.length : 1e6 + (points[i].translation() - from.translation()).norm();
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = i;
+      }
+    }
+    from = points[best];
+    tour.push_back(from);
+    points.erase(points.begin() + static_cast<long>(best));
+  }
+  return tour;
+}
+
 }  // namespace
 
 int runSimMap(const std::vector<std::string>& argv) {
@@ -115,6 +194,8 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--start"},
                    {"--tour"},
                    {"--waypoints"},
+                   {"--tour-mode", true},
+                   {"--coverage-reach", true},
                    {"--seed"},
                    {"--eps"},
                    {"--robot-radius"},
@@ -133,6 +214,9 @@ int runSimMap(const std::vector<std::string>& argv) {
   const auto seed = static_cast<std::uint64_t>(args.number("--seed", 1.0));
   const double radius = args.number("--robot-radius", 0.25);
   const int waypoint_count = static_cast<int>(args.number("--waypoints", 25.0));
+  const std::string tour_mode = args.choice("--tour-mode", {"coverage", "random"});
+  const double reach = args.number("--coverage-reach", kCoverageReach);
+  if (!(reach > 0.0)) throw UsageError("--coverage-reach must be > 0");
   const bool quiet = args.has("--quiet");
   if (!(radius > 0.0)) throw UsageError("--robot-radius must be > 0");
   if (waypoint_count < 1 && !args.has("--tour")) throw UsageError("--waypoints must be >= 1");
@@ -160,10 +244,14 @@ int runSimMap(const std::vector<std::string>& argv) {
   if (args.has("--tour")) {
     for (const auto& [name, pose] : io::readPlaces(args.value("--tour", "")))
       waypoints.push_back(pose);
+    waypoints = orderGreedily(waypoints, start);
+  } else if (tour_mode == "coverage") {
+    waypoints =
+        orderByPath(coverageWaypoints(planner, truth.free, radius + 0.2, reach), start, planner);
   } else {
-    waypoints = randomWaypoints(planner, truth.free, waypoint_count, radius + 0.2, seed);
+    waypoints = orderGreedily(
+        randomWaypoints(planner, truth.free, waypoint_count, radius + 0.2, seed), start);
   }
-  waypoints = orderGreedily(waypoints, start);
   waypoints.push_back(start);  // close the loop: back to where the map began
   makeOutputDirectory(out);
 
