@@ -269,6 +269,9 @@ int runSimMap(const std::vector<std::string>& argv) {
   // The simulated worlds' walls are thinner than eps_d, as in sim.launch.
   mapper_config.reject_back_faces = args.choice("--reject-back-faces", {"on", "off"}) == "on";
   mapper_config.degenerate_prior = args.number("--degenerate-prior", 0.4);
+  // A bad value is the user's mistake (exit 2), not a failed job.
+  if (const std::string problem = mapper_config.validate(); !problem.empty())
+    throw UsageError(problem);
   core::Mapper mapper(mapper_config);
   core::Pose2 odom, odom_at_scan, truth_at_odom = start;
   // The map frame is the world frame, so places stay valid. The odometry reading at the start
