@@ -5,6 +5,7 @@
 // noisy odometry. The result is the map file the stack would have built on that drive, e.g. for
 // localization in sim.launch (map:=...) and the closed-loop benchmark.
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -88,18 +89,24 @@ std::vector<core::Pose2> orderGreedily(std::vector<core::Pose2> points, core::Po
   return tour;
 }
 
+/// The bounding box of the planner's sites: {x0, y0, x1, y1}.
+std::array<double, 4> siteBounds(const core::VoronoiPlanner& planner) {
+  std::array<double, 4> b = {1e300, 1e300, -1e300, -1e300};
+  for (const auto& s : planner.sites()) {
+    b[0] = std::min(b[0], s.x());
+    b[1] = std::min(b[1], s.y());
+    b[2] = std::max(b[2], s.x());
+    b[3] = std::max(b[3], s.y());
+  }
+  return b;
+}
+
 /// `count` random poses in free space at least `clearance` from the walls (seeded).
 std::vector<core::Pose2> randomWaypoints(const core::VoronoiPlanner& planner,
                                          const core::FreeMask& free, int count, double clearance,
                                          std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& s : planner.sites()) {
-    x0 = std::min(x0, s.x());
-    y0 = std::min(y0, s.y());
-    x1 = std::max(x1, s.x());
-    y1 = std::max(y1, s.y());
-  }
+  const auto [x0, y0, x1, y1] = siteBounds(planner);
   std::uniform_real_distribution<double> ux(x0, x1), uy(y0, y1), uyaw(-M_PI, M_PI);
   std::vector<core::Pose2> out;
   for (int tries = 0; tries < 100000 && static_cast<int>(out.size()) < count; ++tries) {
@@ -119,13 +126,7 @@ std::vector<core::Pose2> coverageWaypoints(const core::VoronoiPlanner& planner,
                                            const core::FreeMask& free, double clearance,
                                            double reach) {
   constexpr double kCell = 1.0;
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const auto& s : planner.sites()) {
-    x0 = std::min(x0, s.x());
-    y0 = std::min(y0, s.y());
-    x1 = std::max(x1, s.x());
-    y1 = std::max(y1, s.y());
-  }
+  const auto [x0, y0, x1, y1] = siteBounds(planner);
   std::vector<Eigen::Vector2d> targets, candidates;
   for (double y = y0 + 0.5 * kCell; y < y1; y += kCell)
     for (double x = x0 + 0.5 * kCell; x < x1; x += kCell) {
