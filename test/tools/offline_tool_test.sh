@@ -246,8 +246,8 @@ expect_exit2 "simmap: bad --loop-closure" "$bin" simmap --world "$root/data/worl
 expect_exit2 "simmap: bad --tour-mode" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --tour-mode maybe
 expect_exit2 "simmap: --degenerate-prior outside [0, 1]" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --degenerate-prior 2
 expect_exit2 "map: --degenerate-prior outside [0, 1]" "$bin" map "$root/data/intel-odom.log.gz" --out "$tmp/dp" --degenerate-prior -1
-# Coverage tour (the default without --tour): every leg reached.
-"$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/cov" --quiet > /dev/null 2> "$tmp/cov.stderr"
+# Coverage tour: every leg reached.
+"$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --tour-mode coverage --out "$tmp/cov" --quiet > /dev/null 2> "$tmp/cov.stderr"
 cov=$(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(j['legs_reached'], j['legs'])" "$tmp/cov/simmap.json" 2> /dev/null)
 read -r cov_reached cov_legs <<< "$cov"
 if [[ -n $cov_legs && $cov_legs -ge 3 && $cov_reached == "$cov_legs" ]]; then ok "simmap coverage tour: $cov_reached/$cov_legs legs"

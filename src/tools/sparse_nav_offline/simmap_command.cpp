@@ -215,7 +215,7 @@ int runSimMap(const std::vector<std::string>& argv) {
   const auto seed = static_cast<std::uint64_t>(args.number("--seed", 1.0));
   const double radius = args.number("--robot-radius", 0.25);
   const int waypoint_count = static_cast<int>(args.number("--waypoints", 25.0));
-  const std::string tour_mode = args.choice("--tour-mode", {"coverage", "random"});
+  const std::string tour_mode = args.choice("--tour-mode", {"random", "coverage"});
   const double reach = args.number("--coverage-reach", kCoverageReach);
   if (!(reach > 0.0)) throw UsageError("--coverage-reach must be > 0");
   const bool quiet = args.has("--quiet");
