@@ -246,17 +246,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     if (ok) {
       up.status = ScanUpdate::Status::kRegistered;
       up.pose = result;
-      if (increment && up.icp.degeneracy < config_.degenerate_prior) {
-        // The weakest translational direction of the match (target axes = map axes).
-        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(
-            up.icp.hessian.topLeftCorner<2, 2>());
-        const Eigen::Vector2d weak = es.eigenvectors().col(0);
-        const double keep = up.icp.degeneracy / config_.degenerate_prior;  // of ICP's say
-        const Eigen::Vector2d moved(result.x - up.prior.x, result.y - up.prior.y);
-        const Eigen::Vector2d fixed = moved - (1.0 - keep) * weak.dot(moved) * weak;
-        up.pose.x = up.prior.x + fixed.x();
-        up.pose.y = up.prior.y + fixed.y();
-      }
+      if (increment) up.pose = blendDegenerate(result, up.prior, up.icp);
       ++counters_.registered;
       insert = true;
     } else {
@@ -282,6 +272,21 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   // (its motion was already extrapolated at constant velocity).
   last_odometry_ = odom;
   return up;
+}
+
+Pose2 Mapper::blendDegenerate(const Pose2& result, const Pose2& reference,
+                              const IcpResult<2>& icp) const {
+  if (!(icp.degeneracy < config_.degenerate_prior)) return result;
+  // The weakest translational direction of the match (target axes = map axes).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(icp.hessian.topLeftCorner<2, 2>());
+  const Eigen::Vector2d weak = es.eigenvectors().col(0);
+  const double keep = icp.degeneracy / config_.degenerate_prior;  // ICP's share along `weak`
+  const Eigen::Vector2d moved(result.x - reference.x, result.y - reference.y);
+  const Eigen::Vector2d fixed = moved - (1.0 - keep) * weak.dot(moved) * weak;
+  Pose2 out = result;
+  out.x = reference.x + fixed.x();
+  out.y = reference.y + fixed.y();
+  return out;
 }
 
 void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,

@@ -217,6 +217,9 @@ class Mapper {
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
   Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
+  /// `result` with its translation along the match's weakest direction blended towards
+  /// `reference` (config_.degenerate_prior); `result` itself when the match is not degenerate.
+  Pose2 blendDegenerate(const Pose2& result, const Pose2& reference, const IcpResult<2>& icp) const;
   /// Back-end step for scan `node` after a registration: edges, loop detection, optimisation.
   void updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
                    const std::optional<Pose2>& increment, ScanUpdate& update);
