@@ -39,6 +39,9 @@ Eigen::Matrix3d Mapper::registrationInformation(const IcpResult<2>& icp) const {
 void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
                          const std::optional<Pose2>& increment, ScanUpdate& up) {
   const Pose2 prev = trajectory_.back();  // == graph node node - 1
+  // The re-registrations against old / recent points skip back faces like the front end does.
+  const Eigen::Vector2d here(up.pose.x, up.pose.y);
+  const Eigen::Vector2d* viewpoint = config_.reject_back_faces ? &here : nullptr;
   PoseGraphEdge seq;
   seq.from = node - 1;
   seq.to = node;
@@ -81,8 +84,9 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   // Sequential edge from the recent points only, so that the snap onto the old map (the loop)
   // is not hidden inside the sequential measurement.
   if (matched - matched_old >= config_.loop_min_old_points) {
-    const IcpResult<2> recent = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, false},
-                                            up.pose.toIsometry(), config_.icp);
+    const IcpResult<2> recent =
+        alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, false, viewpoint},
+                    up.pose.toIsometry(), config_.icp);
     if (recent.inliers >= config_.loop_min_old_points &&
         recent.rms_residual <= config_.max_rms_residual) {
       seq.measurement = Pose2::between(prev, Pose2::fromIsometry(recent.transform));
@@ -92,8 +96,9 @@ void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_point
   graph_.addEdge(seq);
 
   // Loop edge from the old points only, to the old keyframe matched most.
-  const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true},
-                                       up.pose.toIsometry(), config_.icp);
+  const IcpResult<2> old =
+      alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true, viewpoint},
+                  up.pose.toIsometry(), config_.icp);
   if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
       old.inlier_ratio < config_.loop_min_inlier_ratio * matched_old / std::max(1, matched) ||
       old.degeneracy < config_.loop_min_degeneracy)
@@ -108,6 +113,7 @@ bool Mapper::searchWideLoop(int node, const std::vector<Eigen::Vector2d>& icp_po
                             ScanUpdate& up) {
   const auto split = static_cast<std::uint32_t>(std::max(0, node - config_.loop_min_gap));
   const Eigen::Vector2d here(up.pose.x, up.pose.y);
+  const Eigen::Vector2d* viewpoint = config_.reject_back_faces ? &here : nullptr;
   const double r2 = config_.loop_search_radius * config_.loop_search_radius;
   bool near_old = false;
   for (const auto& kf : keyframes_) {
@@ -150,8 +156,9 @@ bool Mapper::searchWideLoop(int node, const std::vector<Eigen::Vector2d>& icp_po
       coarse_pts, fine_pts, field, up.pose,
       SearchWindow{config_.loop_window_xy, config_.loop_window_yaw}, config_.search);
   if (cr.score < config_.loop_min_score) return false;
-  const IcpResult<2> old = alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true},
-                                       cr.pose.toIsometry(), config_.icp);
+  const IcpResult<2> old =
+      alignIcp<2>(icp_points, AgeFilteredIcpTarget{map_, split, true, viewpoint},
+                  cr.pose.toIsometry(), config_.icp);
   if (old.inliers < config_.loop_min_old_points || old.rms_residual > config_.loop_max_rms ||
       old.inlier_ratio < config_.loop_wide_min_inlier_ratio ||
       old.degeneracy < config_.loop_min_degeneracy)
