@@ -4,12 +4,6 @@
 #include <cmath>
 
 namespace sparse_nav::core {
-namespace {
-/// > 0 when c is left of a -> b.
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-}
-}  // namespace
 
 std::optional<std::vector<Portal>> channelPortals(const TriangleMesh& mesh,
                                                   const std::vector<Eigen::Vector2d>& sites,
@@ -31,15 +25,15 @@ std::optional<std::vector<Portal>> channelPortals(const TriangleMesh& mesh,
       for (int i = 0; i < 3 && exit < 0; ++i) {
         const Eigen::Vector2d& p = sites[c[(i + 1) % 3]];
         const Eigen::Vector2d& q = sites[c[(i + 2) % 3]];
-        if (cross(p, q, b) >= 0.0) continue;
-        const double sp = cross(a, b, p), sq = cross(a, b, q);
+        if (orientation(p, q, b) >= 0.0) continue;
+        const double sp = orientation(a, b, p), sq = orientation(a, b, q);
         if ((sp <= 0.0 && sq >= 0.0) || (sp >= 0.0 && sq <= 0.0)) exit = i;
       }
       if (exit < 0) {
         // b is inside t — or on the wrong side of one edge through rounding with a-b grazing a
         // corner: then step through any edge b is beyond (a visibility step).
         for (int i = 0; i < 3 && exit < 0; ++i)
-          if (cross(sites[c[(i + 1) % 3]], sites[c[(i + 2) % 3]], b) < 0.0) exit = i;
+          if (orientation(sites[c[(i + 1) % 3]], sites[c[(i + 2) % 3]], b) < 0.0) exit = i;
         if (exit < 0) break;  // b is in t
       }
       const int next = mesh.neighbours[t][exit];
@@ -98,8 +92,8 @@ std::vector<Eigen::Vector2d> funnelPath(const Eigen::Vector2d& start, const Eige
     const Eigen::Vector2d& l = gates[i].left;
     const Eigen::Vector2d& r = gates[i].right;
     // The right side tightens when the new right point is on or left of apex -> right.
-    if (cross(apex, right, r) >= 0.0) {
-      if (same(apex, right) || cross(apex, left, r) < 0.0) {
+    if (orientation(apex, right, r) >= 0.0) {
+      if (same(apex, right) || orientation(apex, left, r) < 0.0) {
         right = r;  // still right of the left side: narrow the funnel
         right_index = i;
       } else {
@@ -115,8 +109,8 @@ std::vector<Eigen::Vector2d> funnelPath(const Eigen::Vector2d& start, const Eige
       }
     }
     // The left side tightens when the new left point is on or right of apex -> left.
-    if (cross(apex, left, l) <= 0.0) {
-      if (same(apex, left) || cross(apex, right, l) > 0.0) {
+    if (orientation(apex, left, l) <= 0.0) {
+      if (same(apex, left) || orientation(apex, right, l) > 0.0) {
         left = l;
         left_index = i;
       } else {

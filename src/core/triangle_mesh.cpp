@@ -3,11 +3,6 @@
 #include <cmath>
 
 namespace sparse_nav::core {
-namespace {
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-}
-}  // namespace
 
 int TriangleMesh::locate(const std::vector<Eigen::Vector2d>& sites, const Eigen::Vector2d& p,
                          int hint) const {
@@ -24,7 +19,7 @@ int TriangleMesh::locate(const std::vector<Eigen::Vector2d>& sites, const Eigen:
       const int i = (k + static_cast<int>(step)) % 3;
       const Eigen::Vector2d& a = sites[c[(i + 1) % 3]];
       const Eigen::Vector2d& b = sites[c[(i + 2) % 3]];
-      if (cross(a, b, p) < 0.0) {
+      if (orientation(a, b, p) < 0.0) {
         next = neighbours[t][i];
         break;
       }

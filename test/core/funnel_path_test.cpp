@@ -18,10 +18,6 @@ namespace {
 
 using test::addBox;
 
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-}
-
 TEST(FunnelPath, StraightWhenEveryPortalAdmitsTheLine) {
   const std::vector<PortalPoints> portals = {
       {{1.0, 1.0}, {1.0, -1.0}}, {{2.0, 0.5}, {2.0, -0.2}}, {{3.0, 2.0}, {3.0, -0.1}}};
@@ -93,7 +89,7 @@ TEST(TriangleMesh, LocateFindsTheContainingTriangleOrNone) {
     ASSERT_GE(t, 0);
     const auto& c = mesh.corners[t];
     for (int i = 0; i < 3; ++i)
-      EXPECT_GE(cross(d.sites[c[(i + 1) % 3]], d.sites[c[(i + 2) % 3]], p), 0.0);
+      EXPECT_GE(orientation(d.sites[c[(i + 1) % 3]], d.sites[c[(i + 2) % 3]], p), 0.0);
   }
   EXPECT_EQ(mesh.locate(d.sites, {-3.0, 2.0}), -1);
   EXPECT_EQ(mesh.locate(d.sites, {std::nan(""), 2.0}), -1);
@@ -107,8 +103,8 @@ TEST(ChannelPortals, CrossedEdgesStraddleThePathAndBacktrackingCancels) {
   ASSERT_GE(portals->size(), 4u);  // at least one lattice column crossed per metre in x
   for (const Portal& p : *portals) {
     // The left site is left of the travel direction, the right one right of it.
-    EXPECT_GT(cross(line[0], line[1], d.sites[p.left]), 0.0);
-    EXPECT_LT(cross(line[0], line[1], d.sites[p.right]), 0.0);
+    EXPECT_GT(orientation(line[0], line[1], d.sites[p.left]), 0.0);
+    EXPECT_LT(orientation(line[0], line[1], d.sites[p.right]), 0.0);
   }
   // There and back again: nothing is crossed in the end.
   const auto back = channelPortals(d.mesh, d.sites, {line[0], line[1], line[0]});

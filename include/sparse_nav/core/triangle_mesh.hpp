@@ -9,6 +9,12 @@
 
 namespace sparse_nav::core {
 
+/// Twice the signed area of the triangle a, b, c: > 0 when c is left of a -> b.
+inline double orientation(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                          const Eigen::Vector2d& c) {
+  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+}
+
 struct TriangleMesh {
   /// Site indices of each finite triangle, counter-clockwise.
   std::vector<std::array<int, 3>> corners;
