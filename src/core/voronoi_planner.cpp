@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -22,7 +21,7 @@ namespace {
 /// Piece length for the clearance cone near a start or goal closer to a wall than the edges.
 constexpr double kConePiece = 0.1;  // m
 /// The funnel's portals keep this much more than the bound (m), so that few of its corners
-/// need pushing out (see repair in plan()).
+/// need pushing out (Impl::repairSegment).
 constexpr double kFunnelSlack = 0.005;
 /// How far past the bound a repaired corner is pushed (m).
 constexpr double kPushSlack = 1e-4;
@@ -159,6 +158,73 @@ struct VoronoiPlanner::Impl {
           return true;
         });
     return out;
+  }
+
+  /// The taut path of the route `graph_path` through its Delaunay channel (funnel_path.hpp),
+  /// every segment tested with `visible` and repaired; nullopt when that fails. `edge_bound` is
+  /// the clearance the portals keep (the cone near start and goal is `visible`'s business).
+  std::optional<std::vector<Eigen::Vector2d>> funnelShortcut(
+      const std::vector<Eigen::Vector2d>& graph_path, const Eigen::Vector2d& start,
+      const Eigen::Vector2d& goal, double edge_bound, const SegmentTest& visible) const {
+    const auto portals = channelPortals(mesh, sites, graph_path);
+    if (!portals) return std::nullopt;
+    // A portal keeps clearance from its own two sites only: where a corner comes too close to a
+    // third one, its end moves inward along the portal until it clears that site, and the
+    // funnel runs again.
+    const double need = edge_bound + kFunnelSlack;
+    std::vector<PortalPoints> gates = shrinkPortals(*portals, sites, need);
+    std::vector<FunnelCorner> sources;
+    std::vector<Eigen::Vector2d> corners;
+    for (int round = 0;; ++round) {
+      corners = funnelPath(start, goal, gates, &sources);
+      bool moved = false;
+      for (const FunnelCorner& c : sources) {
+        PortalPoints& g = gates[c.portal];
+        Eigen::Vector2d& end = c.left ? g.left : g.right;
+        Eigen::Vector2d site;
+        // The nearest site to the point `end` (a segment of length 0).
+        const double d = site_index.nearestSiteToSegment(end, end, edge_bound, &site);
+        if (d >= edge_bound) continue;
+        if (round == kFunnelRounds) return std::nullopt;
+        const Eigen::Vector2d& other = c.left ? g.right : g.left;
+        const double span = (other - end).norm();
+        if (!(span > 1e-9)) return std::nullopt;  // collapsed and still too close
+        // The point end + t u (u towards the other end) at distance `need` from the site.
+        const Eigen::Vector2d u = (other - end) / span, w = end - site;
+        const double b = w.dot(u), disc = b * b - w.squaredNorm() + need * need;
+        const double t = -b + std::sqrt(std::max(0.0, disc));
+        end = t < span ? Eigen::Vector2d(end + t * u) : Eigen::Vector2d(other);
+        moved = true;
+      }
+      if (!moved) break;
+    }
+    std::vector<Eigen::Vector2d> out{corners.front()};
+    for (std::size_t k = 1; k < corners.size(); ++k)
+      if (!repairSegment(out.back(), corners[k], edge_bound, visible, kRepairDepth, out))
+        return std::nullopt;
+    return shortcutPath(out, visible);
+  }
+
+  /// Appends b after a when a-b passes `visible`; else splits a-b at its point nearest to the
+  /// site that is too close, pushed out to the bound (the chord of a funnel corner cuts the
+  /// site's circle), and repairs both halves, at most `depth` halvings deep.
+  bool repairSegment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double edge_bound,
+                     const SegmentTest& visible, int depth,
+                     std::vector<Eigen::Vector2d>& out) const {
+    if (visible(a, b)) {
+      out.push_back(b);
+      return true;
+    }
+    if (depth == 0) return false;
+    const double need = edge_bound + kPushSlack;
+    Eigen::Vector2d site;
+    const double d = site_index.nearestSiteToSegment(a, b, need, &site);
+    if (!(d > 1e-9) || d >= need) return false;  // not a clearance failure: free space
+    const Eigen::Vector2d t = closestPointOnSegment(site, a, b);
+    const Eigen::Vector2d pushed = site + (t - site) * (need / d);
+    if ((pushed - a).norm() < 1e-6 || (pushed - b).norm() < 1e-6) return false;
+    return repairSegment(a, pushed, edge_bound, visible, depth - 1, out) &&
+           repairSegment(pushed, b, edge_bound, visible, depth - 1, out);
   }
 
   /// Exact minimum site distance along a polyline.
@@ -499,71 +565,12 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
       return true;
     };
 
-    // Greedy shortcut of the densified graph path, then string pulling around the inside of
-    // the bends. (Greedy from both ends and keeping the shorter, as before, gained < 1 % on
-    // top of the pulling for ~15 % more time; bench/RESULTS.md.)
-    // A segment that fails `visible` is split at the point nearest to the site that is too
-    // close, pushed out to the bound (the chord of a funnel corner cuts the site's circle).
-    const std::function<bool(const Eigen::Vector2d&, const Eigen::Vector2d&, int,
-                             std::vector<Eigen::Vector2d>&)>
-        repair = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, int depth,
-                     std::vector<Eigen::Vector2d>& out) {
-          if (visible(a, b)) {
-            out.push_back(b);
-            return true;
-          }
-          if (depth == 0) return false;
-          const double need = edge_bound + kPushSlack;
-          Eigen::Vector2d site;
-          const double d = m.site_index.nearestSiteToSegment(a, b, need, &site);
-          if (!(d > 1e-9) || d >= need) return false;  // not a clearance failure: free space
-          const Eigen::Vector2d t = closestPointOnSegment(site, a, b);
-          const Eigen::Vector2d pushed = site + (t - site) * (need / d);
-          if ((pushed - a).norm() < 1e-6 || (pushed - b).norm() < 1e-6) return false;
-          return repair(a, pushed, depth - 1, out) && repair(pushed, b, depth - 1, out);
-        };
-    // The taut path of the route's channel (funnel_path.hpp), tested and repaired; nullopt when
-    // that fails (then the greedy shortcut and string pulling below stand alone).
-    const auto funnel = [&](const std::vector<Eigen::Vector2d>& graph_path)
-        -> std::optional<std::vector<Eigen::Vector2d>> {
-      const auto portals = channelPortals(m.mesh, m.sites, graph_path);
-      if (!portals) return std::nullopt;
-      // A portal keeps clearance from its own two sites only: where a corner comes too close to
-      // a third one, its end moves inward along the portal until it clears that site, and the
-      // funnel runs again.
-      const double need = edge_bound + kFunnelSlack;
-      std::vector<PortalPoints> gates = shrinkPortals(*portals, m.sites, need);
-      std::vector<FunnelCorner> sources;
-      std::vector<Eigen::Vector2d> corners;
-      for (int round = 0;; ++round) {
-        corners = funnelPath(start, goal, gates, &sources);
-        bool moved = false;
-        for (const FunnelCorner& c : sources) {
-          PortalPoints& g = gates[c.portal];
-          Eigen::Vector2d& end = c.left ? g.left : g.right;
-          Eigen::Vector2d site;
-          const double d = m.site_index.nearestSiteToSegment(end, end, edge_bound, &site);
-          if (d >= edge_bound) continue;
-          if (round == kFunnelRounds) return std::nullopt;
-          const Eigen::Vector2d& other = c.left ? g.right : g.left;
-          const double span = (other - end).norm();
-          if (!(span > 1e-9)) return std::nullopt;  // collapsed and still too close
-          // The point end + t u (u towards the other end) at distance `need` from the site.
-          const Eigen::Vector2d u = (other - end) / span, w = end - site;
-          const double b = w.dot(u), disc = b * b - w.squaredNorm() + need * need;
-          const double t = -b + std::sqrt(std::max(0.0, disc));
-          end = t < span ? Eigen::Vector2d(end + t * u) : Eigen::Vector2d(other);
-          moved = true;
-        }
-        if (!moved) break;
-      }
-      std::vector<Eigen::Vector2d> out{corners.front()};
-      for (std::size_t k = 1; k < corners.size(); ++k)
-        if (!repair(out.back(), corners[k], kRepairDepth, out)) return std::nullopt;
-      return shortcutPath(out, visible);
-    };
     const auto shorten = [&](const std::vector<Eigen::Vector2d>& graph_path) {
-      if (auto taut = funnel(graph_path)) return *std::move(taut);
+      if (auto taut = m.funnelShortcut(graph_path, start, goal, edge_bound, visible))
+        return *std::move(taut);
+      // Where the funnel fails: greedy shortcut of the densified graph path, then string
+      // pulling round the inside of the bends. (Greedy from both ends and keeping the shorter
+      // gained < 1 % on top of the pulling for ~15 % more time; bench/RESULTS.md.)
       return pullTaut(shortcutPath(densifyPath(graph_path, m.config.shortcut_step), visible),
                       visible, m.config.shortcut_pull_sweeps);
     };
