@@ -127,6 +127,20 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
   return registerPoints(std::move(parts), scan.stamp, odometry);
 }
 
+ScanUpdate Mapper::processScanAt(const LaserScan& scan, const Pose2& pose) {
+  std::vector<ScanPoints> parts(1);
+  parts[0] = scanToPoints(scan, config_.scan);
+  return registerPoints(std::move(parts), scan.stamp, std::nullopt, pose);
+}
+
+ScanUpdate Mapper::processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
+                                   const Pose2& pose) {
+  std::vector<ScanPoints> parts;
+  parts.reserve(sensors.size());
+  for (const SensorPoints& s : sensors) parts.push_back(filterPoints(s));
+  return registerPoints(std::move(parts), stamp, std::nullopt, pose);
+}
+
 ScanUpdate Mapper::processPoints(const std::vector<SensorPoints>& sensors, double stamp,
                                  const std::optional<Pose2>& odometry) {
   std::vector<ScanPoints> parts;
@@ -174,7 +188,8 @@ ScanPoints Mapper::filterPoints(const SensorPoints& sensor) const {
 }
 
 ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
-                                  const std::optional<Pose2>& odometry) {
+                                  const std::optional<Pose2>& odometry,
+                                  const std::optional<Pose2>& known_pose) {
   ScanUpdate up;
   ++counters_.scans;
   const std::optional<Pose2> odom =
@@ -207,9 +222,15 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   const int node = static_cast<int>(trajectory_.size());
   bool insert = false;
   std::vector<Eigen::Vector2d> icp_pts;
+  if (known_pose) up.prior = up.pose = *known_pose;
   if (static_cast<int>(points.size()) < config_.min_points) {
     up.status = ScanUpdate::Status::kTooFewPoints;
     ++counters_.too_few_points;
+  } else if (known_pose) {
+    // Mapping with known poses: no registration, the pose is taken as it is.
+    up.status = map_.empty() ? ScanUpdate::Status::kFirst : ScanUpdate::Status::kRegistered;
+    if (!map_.empty()) ++counters_.registered;
+    insert = true;
   } else if (map_.empty()) {
     up.status = ScanUpdate::Status::kFirst;
     insert = true;
@@ -256,7 +277,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   }
 
   // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
-  if (graph_enabled_ && config_.loop_closure && !config_.localization_only) {
+  if (graph_enabled_ && config_.loop_closure && !config_.localization_only && !known_pose) {
     graph_.addNode(up.pose);
     if (node > 0) updateGraph(node, icp_pts, increment, up);
   }

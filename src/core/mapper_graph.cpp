@@ -8,6 +8,7 @@
 
 #include "sparse_nav/core/icp_targets.hpp"
 #include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/registration_information.hpp"
 
 namespace sparse_nav::core {
 
@@ -18,22 +19,12 @@ Eigen::Matrix3d Mapper::odometryInformation(const SearchWindow& w) const {
 }
 
 Eigen::Matrix3d Mapper::registrationInformation(const IcpResult<2>& icp) const {
-  // ICP's J^T J is about the result's origin along the map axes; the graph's error is in the
-  // robot frame: H_local = A^T H A with A = diag(R, 1).
-  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
-  a.topLeftCorner<2, 2>() = icp.transform.linear();
-  const Eigen::Matrix3d h = a.transpose() * icp.hessian * a;
-  const double sigma = std::max(icp.rms_residual, config_.info_sigma_min);
-  const double scale = config_.info_effective_points / std::max(1, icp.inliers);
-  const Eigen::Matrix3d info = h * (scale / (sigma * sigma));
-  // ICP's own covariance is optimistic (the map is not the truth; far points' errors are
-  // correlated): add a model-error floor to the covariance before inverting back.
-  const Eigen::Matrix3d floor = Eigen::Vector3d(config_.info_floor_xy * config_.info_floor_xy,
-                                                config_.info_floor_xy * config_.info_floor_xy,
-                                                config_.info_floor_yaw * config_.info_floor_yaw)
-                                    .asDiagonal();
-  Eigen::Matrix3d cov = (info + 1e-6 * Eigen::Matrix3d::Identity()).inverse() + floor;
-  return cov.inverse();
+  RegistrationInformationConfig c;
+  c.effective_points = config_.info_effective_points;
+  c.sigma_min = config_.info_sigma_min;
+  c.floor_xy = config_.info_floor_xy;
+  c.floor_yaw = config_.info_floor_yaw;
+  return core::registrationInformation(icp, c);
 }
 
 void Mapper::updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,

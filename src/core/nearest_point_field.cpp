@@ -26,6 +26,21 @@ NearestPointField::NearestPointField(const Config& config)
       scores_(config.resolution, 0, 0),
       coarse_scores_(config.resolution * kCoarseFactor, 0, 64) {}
 
+void NearestPointField::reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  if (!lo.allFinite() || !hi.allFinite() || (hi - lo).minCoeff() < 0.0 ||
+      (hi - lo).maxCoeff() * inv_res_ > 1e5)
+    return;
+  const int r = radius_cells_;
+  const int x0 = GrowingGrid<std::int32_t>::globalCell(lo.x(), inv_res_) - r;
+  const int y0 = GrowingGrid<std::int32_t>::globalCell(lo.y(), inv_res_) - r;
+  const int x1 = GrowingGrid<std::int32_t>::globalCell(hi.x(), inv_res_) + r;
+  const int y1 = GrowingGrid<std::int32_t>::globalCell(hi.y(), inv_res_) + r;
+  nearest_.ensureGlobal(x0, y0, x1, y1);
+  scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
+                       nearest_.minY() + nearest_.height() - 1);
+  coarse_scores_.ensureGlobal(floorDiv(x0), floorDiv(y0), floorDiv(x1), floorDiv(y1));
+}
+
 void NearestPointField::clear() {
   nearest_.clear();
   scores_.clear();

@@ -180,6 +180,13 @@ class Mapper {
   ScanUpdate processPoints(const std::vector<SensorPoints>& sensors, double stamp,
                            const std::optional<Pose2>& odometry);
 
+  /// Mapping with known poses: inserts the scan at `pose` (map frame) without registering it,
+  /// e.g. to rebuild the map after a batch correction of the whole run
+  /// (batch_loop_closure.hpp). Counts as registered; the pose graph is not touched.
+  ScanUpdate processScanAt(const LaserScan& scan, const Pose2& pose);
+  ScanUpdate processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
+                             const Pose2& pose);
+
   const MapperConfig& config() const { return config_; }
   const SparsePointMap2& map() const { return map_; }
   /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).
@@ -208,15 +215,21 @@ class Mapper {
 
   std::size_t memoryBytes() const;
 
+  /// Information (robot frame x, y, yaw) of a registration: ICP's J^T J scaled by
+  /// info_effective_points and the residual, with the info_floor_* model-error floor. Weak along
+  /// a corridor. Used for the pose graphs (the online back end and batch_loop_closure.hpp).
+  Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
+
  private:
   /// Steps 2-5 of the loop on points already in the base frame (both entry points end here).
+  /// With `known_pose`, steps 1-4 are skipped and the scan is inserted there.
   ScanUpdate registerPoints(std::vector<ScanPoints> parts, double stamp,
-                            const std::optional<Pose2>& odometry);
+                            const std::optional<Pose2>& odometry,
+                            const std::optional<Pose2>& known_pose = std::nullopt);
   /// processPoints' filter: non-finite and out-of-window points dropped and counted.
   ScanPoints filterPoints(const SensorPoints& sensor) const;
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
-  Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
   /// `result` with its translation along the match's weakest direction blended towards
   /// `reference` (config_.degenerate_prior); `result` itself when the match is not degenerate.
   Pose2 blendDegenerate(const Pose2& result, const Pose2& reference, const IcpResult<2>& icp) const;

@@ -41,6 +41,9 @@ class NearestPointField {
   void addPoint(const Eigen::Vector2d& p, std::int32_t index, PositionOf&& position_of,
                 const Eigen::Vector2d& normal = Eigen::Vector2d::Zero());
   void clear();
+  /// Sizes the lookup for points within the box [lo, hi] at once (a lookup built in one go then
+  /// does not regrow and copy itself point after point).
+  void reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
 
   /// Nearest map point index for the cell containing p, or -1.
   std::int32_t nearestIndex(const Eigen::Vector2d& p) const {

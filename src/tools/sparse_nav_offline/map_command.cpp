@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -23,6 +24,7 @@
 #include "map_picture.hpp"
 #include "output_dir.hpp"
 #include "progress_bar.hpp"
+#include "sparse_nav/core/batch_loop_closure.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
@@ -43,9 +45,10 @@ using Clock = std::chrono::steady_clock;
 
 struct MapOptions {
   std::string log, out;
-  std::string odometry, init, icp, loop_closure;
+  std::string odometry, init, icp, loop_closure, batch;
   bool quiet = false;
   core::MapperConfig config;
+  core::BatchLoopClosureConfig batch_config;
   bool bag = false;  ///< the input is a rosbag
   BagScanOptions bag_options;
 };
@@ -58,6 +61,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--init", true},
                    {"--icp", true},
                    {"--loop-closure", true},
+                   {"--batch-loops", true},
                    {"--reject-back-faces", true},
                    {"--degenerate-prior", true},
                    {"--scan-topic", true},
@@ -90,6 +94,14 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   if (const std::string problem = o.config.validate(); !problem.empty()) throw UsageError(problem);
 
   o.bag = looksLikeRosbag(o.log);
+  // Batch loop closure: on by default for logs. Off for bags, whose `map` gives what the
+  // nodelet pipeline gives, and beside the online back end (--loop-closure on).
+  const bool batch_default = !o.bag && !o.config.loop_closure;
+  o.batch = args.has("--batch-loops") ? args.choice("--batch-loops", {"off", "on"})
+                                      : (batch_default ? "on" : "off");
+  if (o.batch == "on" && o.bag) throw UsageError("--batch-loops on is for log input, not bags");
+  if (o.batch == "on" && o.config.loop_closure)
+    throw UsageError("--batch-loops on and --loop-closure on exclude each other");
   for (const char* name : {"--scan-topic", "--base-frame", "--odom-frame", "--odom-topic"}) {
     if (!args.has(name)) continue;
     if (!o.bag) throw UsageError(std::string(name) + " is for rosbag input only");
@@ -125,6 +137,10 @@ double peakRssMib() {
 
 struct RunResult {
   std::vector<double> stamps;
+  /// --batch-loops on: every scan as the front end left it, and the scans themselves to
+  /// rebuild the map at the corrected poses.
+  std::vector<core::BatchScan> batch_scans;
+  std::vector<core::LaserScan> scans;
   /// Bag input only: per scan, its entry in mapper.trajectory(), or none for a scan the nodelet
   /// pipeline would have skipped (held_pose then holds the pose at that moment).
   std::vector<std::optional<std::size_t>> mapper_index;
@@ -138,6 +154,29 @@ struct RunResult {
   std::string format;
   double wall_s = 0.0;
 };
+
+/// The scan's points as the batch back end wants them: subsampled like the front end's ICP
+/// points, with normals from the full scan.
+core::BatchScan batchScanOf(const core::LaserScan& scan, const core::ScanUpdate& up,
+                            const std::optional<core::Pose2>& odometry,
+                            const core::Mapper& mapper) {
+  const core::MapperConfig& config = mapper.config();
+  const core::ScanPoints sp = core::scanToPoints(scan, config.scan);
+  std::vector<Eigen::Vector2d> normals;
+  core::estimateScanNormals(sp.points, sp.sensor_origin, config.normal_radius, 6, normals);
+  core::BatchScan b;
+  b.pose = up.pose;
+  b.registered = up.status == core::ScanUpdate::Status::kRegistered ||
+                 up.status == core::ScanUpdate::Status::kFirst;
+  if (up.status == core::ScanUpdate::Status::kRegistered)
+    b.information = mapper.registrationInformation(up.icp);
+  b.odometry = odometry;
+  for (const int i : core::voxelSubsample(sp.points, config.icp_subsample)) {
+    b.points.push_back(sp.points[static_cast<std::size_t>(i)]);
+    b.normals.push_back(normals[static_cast<std::size_t>(i)]);
+  }
+  return b;
+}
 
 RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
   RunResult r;
@@ -158,9 +197,13 @@ RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
     }
     // record.logged_pose is the reference: deliberately not used here.
     const auto t0 = Clock::now();
-    mapper.processScan(record.scan, odometry);
+    const core::ScanUpdate up = mapper.processScan(record.scan, odometry);
     const auto t1 = Clock::now();
     r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    if (o.batch == "on") {
+      r.batch_scans.push_back(batchScanOf(record.scan, up, odometry, mapper));
+      r.scans.push_back(record.scan);
+    }
     r.stamps.push_back(record.scan.stamp);
     r.beams = std::max(r.beams, record.scan.ranges.size());
     progress.update(r.stamps.size());
@@ -251,8 +294,29 @@ void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
                         grid.resolution, grid.origin_x, grid.origin_y);
 }
 
-io::Json statsJson(const MapOptions& o, const RunResult& r, const core::Mapper& mapper) {
-  const auto& c = mapper.counters();
+struct BatchRun {
+  core::BatchLoopClosureResult result;
+  double ms = 0.0;  ///< loop search + optimisation
+  double rebuild_ms = 0.0;
+  std::unique_ptr<core::Mapper> map;  ///< the map rebuilt at the corrected poses
+};
+
+/// --batch-loops on: corrects the front end's trajectory, then rebuilds the map at it.
+BatchRun runBatch(const MapOptions& o, const RunResult& r) {
+  BatchRun b;
+  const auto t0 = Clock::now();
+  b.result = core::closeLoopsBatch(r.batch_scans, o.batch_config);
+  const auto t1 = Clock::now();
+  b.map = std::make_unique<core::Mapper>(o.config);
+  for (std::size_t k = 0; k < r.scans.size(); ++k)
+    b.map->processScanAt(r.scans[k], b.result.poses[k]);
+  b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  return b;
+}
+
+io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
+                   const core::Mapper& mapper, const BatchRun& batch) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   io::Json s = io::Json::object();
   s["log"] = o.log;
@@ -268,7 +332,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::Mapper& 
   s["per_scan_ms"]["p99"] = t.p99;
   s["per_scan_ms"]["max"] = t.max;
   s["per_scan_ms"]["mean"] = t.mean;
-  s["wall_s"] = r.wall_s;
+  s["wall_s"] = r.wall_s + (batch.ms + batch.rebuild_ms) / 1000.0;
   s["peak_rss_mib"] = peakRssMib();
   s["map_memory_mib"] = static_cast<double>(mapper.memoryBytes()) / (1024.0 * 1024.0);
   s["beams"] = r.beams;
@@ -283,6 +347,16 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::Mapper& 
   s["config"]["loop_closure"] = o.loop_closure;
   s["loop_edges"] = c.loop_edges;
   s["optimizations"] = c.optimizations;
+  s["config"]["batch_loops"] = o.batch;
+  if (batch.map) {
+    s["batch"]["candidates"] = batch.result.candidates;
+    s["batch"]["matched"] = batch.result.matched;
+    s["batch"]["loops"] = batch.result.kept;
+    s["batch"]["rounds"] = batch.result.rounds;
+    s["batch"]["ms"] = batch.ms;
+    s["batch"]["rebuild_ms"] = batch.rebuild_ms;
+    s["batch"]["sequential_fallbacks"] = batch.result.sequential_fallbacks;
+  }
   if (o.bag) {
     s["bag"]["scan_topic"] = o.bag_options.scan_topic;
     s["bag"]["odometry_source"] = r.odometry_source;
@@ -298,8 +372,8 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::Mapper& 
   return s;
 }
 
-void printSummary(const MapOptions& o, const RunResult& r, const core::Mapper& mapper) {
-  const auto& c = mapper.counters();
+void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
+                  const core::Mapper& mapper) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   std::printf("%s (%s): %zu scans, %zu registered, %zu rejected, %zu too few points\n",
               o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
@@ -321,8 +395,15 @@ int runMap(const std::vector<std::string>& argv) {
   }
   // Before the run: a bad --out should not cost a whole SLAM run first.
   makeOutputDirectory(o.out);
-  core::Mapper mapper(o.config);
-  const RunResult r = o.bag ? runBagMapper(o, mapper) : runMapper(o, mapper);
+  auto front = std::make_unique<core::Mapper>(o.config);
+  const RunResult r = o.bag ? runBagMapper(o, *front) : runMapper(o, *front);
+  const core::MapperCounters counters = front->counters();  // the front end's registrations
+  BatchRun batch;
+  if (o.batch == "on") {
+    front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
+    batch = runBatch(o, r);
+  }
+  const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);
 
   const std::string& dir = o.out;
@@ -337,8 +418,8 @@ int runMap(const std::vector<std::string>& argv) {
   writeOccupancy(dir, mapper);
   io::saveMap(dir + "/map", mapper.snapshot());
   // stats.json last: its presence says the other files are complete.
-  io::writeJson(dir + "/stats.json", statsJson(o, r, mapper));
-  if (!o.quiet) printSummary(o, r, mapper);
+  io::writeJson(dir + "/stats.json", statsJson(o, r, counters, mapper, batch));
+  if (!o.quiet) printSummary(o, r, counters, mapper);
   return 0;
 }
 
