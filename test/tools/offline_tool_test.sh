@@ -103,8 +103,13 @@ rc=$?
 sed 's/^/# /' "$tmp/eval.stdout"
 if [[ $rc -eq 0 ]]; then ok "eval exits 0"; else not_ok "eval exits 0" "exit $rc: $(cat "$tmp/eval.stderr")"; fi
 ate=$(awk '$1 == "ATE" && $2 == "rmse" { print $3 }' "$tmp/eval.stdout")
-if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a < 0.3) }'; then ok "ATE $ate m < 0.3 m"
-else not_ok "ATE below 0.3 m" "got '$ate'"; fi
+# With the batch loop closure (default) the bundled noisy-odometry log maps to ~0.05 m.
+if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a < 0.1) }'; then ok "ATE $ate m < 0.1 m"
+else not_ok "ATE below 0.1 m" "got '$ate'"; fi
+loops=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['batch']['loops'])" \
+  "$out/stats.json" 2> /dev/null)
+if [[ -n $loops ]] && [[ $loops -gt 100 ]]; then ok "batch loop closure kept $loops loops"
+else not_ok "batch loop closure kept > 100 loops" "got '$loops'"; fi
 missing=""
 for key in ate_rmse_m ate_mean_m ate_max_m rpe '"1"' '"10"' '"50"' trans_m rot_deg pairs scans; do
   [[ $key == \"* ]] || key="\"$key\""
@@ -134,6 +139,9 @@ expect_exit2 "map: --eps not a number" "$bin" map "$log" --out "$tmp/o6" --eps a
 expect_exit2 "map: --eps out of range" "$bin" map "$log" --out "$tmp/o6" --eps -1
 expect_exit2 "map: bad --odometry" "$bin" map "$log" --out "$tmp/o6" --odometry maybe
 expect_exit2 "map: two logs" "$bin" map "$log" "$log" --out "$tmp/o6"
+expect_exit2 "map: bad --batch-loops" "$bin" map "$log" --out "$tmp/o6" --batch-loops maybe
+expect_exit2 "map: --batch-loops on with --loop-closure on" "$bin" map "$log" --out "$tmp/o6" \
+  --batch-loops on --loop-closure on
 expect_exit2 "eval: one argument" "$bin" eval "$log"
 
 # --- eval with mismatched input ---

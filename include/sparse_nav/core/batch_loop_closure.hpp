@@ -70,7 +70,7 @@ struct BatchLoopClosureConfig {
   /// sequential_travel metres) for the sequential edges, instead of the front end's relative
   /// pose, which the front end got against the whole (drifted) map.
   bool rematch_sequential = true;
-  double sequential_travel = 5.0;  ///< m
+  double sequential_travel = 2.0;  ///< m (longer submaps inherit more of the placement error)
   double sequential_min_inlier_ratio = 0.5;  ///< else the front end's relative pose, weakly
   double sequential_max_rms = 0.1;           ///< m
   RegistrationInformationConfig sequential_information = [] {
