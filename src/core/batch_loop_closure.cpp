@@ -207,8 +207,11 @@ class BatchLoopCloser {
     const CorrelativeResult cr =
         correlativeSearch(coarse, fine, sm.field, prior, window, config_.search);
     if (cr.score < config_.loop_min_score) return false;
-    const IcpResult<2> icp = alignIcp<2>(s.points, FieldIcpTarget{sm.field, sm.map, nullptr},
-                                         cr.pose.toIsometry(), config_.icp);
+    const Eigen::Vector2d viewpoint = cr.pose.translation();
+    const IcpResult<2> icp = alignIcp<2>(
+        s.points,
+        FieldIcpTarget{sm.field, sm.map, config_.reject_back_faces ? &viewpoint : nullptr},
+        cr.pose.toIsometry(), config_.icp);
     const Pose2 out = Pose2::fromIsometry(icp.transform);
     if (!out.isFinite() || icp.inlier_ratio < config_.loop_min_inlier_ratio ||
         icp.rms_residual > config_.loop_max_rms || icp.degeneracy < config_.loop_min_degeneracy ||
@@ -305,8 +308,11 @@ class BatchLoopCloser {
         order.push_back(j);
       const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed);
       const Pose2 start = Pose2::between(placed[k - 1], placed[k]);
-      const IcpResult<2> icp = alignIcp<2>(s.points, FieldIcpTarget{sm->field, sm->map, nullptr},
-                                           start.toIsometry(), config_.icp);
+      const Eigen::Vector2d viewpoint = start.translation();
+      const IcpResult<2> icp = alignIcp<2>(
+          s.points,
+          FieldIcpTarget{sm->field, sm->map, config_.reject_back_faces ? &viewpoint : nullptr},
+          start.toIsometry(), config_.icp);
       const Pose2 out = Pose2::fromIsometry(icp.transform);
       if (!out.isFinite() || icp.inlier_ratio < config_.sequential_min_inlier_ratio ||
           icp.rms_residual > config_.sequential_max_rms ||

@@ -96,6 +96,9 @@ struct BatchLoopClosureConfig {
   double loop_huber = 2.0;         ///< Huber kernel on loops (Mahalanobis distance)
   double loop_max_chi = 3.0;       ///< loops still above this after optimisation are dropped
   int rounds = 3;
+  /// As MapperConfig::reject_back_faces: ICP skips submap points facing away from the scan
+  /// (the far faces of walls thinner than the map's spacing, as in the simulated worlds).
+  bool reject_back_faces = false;
   /// Loop ICP; it starts from the correlative search's result, so its first correspondences
   /// need not reach far.
   IcpConfig icp = [] {

@@ -82,6 +82,8 @@ const std::vector<Command> kCommands = {
      "    --eps METRES       minimum distance between map points (default 0.2)\n"
      "    --robot-radius R   clearance of the tour's paths (default 0.25 m)\n"
      "    --loop-closure M   off or on: the Mapper's pose-graph back end (default off)\n"
+     "    --batch-loops M    off or on: batch loop closure after the tour, the saved map\n"
+     "                       rebuilt at the corrected poses (default off)\n"
      "    --reject-back-faces M  on or off: ICP ignores far faces of thin walls (default on)\n"
      "    --degenerate-prior D  0..1: in corridors trust odometry along them (default 0.4)\n"
      "    --quiet            no summary on stdout\n"

@@ -18,13 +18,13 @@
 #include <vector>
 
 #include "args.hpp"
+#include "batch_pass.hpp"
 #include "bag_scans.hpp"
 #include "cloud_registration.hpp"
 #include "commands.hpp"
 #include "map_picture.hpp"
 #include "output_dir.hpp"
 #include "progress_bar.hpp"
-#include "sparse_nav/core/batch_loop_closure.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
@@ -137,10 +137,8 @@ double peakRssMib() {
 
 struct RunResult {
   std::vector<double> stamps;
-  /// --batch-loops on: every scan as the front end left it, and the scans themselves to
-  /// rebuild the map at the corrected poses.
-  std::vector<core::BatchScan> batch_scans;
-  std::vector<core::LaserScan> scans;
+  /// --batch-loops on: the run recorded for the batch pass.
+  BatchPass batch;
   /// Bag input only: per scan, its entry in mapper.trajectory(), or none for a scan the nodelet
   /// pipeline would have skipped (held_pose then holds the pose at that moment).
   std::vector<std::optional<std::size_t>> mapper_index;
@@ -155,31 +153,9 @@ struct RunResult {
   double wall_s = 0.0;
 };
 
-/// The scan's points as the batch back end wants them: subsampled like the front end's ICP
-/// points, with normals from the full scan.
-core::BatchScan batchScanOf(const core::LaserScan& scan, const core::ScanUpdate& up,
-                            const std::optional<core::Pose2>& odometry,
-                            const core::Mapper& mapper) {
-  const core::MapperConfig& config = mapper.config();
-  const core::ScanPoints sp = core::scanToPoints(scan, config.scan);
-  std::vector<Eigen::Vector2d> normals;
-  core::estimateScanNormals(sp.points, sp.sensor_origin, config.normal_radius, 6, normals);
-  core::BatchScan b;
-  b.pose = up.pose;
-  b.registered = up.status == core::ScanUpdate::Status::kRegistered ||
-                 up.status == core::ScanUpdate::Status::kFirst;
-  if (up.status == core::ScanUpdate::Status::kRegistered)
-    b.information = mapper.registrationInformation(up.icp);
-  b.odometry = odometry;
-  for (const int i : core::voxelSubsample(sp.points, config.icp_subsample)) {
-    b.points.push_back(sp.points[static_cast<std::size_t>(i)]);
-    b.normals.push_back(normals[static_cast<std::size_t>(i)]);
-  }
-  return b;
-}
-
 RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
   RunResult r;
+  r.batch = BatchPass(o.batch_config);
   // The counting pass stays outside the wall time, so wall_s does not depend on the terminal.
   const bool show_progress = !o.quiet && ProgressBar::stderrIsTerminal();
   const std::size_t total = show_progress ? countScans(o.log) : 0;
@@ -200,10 +176,7 @@ RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
     const core::ScanUpdate up = mapper.processScan(record.scan, odometry);
     const auto t1 = Clock::now();
     r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    if (o.batch == "on") {
-      r.batch_scans.push_back(batchScanOf(record.scan, up, odometry, mapper));
-      r.scans.push_back(record.scan);
-    }
+    if (o.batch == "on") r.batch.record(record.scan, up, odometry, mapper);
     r.stamps.push_back(record.scan.stamp);
     r.beams = std::max(r.beams, record.scan.ranges.size());
     progress.update(r.stamps.size());
@@ -294,29 +267,8 @@ void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
                         grid.resolution, grid.origin_x, grid.origin_y);
 }
 
-struct BatchRun {
-  core::BatchLoopClosureResult result;
-  double ms = 0.0;  ///< loop search + optimisation
-  double rebuild_ms = 0.0;
-  std::unique_ptr<core::Mapper> map;  ///< the map rebuilt at the corrected poses
-};
-
-/// --batch-loops on: corrects the front end's trajectory, then rebuilds the map at it.
-BatchRun runBatch(const MapOptions& o, const RunResult& r) {
-  BatchRun b;
-  const auto t0 = Clock::now();
-  b.result = core::closeLoopsBatch(r.batch_scans, o.batch_config);
-  const auto t1 = Clock::now();
-  b.map = std::make_unique<core::Mapper>(o.config);
-  for (std::size_t k = 0; k < r.scans.size(); ++k)
-    b.map->processScanAt(r.scans[k], b.result.poses[k]);
-  b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
-  return b;
-}
-
 io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                   const core::Mapper& mapper, const BatchRun& batch) {
+                   const core::Mapper& mapper, const BatchPassResult& batch) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   io::Json s = io::Json::object();
   s["log"] = o.log;
@@ -398,10 +350,10 @@ int runMap(const std::vector<std::string>& argv) {
   auto front = std::make_unique<core::Mapper>(o.config);
   const RunResult r = o.bag ? runBagMapper(o, *front) : runMapper(o, *front);
   const core::MapperCounters counters = front->counters();  // the front end's registrations
-  BatchRun batch;
+  BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
-    batch = runBatch(o, r);
+    batch = r.batch.run(o.config);
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "args.hpp"
+#include "batch_pass.hpp"
 #include "commands.hpp"
 #include "output_dir.hpp"
 #include "sparse_nav/core/control/two_stage_controller.hpp"
@@ -201,6 +202,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--eps"},
                    {"--robot-radius"},
                    {"--loop-closure", true},
+                   {"--batch-loops", true},
                    {"--reject-back-faces", true},
                    {"--degenerate-prior", true},
                    {"--quiet", false}},
@@ -273,7 +275,16 @@ int runSimMap(const std::vector<std::string>& argv) {
   // A bad value is the user's mistake (exit 2), not a failed job.
   if (const std::string problem = mapper_config.validate(); !problem.empty())
     throw UsageError(problem);
-  core::Mapper mapper(mapper_config);
+  // Batch loop closure after the tour, as `map` does; off by default here: in the maze's
+  // self-similar corridors it is not better than the front end alone (bench/RESULTS.md).
+  const bool batch_on = args.choice("--batch-loops", {"off", "on"}) == "on";
+  if (batch_on && mapper_config.loop_closure)
+    throw UsageError("--batch-loops on and --loop-closure on exclude each other");
+  core::BatchLoopClosureConfig batch_config;
+  batch_config.reject_back_faces = mapper_config.reject_back_faces;
+  BatchPass batch(batch_config);
+  auto live = std::make_unique<core::Mapper>(mapper_config);
+  core::Mapper& mapper = *live;
   core::Pose2 odom, odom_at_scan, truth_at_odom = start;
   // The map frame is the world frame, so places stay valid. The odometry reading at the start
   // matters: the robot moves before its first scan, and that motion belongs in the first prior.
@@ -318,7 +329,9 @@ int runSimMap(const std::vector<std::string>& argv) {
         truth_at_odom = base.pose();
       }
       if (step % kScanEvery == 0) {
-        const core::ScanUpdate up = mapper.processScan(laser.scan(*world, base.pose(), t), odom);
+        const core::LaserScan scan = laser.scan(*world, base.pose(), t);
+        const core::ScanUpdate up = mapper.processScan(scan, odom);
+        if (batch_on) batch.record(scan, up, odom, mapper);
         odom_at_scan = odom;
         errors.push_back((up.pose.translation() - base.pose().translation()).norm());
         truth_poses.push_back({t, base.pose()});
@@ -334,22 +347,32 @@ int runSimMap(const std::vector<std::string>& argv) {
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const core::MapperCounters counters = mapper.counters();  // the live front end's
+  BatchPassResult corrected;
+  if (batch_on) {
+    live.reset();  // its map is rebuilt anyway: one map in memory, not two
+    corrected = batch.run(mapper_config);
+  }
+  const core::Mapper& final_map = corrected.map ? *corrected.map : *live;
 
-  io::saveMap(out + "/map", mapper.snapshot());
+  io::saveMap(out + "/map", final_map.snapshot());
   // The final trajectory (loop closures revise past poses) beside the truth, for `eval`.
   std::vector<io::StampedPose> estimate = truth_poses;
   double final_sq = 0.0;
-  const auto& trajectory = mapper.trajectory();
+  double final_worst = 0.0;
+  const auto& trajectory = final_map.trajectory();
   for (std::size_t i = 0; i < estimate.size() && i < trajectory.size(); ++i) {
     estimate[i].pose = trajectory[i];
-    final_sq += (trajectory[i].translation() - truth_poses[i].pose.translation()).squaredNorm();
+    const double e = (trajectory[i].translation() - truth_poses[i].pose.translation()).norm();
+    final_sq += e * e;
+    final_worst = std::max(final_worst, e);
   }
   const double final_rmse =
       estimate.empty() ? 0.0 : std::sqrt(final_sq / static_cast<double>(estimate.size()));
   io::writeTum(out + "/trajectory.tum", estimate);
   io::writeTum(out + "/ground_truth.tum", truth_poses);
   const core::OccupancyGridData grid =
-      core::renderOccupancy(mapper.map(), mapper.freeSpace(), 0.05);
+      core::renderOccupancy(final_map.map(), final_map.freeSpace(), 0.05);
   io::writeMapServerMap(out + "/map.pgm", out + "/map.yaml", grid.cells, grid.width, grid.height,
                         grid.resolution, grid.origin_x, grid.origin_y);
   double sq = 0.0, worst = 0.0;
@@ -368,12 +391,18 @@ int runSimMap(const std::vector<std::string>& argv) {
   j["legs_reached"] = legs_done;
   j["legs_failed"] = legs_failed;
   j["scans"] = static_cast<long>(errors.size());
-  j["registered"] = static_cast<long>(mapper.counters().registered);
-  j["rejected"] = static_cast<long>(mapper.counters().rejected);
-  j["map_points"] = static_cast<long>(mapper.map().size());
+  j["registered"] = static_cast<long>(counters.registered);
+  j["rejected"] = static_cast<long>(counters.rejected);
+  j["map_points"] = static_cast<long>(final_map.map().size());
   j["pose_error_rmse_m"] = rmse;
   j["pose_error_max_m"] = worst;
   j["final_trajectory_error_rmse_m"] = final_rmse;
+  j["final_trajectory_error_max_m"] = final_worst;
+  j["batch_loops"] = batch_on;
+  if (corrected.map) {
+    j["batch"]["loops"] = corrected.result.kept;
+    j["batch"]["ms"] = corrected.ms + corrected.rebuild_ms;
+  }
   j["sim_time_s"] = t - 1.0;
   j["wall_s"] = wall_s;
   j["collisions"] = static_cast<long>(base.collisions());
@@ -382,7 +411,7 @@ int runSimMap(const std::vector<std::string>& argv) {
     std::printf(
         "simmap: %d/%zu legs reached, %zu scans, %zu map points, pose error rmse %.3f m "
         "max %.3f m (final trajectory rmse %.3f m), %zu collisions, %.0f s simulated in %.1f s\n",
-        legs_done, waypoints.size(), errors.size(), mapper.map().size(), rmse, worst, final_rmse,
+        legs_done, waypoints.size(), errors.size(), final_map.map().size(), rmse, worst, final_rmse,
         static_cast<std::size_t>(base.collisions()), t - 1.0, wall_s);
   return legs_done > 0 ? 0 : 1;
 }
