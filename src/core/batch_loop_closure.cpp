@@ -56,6 +56,8 @@ std::string BatchLoopClosureConfig::validate() const {
   if (!(loop_huber >= 0.0)) return "batch loop_huber must be >= 0";
   if (!(loop_max_chi > 0.0)) return "batch loop_max_chi must be > 0";
   if (rounds < 1 || rounds > 20) return "batch rounds must be in [1, 20]";
+  if (!(keyframe_distance >= 0.0) || !(keyframe_yaw >= 0.0))
+    return "batch keyframe_distance and keyframe_yaw must be >= 0";
   if (!(odom_alpha1 >= 0.0) || !(odom_alpha2 >= 0.0) || !(odom_alpha3 >= 0.0) ||
       !(odom_alpha4 >= 0.0))
     return "batch odom_alpha1..4 must be >= 0";
@@ -121,7 +123,11 @@ class BatchLoopCloser {
     }
     result.kept = static_cast<int>(loops_.size());
     result.loops = loops_;
-    result.poses = estimate_;
+    // Without a loop there is nothing to correct globally, and the front end, which registered
+    // each scan against the whole map, is locally the better estimate than the short
+    // re-registration chains (measured on exp1.dat, bench/RESULTS.md).
+    result.applied = !loops_.empty();
+    result.poses = result.applied ? estimate_ : front_;
     return result;
   }
 
@@ -139,13 +145,14 @@ class BatchLoopCloser {
          k < static_cast<int>(scans_.size()) && travel_[k] - travel_[i] <= config_.submap_travel;
          ++k)
       order.push_back(k);
-    return buildSubmap(i, order, estimate_);
+    return buildSubmap(i, order, estimate_, true);
   }
 
   /// The scans `order` (first ones win where they overlap) placed by `placed`, in the frame of
   /// node i.
+  /// `with_scores`: for the correlative search too, not just for ICP.
   std::unique_ptr<Submap> buildSubmap(int i, const std::vector<int>& order,
-                                      const std::vector<Pose2>& placed) const {
+                                      const std::vector<Pose2>& placed, bool with_scores) const {
     const Pose2& centre = placed[static_cast<std::size_t>(i)];
     std::vector<Eigen::Vector2d> pts, nrm;
     std::vector<std::uint32_t> from;
@@ -166,6 +173,7 @@ class BatchLoopCloser {
     }
     NearestPointField::Config fc;
     fc.resolution = config_.submap_resolution;
+    fc.with_scores = with_scores;
     fc.score_sigma = std::max(fc.score_sigma, fc.resolution);
     // Wide enough for ICP's first correspondences, no wider: stamping the lookup is most of a
     // submap's cost.
@@ -306,7 +314,7 @@ class BatchLoopCloser {
       std::vector<int> order;
       for (int j = prev; j >= 0 && travel_[prev] - travel_[j] <= config_.sequential_travel; --j)
         order.push_back(j);
-      const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed);
+      const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed, false);
       const Pose2 start = Pose2::between(placed[k - 1], placed[k]);
       const Eigen::Vector2d viewpoint = start.translation();
       const IcpResult<2> icp = alignIcp<2>(
@@ -442,7 +450,44 @@ BatchLoopClosureResult closeLoopsBatch(const std::vector<BatchScan>& scans,
     for (const auto& s : scans) r.poses.push_back(s.pose);
     return r;
   }
-  return BatchLoopCloser(scans, config).run();
+  // The graph's nodes are keyframes: a scan every keyframe_distance / keyframe_yaw of motion.
+  // Scans in between ride on the keyframe before them with the front end's relative pose.
+  // Per-edge error floors then count per keyframe, not per scan: at 40 Hz, 2 cm apart, a floor
+  // per scan would make the registrations' sum weaker than the odometry's.
+  std::vector<std::size_t> keyframe_of(scans.size(), 0);
+  std::vector<BatchScan> keyframes;
+  std::vector<std::size_t> keyframe_scan;
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    bool key = keyframes.empty();
+    if (!key) {
+      const Pose2 d = Pose2::between(scans[keyframe_scan.back()].pose, scans[k].pose);
+      key = std::hypot(d.x, d.y) >= config.keyframe_distance ||
+            std::abs(d.yaw) >= config.keyframe_yaw || k + 1 == scans.size();
+      // A rejected scan is no keyframe (its pose is the front end's prior, not a match).
+      key = key && (scans[k].registered || k + 1 == scans.size());
+    }
+    if (key) {
+      keyframes.push_back(scans[k]);
+      keyframe_scan.push_back(k);
+    }
+    keyframe_of[k] = keyframes.size() - 1;
+  }
+  BatchLoopClosureResult r =
+      keyframes.size() < 2 ? BatchLoopClosureResult{} : BatchLoopCloser(keyframes, config).run();
+  if (keyframes.size() < 2)
+    for (const auto& kf : keyframes) r.poses.push_back(kf.pose);
+  for (BatchLoop& l : r.loops) {
+    l.from = static_cast<int>(keyframe_scan[static_cast<std::size_t>(l.from)]);
+    l.to = static_cast<int>(keyframe_scan[static_cast<std::size_t>(l.to)]);
+  }
+  r.keyframes = static_cast<int>(keyframes.size());
+  std::vector<Pose2> poses(scans.size());
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    const std::size_t f = keyframe_of[k];
+    poses[k] = r.poses[f] * Pose2::between(scans[keyframe_scan[f]].pose, scans[k].pose);
+  }
+  r.poses = std::move(poses);
+  return r;
 }
 
 }  // namespace sparse_nav::core

@@ -127,10 +127,10 @@ ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>
   return registerPoints(std::move(parts), scan.stamp, odometry);
 }
 
-ScanUpdate Mapper::processScanAt(const LaserScan& scan, const Pose2& pose) {
+ScanUpdate Mapper::processScanAt(const LaserScan& scan, const Pose2& pose, bool insert) {
   std::vector<ScanPoints> parts(1);
   parts[0] = scanToPoints(scan, config_.scan);
-  return registerPoints(std::move(parts), scan.stamp, std::nullopt, pose);
+  return registerPoints(std::move(parts), scan.stamp, std::nullopt, pose, insert);
 }
 
 ScanUpdate Mapper::processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
@@ -138,7 +138,7 @@ ScanUpdate Mapper::processPointsAt(const std::vector<SensorPoints>& sensors, dou
   std::vector<ScanPoints> parts;
   parts.reserve(sensors.size());
   for (const SensorPoints& s : sensors) parts.push_back(filterPoints(s));
-  return registerPoints(std::move(parts), stamp, std::nullopt, pose);
+  return registerPoints(std::move(parts), stamp, std::nullopt, pose, true);
 }
 
 ScanUpdate Mapper::processPoints(const std::vector<SensorPoints>& sensors, double stamp,
@@ -189,7 +189,7 @@ ScanPoints Mapper::filterPoints(const SensorPoints& sensor) const {
 
 ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                                   const std::optional<Pose2>& odometry,
-                                  const std::optional<Pose2>& known_pose) {
+                                  const std::optional<Pose2>& known_pose, bool insert_known) {
   ScanUpdate up;
   ++counters_.scans;
   const std::optional<Pose2> odom =
@@ -226,6 +226,9 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   if (static_cast<int>(points.size()) < config_.min_points) {
     up.status = ScanUpdate::Status::kTooFewPoints;
     ++counters_.too_few_points;
+  } else if (known_pose && !insert_known) {
+    up.status = ScanUpdate::Status::kRejected;
+    ++counters_.rejected;
   } else if (known_pose) {
     // Mapping with known poses: no registration, the pose is taken as it is.
     up.status = map_.empty() ? ScanUpdate::Status::kFirst : ScanUpdate::Status::kRegistered;

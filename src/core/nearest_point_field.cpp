@@ -36,6 +36,7 @@ void NearestPointField::reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d
   const int x1 = GrowingGrid<std::int32_t>::globalCell(hi.x(), inv_res_) + r;
   const int y1 = GrowingGrid<std::int32_t>::globalCell(hi.y(), inv_res_) + r;
   nearest_.ensureGlobal(x0, y0, x1, y1);
+  if (!config_.with_scores) return;
   scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
                        nearest_.minY() + nearest_.height() - 1);
   coarse_scores_.ensureGlobal(floorDiv(x0), floorDiv(y0), floorDiv(x1), floorDiv(y1));

@@ -121,6 +121,7 @@ TEST(BatchLoopClosure, ClosesTheLoopsOfADriftedRun) {
   EXPECT_GT(before, 0.3);  // the test means something: the run is broken without loops
   EXPECT_LT(after, 0.08) << "before " << before;
   EXPECT_GT(r.kept, 20);
+  EXPECT_TRUE(r.applied);
   EXPECT_EQ(static_cast<int>(r.loops.size()), r.kept);
   for (const BatchLoop& l : r.loops) {
     EXPECT_LT(l.from, l.to);
@@ -137,10 +138,31 @@ TEST(BatchLoopClosure, NoLoopsOnAOneWayTrip) {
   const BatchLoopClosureResult r = closeLoopsBatch(runOf(truth, front), BatchLoopClosureConfig());
   ASSERT_EQ(r.poses.size(), truth.size());
   EXPECT_EQ(r.kept, 0);
-  // Without loops the batch pass has only the re-registered steps and the odometry: it must
-  // not make the drifted run worse (a long re-registration submap would, by inheriting the
-  // drift of the poses that place it: BatchLoopClosureConfig::sequential_travel).
-  EXPECT_LE(computeAte(r.poses, truth).rmse_m, computeAte(front, truth).rmse_m + 1e-3);
+  // Nothing to close: the front end's poses come back as they were.
+  EXPECT_FALSE(r.applied);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_DOUBLE_EQ(r.poses[k].x, front[k].x);
+    EXPECT_DOUBLE_EQ(r.poses[k].yaw, front[k].yaw);
+  }
+}
+
+TEST(BatchLoopClosure, ScansBetweenKeyframesRideOnTheirKeyframe) {
+  // Four scans 0.1 m apart per keyframe (keyframe_distance 0.3 m): the graph has a quarter of
+  // the nodes, and every scan keeps its front-end offset to its keyframe.
+  std::vector<Pose2> coarse = twoLaps(), truth;
+  for (std::size_t k = 0; k + 1 < coarse.size(); ++k)
+    for (int q = 0; q < 4; ++q) {
+      const Pose2 d = Pose2::between(coarse[k], coarse[k + 1]);
+      const double f = q / 4.0;
+      truth.push_back(coarse[k] * Pose2{f * d.x, f * d.y, f * d.yaw});
+    }
+  const std::vector<Pose2> front = drifted(truth, 0.0015);
+  const BatchLoopClosureResult r = closeLoopsBatch(runOf(truth, front), BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), truth.size());
+  EXPECT_TRUE(r.applied);
+  EXPECT_LT(r.keyframes, static_cast<int>(truth.size()) / 2);
+  EXPECT_GT(computeAte(front, truth).rmse_m, 0.3);
+  EXPECT_LT(computeAte(r.poses, truth).rmse_m, 0.08);
 }
 
 TEST(BatchLoopClosure, ShortRunsComeBackUnchanged) {

@@ -48,6 +48,8 @@ struct BatchScan {
 };
 
 struct BatchLoopClosureConfig {
+  double keyframe_distance = 0.3;  ///< the graph's nodes: a scan every this much travel (m) ...
+  double keyframe_yaw = 0.2;       ///< ... or turn (rad); 0 and 0: every scan
   double submap_travel = 4.0;  ///< a node's submap: scans within this travel either side (m)
   double submap_voxel = 0.05;  ///< minimum point spacing in a submap (m)
   double submap_spacing = 0.0;  ///< travel between the nodes that carry a submap (m)
@@ -122,12 +124,16 @@ struct BatchLoopClosureResult {
   int matched = 0;           ///< pairs whose match passed the checks
   int kept = 0;              ///< loops in the final graph
   int rounds = 0;
+  int keyframes = 0;             ///< the graph's nodes
+  /// false: no loop was found and the poses are the front end's, unchanged.
+  bool applied = false;
   int sequential_fallbacks = 0;  ///< sequential re-registrations that failed, over all rounds
   double initial_chi2 = 0.0, final_chi2 = 0.0;
 };
 
 /// Corrects the whole trajectory; `scans` in run order. Throws std::invalid_argument on an
-/// invalid config. With fewer than two scans the poses come back unchanged.
+/// invalid config. With fewer than two scans, or when no loop is found, the poses come back
+/// unchanged (`applied` false).
 BatchLoopClosureResult closeLoopsBatch(const std::vector<BatchScan>& scans,
                                        const BatchLoopClosureConfig& config);
 

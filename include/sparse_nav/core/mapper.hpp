@@ -182,8 +182,10 @@ class Mapper {
 
   /// Mapping with known poses: inserts the scan at `pose` (map frame) without registering it,
   /// e.g. to rebuild the map after a batch correction of the whole run
-  /// (batch_loop_closure.hpp). Counts as registered; the pose graph is not touched.
-  ScanUpdate processScanAt(const LaserScan& scan, const Pose2& pose);
+  /// (batch_loop_closure.hpp). Counts as registered; the pose graph is not touched. With
+  /// `insert` false the pose is only recorded (a scan the front end had rejected): the scan
+  /// counts as rejected and adds nothing to the map.
+  ScanUpdate processScanAt(const LaserScan& scan, const Pose2& pose, bool insert = true);
   ScanUpdate processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
                              const Pose2& pose);
 
@@ -230,7 +232,8 @@ class Mapper {
   /// With `known_pose`, steps 1-4 are skipped and the scan is inserted there.
   ScanUpdate registerPoints(std::vector<ScanPoints> parts, double stamp,
                             const std::optional<Pose2>& odometry,
-                            const std::optional<Pose2>& known_pose = std::nullopt);
+                            const std::optional<Pose2>& known_pose = std::nullopt,
+                            bool insert_known = true);
   /// processPoints' filter: non-finite and out-of-window points dropped and counted.
   ScanPoints filterPoints(const SensorPoints& sensor) const;
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;

@@ -24,6 +24,9 @@ struct NearestPointFieldConfig {
   /// the distance to that segment), so that a sparse wall (points eps_D apart) scores as a
   /// continuous line rather than a row of bumps whose period a search can alias on. 0: points.
   double segment_half_length = 0.0;
+  /// false: the nearest-point lookup only (for ICP), without the score grids of the
+  /// correlative search, which are most of the cost of adding a point.
+  bool with_scores = true;
   std::string validate() const;
 };
 
@@ -89,10 +92,13 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
   const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;
   nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);
-  scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
-                       nearest_.minY() + nearest_.height() - 1);
-  coarse_scores_.ensureGlobal(floorDiv(gx - r), floorDiv(gy - r), floorDiv(gx + r),
-                              floorDiv(gy + r));
+  const bool with_scores = config_.with_scores;
+  if (with_scores) {
+    scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
+                         nearest_.minY() + nearest_.height() - 1);
+    coarse_scores_.ensureGlobal(floorDiv(gx - r), floorDiv(gy - r), floorDiv(gx + r),
+                                floorDiv(gy + r));
+  }
   const double res = config_.resolution;
   const double r2max = config_.radius * config_.radius;
   const double half_length = config_.segment_half_length;
@@ -105,6 +111,15 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
       const double dx = cx - p.x();
       const double d2 = dx * dx + dy * dy;
       if (d2 > r2max) continue;
+      if (!with_scores) {
+        std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
+        if (n >= 0) {
+          const Eigen::Vector2d q = position_of(n);
+          if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
+        }
+        n = index;
+        continue;
+      }
       double score_d2 = d2;
       if (segment) {
         const double across = normal.x() * dx + normal.y() * dy;

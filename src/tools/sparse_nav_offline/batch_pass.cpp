@@ -41,12 +41,16 @@ BatchPassResult BatchPass::run(const core::MapperConfig& config) const {
   Eigen::Vector2d hi = -lo;
   for (std::size_t k = 0; k < batch_scans_.size(); ++k)
     for (const Eigen::Vector2d& p : batch_scans_[k].points) {
+      if (!batch_scans_[k].registered) break;
       const Eigen::Vector2d w = b.result.poses[k].transform(p);
       lo = lo.cwiseMin(w);
       hi = hi.cwiseMax(w);
     }
   b.map->reserveExtent(lo, hi);
-  for (std::size_t k = 0; k < scans_.size(); ++k) b.map->processScanAt(scans_[k], b.result.poses[k]);
+  // Scans the front end rejected keep their (corrected) pose but stay out of the map, as they
+  // did in the front end's.
+  for (std::size_t k = 0; k < scans_.size(); ++k)
+    b.map->processScanAt(scans_[k], b.result.poses[k], batch_scans_[k].registered);
   b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   return b;

@@ -304,6 +304,8 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
     s["batch"]["candidates"] = batch.result.candidates;
     s["batch"]["matched"] = batch.result.matched;
     s["batch"]["loops"] = batch.result.kept;
+    s["batch"]["keyframes"] = batch.result.keyframes;
+    s["batch"]["applied"] = batch.result.applied;
     s["batch"]["rounds"] = batch.result.rounds;
     s["batch"]["ms"] = batch.ms;
     s["batch"]["rebuild_ms"] = batch.rebuild_ms;
