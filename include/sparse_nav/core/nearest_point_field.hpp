@@ -92,15 +92,32 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
   const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;
   nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);
-  const bool with_scores = config_.with_scores;
-  if (with_scores) {
-    scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
-                         nearest_.minY() + nearest_.height() - 1);
-    coarse_scores_.ensureGlobal(floorDiv(gx - r), floorDiv(gy - r), floorDiv(gx + r),
-                                floorDiv(gy + r));
-  }
   const double res = config_.resolution;
   const double r2max = config_.radius * config_.radius;
+  if (!config_.with_scores) {  // the nearest-point lookup alone (its own loop: the scored one
+                               // below is the front end's hot path and stays as it is)
+    for (int y = gy - r; y <= gy + r; ++y) {
+      const double cy = (y + 0.5) * res;
+      const double dy = cy - p.y();
+      for (int x = gx - r; x <= gx + r; ++x) {
+        const double cx = (x + 0.5) * res;
+        const double dx = cx - p.x();
+        const double d2 = dx * dx + dy * dy;
+        if (d2 > r2max) continue;
+        std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
+        if (n >= 0) {
+          const Eigen::Vector2d q = position_of(n);
+          if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
+        }
+        n = index;
+      }
+    }
+    return;
+  }
+  scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
+                       nearest_.minY() + nearest_.height() - 1);
+  coarse_scores_.ensureGlobal(floorDiv(gx - r), floorDiv(gy - r), floorDiv(gx + r),
+                              floorDiv(gy + r));
   const double half_length = config_.segment_half_length;
   const bool segment = half_length > 0.0 && normal.allFinite() && normal.squaredNorm() > 0.5;
   for (int y = gy - r; y <= gy + r; ++y) {
@@ -111,15 +128,6 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
       const double dx = cx - p.x();
       const double d2 = dx * dx + dy * dy;
       if (d2 > r2max) continue;
-      if (!with_scores) {
-        std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
-        if (n >= 0) {
-          const Eigen::Vector2d q = position_of(n);
-          if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
-        }
-        n = index;
-        continue;
-      }
       double score_d2 = d2;
       if (segment) {
         const double across = normal.x() * dx + normal.y() * dy;

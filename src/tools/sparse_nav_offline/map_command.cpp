@@ -327,13 +327,18 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
 }
 
 void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                  const core::Mapper& mapper) {
+                  const core::Mapper& mapper, const BatchPassResult& batch) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   std::printf("%s (%s): %zu scans, %zu registered, %zu rejected, %zu too few points\n",
               o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
               c.too_few_points);
   std::printf("map: %zu points; per scan median %.2f ms, p99 %.2f ms (%zu beams); wall %.2f s\n",
-              mapper.map().size(), t.median, t.p99, r.beams, r.wall_s);
+              mapper.map().size(), t.median, t.p99, r.beams,
+              r.wall_s + (batch.ms + batch.rebuild_ms) / 1000.0);
+  if (batch.map)
+    std::printf("batch loop closure: %d loops over %d keyframes, %.0f ms + %.0f ms map rebuild%s\n",
+                batch.result.kept, batch.result.keyframes, batch.ms, batch.rebuild_ms,
+                batch.result.applied ? "" : " (no loop: front-end poses kept)");
   std::printf("wrote %s/{trajectory.tum,map.pcd,map.png,map.pgm,map.yaml,map,stats.json}\n",
               o.out.c_str());
 }
@@ -373,7 +378,7 @@ int runMap(const std::vector<std::string>& argv) {
   io::saveMap(dir + "/map", mapper.snapshot());
   // stats.json last: its presence says the other files are complete.
   io::writeJson(dir + "/stats.json", statsJson(o, r, counters, mapper, batch));
-  if (!o.quiet) printSummary(o, r, counters, mapper);
+  if (!o.quiet) printSummary(o, r, counters, mapper, batch);
   return 0;
 }
 
