@@ -6,7 +6,8 @@
 #     Planner + Controller, and nav_benchmark sends GOALS seeded random move_base goals, scored
 #     against the simulator's ground truth.
 # Usage: bench/closed_loop.sh [BUILD_DIR] [OUT_DIR]; env GOALS (50), SPEEDUP (20), WORLDS
-# (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present).
+# (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present),
+# SIMMAP_OPTS (extra simmap options, e.g. "--batch-loops on").
 set -eo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -31,7 +32,9 @@ for world in $worlds; do
   tour=()
   [[ $name == flat ]] && start=0.7,0.8,3.14 && tour=(--tour "$here/config/places.yaml")
   echo "== $name: mapping ($start)"
-  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" "${tour[@]}" --out "$out/$name-map"
+  # shellcheck disable=SC2086
+  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" "${tour[@]}" \
+    ${SIMMAP_OPTS:-} --out "$out/$name-map"
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   echo "== $name: $goals goals from $start"
   ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \

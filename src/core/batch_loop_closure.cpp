@@ -71,8 +71,8 @@ namespace {
 
 constexpr int kMinPoints = 20;  ///< fewer scan points are not registered
 // ICP that moves further than this from where it started ran away (as the front end's rule).
-constexpr double kMaxIcpCorrectionXy = 0.3;    ///< m
-constexpr double kMaxIcpCorrectionYaw = 0.1;   ///< rad
+constexpr double kMaxIcpCorrectionXy = 0.3;   ///< m
+constexpr double kMaxIcpCorrectionYaw = 0.1;  ///< rad
 
 Eigen::Matrix3d diagonalInformation(double sigma_xy, double sigma_yaw) {
   return Eigen::Vector3d(1.0 / (sigma_xy * sigma_xy), 1.0 / (sigma_xy * sigma_xy),
@@ -192,8 +192,7 @@ class BatchLoopCloser {
       if (!index) continue;
       sm->field.addPoint(
           pts[p], static_cast<std::int32_t>(*index),
-          [&m](std::int32_t j) { return m.point(static_cast<std::uint32_t>(j)).position; },
-          nrm[p]);
+          [&m](std::int32_t j) { return m.point(static_cast<std::uint32_t>(j)).position; }, nrm[p]);
     }
     return sm;
   }
@@ -206,10 +205,9 @@ class BatchLoopCloser {
     const double gap = travel_[j] - travel_[i];
     const Pose2 prior = Pose2::between(estimate_[static_cast<std::size_t>(i)],
                                        estimate_[static_cast<std::size_t>(j)]);
-    const SearchWindow window{
-        std::clamp(config_.loop_drift_per_metre * gap, config_.loop_window_xy_min,
-                   config_.loop_window_xy_max),
-        config_.loop_window_yaw};
+    const SearchWindow window{std::clamp(config_.loop_drift_per_metre * gap,
+                                         config_.loop_window_xy_min, config_.loop_window_xy_max),
+                              config_.loop_window_yaw};
     const auto coarse = pick(s.points, voxelSubsample(s.points, 0.4));
     const auto fine = pick(s.points, voxelSubsample(s.points, 0.2));
     const CorrelativeResult cr =
@@ -244,9 +242,9 @@ class BatchLoopCloser {
         if (i >= j) break;
         const double gap = travel_[j] - travel_[i];
         if (gap < config_.loop_min_travel) break;  // travel_ grows with i
-        const double radius = std::min(
-            config_.loop_max_search_radius,
-            config_.loop_search_radius + config_.loop_drift_per_metre * gap);
+        const double radius =
+            std::min(config_.loop_max_search_radius,
+                     config_.loop_search_radius + config_.loop_drift_per_metre * gap);
         const Pose2& pi = estimate_[static_cast<std::size_t>(i)];
         const double d = std::hypot(pi.x - pj.x, pi.y - pj.y);
         if (d <= radius) near.emplace_back(d, i);
@@ -297,8 +295,7 @@ class BatchLoopCloser {
       const BatchScan& s = scans_[k];
       seq_measurement_[k] = Pose2::between(front_[k - 1], front_[k]);
       const double step = std::hypot(seq_measurement_[k].x, seq_measurement_[k].y);
-      const double sxy =
-          config_.sequential_sigma_xy + config_.sequential_sigma_xy_per_metre * step;
+      const double sxy = config_.sequential_sigma_xy + config_.sequential_sigma_xy_per_metre * step;
       const double syaw =
           config_.sequential_sigma_yaw + config_.sequential_sigma_yaw_per_metre * step;
       const Eigen::Matrix3d weak = diagonalInformation(sxy * config_.unregistered_sigma_scale,
@@ -307,8 +304,7 @@ class BatchLoopCloser {
         seq_information_[k] = weak;
         continue;
       }
-      seq_information_[k] =
-          s.information.isZero() ? diagonalInformation(sxy, syaw) : s.information;
+      seq_information_[k] = s.information.isZero() ? diagonalInformation(sxy, syaw) : s.information;
       if (!config_.rematch_sequential || static_cast<int>(s.points.size()) < kMinPoints) continue;
       const int prev = static_cast<int>(k) - 1;
       std::vector<int> order;
@@ -346,9 +342,9 @@ class BatchLoopCloser {
     const double rot2 = normalizeAngle(inc.yaw - rot1);
     const double s_rot1 = config_.odom_alpha1 * std::abs(rot1) + config_.odom_alpha2 * trans;
     const double s_rot2 = config_.odom_alpha1 * std::abs(rot2) + config_.odom_alpha2 * trans;
-    const double s_trans =
-        std::max(config_.odom_sigma_min_xy,
-                 config_.odom_alpha3 * trans + config_.odom_alpha4 * (std::abs(rot1) + std::abs(rot2)));
+    const double s_trans = std::max(
+        config_.odom_sigma_min_xy,
+        config_.odom_alpha3 * trans + config_.odom_alpha4 * (std::abs(rot1) + std::abs(rot2)));
     // Along the direction of travel: s_trans; across it: the heading error s_rot1 times trans.
     const double s_across = std::max(config_.odom_sigma_min_xy, s_rot1 * trans);
     const double s_yaw = std::max(config_.odom_sigma_min_yaw, std::hypot(s_rot1, s_rot2));
@@ -432,11 +428,11 @@ class BatchLoopCloser {
   const BatchLoopClosureConfig& config_;
   std::vector<double> travel_;
   std::vector<Pose2> front_, estimate_;
-  std::vector<int> anchors_;  ///< the nodes with a submap, in order
+  std::vector<int> anchors_;            ///< the nodes with a submap, in order
   std::vector<Pose2> seq_measurement_;  ///< per scan k >= 1: pose of k in the frame of k - 1
   std::vector<Eigen::Matrix3d> seq_information_;
   std::vector<Loop> loops_;
-  std::size_t odometry_edges_ = 0;  ///< in the last graph built (they precede the loops)
+  std::size_t odometry_edges_ = 0;       ///< in the last graph built (they precede the loops)
   std::unordered_set<long long> tried_;  ///< pairs already matched
 };
 

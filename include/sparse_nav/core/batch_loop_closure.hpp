@@ -48,22 +48,22 @@ struct BatchScan {
 };
 
 struct BatchLoopClosureConfig {
-  double keyframe_distance = 0.3;  ///< the graph's nodes: a scan every this much travel (m) ...
-  double keyframe_yaw = 0.2;       ///< ... or turn (rad); 0 and 0: every scan
-  double submap_travel = 4.0;  ///< a node's submap: scans within this travel either side (m)
-  double submap_voxel = 0.05;  ///< minimum point spacing in a submap (m)
-  double submap_spacing = 0.0;  ///< travel between the nodes that carry a submap (m)
-  double submap_range = 15.0;   ///< submap points this close to the node only (m)
-  double submap_resolution = 0.1;  ///< cell of a submap's lookup (m)
-  double loop_min_travel = 8.0;   ///< travel between the two scans of a loop, at least (m)
+  double keyframe_distance = 0.3;   ///< the graph's nodes: a scan every this much travel (m) ...
+  double keyframe_yaw = 0.2;        ///< ... or turn (rad); 0 and 0: every scan
+  double submap_travel = 4.0;       ///< a node's submap: scans within this travel either side (m)
+  double submap_voxel = 0.05;       ///< minimum point spacing in a submap (m)
+  double submap_spacing = 0.0;      ///< travel between the nodes that carry a submap (m)
+  double submap_range = 15.0;       ///< submap points this close to the node only (m)
+  double submap_resolution = 0.1;   ///< cell of a submap's lookup (m)
+  double loop_min_travel = 8.0;     ///< travel between the two scans of a loop, at least (m)
   double loop_search_radius = 3.0;  ///< estimated distance of a candidate pair, at most (m) ...
-  double loop_drift_per_metre = 0.03;  ///< ... plus this per metre of travel in between
+  double loop_drift_per_metre = 0.03;   ///< ... plus this per metre of travel in between
   double loop_max_search_radius = 8.0;  ///< m
-  double loop_window_xy_min = 0.3;       ///< search half-width (m), grown like the radius
-  double loop_window_xy_max = 1.5;       ///< m
-  double loop_window_yaw = 0.25;         ///< rad
-  double loop_node_stride = 1.0;  ///< travel between scans that look for loops (m)
-  int loop_candidates_per_scan = 3;  ///< nearest earlier nodes tried, separated in travel
+  double loop_window_xy_min = 0.3;      ///< search half-width (m), grown like the radius
+  double loop_window_xy_max = 1.5;      ///< m
+  double loop_window_yaw = 0.25;        ///< rad
+  double loop_node_stride = 1.0;        ///< travel between scans that look for loops (m)
+  int loop_candidates_per_scan = 3;     ///< nearest earlier nodes tried, separated in travel
   double loop_min_score = 0.55;         ///< correlative score of the match (0..1)
   double loop_min_inlier_ratio = 0.7;   ///< ICP inliers / scan points
   double loop_max_rms = 0.05;           ///< m
@@ -80,23 +80,23 @@ struct BatchLoopClosureConfig {
     c.effective_points = 10.0;
     return c;
   }();
-  double sequential_sigma_xy = 0.03;    ///< front-end relative pose, per edge (m) ...
-  double sequential_sigma_xy_per_metre = 0.02;  ///< ... plus per metre of the step
-  double sequential_sigma_yaw = 0.0087;         ///< rad (0.5 deg) ...
+  double sequential_sigma_xy = 0.03;              ///< front-end relative pose, per edge (m) ...
+  double sequential_sigma_xy_per_metre = 0.02;    ///< ... plus per metre of the step
+  double sequential_sigma_yaw = 0.0087;           ///< rad (0.5 deg) ...
   double sequential_sigma_yaw_per_metre = 0.005;  ///< ... plus per metre of the step
-  double unregistered_sigma_scale = 5.0;  ///< sigma factor of an edge into a rejected scan
+  double unregistered_sigma_scale = 5.0;          ///< sigma factor of an edge into a rejected scan
   // Odometry edges: the motion model of Thrun, Burgard & Fox 5.4 (as MapperConfig's alphas).
   bool odometry_edges = true;
-  double odom_alpha1 = 0.05;  ///< rotation noise per radian of rotation
-  double odom_alpha2 = 0.03;  ///< rotation noise per metre of translation (rad/m)
-  double odom_alpha3 = 0.05;  ///< translation noise per metre of translation
-  double odom_alpha4 = 0.01;  ///< translation noise per radian of rotation (m/rad)
+  double odom_alpha1 = 0.05;          ///< rotation noise per radian of rotation
+  double odom_alpha2 = 0.03;          ///< rotation noise per metre of translation (rad/m)
+  double odom_alpha3 = 0.05;          ///< translation noise per metre of translation
+  double odom_alpha4 = 0.01;          ///< translation noise per radian of rotation (m/rad)
   double odom_sigma_min_xy = 0.01;    ///< m
   double odom_sigma_min_yaw = 0.005;  ///< rad
-  double loop_sigma_xy = 0.05;     ///< a loop's sigma: the submap is not the truth (m)
-  double loop_sigma_yaw = 0.0175;  ///< rad (1 deg)
-  double loop_huber = 2.0;         ///< Huber kernel on loops (Mahalanobis distance)
-  double loop_max_chi = 3.0;       ///< loops still above this after optimisation are dropped
+  double loop_sigma_xy = 0.05;        ///< a loop's sigma: the submap is not the truth (m)
+  double loop_sigma_yaw = 0.0175;     ///< rad (1 deg)
+  double loop_huber = 2.0;            ///< Huber kernel on loops (Mahalanobis distance)
+  double loop_max_chi = 3.0;          ///< loops still above this after optimisation are dropped
   int rounds = 3;
   /// As MapperConfig::reject_back_faces: ICP skips submap points facing away from the scan
   /// (the far faces of walls thinner than the map's spacing, as in the simulated worlds).
@@ -118,13 +118,13 @@ struct BatchLoop {
 };
 
 struct BatchLoopClosureResult {
-  std::vector<Pose2> poses;  ///< corrected pose per input scan
+  std::vector<Pose2> poses;      ///< corrected pose per input scan
   std::vector<BatchLoop> loops;  ///< the loops of the final graph
-  int candidates = 0;        ///< pairs matched
-  int matched = 0;           ///< pairs whose match passed the checks
-  int kept = 0;              ///< loops in the final graph
+  int candidates = 0;            ///< pairs matched
+  int matched = 0;               ///< pairs whose match passed the checks
+  int kept = 0;                  ///< loops in the final graph
   int rounds = 0;
-  int keyframes = 0;             ///< the graph's nodes
+  int keyframes = 0;  ///< the graph's nodes
   /// false: no loop was found and the poses are the front end's, unchanged.
   bool applied = false;
   int sequential_fallbacks = 0;  ///< sequential re-registrations that failed, over all rounds

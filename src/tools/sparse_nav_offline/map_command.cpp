@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "args.hpp"
-#include "batch_pass.hpp"
 #include "bag_scans.hpp"
+#include "batch_pass.hpp"
 #include "cloud_registration.hpp"
 #include "commands.hpp"
 #include "map_picture.hpp"
