@@ -214,5 +214,37 @@ TEST(NearestPointField, ClearEmptiesAndValidate) {
   EXPECT_FALSE(c.validate().empty());
 }
 
+TEST(NearestPointField, WithoutScoresTheLookupIsTheSameAndScoresStayEmpty) {
+  NearestPointField::Config lean;
+  lean.with_scores = false;
+  const Filled a = fill(11, 300, 4.0);
+  const Filled b = fill(11, 300, 4.0, lean);
+  EXPECT_TRUE(b.field.scores().empty());
+  EXPECT_FALSE(a.field.scores().empty());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-4.5, 4.5);
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector2d q(u(rng), u(rng));
+    EXPECT_EQ(a.field.nearestIndex(q), b.field.nearestIndex(q));
+  }
+}
+
+TEST(NearestPointField, ReserveKeepsTheLookupUnchanged) {
+  const Filled a = fill(5, 200, 3.0);
+  NearestPointField reserved{NearestPointField::Config()};
+  reserved.reserve({-3.0, -3.0}, {3.0, 3.0});
+  const int width = reserved.nearest().width();
+  for (std::size_t i = 0; i < a.points.size(); ++i)
+    reserved.addPoint(a.points[i], static_cast<std::int32_t>(i),
+                      [&a](std::int32_t j) { return a.points[static_cast<std::size_t>(j)]; });
+  EXPECT_EQ(reserved.nearest().width(), width);  // sized once: no regrowth
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-3.5, 3.5);
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector2d q(u(rng), u(rng));
+    EXPECT_EQ(a.field.nearestIndex(q), reserved.nearestIndex(q));
+  }
+}
+
 }  // namespace
 }  // namespace sparse_nav::core
