@@ -68,6 +68,36 @@ class NearestPointField {
   static int floorDiv(int v) {
     return v >= 0 ? v / kCoarseFactor : -((-v + kCoarseFactor - 1) / kCoarseFactor);
   }
+  /// Calls f(x, y, cx, cy, dx, dy, d2) for every cell (x, y) whose centre (cx, cy) lies within
+  /// config().radius of p (dx, dy, d2: centre minus p, squared distance); (gx, gy) is p's cell.
+  template <typename F>
+  void forEachCellInDisc(const Eigen::Vector2d& p, int gx, int gy, F&& f) const {
+    const double res = config_.resolution;
+    const double r2max = config_.radius * config_.radius;
+    const int r = radius_cells_;
+    for (int y = gy - r; y <= gy + r; ++y) {
+      const double cy = (y + 0.5) * res;
+      const double dy = cy - p.y();
+      for (int x = gx - r; x <= gx + r; ++x) {
+        const double cx = (x + 0.5) * res;
+        const double dx = cx - p.x();
+        const double d2 = dx * dx + dy * dy;
+        if (d2 <= r2max) f(x, y, cx, cy, dx, dy, d2);
+      }
+    }
+  }
+  /// Cell (x, y) at centre (cx, cy) takes point `index` (d2 from the centre) unless its current
+  /// nearest point is at least as close.
+  template <typename PositionOf>
+  void claimCell(int x, int y, double cx, double cy, double d2, std::int32_t index,
+                 PositionOf& position_of) {
+    std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
+    if (n >= 0) {
+      const Eigen::Vector2d q = position_of(n);
+      if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) return;
+    }
+    n = index;
+  }
   std::uint8_t scoreOf(double squared_distance) const {
     return static_cast<std::uint8_t>(
         std::lround(255.0 * std::exp(-squared_distance * inv_two_sigma2_)));
@@ -92,26 +122,11 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
   const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;
   nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);
-  const double res = config_.resolution;
-  const double r2max = config_.radius * config_.radius;
-  if (!config_.with_scores) {  // the nearest-point lookup alone (its own loop: the scored one
-                               // below is the front end's hot path and stays as it is)
-    for (int y = gy - r; y <= gy + r; ++y) {
-      const double cy = (y + 0.5) * res;
-      const double dy = cy - p.y();
-      for (int x = gx - r; x <= gx + r; ++x) {
-        const double cx = (x + 0.5) * res;
-        const double dx = cx - p.x();
-        const double d2 = dx * dx + dy * dy;
-        if (d2 > r2max) continue;
-        std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
-        if (n >= 0) {
-          const Eigen::Vector2d q = position_of(n);
-          if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
-        }
-        n = index;
-      }
-    }
+  if (!config_.with_scores) {  // the nearest-point lookup alone
+    forEachCellInDisc(p, gx, gy,
+                      [&](int x, int y, double cx, double cy, double, double, double d2) {
+                        claimCell(x, y, cx, cy, d2, index, position_of);
+                      });
     return;
   }
   scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
@@ -120,6 +135,9 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
                               floorDiv(gy + r));
   const double half_length = config_.segment_half_length;
   const bool segment = half_length > 0.0 && normal.allFinite() && normal.squaredNorm() > 0.5;
+  // The front end's hot path: the loop written out (as a lambda it measured ~5 % slower).
+  const double res = config_.resolution;
+  const double r2max = config_.radius * config_.radius;
   for (int y = gy - r; y <= gy + r; ++y) {
     const double cy = (y + 0.5) * res;
     const double dy = cy - p.y();
@@ -140,12 +158,7 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
       if (score > fine) fine = score;
       std::uint8_t& coarse = coarse_scores_.refGlobalUnchecked(floorDiv(x), floorDiv(y));
       if (score > coarse) coarse = score;
-      std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
-      if (n >= 0) {
-        const Eigen::Vector2d q = position_of(n);
-        if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) continue;
-      }
-      n = index;
+      claimCell(x, y, cx, cy, d2, index, position_of);
     }
   }
 }
