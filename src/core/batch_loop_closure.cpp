@@ -10,6 +10,7 @@
 
 #include "sparse_nav/core/icp_targets.hpp"
 #include "sparse_nav/core/nearest_point_field.hpp"
+#include "sparse_nav/core/odometry_motion_model.hpp"
 #include "sparse_nav/core/pose_graph.hpp"
 #include "sparse_nav/core/registration_information.hpp"
 #include "sparse_nav/core/scan_points.hpp"
@@ -333,22 +334,13 @@ class BatchLoopCloser {
 
   /// The motion model's covariance of an odometry increment, in the frame of its start.
   Eigen::Matrix3d odometryInformation(const Pose2& inc) const {
-    const double trans = std::hypot(inc.x, inc.y);
-    double rot1 = 0.0;
-    if (trans > 0.01) {
-      rot1 = std::atan2(inc.y, inc.x);
-      if (std::abs(rot1) > M_PI / 2) rot1 = normalizeAngle(rot1 - M_PI);  // backwards
-    }
-    const double rot2 = normalizeAngle(inc.yaw - rot1);
-    const double s_rot1 = config_.odom_alpha1 * std::abs(rot1) + config_.odom_alpha2 * trans;
-    const double s_rot2 = config_.odom_alpha1 * std::abs(rot2) + config_.odom_alpha2 * trans;
-    const double s_trans = std::max(
-        config_.odom_sigma_min_xy,
-        config_.odom_alpha3 * trans + config_.odom_alpha4 * (std::abs(rot1) + std::abs(rot2)));
+    const OdometryMotionNoise m = odometryMotionNoise(inc, config_.odom_alpha1, config_.odom_alpha2,
+                                                      config_.odom_alpha3, config_.odom_alpha4);
+    const double s_trans = std::max(config_.odom_sigma_min_xy, m.s_trans);
     // Along the direction of travel: s_trans; across it: the heading error s_rot1 times trans.
-    const double s_across = std::max(config_.odom_sigma_min_xy, s_rot1 * trans);
-    const double s_yaw = std::max(config_.odom_sigma_min_yaw, std::hypot(s_rot1, s_rot2));
-    const double c = std::cos(rot1), s = std::sin(rot1);
+    const double s_across = std::max(config_.odom_sigma_min_xy, m.s_rot1 * m.trans);
+    const double s_yaw = std::max(config_.odom_sigma_min_yaw, std::hypot(m.s_rot1, m.s_rot2));
+    const double c = std::cos(m.rot1), s = std::sin(m.rot1);
     Eigen::Matrix2d r;
     r << c, -s, s, c;
     const Eigen::Matrix2d cov_xy =

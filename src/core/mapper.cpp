@@ -1,4 +1,5 @@
 #include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/odometry_motion_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -103,21 +104,13 @@ SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
     w.yaw = config_.window_yaw_no_odometry;
     return w;
   }
-  // Decompose the increment as the motion model does: turn rot1, drive trans, turn rot2.
-  double trans = std::hypot(inc->x, inc->y);
-  double rot1 = 0.0;
-  if (trans > 0.01) {
-    rot1 = std::atan2(inc->y, inc->x);
-    if (std::abs(rot1) > M_PI / 2) rot1 = normalizeAngle(rot1 - M_PI);  // driving backwards
-  }
-  const double rot2 = normalizeAngle(inc->yaw - rot1);
-  const double s_rot1 = config_.odom_alpha1 * std::abs(rot1) + config_.odom_alpha2 * trans;
-  const double s_rot2 = config_.odom_alpha1 * std::abs(rot2) + config_.odom_alpha2 * trans;
-  const double s_trans =
-      config_.odom_alpha3 * trans + config_.odom_alpha4 * (std::abs(rot1) + std::abs(rot2));
+  // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2.
+  const OdometryMotionNoise m = odometryMotionNoise(*inc, config_.odom_alpha1, config_.odom_alpha2,
+                                                    config_.odom_alpha3, config_.odom_alpha4);
   const double k = config_.window_sigmas;
-  w.xy = std::min(config_.window_xy_max, config_.window_xy_base + k * (s_trans + trans * s_rot1));
-  w.yaw = std::min(config_.window_yaw_max, config_.window_yaw_base + k * (s_rot1 + s_rot2));
+  w.xy = std::min(config_.window_xy_max,
+                  config_.window_xy_base + k * (m.s_trans + m.trans * m.s_rot1));
+  w.yaw = std::min(config_.window_yaw_max, config_.window_yaw_base + k * (m.s_rot1 + m.s_rot2));
   return w;
 }
 
