@@ -6,17 +6,22 @@
 // metres) but drifts in long corridors, and the online back end (MapperConfig::loop_closure) has
 // to decide on each loop the moment it sees it, against map points of many keyframes. Here every
 // scan is known, so
-//   1. each node gets a *local submap*: the scans within +-submap_travel metres of travel,
-//      placed by the front end's relative poses (locally consistent) in the node's own frame;
-//   2. loop candidates are pairs of nodes far apart in travel but close in the current estimate;
-//      the later scan is matched against the earlier node's submap (correlative search over a
-//      window that grows with the travel in between, then point-to-line ICP) and kept only when
+//   1. the graph's nodes are keyframes (every keyframe_distance / keyframe_yaw of motion); the
+//      scans in between ride on their keyframe with the front end's relative pose;
+//   2. sequential edges: each keyframe registered again against a local submap of the keyframes
+//      of the sequential_travel metres before it (point-to-line ICP, information from J^T J);
+//      odometry edges (the motion model) hold what a registration leaves weak, e.g. the
+//      position along a corridor;
+//   3. loops: a keyframe is matched against the submap (keyframes within +-submap_travel) of an
+//      earlier keyframe far back in travel but close in the current estimate (correlative
+//      search over a window that grows with the travel in between, then ICP), kept only when
 //      the match is strong and not degenerate;
-//   3. the pose graph (sequential edges = the front end's relative poses, loops = the matches)
-//      is optimised with a Huber kernel; loops whose error stays large are dropped and the graph
-//      is optimised again from the front end's poses (a wrong loop cannot keep its pull);
-//   4. steps 2-3 repeat with the corrected estimate, which brings pairs that drift had pushed
-//      apart into reach.
+//   4. the pose graph is solved with a Huber kernel on the loops; loops whose error stays large
+//      are dropped and the graph is solved again from the front end's poses (a wrong loop
+//      cannot keep its pull); the sequential edges are then registered again against the
+//      corrected placement and the graph solved once more;
+//   5. steps 3-4 repeat with the corrected estimate, which brings pairs that drift had pushed
+//      apart into reach. A run without a single loop comes back unchanged.
 // The graph is the one of Lu & Milios ("Globally consistent range scan alignment", 1997), solved
 // by PoseGraph2 (Grisetti et al.'s tutorial); loop verification by a submap match in the spirit
 // of Hess et al. (Cartographer, ICRA 2016), on this package's sparse point maps.
