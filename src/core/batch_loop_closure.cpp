@@ -21,7 +21,6 @@ namespace sparse_nav::core {
 std::string BatchLoopClosureConfig::validate() const {
   if (!(submap_travel > 0.0)) return "batch submap_travel must be > 0";
   if (!(submap_voxel > 0.0)) return "batch submap_voxel must be > 0";
-  if (!(submap_spacing >= 0.0)) return "batch submap_spacing must be >= 0";
   if (!(submap_range > 0.0)) return "batch submap_range must be > 0";
   if (!(submap_resolution > 0.0) || submap_resolution > 0.5)
     return "batch submap_resolution must be in (0, 0.5] m";
@@ -97,12 +96,6 @@ class BatchLoopCloser {
       travel_[k] = travel_[k - 1] + std::hypot(scans_[k].pose.x - scans_[k - 1].pose.x,
                                                scans_[k].pose.y - scans_[k - 1].pose.y);
     for (const auto& s : scans_) front_.push_back(s.pose);
-    double next_anchor = 0.0;
-    for (std::size_t k = 0; k < scans_.size(); ++k) {
-      if (travel_[k] < next_anchor || !scans_[k].registered) continue;
-      anchors_.push_back(static_cast<int>(k));
-      next_anchor = travel_[k] + config_.submap_spacing;
-    }
     estimate_ = front_;
   }
 
@@ -239,8 +232,8 @@ class BatchLoopCloser {
       // Earlier nodes in reach, nearest first, at least a submap apart in travel.
       std::vector<std::pair<double, int>> near;
       const Pose2& pj = estimate_[static_cast<std::size_t>(j)];
-      for (const int i : anchors_) {
-        if (i >= j) break;
+      for (int i = 0; i < j; ++i) {
+        if (!scans_[static_cast<std::size_t>(i)].registered) continue;  // no submap of its own
         const double gap = travel_[j] - travel_[i];
         if (gap < config_.loop_min_travel) break;  // travel_ grows with i
         const double radius =
@@ -420,7 +413,6 @@ class BatchLoopCloser {
   const BatchLoopClosureConfig& config_;
   std::vector<double> travel_;
   std::vector<Pose2> front_, estimate_;
-  std::vector<int> anchors_;            ///< the nodes with a submap, in order
   std::vector<Pose2> seq_measurement_;  ///< per scan k >= 1: pose of k in the frame of k - 1
   std::vector<Eigen::Matrix3d> seq_information_;
   std::vector<Loop> loops_;

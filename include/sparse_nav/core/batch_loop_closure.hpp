@@ -57,7 +57,6 @@ struct BatchLoopClosureConfig {
   double keyframe_yaw = 0.2;        ///< ... or turn (rad); 0 and 0: every scan
   double submap_travel = 4.0;       ///< a node's submap: scans within this travel either side (m)
   double submap_voxel = 0.05;       ///< minimum point spacing in a submap (m)
-  double submap_spacing = 0.0;      ///< travel between the nodes that carry a submap (m)
   double submap_range = 15.0;       ///< submap points this close to the node only (m)
   double submap_resolution = 0.1;   ///< cell of a submap's lookup (m)
   double loop_min_travel = 8.0;     ///< travel between the two scans of a loop, at least (m)
