@@ -30,8 +30,7 @@ double OccupancyWorld::castRay(double x, double y, double angle, double max_rang
   // Grid coordinates (cells), so a cell is the unit square.
   const double gx = (x - origin_x) / resolution, gy = (y - origin_y) / resolution;
   int cx = static_cast<int>(std::floor(gx)), cy = static_cast<int>(std::floor(gy));
-  if (cx < 0 || cy < 0 || cx >= width || cy >= height) return inf;
-  if (cellOccupied(cx, cy)) return 0.0;
+  if (cellOccupied(cx, cy)) return 0.0;  // also outside the grid
   const double dx = std::cos(angle), dy = std::sin(angle);
   const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
   // Ray parameter (in cells) at the next vertical / horizontal cell boundary, and per cell.
@@ -52,7 +51,8 @@ double OccupancyWorld::castRay(double x, double y, double angle, double max_rang
       cy += step_y;
     }
     if (t > t_limit) return inf;
-    if (cx < 0 || cy < 0 || cx >= width || cy >= height) return inf;
+    // Outside the grid is an obstacle, as for collisions: the world's border is a wall.
+    if (cx < 0 || cy < 0 || cx >= width || cy >= height) return t * resolution;
     if (occupied[static_cast<std::size_t>(cy) * static_cast<std::size_t>(width) + cx] != 0)
       return t * resolution;
   }

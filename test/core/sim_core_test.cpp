@@ -77,6 +77,19 @@ TEST(OccupancyWorld, RayCastAgainstAKnownRoom) {
   EXPECT_EQ(w.castRay(-0.03, 1.0, 0.0, 10.0), 0.0);
 }
 
+TEST(OccupancyWorld, TheGridsBorderIsAWallForTheLaserAsForCollisions) {
+  // Free space up to the image's edge (as the maze's outer corridor): the ray stops there, and
+  // a start outside the grid is inside an obstacle.
+  const OccupancyWorld w = emptyWorld(0.0, 0.0, 4.0, 3.0);
+  EXPECT_NEAR(w.castRay(1.0, 1.0, 0.0, 10.0), 3.0, 1e-9);
+  EXPECT_NEAR(w.castRay(1.0, 1.0, M_PI, 10.0), 1.0, 1e-9);
+  EXPECT_NEAR(w.castRay(1.0, 1.0, M_PI / 2, 10.0), 2.0, 1e-9);
+  EXPECT_TRUE(std::isinf(w.castRay(1.0, 1.0, 0.0, 2.5)));  // beyond range: still no return
+  EXPECT_EQ(w.castRay(-1.0, 1.0, 0.0, 10.0), 0.0);
+  EXPECT_TRUE(w.discCollides(3.9, 1.0, 0.2));
+  EXPECT_FALSE(w.discCollides(3.7, 1.0, 0.2));
+}
+
 TEST(OccupancyWorld, RaysAndTheRobotDoNotTunnelThroughOneCellWalls) {
   // A one-cell wall at x in [2.0, 2.05) across the whole world, and a one-cell diagonal wall.
   OccupancyWorld w = emptyWorld(0.0, 0.0, 4.0, 4.0);
@@ -85,12 +98,9 @@ TEST(OccupancyWorld, RaysAndTheRobotDoNotTunnelThroughOneCellWalls) {
   for (int i = 0; i < 3600; ++i) {
     const double a = -M_PI / 2 + 0.999 * M_PI * i / 3600.0;  // rays heading right
     const double r = w.castRay(1.0, 2.1, a, 100.0);
-    if (std::abs(a) < 1.0) {
-      ASSERT_TRUE(std::isfinite(r)) << a;  // steeper rays leave the grid at the top or bottom
-    }
-    if (std::isfinite(r)) {
-      ASSERT_LE(1.0 + r * std::cos(a), 2.0 + 1e-9) << a;
-    }
+    // Steeper rays reach the grid's border, which is a wall too, at the top or bottom.
+    ASSERT_TRUE(std::isfinite(r)) << a;
+    ASSERT_LE(1.0 + r * std::cos(a), 2.0 + 1e-9) << a;
     // The diagonal: from above it (x < y) rays heading down-right must stop at it.
     if (a >= 0.0) continue;
     const double r2 = w.castRay(0.5, 1.5, a, 100.0);

@@ -64,7 +64,8 @@ void edt1d(const std::vector<double>& f, std::vector<double>& d, int n) {
   }
 }
 
-/// Distance (m) from every cell centre to the nearest obstacle cell centre (occupied or unknown).
+/// Distance (m) from every cell centre to the nearest obstacle cell centre (occupied, unknown or
+/// outside the image).
 struct Clearance {
   int w = 0, h = 0;
   double res = 0.0, ox = 0.0, oy = 0.0;
@@ -91,8 +92,15 @@ struct Clearance {
       edt1d(f, d, w);
       for (int x = 0; x < w; ++x) grid[static_cast<std::size_t>(y) * w + x] = d[x];
     }
+    // Outside the image is an obstacle (the simulator's world ends in a wall there): the nearest
+    // outside cell centre bounds the clearance too.
     dist.resize(grid.size());
-    for (std::size_t i = 0; i < grid.size(); ++i) dist[i] = std::sqrt(grid[i]) * res;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        const int border = std::min(std::min(x + 1, w - x), std::min(y + 1, h - y));
+        dist[i] = std::min(std::sqrt(grid[i]), static_cast<double>(border)) * res;
+      }
   }
   bool cell(double x, double y, int& cx, int& cy) const {
     cx = static_cast<int>(std::floor((x - ox) / res));

@@ -20,13 +20,13 @@ struct OccupancyWorld {
 
   std::string validate() const;  ///< "" or what is inconsistent
 
-  /// Cells outside the grid count as obstacles for collisions (the robot cannot leave the map).
+  /// Cells outside the grid are obstacles, for collisions and for the laser alike: the world's
+  /// border is a wall (an invisible one would stop the robot where its laser sees free space).
   bool cellOccupied(int cx, int cy) const;
   bool occupiedAt(double x, double y) const;
 
-  /// Distance from (x, y) along `angle` to the first obstacle cell's boundary, or +inf when
-  /// there is none within `max_range` (or the ray leaves the grid first: outside the map there
-  /// is nothing to see). Exact grid traversal (Amanatides & Woo, "A Fast Voxel Traversal
+  /// Distance from (x, y) along `angle` to the first obstacle cell's boundary (the grid's border
+  /// included), or +inf when there is none within `max_range`. Exact grid traversal (Amanatides & Woo, "A Fast Voxel Traversal
   /// Algorithm for Ray Tracing", Eurographics 1987): every cell the ray touches is visited, so
   /// a one-cell wall is never skipped. A ray starting inside an obstacle returns 0.
   double castRay(double x, double y, double angle, double max_range) const;
