@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+
 #include <limits>
 #include <stdexcept>
 
@@ -382,6 +383,46 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     return r;
   }
 
+  // Keep the bound the graph path meets: edgeClearance everywhere, except that where start or
+  // goal stand closer to a wall than that, the path may leave them at their clearance and must
+  // gain clearance as fast as it moves away (a cone: bound = clearance at the end + distance
+  // from it). A single global "min of the two" bound would let string pulling hug every wall
+  // of the route at the start's clearance.
+  const double edge_bound = m.config.edgeClearance() + m.config.shortcut_margin - 1e-9;
+  const double start_clearance = m.site_index.nearestDistance(start) - 1e-9;
+  const double goal_clearance = m.site_index.nearestDistance(goal) - 1e-9;
+  const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    if (!m.freeAlong(a, b)) return false;
+    // Lowest bound on a-b: at its point nearest to start or goal (bound varies by <= length).
+    const double lo = std::min({edge_bound, start_clearance + pointSegmentDistance(start, a, b),
+                                goal_clearance + pointSegmentDistance(goal, a, b)});
+    if (lo >= edge_bound) return m.site_index.segmentIsClear(a, b, edge_bound);
+    // Near an end: pieces of at most kConePiece, each tested at the least bound on it.
+    const double length = (b - a).norm();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / kConePiece)));
+    for (int k = 0; k < pieces; ++k) {
+      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / pieces);
+      const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k + 1) / pieces);
+      const double piece_bound =
+          std::min({edge_bound, start_clearance + pointSegmentDistance(start, p, q),
+                    goal_clearance + pointSegmentDistance(goal, p, q)});
+      if (!m.site_index.segmentIsClear(p, q, piece_bound)) return false;
+    }
+    return true;
+  };
+
+  // In sight of each other: the straight segment is the shortest path there is. (The graph
+  // route can wind round a small obstacle beside the two, e.g. a post in an open room, and the
+  // taut path keeps the route's side of it.)
+  if (m.config.shortcut && visible(start, goal)) {
+    r.path = r.path_unshortcut = {start, goal};
+    r.length = r.length_unshortcut = (goal - start).norm();
+    r.min_clearance = m.pathClearance(r.path);
+    r.status = PlanStatus::kOk;
+    r.total_ms = msSince(t_begin);
+    return r;
+  }
+
   // Join start and goal to the graph through virtual nodes: S = n, G = n + 1, then the split
   // points on the edges they reach.
   auto t0 = Clock::now();
@@ -537,34 +578,6 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   const double unshortcut_clearance = expand(found, r.path_unshortcut);
   r.length_unshortcut = pathLength(r.path_unshortcut);
   if (m.config.shortcut) {
-    // Keep the bound the graph path meets: edgeClearance everywhere, except that where start or
-    // goal stand closer to a wall than that, the path may leave them at their clearance and must
-    // gain clearance as fast as it moves away (a cone: bound = clearance at the end + distance
-    // from it). A single global "min of the two" bound would let string pulling hug every wall
-    // of the route at the start's clearance.
-    const double edge_bound = m.config.edgeClearance() + m.config.shortcut_margin - 1e-9;
-    const double start_clearance = m.site_index.nearestDistance(start) - 1e-9;
-    const double goal_clearance = m.site_index.nearestDistance(goal) - 1e-9;
-    const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      if (!m.freeAlong(a, b)) return false;
-      // Lowest bound on a-b: at its point nearest to start or goal (bound varies by <= length).
-      const double lo = std::min({edge_bound, start_clearance + pointSegmentDistance(start, a, b),
-                                  goal_clearance + pointSegmentDistance(goal, a, b)});
-      if (lo >= edge_bound) return m.site_index.segmentIsClear(a, b, edge_bound);
-      // Near an end: pieces of at most kConePiece, each tested at the least bound on it.
-      const double length = (b - a).norm();
-      const int pieces = std::max(1, static_cast<int>(std::ceil(length / kConePiece)));
-      for (int k = 0; k < pieces; ++k) {
-        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / pieces);
-        const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k + 1) / pieces);
-        const double piece_bound =
-            std::min({edge_bound, start_clearance + pointSegmentDistance(start, p, q),
-                      goal_clearance + pointSegmentDistance(goal, p, q)});
-        if (!m.site_index.segmentIsClear(p, q, piece_bound)) return false;
-      }
-      return true;
-    };
-
     const auto shorten = [&](const std::vector<Eigen::Vector2d>& graph_path) {
       if (auto taut = m.funnelShortcut(graph_path, start, goal, edge_bound, visible))
         return *std::move(taut);

@@ -415,9 +415,11 @@ TEST(VoronoiPlanner, FailureReasons) {
     EXPECT_FALSE(r.reason.empty());
     EXPECT_TRUE(r.path.empty());
   }
-  // Not connectable: only the square's diagonals survive; (1, 3) is 1.41 m from them.
+  // Not connectable: only the square's diagonals survive; (1, 3) is 1.41 m from them. (Without
+  // the shortcut: with it, two points in sight of each other need no graph.)
   auto near = config();
   near.max_connection_distance = 0.5;
+  near.shortcut = false;
   const VoronoiPlanner short_reach(room10(), near);
   EXPECT_EQ(short_reach.plan({1.0, 3.0}, {5.0, 5.0}).status, PlanStatus::kStartNotConnectable);
   EXPECT_EQ(short_reach.plan({5.0, 5.0}, {1.0, 3.0}).status, PlanStatus::kGoalNotConnectable);
@@ -565,6 +567,40 @@ TEST(VoronoiPlanner, ShortcutMarginKeepsPulledSegmentsFartherFromWalls) {
   }
   EXPECT_GT(compared, 20);
   EXPECT_GT(pulled, 20);
+}
+
+// Start and goal in sight of each other (the straight segment keeps the shortcut's clearance):
+// the path is that segment, even where the graph's route winds round an obstacle beside them
+// (in the maze, a route round a one-pixel post made a 8.1 m hairpin of a 4.5 m trip).
+TEST(VoronoiPlanner, StartAndGoalInSightGetTheStraightSegment) {
+  auto c = config(0.25);
+  c.safety_margin = 0.1;
+  c.shortcut_margin = 0.1;
+  const double bound = c.robot_radius + c.safety_margin + c.shortcut_margin;
+  int straight = 0, blocked = 0;
+  for (unsigned seed : {11u, 12u}) {
+    const VoronoiPlanner planner(clutter(seed), c);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5);
+    for (int k = 0; k < 400; ++k) {
+      const Eigen::Vector2d s(x(rng), y(rng)), g(x(rng), y(rng));
+      if (planner.clearanceAt(s) < bound || planner.clearanceAt(g) < bound) continue;
+      const PlanResult r = planner.plan(s, g);
+      if (!r.ok()) continue;
+      const double clear = bruteClearance(planner.sites(), s, g);
+      if (clear >= bound + 1e-6) {
+        ++straight;
+        ASSERT_EQ(r.path.size(), 2u) << "seed " << seed << " pair " << k;
+        EXPECT_NEAR(r.length, (g - s).norm(), 1e-9);
+        EXPECT_NEAR(r.min_clearance, clear, 1e-9);
+      } else {
+        ++blocked;
+        EXPECT_GE(r.min_clearance, c.robot_radius + c.safety_margin - 1e-6);
+      }
+    }
+  }
+  EXPECT_GT(straight, 20);
+  EXPECT_GT(blocked, 20);
 }
 
 // A start closer to a wall than the edges' bound may not lower the bound for the whole route
