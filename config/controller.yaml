@@ -24,6 +24,8 @@ follower:
   rotate_to_heading_angle: 0.785 # turn in place when the carrot is further off the heading
   rotate_gain: 1.5
   progress_search_distance: 2.0
+  max_chord_deviation: 0.05      # shorten the lookahead where its chord cuts a bend by more (0: off)
+  min_chord_lookahead: 0.15
 
 # Stage 2: the polar law of Aicardi et al. 1995 / Astolfi 1999: v = k_rho rho,
 # w = k_alpha alpha + k_beta beta. Refused at start unless k_rho > 0, k_beta < 0,

@@ -40,6 +40,45 @@ PathProgress project(const Eigen::Vector2d& robot, const std::vector<PathPoint>&
   return best;
 }
 
+/// The carrot at Euclidean distance `lookahead` from the robot: the far intersection of that
+/// circle with the path after the projection (the path's end if it is nearer). Returns the
+/// carrot's segment.
+std::size_t findCarrot(const Eigen::Vector2d& robot, const std::vector<PathPoint>& path,
+                       const PathProgress& progress, double lookahead, Eigen::Vector2d& carrot) {
+  carrot = at(path, path.size() - 1);
+  for (std::size_t i = progress.segment; i + 1 < path.size(); ++i) {
+    const Eigen::Vector2d a = i == progress.segment ? pointOf(path, progress) : at(path, i);
+    const Eigen::Vector2d b = at(path, i + 1);
+    if ((b - robot).norm() < lookahead) continue;
+    // |a + s (b - a) - robot| = L, s in [0, 1]; the larger root (b is outside the circle).
+    const Eigen::Vector2d d = b - a, f = a - robot;
+    const double qa = d.squaredNorm(), qb = 2.0 * f.dot(d),
+                 qc = f.squaredNorm() - lookahead * lookahead;
+    const double disc = std::max(0.0, qb * qb - 4.0 * qa * qc);
+    const double s = qa > 0.0 ? std::clamp((-qb + std::sqrt(disc)) / (2.0 * qa), 0.0, 1.0) : 1.0;
+    carrot = a + s * d;
+    return i;
+  }
+  return path.size() - 2;
+}
+
+/// How far the path between the projection and the carrot strays from its own chord (the
+/// projection -> carrot segment): the largest distance of its vertices to it (m). The path's
+/// bend, not the robot's offset from the path, which the curvature steers out anyway.
+double chordDeviation(const std::vector<PathPoint>& path, const PathProgress& progress,
+                      std::size_t carrot_segment, const Eigen::Vector2d& carrot) {
+  const Eigen::Vector2d robot = pointOf(path, progress);
+  const Eigen::Vector2d d = carrot - robot;
+  const double len2 = d.squaredNorm();
+  double worst = 0.0;
+  for (std::size_t i = progress.segment + 1; i <= carrot_segment && i < path.size(); ++i) {
+    const Eigen::Vector2d p = at(path, i);
+    const double t = len2 > 0.0 ? std::clamp((p - robot).dot(d) / len2, 0.0, 1.0) : 0.0;
+    worst = std::max(worst, (robot + t * d - p).norm());
+  }
+  return worst;
+}
+
 }  // namespace
 
 std::string PurePursuitConfig::validate() const {
@@ -63,6 +102,8 @@ std::string PurePursuitConfig::validate() const {
     return "rotate_to_heading_angle must be in (0, pi]";
   if (!positive(rotate_gain)) return "rotate_gain must be > 0";
   if (!positive(progress_search_distance)) return "progress_search_distance must be > 0";
+  if (!non_negative(max_chord_deviation)) return "max_chord_deviation must be >= 0 (0: off)";
+  if (!positive(min_chord_lookahead)) return "min_chord_lookahead must be > 0";
   return "";
 }
 
@@ -90,21 +131,16 @@ PurePursuitResult followPath(const Pose2& pose, double current_speed,
       std::clamp(std::abs(current_speed) * c.lookahead_time, c.min_lookahead, c.max_lookahead);
 
   // Carrot: the far intersection of the lookahead circle with the path after the projection.
-  r.carrot = at(path, path.size() - 1);
-  std::size_t carrot_segment = path.size() - 2;
-  for (std::size_t i = progress.segment; i + 1 < path.size(); ++i) {
-    const Eigen::Vector2d a = i == progress.segment ? pointOf(path, progress) : at(path, i);
-    const Eigen::Vector2d b = at(path, i + 1);
-    if ((b - robot).norm() < r.lookahead) continue;
-    // |a + s (b - a) - robot| = L, s in [0, 1]; the larger root (b is outside the circle).
-    const Eigen::Vector2d d = b - a, f = a - robot;
-    const double qa = d.squaredNorm(), qb = 2.0 * f.dot(d),
-                 qc = f.squaredNorm() - r.lookahead * r.lookahead;
-    const double disc = std::max(0.0, qb * qb - 4.0 * qa * qc);
-    const double s = qa > 0.0 ? std::clamp((-qb + std::sqrt(disc)) / (2.0 * qa), 0.0, 1.0) : 1.0;
-    r.carrot = a + s * d;
-    carrot_segment = i;
-    break;
+  // Where the chord to it cuts a bend by more than max_chord_deviation, a shorter lookahead
+  // (step 3a in the header).
+  std::size_t carrot_segment = findCarrot(robot, path, progress, r.lookahead, r.carrot);
+  if (c.max_chord_deviation > 0.0) {
+    const double floor = std::min(c.min_chord_lookahead, r.lookahead);
+    while (r.lookahead > floor &&
+           chordDeviation(path, progress, carrot_segment, r.carrot) > c.max_chord_deviation) {
+      r.lookahead = std::max(floor, 0.8 * r.lookahead);
+      carrot_segment = findCarrot(robot, path, progress, r.lookahead, r.carrot);
+    }
   }
 
   // Clearance ahead: the path points between the projection and the carrot, and the callback.

@@ -35,6 +35,8 @@ std::vector<Entry> table(ControllerNodeParams& p) {
       d("follower/rotate_to_heading_angle", c.follower.rotate_to_heading_angle),
       d("follower/rotate_gain", c.follower.rotate_gain),
       d("follower/progress_search_distance", c.follower.progress_search_distance),
+      d("follower/max_chord_deviation", c.follower.max_chord_deviation),
+      d("follower/min_chord_lookahead", c.follower.min_chord_lookahead),
       d("regulator/k_rho", c.regulator.k_rho),
       d("regulator/k_alpha", c.regulator.k_alpha),
       d("regulator/k_beta", c.regulator.k_beta),

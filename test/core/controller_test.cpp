@@ -11,6 +11,7 @@
 
 #include "sparse_nav/core/control/kinematic_rollout.hpp"
 #include "sparse_nav/core/control/two_stage_controller.hpp"
+#include "sparse_nav/core/control/unicycle.hpp"
 
 namespace sparse_nav::core::control {
 namespace {
@@ -200,6 +201,44 @@ TEST(PurePursuit, SteersBackOntoThePathWithPurePursuitCurvature) {
   PathProgress progress;
   EXPECT_NEAR(followPath({1, 0, 0}, 0.4, path, progress, c).lookahead, 0.6, 1e-12);
   EXPECT_NEAR(followPath({1, 0, 0}, 5.0, path, progress, c).lookahead, c.max_lookahead, 1e-12);
+}
+
+/// Closest approach of the robot to the end of a wall at the origin, driving a hairpin path
+/// round it at the planner's 0.35 m clearance (as round a thin wall's end in the maze).
+double closestApproachRoundAWallEnd(const TwoStageControllerConfig& config) {
+  std::vector<PathPoint> path;
+  for (double x = -2.0; x < 0.0; x += 0.05) path.push_back({x, 0.35});
+  for (int k = 0; k <= 30; ++k) {
+    const double a = M_PI / 2 - M_PI * k / 30.0;
+    path.push_back({0.35 * std::cos(a), 0.35 * std::sin(a)});
+  }
+  for (double x = -0.05; x >= -2.0; x -= 0.05) path.push_back({x, -0.35});
+  TwoStageController controller(config);
+  const Pose2 goal(-2.0, -0.35, M_PI);
+  controller.reset(path, goal);
+  Pose2 pose(-2.0, 0.35, 0.0);
+  VelocityCommand command;
+  double closest = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < 1200; ++step) {
+    const ControllerOutput out = controller.compute(pose, command, 0.05);
+    command = out.command;
+    for (int sub = 0; sub < 5; ++sub) {
+      pose = integrateUnicycle(pose, command, 0.01);
+      closest = std::min(closest, std::hypot(pose.x, pose.y));
+    }
+    if (out.status == ControllerStatus::kSucceeded) break;
+  }
+  return closest;
+}
+
+TEST(PurePursuit, ShortLookaheadRoundAHairpinKeepsClearOfTheWallsEnd) {
+  TwoStageControllerConfig config;
+  const double with_rule = closestApproachRoundAWallEnd(config);
+  config.follower.max_chord_deviation = 0.0;  // the paper's lookahead alone
+  const double without = closestApproachRoundAWallEnd(config);
+  // The chord of a 0.6 m lookahead cuts a 0.35 m bend by up to 0.17 m; a 0.2 m robot touches.
+  EXPECT_GT(with_rule, 0.29) << "without the rule: " << without;
+  EXPECT_LT(without, with_rule - 0.05);
 }
 
 TEST(PurePursuit, RegulatesSpeedByCurvatureClearanceAndApproach) {

@@ -11,6 +11,12 @@
 //  2. Adaptive lookahead L = clamp(|v| * lookahead_time, min_lookahead, max_lookahead).
 //  3. Carrot: the first point on the path at distance L from the robot after the projection
 //     (the path's end if it is nearer); in the base frame (x_c, y_c).
+//  3a. (This package's addition, not the paper's.) Where the path bends between the robot and
+//     the carrot, the chord to the carrot cuts the bend: by L^2 / 8R on a turn of radius R,
+//     0.17 m for L = 0.6 m round a wall's end at R = 0.35 m, enough to touch it. While the
+//     path's vertices stray more than max_chord_deviation from the path's own chord (from the
+//     projection to the carrot), L shrinks (x 0.8,
+//     down to min_chord_lookahead); the curvature heuristic then slows the robot on the bend.
 //  4. Pure pursuit curvature (Coulter 1992): kappa = 2 y_c / (x_c^2 + y_c^2).
 //  5. Regulated linear velocity (the paper's §3.2-3.3), the minimum of
 //       curvature heuristic: v_max * min(1, (1/|kappa|) / regulated_min_radius),
@@ -62,6 +68,8 @@ struct PurePursuitConfig {
   double rotate_to_heading_angle = 0.785;  ///< rad, turn in place when the carrot is further off
   double rotate_gain = 1.5;                ///< 1/s, w = gain * angle while turning in place
   double progress_search_distance = 2.0;   ///< m of path searched ahead of the last projection
+  double max_chord_deviation = 0.05;       ///< m, step 3a; 0: off (the paper's lookahead)
+  double min_chord_lookahead = 0.15;       ///< m, step 3a shrinks L no further
   std::string validate() const;
 };
 
