@@ -294,22 +294,14 @@ int runSimMap(const std::vector<std::string>& argv) {
   int legs_done = 0, legs_failed = 0;
   std::vector<double> errors;                // online: the estimate when the scan was processed
   std::vector<io::StampedPose> truth_poses;  // the simulator's pose at each scan
+  std::vector<io::StampedPose> online_poses;  // the front end's estimate at each scan
   const auto wall0 = std::chrono::steady_clock::now();
   ctl::VelocityCommand command;
-  for (const core::Pose2& goal : waypoints) {
-    const core::PlanResult plan = planner.plan(base.pose().translation(), goal.translation());
-    if (!plan.ok()) {
-      ++legs_failed;
-      if (!quiet)
-        std::fprintf(stderr, "simmap: leg to (%.2f, %.2f) skipped: %s\n", goal.x, goal.y,
-                     plan.reason.c_str());
-      continue;
-    }
-    std::vector<ctl::PathPoint> path;
-    for (const auto& p : plan.path) path.push_back({p.x(), p.y()});
+  // Drives `path` to `goal` on the mapper's estimate, mapping every scan; true when the
+  // controller reports success before `deadline` (simulated s).
+  auto drive = [&](const std::vector<ctl::PathPoint>& path, const core::Pose2& goal,
+                   double deadline) {
     controller.reset(path, goal);
-    const double deadline =
-        t + 60.0 + 4.0 * plan.length / control_config.limits.max_linear_velocity;
     bool reached = false;
     while (t < deadline && !reached) {
       if (step % kControlEvery == 0) {
@@ -335,8 +327,47 @@ int runSimMap(const std::vector<std::string>& argv) {
         odom_at_scan = odom;
         errors.push_back((up.pose.translation() - base.pose().translation()).norm());
         truth_poses.push_back({t, base.pose()});
+        online_poses.push_back({t, up.pose});
       }
     }
+    return reached;
+  };
+  int escapes = 0;
+  for (const core::Pose2& waypoint : waypoints) {
+    core::PlanResult plan = planner.plan(base.pose().translation(), waypoint.translation());
+    if (!plan.ok() && planner.clearanceAt(base.pose().translation()) < radius + 0.05) {
+      // A leg that ended against a wall (the estimate was off) leaves the robot closer to it
+      // than the planner accepts a start: back off to where it has room, then plan again.
+      const Eigen::Vector2d here = base.pose().translation();
+      Eigen::Vector2d best = here;
+      for (int k = 0; k < 16; ++k) {
+        const Eigen::Vector2d c = here + 0.3 * Eigen::Vector2d(std::cos(k * M_PI / 8.0),
+                                                               std::sin(k * M_PI / 8.0));
+        if (truth.free.isFree(c) && planner.clearanceAt(c) > planner.clearanceAt(best)) best = c;
+      }
+      ++escapes;
+      drive({{here.x(), here.y()}, {best.x(), best.y()}},
+            core::Pose2(best.x(), best.y(), base.pose().yaw), t + 20.0);
+      plan = planner.plan(base.pose().translation(), waypoint.translation());
+    }
+    if (!plan.ok()) {
+      ++legs_failed;
+      if (!quiet)
+        std::fprintf(stderr, "simmap: leg to (%.2f, %.2f) skipped: %s\n", waypoint.x, waypoint.y,
+                     plan.reason.c_str());
+      continue;
+    }
+    std::vector<ctl::PathPoint> path;
+    for (const auto& p : plan.path) path.push_back({p.x(), p.y()});
+    // A mapping tour needs no heading at its waypoints (the laser sees all round): arrive in
+    // the direction of travel instead of turning on the spot, where scan matching drifts most.
+    core::Pose2 goal = waypoint;
+    if (plan.path.size() >= 2) {
+      const Eigen::Vector2d d = plan.path.back() - plan.path[plan.path.size() - 2];
+      goal.yaw = std::atan2(d.y(), d.x());
+    }
+    const bool reached =
+        drive(path, goal, t + 60.0 + 4.0 * plan.length / control_config.limits.max_linear_velocity);
     reached ? ++legs_done : ++legs_failed;
     if (!quiet)
       std::fprintf(
@@ -371,6 +402,7 @@ int runSimMap(const std::vector<std::string>& argv) {
       estimate.empty() ? 0.0 : std::sqrt(final_sq / static_cast<double>(estimate.size()));
   io::writeTum(out + "/trajectory.tum", estimate);
   io::writeTum(out + "/ground_truth.tum", truth_poses);
+  io::writeTum(out + "/online.tum", online_poses);
   const core::OccupancyGridData grid =
       core::renderOccupancy(final_map.map(), final_map.freeSpace(), 0.05);
   io::writeMapServerMap(out + "/map.pgm", out + "/map.yaml", grid.cells, grid.width, grid.height,
@@ -400,12 +432,31 @@ int runSimMap(const std::vector<std::string>& argv) {
   j["final_trajectory_error_max_m"] = final_worst;
   j["batch_loops"] = batch_on;
   if (corrected.map) {
+    // The simulator knows the truth: how far each kept loop's measurement is from it.
+    int wrong = 0;
+    double worst_loop = 0.0, worst_loop_yaw = 0.0;
+    for (const core::BatchLoop& l : corrected.result.loops) {
+      const core::Pose2 truth_rel =
+          core::Pose2::between(truth_poses[static_cast<std::size_t>(l.from)].pose,
+                               truth_poses[static_cast<std::size_t>(l.to)].pose);
+      const double e = (l.measurement.translation() - truth_rel.translation()).norm();
+      worst_loop = std::max(worst_loop, e);
+      const double eyaw = std::abs(core::normalizeAngle(l.measurement.yaw - truth_rel.yaw));
+      worst_loop_yaw = std::max(worst_loop_yaw, eyaw);
+      wrong += e > 0.1 || eyaw > 0.035;
+    }
     j["batch"]["loops"] = corrected.result.kept;
+    j["batch"]["loops_off_truth"] = wrong;  // > 0.1 m or 2 deg from the truth
+    j["batch"]["loop_error_max_m"] = worst_loop;
+    j["batch"]["loop_yaw_error_max_deg"] = worst_loop_yaw * 180.0 / M_PI;
+    j["batch"]["candidates"] = corrected.result.candidates;
+    j["batch"]["matched"] = corrected.result.matched;
     j["batch"]["ms"] = corrected.ms + corrected.rebuild_ms;
   }
   j["sim_time_s"] = t - 1.0;
   j["wall_s"] = wall_s;
   j["collisions"] = static_cast<long>(base.collisions());
+  j["escapes"] = escapes;
   io::writeJson(out + "/simmap.json", j);
   if (!quiet)
     std::printf(
