@@ -55,6 +55,7 @@ std::string BatchLoopClosureConfig::validate() const {
   if (!(loop_sigma_xy > 0.0) || !(loop_sigma_yaw > 0.0)) return "batch loop sigmas must be > 0";
   if (!(loop_huber >= 0.0)) return "batch loop_huber must be >= 0";
   if (!(loop_max_chi > 0.0)) return "batch loop_max_chi must be > 0";
+  if (!(loop_agree_chi >= 0.0)) return "batch loop_agree_chi must be >= 0 (0: always correct)";
   if (rounds < 1 || rounds > 20) return "batch rounds must be in [1, 20]";
   if (!(keyframe_distance >= 0.0) || !(keyframe_yaw >= 0.0))
     return "batch keyframe_distance and keyframe_yaw must be >= 0";
@@ -117,10 +118,12 @@ class BatchLoopCloser {
     }
     result.kept = static_cast<int>(loops_.size());
     result.loops = loops_;
-    // Without a loop there is nothing to correct globally, and the front end, which registered
-    // each scan against the whole map, is locally the better estimate than the short
-    // re-registration chains (measured on exp1.dat, bench/RESULTS.md).
-    result.applied = !loops_.empty();
+    result.front_loop_chi_max = largestLoopChi(front_);
+    // Without a loop, or with loops that all agree with the front end, there is nothing to
+    // correct globally, and the front end, which registered each scan against the whole map, is
+    // locally the better estimate than the short re-registration chains (measured on exp1.dat
+    // and the simulated flat and cave, bench/RESULTS.md).
+    result.applied = !loops_.empty() && result.front_loop_chi_max > config_.loop_agree_chi;
     result.poses = result.applied ? estimate_ : front_;
     return result;
   }
@@ -273,6 +276,20 @@ class BatchLoopCloser {
       ++result.matched;
       loops_.push_back({i, j, measured});
     }
+  }
+
+  /// The largest Mahalanobis distance of a loop measurement from the relative pose in `poses`.
+  double largestLoopChi(const std::vector<Pose2>& poses) const {
+    const Eigen::Matrix3d info = diagonalInformation(config_.loop_sigma_xy, config_.loop_sigma_yaw);
+    double worst = 0.0;
+    for (const Loop& l : loops_) {
+      const Pose2 d = l.measurement.inverse() *
+                      Pose2::between(poses[static_cast<std::size_t>(l.from)],
+                                     poses[static_cast<std::size_t>(l.to)]);
+      const Eigen::Vector3d r(d.x, d.y, d.yaw);
+      worst = std::max(worst, std::sqrt(r.dot(info * r)));
+    }
+    return worst;
   }
 
   static long long key(int i, int j) { return static_cast<long long>(i) * 1000000LL + j; }

@@ -131,6 +131,33 @@ TEST(BatchLoopClosure, ClosesTheLoopsOfADriftedRun) {
   }
 }
 
+// A run without drift: the loops are found and agree with the front end's poses, so the poses
+// come back unchanged (loop_agree_chi); with the rule off, the graph moves them.
+TEST(BatchLoopClosure, LoopsThatAgreeWithTheFrontEndChangeNothing) {
+  const std::vector<Pose2> truth = twoLaps();
+  const std::vector<BatchScan> scans = runOf(truth, truth);
+  const BatchLoopClosureResult r = closeLoopsBatch(scans, BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), truth.size());
+  EXPECT_GT(r.kept, 5);
+  EXPECT_FALSE(r.applied);
+  EXPECT_LE(r.front_loop_chi_max, BatchLoopClosureConfig().loop_agree_chi);
+  // (Scans between keyframes are composed onto theirs again: equal up to rounding.)
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    ASSERT_NEAR(r.poses[k].x, truth[k].x, 1e-9) << k;
+    ASSERT_NEAR(r.poses[k].y, truth[k].y, 1e-9) << k;
+    ASSERT_NEAR(normalizeAngle(r.poses[k].yaw - truth[k].yaw), 0.0, 1e-9) << k;
+  }
+  BatchLoopClosureConfig always;
+  always.loop_agree_chi = 0.0;
+  const BatchLoopClosureResult moved = closeLoopsBatch(scans, always);
+  EXPECT_TRUE(moved.applied);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < truth.size(); ++k)
+    largest = std::max(largest, std::hypot(moved.poses[k].x - truth[k].x,
+                                           moved.poses[k].y - truth[k].y));
+  EXPECT_GT(largest, 0.0);
+}
+
 TEST(BatchLoopClosure, NoLoopsOnAOneWayTrip) {
   std::vector<Pose2> truth;
   for (int k = 0; k < 50; ++k) truth.push_back({1.5 + 0.4 * k, 1.5, 0.0});

@@ -21,7 +21,8 @@
 //      cannot keep its pull); the sequential edges are then registered again against the
 //      corrected placement and the graph solved once more;
 //   5. steps 3-4 repeat with the corrected estimate, which brings pairs that drift had pushed
-//      apart into reach. A run without a single loop comes back unchanged.
+//      apart into reach. A run without a single loop, or whose loops all agree with the front
+//      end's poses (loop_agree_chi), comes back unchanged.
 // The graph is the one of Lu & Milios ("Globally consistent range scan alignment", 1997), solved
 // by PoseGraph2 (Grisetti et al.'s tutorial); loop verification by a submap match in the spirit
 // of Hess et al. (Cartographer, ICRA 2016), on this package's sparse point maps.
@@ -101,6 +102,12 @@ struct BatchLoopClosureConfig {
   double loop_sigma_yaw = 0.0175;     ///< rad (1 deg)
   double loop_huber = 2.0;            ///< Huber kernel on loops (Mahalanobis distance)
   double loop_max_chi = 3.0;          ///< loops still above this after optimisation are dropped
+  /// When every loop of the final graph agrees with the front end's poses within this
+  /// Mahalanobis distance, the run has no drift to correct and comes back unchanged: the front
+  /// end registered each scan against the whole map, and the graph's chains of short
+  /// registrations are locally the weaker estimate (simulated flat and cave: 0.008 / 0.012 m
+  /// RMSE for the front end, 0.024 / 0.030 m after an unneeded correction). 0: always correct.
+  double loop_agree_chi = 2.0;
   int rounds = 3;
   /// As MapperConfig::reject_back_faces: ICP skips submap points facing away from the scan
   /// (the far faces of walls thinner than the map's spacing, as in the simulated worlds).
@@ -129,8 +136,11 @@ struct BatchLoopClosureResult {
   int kept = 0;                  ///< loops in the final graph
   int rounds = 0;
   int keyframes = 0;  ///< the graph's nodes
-  /// false: no loop was found and the poses are the front end's, unchanged.
+  /// false: no loop was found, or every loop agreed with the front end (loop_agree_chi); the
+  /// poses are the front end's, unchanged.
   bool applied = false;
+  /// The largest Mahalanobis distance of a final loop from the front end's poses.
+  double front_loop_chi_max = 0.0;
   int sequential_fallbacks = 0;  ///< sequential re-registrations that failed, over all rounds
   double initial_chi2 = 0.0, final_chi2 = 0.0;
 };

@@ -306,6 +306,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
     s["batch"]["loops"] = batch.result.kept;
     s["batch"]["keyframes"] = batch.result.keyframes;
     s["batch"]["applied"] = batch.result.applied;
+    s["batch"]["front_loop_chi_max"] = batch.result.front_loop_chi_max;
     s["batch"]["rounds"] = batch.result.rounds;
     s["batch"]["ms"] = batch.ms;
     s["batch"]["rebuild_ms"] = batch.rebuild_ms;
@@ -338,7 +339,7 @@ void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCou
   if (batch.map)
     std::printf("batch loop closure: %d loops over %d keyframes, %.0f ms + %.0f ms map rebuild%s\n",
                 batch.result.kept, batch.result.keyframes, batch.ms, batch.rebuild_ms,
-                batch.result.applied ? "" : " (no loop: front-end poses kept)");
+                batch.result.applied ? "" : " (no loop, or all agree: front-end poses kept)");
   std::printf("wrote %s/{trajectory.tum,map.pcd,map.png,map.pgm,map.yaml,map,stats.json}\n",
               o.out.c_str());
 }
