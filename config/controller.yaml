@@ -49,7 +49,7 @@ switch_in_distance: 0.5    # enter stage 2 nearer than this to the goal
 switch_out_distance: 0.8   # back to stage 1 further than this (hysteresis)
 xy_tolerance: 0.10
 yaw_tolerance: 0.0872664626   # 5 deg
-position_reached_fraction: 0.5
+position_reached_fraction: 0.25  # regulate to 2.5 cm: the map and the localization take some of the 0.10 m
 yaw_reached_fraction: 0.5
 rotate_gain: 1.5
 

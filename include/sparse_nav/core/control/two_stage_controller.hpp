@@ -50,7 +50,7 @@ struct TwoStageControllerConfig {
   double switch_out_distance = 0.8;        ///< m, d_out > d_in: back to stage 1
   double xy_tolerance = 0.10;              ///< m
   double yaw_tolerance = 0.0872664626;     ///< rad (5 deg)
-  double position_reached_fraction = 0.5;  ///< of xy_tolerance: polar law -> rotate in place
+  double position_reached_fraction = 0.25;  ///< of xy_tolerance: polar law -> rotate in place
   double yaw_reached_fraction = 0.5;       ///< of yaw_tolerance: rotate in place -> stop
   double rotate_gain = 1.5;                ///< 1/s, final rotation in place
   double nominal_period = 0.05;  ///< s, used when compute() gets a non-finite or non-positive dt
