@@ -217,7 +217,7 @@ int runSimMap(const std::vector<std::string>& argv) {
   const auto seed = static_cast<std::uint64_t>(args.number("--seed", 1.0));
   const double radius = args.number("--robot-radius", 0.25);
   const int waypoint_count = static_cast<int>(args.number("--waypoints", 25.0));
-  const std::string tour_mode = args.choice("--tour-mode", {"random", "coverage"});
+  const std::string tour_mode = args.choice("--tour-mode", {"coverage", "random"});
   const double reach = args.number("--coverage-reach", kCoverageReach);
   if (!(reach > 0.0)) throw UsageError("--coverage-reach must be > 0");
   const bool quiet = args.has("--quiet");
@@ -275,9 +275,10 @@ int runSimMap(const std::vector<std::string>& argv) {
   // A bad value is the user's mistake (exit 2), not a failed job.
   if (const std::string problem = mapper_config.validate(); !problem.empty())
     throw UsageError(problem);
-  // Batch loop closure after the tour, as `map` does; off by default here: in the maze's
-  // self-similar corridors it is not better than the front end alone (bench/RESULTS.md).
-  const bool batch_on = args.choice("--batch-loops", {"off", "on"}) == "on";
+  // Batch loop closure after the tour, as `map` does (on unless the online back end is).
+  const bool batch_on = args.has("--batch-loops")
+                            ? args.choice("--batch-loops", {"on", "off"}) == "on"
+                            : !mapper_config.loop_closure;
   if (batch_on && mapper_config.loop_closure)
     throw UsageError("--batch-loops on and --loop-closure on exclude each other");
   core::BatchLoopClosureConfig batch_config;
@@ -451,6 +452,8 @@ int runSimMap(const std::vector<std::string>& argv) {
     j["batch"]["loop_yaw_error_max_deg"] = worst_loop_yaw * 180.0 / M_PI;
     j["batch"]["candidates"] = corrected.result.candidates;
     j["batch"]["matched"] = corrected.result.matched;
+    j["batch"]["applied"] = corrected.result.applied;
+    j["batch"]["front_loop_chi_max"] = corrected.result.front_loop_chi_max;
     j["batch"]["ms"] = corrected.ms + corrected.rebuild_ms;
   }
   j["sim_time_s"] = t - 1.0;
