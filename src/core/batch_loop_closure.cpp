@@ -283,9 +283,9 @@ class BatchLoopCloser {
     const Eigen::Matrix3d info = diagonalInformation(config_.loop_sigma_xy, config_.loop_sigma_yaw);
     double worst = 0.0;
     for (const Loop& l : loops_) {
-      const Pose2 d = l.measurement.inverse() *
-                      Pose2::between(poses[static_cast<std::size_t>(l.from)],
-                                     poses[static_cast<std::size_t>(l.to)]);
+      const Pose2 d =
+          l.measurement.inverse() * Pose2::between(poses[static_cast<std::size_t>(l.from)],
+                                                   poses[static_cast<std::size_t>(l.to)]);
       const Eigen::Vector3d r(d.x, d.y, d.yaw);
       worst = std::max(worst, std::sqrt(r.dot(info * r)));
     }

@@ -153,8 +153,8 @@ TEST(BatchLoopClosure, LoopsThatAgreeWithTheFrontEndChangeNothing) {
   EXPECT_TRUE(moved.applied);
   double largest = 0.0;
   for (std::size_t k = 0; k < truth.size(); ++k)
-    largest = std::max(largest, std::hypot(moved.poses[k].x - truth[k].x,
-                                           moved.poses[k].y - truth[k].y));
+    largest =
+        std::max(largest, std::hypot(moved.poses[k].x - truth[k].x, moved.poses[k].y - truth[k].y));
   EXPECT_GT(largest, 0.0);
 }
 

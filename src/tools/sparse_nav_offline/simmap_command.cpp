@@ -293,8 +293,8 @@ int runSimMap(const std::vector<std::string>& argv) {
   double t = 1.0;
   long step = 0;
   int legs_done = 0, legs_failed = 0;
-  std::vector<double> errors;                // online: the estimate when the scan was processed
-  std::vector<io::StampedPose> truth_poses;  // the simulator's pose at each scan
+  std::vector<double> errors;                 // online: the estimate when the scan was processed
+  std::vector<io::StampedPose> truth_poses;   // the simulator's pose at each scan
   std::vector<io::StampedPose> online_poses;  // the front end's estimate at each scan
   const auto wall0 = std::chrono::steady_clock::now();
   ctl::VelocityCommand command;
@@ -342,8 +342,8 @@ int runSimMap(const std::vector<std::string>& argv) {
       const Eigen::Vector2d here = base.pose().translation();
       Eigen::Vector2d best = here;
       for (int k = 0; k < 16; ++k) {
-        const Eigen::Vector2d c = here + 0.3 * Eigen::Vector2d(std::cos(k * M_PI / 8.0),
-                                                               std::sin(k * M_PI / 8.0));
+        const Eigen::Vector2d c =
+            here + 0.3 * Eigen::Vector2d(std::cos(k * M_PI / 8.0), std::sin(k * M_PI / 8.0));
         if (truth.free.isFree(c) && planner.clearanceAt(c) > planner.clearanceAt(best)) best = c;
       }
       ++escapes;

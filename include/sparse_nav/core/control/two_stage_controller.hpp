@@ -46,13 +46,13 @@ struct TwoStageControllerConfig {
   PurePursuitConfig follower;
   PolarRegulatorConfig regulator;
   VelocityLimits limits;
-  double switch_in_distance = 0.5;         ///< m, d_in: enter stage 2
-  double switch_out_distance = 0.8;        ///< m, d_out > d_in: back to stage 1
-  double xy_tolerance = 0.10;              ///< m
-  double yaw_tolerance = 0.0872664626;     ///< rad (5 deg)
+  double switch_in_distance = 0.5;          ///< m, d_in: enter stage 2
+  double switch_out_distance = 0.8;         ///< m, d_out > d_in: back to stage 1
+  double xy_tolerance = 0.10;               ///< m
+  double yaw_tolerance = 0.0872664626;      ///< rad (5 deg)
   double position_reached_fraction = 0.25;  ///< of xy_tolerance: polar law -> rotate in place
-  double yaw_reached_fraction = 0.5;       ///< of yaw_tolerance: rotate in place -> stop
-  double rotate_gain = 1.5;                ///< 1/s, final rotation in place
+  double yaw_reached_fraction = 0.5;        ///< of yaw_tolerance: rotate in place -> stop
+  double rotate_gain = 1.5;                 ///< 1/s, final rotation in place
   double nominal_period = 0.05;  ///< s, used when compute() gets a non-finite or non-positive dt
   std::string validate() const;  ///< "" or a message naming the bad field (nested: follower.*)
 };

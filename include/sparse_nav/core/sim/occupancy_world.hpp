@@ -26,9 +26,10 @@ struct OccupancyWorld {
   bool occupiedAt(double x, double y) const;
 
   /// Distance from (x, y) along `angle` to the first obstacle cell's boundary (the grid's border
-  /// included), or +inf when there is none within `max_range`. Exact grid traversal (Amanatides & Woo, "A Fast Voxel Traversal
-  /// Algorithm for Ray Tracing", Eurographics 1987): every cell the ray touches is visited, so
-  /// a one-cell wall is never skipped. A ray starting inside an obstacle returns 0.
+  /// included), or +inf when there is none within `max_range`. Exact grid traversal (Amanatides &
+  /// Woo, "A Fast Voxel Traversal Algorithm for Ray Tracing", Eurographics 1987): every cell the
+  /// ray touches is visited, so a one-cell wall is never skipped. A ray starting inside an obstacle
+  /// returns 0.
   double castRay(double x, double y, double angle, double max_range) const;
 
   /// True when a disc of `radius` centred at (x, y) overlaps an obstacle cell (or leaves the
