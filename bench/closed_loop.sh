@@ -7,7 +7,8 @@
 #     against the simulator's ground truth.
 # Usage: bench/closed_loop.sh [BUILD_DIR] [OUT_DIR]; env GOALS (50), SPEEDUP (20), WORLDS
 # (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present),
-# SIMMAP_OPTS (extra simmap options, e.g. "--batch-loops on").
+# SIMMAP_OPTS (extra simmap options, e.g. "--seed 2" or "--tour-mode random"), GOAL_SEED (1: the
+# goals' seed).
 set -eo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -38,6 +39,6 @@ for world in $worlds; do
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   echo "== $name: $goals goals from $start"
   ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
-    start:="$start" out:="$out/$name.json" goals:="$goals" speedup:="$speedup" > "$out/$name.log" 2>&1 || true
+    start:="$start" out:="$out/$name.json" goals:="$goals" seed:="${GOAL_SEED:-1}" speedup:="$speedup" > "$out/$name.log" 2>&1 || true
   grep "nav_benchmark: .*reached (" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
 done
