@@ -187,6 +187,40 @@ std::vector<core::Pose2> orderByPath(std::vector<core::Pose2> points, core::Pose
   return tour;
 }
 
+/// The free point `step` metres from `here` (16 directions) furthest from the walls: where a
+/// robot that ended a leg against a wall backs off to.
+Eigen::Vector2d roomiestPointAround(const core::VoronoiPlanner& planner, const core::FreeMask& free,
+                                    const Eigen::Vector2d& here, double step) {
+  Eigen::Vector2d best = here;
+  for (int k = 0; k < 16; ++k) {
+    const Eigen::Vector2d c =
+        here + step * Eigen::Vector2d(std::cos(k * M_PI / 8.0), std::sin(k * M_PI / 8.0));
+    if (free.isFree(c) && planner.clearanceAt(c) > planner.clearanceAt(best)) best = c;
+  }
+  return best;
+}
+
+/// The batch pass's kept loops against the simulator's truth (scan indices = truth indices).
+struct LoopTruthCheck {
+  int off_truth = 0;       ///< loops > 0.1 m or 2 deg from the true relative pose
+  double worst_xy = 0.0;   ///< m
+  double worst_yaw = 0.0;  ///< rad
+};
+LoopTruthCheck checkLoopsAgainstTruth(const std::vector<core::BatchLoop>& loops,
+                                      const std::vector<io::StampedPose>& truth) {
+  LoopTruthCheck c;
+  for (const core::BatchLoop& l : loops) {
+    const core::Pose2 rel = core::Pose2::between(truth[static_cast<std::size_t>(l.from)].pose,
+                                                 truth[static_cast<std::size_t>(l.to)].pose);
+    const double xy = (l.measurement.translation() - rel.translation()).norm();
+    const double yaw = std::abs(core::normalizeAngle(l.measurement.yaw - rel.yaw));
+    c.worst_xy = std::max(c.worst_xy, xy);
+    c.worst_yaw = std::max(c.worst_yaw, yaw);
+    c.off_truth += xy > 0.1 || yaw > 0.035;
+  }
+  return c;
+}
+
 }  // namespace
 
 int runSimMap(const std::vector<std::string>& argv) {
@@ -340,12 +374,7 @@ int runSimMap(const std::vector<std::string>& argv) {
       // A leg that ended against a wall (the estimate was off) leaves the robot closer to it
       // than the planner accepts a start: back off to where it has room, then plan again.
       const Eigen::Vector2d here = base.pose().translation();
-      Eigen::Vector2d best = here;
-      for (int k = 0; k < 16; ++k) {
-        const Eigen::Vector2d c =
-            here + 0.3 * Eigen::Vector2d(std::cos(k * M_PI / 8.0), std::sin(k * M_PI / 8.0));
-        if (truth.free.isFree(c) && planner.clearanceAt(c) > planner.clearanceAt(best)) best = c;
-      }
+      const Eigen::Vector2d best = roomiestPointAround(planner, truth.free, here, 0.3);
       ++escapes;
       drive({{here.x(), here.y()}, {best.x(), best.y()}},
             core::Pose2(best.x(), best.y(), base.pose().yaw), t + 20.0);
@@ -433,23 +462,11 @@ int runSimMap(const std::vector<std::string>& argv) {
   j["final_trajectory_error_max_m"] = final_worst;
   j["batch_loops"] = batch_on;
   if (corrected.map) {
-    // The simulator knows the truth: how far each kept loop's measurement is from it.
-    int wrong = 0;
-    double worst_loop = 0.0, worst_loop_yaw = 0.0;
-    for (const core::BatchLoop& l : corrected.result.loops) {
-      const core::Pose2 truth_rel =
-          core::Pose2::between(truth_poses[static_cast<std::size_t>(l.from)].pose,
-                               truth_poses[static_cast<std::size_t>(l.to)].pose);
-      const double e = (l.measurement.translation() - truth_rel.translation()).norm();
-      worst_loop = std::max(worst_loop, e);
-      const double eyaw = std::abs(core::normalizeAngle(l.measurement.yaw - truth_rel.yaw));
-      worst_loop_yaw = std::max(worst_loop_yaw, eyaw);
-      wrong += e > 0.1 || eyaw > 0.035;
-    }
+    const LoopTruthCheck check = checkLoopsAgainstTruth(corrected.result.loops, truth_poses);
     j["batch"]["loops"] = corrected.result.kept;
-    j["batch"]["loops_off_truth"] = wrong;  // > 0.1 m or 2 deg from the truth
-    j["batch"]["loop_error_max_m"] = worst_loop;
-    j["batch"]["loop_yaw_error_max_deg"] = worst_loop_yaw * 180.0 / M_PI;
+    j["batch"]["loops_off_truth"] = check.off_truth;
+    j["batch"]["loop_error_max_m"] = check.worst_xy;
+    j["batch"]["loop_yaw_error_max_deg"] = check.worst_yaw * 180.0 / M_PI;
     j["batch"]["candidates"] = corrected.result.candidates;
     j["batch"]["matched"] = corrected.result.matched;
     j["batch"]["applied"] = corrected.result.applied;
