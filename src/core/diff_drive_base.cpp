@@ -26,6 +26,14 @@ DiffDriveBase::DiffDriveBase(const DiffDriveConfig& config,
                                 std::to_string(config_.robot_radius) + " m)");
 }
 
+bool DiffDriveBase::replaceWorld(std::shared_ptr<const OccupancyWorld> world) {
+  if (!world || !world->validate().empty() ||
+      world->discCollides(pose_.x, pose_.y, config_.robot_radius))
+    return false;
+  world_ = std::move(world);
+  return true;
+}
+
 bool DiffDriveBase::step(const control::VelocityCommand& command, double dt) {
   if (!(std::isfinite(dt) && dt > 0.0)) return false;
   control::VelocityCommand target = command;

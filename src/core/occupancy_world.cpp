@@ -75,4 +75,21 @@ bool OccupancyWorld::discCollides(double x, double y, double radius) const {
   return false;
 }
 
+void OccupancyWorld::addDisc(double x, double y, double radius) {
+  const double gx = (x - origin_x) / resolution, gy = (y - origin_y) / resolution;
+  const double r = std::max(0.0, radius) / resolution;
+  const auto mark = [&](int cx, int cy) {
+    if (cx >= 0 && cy >= 0 && cx < width && cy < height)
+      occupied[static_cast<std::size_t>(cy) * static_cast<std::size_t>(width) + cx] = 1;
+  };
+  mark(static_cast<int>(std::floor(gx)), static_cast<int>(std::floor(gy)));
+  for (int cy = static_cast<int>(std::floor(gy - r)); cy <= static_cast<int>(std::floor(gy + r));
+       ++cy)
+    for (int cx = static_cast<int>(std::floor(gx - r)); cx <= static_cast<int>(std::floor(gx + r));
+         ++cx) {
+      const double dx = cx + 0.5 - gx, dy = cy + 0.5 - gy;
+      if (dx * dx + dy * dy <= r * r) mark(cx, cy);
+    }
+}
+
 }  // namespace sparse_nav::core::sim

@@ -5,6 +5,9 @@
 //
 //   subscribes  cmd_vel       (geometry_msgs/Twist; older than ~cmd_timeout sim-seconds: the
 //                              base is commanded to stop; non-finite: ignored and counted)
+//               ~add_obstacle (geometry_msgs/PointStamped in ~ground_truth_frame: a disc of
+//                              ~obstacle_radius becomes part of the world, for the laser and for
+//                              collisions; refused with a warning on the robot or off the world)
 //   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; every step)
 //               scan          (sensor_msgs/LaserScan, frame ~laser_frame, ~scan_rate)
 //               odom          (nav_msgs/Odometry ~odom_frame -> ~base_frame, drifting, ~odom_rate)
@@ -24,6 +27,7 @@
 // Threads: the timer and cmd_vel callbacks share the nodelet's single-threaded queue, so the
 // simulation state needs no mutex.
 
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
@@ -62,6 +66,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   void onInit() override;
   std::string loadParameters(const ros::NodeHandle& pnh);
   void cmdCallback(const geometry_msgs::Twist::ConstPtr& msg);
+  void obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   void tick(const ros::WallTimerEvent& event);
   void stepOnce();
   void publishOdometry(const ros::Time& stamp);
@@ -81,6 +86,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   double start_time_ = 1.0;
   int max_steps_per_tick_ = 1000;
   double cmd_timeout_ = 0.5;
+  double obstacle_radius_ = 0.15;  ///< m, of the discs ~add_obstacle places
   double scan_rate_ = 10.0;
   double odom_rate_ = 50.0;
   bool unknown_is_occupied_ = true;
@@ -109,7 +115,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
   ros::Publisher clock_pub_, scan_pub_, odom_pub_, ground_truth_pub_, collisions_pub_;
-  ros::Subscriber cmd_sub_;
+  ros::Subscriber cmd_sub_, obstacle_sub_;
   ros::WallTimer timer_;
 };
 
@@ -132,6 +138,7 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
            ros_params::get(pnh, "start_time", start_time_),
            ros_params::get(pnh, "max_steps_per_tick", max_steps_per_tick_),
            ros_params::get(pnh, "cmd_timeout", cmd_timeout_),
+           ros_params::get(pnh, "obstacle_radius", obstacle_radius_),
            ros_params::get(pnh, "scan_rate", scan_rate_),
            ros_params::get(pnh, "odom_rate", odom_rate_),
            ros_params::get(pnh, "unknown_is_occupied", unknown_is_occupied_),
@@ -166,6 +173,8 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
         {"laser_frame", laser_frame_}})
     if (frame.empty()) return std::string("parameter ") + name + " must not be empty";
   if (!start_.isFinite()) return "parameter start_x/start_y/start_yaw must be finite";
+  if (!(std::isfinite(obstacle_radius_) && obstacle_radius_ > 0.0))
+    return "parameter obstacle_radius must be > 0 m";
   if (!(std::isfinite(speedup_) && speedup_ >= 0.0 && speedup_ <= 1000.0))
     return "parameter speedup must be in [0, 1000] (0: as fast as possible)";
   if (!(std::isfinite(step_) && step_ >= 1e-4 && step_ <= 0.1))
@@ -258,6 +267,7 @@ void SimulatorNodelet::onInit() {
   static_broadcaster_->sendTransform(laser);
 
   cmd_sub_ = nh.subscribe("cmd_vel", 10, &SimulatorNodelet::cmdCallback, this);
+  obstacle_sub_ = pnh.subscribe("add_obstacle", 10, &SimulatorNodelet::obstacleCallback, this);
   wall_start_ = std::chrono::steady_clock::now();
   const double period = speedup_ > 0.0 ? std::clamp(step_ / speedup_, 0.001, 0.02) : 0.001;
   timer_ = nh.createWallTimer(ros::WallDuration(period), &SimulatorNodelet::tick, this);
@@ -277,6 +287,29 @@ void SimulatorNodelet::cmdCallback(const geometry_msgs::Twist::ConstPtr& msg) {
   command_ = {msg->linear.x, msg->angular.z};
   last_command_time_ = start_time_ + static_cast<double>(step_index_) * step_;
   stale_ = false;
+}
+
+void SimulatorNodelet::obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg) {
+  const double x = msg->point.x, y = msg->point.y;
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != ground_truth_frame_) {
+    NODELET_WARN("Simulator: obstacle refused: frame '%s', expected '%s'",
+                 msg->header.frame_id.c_str(), ground_truth_frame_.c_str());
+    return;
+  }
+  const core::sim::OccupancyWorld& now = base_->world();
+  if (!std::isfinite(x) || !std::isfinite(y) || now.occupiedAt(x, y)) {
+    NODELET_WARN("Simulator: obstacle at (%.2f, %.2f) refused: not in the world's free space", x,
+                 y);
+    return;
+  }
+  auto changed = std::make_shared<core::sim::OccupancyWorld>(now);
+  changed->addDisc(x, y, obstacle_radius_);
+  if (!base_->replaceWorld(changed)) {
+    NODELET_WARN("Simulator: obstacle at (%.2f, %.2f) refused: it would overlap the robot", x, y);
+    return;
+  }
+  NODELET_INFO("Simulator: obstacle of radius %.2f m placed at (%.2f, %.2f)", obstacle_radius_, x,
+               y);
 }
 
 void SimulatorNodelet::tick(const ros::WallTimerEvent&) {

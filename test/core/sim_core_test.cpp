@@ -90,6 +90,28 @@ TEST(OccupancyWorld, TheGridsBorderIsAWallForTheLaserAsForCollisions) {
   EXPECT_FALSE(w.discCollides(3.7, 1.0, 0.2));
 }
 
+TEST(OccupancyWorld, AnAddedDiscIsSeenAndHitAndCannotBePlacedOnTheRobot) {
+  auto world = std::make_shared<OccupancyWorld>(room());
+  DiffDriveBase base(DiffDriveConfig{}, world, Pose2(1.0, 1.5, 0.0));
+  auto boxed = std::make_shared<OccupancyWorld>(*world);
+  boxed->addDisc(2.5, 1.5, 0.15);
+  EXPECT_TRUE(boxed->occupiedAt(2.5, 1.5));
+  EXPECT_TRUE(boxed->occupiedAt(2.62, 1.5));
+  EXPECT_FALSE(boxed->occupiedAt(2.72, 1.5));
+  // The ray from the robot now stops at the disc's near edge (within a cell), not the wall.
+  EXPECT_NEAR(boxed->castRay(1.0, 1.5, 0.0, 10.0), 1.35, kRes);
+  EXPECT_TRUE(base.replaceWorld(boxed));
+  for (int i = 0; i < 400; ++i) base.step({0.5, 0.0}, 0.01);  // drive into it
+  EXPECT_GE(base.collisions(), 1u);
+  EXPECT_LT(base.pose().x, 2.5 - 0.15 - 0.2 + 1e-9);
+  // A disc on the robot is refused, and the world kept.
+  auto on_robot = std::make_shared<OccupancyWorld>(*boxed);
+  on_robot->addDisc(base.pose().x, base.pose().y, 0.05);
+  EXPECT_FALSE(base.replaceWorld(on_robot));
+  EXPECT_FALSE(base.world().occupiedAt(base.pose().x, base.pose().y));
+  EXPECT_FALSE(base.replaceWorld(nullptr));
+}
+
 TEST(OccupancyWorld, RaysAndTheRobotDoNotTunnelThroughOneCellWalls) {
   // A one-cell wall at x in [2.0, 2.05) across the whole world, and a one-cell diagonal wall.
   OccupancyWorld w = emptyWorld(0.0, 0.0, 4.0, 4.0);

@@ -3,16 +3,23 @@
 // on a condition with a deadline (wall time; the simulator runs at 5x).
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib_msgs/GoalStatus.h>
+#include <geometry_msgs/PointStamped.h>
 #include <gtest/gtest.h>
 #include <move_base_msgs/MoveBaseAction.h>
+#include <nav_msgs/GetPlan.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
 #include <sparse_nav/GoToPlace.h>
 #include <std_msgs/UInt32.h>
+#include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "sparse_nav/ros/conversions.hpp"
@@ -39,6 +46,7 @@ class SimNavigation : public ::testing::Test {
     truth_sub_ = nh.subscribe("ground_truth", 10, &SimNavigation::onTruth);
     collisions_sub_ = nh.subscribe("collisions", 10, &SimNavigation::onCollisions);
     status_sub_ = nh.subscribe("controller/status", 10, &SimNavigation::onStatus);
+    log_sub_ = nh.subscribe("/rosout", 100, &SimNavigation::onLog);
     client_ = new Client("move_base", true);
     ASSERT_TRUE(client_->waitForServer(ros::Duration(60.0)));
     ASSERT_TRUE(ros::service::waitForService("planner/go_to_place", ros::Duration(60.0)));
@@ -60,6 +68,13 @@ class SimNavigation : public ::testing::Test {
     std::lock_guard<std::mutex> lock(mutex_);
     truth_ = conv::fromPoseMsg(m->pose.pose);
     have_truth_ = true;
+    if (obstacle_)
+      closest_to_obstacle_ = std::min(
+          closest_to_obstacle_, std::hypot(truth_.x - obstacle_->x(), truth_.y - obstacle_->y()));
+  }
+  static void onLog(const rosgraph_msgs::Log::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (m->msg.find("replanned while blocked") != std::string::npos) ++replans_;
   }
   static void onCollisions(const std_msgs::UInt32::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -87,25 +102,31 @@ class SimNavigation : public ::testing::Test {
 
   static ros::AsyncSpinner* spinner_;
   static Client* client_;
-  static ros::Subscriber truth_sub_, collisions_sub_, status_sub_;
+  static ros::Subscriber truth_sub_, collisions_sub_, status_sub_, log_sub_;
   static std::mutex mutex_;
   static core::Pose2 truth_;
   static bool have_truth_;
   static std::uint32_t collisions_;
   static actionlib_msgs::GoalStatus status_;
   static int statuses_;
+  static std::optional<Eigen::Vector2d> obstacle_;
+  static double closest_to_obstacle_;
+  static int replans_;
 };
 
 ros::AsyncSpinner* SimNavigation::spinner_ = nullptr;
 Client* SimNavigation::client_ = nullptr;
 ros::Subscriber SimNavigation::truth_sub_, SimNavigation::collisions_sub_,
-    SimNavigation::status_sub_;
+    SimNavigation::status_sub_, SimNavigation::log_sub_;
 std::mutex SimNavigation::mutex_;
 core::Pose2 SimNavigation::truth_;
 bool SimNavigation::have_truth_ = false;
 std::uint32_t SimNavigation::collisions_ = 0;
 actionlib_msgs::GoalStatus SimNavigation::status_;
 int SimNavigation::statuses_ = 0;
+std::optional<Eigen::Vector2d> SimNavigation::obstacle_;
+double SimNavigation::closest_to_obstacle_ = std::numeric_limits<double>::infinity();
+int SimNavigation::replans_ = 0;
 
 TEST_F(SimNavigation, MoveToTheFridge) {
   GoToPlace srv;
@@ -153,6 +174,61 @@ TEST_F(SimNavigation, GoalInsideAWallIsAbortedWithTheReason) {
   EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::ABORTED);
   EXPECT_NE(client_->getState().getText().find("no plan"), std::string::npos)
       << client_->getState().getText();
+}
+
+// Last: it leaves a box in the flat. A box (radius 0.15 m, config/simulator.yaml) on the
+// planned path to the fridge, which the map does not know: the laser safety stops the robot in
+// front of it, the controller replans while blocked (the planner, on the unchanged map, gives the
+// same route) and aborts "blocked" after blocked_timeout (10 s).
+TEST_F(SimNavigation, ObstacleOnThePathStopsTheRobotAndItReplans) {
+  nav_msgs::GetPlan plan;  // from the robot (empty start frame) to the fridge
+  plan.request.goal.header.frame_id = "map";
+  plan.request.goal.pose = conv::toPoseMsg(kFridge);
+  ASSERT_TRUE(ros::service::call("make_plan", plan));
+  const auto& poses = plan.response.plan.poses;
+  ASSERT_GE(poses.size(), 2u);
+  // The box 1.5 m along the path from the robot.
+  Eigen::Vector2d box(poses.back().pose.position.x, poses.back().pose.position.y);
+  double along = 0.0;
+  for (std::size_t i = 1; i < poses.size(); ++i) {
+    const Eigen::Vector2d a(poses[i - 1].pose.position.x, poses[i - 1].pose.position.y);
+    const Eigen::Vector2d b(poses[i].pose.position.x, poses[i].pose.position.y);
+    const double length = (b - a).norm();
+    if (along + length >= 1.5 && length > 0.0) {
+      box = a + (b - a) * ((1.5 - along) / length);
+      break;
+    }
+    along += length;
+  }
+  ros::NodeHandle nh;
+  ros::Publisher pub = nh.advertise<geometry_msgs::PointStamped>("simulator/add_obstacle", 1, true);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 30.0));
+  geometry_msgs::PointStamped p;
+  p.header.frame_id = "map";
+  p.point.x = box.x();
+  p.point.y = box.y();
+  pub.publish(p);
+  ros::WallDuration(1.0).sleep();  // one callback of the simulator's queue
+  const std::uint32_t collisions_before = collisions();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    obstacle_ = box;
+    replans_ = 0;
+  }
+  move_base_msgs::MoveBaseGoal g;
+  g.target_pose.header.frame_id = "map";
+  g.target_pose.pose = conv::toPoseMsg(kFridge);
+  client_->sendGoal(g);
+  ASSERT_TRUE(waitFor([] { return client_->getState().isDone(); }, 120.0));
+  EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::ABORTED);
+  EXPECT_NE(client_->getState().getText().find("blocked"), std::string::npos)
+      << client_->getState().getText();
+  std::lock_guard<std::mutex> lock(mutex_);
+  EXPECT_GE(replans_, 1) << "no replan while blocked";
+  EXPECT_EQ(collisions_, collisions_before);
+  // Stopped short: the box (0.15 m) never came inside the simulated footprint (0.2 m).
+  EXPECT_GT(closest_to_obstacle_, 0.15 + 0.2) << "box at " << box.x() << ", " << box.y();
+  EXPECT_GT(std::hypot(truth_.x - kFridge.x, truth_.y - kFridge.y), 0.5) << "it got past?";
 }
 
 }  // namespace

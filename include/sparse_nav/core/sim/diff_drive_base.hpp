@@ -44,6 +44,9 @@ class DiffDriveBase {
   std::uint64_t blockedSteps() const { return blocked_steps_; }
   bool inContact() const { return in_contact_; }
   const OccupancyWorld& world() const { return *world_; }
+  /// Swaps in a changed world (e.g. with an obstacle added); refused (false, world kept) when it
+  /// is invalid or the robot would overlap an obstacle in it where it stands.
+  bool replaceWorld(std::shared_ptr<const OccupancyWorld> world);
 
  private:
   DiffDriveConfig config_;

@@ -35,6 +35,11 @@ struct OccupancyWorld {
   /// True when a disc of `radius` centred at (x, y) overlaps an obstacle cell (or leaves the
   /// grid).
   bool discCollides(double x, double y, double radius) const;
+
+  /// Marks the cells whose centre lies within `radius` of (x, y) as obstacles, and the cell
+  /// holding (x, y) itself (a dynamic obstacle for tests: a box on the floor). Cells outside the
+  /// grid are left alone (they are obstacles already).
+  void addDisc(double x, double y, double radius);
 };
 
 }  // namespace sparse_nav::core::sim
