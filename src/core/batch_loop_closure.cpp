@@ -278,9 +278,14 @@ class BatchLoopCloser {
     }
   }
 
+  /// A loop edge's information: the submap is not the truth (loop_sigma_xy, loop_sigma_yaw).
+  Eigen::Matrix3d loopInformation() const {
+    return diagonalInformation(config_.loop_sigma_xy, config_.loop_sigma_yaw);
+  }
+
   /// The largest Mahalanobis distance of a loop measurement from the relative pose in `poses`.
   double largestLoopChi(const std::vector<Pose2>& poses) const {
-    const Eigen::Matrix3d info = diagonalInformation(config_.loop_sigma_xy, config_.loop_sigma_yaw);
+    const Eigen::Matrix3d info = loopInformation();
     double worst = 0.0;
     for (const Loop& l : loops_) {
       const Pose2 d =
@@ -387,7 +392,7 @@ class BatchLoopCloser {
       e.from = l.from;
       e.to = l.to;
       e.measurement = l.measurement;
-      e.information = diagonalInformation(config_.loop_sigma_xy, config_.loop_sigma_yaw);
+      e.information = loopInformation();
       e.huber_delta = config_.loop_huber;
       g.addEdge(e);
     }
