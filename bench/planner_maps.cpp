@@ -1,11 +1,13 @@
 // Planner benchmark: the Voronoi planner (core/voronoi_planner.hpp) against an 8-connected grid
 // A* baseline on the same maps, with the same robot radius.
-//   Usage: planner_maps [--maps DIR] [--log LOG] [--pairs 100] [--repeats 15] [--seed 1]
-//                       [--radius R] [--map-radius NAME=R ...]
-// Maps: cave, maze, warehouse008 from DIR (default ../shared/maps; skipped with a message when
-// absent) and the sparse map the SLAM builds from LOG (default data/intel-odom.log.gz, mapped
-// here with the default MapperConfig). Per map: build time per stage (median of --repeats, and
-// the fastest build: the machine is shared, the minimum is the least disturbed run),
+//   Usage: planner_maps [--maps DIR] [--flat MAP.yaml] [--log LOG] [--pairs 100] [--repeats 15]
+//                       [--seed 1] [--radius R] [--map-radius NAME=R ...] [--far 5]
+// Maps: cave, maze, warehouse008, hall from DIR (default ../shared/maps; skipped with a message
+// when absent), the demo flat (default data/worlds/flat.yaml) and the sparse map the SLAM builds
+// from LOG (default data/intel-odom.log.gz, mapped here with the default MapperConfig). A map
+// with usable cells farther than --far m from every site (the hall's open floor) gets a second
+// row of as many pairs drawn only from those cells. Per map: build time per stage (median of
+// --repeats, and the fastest build: the machine is shared, the minimum is the least disturbed run),
 // then --pairs seeded random start/goal pairs drawn from the cells the grid baseline may use,
 // planned by both. Prints Markdown tables (bench/RESULTS.md).
 //
@@ -209,6 +211,8 @@ struct Row {
   std::size_t component_cells = 0;
   double connect_median = 0, astar_median = 0;
   int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
+  int outside_free = 0;  ///< planned paths with a sample outside the free mask
+  int long_paths = 0;    ///< planned paths longer than 1.1 x the grid path
   double query_median = 0, query_p90 = 0, full_median = 0, grid_median = 0, grid_p90 = 0;
   double ratio_short = 0, ratio_unshort = 0, ratio_short_p90 = 0, ratio_short_max = 0;
   double full_p90 = 0;
@@ -216,14 +220,26 @@ struct Row {
   double length_median = 0, grid_length_median = 0;  ///< over pairs both planned (m)
 };
 
-Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
+/// True when every sample of the polyline (at most half a cell apart) is in observed free space.
+bool pathInFreeSpace(const core::FreeMask& mask, const std::vector<Eigen::Vector2d>& path) {
+  const double step = 0.5 * mask.resolution;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Eigen::Vector2d d = path[i] - path[i - 1];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
+    for (int k = 0; k <= n; ++k)
+      if (!mask.isFree(path[i - 1] + d * (static_cast<double>(k) / n))) return false;
+  }
+  return true;
+}
+
+/// Build statistics of one map (median of `repeats` builds); the planner of the last build.
+Row benchmarkBuild(const NamedMap& m, int repeats, std::optional<core::VoronoiPlanner>& planner) {
   Row row;
   row.name = m.name;
   row.radius = m.radius;
   core::VoronoiPlannerConfig config;
   config.robot_radius = m.radius;
   std::vector<double> vor, hull, prune, graph, total, cpu;
-  std::optional<core::VoronoiPlanner> planner;
   for (int k = 0; k < repeats; ++k) {
     const double c0 = threadCpuMs();
     planner.emplace(m.map.sites, config, m.map.free);
@@ -245,22 +261,26 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.sites = planner->sites().size();
   row.vertices = planner->graph().vertexCount();
   row.edges = planner->graph().edgeCount();
+  return row;
+}
 
-  const core::SiteIndex sites(planner->sites(), std::max(0.1, m.radius));
-  const Grid grid = buildGrid(m.map.free, sites, m.radius);
-  const std::vector<int> usable = largestComponent(grid);
-  row.component_cells = usable.size();
-  if (usable.empty()) return row;
+/// `pairs` seeded random start/goal pairs drawn from `cells` (grid cells that all connect),
+/// planned by the Voronoi planner and the grid; the query columns of `row`.
+void benchmarkQueries(const NamedMap& m, const core::VoronoiPlanner& planner, const Grid& grid,
+                      const core::SiteIndex& sites, const std::vector<int>& cells, int pairs,
+                      unsigned seed, Row& row) {
+  row.component_cells = cells.size();
+  if (cells.empty()) return;
   std::mt19937 rng(seed);
-  std::uniform_int_distribution<std::size_t> pick(0, usable.size() - 1);
+  std::uniform_int_distribution<std::size_t> pick(0, cells.size() - 1);
   std::vector<double> connect_ms, astar_ms, query_ms, full_ms, grid_ms, ratio_s, ratio_u;
   std::vector<double> lengths, grid_lengths;
   row.min_clearance = row.grid_min_clearance = std::numeric_limits<double>::infinity();
   row.pairs = pairs;
   for (int k = 0; k < pairs; ++k) {
-    const int a = usable[pick(rng)], b = usable[pick(rng)];
+    const int a = cells[pick(rng)], b = cells[pick(rng)];
     const Eigen::Vector2d start = grid.centre(a), goal = grid.centre(b);
-    const core::PlanResult r = planner->plan(start, goal);
+    const core::PlanResult r = planner.plan(start, goal);
     auto t0 = Clock::now();
     const GridResult gr = gridAStar(grid, a, b);
     grid_ms.push_back(msSince(t0));
@@ -270,13 +290,20 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
     full_ms.push_back(r.total_ms);
     row.planned += r.ok();
     row.grid_planned += gr.found;
-    if (r.ok()) row.min_clearance = std::min(row.min_clearance, r.min_clearance);
+    if (r.ok()) {
+      row.min_clearance = std::min(row.min_clearance, r.min_clearance);
+      if (!pathInFreeSpace(m.map.free, r.path)) {
+        ++row.outside_free;
+        std::fprintf(stderr, "# %s path leaves free space: (%.3f, %.3f) -> (%.3f, %.3f)\n",
+                     row.name.c_str(), start.x(), start.y(), goal.x(), goal.y());
+      }
+    }
     if (gr.found)
       row.grid_min_clearance = std::min(row.grid_min_clearance, polylineClearance(sites, gr.path));
     if (gr.found && !r.ok()) {
       ++row.misses;
       std::fprintf(stderr, "# %s miss: (%.3f, %.3f) -> (%.3f, %.3f), grid %.2f m: %s\n",
-                   m.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), gr.length,
+                   row.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), gr.length,
                    r.reason.c_str());
     }
     if (!gr.found && r.ok()) ++row.extra;
@@ -284,9 +311,12 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
       ratio_s.push_back(r.length / gr.length);
       lengths.push_back(r.length);
       grid_lengths.push_back(gr.length);
-      if (r.length > 1.1 * gr.length)
+      if (r.length > 1.1 * gr.length) {
+        ++row.long_paths;
         std::fprintf(stderr, "# %s long: (%.3f, %.3f) -> (%.3f, %.3f), %.2f m vs grid %.2f m\n",
-                     m.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), r.length, gr.length);
+                     row.name.c_str(), start.x(), start.y(), goal.x(), goal.y(), r.length,
+                     gr.length);
+      }
       ratio_u.push_back(r.length_unshortcut / gr.length);
     }
   }
@@ -304,16 +334,43 @@ Row benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed) {
   row.grid_length_median = quantile(grid_lengths, 0.5);
   row.full_p90 = quantile(full_ms, 0.9);
   row.ratio_unshort = quantile(ratio_u, 0.5);
-  return row;
+}
+
+/// The map's rows: its build and its pairs, then (where the component has cells farther than
+/// `far` from every site) as many pairs drawn only from those cells.
+std::vector<Row> benchmarkMap(const NamedMap& m, int pairs, int repeats, unsigned seed,
+                              double far) {
+  std::optional<core::VoronoiPlanner> planner;
+  Row row = benchmarkBuild(m, repeats, planner);
+  const core::SiteIndex sites(planner->sites(), std::max(0.1, m.radius));
+  const Grid grid = buildGrid(m.map.free, sites, m.radius);
+  const std::vector<int> usable = largestComponent(grid);
+  benchmarkQueries(m, *planner, grid, sites, usable, pairs, seed, row);
+  std::vector<Row> rows{row};
+  std::vector<int> open;
+  for (int c : usable)
+    if (grid.clearance[c] > far) open.push_back(c);
+  if (!open.empty()) {
+    Row far_row = row;
+    char label[64];
+    std::snprintf(label, sizeof(label), " (ends > %.0f m from walls)", far);
+    far_row.name += label;
+    far_row.planned = far_row.grid_planned = far_row.misses = far_row.extra = 0;
+    far_row.outside_free = far_row.long_paths = 0;
+    benchmarkQueries(m, *planner, grid, sites, open, pairs, seed, far_row);
+    rows.push_back(far_row);
+  }
+  return rows;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string maps_dir = "../shared/maps", log = "data/intel-odom.log.gz";
+  std::string flat = "data/worlds/flat.yaml";
   int pairs = 100, repeats = 15;
   unsigned seed = 1;
-  double radius = 0.25;
+  double radius = 0.25, far = 5.0;
   std::map<std::string, double> map_radius;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -326,6 +383,8 @@ int main(int argc, char** argv) {
     };
     if (a == "--maps")
       maps_dir = next();
+    else if (a == "--flat")
+      flat = next();
     else if (a == "--log")
       log = next();
     else if (a == "--pairs")
@@ -334,6 +393,8 @@ int main(int argc, char** argv) {
       repeats = std::max(1, std::atoi(next().c_str()));
     else if (a == "--seed")
       seed = static_cast<unsigned>(std::atoi(next().c_str()));
+    else if (a == "--far")
+      far = std::atof(next().c_str());
     else if (a == "--radius")
       radius = std::atof(next().c_str());
     else if (a == "--map-radius") {
@@ -355,7 +416,7 @@ int main(int argc, char** argv) {
       return map_radius.count(name) ? map_radius[name] : radius;
     };
     if (std::filesystem::is_directory(maps_dir)) {
-      for (const char* name : {"cave", "maze", "warehouse008"}) {
+      for (const char* name : {"cave", "maze", "warehouse008", "hall"}) {
         const std::string path = maps_dir + "/" + name + ".yaml";
         if (!std::filesystem::exists(path)) {
           std::printf("# skipping %s: %s not found\n", name, path.c_str());
@@ -364,8 +425,12 @@ int main(int argc, char** argv) {
         maps.push_back({name, io::loadPlannerMap(path), radiusFor(name)});
       }
     } else {
-      std::printf("# skipping cave, maze, warehouse008: %s is absent\n", maps_dir.c_str());
+      std::printf("# skipping cave, maze, warehouse008, hall: %s is absent\n", maps_dir.c_str());
     }
+    if (std::filesystem::exists(flat))
+      maps.push_back({"flat (demo)", io::loadPlannerMap(flat), radiusFor("flat")});
+    else
+      std::printf("# skipping the demo flat: %s not found\n", flat.c_str());
     if (std::filesystem::exists(log)) {
       const auto t0 = Clock::now();
       maps.push_back({"intel (SLAM)", mapLog(log), radiusFor("intel")});
@@ -374,7 +439,12 @@ int main(int argc, char** argv) {
       std::printf("# skipping the SLAM map: %s not found\n", log.c_str());
     }
     std::vector<Row> rows;
-    for (const auto& m : maps) rows.push_back(benchmarkMap(m, pairs, repeats, seed));
+    std::vector<Row> builds;
+    for (const auto& m : maps) {
+      const std::vector<Row> map_rows = benchmarkMap(m, pairs, repeats, seed, far);
+      builds.push_back(map_rows.front());
+      rows.insert(rows.end(), map_rows.begin(), map_rows.end());
+    }
 
     std::printf("\nBuild (median of %d builds, wall ms; CPU = this thread's CPU time, median):\n\n",
                 repeats);
@@ -382,7 +452,7 @@ int main(int argc, char** argv) {
         "| map | radius m | sites | graph vertices | graph edges | voronoi | hull | prune | "
         "graph | total (min) | total per 1,000 sites (min) | CPU ms | CPU per 1,000 sites |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (const auto& r : rows) {
+    for (const auto& r : builds) {
       const double k = 1000.0 / std::max<std::size_t>(r.sites, 1);
       std::printf(
           "| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f (%.2f) | %.2f (%.2f) "
@@ -395,21 +465,23 @@ int main(int argc, char** argv) {
         "grid-usable cells, seed %u):\n\n",
         pairs, seed);
     std::printf(
-        "| map | component cells | planned | grid planned | misses | query ms median / p90 "
+        "| map | pair cells | planned | grid planned | misses | outside free | > 1.1 x grid | "
+        "query ms median / p90 "
         "(connect + A*) | connect / A* ms median | "
         "with shortcut ms median / p90 | grid A* ms median / p90 | length / grid (shortcut) "
         "median / p90 / max | length / grid (graph path) median | length m median, Voronoi / "
         "grid | min clearance m | grid min clearance m |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : rows)
       std::printf(
-          "| %s | %zu | %d/%d | %d/%d | %d | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f "
+          "| %s | %zu | %d/%d | %d/%d | %d | %d | %d | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | "
+          "%.2f / %.2f "
           "| %.3f / %.3f / %.3f | %.3f | %.2f / %.2f | %.3f | %.3f |\n",
           r.name.c_str(), r.component_cells, r.planned, r.pairs, r.grid_planned, r.pairs, r.misses,
-          r.query_median, r.query_p90, r.connect_median, r.astar_median, r.full_median, r.full_p90,
-          r.grid_median, r.grid_p90, r.ratio_short, r.ratio_short_p90, r.ratio_short_max,
-          r.ratio_unshort, r.length_median, r.grid_length_median, r.min_clearance,
-          r.grid_min_clearance);
+          r.outside_free, r.long_paths, r.query_median, r.query_p90, r.connect_median,
+          r.astar_median, r.full_median, r.full_p90, r.grid_median, r.grid_p90, r.ratio_short,
+          r.ratio_short_p90, r.ratio_short_max, r.ratio_unshort, r.length_median,
+          r.grid_length_median, r.min_clearance, r.grid_min_clearance);
     bool clearance_ok = true;
     for (const auto& r : rows)
       if (r.planned > 0 && r.min_clearance < r.radius - 1e-9) clearance_ok = false;

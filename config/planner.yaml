@@ -13,9 +13,11 @@ robot_radius: 0.25
 safety_margin: 0.15
 # Free-space samples along edges and segments (m), <= the map's resolution.
 free_sample_step: 0.05
-# Start and goal join the nearest graph edge reachable by a collision-free straight segment, at
-# most this far (m), trying at most max_connection_candidates edges (nearest first).
-max_connection_distance: 5.0
+# Start and goal join the nearest graph edge of their free region (the triangles they reach
+# through gaps the robot fits through) reachable by a collision-free straight segment, at any
+# distance, trying at most max_connection_candidates edges (nearest first).
+# max_connection_distance (m) caps the joining segment's length; 0 = no cap.
+max_connection_distance: 0.0
 max_connection_candidates: 200
 # Shortcutting of the graph path, keeping the clearance bound: the taut path through the
 # Delaunay edges the route crosses (funnel algorithm), or where that fails the densified greedy

@@ -90,8 +90,11 @@ void EdgeIndex::visitByDistance(
   const double gap = std::max({0.0, -fx, fx - (width_ - 1), -fy, fy - (height_ - 1)});
   if ((gap - 1.0) * cell_ > max_distance) return;
   const int k0 = static_cast<int>(gap);
-  const int k_max = std::min(k0 + width_ + height_ + 1,
-                             static_cast<int>(std::ceil(max_distance * inv_cell_)) + 1);
+  // The ring that reaches the grid's farthest cell is the last one; in doubles first, since
+  // max_distance may be +inf (no cap).
+  const double far_x = std::max(fx, (width_ - 1) - fx), far_y = std::max(fy, (height_ - 1) - fy);
+  const int k_max = static_cast<int>(
+      std::min(std::max(far_x, far_y) + 1.0, std::ceil(max_distance * inv_cell_) + 1.0));
 
   struct Candidate {
     double distance;
@@ -118,11 +121,14 @@ void EdgeIndex::visitByDistance(
       if (k == 0) {
         addCell(ix, iy);
       } else {
-        for (long x = ix - k; x <= ix + k; ++x) {
+        // The ring's cells inside the grid only (a ring can be mostly outside it).
+        const long x0 = std::max(ix - k, 0L), x1 = std::min<long>(ix + k, width_ - 1);
+        const long y0 = std::max(iy - k + 1, 0L), y1 = std::min<long>(iy + k - 1, height_ - 1);
+        for (long x = x0; x <= x1; ++x) {
           addCell(x, iy - k);
           addCell(x, iy + k);
         }
-        for (long y = iy - k + 1; y <= iy + k - 1; ++y) {
+        for (long y = y0; y <= y1; ++y) {
           addCell(ix - k, y);
           addCell(ix + k, y);
         }

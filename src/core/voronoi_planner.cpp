@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "free_region.hpp"
 #include "sparse_nav/core/chain_graph.hpp"
 #include "sparse_nav/core/convex_hull.hpp"
 #include "sparse_nav/core/edge_index.hpp"
@@ -53,8 +54,9 @@ std::string VoronoiPlannerConfig::validate() const {
     return "safety_margin must be >= 0 m, got " + std::to_string(safety_margin);
   if (!(free_sample_step > 0.0) || !std::isfinite(free_sample_step))
     return "free_sample_step must be > 0 m, got " + std::to_string(free_sample_step);
-  if (!(max_connection_distance > 0.0) || !std::isfinite(max_connection_distance))
-    return "max_connection_distance must be > 0 m, got " + std::to_string(max_connection_distance);
+  if (!(max_connection_distance >= 0.0) || !std::isfinite(max_connection_distance))
+    return "max_connection_distance must be >= 0 m (0: no cap), got " +
+           std::to_string(max_connection_distance);
   if (!(shortcut_step > 0.0) || !std::isfinite(shortcut_step))
     return "shortcut_step must be > 0 m, got " + std::to_string(shortcut_step);
   if (shortcut_pull_sweeps < 0)
@@ -111,8 +113,9 @@ struct VoronoiPlanner::Impl {
   PlannerGraph graph;
   ChainGraph chains;
   SiteIndex site_index;
-  EdgeIndex edge_index;
-  TriangleMesh mesh;  ///< the Delaunay triangulation, for the funnel shortcut
+  EdgeIndex edge_index;  ///< joins of points outside the triangulation
+  TriangleMesh mesh;     ///< the Delaunay triangulation: joins, channels, the funnel shortcut
+  FreeRegion region;
   PlannerBuildTimings timings;
 
   /// Observed free space at every sample of a-b (ends included); the hull without a mask
@@ -135,26 +138,46 @@ struct VoronoiPlanner::Impl {
     int edge = 0;
     Eigen::Vector2d point;
   };
-  /// The nearest reachable edge of each graph component near p (nearest component first):
+  /// What a join search for one end found, for the reason when it found nothing.
+  struct Joins {
+    std::vector<Connection> links;
+    bool located = false;  ///< the end lies in a triangle (else every edge is a candidate)
+    int tried = 0;         ///< candidates of its own region tried
+    int blocked = 0;       ///< of those, joining segments that failed the clearance/free test
+  };
+  /// The cap on a joining segment's length (m): +inf when max_connection_distance is 0.
+  double connectionCap() const {
+    return config.max_connection_distance > 0.0 ? config.max_connection_distance
+                                                : std::numeric_limits<double>::infinity();
+  }
+  /// The nearest reachable edge of each graph component around p (nearest component first):
   /// always the poster's "nearest edge", plus a way onto other parts of the graph when the
-  /// nearest one is an island that does not lead to the goal.
-  std::vector<Connection> connect(const Eigen::Vector2d& p) const {
-    std::vector<Connection> out;
+  /// nearest one is an island that does not lead to the goal. Only edges of p's free region
+  /// (free_region.hpp) are candidates, at any distance; a point outside the triangulation
+  /// (observed free space beyond the hull) considers every edge.
+  Joins connect(const Eigen::Vector2d& p) const {
+    Joins out;
+    const int own = region.regionOf(mesh, sites, p);
+    out.located = own >= 0;
+    if (out.located && !region.regionHasGraph(own)) return out;  // nothing to search for
     std::vector<int> components;
-    int tried = 0, first_found = 0;
+    int first_found = 0;
     edge_index.visitByDistance(
-        graph, p, config.max_connection_distance, [&](int e, double, const Eigen::Vector2d& q) {
-          if (++tried > config.max_connection_candidates) return false;
-          // Past the nearest reachable edge, only a few more candidates: enough to step onto
-          // a neighbouring part of the graph, without paying for every edge within 5 m.
-          if (!out.empty() && tried > first_found + kExtraCandidates) return false;
+        graph, p, connectionCap(), [&](int e, double, const Eigen::Vector2d& q) {
           const int component = graph.component(graph.edges()[e].u);
+          if (out.located && region.componentRegion(component) != own) return true;
+          if (++out.tried > config.max_connection_candidates) return false;
+          // Past the nearest reachable edge, only a few more candidates: enough to step onto
+          // a neighbouring part of the graph, without paying for every edge of the region.
+          if (!out.links.empty() && out.tried > first_found + kExtraCandidates) return false;
           if (std::find(components.begin(), components.end(), component) != components.end())
             return true;
           if (site_index.segmentIsClear(p, q, config.robot_radius) && freeAlong(p, q)) {
-            if (out.empty()) first_found = tried;
-            out.push_back({e, q});
+            if (out.links.empty()) first_found = out.tried;
+            out.links.push_back({e, q});
             components.push_back(component);
+          } else {
+            ++out.blocked;
           }
           return true;
         });
@@ -169,11 +192,21 @@ struct VoronoiPlanner::Impl {
       const Eigen::Vector2d& goal, double edge_bound, const SegmentTest& visible) const {
     const auto portals = channelPortals(mesh, sites, graph_path);
     if (!portals) return std::nullopt;
+    return funnelThrough(*portals, start, goal, edge_bound, visible);
+  }
+
+  /// The taut path from start to goal through `portals` (in travel order), every segment tested
+  /// with `visible` and repaired; nullopt when that fails.
+  std::optional<std::vector<Eigen::Vector2d>> funnelThrough(const std::vector<Portal>& portals,
+                                                            const Eigen::Vector2d& start,
+                                                            const Eigen::Vector2d& goal,
+                                                            double edge_bound,
+                                                            const SegmentTest& visible) const {
     // A portal keeps clearance from its own two sites only: where a corner comes too close to a
     // third one, its end moves inward along the portal until it clears that site, and the
     // funnel runs again.
     const double need = edge_bound + kFunnelSlack;
-    std::vector<PortalPoints> gates = shrinkPortals(*portals, sites, need);
+    std::vector<PortalPoints> gates = shrinkPortals(portals, sites, need);
     std::vector<FunnelCorner> sources;
     std::vector<Eigen::Vector2d> corners;
     for (int round = 0;; ++round) {
@@ -308,6 +341,7 @@ VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
     graph_edges.push_back({id[e.u], id[e.v], (m.edges[k].b - m.edges[k].a).norm(), e.clearance});
   }
   m.graph = PlannerGraph(std::move(vertices), std::move(graph_edges));
+  m.region = FreeRegion(m.mesh, m.sites, m.graph, config.robot_radius);
   m.site_index = SiteIndex(m.sites, std::clamp(config.edgeClearance(), 0.1, 2.0));
   m.edge_index = EdgeIndex(m.graph);
   m.chains = ChainGraph(m.graph);
@@ -391,25 +425,28 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   const double edge_bound = m.config.edgeClearance() + m.config.shortcut_margin - 1e-9;
   const double start_clearance = m.site_index.nearestDistance(start) - 1e-9;
   const double goal_clearance = m.site_index.nearestDistance(goal) - 1e-9;
-  const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    if (!m.freeAlong(a, b)) return false;
-    // Lowest bound on a-b: at its point nearest to start or goal (bound varies by <= length).
-    const double lo = std::min({edge_bound, start_clearance + pointSegmentDistance(start, a, b),
-                                goal_clearance + pointSegmentDistance(goal, a, b)});
-    if (lo >= edge_bound) return m.site_index.segmentIsClear(a, b, edge_bound);
-    // Near an end: pieces of at most kConePiece, each tested at the least bound on it.
-    const double length = (b - a).norm();
-    const int pieces = std::max(1, static_cast<int>(std::ceil(length / kConePiece)));
-    for (int k = 0; k < pieces; ++k) {
-      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / pieces);
-      const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k + 1) / pieces);
-      const double piece_bound =
-          std::min({edge_bound, start_clearance + pointSegmentDistance(start, p, q),
-                    goal_clearance + pointSegmentDistance(goal, p, q)});
-      if (!m.site_index.segmentIsClear(p, q, piece_bound)) return false;
-    }
-    return true;
+  const auto visibleWith = [&](double edge_bound) {
+    return [&, edge_bound](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      if (!m.freeAlong(a, b)) return false;
+      // Lowest bound on a-b: at its point nearest to start or goal (bound varies by <= length).
+      const double lo = std::min({edge_bound, start_clearance + pointSegmentDistance(start, a, b),
+                                  goal_clearance + pointSegmentDistance(goal, a, b)});
+      if (lo >= edge_bound) return m.site_index.segmentIsClear(a, b, edge_bound);
+      // Near an end: pieces of at most kConePiece, each tested at the least bound on it.
+      const double length = (b - a).norm();
+      const int pieces = std::max(1, static_cast<int>(std::ceil(length / kConePiece)));
+      for (int k = 0; k < pieces; ++k) {
+        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / pieces);
+        const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k + 1) / pieces);
+        const double piece_bound =
+            std::min({edge_bound, start_clearance + pointSegmentDistance(start, p, q),
+                      goal_clearance + pointSegmentDistance(goal, p, q)});
+        if (!m.site_index.segmentIsClear(p, q, piece_bound)) return false;
+      }
+      return true;
+    };
   };
+  const auto visible = visibleWith(edge_bound);
 
   // In sight of each other: the straight segment is the shortest path there is. (The graph
   // route can wind round a small obstacle beside the two, e.g. a post in an open room, and the
@@ -426,19 +463,54 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   // Join start and goal to the graph through virtual nodes: S = n, G = n + 1, then the split
   // points on the edges they reach.
   auto t0 = Clock::now();
-  const auto start_links = m.connect(start);
-  const auto goal_links = m.connect(goal);
+  const Impl::Joins start_joins = m.connect(start);
+  const Impl::Joins goal_joins = m.connect(goal);
   r.connect_ms = msSince(t0);
-  const auto not_connectable = [&](const char* name, const Eigen::Vector2d& p) {
-    return std::string(name) +
-           fmt(" (%.3f, %.3f) reaches no graph edge within %.2f m by a straight segment with "
-               "clearance >= %.3f m",
-               p.x(), p.y(), m.config.max_connection_distance, radius);
-  };
-  if (start_links.empty())
-    return fail(PlanStatus::kStartNotConnectable, not_connectable("start", start));
-  if (goal_links.empty())
-    return fail(PlanStatus::kGoalNotConnectable, not_connectable("goal", goal));
+  if (start_joins.links.empty() || goal_joins.links.empty()) {
+    // Where an end reaches no graph edge (an open region whose medial axis is pruned, or a
+    // cap on the join): the taut path through the triangles between them, at the graph's own
+    // clearance, else the precise reason.
+    t0 = Clock::now();
+    const auto portals = m.region.channel(m.mesh, m.sites, start, goal);
+    const double channel_bound = m.config.edgeClearance() - 1e-9;
+    if (portals) {
+      if (auto path =
+              m.funnelThrough(*portals, start, goal, channel_bound, visibleWith(channel_bound))) {
+        r.path = r.path_unshortcut = *std::move(path);
+        r.length = r.length_unshortcut = pathLength(r.path);
+        r.min_clearance = m.pathClearance(r.path);
+        r.shortcut_ms = msSince(t0);
+        r.status = PlanStatus::kOk;
+        r.total_ms = msSince(t_begin);
+        return r;
+      }
+    }
+    const std::string channel =
+        portals ? fmt(", and the funnel through the %.0f triangles between start and goal "
+                      "does not keep clearance >= %.3f m",
+                      static_cast<double>(portals->size() + 1), m.config.edgeClearance())
+                : std::string(
+                      ", and no chain of triangles with gaps >= 2 x robot_radius joins "
+                      "start and goal");
+    const bool start_failed = start_joins.links.empty();
+    const Impl::Joins& j = start_failed ? start_joins : goal_joins;
+    const Eigen::Vector2d& p = start_failed ? start : goal;
+    std::string why =
+        fmt(" (%.3f, %.3f) reaches no graph edge by a straight segment with "
+            "clearance >= %.3f m",
+            p.x(), p.y(), radius);
+    if (m.config.max_connection_distance > 0.0)
+      why += fmt(" within max_connection_distance %.2f m", m.config.max_connection_distance);
+    why += j.located
+               ? fmt(": %.0f edges of its free region tried, %.0f blocked", j.tried, j.blocked)
+               : fmt(": it lies outside the triangulation; %.0f nearest edges tried, %.0f "
+                     "blocked",
+                     j.tried, j.blocked);
+    return fail(start_failed ? PlanStatus::kStartNotConnectable : PlanStatus::kGoalNotConnectable,
+                std::string(start_failed ? "start" : "goal") + why + channel);
+  }
+  const auto& start_links = start_joins.links;
+  const auto& goal_links = goal_joins.links;
 
   // A* on the contracted graph (chain_graph.hpp). Virtual nodes: S = n, G = n + 1, then one
   // split point per join; a split point on chain c at arc length s links to c's two ends (s and

@@ -415,14 +415,18 @@ TEST(VoronoiPlanner, FailureReasons) {
     EXPECT_FALSE(r.reason.empty());
     EXPECT_TRUE(r.path.empty());
   }
-  // Not connectable: only the square's diagonals survive; (1, 3) is 1.41 m from them. (Without
-  // the shortcut: with it, two points in sight of each other need no graph.)
-  auto near = config();
-  near.max_connection_distance = 0.5;
-  near.shortcut = false;
-  const VoronoiPlanner short_reach(room10(), near);
-  EXPECT_EQ(short_reach.plan({1.0, 3.0}, {5.0, 5.0}).status, PlanStatus::kStartNotConnectable);
-  EXPECT_EQ(short_reach.plan({5.0, 5.0}, {1.0, 3.0}).status, PlanStatus::kGoalNotConnectable);
+  // Not connectable: a start in a closed pocket (0.6 m wide, so it fits the robot) whose own
+  // medial axis is pruned by the safety margin; no gap leads out of it.
+  auto margin = config();
+  margin.safety_margin = 0.2;
+  auto pocket = room10();
+  addBox(pocket, 2.0, 2.0, 2.6, 2.6, 0.05);
+  const VoronoiPlanner closed(pocket, margin);
+  const PlanResult from_pocket = closed.plan({2.3, 2.3}, {7.0, 7.0});
+  EXPECT_EQ(from_pocket.status, PlanStatus::kStartNotConnectable) << from_pocket.reason;
+  EXPECT_NE(from_pocket.reason.find("free region"), std::string::npos) << from_pocket.reason;
+  EXPECT_NE(from_pocket.reason.find("no chain of triangles"), std::string::npos);
+  EXPECT_EQ(closed.plan({7.0, 7.0}, {2.3, 2.3}).status, PlanStatus::kGoalNotConnectable);
   // No path: the narrow door.
   EXPECT_EQ(VoronoiPlanner(twoRooms(0.4), config()).plan({2.5, 2.5}, {7.5, 2.5}).status,
             PlanStatus::kNoPath);
@@ -639,6 +643,90 @@ TEST(VoronoiPlanner, CloseStartDoesNotLowerTheClearanceOfTheWholeRoute) {
     }
     EXPECT_GT(close_starts, 3) << "seed " << seed;
   }
+}
+
+// A 70 x 70 m hall: its medial axis is the two diagonals, so (35, 6) and (35, 64) are 20.5 m from
+// every graph edge (a fixed 5 m join radius used to refuse them).
+TEST(VoronoiPlanner, JoinsAnEdgeTwentyMetresAway) {
+  std::vector<Eigen::Vector2d> hall;
+  addBox(hall, 0.0, 0.0, 70.0, 70.0, 0.1);
+  const Eigen::Vector2d start(35.0, 6.0), goal(35.0, 64.0);
+  auto c = config();
+  c.shortcut = false;  // else the two see each other and need no graph
+  const VoronoiPlanner planner(hall, c);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const auto& e : planner.edges())
+    if (e.state == EdgeState::kKept)
+      nearest = std::min(nearest, pointSegmentDistance(start, e.a, e.b));
+  EXPECT_GT(nearest, 20.0);
+  const PlanResult r = planner.plan(start, goal);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  ASSERT_GE(r.path_unshortcut.size(), 3u);
+  EXPECT_NEAR((r.path_unshortcut[1] - start).norm(), nearest, 1e-6);  // the nearest edge
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), 0.25 - 1e-9);
+
+  // With a pillar between them and the shortcut on: round the pillar, close to the shortest path
+  // (down the side of the 4 x 10 m pillar at 0.25 m: 2 x 24.1 + 10 m).
+  addBox(hall, 33.0, 30.0, 37.0, 40.0, 0.1);
+  const VoronoiPlanner with_pillar(hall, config());
+  const PlanResult round = with_pillar.plan(start, goal);
+  ASSERT_TRUE(round.ok()) << round.reason;
+  EXPECT_GE(brutePathClearance(with_pillar.sites(), round.path), 0.25 - 1e-9);
+  const double shortest = 2.0 * std::hypot(35.0 - 32.75, 24.0) + 10.0;
+  EXPECT_LT(round.length, 1.02 * shortest);
+  EXPECT_GT(round.length, shortest - 0.01);
+}
+
+// A corridor (x in [0, 1]) behind a thin wall (x = 1) beside a 20 x 20 m room. From (1.5, 10) the
+// nearest graph edge is the corridor's axis, 1 m away behind the wall; the room's own axis is
+// 9.5 m away. The join must go to the room's side, and the path stay there.
+TEST(VoronoiPlanner, NearestEdgeBehindAWallIsNotAJoin) {
+  std::vector<Eigen::Vector2d> sites;
+  addBox(sites, 0.0, 0.0, 21.0, 20.0, 0.05);
+  addWall(sites, {1.0, 0.0}, {1.0, 20.0}, 0.05);
+  auto c = config();
+  c.shortcut = false;
+  const VoronoiPlanner planner(sites, c);
+  const Eigen::Vector2d start(1.5, 10.0), goal(1.5, 14.0);
+  double nearest = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d nearest_point;
+  for (const auto& e : planner.edges()) {
+    if (e.state != EdgeState::kKept) continue;
+    const double d = pointSegmentDistance(start, e.a, e.b);
+    if (d < nearest) {
+      nearest = d;
+      nearest_point = closestPointOnSegment(start, e.a, e.b);
+    }
+  }
+  EXPECT_LT(nearest_point.x(), 1.0);  // the nearest edge is the corridor's
+  const PlanResult r = planner.plan(start, goal);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  for (const auto& p : r.path) EXPECT_GT(p.x(), 1.0) << p.transpose();
+  EXPECT_GT((r.path_unshortcut[1] - start).norm(), 5.0);
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), 0.25 - 1e-9);
+  // From the corridor to the room: no gap in the wall, so no path.
+  const PlanResult across = planner.plan({0.5, 10.0}, goal);
+  EXPECT_FALSE(across.ok());
+  EXPECT_EQ(across.status, PlanStatus::kNoPath) << across.reason;
+}
+
+// A cap on the join that no edge is within: the channel through the triangles stands in.
+TEST(VoronoiPlanner, CappedJoinPlansThroughTheTriangles) {
+  auto c = config();
+  c.max_connection_distance = 0.5;
+  c.shortcut = false;
+  auto sites = room10();
+  addBox(sites, 4.0, 4.0, 6.0, 6.0);  // a pillar between start and goal
+  const VoronoiPlanner planner(sites, c);
+  const PlanResult r = planner.plan({1.0, 3.0}, {9.0, 7.0});
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_GE(brutePathClearance(planner.sites(), r.path), 0.25 - 1e-9);
+  // Round a corner of the pillar grown by the radius, below or above (the same length).
+  const double shortest = std::hypot(5.25, 0.75) + std::hypot(2.75, 3.25);
+  EXPECT_LT(r.length, 1.05 * shortest);
+  EXPECT_GT(r.length, shortest - 0.1);  // the funnel rounds the corner a little
+  EXPECT_EQ(r.path.front(), Eigen::Vector2d(1.0, 3.0));
+  EXPECT_EQ(r.path.back(), Eigen::Vector2d(9.0, 7.0));
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ class EdgeIndex {
   explicit EdgeIndex(const PlannerGraph& graph);
 
   /// Calls visit(edge, distance, closest point on the edge) for every edge within max_distance
-  /// of p, in order of increasing distance, until visit returns false.
+  /// of p (+inf: every edge), in order of increasing distance, until visit returns false.
   void visitByDistance(const PlannerGraph& graph, const Eigen::Vector2d& p, double max_distance,
                        const std::function<bool(int, double, const Eigen::Vector2d&)>& visit) const;
 

@@ -7,11 +7,16 @@
 //   4. A* with f = g + h (g: travelled length, h: Euclidean distance to the goal).
 // The graph is built once per map version (the constructor); plan() is const and can be called
 // from several threads at once. Start and goal are joined to the nearest graph *edge* they reach
-// by a collision-free straight segment (the edge is split there at the point closest to them;
-// candidates are tried nearest first). A few more candidates after the first reachable one may
-// add joins to *other* connected parts of the graph, so that an isolated fragment next to the
-// start does not hide the corridor behind it; A* then chooses. docs/ARCHITECTURE.md, "Planner",
-// explains the clearance test and how it relates to the poster's width test.
+// by a collision-free straight segment (the edge is split there at the point closest to them).
+// Candidates come from the end's free region in the Delaunay triangulation (the triangles it
+// reaches through gaps the robot fits through), nearest first, at any distance: a goal in the
+// middle of a hall joins the medial axis however far it is, and an edge behind a wall is never
+// a candidate. A few more candidates after the first reachable one may add joins to *other*
+// connected parts of the graph, so that an isolated fragment next to the start does not hide the
+// corridor behind it; A* then chooses. Where an end reaches no graph edge at all, the path is
+// the taut path through the triangles between start and goal (clearance checked), else the
+// precise reason. docs/ARCHITECTURE.md, "Planner", explains the clearance test and how it
+// relates to the poster's width test.
 //
 //   core::VoronoiPlannerConfig config;
 //   config.robot_radius = 0.25;
@@ -40,8 +45,9 @@ struct VoronoiPlannerConfig {
   double safety_margin = 0.0;
   /// Spacing (m) of the free-mask samples along an edge or segment; <= the mask's resolution.
   double free_sample_step = 0.05;
-  /// Start and goal are only joined to edges at most this far away (m).
-  double max_connection_distance = 5.0;
+  /// Optional cap (m) on the length of the segment joining start or goal to the graph; 0 (the
+  /// default) = no cap: the search of the end's free region decides (free_region.hpp).
+  double max_connection_distance = 0.0;
   /// At most this many candidate edges (nearest first) are tried for each of start and goal.
   int max_connection_candidates = 200;
   /// Greedy line-of-sight shortcutting of the graph path (keeps the clearance bound).
@@ -77,7 +83,8 @@ enum class PlanStatus {
   kGoalInCollision,
   kStartOutsideMap,  ///< start not in observed free space (free mask) / outside the hull
   kGoalOutsideMap,
-  kStartNotConnectable,  ///< no graph edge reachable by a collision-free straight segment
+  kStartNotConnectable,  ///< no graph edge reachable by a collision-free straight segment, and
+                         ///< no channel of triangles to the goal keeps the clearance
   kGoalNotConnectable,
   kNoPath,  ///< start and goal are on graph parts that do not meet
 };
