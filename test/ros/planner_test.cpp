@@ -1,7 +1,7 @@
 // The Planner nodelet (planner.test) on a two-room map this test publishes as a latched
-// OccupancyGrid: 10 x 5 m, a dividing wall at x = 5 m with a 1 m door (y 2..3 m), 0.05 m cells,
-// and a static tf map -> base_link with the robot at (1, 1). Every wait is on a condition with a
-// deadline.
+// OccupancyGrid: 30 x 15 m, a dividing wall at x = 5 m with a 1 m door (y 2..3 m), so a 5 x 15 m
+// room and a 25 x 15 m hall, 0.05 m cells, and a static tf map -> base_link with the robot at
+// (1, 1). Every wait is on a condition with a deadline.
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <gtest/gtest.h>
@@ -31,7 +31,7 @@ namespace {
 namespace conv = ros_conversions;
 
 constexpr double kRes = 0.05;
-constexpr int kW = 200, kH = 100;  // 10 x 5 m
+constexpr int kW = 600, kH = 300;  // 30 x 15 m
 constexpr double kRadius = 0.3;    // planner.test's robot_radius
 
 bool isWall(int x, int y) {
@@ -176,6 +176,24 @@ TEST_F(PlannerNode, MakePlanFromRobotPoseThroughTheDoorKeepsClearance) {
   EXPECT_TRUE(crossed_at_door);
 }
 
+// (15, 2) and (15, 13) lie in the hall's open floor more than 5 m from every edge of its Voronoi
+// graph (the diagonals from its corners and the centre line y = 7.5): make_plan and go_to_place
+// join them at that distance (a fixed 5 m join radius used to refuse them).
+TEST_F(PlannerNode, GoalsFarFromEveryGraphEdgeArePlanned) {
+  const nav_msgs::Path path = makePlan(poseStamped(15.0, 2.0, 0.0));
+  ASSERT_GE(path.poses.size(), 3u) << "no plan through the door to the open floor";
+  EXPECT_NEAR(path.poses.back().pose.position.x, 15.0, 1e-6);
+  EXPECT_NEAR(path.poses.back().pose.position.y, 2.0, 1e-6);
+  EXPECT_GE(pathClearance(path), kRadius - 1e-3);
+  GoToPlace srv;
+  srv.request.place = "OpenFloor";
+  ASSERT_TRUE(ros::service::call("planner/go_to_place", srv));
+  EXPECT_TRUE(srv.response.success) << srv.response.message;
+  ASSERT_GE(srv.response.plan.poses.size(), 3u);
+  EXPECT_NEAR(srv.response.plan.poses.back().pose.position.y, 13.0, 1e-6);
+  EXPECT_GE(pathClearance(srv.response.plan), kRadius - 1e-3);
+}
+
 TEST_F(PlannerNode, MakePlanWithAnExplicitStart) {
   const geometry_msgs::PoseStamped start = poseStamped(2.0, 4.0, 0.0);
   const nav_msgs::Path path = makePlan(poseStamped(3.0, 1.0, 0.0), &start);
@@ -188,6 +206,7 @@ TEST_F(PlannerNode, BadGoalsGiveAnEmptyPath) {
   EXPECT_TRUE(makePlan(poseStamped(5.0, 4.0, 0.0)).poses.empty()) << "goal inside the wall";
   EXPECT_TRUE(makePlan(poseStamped(0.05, 2.5, 0.0)).poses.empty()) << "goal against the wall";
   EXPECT_TRUE(makePlan(poseStamped(20.0, 20.0, 0.0)).poses.empty()) << "goal outside the map";
+  EXPECT_TRUE(makePlan(poseStamped(40.0, 2.0, 0.0)).poses.empty()) << "goal beyond the hall";
   EXPECT_TRUE(makePlan(poseStamped(std::nan(""), 1.0, 0.0)).poses.empty()) << "NaN goal";
   EXPECT_TRUE(makePlan(poseStamped(8.5, 3.5, 0.0, "nowhere")).poses.empty())
       << "goal frame without tf";
