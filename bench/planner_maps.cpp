@@ -207,7 +207,7 @@ struct Row {
   std::string name;
   double radius = 0.0;
   std::size_t sites = 0, vertices = 0, edges = 0;
-  double voronoi = 0, hull = 0, prune = 0, graph = 0, total = 0, total_min = 0, cpu = 0;
+  double voronoi = 0, hull = 0, prune = 0, graph = 0, region = 0, total = 0, total_min = 0, cpu = 0;
   std::size_t component_cells = 0;
   double connect_median = 0, astar_median = 0;
   int pairs = 0, planned = 0, grid_planned = 0, misses = 0, extra = 0;
@@ -239,7 +239,7 @@ Row benchmarkBuild(const NamedMap& m, int repeats, std::optional<core::VoronoiPl
   row.radius = m.radius;
   core::VoronoiPlannerConfig config;
   config.robot_radius = m.radius;
-  std::vector<double> vor, hull, prune, graph, total, cpu;
+  std::vector<double> vor, hull, prune, graph, region, total, cpu;
   for (int k = 0; k < repeats; ++k) {
     const double c0 = threadCpuMs();
     planner.emplace(m.map.sites, config, m.map.free);
@@ -249,12 +249,14 @@ Row benchmarkBuild(const NamedMap& m, int repeats, std::optional<core::VoronoiPl
     hull.push_back(t.hull_ms);
     prune.push_back(t.prune_ms);
     graph.push_back(t.graph_ms);
+    region.push_back(t.region_ms);
     total.push_back(t.total_ms);
   }
   row.voronoi = quantile(vor, 0.5);
   row.hull = quantile(hull, 0.5);
   row.prune = quantile(prune, 0.5);
   row.graph = quantile(graph, 0.5);
+  row.region = quantile(region, 0.5);
   row.total = quantile(total, 0.5);
   row.total_min = quantile(total, 0.0);
   row.cpu = quantile(cpu, 0.5);
@@ -450,15 +452,16 @@ int main(int argc, char** argv) {
                 repeats);
     std::printf(
         "| map | radius m | sites | graph vertices | graph edges | voronoi | hull | prune | "
-        "graph | total (min) | total per 1,000 sites (min) | CPU ms | CPU per 1,000 sites |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        "graph | regions | total (min) | total per 1,000 sites (min) | CPU ms | CPU per 1,000 "
+        "sites |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& r : builds) {
       const double k = 1000.0 / std::max<std::size_t>(r.sites, 1);
       std::printf(
-          "| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f (%.2f) | %.2f (%.2f) "
-          "| %.2f | %.2f |\n",
+          "| %s | %.2f | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f (%.2f) | %.2f "
+          "(%.2f) | %.2f | %.2f |\n",
           r.name.c_str(), r.radius, r.sites, r.vertices, r.edges, r.voronoi, r.hull, r.prune,
-          r.graph, r.total, r.total_min, k * r.total, k * r.total_min, r.cpu, k * r.cpu);
+          r.graph, r.region, r.total, r.total_min, k * r.total, k * r.total_min, r.cpu, k * r.cpu);
     }
     std::printf(
         "\nQueries (%d seeded random pairs of cells in the largest connected component of "

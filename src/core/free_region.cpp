@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <queue>
 
 namespace sparse_nav::core {
@@ -32,25 +33,27 @@ FreeRegion::FreeRegion(const TriangleMesh& mesh, const std::vector<Eigen::Vector
                        const PlannerGraph& graph, double radius)
     : gap2_(4.0 * radius * radius) {
   buildHints(mesh, sites);
-  // Flood fill over passable sides.
-  region_.assign(mesh.corners.size(), -1);
-  std::vector<int> stack;
-  int label = 0;
-  for (std::size_t seed = 0; seed < mesh.corners.size(); ++seed) {
-    if (region_[seed] >= 0) continue;
-    region_[seed] = label;
-    stack.push_back(static_cast<int>(seed));
-    while (!stack.empty()) {
-      const int t = stack.back();
-      stack.pop_back();
-      for (int i = 0; i < 3; ++i) {
-        const int next = mesh.neighbours[t][i];
-        if (next < 0 || region_[next] >= 0 || !passable(sites, sideOf(mesh, t, i), gap2_)) continue;
-        region_[next] = label;
-        stack.push_back(next);
-      }
+  // Union-find over passable sides, each side once from its lower-numbered triangle: the
+  // triangles are read in order (the flood fill's random walk over them cost twice as much).
+  const int n = static_cast<int>(mesh.corners.size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (int t = 0; t < n; ++t)
+    for (int i = 0; i < 3; ++i) {
+      const int next = mesh.neighbours[t][i];
+      if (next <= t || !passable(sites, sideOf(mesh, t, i), gap2_)) continue;
+      const int a = find(t), b = find(next);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
     }
-    ++label;
+  region_.assign(n, -1);
+  int label = 0;
+  for (int t = 0; t < n; ++t) {
+    const int root = find(t);
+    region_[t] = root == t ? label++ : region_[root];  // a root precedes its members
   }
   // One vertex per graph component decides its region.
   for (std::size_t v = 0; v < graph.vertexCount(); ++v) {

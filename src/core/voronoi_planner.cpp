@@ -341,11 +341,15 @@ VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
     graph_edges.push_back({id[e.u], id[e.v], (m.edges[k].b - m.edges[k].a).norm(), e.clearance});
   }
   m.graph = PlannerGraph(std::move(vertices), std::move(graph_edges));
-  m.region = FreeRegion(m.mesh, m.sites, m.graph, config.robot_radius);
   m.site_index = SiteIndex(m.sites, std::clamp(config.edgeClearance(), 0.1, 2.0));
   m.edge_index = EdgeIndex(m.graph);
   m.chains = ChainGraph(m.graph);
   m.timings.graph_ms = msSince(t0);
+
+  // 5. Free regions of the triangulation (joins and channels, free_region.hpp).
+  t0 = Clock::now();
+  m.region = FreeRegion(m.mesh, m.sites, m.graph, config.robot_radius);
+  m.timings.region_ms = msSince(t0);
   m.timings.total_ms = msSince(t_begin);
 }
 

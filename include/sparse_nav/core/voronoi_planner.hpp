@@ -126,6 +126,7 @@ struct PlannerBuildTimings {
   double hull_ms = 0.0;     ///< Graham/Andrew scan
   double prune_ms = 0.0;    ///< hull, clearance and free-space tests
   double graph_ms = 0.0;    ///< vertex merging, adjacency, components, spatial indices
+  double region_ms = 0.0;   ///< free regions of the triangulation (labels, locate grid)
   double total_ms = 0.0;
 };
 

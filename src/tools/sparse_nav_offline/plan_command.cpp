@@ -147,6 +147,7 @@ io::Json planJson(const PlanOptions& o, const io::PlannerMap& map,
   j["hull_ms"] = t.hull_ms;
   j["prune_ms"] = t.prune_ms;
   j["graph_ms"] = t.graph_ms;
+  j["region_ms"] = t.region_ms;
   j["connect_ms"] = r.connect_ms;
   j["astar_ms"] = r.astar_ms;
   j["shortcut_ms"] = r.shortcut_ms;
@@ -188,9 +189,9 @@ int runPlan(const std::vector<std::string>& argv) {
   }
   std::printf(
       "%zu sites, graph %zu vertices / %zu edges; build %.2f ms (voronoi %.2f, hull %.2f, "
-      "prune %.2f, graph %.2f), query %.3f ms\n",
+      "prune %.2f, graph %.2f, regions %.2f), query %.3f ms\n",
       planner.sites().size(), planner.graph().vertexCount(), planner.graph().edgeCount(),
-      t.total_ms, t.voronoi_ms, t.hull_ms, t.prune_ms, t.graph_ms, r.total_ms);
+      t.total_ms, t.voronoi_ms, t.hull_ms, t.prune_ms, t.graph_ms, t.region_ms, r.total_ms);
   std::printf("path %.2f m (%.2f m before shortcutting), min clearance %.3f m, %zu points\n",
               r.length, r.length_unshortcut, r.min_clearance, r.path.size());
   std::printf("wrote %s/{plan.png,plan.json}\n", o.out.c_str());
