@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include <tsl/robin_map.h>
 #include "free_region.hpp"
 #include "sparse_nav/core/chain_graph.hpp"
 #include "sparse_nav/core/convex_hull.hpp"
@@ -134,6 +135,58 @@ struct VoronoiPlanner::Impl {
     return mask ? mask->isFree(p) : hull.contains(p);
   }
 
+  /// The live obstacles of one query (plan's `avoid`): points the path keeps clear of as it
+  /// does of sites, and the graph edges they block (an edge with one within edgeClearance).
+  struct Avoid {
+    std::vector<Eigen::Vector2d> points;
+    tsl::robin_map<int, std::vector<int>> blocked;  ///< chain -> blocked edge indices in it, sorted
+    bool empty() const { return points.empty(); }
+    /// True when every point lies at least `bound` from segment a-b.
+    bool clear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double bound) const {
+      for (const auto& q : points)
+        if (pointSegmentDistance(q, a, b) < bound) return false;
+      return true;
+    }
+    double distance(const std::vector<Eigen::Vector2d>& path) const {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 1; i < path.size(); ++i)
+        for (const auto& q : points)
+          best = std::min(best, pointSegmentDistance(q, path[i - 1], path[i]));
+      return best;
+    }
+    bool edgeBlocked(const ChainGraph& chains, int e) const {
+      const auto it = blocked.find(chains.chainOf(e));
+      return it != blocked.end() &&
+             std::binary_search(it->second.begin(), it->second.end(), chains.indexInChain(e));
+    }
+    /// True when a blocked edge of `chain` has an index strictly between lo and hi.
+    bool blockedBetween(int chain, int lo, int hi) const {
+      const auto it = blocked.find(chain);
+      if (it == blocked.end()) return false;
+      const auto k = std::upper_bound(it->second.begin(), it->second.end(), lo);
+      return k != it->second.end() && *k < hi;
+    }
+  };
+  /// The query's live obstacles: points within robot_radius of the start are left out (the
+  /// robot stands there already; the controller's safety stop is their business).
+  Avoid makeAvoid(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& start) const {
+    Avoid out;
+    for (const auto& q : points)
+      if (finite(q) && (q - start).norm() >= config.robot_radius) out.points.push_back(q);
+    for (const auto& q : out.points)
+      edge_index.visitByDistance(graph, q, config.edgeClearance(),
+                                 [&](int e, double, const Eigen::Vector2d&) {
+                                   out.blocked[chains.chainOf(e)].push_back(chains.indexInChain(e));
+                                   return true;
+                                 });
+    for (auto it = out.blocked.begin(); it != out.blocked.end(); ++it) {
+      auto& v = it.value();
+      std::sort(v.begin(), v.end());
+      v.erase(std::unique(v.begin(), v.end()), v.end());
+    }
+    return out;
+  }
+
   struct Connection {
     int edge = 0;
     Eigen::Vector2d point;
@@ -155,7 +208,7 @@ struct VoronoiPlanner::Impl {
   /// nearest one is an island that does not lead to the goal. Only edges of p's free region
   /// (free_region.hpp) are candidates, at any distance; a point outside the triangulation
   /// (observed free space beyond the hull) considers every edge.
-  Joins connect(const Eigen::Vector2d& p) const {
+  Joins connect(const Eigen::Vector2d& p, const Avoid& avoid) const {
     Joins out;
     const int own = region.regionOf(mesh, sites, p);
     out.located = own >= 0;
@@ -172,7 +225,12 @@ struct VoronoiPlanner::Impl {
           if (!out.links.empty() && out.tried > first_found + kExtraCandidates) return false;
           if (std::find(components.begin(), components.end(), component) != components.end())
             return true;
-          if (site_index.segmentIsClear(p, q, config.robot_radius) && freeAlong(p, q)) {
+          if (!avoid.empty() && avoid.edgeBlocked(chains, e)) {
+            ++out.blocked;
+            return true;
+          }
+          if (site_index.segmentIsClear(p, q, config.robot_radius) && freeAlong(p, q) &&
+              avoid.clear(p, q, config.robot_radius)) {
             if (out.links.empty()) first_found = out.tried;
             out.links.push_back({e, q});
             components.push_back(component);
@@ -358,6 +416,7 @@ VoronoiPlanner::VoronoiPlanner(VoronoiPlanner&&) noexcept = default;
 VoronoiPlanner& VoronoiPlanner::operator=(VoronoiPlanner&&) noexcept = default;
 
 const VoronoiPlannerConfig& VoronoiPlanner::config() const { return impl_->config; }
+const std::optional<FreeMask>& VoronoiPlanner::freeMask() const { return impl_->mask; }
 const std::vector<Eigen::Vector2d>& VoronoiPlanner::sites() const { return impl_->sites; }
 const std::vector<VoronoiEdge>& VoronoiPlanner::edges() const { return impl_->edges; }
 const std::vector<Eigen::Vector2d>& VoronoiPlanner::hull() const { return impl_->hull_vertices; }
@@ -372,6 +431,11 @@ double VoronoiPlanner::segmentClearance(const Eigen::Vector2d& a, const Eigen::V
 }
 
 PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const {
+  return plan(start, goal, {});
+}
+
+PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                                const std::vector<Eigen::Vector2d>& avoid_points) const {
   const Impl& m = *impl_;
   const auto t_begin = Clock::now();
   PlanResult r;
@@ -412,6 +476,11 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
                       fmt(" (%.3f, %.3f) is outside the observed map", end.p.x(), end.p.y()) +
                       (m.mask ? " (not in observed free space)" : " (outside the convex hull)"));
   }
+  const Impl::Avoid avoid = m.makeAvoid(avoid_points, start);
+  if (!avoid.clear(goal, goal, radius))
+    return fail(PlanStatus::kGoalInCollision,
+                fmt("goal (%.3f, %.3f) is closer than robot_radius %.3f m to a live obstacle",
+                    goal.x(), goal.y(), radius));
 
   if ((goal - start).norm() <= 1e-9) {  // already there: no detour to the graph and back
     r.path = r.path_unshortcut = {start, goal};
@@ -435,7 +504,8 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
       // Lowest bound on a-b: at its point nearest to start or goal (bound varies by <= length).
       const double lo = std::min({edge_bound, start_clearance + pointSegmentDistance(start, a, b),
                                   goal_clearance + pointSegmentDistance(goal, a, b)});
-      if (lo >= edge_bound) return m.site_index.segmentIsClear(a, b, edge_bound);
+      if (lo >= edge_bound)
+        return m.site_index.segmentIsClear(a, b, edge_bound) && avoid.clear(a, b, edge_bound);
       // Near an end: pieces of at most kConePiece, each tested at the least bound on it.
       const double length = (b - a).norm();
       const int pieces = std::max(1, static_cast<int>(std::ceil(length / kConePiece)));
@@ -445,7 +515,8 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
         const double piece_bound =
             std::min({edge_bound, start_clearance + pointSegmentDistance(start, p, q),
                       goal_clearance + pointSegmentDistance(goal, p, q)});
-        if (!m.site_index.segmentIsClear(p, q, piece_bound)) return false;
+        if (!m.site_index.segmentIsClear(p, q, piece_bound) || !avoid.clear(p, q, piece_bound))
+          return false;
       }
       return true;
     };
@@ -458,7 +529,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   if (m.config.shortcut && visible(start, goal)) {
     r.path = r.path_unshortcut = {start, goal};
     r.length = r.length_unshortcut = (goal - start).norm();
-    r.min_clearance = m.pathClearance(r.path);
+    r.min_clearance = std::min(m.pathClearance(r.path), avoid.distance(r.path));
     r.status = PlanStatus::kOk;
     r.total_ms = msSince(t_begin);
     return r;
@@ -467,8 +538,8 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   // Join start and goal to the graph through virtual nodes: S = n, G = n + 1, then the split
   // points on the edges they reach.
   auto t0 = Clock::now();
-  const Impl::Joins start_joins = m.connect(start);
-  const Impl::Joins goal_joins = m.connect(goal);
+  const Impl::Joins start_joins = m.connect(start, avoid);
+  const Impl::Joins goal_joins = m.connect(goal, avoid);
   r.connect_ms = msSince(t0);
   if (start_joins.links.empty() || goal_joins.links.empty()) {
     // Where an end reaches no graph edge (an open region whose medial axis is pruned, or a
@@ -482,7 +553,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
               m.funnelThrough(*portals, start, goal, channel_bound, visibleWith(channel_bound))) {
         r.path = r.path_unshortcut = *std::move(path);
         r.length = r.length_unshortcut = pathLength(r.path);
-        r.min_clearance = m.pathClearance(r.path);
+        r.min_clearance = std::min(m.pathClearance(r.path), avoid.distance(r.path));
         r.shortcut_ms = msSince(t0);
         r.status = PlanStatus::kOk;
         r.total_ms = msSince(t_begin);
@@ -552,17 +623,32 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     splits.push_back({node, chain, index, arc});
     list.push_back(id);
     addExtra(end_node, node, (positions[end_node - n] - c.point).norm(), {Meta::kEnd, id, 0});
-    addExtra(node, ch.a, arc, {Meta::kToFirst, id, 0});
-    addExtra(node, ch.b, std::max(0.0, ch.length() - arc), {Meta::kToLast, id, 0});
+    // Along the chain to either end, unless a live obstacle blocks an edge on the way.
+    const int last = static_cast<int>(ch.edges.size());
+    if (avoid.empty() || !avoid.blockedBetween(chain, -1, index))
+      addExtra(node, ch.a, arc, {Meta::kToFirst, id, 0});
+    if (avoid.empty() || !avoid.blockedBetween(chain, index, last))
+      addExtra(node, ch.b, std::max(0.0, ch.length() - arc), {Meta::kToLast, id, 0});
   };
   for (const auto& c : start_links) link(n, c, start_splits);
   for (const auto& c : goal_links) link(n + 1, c, goal_splits);
   for (int i : start_splits)
     for (int j : goal_splits)
-      if (splits[i].chain == splits[j].chain)
+      if (splits[i].chain == splits[j].chain &&
+          (avoid.empty() ||
+           !avoid.blockedBetween(splits[i].chain, std::min(splits[i].index, splits[j].index),
+                                 std::max(splits[i].index, splits[j].index))))
         addExtra(splits[i].node, splits[j].node, std::abs(splits[i].arc - splits[j].arc),
                  {Meta::kAlong, i, j});
-  const GraphPath found = aStar(cg, n, n + 1, extra, positions);
+  // Chains with a blocked edge are out of this search (an infinite length).
+  std::vector<double> scale;
+  if (!avoid.empty()) {
+    scale.assign(cg.edgeCount(), 1.0);
+    for (std::size_t k = 0; k < cg.edgeCount(); ++k)
+      if (avoid.blocked.count(m.chains.chainOfGraphEdge(static_cast<int>(k))))
+        scale[k] = std::numeric_limits<double>::infinity();
+  }
+  const GraphPath found = aStar(cg, n, n + 1, extra, positions, scale);
   r.astar_ms = msSince(t0);
   if (!found.found)
     return fail(PlanStatus::kNoPath,
@@ -674,7 +760,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     for (int alt = 0; alt < m.config.shortcut_alternatives; ++alt) {
       if (scale.empty()) scale.assign(cg.edgeCount(), 1.0);
       for (int e : routes.back())
-        if (e >= 0) scale[e] = m.config.alternative_penalty;
+        if (e >= 0 && std::isfinite(scale[e])) scale[e] = m.config.alternative_penalty;
       const GraphPath other = aStar(cg, n, n + 1, extra, positions, scale);
       if (!other.found || std::find(routes.begin(), routes.end(), other.edges) != routes.end())
         break;
@@ -696,6 +782,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     r.min_clearance = unshortcut_clearance;
   }
   r.length = pathLength(r.path);
+  if (!avoid.empty()) r.min_clearance = std::min(r.min_clearance, avoid.distance(r.path));
   r.shortcut_ms = msSince(t0);
   r.status = PlanStatus::kOk;
   r.total_ms = msSince(t_begin);

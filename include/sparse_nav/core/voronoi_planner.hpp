@@ -148,6 +148,16 @@ class VoronoiPlanner {
   /// Plans from `start` to `goal` (map frame, m). Never throws on bad input: failures are
   /// returned as a status with a reason. Thread-safe (const, no shared scratch).
   PlanResult plan(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const;
+  /// The same, keeping clear of `avoid` as well (live obstacles, map frame): the path keeps the
+  /// clearance bounds from them as from sites, and graph edges with one within
+  /// robot_radius + safety_margin are not used (so the route may go another way; passing beside
+  /// one where the graph has no edge is LiveObstaclePlanner's job). Points within robot_radius
+  /// of the start are ignored (the robot is there already); a goal that close to one is
+  /// kGoalInCollision. min_clearance counts them.
+  PlanResult plan(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                  const std::vector<Eigen::Vector2d>& avoid) const;
+  /// The observed free space the planner was built with (none: the hull alone).
+  const std::optional<FreeMask>& freeMask() const;
 
   const VoronoiPlannerConfig& config() const;
   /// The distinct finite sites actually used (after dropping non-finite and duplicates).

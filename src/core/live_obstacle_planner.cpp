@@ -1,0 +1,230 @@
+#include "sparse_nav/core/live_obstacle_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "sparse_nav/core/path_shortcut.hpp"
+#include "sparse_nav/core/voronoi_diagram.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+bool inside(const Eigen::Vector2d& p, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  return p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y();
+}
+
+/// Smallest distance from the path to the points (+inf without either).
+double distanceTo(const std::vector<Eigen::Vector2d>& path,
+                  const std::vector<Eigen::Vector2d>& points) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < path.size(); ++i)
+    for (const auto& q : points)
+      best = std::min(best, pointSegmentDistance(q, path[i - 1], path[i]));
+  return best;
+}
+
+/// Where `path` first leaves the box [lo, hi] (it starts inside): the index of the segment and the
+/// point on it; nullopt when it never does.
+std::optional<std::pair<std::size_t, Eigen::Vector2d>> exitPoint(
+    const std::vector<Eigen::Vector2d>& path, const Eigen::Vector2d& lo,
+    const Eigen::Vector2d& hi) {
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Eigen::Vector2d& a = path[i - 1];
+    const Eigen::Vector2d& b = path[i];
+    if (inside(b, lo, hi)) continue;
+    // The largest t in [0, 1] with a + t (b - a) inside (a is inside).
+    double t = 1.0;
+    for (int k = 0; k < 2; ++k) {
+      const double d = b[k] - a[k];
+      if (d > 0.0 && b[k] > hi[k]) t = std::min(t, (hi[k] - a[k]) / d);
+      if (d < 0.0 && b[k] < lo[k]) t = std::min(t, (lo[k] - a[k]) / d);
+    }
+    return std::make_pair(i, Eigen::Vector2d(a + std::max(0.0, t) * (b - a)));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string LiveObstaclePlannerConfig::validate() const {
+  if (!(window_margin > 0.0) || !std::isfinite(window_margin))
+    return "window_margin must be > 0 m, got " + std::to_string(window_margin);
+  if (!(exit_margin > 0.0) || !std::isfinite(exit_margin) || exit_margin >= window_margin)
+    return "exit_margin must be > 0 m and < window_margin, got " + std::to_string(exit_margin);
+  if (!(frame_step > 0.0) || !std::isfinite(frame_step))
+    return "frame_step must be > 0 m, got " + std::to_string(frame_step);
+  if (!(detour_factor >= 1.0) || !std::isfinite(detour_factor))
+    return "detour_factor must be >= 1, got " + std::to_string(detour_factor);
+  return {};
+}
+
+const char* toString(LivePlanInfo::Route route) {
+  switch (route) {
+    case LivePlanInfo::Route::kMap:
+      return "map";
+    case LivePlanInfo::Route::kWindow:
+      return "window";
+    case LivePlanInfo::Route::kOtherWay:
+      return "other_way";
+    case LivePlanInfo::Route::kNone:
+      return "none";
+  }
+  return "unknown";
+}
+
+FreeMask cropFreeMask(const FreeMask& mask, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  FreeMask out;
+  out.resolution = mask.resolution;
+  out.origin_yaw = mask.origin_yaw;
+  out.origin_x = mask.origin_x;
+  out.origin_y = mask.origin_y;
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  for (const Eigen::Vector2d& corner :
+       {lo, hi, Eigen::Vector2d(lo.x(), hi.y()), Eigen::Vector2d(hi.x(), lo.y())}) {
+    const Eigen::Vector2d c = mask.cellCoordinates(corner);
+    x0 = std::min(x0, c.x());
+    y0 = std::min(y0, c.y());
+    x1 = std::max(x1, c.x());
+    y1 = std::max(y1, c.y());
+  }
+  const int i0 = static_cast<int>(std::clamp(std::floor(x0), 0.0, 1.0 * mask.width));
+  const int j0 = static_cast<int>(std::clamp(std::floor(y0), 0.0, 1.0 * mask.height));
+  const int i1 = static_cast<int>(std::clamp(std::ceil(x1), 0.0, 1.0 * mask.width));
+  const int j1 = static_cast<int>(std::clamp(std::ceil(y1), 0.0, 1.0 * mask.height));
+  if (i1 <= i0 || j1 <= j0) return out;
+  const double c = std::cos(mask.origin_yaw), s = std::sin(mask.origin_yaw);
+  const double dx = i0 * mask.resolution, dy = j0 * mask.resolution;
+  out.origin_x = mask.origin_x + c * dx - s * dy;
+  out.origin_y = mask.origin_y + s * dx + c * dy;
+  out.width = i1 - i0;
+  out.height = j1 - j0;
+  out.free.resize(static_cast<std::size_t>(out.width) * out.height);
+  for (int j = 0; j < out.height; ++j)
+    std::copy_n(mask.free.begin() + static_cast<std::size_t>(j0 + j) * mask.width + i0, out.width,
+                out.free.begin() + static_cast<std::size_t>(j) * out.width);
+  return out;
+}
+
+LiveObstaclePlanner::LiveObstaclePlanner(std::shared_ptr<const VoronoiPlanner> map_planner,
+                                         const LiveObstaclePlannerConfig& config)
+    : map_(std::move(map_planner)), config_(config) {
+  if (!map_) throw std::invalid_argument("LiveObstaclePlanner: no map planner");
+  if (const std::string error = config.validate(); !error.empty())
+    throw std::invalid_argument("LiveObstaclePlannerConfig: " + error);
+}
+
+PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                                     const std::vector<Eigen::Vector2d>& obstacles,
+                                     LivePlanInfo* info) const {
+  const auto t_begin = Clock::now();
+  LivePlanInfo local_info;
+  LivePlanInfo& out = info ? *info : local_info;
+  out = LivePlanInfo();
+  const VoronoiPlannerConfig& config = map_->config();
+  // The same rule as VoronoiPlanner's avoid: what stands on the robot is not planned round.
+  std::vector<Eigen::Vector2d> points;
+  for (const auto& q : obstacles)
+    if (finite(q) && (!finite(start) || (q - start).norm() >= config.robot_radius))
+      points.push_back(q);
+  out.obstacles = points.size();
+  const auto finish = [&](PlanResult r, LivePlanInfo::Route route) {
+    out.route = r.ok() ? route : LivePlanInfo::Route::kNone;
+    out.total_ms = msSince(t_begin);
+    r.total_ms = out.total_ms;
+    return r;
+  };
+
+  PlanResult direct = map_->plan(start, goal);
+  if (points.empty() || !direct.ok() || distanceTo(direct.path, points) >= config.edgeClearance())
+    return finish(std::move(direct), LivePlanInfo::Route::kMap);
+  if (!(distanceTo({goal, goal}, points) >= config.robot_radius)) {
+    PlanResult r;
+    r.status = PlanStatus::kGoalInCollision;
+    r.reason = "goal is closer than robot_radius to a live obstacle";
+    return finish(std::move(r), LivePlanInfo::Route::kNone);
+  }
+
+  // 1. Beside the obstacles, in a window round them and the robot.
+  std::optional<PlanResult> beside;
+  std::string beside_reason;
+  Eigen::Vector2d lo = start, hi = start;
+  for (const auto& q : points) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  lo.array() -= config_.window_margin;
+  hi.array() += config_.window_margin;
+  const Eigen::Vector2d inner_lo = lo.array() + config_.exit_margin;
+  const Eigen::Vector2d inner_hi = hi.array() - config_.exit_margin;
+  {
+    const auto t0 = Clock::now();
+    std::vector<Eigen::Vector2d> sites = points;
+    for (const auto& p : map_->sites())
+      if (inside(p, lo, hi)) sites.push_back(p);
+    const Eigen::Vector2d corners[] = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector2d& a = corners[k];
+      const Eigen::Vector2d& b = corners[(k + 1) % 4];
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / config_.frame_step)));
+      for (int i = 0; i < n; ++i) sites.push_back(a + (b - a) * (static_cast<double>(i) / n));
+    }
+    std::optional<FreeMask> mask;
+    if (map_->freeMask()) mask = cropFreeMask(*map_->freeMask(), lo, hi);
+    if (!mask || !mask->empty()) {
+      const VoronoiPlanner window(sites, config, mask);
+      out.window_sites = window.sites().size();
+      out.window_build_ms = msSince(t0);
+      const auto exit = exitPoint(direct.path, inner_lo, inner_hi);
+      const Eigen::Vector2d target = exit ? exit->second : goal;
+      PlanResult r = window.plan(start, target);
+      if (r.ok() && exit) {
+        // The map route after the exit, which must stay clear of the obstacles too.
+        std::vector<Eigen::Vector2d> tail{target};
+        tail.insert(tail.end(), direct.path.begin() + exit->first, direct.path.end());
+        const double tail_clearance = distanceTo(tail, points);
+        if (tail_clearance >= config.edgeClearance()) {
+          r.path.insert(r.path.end(), tail.begin() + 1, tail.end());
+          r.min_clearance = std::min({r.min_clearance, tail_clearance, direct.min_clearance});
+        } else {
+          r.status = PlanStatus::kNoPath;
+          r.reason = "the map route comes back to the obstacles after leaving the window";
+        }
+      }
+      if (r.ok()) {
+        r.path_unshortcut = r.path;
+        r.length = r.length_unshortcut = pathLength(r.path);
+        beside = std::move(r);
+      } else {
+        beside_reason = r.reason;
+      }
+    } else {
+      beside_reason = "the window lies outside the observed map";
+    }
+  }
+  if (beside && beside->length <= config_.detour_factor * direct.length)
+    return finish(*std::move(beside), LivePlanInfo::Route::kWindow);
+
+  // 2. Another way, on the map planner with the obstacles' edges blocked.
+  PlanResult other = map_->plan(start, goal, points);
+  if (other.ok() && (!beside || other.length < beside->length))
+    return finish(std::move(other), LivePlanInfo::Route::kOtherWay);
+  if (beside) return finish(*std::move(beside), LivePlanInfo::Route::kWindow);
+  PlanResult failed;
+  failed.status = PlanStatus::kNoPath;
+  failed.reason = "live obstacles block the way: beside them, " + beside_reason +
+                  "; another way, " + other.reason;
+  return finish(std::move(failed), LivePlanInfo::Route::kNone);
+}
+
+}  // namespace sparse_nav::core
