@@ -126,6 +126,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(conversions_test sparse_nav_ros gtest_main)
   catkin_add_gtest(scan_messages_test test/ros/scan_messages_test.cpp)
   target_link_libraries(scan_messages_test sparse_nav_ros sparse_nav_io gtest_main)
+  # Stamp arithmetic that never throws, and the callbacks' exception guard (issue 17).
+  catkin_add_gtest(time_math_test test/ros/time_math_test.cpp)
+  target_link_libraries(time_math_test sparse_nav_ros gtest_main)
+  catkin_add_gtest(callback_guard_test test/ros/callback_guard_test.cpp)
+  target_link_libraries(callback_guard_test sparse_nav_ros gtest_main)
   # Every test/ros/NAME.test with a test/ros/NAME_test.cpp is a rostest (nodelets in one manager).
   file(GLOB ROSTEST_LAUNCH_FILES CONFIGURE_DEPENDS test/ros/*.test)
   foreach(launch ${ROSTEST_LAUNCH_FILES})

@@ -57,8 +57,10 @@
 
 #include "sparse_nav/core/control/goal_supervisor.hpp"
 #include "sparse_nav/core/control/two_stage_controller.hpp"
+#include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/controller_params.hpp"
 #include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav {
 
@@ -100,6 +102,8 @@ class ControllerNodelet : public nodelet::Nodelet {
   void stopGoalLocked();
 
   ros_params::ControllerNodeParams params_;  // written in onInit only
+  /// Every callback runs through it (declared before the ROS handles, which it outlives).
+  ros_guard::CallbackGuard guard_{"Controller"};
 
   std::mutex mutex_;
   // --- guarded by mutex_ ---
@@ -156,18 +160,36 @@ void ControllerNodelet::onInit() {
   ros::NodeHandle& pnh = getMTPrivateNodeHandle();
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  guard_.advertise(pnh);
   cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   status_pub_ = pnh.advertise<actionlib_msgs::GoalStatus>("status", 1, true);
   make_plan_client_ = nh.serviceClient<nav_msgs::GetPlan>("make_plan");
   action_server_ = std::make_unique<MoveBaseServer>(nh, "move_base", false);
-  action_server_->registerGoalCallback([this] { goalCallback(); });
-  action_server_->registerPreemptCallback([this] { preemptCallback(); });
+  // A goal whose callback threw is aborted (never left active with nobody driving it).
+  action_server_->registerGoalCallback([this] {
+    if (!guard_.run("move_base goal", [this] { goalCallback(); }))
+      guard_.run("move_base goal (abort)", [this] {
+        if (action_server_->isActive())
+          action_server_->setAborted(move_base_msgs::MoveBaseResult(),
+                                     "internal error in the goal callback (see the log)");
+      });
+  });
+  action_server_->registerPreemptCallback(
+      [this] { guard_.run("move_base preempt", [this] { preemptCallback(); }); });
   action_server_->start();
-  plan_sub_ = nh.subscribe("plan", 1, &ControllerNodelet::planCallback, this);
-  if (params_.use_scan) scan_sub_ = nh.subscribe("scan", 1, &ControllerNodelet::scanCallback, this);
-  odom_sub_ = nh.subscribe("odom", 1, &ControllerNodelet::odomCallback, this);
-  control_timer_ = nh.createTimer(ros::Duration(1.0 / params_.control_rate),
-                                  &ControllerNodelet::controlTimerCallback, this);
+  plan_sub_ =
+      nh.subscribe("plan", 1, guard_.message("plan", &ControllerNodelet::planCallback, this));
+  if (params_.use_scan)
+    scan_sub_ =
+        nh.subscribe("scan", 1, guard_.message("scan", &ControllerNodelet::scanCallback, this));
+  odom_sub_ =
+      nh.subscribe("odom", 1, guard_.message("odom", &ControllerNodelet::odomCallback, this));
+  // A control cycle that threw sends a zero command: the safe state until a cycle succeeds.
+  control_timer_ =
+      nh.createTimer(ros::Duration(1.0 / params_.control_rate), [this](const ros::TimerEvent& e) {
+        if (!guard_.run("control timer", [&] { controlTimerCallback(e); }))
+          guard_.run("control timer (stop)", [this] { publishCommand({0.0, 0.0}); });
+      });
 }
 
 bool ControllerNodelet::toPathPoints(const nav_msgs::Path& path,
@@ -205,8 +227,9 @@ bool ControllerNodelet::toPathPoints(const nav_msgs::Path& path,
 void ControllerNodelet::planCallback(const nav_msgs::Path::ConstPtr& msg) {
   std::string error;
   std::vector<ctl::PathPoint> points;
-  const bool too_old = params_.max_plan_age > 0.0 && !msg->header.stamp.isZero() &&
-                       (ros::Time::now() - msg->header.stamp).toSec() > params_.max_plan_age;
+  const bool too_old =
+      params_.max_plan_age > 0.0 && !msg->header.stamp.isZero() &&
+      ros_time::secondsBetween(msg->header.stamp, ros::Time::now()) > params_.max_plan_age;
   if (too_old) error = "the plan is older than max_plan_age";
   core::Pose2 goal;
   if (error.empty() && toPathPoints(*msg, points, error)) {
@@ -455,13 +478,16 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
       last_cycle_ = now;
       // Idle and stopped: publish nothing.
     } else {
-      double dt = last_cycle_.isZero() ? 1.0 / params_.control_rate : (now - last_cycle_).toSec();
+      // Differences by ros_time (never throws: the clock may jump, a stamp may be garbage).
+      double dt = last_cycle_.isZero() ? 1.0 / params_.control_rate
+                                       : ros_time::secondsBetween(last_cycle_, now);
       if (!(dt > 0.0) || dt > 1.0) dt = 1.0 / params_.control_rate;  // time jumped
       last_cycle_ = now;
-      const bool stale =
-          !pose || (now - pose_stamp).toSec() > params_.pose_timeout || !pose->isFinite();
-      const bool fresh_odom =
-          !measured_stamp_.isZero() && (now - measured_stamp_).toSec() < params_.pose_timeout;
+      const bool stale = !pose ||
+                         ros_time::secondsBetween(pose_stamp, now) > params_.pose_timeout ||
+                         !pose->isFinite();
+      const bool fresh_odom = !measured_stamp_.isZero() &&
+                              ros_time::secondsBetween(measured_stamp_, now) < params_.pose_timeout;
       const ctl::VelocityCommand velocity = fresh_odom ? measured_ : controller_->lastCommand();
       if (stale) {
         ++stale_poses_;
@@ -471,9 +497,9 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
         command = {0.0, 0.0};
         publish = true;
       } else {
-        const bool scan_stale =
-            params_.use_scan && params_.scan_timeout > 0.0 &&
-            (scan_stamp_.isZero() || (now - scan_stamp_).toSec() > params_.scan_timeout);
+        const bool scan_stale = params_.use_scan && params_.scan_timeout > 0.0 &&
+                                (scan_stamp_.isZero() ||
+                                 ros_time::secondsBetween(scan_stamp_, now) > params_.scan_timeout);
         // Hysteresis: a blocked robot stands still, and at v = 0 only the footprint would be
         // checked; it resumes only when the corridor for its cruise speed is clear.
         const double last_v = controller_->lastCommand().v;

@@ -37,9 +37,11 @@
 #include <optional>
 #include <string>
 
+#include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
 #include "sparse_nav/ros/scan_projection.hpp"
+#include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav {
 
@@ -68,6 +70,8 @@ class LaserBridgeNodelet : public nodelet::Nodelet {
   std::size_t scans_ = 0, bad_scans_ = 0, no_tf_scans_ = 0, not_deskewed_ = 0;
   std::size_t out_of_window_ = 0;
   core::ScanFilterStats filtered_;
+  /// The scan callback runs through it (declared before the ROS handles, which it outlives).
+  ros_guard::CallbackGuard guard_{"LaserBridge"};
 
   // ROS handles last: destroyed first.
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
@@ -114,23 +118,26 @@ void LaserBridgeNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  guard_.advertise(getPrivateNodeHandle());
   points_pub_ = nh.advertise<sensor_msgs::PointCloud2>("points", 10);
-  scan_sub_ = nh.subscribe("scan", 10, &LaserBridgeNodelet::scanCallback, this);
+  scan_sub_ =
+      nh.subscribe("scan", 10, guard_.message("scan", &LaserBridgeNodelet::scanCallback, this));
 }
 
 std::optional<core::Pose2> LaserBridgeNodelet::sweepMotion(const sensor_msgs::LaserScan& msg) {
   const double duration = conv::sweepDuration(msg);
-  if (duration == 0.0) {
+  if (!(duration > 0.0)) {  // 0: no time_increment; < 0 (a negative one) is not a sweep either
     ++not_deskewed_;
-    NODELET_WARN_THROTTLE(30.0,
-                          "LaserBridge: deskew on but scans from '%s' have no time_increment; "
-                          "published without de-skew (%zu)",
-                          msg.header.frame_id.c_str(), not_deskewed_);
+    NODELET_WARN_THROTTLE(
+        30.0,
+        "LaserBridge: deskew on but scans from '%s' have no positive time_increment; "
+        "published without de-skew (%zu)",
+        msg.header.frame_id.c_str(), not_deskewed_);
     return std::nullopt;
   }
   try {
     const ros::Time start = msg.header.stamp;
-    const ros::Time end = start + ros::Duration(duration);
+    const ros::Time end = ros_time::addClamped(start, duration);  // never throws
     const core::Pose2 a = conv::fromTransformMsg(
         tf_buffer_->lookupTransform(odom_frame_, base_frame_, start, ros::Duration(tf_timeout_))
             .transform);

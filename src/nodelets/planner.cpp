@@ -49,6 +49,7 @@
 #include "sparse_nav/core/planner_graph.hpp"
 #include "sparse_nav/core/voronoi_planner.hpp"
 #include "sparse_nav/io/planner_map.hpp"
+#include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
 #include "sparse_nav/ros/planner_conversions.hpp"
@@ -96,6 +97,9 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::shared_ptr<const core::VoronoiPlanner> planner_;
   std::size_t bad_inputs_ = 0, failed_plans_ = 0;
 
+  /// Every callback runs through it (declared before the ROS handles, which it outlives).
+  ros_guard::CallbackGuard guard_{"Planner"};
+
   // ROS handles last: destroyed first, so no callback runs against destroyed members.
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -132,17 +136,23 @@ void PlannerNodelet::onInit() {
   ros::NodeHandle& mt_pnh = getMTPrivateNodeHandle();
   tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+  guard_.advertise(mt_pnh);
   plan_pub_ = nh.advertise<nav_msgs::Path>("plan", 1);
   graph_pub_ = mt_pnh.advertise<visualization_msgs::MarkerArray>("graph", 1, true);
-  make_plan_srv_ = nh.advertiseService("make_plan", &PlannerNodelet::makePlanService, this);
-  go_to_place_srv_ =
-      mt_pnh.advertiseService("go_to_place", &PlannerNodelet::goToPlaceService, this);
-  rebuild_timer_ = nh.createWallTimer(ros::WallDuration(params_.rebuild_period),
-                                      &PlannerNodelet::rebuildTimerCallback, this);
+  make_plan_srv_ = nh.advertiseService(
+      "make_plan", guard_.service("make_plan", &PlannerNodelet::makePlanService, this));
+  go_to_place_srv_ = mt_pnh.advertiseService(
+      "go_to_place", guard_.service("~go_to_place", &PlannerNodelet::goToPlaceService, this));
+  rebuild_timer_ = nh.createWallTimer(
+      ros::WallDuration(params_.rebuild_period),
+      guard_.timer("rebuild timer", &PlannerNodelet::rebuildTimerCallback, this));
   if (params_.sites != PlannerSites::kOccupancy)
-    map_points_sub_ = nh.subscribe("map_points", 1, &PlannerNodelet::mapPointsCallback, this);
-  grid_sub_ = nh.subscribe("map", 1, &PlannerNodelet::gridCallback, this);
-  goal_sub_ = nh.subscribe("move_base_simple/goal", 1, &PlannerNodelet::goalCallback, this);
+    map_points_sub_ = nh.subscribe(
+        "map_points", 1, guard_.message("map_points", &PlannerNodelet::mapPointsCallback, this));
+  grid_sub_ = nh.subscribe("map", 1, guard_.message("map", &PlannerNodelet::gridCallback, this));
+  goal_sub_ =
+      nh.subscribe("move_base_simple/goal", 1,
+                   guard_.message("move_base_simple/goal", &PlannerNodelet::goalCallback, this));
 }
 
 void PlannerNodelet::mapPointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {

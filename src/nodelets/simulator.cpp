@@ -51,6 +51,7 @@
 #include "sparse_nav/core/sim/laser_simulator.hpp"
 #include "sparse_nav/core/sim/odometry_noise.hpp"
 #include "sparse_nav/io/sim_world.hpp"
+#include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
 
@@ -110,6 +111,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::chrono::steady_clock::time_point wall_start_;
   std::uint64_t wall_start_step_ = 0;
   std::size_t nan_commands_ = 0, stale_events_ = 0, lag_events_ = 0;
+  /// Every callback runs through it (declared before the ROS handles, which it outlives).
+  ros_guard::CallbackGuard guard_{"Simulator"};
 
   // ROS handles last: destroyed first, so no callback sees a half-destroyed nodelet.
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
@@ -266,11 +269,16 @@ void SimulatorNodelet::onInit() {
   laser.transform = conv::toTransformMsg(laser_config_.mounting);
   static_broadcaster_->sendTransform(laser);
 
-  cmd_sub_ = nh.subscribe("cmd_vel", 10, &SimulatorNodelet::cmdCallback, this);
-  obstacle_sub_ = pnh.subscribe("add_obstacle", 10, &SimulatorNodelet::obstacleCallback, this);
+  guard_.advertise(pnh);
+  cmd_sub_ =
+      nh.subscribe("cmd_vel", 10, guard_.message("cmd_vel", &SimulatorNodelet::cmdCallback, this));
+  obstacle_sub_ =
+      pnh.subscribe("add_obstacle", 10,
+                    guard_.message("~add_obstacle", &SimulatorNodelet::obstacleCallback, this));
   wall_start_ = std::chrono::steady_clock::now();
   const double period = speedup_ > 0.0 ? std::clamp(step_ / speedup_, 0.001, 0.02) : 0.001;
-  timer_ = nh.createWallTimer(ros::WallDuration(period), &SimulatorNodelet::tick, this);
+  timer_ = nh.createWallTimer(ros::WallDuration(period),
+                              guard_.timer("step timer", &SimulatorNodelet::tick, this));
 }
 
 ros::Time SimulatorNodelet::simTime() const {

@@ -64,9 +64,11 @@
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
 #include "sparse_nav/io/map_file.hpp"
+#include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
 #include "sparse_nav/ros/slam_params.hpp"
+#include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav {
 
@@ -131,6 +133,8 @@ class SlamNodelet : public nodelet::Nodelet {
 
   // Parameters: written in onInit only, read-only afterwards.
   SlamParams params_;
+  /// Every callback runs through it (declared before the ROS handles, which it outlives).
+  ros_guard::CallbackGuard guard_{"Slam"};
 
   // mutex_ guards everything below: the mapper, the per-scan stamps of its trajectory, the
   // map version counters, the last stamp seen (time-jump detection) and the counters.
@@ -208,29 +212,38 @@ void SlamNodelet::onInit() {
     // The filter's callbacks run on a queue and thread of their own (see the destructor).
     tf_filter_ = std::make_unique<CloudFilter>(*tf_buffer_, params_.odom_frame,
                                                params_.tf_queue_size, &filter_queue_);
-    tf_filter_->registerCallback(
-        [this](const sensor_msgs::PointCloud2::ConstPtr& msg) { processCloud(msg); });
+    tf_filter_->registerCallback([this](const sensor_msgs::PointCloud2::ConstPtr& msg) {
+      guard_.run("points (tf filter)", [&] { processCloud(msg); });
+    });
     tf_filter_->registerFailureCallback(
         [this](const sensor_msgs::PointCloud2::ConstPtr& msg, tf2_ros::FilterFailureReason reason) {
-          cloudDropped(msg, reason);
+          guard_.run("points (tf filter failure)", [&] { cloudDropped(msg, reason); });
         });
     filter_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &filter_queue_);
     filter_spinner_->start();
   }
+  guard_.advertise(getPrivateNodeHandle());
   pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   trajectory_pub_ = mt_nh.advertise<nav_msgs::Path>("trajectory", 1, true);
   map_points_pub_ = mt_nh.advertise<sensor_msgs::PointCloud2>("map_points", 1, true);
   map_pub_ = mt_nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
-  reset_srv_ = mt_pnh.advertiseService("reset", &SlamNodelet::resetService, this);
-  save_srv_ = mt_pnh.advertiseService("save_map", &SlamNodelet::saveMapService, this);
-  load_srv_ = mt_pnh.advertiseService("load_map", &SlamNodelet::loadMapService, this);
-  map_timer_ = mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
-                                     &SlamNodelet::mapTimerCallback, this);
+  reset_srv_ =
+      mt_pnh.advertiseService("reset", guard_.service("~reset", &SlamNodelet::resetService, this));
+  save_srv_ = mt_pnh.advertiseService(
+      "save_map", guard_.service("~save_map", &SlamNodelet::saveMapService, this));
+  load_srv_ = mt_pnh.advertiseService(
+      "load_map", guard_.service("~load_map", &SlamNodelet::loadMapService, this));
+  map_timer_ =
+      mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
+                            guard_.timer("map timer", &SlamNodelet::mapTimerCallback, this));
   if (tf_filter_)
     rescue_timer_ =
-        mt_nh.createWallTimer(ros::WallDuration(0.1), &SlamNodelet::rescueStuckClouds, this);
-  initial_pose_sub_ = nh.subscribe("initialpose", 2, &SlamNodelet::initialPoseCallback, this);
-  points_sub_ = nh.subscribe("points", 10, &SlamNodelet::cloudCallback, this);
+        mt_nh.createWallTimer(ros::WallDuration(0.1),
+                              guard_.timer("rescue timer", &SlamNodelet::rescueStuckClouds, this));
+  initial_pose_sub_ = nh.subscribe(
+      "initialpose", 2, guard_.message("initialpose", &SlamNodelet::initialPoseCallback, this));
+  points_sub_ =
+      nh.subscribe("points", 10, guard_.message("points", &SlamNodelet::cloudCallback, this));
 }
 
 void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
@@ -246,9 +259,19 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                             msg->header.frame_id.c_str(), params_.base_frame.c_str(), bad_clouds_);
       return;
     }
+    // A zero stamp means "latest" to tf2 and "no time" to the time-jump rule: never mapped.
+    if (stamp.isZero()) {
+      ++bad_clouds_;
+      NODELET_WARN_THROTTLE(5.0, "Slam: dropping cloud: its stamp is 0 (unset) (%zu dropped)",
+                            bad_clouds_);
+      return;
+    }
     // Detected here, before the tf filter: after a jump the odometry of the new timeline may
-    // be older than the buffer's newest data and would never pass the filter otherwise.
-    if (!last_stamp_.isZero() && stamp < last_stamp_ - ros::Duration(params_.time_jump_tolerance)) {
+    // be older than the buffer's newest data and would never pass the filter otherwise. (Not
+    // last_stamp_ - Duration(tolerance): below 0 for stamps under the tolerance, that threw and
+    // took the manager down.)
+    if (!last_stamp_.isZero() &&
+        ros_time::olderThan(stamp, last_stamp_, params_.time_jump_tolerance)) {
       ++time_jumps_;
       if (params_.mode == SlamParams::Mode::kMapping) {
         // A bag restarted or looped: the map belongs to the old timeline.
@@ -390,9 +413,9 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     return c.has_viewpoint && cloud.has_viewpoint &&
            (c.sensor.sensor_origin - cloud.sensor.sensor_origin).norm() < 1e-3;
   };
-  if (!group_.empty() &&
-      (std::abs((cloud.stamp - group_.front().stamp).toSec()) > params_.merge_window ||
-       std::any_of(group_.begin(), group_.end(), same_laser))) {
+  if (!group_.empty() && (std::abs(ros_time::secondsBetween(group_.front().stamp, cloud.stamp)) >
+                              params_.merge_window ||
+                          std::any_of(group_.begin(), group_.end(), same_laser))) {
     registerGroup(group_);  // a laser missed this round: register what came
     group_.clear();
   }
@@ -451,7 +474,7 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
   // tf: map -> odom = map<-base * (odom<-base)^-1, future-dated by transform_tolerance so that
   // lookups of map -> base_link at the latest odometry time succeed between scans.
   geometry_msgs::TransformStamped tf;
-  tf.header.stamp = stamp + ros::Duration(params_.transform_tolerance);
+  tf.header.stamp = ros_time::addClamped(stamp, params_.transform_tolerance);
   tf.header.frame_id = params_.map_frame;
   if (first.odometry) {
     tf.child_frame_id = params_.odom_frame;

@@ -12,7 +12,8 @@ namespace sparse_nav::ros_conversions {
 double toSeconds(const ros::Time& t) { return t.toSec(); }
 
 ros::Time toRosTime(double seconds) {
-  if (!(seconds >= 0.0) || !std::isfinite(seconds)) return ros::Time(0, 0);
+  // ros::Time(double) throws beyond 2^32 s (and wraps just below): out of range or NaN is 0.
+  if (!(seconds >= 0.0) || !(seconds < 4294967295.0)) return ros::Time(0, 0);
   return ros::Time(seconds);
 }
 

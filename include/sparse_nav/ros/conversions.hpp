@@ -22,7 +22,9 @@
 
 namespace sparse_nav::ros_conversions {
 
-/// ros::Time <-> seconds as a double (the core's time unit).
+/// ros::Time <-> seconds as a double (the core's time unit). toRosTime never throws: a negative,
+/// NaN or too large (>= 2^32 - 1 s) value gives ros::Time(0), "no time". Arithmetic on stamps:
+/// ros/time_math.hpp.
 double toSeconds(const ros::Time& t);
 ros::Time toRosTime(double seconds);
 

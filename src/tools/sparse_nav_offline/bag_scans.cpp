@@ -16,6 +16,7 @@
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/scan_projection.hpp"
+#include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav::offline {
 
@@ -34,7 +35,8 @@ bool sameTopic(const std::string& a, const std::string& b) {
 /// The whole bag's time span, so that no tf sample is pruned from the buffer.
 ros::Duration cacheTimeFor(rosbag::View& view) {
   if (view.size() == 0) return ros::Duration(10.0);
-  return ros::Duration((view.getEndTime() - view.getBeginTime()).toSec() + 60.0);
+  return ros_time::durationClamped(
+      ros_time::secondsBetween(view.getBeginTime(), view.getEndTime()) + 60.0);
 }
 
 }  // namespace
