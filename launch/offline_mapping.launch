@@ -3,13 +3,19 @@
        roslaunch sparse_nav offline_mapping.launch bag:=FILE out:=DIR [rviz:=true]
      bag_player (src/tools/bag_player) publishes /clock, /tf, /tf_static, odom and scan from the
      bag and waits for each scan's pose before the next one (no scan dropped; a scan without a
-     result within result_timeout wall seconds is counted as dropped and reported; when none
-     of the first 3 scans gets one it gives up, e.g. a bag without odometry needs
-     use_odometry:=false). At the end
-     it writes DIR/map (the Slam's ~save_map), DIR/map.pgm + DIR/map.yaml (the latched `map`
-     grid), DIR/trajectory.tum (one line per scan, as sparse_nav_offline map writes it) and
-     DIR/replay.json (scans, results, dropped, wall time, real-time factor). It is required:
-     when it exits, roslaunch shuts everything down. -->
+     result within result_timeout wall seconds is counted as dropped and reported). It gives up
+     within a second when the Slam is gone (e.g. the nodelet manager died), and after
+     give_up_after consecutive scans without a result (e.g. a bag without odometry needs
+     use_odometry:=false). At the end it writes DIR/map (the Slam's ~save_map), DIR/map.pgm +
+     DIR/map.yaml (the latched `map` grid), DIR/trajectory.tum (one line per scan, as
+     sparse_nav_offline map writes it) and DIR/replay.json (scans, results, dropped, wall time,
+     real-time factor, "ok" and "reason"). It is required: when it exits, roslaunch shuts
+     everything down.
+     Success or failure, for a script: roslaunch itself exits 0 whenever a required node ends
+     (ROS 1 does not pass its exit code on), so check DIR/replay.json: "ok": true means every
+     scan got its result and every file was written; on failure it holds "ok": false and the
+     "reason" (bag_player removes an old replay.json at start, and exits 1). Or use
+     scripts/offline_mapping.sh BAG DIR [args], which does that check and exits 0 / 1. -->
 <launch>
   <arg name="bag"/>
   <arg name="out"/>
@@ -22,6 +28,8 @@
   <!-- false for a bag without odometry (the Slam then uses a constant-velocity prior) -->
   <arg name="use_odometry" default="true"/>
   <arg name="result_timeout" default="10.0"/>
+  <!-- consecutive scans without a result before the replay gives up (>= 1) -->
+  <arg name="give_up_after" default="5"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -45,6 +53,7 @@
     <param name="use_odometry" value="$(arg use_odometry)"/>
     <param name="save_map_service" value="slam/save_map"/>
     <param name="result_timeout" value="$(arg result_timeout)"/>
+    <param name="give_up_after" value="$(arg give_up_after)"/>
     <param name="map_settle" value="1.5"/>
   </node>
 

@@ -327,6 +327,11 @@ if [[ -x $c2b ]]; then
   expect_exit2 "carmen_to_bag: missing log" "$c2b" "$tmp/no-such.log" "$tmp/x.bag"
   expect_exit2 "carmen_to_bag: bad --max-scans" "$c2b" "$log" "$tmp/x.bag" --max-scans 0
   expect_exit2 "carmen_to_bag: stamps must be > 0" "$c2b" "$log" "$tmp/x.bag" --time-offset -1e6
+  expect_exit2 "carmen_to_bag: --start-at with --time-offset" "$c2b" "$log" "$tmp/x.bag" --start-at 0.001 --time-offset 1
+  expect_exit2 "carmen_to_bag: --start-at 0" "$c2b" "$log" "$tmp/x.bag" --start-at 0
+  if "$c2b" "$log" "$tmp/early.bag" --max-scans 3 --start-at 0.001 2> "$tmp/stderr" | grep -q ' 0\.001 \.\. '; then
+    ok "carmen_to_bag --start-at 0.001: the first stamp is 1 ms"
+  else not_ok "carmen_to_bag --start-at 0.001" "$(cat "$tmp/stderr")"; fi
   if [[ ! -e $tmp/x.bag ]] && ! ls "$tmp"/x.bag.partial-* > /dev/null 2>&1; then ok "carmen_to_bag: a failed run leaves no file"
   else not_ok "carmen_to_bag: a failed run leaves no file" "$(ls "$tmp")"; fi
   unset tool

@@ -3,8 +3,12 @@
 // scans (queues overflow) or must play slowly; this node publishes one scan, waits for the Slam
 // nodelet's `pose` with that scan's stamp, and only then goes on, so it runs as fast as the
 // pipeline keeps up and drops nothing. A scan without a result within ~result_timeout (wall
-// seconds) is counted as dropped and reported; when none of the first kGiveUpAfter scans gets
-// one, the replay gives up (the pipeline is not working, e.g. it waits for missing odometry).
+// seconds) is counted as dropped and reported. The replay gives up, writes ~out/replay.json
+// with "ok": false and the "reason", and exits 1 when
+//   - the Slam is gone: its ~save_map_service no longer answers (probed every 0.5 s while a
+//     scan waits; a crashed manager is seen within a second), or
+//   - ~give_up_after consecutive scans got no result (default 5; the Slam is up but answers
+//     nothing, e.g. it waits for odometry the bag does not have).
 //
 //   reads       ~bag with the rosbag_storage API: /tf, /tf_static (tf2_msgs/TFMessage),
 //               ~scan_topic (sensor_msgs/LaserScan), ~odom_topic (nav_msgs/Odometry)
@@ -15,8 +19,11 @@
 //   writes      ~out/map (the Slam's map file, via ~save_map_service), ~out/map.pgm +
 //               ~out/map.yaml (the last `map` grid, io/map_server_map.hpp), ~out/trajectory.tum
 //               (one line per scan, bag order, from the final `trajectory`), ~out/replay.json
-//               (scans, results, dropped, wall time, bag duration, real-time factor)
-//   exit code   0: every scan got its result and every file was written; 1 otherwise.
+//               (scans, results, dropped, wall time, bag duration, real-time factor, "ok",
+//               "reason": "" when ok, else why not); an old replay.json is removed at start, so
+//               a script never reads a stale one
+//   exit code   0: every scan got its result and every file was written; 1 otherwise (then
+//               replay.json says why, whenever ~out could be created).
 //
 // Order: everything recorded up to a scan's record time (tf, odom) is published before the
 // scan, so the scan's odometry is in the tf buffer when its cloud reaches the Slam's tf filter.
@@ -54,6 +61,7 @@
 #include "sparse_nav/io/map_server_map.hpp"
 #include "sparse_nav/io/tum.hpp"
 #include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav::bag_player {
 namespace {
@@ -82,9 +90,6 @@ double shortestDecimal(float f) {
   return f;
 }
 
-/// Scans without a result, from the first one on, after which the replay gives up.
-constexpr std::size_t kGiveUpAfter = 3;
-
 struct Params {
   std::string bag, out;
   std::string scan_topic = "scan", odom_topic = "odom";
@@ -94,6 +99,7 @@ struct Params {
   double result_timeout = 10.0;  ///< wall s per scan
   double start_timeout = 60.0;   ///< wall s for the consumers to connect
   double map_settle = 2.5;       ///< wall s to wait for a last map after the final trajectory
+  int give_up_after = 5;         ///< consecutive scans without a result before giving up
 };
 
 /// What the consumers send back; filled on the spinner thread, read by the main thread.
@@ -116,7 +122,8 @@ class Results {
     map_after_trajectory_ = true;
     changed_.notify_all();
   }
-  /// Waits up to `seconds` (wall) for a pose stamped `stamp`, calling `idle` every 10 ms.
+  /// Waits up to `seconds` (wall) for a pose stamped `stamp`, calling `idle` every 10 ms;
+  /// false on timeout, shutdown, or when `idle` returns false (stop waiting).
   template <typename Idle>
   bool waitForPose(const ros::Time& stamp, double seconds, Idle idle) {
     const auto deadline = WallClock::now() + std::chrono::duration<double>(seconds);
@@ -126,8 +133,9 @@ class Results {
       changed_.wait_for(lock, std::chrono::milliseconds(10));
       if (!poses_.count(stamp)) {
         lock.unlock();
-        idle();
+        const bool go_on = idle();
         lock.lock();
+        if (!go_on) return poses_.count(stamp) > 0;
       }
     }
     return true;
@@ -181,6 +189,7 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   pnh.param("result_timeout", p.result_timeout, p.result_timeout);
   pnh.param("start_timeout", p.start_timeout, p.start_timeout);
   pnh.param("map_settle", p.map_settle, p.map_settle);
+  pnh.param("give_up_after", p.give_up_after, p.give_up_after);
   if (p.bag.empty()) {
     ROS_ERROR("bag_player: parameter ~bag (the bag file) is required");
     return false;
@@ -191,6 +200,10 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   }
   if (!(p.result_timeout > 0.0) || !(p.start_timeout > 0.0) || !(p.map_settle >= 0.0)) {
     ROS_ERROR("bag_player: ~result_timeout and ~start_timeout must be > 0, ~map_settle >= 0");
+    return false;
+  }
+  if (p.give_up_after < 1) {
+    ROS_ERROR("bag_player: ~give_up_after must be >= 1 (consecutive scans without a result)");
     return false;
   }
   return true;
@@ -229,10 +242,74 @@ std::vector<Item> readItems(rosbag::View& view, const Params& p) {
   return items;
 }
 
+/// What replay.json reports; written on success and on every failure after ~out exists.
+struct Report {
+  std::size_t scans_in_bag = 0, sent = 0, results = 0, dropped = 0;
+  double bag_s = 0.0, replay_s = 0.0, wall_s = 0.0;
+  std::vector<double> wait_ms;
+  bool ok = false;
+  std::string reason;  ///< "" when ok
+};
+
+void writeReport(const std::string& out, const Params& p, const Report& r) {
+  std::vector<double> sorted = r.wait_ms;
+  std::sort(sorted.begin(), sorted.end());
+  auto quantile = [&](double q) {
+    return sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(q * (sorted.size() - 1))];
+  };
+  io::Json j = io::Json::object();
+  j["bag"] = p.bag;
+  j["scans"] = r.scans_in_bag;
+  j["scans_sent"] = r.sent;
+  j["results"] = r.results;
+  j["dropped"] = r.dropped;
+  j["bag_duration_s"] = r.bag_s;
+  j["replay_wall_s"] = r.replay_s;
+  j["wall_s"] = r.wall_s;
+  j["real_time_factor"] = r.replay_s > 0.0 ? r.bag_s / r.replay_s : 0.0;
+  j["result_wait_ms"]["median"] = quantile(0.5);
+  j["result_wait_ms"]["p99"] = quantile(0.99);
+  j["result_wait_ms"]["max"] = sorted.empty() ? 0.0 : sorted.back();
+  j["ok"] = r.ok;
+  j["reason"] = r.reason;
+  io::writeJson(out + "/replay.json", j);
+}
+
 int run() {
   ros::NodeHandle nh, pnh("~");
   Params p;
   if (!loadParams(pnh, p)) return 1;
+
+  // The output directory first, so that every later failure is in replay.json; an old
+  // replay.json goes now, so that a script never reads the previous run's.
+  std::error_code ec;
+  std::filesystem::create_directories(p.out, ec);
+  if (!std::filesystem::is_directory(p.out, ec)) {
+    ROS_ERROR("bag_player: cannot create output directory %s", p.out.c_str());
+    return 1;
+  }
+  const std::string out = std::filesystem::absolute(p.out).string();
+  std::filesystem::remove(out + "/replay.json", ec);
+  Report report;
+  const auto started = WallClock::now();
+  auto fail = [&](const std::string& reason) {
+    ROS_ERROR("bag_player: giving up: %s", reason.c_str());
+    report.ok = false;
+    report.reason = reason;
+    report.wall_s = secondsSince(started);
+    try {
+      writeReport(out, p, report);
+    } catch (const std::exception& e) {
+      ROS_ERROR("bag_player: replay.json not written: %s", e.what());
+    }
+    std::printf(
+        "bag_player: FAILED: %s (%zu scans, %zu sent, %zu results, %zu dropped; see "
+        "%s/replay.json)\n",
+        reason.c_str(), report.scans_in_bag, report.sent, report.results, report.dropped,
+        out.c_str());
+    std::fflush(stdout);
+    return 1;
+  };
 
   rosbag::Bag bag;
   std::vector<Item> items;
@@ -242,16 +319,14 @@ int run() {
     view = std::make_unique<rosbag::View>(bag);
     items = readItems(*view, p);
   } catch (const rosbag::BagException& e) {
-    ROS_ERROR("bag_player: %s: not a readable rosbag: %s", p.bag.c_str(), e.what());
-    return 1;
+    return fail(p.bag + ": not a readable rosbag: " + e.what());
   }
   const std::size_t scans_in_bag = static_cast<std::size_t>(std::count_if(
       items.begin(), items.end(), [](const Item& i) { return i.kind == Kind::kScan; }));
-  if (scans_in_bag == 0) {
-    ROS_ERROR("bag_player: %s has no sensor_msgs/LaserScan on '%s'", p.bag.c_str(),
-              p.scan_topic.c_str());
-    return 1;
-  }
+  report.scans_in_bag = scans_in_bag;
+  if (scans_in_bag == 0)
+    return fail(p.bag + " has no sensor_msgs/LaserScan on '" + p.scan_topic + "'");
+  report.bag_s = ros_time::secondsBetween(items.front().time, items.back().time);
 
   // What the bag's tf holds: a bag without any tf for its laser frame (the scan_tools demo bags)
   // gets an identity base_frame -> laser, as sparse_nav_offline map assumes for such bags; a
@@ -292,14 +367,6 @@ int run() {
         "use_odometry:=false",
         p.odom_frame.c_str(), p.base_frame.c_str());
 
-  std::error_code ec;
-  std::filesystem::create_directories(p.out, ec);
-  if (!std::filesystem::is_directory(p.out, ec)) {
-    ROS_ERROR("bag_player: cannot create output directory %s", p.out.c_str());
-    return 1;
-  }
-  const std::string out = std::filesystem::absolute(p.out).string();
-
   ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
   ros::Publisher tf_pub = nh.advertise<tf2_msgs::TFMessage>("/tf", 1000);
   ros::Publisher static_pub = nh.advertise<tf2_msgs::TFMessage>("/tf_static", 10, true);
@@ -312,9 +379,11 @@ int run() {
   ros::AsyncSpinner spinner(1);
   spinner.start();
 
-  ros::Time clock = items.front().time;
+  // The clock never publishes 0 ("no clock yet" to roscpp) and never goes backwards (tf
+  // listeners clear their buffer on a jump back).
+  ros::Time clock = std::max(items.front().time, ros::Time(0, 1));
   auto publishClock = [&](const ros::Time& t) {
-    if (t > clock) clock = t;  // never backwards: tf listeners clear their buffer on a jump back
+    if (t > clock) clock = t;
     rosgraph_msgs::Clock msg;
     msg.clock = clock;
     clock_pub.publish(msg);
@@ -327,17 +396,20 @@ int run() {
                        clock_pub.getNumSubscribers() == 0 || pose_sub.getNumPublishers() == 0 ||
                        !ros::service::exists(p.save_map_service, false))) {
     if (secondsSince(start_wait) > p.start_timeout) {
-      ROS_ERROR(
-          "bag_player: the pipeline did not come up within %.0f s (subscribers: scan %u, /tf "
-          "%u, /clock %u; pose publishers %u; service %s %s)",
-          p.start_timeout, scan_pub.getNumSubscribers(), tf_pub.getNumSubscribers(),
-          clock_pub.getNumSubscribers(), pose_sub.getNumPublishers(), p.save_map_service.c_str(),
-          ros::service::exists(p.save_map_service, false) ? "up" : "missing");
-      return 1;
+      char text[400];
+      std::snprintf(text, sizeof text,
+                    "the pipeline did not come up within %.0f s (subscribers: scan %u, /tf %u, "
+                    "/clock %u; pose publishers %u; service %s %s)",
+                    p.start_timeout, scan_pub.getNumSubscribers(), tf_pub.getNumSubscribers(),
+                    clock_pub.getNumSubscribers(), pose_sub.getNumPublishers(),
+                    p.save_map_service.c_str(),
+                    ros::service::exists(p.save_map_service, false) ? "up" : "missing");
+      return fail(text);
     }
     publishClock(clock);
     ros::WallDuration(0.05).sleep();
   }
+  if (!ros::ok()) return fail("shut down before the replay started");
   ROS_INFO("bag_player: %s: %zu scans, pipeline up after %.1f s; replaying", p.bag.c_str(),
            scans_in_bag, secondsSince(start_wait));
 
@@ -351,9 +423,10 @@ int run() {
   }
   std::vector<ros::Time> scan_stamps;  // bag order
   std::vector<bool> got_result;
-  std::vector<double> wait_ms;
-  std::size_t dropped = 0;
-  for (std::size_t i = 0; i < items.size() && ros::ok(); ++i) {
+  std::vector<double>& wait_ms = report.wait_ms;
+  std::size_t dropped = 0, consecutive_dropped = 0;
+  std::string failure;  // set: the replay gives up
+  for (std::size_t i = 0; i < items.size() && ros::ok() && failure.empty(); ++i) {
     const Item& item = items[i];
     const ros::Time t = item.time;
     publishClock(t);
@@ -376,46 +449,84 @@ int run() {
       msg->header.frame_id = withoutSlash(msg->header.frame_id);
       const ros::Time stamp = msg->header.stamp;
       scan_stamps.push_back(stamp);
-      const ros::Time limit = i + 1 < items.size() ? items[i + 1].time : t + ros::Duration(3600.0);
-      auto creep = [&]() {  // every 10 ms of waiting: 1 ms of sim time
-        if (clock + ros::Duration(0.001) < limit) publishClock(clock + ros::Duration(0.001));
+      const ros::Time limit =
+          i + 1 < items.size() ? items[i + 1].time : ros_time::addClamped(t, 3600.0);
+      // While waiting: every 10 ms 1 ms of sim time; every 0.5 s a probe of the Slam's service
+      // (a dead manager still has its registrations in the master, the probe's connection
+      // fails at once).
+      auto last_probe = WallClock::now();
+      bool slam_gone = false;
+      auto idle = [&]() {
+        const ros::Time next = ros_time::addClamped(clock, 0.001);
+        if (next < limit) publishClock(next);
+        if (secondsSince(last_probe) >= 0.5) {
+          last_probe = WallClock::now();
+          slam_gone = !ros::service::exists(p.save_map_service, false);
+        }
+        return !slam_gone;
       };
       const auto t0 = WallClock::now();
       scan_pub.publish(msg);
-      const bool ok = results.waitForPose(stamp, p.result_timeout, creep);
+      const bool ok = results.waitForPose(stamp, p.result_timeout, idle);
       wait_ms.push_back(secondsSince(t0) * 1e3);
       got_result.push_back(ok);
-      if (!ok) {
-        ++dropped;
-        if (dropped == scan_stamps.size() && dropped >= kGiveUpAfter) {
-          ROS_ERROR(
-              "bag_player: none of the first %zu scans got a result: giving up (is the Slam "
-              "waiting for odometry the bag does not have? then use_odometry:=false; does the "
-              "bag have tf %s -> the laser frame?)",
-              dropped, p.base_frame.c_str());
-          break;
-        }
+      if (ok) {
+        consecutive_dropped = 0;
+        continue;
+      }
+      ++dropped;
+      ++consecutive_dropped;
+      const std::size_t results_so_far = scan_stamps.size() - dropped;
+      char text[600];
+      if (slam_gone) {
+        std::snprintf(text, sizeof text,
+                      "the Slam is gone: %s does not answer (did the nodelet manager die? see "
+                      "its log); %zu of %zu scans sent had a result",
+                      p.save_map_service.c_str(), results_so_far, scan_stamps.size());
+        failure = text;
+      } else if (consecutive_dropped >= static_cast<std::size_t>(p.give_up_after)) {
+        std::snprintf(text, sizeof text,
+                      "no result for %zu consecutive scans (give_up_after %d, result_timeout "
+                      "%.1f s); %zu of %zu scans sent had a result%s",
+                      consecutive_dropped, p.give_up_after, p.result_timeout, results_so_far,
+                      scan_stamps.size(),
+                      results_so_far == 0
+                          ? " (is the Slam waiting for odometry the bag does not have? then "
+                            "use_odometry:=false; does the bag have tf from the base frame to the "
+                            "laser frame?)"
+                          : "");
+        failure = text;
+      } else if (ros::ok()) {
         ROS_WARN(
-            "bag_player: no pose for the scan stamped %.6f within %.1f s: dropped (%zu so far)",
-            stamp.toSec(), p.result_timeout, dropped);
+            "bag_player: no pose for the scan stamped %.6f within %.1f s: dropped (%zu so far, "
+            "%zu in a row)",
+            stamp.toSec(), p.result_timeout, dropped, consecutive_dropped);
       }
     }
   }
   const double replay_s = secondsSince(replay_start);
-  if (!ros::ok()) return 1;
+  const std::size_t results_received =
+      static_cast<std::size_t>(std::count(got_result.begin(), got_result.end(), true));
+  report.sent = scan_stamps.size();
+  report.results = results_received;
+  report.dropped = dropped;
+  report.replay_s = replay_s;
+  if (!failure.empty()) return fail(failure);
+  if (!ros::ok()) return fail("shut down during the replay");
 
   // The final trajectory: exactly the stamps of the scans that got a result.
   std::multiset<ros::Time> expected;
   for (std::size_t k = 0; k < scan_stamps.size(); ++k)
     if (got_result[k]) expected.insert(scan_stamps[k]);
   bool ok = dropped == 0 && scan_stamps.size() == scans_in_bag;
+  std::vector<std::string> problems;
+  if (dropped > 0) problems.push_back(std::to_string(dropped) + " scans without a result");
   std::vector<std::string> written;
-  const std::size_t results_received =
-      static_cast<std::size_t>(std::count(got_result.begin(), got_result.end(), true));
   const nav_msgs::Path::ConstPtr path =
       results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
   if (!path) {
     ROS_ERROR("bag_player: no trajectory with the %zu scans' stamps arrived", expected.size());
+    problems.push_back("no trajectory with the scans' stamps arrived");
     ok = false;
   } else {
     std::multimap<ros::Time, core::Pose2> by_stamp;
@@ -444,6 +555,7 @@ int run() {
     written.push_back("map.yaml");
   } else {
     ROS_ERROR("bag_player: no occupancy grid on 'map': map.pgm/map.yaml not written");
+    problems.push_back("no occupancy grid on 'map'");
     ok = false;
   }
 
@@ -453,41 +565,30 @@ int run() {
   if (!ros::service::call(p.save_map_service, save) || !save.response.success) {
     ROS_ERROR("bag_player: %s failed: %s", p.save_map_service.c_str(),
               save.response.message.c_str());
+    problems.push_back(p.save_map_service + " failed: " + save.response.message);
     ok = false;
   } else {
     written.push_back("map");
   }
 
-  const double wall_s = secondsSince(replay_start);
-  const double bag_s = (items.back().time - items.front().time).toSec();
+  report.wall_s = secondsSince(replay_start);
+  report.ok = ok;
+  for (const std::string& problem : problems)
+    report.reason += (report.reason.empty() ? "" : "; ") + problem;
+  writeReport(out, p, report);
+  written.push_back("replay.json");
   std::vector<double> sorted = wait_ms;
   std::sort(sorted.begin(), sorted.end());
   auto quantile = [&](double q) {
     return sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(q * (sorted.size() - 1))];
   };
-  io::Json j = io::Json::object();
-  j["bag"] = p.bag;
-  j["scans"] = scans_in_bag;
-  j["scans_sent"] = scan_stamps.size();
-  j["results"] = results_received;
-  j["dropped"] = dropped;
-  j["bag_duration_s"] = bag_s;
-  j["replay_wall_s"] = replay_s;
-  j["wall_s"] = wall_s;
-  j["real_time_factor"] = replay_s > 0.0 ? bag_s / replay_s : 0.0;
-  j["result_wait_ms"]["median"] = quantile(0.5);
-  j["result_wait_ms"]["p99"] = quantile(0.99);
-  j["result_wait_ms"]["max"] = sorted.empty() ? 0.0 : sorted.back();
-  j["ok"] = ok;
-  io::writeJson(out + "/replay.json", j);
-  written.push_back("replay.json");
   std::string files;
   for (const std::string& f : written) files += (files.empty() ? "" : ",") + f;
   std::printf(
       "bag_player: %zu scans, %zu sent, %zu results, %zu dropped; bag %.1f s replayed in %.2f s "
       "wall (real-time factor %.0f); result wait median %.2f ms, p99 %.2f ms; wrote %s/{%s}%s\n",
-      scans_in_bag, scan_stamps.size(), results_received, dropped, bag_s, replay_s,
-      replay_s > 0.0 ? bag_s / replay_s : 0.0, quantile(0.5), quantile(0.99), out.c_str(),
+      scans_in_bag, scan_stamps.size(), results_received, dropped, report.bag_s, replay_s,
+      replay_s > 0.0 ? report.bag_s / replay_s : 0.0, quantile(0.5), quantile(0.99), out.c_str(),
       files.c_str(), ok ? "" : " (INCOMPLETE, see the errors above)");
   std::fflush(stdout);
   return ok ? 0 : 1;
@@ -498,6 +599,7 @@ int run() {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "bag_player");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they happen, also into a file
   int code = 1;
   try {
     code = sparse_nav::bag_player::run();

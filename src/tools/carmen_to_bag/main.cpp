@@ -51,7 +51,10 @@ constexpr const char* kUsage =
     "Odometry, /tf odom -> base_link (from the log's odometry fields only) and /tf_static\n"
     "base_link -> laser (the log's laser mounting). No roscore needed.\n"
     "    --max-scans N      only the first N scans (default: all)\n"
-    "    --time-offset S    seconds added to every stamp (default 0; ROS stamps must be > 0)\n"
+    "    --time-offset S    seconds added to every stamp (default 0; ROS stamps must be > 0,\n"
+    "                       e.g. -32.9058 brings the Intel log's first stamp, 32.9068 s, to 1 ms)\n"
+    "    --start-at S       shift every stamp so that the first scan's is S (> 0), e.g. 0.001;\n"
+    "                       instead of --time-offset\n"
     "    --scan-topic T     (default /scan)\n"
     "    --odom-topic T     (default /odom)\n"
     "    --laser-frame F    (default laser)\n"
@@ -64,6 +67,7 @@ struct Options {
   std::string log, bag;
   std::size_t max_scans = std::numeric_limits<std::size_t>::max();
   double time_offset = 0.0;
+  std::optional<double> start_at;  ///< --start-at: the offset is taken from the first stamp
   std::string scan_topic, odom_topic, laser_frame, base_frame, odom_frame;
   bool quiet = false;
 };
@@ -72,6 +76,7 @@ Options parseOptions(const std::vector<std::string>& argv, bool& help) {
   const Args args(argv,
                   {{"--max-scans", true},
                    {"--time-offset", true},
+                   {"--start-at", true},
                    {"--scan-topic", true},
                    {"--odom-topic", true},
                    {"--laser-frame", true},
@@ -91,6 +96,14 @@ Options parseOptions(const std::vector<std::string>& argv, bool& help) {
     o.max_scans = static_cast<std::size_t>(n);
   }
   o.time_offset = args.number("--time-offset", 0.0);
+  if (!std::isfinite(o.time_offset)) throw UsageError("--time-offset must be a finite number");
+  if (args.has("--start-at")) {
+    if (args.has("--time-offset"))
+      throw UsageError("--start-at and --time-offset are mutually exclusive");
+    const double s = args.number("--start-at", 0.0);
+    if (!(s > 0.0) || !(s < 4e9)) throw UsageError("--start-at must be in (0, 4e9) s");
+    o.start_at = s;
+  }
   o.scan_topic = args.value("--scan-topic", "/scan");
   o.odom_topic = args.value("--odom-topic", "/odom");
   o.laser_frame = args.value("--laser-frame", "laser");
@@ -136,14 +149,18 @@ Summary convert(const Options& o, rosbag::Bag& bag) {
   io::LogRecord record;
   std::optional<core::Pose2> mounting;
   ros::Time record_time;  // monotonic
+  double offset = o.time_offset;
   while (s.scans < o.max_scans && reader->next(record)) {
-    const double t = record.scan.stamp + o.time_offset;
-    // ros::Time cannot hold negative times, and 0 means "no time" to tf and to use_sim_time.
-    if (!(t > 0.0) || !std::isfinite(t) || t > 4e9)
+    if (s.scans == 0 && o.start_at) offset = *o.start_at - record.scan.stamp;
+    const double t = record.scan.stamp + offset;
+    // ros::Time cannot hold negative times, and 0 means "no time" to tf and to use_sim_time
+    // (a stamp under 1 ns would round to it).
+    const ros::Time stamp = conv::toRosTime(t);
+    if (!(t > 0.0) || !std::isfinite(t) || t > 4e9 || stamp.isZero())
       throw core::InputError(o.log + ":" + std::to_string(record.line) + ": stamp " +
                              std::to_string(t) +
-                             " s is not a valid ROS time (> 0); shift it with --time-offset");
-    const ros::Time stamp = conv::toRosTime(t);
+                             " s is not a valid ROS time (> 0); shift it with --time-offset or "
+                             "--start-at");
     if (stamp > record_time) record_time = stamp;
     if (s.scans == 0) s.first = t;
     s.last = std::max(s.last, t);
