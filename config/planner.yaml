@@ -50,3 +50,27 @@ rebuild_period: 0.5
 tf_timeout: 0.2
 # At most this many pruned edges are drawn in ~graph (0: none).
 max_pruned_markers: 20000
+
+# Live obstacles: returns on `points` (LaserBridge) that the map does not explain, planned round
+# (core/live_obstacles.hpp, core/live_obstacle_planner.hpp). Published on ~obstacles; cleared by
+# ~clear_obstacles.
+live_obstacles:
+  enabled: true
+  # A return farther than this from every map point is an obstacle (m): above half the sparse
+  # map's point spacing along a wall (eps_d / 2) plus the localization error.
+  unexplained_margin: 0.25
+  # Only returns this close to the laser (m).
+  max_range: 4.0
+  # An obstacle not seen for this long is dropped (s); one the laser sees through, at once.
+  persistence: 2.0
+  # One obstacle point per cell of this size (m).
+  cell: 0.05
+  # A beam clears an obstacle it passes at least this much short of its own return (m).
+  see_through_margin: 0.1
+  # Planning round them: a window of the map round the obstacles and the robot, grown by
+  # window_margin (m), planned to where the map route leaves it shrunk by exit_margin (m); a
+  # window path longer than detour_factor x the map route also tries the map's other ways.
+  window_margin: 2.0
+  exit_margin: 0.75
+  frame_step: 0.2
+  detour_factor: 1.3

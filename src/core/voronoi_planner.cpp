@@ -755,7 +755,6 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     // along the medial axis of open space is long on the graph and short when pulled (a block
     // passed on its far side). Alternative routes: A* again with the edges of the routes found
     // so far made longer, each shortcut too; the shortest taut path wins.
-    std::vector<double> scale;
     std::vector<std::vector<int>> routes{found.edges};
     for (int alt = 0; alt < m.config.shortcut_alternatives; ++alt) {
       if (scale.empty()) scale.assign(cg.edgeCount(), 1.0);

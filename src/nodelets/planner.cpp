@@ -6,14 +6,18 @@
 //                                     observed free space, and the sites when there are no
 //                                     map_points (or sites: occupancy)
 //               move_base_simple/goal (geometry_msgs/PoseStamped, rviz "2D Nav Goal")
+//               points                (sensor_msgs/PointCloud2 from LaserBridge, with vp_*): the
+//                                     live obstacles (core/live_obstacles.hpp), planned round
 //   publishes   plan                  (nav_msgs/Path, map frame) for goals and ~go_to_place
 //               ~graph                (visualization_msgs/MarkerArray, latched): kept and pruned
 //                                     edges, hull, the last plan's connectors
+//               ~obstacles            (sensor_msgs/PointCloud2, map frame): the live obstacles
 //   services    make_plan             (nav_msgs/GetPlan, the standard one; an empty start frame
 //                                     means "from the robot's pose"; `tolerance` is not used:
 //                                     the goal is planned exactly or the reason is logged)
 //               ~go_to_place          (sparse_nav/GoToPlace): plan to a place of ~places and
 //                                     publish it on `plan`
+//               ~clear_obstacles      (std_srvs/Empty): forget the live obstacles
 //   parameters  see config/planner.yaml (ros_params::loadPlannerParams).
 //
 // The graph is rebuilt on a wall timer when a new map arrived (at most every rebuild_period),
@@ -32,6 +36,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/GoToPlace.h>
+#include <std_srvs/Empty.h>
 #include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -46,6 +51,8 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/live_obstacle_planner.hpp"
+#include "sparse_nav/core/live_obstacles.hpp"
 #include "sparse_nav/core/planner_graph.hpp"
 #include "sparse_nav/core/voronoi_planner.hpp"
 #include "sparse_nav/io/planner_map.hpp"
@@ -72,6 +79,10 @@ class PlannerNodelet : public nodelet::Nodelet {
   bool makePlanService(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res);
   bool goToPlaceService(GoToPlace::Request& req, GoToPlace::Response& res);
   void rebuildTimerCallback(const ros::WallTimerEvent& event);
+  void pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  bool clearObstaclesService(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
+  /// The live obstacles now (expired ones dropped).
+  std::vector<Eigen::Vector2d> liveObstacles();
 
   /// `pose` in the map frame; nullopt with `error` set when the tf is missing.
   std::optional<core::Pose2> toMapFrame(const geometry_msgs::PoseStamped& pose,
@@ -97,15 +108,20 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::shared_ptr<const core::VoronoiPlanner> planner_;
   std::size_t bad_inputs_ = 0, failed_plans_ = 0;
 
+  // live_mutex_ guards the live-obstacle layer (fed by `points`, read by every plan).
+  std::mutex live_mutex_;
+  std::optional<core::LiveObstacles> live_;
+  std::size_t live_skipped_ = 0;  ///< clouds not used (bad layout, no tf)
+
   /// Every callback runs through it (declared before the ROS handles, which it outlives).
   ros_guard::CallbackGuard guard_{"Planner"};
 
   // ROS handles last: destroyed first, so no callback runs against destroyed members.
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Subscriber map_points_sub_, grid_sub_, goal_sub_;
-  ros::Publisher plan_pub_, graph_pub_;
-  ros::ServiceServer make_plan_srv_, go_to_place_srv_;
+  ros::Subscriber map_points_sub_, grid_sub_, goal_sub_, points_sub_;
+  ros::Publisher plan_pub_, graph_pub_, obstacles_pub_;
+  ros::ServiceServer make_plan_srv_, go_to_place_srv_, clear_obstacles_srv_;
   ros::WallTimer rebuild_timer_;
 };
 
@@ -153,6 +169,88 @@ void PlannerNodelet::onInit() {
   goal_sub_ =
       nh.subscribe("move_base_simple/goal", 1,
                    guard_.message("move_base_simple/goal", &PlannerNodelet::goalCallback, this));
+  if (params_.live_obstacles) {
+    live_.emplace(params_.live);
+    obstacles_pub_ = mt_pnh.advertise<sensor_msgs::PointCloud2>("obstacles", 1);
+    clear_obstacles_srv_ = mt_pnh.advertiseService(
+        "clear_obstacles",
+        guard_.service("~clear_obstacles", &PlannerNodelet::clearObstaclesService, this));
+    points_sub_ =
+        nh.subscribe("points", 5, guard_.message("points", &PlannerNodelet::pointsCallback, this));
+    NODELET_INFO(
+        "Planner: live obstacles on: returns > %.2f m from the map within %.1f m, kept %.1f s; "
+        "window margin %.2f m",
+        params_.live.unexplained_margin, params_.live.max_range, params_.live.persistence,
+        params_.live_planner.window_margin);
+  }
+}
+
+void PlannerNodelet::pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  std::shared_ptr<const core::VoronoiPlanner> planner;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    planner = planner_;
+  }
+  if (!planner) return;  // nothing to compare the returns with yet
+  std::vector<Eigen::Vector2d> points;
+  std::string error;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  if (!conv::fromPointCloud2(*msg, points, &error)) {
+    // error is set
+  } else if (!conv::viewpointOf(*msg, origin) && !points.empty()) {
+    origin = Eigen::Vector2d::Zero();  // no viewpoint: the cloud frame's origin
+  }
+  core::Pose2 to_map;
+  if (error.empty()) {
+    try {
+      to_map = conv::fromTransformMsg(tf_buffer_
+                                          ->lookupTransform(params_.map_frame, msg->header.frame_id,
+                                                            msg->header.stamp,
+                                                            ros::Duration(params_.tf_timeout))
+                                          .transform);
+    } catch (const tf2::TransformException& e) {
+      error = std::string("no tf at the cloud's stamp: ") + e.what();
+    }
+  }
+  if (!error.empty()) {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    ++live_skipped_;
+    NODELET_WARN_THROTTLE(10.0, "Planner: live obstacles: cloud skipped: %s (%zu skipped)",
+                          error.c_str(), live_skipped_);
+    return;
+  }
+  for (auto& p : points) p = to_map.transform(p);
+  origin = to_map.transform(origin);
+  sensor_msgs::PointCloud2::Ptr cloud(new sensor_msgs::PointCloud2);
+  {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    live_->update(origin, points, conv::toSeconds(msg->header.stamp),
+                  [&](const Eigen::Vector2d& p) { return planner->clearanceAt(p); });
+    conv::toPointCloud2(live_->points(), *cloud);
+  }
+  cloud->header.frame_id = params_.map_frame;
+  cloud->header.stamp = msg->header.stamp;
+  obstacles_pub_.publish(cloud);
+}
+
+bool PlannerNodelet::clearObstaclesService(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
+  std::size_t dropped = 0;
+  {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    if (live_) {
+      dropped = live_->size();
+      live_->clear();
+    }
+  }
+  NODELET_INFO("Planner: ~clear_obstacles: %zu live obstacle points dropped", dropped);
+  return true;
+}
+
+std::vector<Eigen::Vector2d> PlannerNodelet::liveObstacles() {
+  std::lock_guard<std::mutex> lock(live_mutex_);
+  if (!live_) return {};
+  live_->expire(conv::toSeconds(ros::Time::now()));
+  return live_->points();
 }
 
 void PlannerNodelet::mapPointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
@@ -285,7 +383,12 @@ bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav
     reason = "no map yet (waiting for map_points / map)";
     return false;
   }
-  const core::PlanResult r = planner->plan(start.translation(), goal.translation());
+  const std::vector<Eigen::Vector2d> obstacles = liveObstacles();
+  core::LivePlanInfo info;
+  const core::PlanResult r =
+      obstacles.empty() ? planner->plan(start.translation(), goal.translation())
+                        : core::LiveObstaclePlanner(planner, params_.live_planner)
+                              .plan(start.translation(), goal.translation(), obstacles, &info);
   if (!r.ok()) {
     reason = std::string(core::toString(r.status)) + ": " + r.reason;
     return false;
@@ -293,9 +396,10 @@ bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav
   conv::toPathMsg(r.path, goal.yaw, params_.map_frame, ros::Time::now(), path);
   NODELET_INFO(
       "Planner: planned (%.2f, %.2f) -> (%.2f, %.2f): %zu poses, %.2f m (%.2f m before "
-      "shortcutting), min clearance %.3f m, %.3f ms",
+      "shortcutting), min clearance %.3f m, %.3f ms; %zu live obstacle points, route %s",
       start.x, start.y, goal.x, goal.y, r.path.size(), r.length, r.length_unshortcut,
-      r.min_clearance, r.total_ms);
+      r.min_clearance, r.total_ms, obstacles.size(),
+      obstacles.empty() ? "map" : core::toString(info.route));
   publishMarkers(*planner, &r);
   return true;
 }

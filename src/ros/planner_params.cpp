@@ -54,9 +54,22 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
            get(nh, "rebuild_period", p.rebuild_period),
            get(nh, "tf_timeout", p.tf_timeout),
            get(nh, "max_pruned_markers", p.max_pruned_markers),
+           get(nh, "live_obstacles/enabled", p.live_obstacles),
+           get(nh, "live_obstacles/unexplained_margin", p.live.unexplained_margin),
+           get(nh, "live_obstacles/max_range", p.live.max_range),
+           get(nh, "live_obstacles/persistence", p.live.persistence),
+           get(nh, "live_obstacles/cell", p.live.cell),
+           get(nh, "live_obstacles/see_through_margin", p.live.see_through_margin),
+           get(nh, "live_obstacles/window_margin", p.live_planner.window_margin),
+           get(nh, "live_obstacles/exit_margin", p.live_planner.exit_margin),
+           get(nh, "live_obstacles/frame_step", p.live_planner.frame_step),
+           get(nh, "live_obstacles/detour_factor", p.live_planner.detour_factor),
        })
     if (!error.empty()) return error;
   if (const std::string e = p.planner.validate(); !e.empty()) return "parameter " + e;
+  if (const std::string e = p.live.validate(); !e.empty()) return "parameter live_obstacles/" + e;
+  if (const std::string e = p.live_planner.validate(); !e.empty())
+    return "parameter live_obstacles/" + e;
   if (sites == "auto")
     p.sites = PlannerSites::kAuto;
   else if (sites == "map_points")

@@ -125,6 +125,25 @@ TEST(LiveObstaclePlanner, ClosedCorridorTakesTheOtherWay) {
   EXPECT_EQ(info.route, LivePlanInfo::Route::kNone);
 }
 
+// The map planner with `avoid` on its own: the blocked way is much the shorter one, so the
+// alternative-route search (shortcut_alternatives) must respect the block as well.
+TEST(VoronoiPlannerAvoid, BlockedShortWayIsNotTaken) {
+  std::vector<Eigen::Vector2d> sites;
+  addBox(sites, 0.0, 0.0, 10.0, 10.0, 0.05);
+  addBox(sites, 2.0, 2.0, 8.0, 8.0, 0.05);
+  const auto map = planner(sites);
+  const Eigen::Vector2d start(1.0, 3.0), goal(1.0, 7.0);
+  ASSERT_LT(map->plan(start, goal).length, 4.5);  // straight up the left side
+  std::vector<Eigen::Vector2d> wall;
+  for (double x = 0.0; x <= 2.0 + 1e-9; x += 0.05) wall.emplace_back(x, 5.0);
+  const PlanResult r = map->plan(start, goal, wall);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_GT(r.length, 15.0);  // round the block
+  EXPECT_GE(distanceTo(r.path, wall), 0.35 - 1e-6);
+  EXPECT_NEAR(r.min_clearance, std::min(distanceTo(r.path, wall), distanceTo(r.path, map->sites())),
+              1e-6);
+}
+
 TEST(LiveObstaclePlanner, GoalOnAnObstacleAndBadInput) {
   const auto map = planner(corridor());
   const LiveObstaclePlanner live(map, LiveObstaclePlannerConfig());

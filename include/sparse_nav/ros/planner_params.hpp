@@ -8,6 +8,8 @@
 #include <map>
 #include <string>
 
+#include "sparse_nav/core/live_obstacle_planner.hpp"
+#include "sparse_nav/core/live_obstacles.hpp"
 #include "sparse_nav/core/pose2.hpp"
 #include "sparse_nav/core/voronoi_planner.hpp"
 
@@ -32,6 +34,11 @@ struct PlannerNodeParams {
   double tf_timeout = 0.2;      ///< s to wait for the robot pose / goal frame
   /// Markers of pruned edges are capped at this many (0: none), to keep rviz responsive.
   int max_pruned_markers = 20000;
+  /// Live obstacles (returns on `points` the map does not explain) planned round; parameters
+  /// under live_obstacles/ (config/planner.yaml).
+  bool live_obstacles = true;
+  core::LiveObstaclesConfig live;
+  core::LiveObstaclePlannerConfig live_planner;
 };
 
 /// Fills `params` from the private node handle: robot_radius, safety_margin, free_sample_step,
