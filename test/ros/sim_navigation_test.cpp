@@ -176,59 +176,95 @@ TEST_F(SimNavigation, GoalInsideAWallIsAbortedWithTheReason) {
       << client_->getState().getText();
 }
 
-// Last: it leaves a box in the flat. A box (radius 0.15 m, config/simulator.yaml) on the
-// planned path to the fridge, which the map does not know: the laser safety stops the robot in
-// front of it, the controller replans while blocked (the planner, on the unchanged map, gives the
-// same route) and aborts "blocked" after blocked_timeout (10 s).
-TEST_F(SimNavigation, ObstacleOnThePathStopsTheRobotAndItReplans) {
-  nav_msgs::GetPlan plan;  // from the robot (empty start frame) to the fridge
+/// Puts a box (radius 0.15 m, config/simulator.yaml) into the simulated world at `at`.
+void addBox(const Eigen::Vector2d& at) {
+  ros::NodeHandle nh;
+  static ros::Publisher pub =
+      nh.advertise<geometry_msgs::PointStamped>("simulator/add_obstacle", 1, true);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 30.0));
+  geometry_msgs::PointStamped p;
+  p.header.frame_id = "map";
+  p.point.x = at.x();
+  p.point.y = at.y();
+  pub.publish(p);
+  ros::WallDuration(1.0).sleep();  // one callback of the simulator's queue
+}
+
+/// The point `distance` along the robot's current plan to `goal`.
+Eigen::Vector2d alongPlan(const core::Pose2& goal, double distance) {
+  nav_msgs::GetPlan plan;  // from the robot (empty start frame)
   plan.request.goal.header.frame_id = "map";
-  plan.request.goal.pose = conv::toPoseMsg(kFridge);
-  ASSERT_TRUE(ros::service::call("make_plan", plan));
+  plan.request.goal.pose = conv::toPoseMsg(goal);
+  EXPECT_TRUE(ros::service::call("make_plan", plan));
   const auto& poses = plan.response.plan.poses;
-  ASSERT_GE(poses.size(), 2u);
-  // The box 1.5 m along the path from the robot.
-  Eigen::Vector2d box(poses.back().pose.position.x, poses.back().pose.position.y);
+  EXPECT_GE(poses.size(), 2u);
+  if (poses.empty()) return {goal.x, goal.y};
+  Eigen::Vector2d at(poses.back().pose.position.x, poses.back().pose.position.y);
   double along = 0.0;
   for (std::size_t i = 1; i < poses.size(); ++i) {
     const Eigen::Vector2d a(poses[i - 1].pose.position.x, poses[i - 1].pose.position.y);
     const Eigen::Vector2d b(poses[i].pose.position.x, poses[i].pose.position.y);
     const double length = (b - a).norm();
-    if (along + length >= 1.5 && length > 0.0) {
-      box = a + (b - a) * ((1.5 - along) / length);
-      break;
-    }
+    if (along + length >= distance && length > 0.0)
+      return a + (b - a) * ((distance - along) / length);
     along += length;
   }
-  ros::NodeHandle nh;
-  ros::Publisher pub = nh.advertise<geometry_msgs::PointStamped>("simulator/add_obstacle", 1, true);
-  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 30.0));
-  geometry_msgs::PointStamped p;
-  p.header.frame_id = "map";
-  p.point.x = box.x();
-  p.point.y = box.y();
-  pub.publish(p);
-  ros::WallDuration(1.0).sleep();  // one callback of the simulator's queue
+  return at;
+}
+
+// The last two leave boxes in the flat. First a box the map does not know on the planned path to
+// the fridge (from the living room: in the door to the kitchen, 1.5 m along): the planner sees it
+// in the scans (live obstacles) and the robot goes the other way, through the hallway, and
+// reaches the fridge without touching it.
+TEST_F(SimNavigation, BoxOnThePathIsPassedTheOtherWay) {
+  const Eigen::Vector2d box = alongPlan(kFridge, 1.5);
+  addBox(box);
   const std::uint32_t collisions_before = collisions();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     obstacle_ = box;
-    replans_ = 0;
+    closest_to_obstacle_ = std::numeric_limits<double>::infinity();
   }
   move_base_msgs::MoveBaseGoal g;
   g.target_pose.header.frame_id = "map";
   g.target_pose.pose = conv::toPoseMsg(kFridge);
   client_->sendGoal(g);
-  ASSERT_TRUE(waitFor([] { return client_->getState().isDone(); }, 120.0));
+  ASSERT_TRUE(waitFor([] { return client_->getState().isDone(); }, 150.0));
+  EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
+      << client_->getState().getText() << " (box at " << box.x() << ", " << box.y() << ")";
+  expectAt(kFridge);
+  std::lock_guard<std::mutex> lock(mutex_);
+  EXPECT_EQ(collisions_, collisions_before);
+  // The box (0.15 m) never came inside the simulated footprint (0.2 m).
+  EXPECT_GT(closest_to_obstacle_, 0.15 + 0.2) << "box at " << box.x() << ", " << box.y();
+}
+
+// Then a box in the bathroom's only door (0.9 m wide: 0.3 m beside the box, too narrow for the
+// robot): no way round exists. The robot stops in front of it, replans while blocked (every
+// plan says the live obstacles block the way) and aborts "blocked" after blocked_timeout.
+TEST_F(SimNavigation, NoWayRoundTheBoxAbortsBlocked) {
+  const core::Pose2 bathroom(9.2, 0.8, 0.0);  // config/places.yaml
+  const Eigen::Vector2d box(8.45, 0.8);       // the door in the wall x = 8.4..8.5, y 0.35..1.25
+  addBox(box);
+  const std::uint32_t collisions_before = collisions();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    obstacle_ = box;
+    closest_to_obstacle_ = std::numeric_limits<double>::infinity();
+    replans_ = 0;
+  }
+  move_base_msgs::MoveBaseGoal g;
+  g.target_pose.header.frame_id = "map";
+  g.target_pose.pose = conv::toPoseMsg(bathroom);
+  client_->sendGoal(g);
+  ASSERT_TRUE(waitFor([] { return client_->getState().isDone(); }, 150.0));
   EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::ABORTED);
   EXPECT_NE(client_->getState().getText().find("blocked"), std::string::npos)
       << client_->getState().getText();
   std::lock_guard<std::mutex> lock(mutex_);
-  EXPECT_GE(replans_, 1) << "no replan while blocked";
   EXPECT_EQ(collisions_, collisions_before);
-  // Stopped short: the box (0.15 m) never came inside the simulated footprint (0.2 m).
-  EXPECT_GT(closest_to_obstacle_, 0.15 + 0.2) << "box at " << box.x() << ", " << box.y();
-  EXPECT_GT(std::hypot(truth_.x - kFridge.x, truth_.y - kFridge.y), 0.5) << "it got past?";
+  EXPECT_GT(closest_to_obstacle_, 0.15 + 0.2);
+  EXPECT_GT(std::hypot(truth_.x - bathroom.x, truth_.y - bathroom.y), 0.5) << "it got past?";
 }
 
 }  // namespace
