@@ -55,6 +55,41 @@ std::optional<std::pair<std::size_t, Eigen::Vector2d>> exitPoint(
   return std::nullopt;
 }
 
+/// Appends `tail` (which starts where r's path ends) to r's path; lengths and clearance updated.
+void append(PlanResult& r, const std::vector<Eigen::Vector2d>& tail, double tail_clearance) {
+  r.path.insert(r.path.end(), tail.begin() + (tail.empty() ? 0 : 1), tail.end());
+  r.path_unshortcut = r.path;
+  r.length = r.length_unshortcut = pathLength(r.path);
+  r.min_clearance = std::min(r.min_clearance, tail_clearance);
+}
+
+/// Where the graph's edges leave the box [lo, hi], one point per opening (points closer than
+/// kExitSpacing merged), nearest to `goal` first, at most kMaxExits.
+constexpr double kExitSpacing = 0.5;  // m
+constexpr std::size_t kMaxExits = 8;
+std::vector<Eigen::Vector2d> windowExits(const PlannerGraph& graph, const Eigen::Vector2d& lo,
+                                         const Eigen::Vector2d& hi, const Eigen::Vector2d& goal) {
+  std::vector<Eigen::Vector2d> exits;
+  const auto& vs = graph.vertices();
+  for (const auto& e : graph.edges()) {
+    const bool in_u = inside(vs[e.u], lo, hi), in_v = inside(vs[e.v], lo, hi);
+    if (in_u == in_v) continue;
+    const auto exit = exitPoint(in_u ? std::vector<Eigen::Vector2d>{vs[e.u], vs[e.v]}
+                                     : std::vector<Eigen::Vector2d>{vs[e.v], vs[e.u]},
+                                lo, hi);
+    if (!exit) continue;
+    const bool near = std::any_of(exits.begin(), exits.end(), [&](const Eigen::Vector2d& x) {
+      return (x - exit->second).norm() < kExitSpacing;
+    });
+    if (!near) exits.push_back(exit->second);
+  }
+  std::sort(exits.begin(), exits.end(), [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - goal).squaredNorm() < (b - goal).squaredNorm();
+  });
+  if (exits.size() > kMaxExits) exits.resize(kMaxExits);
+  return exits;
+}
+
 }  // namespace
 
 std::string LiveObstaclePlannerConfig::validate() const {
@@ -155,9 +190,8 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
     return finish(std::move(r), LivePlanInfo::Route::kNone);
   }
 
-  // 1. Beside the obstacles, in a window round them and the robot.
-  std::optional<PlanResult> beside;
-  std::string beside_reason;
+  // 1. Beside the obstacles, in a window round them and the robot, to where the map route
+  //    leaves it.
   Eigen::Vector2d lo = start, hi = start;
   for (const auto& q : points) {
     lo = lo.cwiseMin(q);
@@ -167,49 +201,29 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
   hi.array() += config_.window_margin;
   const Eigen::Vector2d inner_lo = lo.array() + config_.exit_margin;
   const Eigen::Vector2d inner_hi = hi.array() - config_.exit_margin;
-  {
-    const auto t0 = Clock::now();
-    std::vector<Eigen::Vector2d> sites = points;
-    for (const auto& p : map_->sites())
-      if (inside(p, lo, hi)) sites.push_back(p);
-    const Eigen::Vector2d corners[] = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
-    for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector2d& a = corners[k];
-      const Eigen::Vector2d& b = corners[(k + 1) % 4];
-      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / config_.frame_step)));
-      for (int i = 0; i < n; ++i) sites.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  const auto t0 = Clock::now();
+  const std::optional<VoronoiPlanner> window = windowPlanner(points, lo, hi);
+  out.window_build_ms = msSince(t0);
+  out.window_sites = window ? window->sites().size() : 0;
+  std::optional<PlanResult> beside;
+  std::string beside_reason = "the window lies outside the observed map";
+  if (window) {
+    const auto exit = exitPoint(direct.path, inner_lo, inner_hi);
+    std::vector<Eigen::Vector2d> tail;
+    if (exit) {
+      tail.push_back(exit->second);
+      tail.insert(tail.end(), direct.path.begin() + exit->first, direct.path.end());
     }
-    std::optional<FreeMask> mask;
-    if (map_->freeMask()) mask = cropFreeMask(*map_->freeMask(), lo, hi);
-    if (!mask || !mask->empty()) {
-      const VoronoiPlanner window(sites, config, mask);
-      out.window_sites = window.sites().size();
-      out.window_build_ms = msSince(t0);
-      const auto exit = exitPoint(direct.path, inner_lo, inner_hi);
-      const Eigen::Vector2d target = exit ? exit->second : goal;
-      PlanResult r = window.plan(start, target);
-      if (r.ok() && exit) {
-        // The map route after the exit, which must stay clear of the obstacles too.
-        std::vector<Eigen::Vector2d> tail{target};
-        tail.insert(tail.end(), direct.path.begin() + exit->first, direct.path.end());
-        const double tail_clearance = distanceTo(tail, points);
-        if (tail_clearance >= config.edgeClearance()) {
-          r.path.insert(r.path.end(), tail.begin() + 1, tail.end());
-          r.min_clearance = std::min({r.min_clearance, tail_clearance, direct.min_clearance});
-        } else {
-          r.status = PlanStatus::kNoPath;
-          r.reason = "the map route comes back to the obstacles after leaving the window";
-        }
-      }
-      if (r.ok()) {
-        r.path_unshortcut = r.path;
-        r.length = r.length_unshortcut = pathLength(r.path);
-        beside = std::move(r);
-      } else {
-        beside_reason = r.reason;
-      }
+    PlanResult r = window->plan(start, exit ? exit->second : goal);
+    if (r.ok() && exit && !(distanceTo(tail, points) >= config.edgeClearance())) {
+      r.status = PlanStatus::kNoPath;
+      r.reason = "the map route comes back to the obstacles after leaving the window";
+    }
+    if (r.ok()) {
+      if (exit) append(r, tail, std::min(distanceTo(tail, points), direct.min_clearance));
+      beside = std::move(r);
     } else {
-      beside_reason = "the window lies outside the observed map";
+      beside_reason = r.reason;
     }
   }
   if (beside && beside->length <= config_.detour_factor * direct.length)
@@ -220,11 +234,50 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
   if (other.ok() && (!beside || other.length < beside->length))
     return finish(std::move(other), LivePlanInfo::Route::kOtherWay);
   if (beside) return finish(*std::move(beside), LivePlanInfo::Route::kWindow);
+
+  // 3. Beside them and out of the window by another opening: the window's path to each place
+  //    where a map graph edge leaves it, then the map planner (keeping clear of the obstacles)
+  //    from there; the shortest. (A box beside a door: the route through the door is closed,
+  //    the corridor beside the box is open, and its medial axis is blocked in the map graph.)
+  std::optional<PlanResult> around;
+  if (window) {
+    for (const Eigen::Vector2d& exit : windowExits(map_->graph(), inner_lo, inner_hi, goal)) {
+      PlanResult head = window->plan(start, exit);
+      if (!head.ok()) continue;
+      const PlanResult tail = map_->plan(exit, goal, points);
+      if (!tail.ok()) continue;
+      append(head, tail.path, tail.min_clearance);
+      if (!around || head.length < around->length) around = std::move(head);
+    }
+  }
+  if (around) return finish(*std::move(around), LivePlanInfo::Route::kWindow);
   PlanResult failed;
   failed.status = PlanStatus::kNoPath;
   failed.reason = "live obstacles block the way: beside them, " + beside_reason +
                   "; another way, " + other.reason;
   return finish(std::move(failed), LivePlanInfo::Route::kNone);
+}
+
+std::optional<VoronoiPlanner> LiveObstaclePlanner::windowPlanner(
+    const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& lo,
+    const Eigen::Vector2d& hi) const {
+  std::optional<FreeMask> mask;
+  if (map_->freeMask()) {
+    mask = cropFreeMask(*map_->freeMask(), lo, hi);
+    if (mask->empty()) return std::nullopt;
+  }
+  std::vector<Eigen::Vector2d> sites = points;
+  for (const auto& p : map_->sites())
+    if (inside(p, lo, hi)) sites.push_back(p);
+  // The frame: the window's hull is the box, and nothing is planned out of it.
+  const Eigen::Vector2d corners[] = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d& a = corners[k];
+    const Eigen::Vector2d& b = corners[(k + 1) % 4];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / config_.frame_step)));
+    for (int i = 0; i < n; ++i) sites.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  }
+  return std::optional<VoronoiPlanner>(std::in_place, sites, map_->config(), std::move(mask));
 }
 
 }  // namespace sparse_nav::core

@@ -10,9 +10,14 @@
 //      leaves the box (shrunk by exit_margin); the map route goes on from there. A box of a few
 //      metres holds ~10^3 sites: ~1 ms to build where the whole maze's graph takes 25 ms.
 //   2. Another way: the map planner again with the obstacles' edges blocked
-//      (VoronoiPlanner::plan with `avoid`), for a way beside that the window cannot see, or when
-//      there is none (a corridor closed by a box: the other door). Only tried when the window
-//      fails or detours by more than detour_factor.
+//      (VoronoiPlanner::plan with `avoid`), when there is no way beside (a corridor closed by a
+//      box: the other door). Only tried when the window fails or detours by more than
+//      detour_factor.
+//   3. Beside them and out of the window by another opening (when 1 and 2 fail): the window's
+//      path to each place where a map graph edge leaves the box, then the map planner with the
+//      obstacles blocked from there; the shortest. (A box in front of a door beside a corridor:
+//      the route through the door is closed, the corridor beside the box is open, and its
+//      medial axis is blocked in the map graph.)
 // Thread-safe like VoronoiPlanner (const; the window planner is built per query).
 //
 //   core::LiveObstaclePlanner live(map_planner, config);
@@ -20,6 +25,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,6 +73,12 @@ class LiveObstaclePlanner {
   const VoronoiPlanner& mapPlanner() const { return *map_; }
 
  private:
+  /// The Voronoi planner of the map points in [lo, hi], the obstacles and the box's frame, on
+  /// the map's free space cropped to the box; nullopt when the box misses the free space.
+  std::optional<VoronoiPlanner> windowPlanner(const std::vector<Eigen::Vector2d>& points,
+                                              const Eigen::Vector2d& lo,
+                                              const Eigen::Vector2d& hi) const;
+
   std::shared_ptr<const VoronoiPlanner> map_;
   LiveObstaclePlannerConfig config_;
 };
