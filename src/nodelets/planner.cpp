@@ -80,6 +80,9 @@ class PlannerNodelet : public nodelet::Nodelet {
   bool goToPlaceService(GoToPlace::Request& req, GoToPlace::Response& res);
   void rebuildTimerCallback(const ros::WallTimerEvent& event);
   void pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  /// Feeds one cloud to the live-obstacle layer (never waits); false when its tf is not there
+  /// (yet). A cloud that cannot be read is counted, warned about and dropped (true).
+  bool addToLiveObstacles(const sensor_msgs::PointCloud2& msg);
   bool clearObstaclesService(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
   /// The live obstacles now (expired ones dropped).
   std::vector<Eigen::Vector2d> liveObstacles();
@@ -111,7 +114,8 @@ class PlannerNodelet : public nodelet::Nodelet {
   // live_mutex_ guards the live-obstacle layer (fed by `points`, read by every plan).
   std::mutex live_mutex_;
   std::optional<core::LiveObstacles> live_;
-  std::size_t live_skipped_ = 0;  ///< clouds not used (bad layout, no tf)
+  sensor_msgs::PointCloud2::ConstPtr pending_cloud_;  ///< its tf was not there yet
+  std::size_t live_skipped_ = 0;                      ///< clouds not used (bad layout, no tf)
 
   /// Every callback runs through it (declared before the ROS handles, which it outlives).
   ros_guard::CallbackGuard guard_{"Planner"};
@@ -186,28 +190,50 @@ void PlannerNodelet::onInit() {
 }
 
 void PlannerNodelet::pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  // Never wait for tf here: with the Simulator in the same manager, a wait in sim time can hold
+  // the very worker thread that would advance the clock (nodelet pins single-threaded queues to
+  // threads). A cloud whose tf is not there yet waits for the next cloud instead (one slot).
+  sensor_msgs::PointCloud2::ConstPtr pending;
+  {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    pending = std::move(pending_cloud_);
+    pending_cloud_.reset();
+  }
+  if (pending && !addToLiveObstacles(*pending)) {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    ++live_skipped_;
+    NODELET_WARN_THROTTLE(10.0,
+                          "Planner: live obstacles: no tf %s <- %s at a cloud's stamp %.3f even a "
+                          "cloud later: skipped (%zu skipped)",
+                          params_.map_frame.c_str(), pending->header.frame_id.c_str(),
+                          pending->header.stamp.toSec(), live_skipped_);
+  }
+  if (!addToLiveObstacles(*msg)) {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    pending_cloud_ = msg;
+  }
+}
+
+bool PlannerNodelet::addToLiveObstacles(const sensor_msgs::PointCloud2& msg) {
   std::shared_ptr<const core::VoronoiPlanner> planner;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     planner = planner_;
   }
-  if (!planner) return;  // nothing to compare the returns with yet
+  if (!planner) return true;  // nothing to compare the returns with yet: dropped
+  std::string why;
+  if (!tf_buffer_->canTransform(params_.map_frame, msg.header.frame_id, msg.header.stamp, &why))
+    return false;
   std::vector<Eigen::Vector2d> points;
   std::string error;
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();
-  if (!conv::fromPointCloud2(*msg, points, &error)) {
-    // error is set
-  } else if (!conv::viewpointOf(*msg, origin) && !points.empty()) {
-    origin = Eigen::Vector2d::Zero();  // no viewpoint: the cloud frame's origin
-  }
   core::Pose2 to_map;
-  if (error.empty()) {
+  if (conv::fromPointCloud2(msg, points, &error)) {
+    if (!conv::viewpointOf(msg, origin)) origin = Eigen::Vector2d::Zero();  // the frame's origin
     try {
-      to_map = conv::fromTransformMsg(tf_buffer_
-                                          ->lookupTransform(params_.map_frame, msg->header.frame_id,
-                                                            msg->header.stamp,
-                                                            ros::Duration(params_.tf_timeout))
-                                          .transform);
+      to_map = conv::fromTransformMsg(
+          tf_buffer_->lookupTransform(params_.map_frame, msg.header.frame_id, msg.header.stamp)
+              .transform);
     } catch (const tf2::TransformException& e) {
       error = std::string("no tf at the cloud's stamp: ") + e.what();
     }
@@ -217,20 +243,21 @@ void PlannerNodelet::pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& ms
     ++live_skipped_;
     NODELET_WARN_THROTTLE(10.0, "Planner: live obstacles: cloud skipped: %s (%zu skipped)",
                           error.c_str(), live_skipped_);
-    return;
+    return true;  // handled (a bad cloud is not retried)
   }
   for (auto& p : points) p = to_map.transform(p);
   origin = to_map.transform(origin);
   sensor_msgs::PointCloud2::Ptr cloud(new sensor_msgs::PointCloud2);
   {
     std::lock_guard<std::mutex> lock(live_mutex_);
-    live_->update(origin, points, conv::toSeconds(msg->header.stamp),
+    live_->update(origin, points, conv::toSeconds(msg.header.stamp),
                   [&](const Eigen::Vector2d& p) { return planner->clearanceAt(p); });
     conv::toPointCloud2(live_->points(), *cloud);
   }
   cloud->header.frame_id = params_.map_frame;
-  cloud->header.stamp = msg->header.stamp;
+  cloud->header.stamp = msg.header.stamp;
   obstacles_pub_.publish(cloud);
+  return true;
 }
 
 bool PlannerNodelet::clearObstaclesService(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
