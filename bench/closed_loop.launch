@@ -10,6 +10,8 @@
   <arg name="seed" default="1"/>
   <arg name="speedup" default="20.0"/>
   <arg name="robot_radius" default="0.25"/>
+  <!-- true: a box the map does not know on the straight line to each goal (nav_benchmark) -->
+  <arg name="box_on_line" default="false"/>
 
   <include file="$(find sparse_nav)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -28,5 +30,6 @@
     <param name="robot_radius" value="$(arg robot_radius)"/>
     <!-- goals this far from the walls: the planner keeps robot_radius + safety_margin -->
     <param name="min_goal_clearance" value="0.4"/>
+    <param name="box_on_line" value="$(arg box_on_line)"/>
   </node>
 </launch>

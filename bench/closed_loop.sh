@@ -8,7 +8,8 @@
 # Usage: bench/closed_loop.sh [BUILD_DIR] [OUT_DIR]; env GOALS (50), SPEEDUP (20), WORLDS
 # (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present),
 # SIMMAP_OPTS (extra simmap options, e.g. "--seed 2" or "--tour-mode random"), GOAL_SEED (1: the
-# goals' seed).
+# goals' seed), BOXES (1: a box the map does not know on the straight line to each goal, where
+# a way to the goal keeps 0.4 m from it and the walls; issue 13).
 set -eo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -39,6 +40,7 @@ for world in $worlds; do
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   echo "== $name: $goals goals from $start"
   ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
-    start:="$start" out:="$out/$name.json" goals:="$goals" seed:="${GOAL_SEED:-1}" speedup:="$speedup" > "$out/$name.log" 2>&1 || true
-  grep "nav_benchmark: .*reached (" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
+    start:="$start" out:="$out/$name.json" goals:="$goals" seed:="${GOAL_SEED:-1}" speedup:="$speedup" \
+    box_on_line:="$([[ ${BOXES:-0} == 1 ]] && echo true || echo false)" > "$out/$name.log" 2>&1 || true
+  grep -E "nav_benchmark: .*(reached \(|boxes on the line)" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
 done

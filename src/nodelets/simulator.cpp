@@ -8,6 +8,8 @@
 //               ~add_obstacle (geometry_msgs/PointStamped in ~ground_truth_frame: a disc of
 //                              ~obstacle_radius becomes part of the world, for the laser and for
 //                              collisions; refused with a warning on the robot or off the world)
+//               ~remove_obstacle (geometry_msgs/PointStamped: the obstacle nearest to the point,
+//                              within 0.5 m, leaves the world; a warning when there is none)
 //   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; every step)
 //               scan          (sensor_msgs/LaserScan, frame ~laser_frame, ~scan_rate)
 //               odom          (nav_msgs/Odometry ~odom_frame -> ~base_frame, drifting, ~odom_rate)
@@ -38,6 +40,7 @@
 #include <std_msgs/UInt32.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <Eigen/Core>
 #include <pluginlib/class_list_macros.hpp>
 
 #include <chrono>
@@ -68,6 +71,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::string loadParameters(const ros::NodeHandle& pnh);
   void cmdCallback(const geometry_msgs::Twist::ConstPtr& msg);
   void obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
+  void removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   void tick(const ros::WallTimerEvent& event);
   void stepOnce();
   void publishOdometry(const ros::Time& stamp);
@@ -118,7 +122,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
   ros::Publisher clock_pub_, scan_pub_, odom_pub_, ground_truth_pub_, collisions_pub_;
-  ros::Subscriber cmd_sub_, obstacle_sub_;
+  ros::Subscriber cmd_sub_, obstacle_sub_, remove_obstacle_sub_;
+  /// The world as loaded (without obstacles) and the obstacles placed since, so one can leave.
+  std::shared_ptr<const core::sim::OccupancyWorld> static_world_;
+  std::vector<Eigen::Vector2d> obstacles_;
   ros::WallTimer timer_;
 };
 
@@ -225,6 +232,7 @@ void SimulatorNodelet::onInit() {
     return;
   }
   try {
+    static_world_ = world;
     base_ = std::make_unique<core::sim::DiffDriveBase>(base_config_, world, start_);
     laser_ = std::make_unique<core::sim::LaserSimulator>(laser_config_,
                                                          static_cast<std::uint64_t>(seed_));
@@ -275,6 +283,9 @@ void SimulatorNodelet::onInit() {
   obstacle_sub_ =
       pnh.subscribe("add_obstacle", 10,
                     guard_.message("~add_obstacle", &SimulatorNodelet::obstacleCallback, this));
+  remove_obstacle_sub_ = pnh.subscribe(
+      "remove_obstacle", 10,
+      guard_.message("~remove_obstacle", &SimulatorNodelet::removeObstacleCallback, this));
   wall_start_ = std::chrono::steady_clock::now();
   const double period = speedup_ > 0.0 ? std::clamp(step_ / speedup_, 0.001, 0.02) : 0.001;
   timer_ = nh.createWallTimer(ros::WallDuration(period),
@@ -316,8 +327,42 @@ void SimulatorNodelet::obstacleCallback(const geometry_msgs::PointStamped::Const
     NODELET_WARN("Simulator: obstacle at (%.2f, %.2f) refused: it would overlap the robot", x, y);
     return;
   }
+  obstacles_.emplace_back(x, y);
   NODELET_INFO("Simulator: obstacle of radius %.2f m placed at (%.2f, %.2f)", obstacle_radius_, x,
                y);
+}
+
+void SimulatorNodelet::removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg) {
+  const Eigen::Vector2d at(msg->point.x, msg->point.y);
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != ground_truth_frame_) {
+    NODELET_WARN("Simulator: ~remove_obstacle ignored: frame '%s', expected '%s'",
+                 msg->header.frame_id.c_str(), ground_truth_frame_.c_str());
+    return;
+  }
+  auto nearest = obstacles_.end();
+  double best = 0.5;  // m
+  for (auto it = obstacles_.begin(); it != obstacles_.end(); ++it)
+    if (const double d = (*it - at).norm(); d <= best) {
+      best = d;
+      nearest = it;
+    }
+  if (nearest == obstacles_.end()) {
+    NODELET_WARN("Simulator: ~remove_obstacle: no obstacle within 0.5 m of (%.2f, %.2f)", at.x(),
+                 at.y());
+    return;
+  }
+  const Eigen::Vector2d removed = *nearest;
+  obstacles_.erase(nearest);
+  // The world again from the loaded one with the remaining obstacles (the discs are rasterised,
+  // so one cannot be taken out of the grid by itself where two overlap).
+  auto rebuilt = std::make_shared<core::sim::OccupancyWorld>(*static_world_);
+  for (const auto& o : obstacles_) rebuilt->addDisc(o.x(), o.y(), obstacle_radius_);
+  if (!base_->replaceWorld(rebuilt)) {  // the robot stands in another obstacle (a collision)
+    obstacles_.push_back(removed);
+    NODELET_WARN("Simulator: ~remove_obstacle: the robot overlaps another obstacle; not removed");
+    return;
+  }
+  NODELET_INFO("Simulator: obstacle at (%.2f, %.2f) removed", removed.x(), removed.y());
 }
 
 void SimulatorNodelet::tick(const ros::WallTimerEvent&) {

@@ -7,10 +7,16 @@
 // the world), collisions (the simulator's count), and stage-2 oscillation (sign changes of the
 // commanded w while the true distance to the goal is below ~stage2_distance). A goal that fails
 // is checked with an 8-connected grid search on the true world (cells with clearance >= robot
-// radius): "grid-reachable" failures are the ones the target forbids. Writes ~out (JSON) and
-// exits 0 (the launch file marks it required, so roslaunch then ends).
+// radius): "grid-reachable" failures are the ones the target forbids. With ~box_on_line, each goal
+// gets a box the map does not know (simulator/add_obstacle, removed again before the next goal)
+// on the straight line to it, at the point nearest the line's middle (between 1 m from either
+// end) where a way to the goal keeps ~box_clearance (robot radius + the planner's safety margin)
+// from the walls and the box (a grid search on the true world); a goal with no such point gets
+// none. The way may be beside the box or another way round. Writes ~out (JSON) and exits 0 (the
+// launch file marks it required, so roslaunch then ends).
 
 #include <actionlib/client/simple_action_client.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <move_base_msgs/MoveBaseAction.h>
 #include <nav_msgs/Odometry.h>
@@ -22,6 +28,7 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <queue>
 #include <random>
 #include <string>
@@ -111,13 +118,19 @@ struct Clearance {
     int cx, cy;
     return cell(x, y, cx, cy) ? dist[static_cast<std::size_t>(cy) * w + cx] : 0.0;
   }
-  /// 8-connected search over cells with clearance >= radius.
-  bool reachable(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius) const {
+  /// 8-connected search over cells with clearance >= radius (from the walls and, when given,
+  /// from a disc of disc_radius at disc).
+  bool reachable(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius,
+                 const Eigen::Vector2d* disc = nullptr, double disc_radius = 0.0) const {
     int ax, ay, bx, by;
     if (!cell(a.x(), a.y(), ax, ay) || !cell(b.x(), b.y(), bx, by)) return false;
     auto ok = [&](int x, int y) {
-      return x >= 0 && y >= 0 && x < w && y < h &&
-             dist[static_cast<std::size_t>(y) * w + x] >= radius;
+      if (!(x >= 0 && y >= 0 && x < w && y < h &&
+            dist[static_cast<std::size_t>(y) * w + x] >= radius))
+        return false;
+      if (!disc) return true;
+      const Eigen::Vector2d c(ox + (x + 0.5) * res, oy + (y + 0.5) * res);
+      return (c - *disc).norm() - disc_radius >= radius;
     };
     if (!ok(ax, ay) || !ok(bx, by)) return false;
     std::vector<std::uint8_t> seen(dist.size(), 0);
@@ -155,6 +168,13 @@ class Benchmark {
     pnh_.param("yaw_tolerance", yaw_tolerance_, 5.0 * M_PI / 180.0);
     pnh_.param("stage2_distance", stage2_distance_, 0.5);
     pnh_.param("max_goal_distance", max_goal_distance_, 0.0);
+    pnh_.param("box_on_line", box_on_line_, false);
+    pnh_.param("box_radius", box_radius_, 0.15);  // the simulator's obstacle_radius
+    // robot_radius + the planner's safety_margin (config/planner.yaml): a way round the box
+    // that the planner may use.
+    pnh_.param("box_clearance", box_clearance_, 0.4);
+    add_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/add_obstacle", 1);
+    remove_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/remove_obstacle", 1);
     gt_sub_ = nh_.subscribe("ground_truth", 10, &Benchmark::onTruth, this);
     collisions_sub_ = nh_.subscribe("collisions", 10, &Benchmark::onCollisions, this);
     cmd_sub_ = nh_.subscribe("cmd_vel", 100, &Benchmark::onCmd, this);
@@ -196,6 +216,18 @@ class Benchmark {
       }
       const bool grid_ok =
           clearance.reachable(start.translation(), goal.translation(), robot_radius_);
+      std::optional<Eigen::Vector2d> box;
+      if (box_on_line_) {
+        if (last_box_) publishBox(remove_box_pub_, *last_box_);
+        last_box_.reset();
+        box = boxOnLine(clearance, start.translation(), goal.translation());
+        if (box) {
+          publishBox(add_box_pub_, *box);
+          last_box_ = box;
+          ++goals_with_box_;
+        }
+        ros::WallDuration(0.5).sleep();  // the simulator's queue
+      }
       {
         std::lock_guard<std::mutex> lock(mutex_);
         tracking_ = true;
@@ -257,6 +289,12 @@ class Benchmark {
       r["collisions"] = coll;
       r["stage2_w_sign_changes"] = osc;
       r["grid_reachable"] = grid_ok;
+      if (box) {
+        r["box"] = io::Json::array();
+        r["box"].push_back(box->x());
+        r["box"].push_back(box->y());
+        reached_with_box_ += ok;
+      }
       results.push_back(r);
       ROS_INFO(
           "nav_benchmark: goal %d/%d (%.2f, %.2f, %.0f deg): %s%s, error %.3f m %.1f deg, "
@@ -281,6 +319,9 @@ class Benchmark {
     summary["sim_s"] = sim;
     summary["wall_s"] = wall;
     summary["real_time_factor"] = wall > 0.0 ? sim / wall : 0.0;
+    summary["box_on_line"] = box_on_line_;
+    summary["goals_with_box"] = goals_with_box_;
+    summary["reached_with_box"] = reached_with_box_;
     summary["goals_detail"] = results;
     if (!out_.empty()) io::writeJson(out_, summary);
     std::printf(
@@ -290,11 +331,38 @@ class Benchmark {
         world_.c_str(), reached, goals_, 100.0 * reached / std::max(goals_, 1), failed_reachable,
         total_collisions, times.empty() ? 0.0 : times[times.size() / 2], oscillations_total, sim,
         wall, wall > 0 ? sim / wall : 0.0);
+    if (box_on_line_)
+      std::printf("nav_benchmark: %s: boxes on the line to %d of the goals, %d of those reached\n",
+                  world_.c_str(), goals_with_box_, reached_with_box_);
     return 0;
   }
 
  private:
   using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
+
+  /// The point of the segment a-b nearest its middle, at least 1 m from both ends, where a box
+  /// leaves a way to the goal for the planner's clearance (~box_clearance from the walls and the
+  /// box, an 8-connected grid search on the true world); nullopt when there is none.
+  std::optional<Eigen::Vector2d> boxOnLine(const Clearance& clearance, const Eigen::Vector2d& a,
+                                           const Eigen::Vector2d& b) const {
+    const double length = (b - a).norm();
+    if (length < 2.5) return std::nullopt;
+    for (double offset = 0.0; offset <= 0.5 * length - 1.0; offset += 0.1)
+      for (const double sign : {1.0, -1.0}) {
+        const Eigen::Vector2d p = a + (b - a) * (0.5 + sign * offset / length);
+        if (clearance.at(p.x(), p.y()) < box_radius_ + 0.05) continue;  // the box must fit
+        if (clearance.reachable(a, b, box_clearance_, &p, box_radius_)) return p;
+      }
+    return std::nullopt;
+  }
+  void publishBox(ros::Publisher& pub, const Eigen::Vector2d& at) {
+    geometry_msgs::PointStamped p;
+    p.header.frame_id = "map";
+    p.header.stamp = ros::Time::now();
+    p.point.x = at.x();
+    p.point.y = at.y();
+    pub.publish(p);
+  }
 
   template <typename F>
   bool waitWall(F f, double s) {
@@ -340,6 +408,11 @@ class Benchmark {
 
   ros::NodeHandle nh_, pnh_;
   ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_;
+  ros::Publisher add_box_pub_, remove_box_pub_;
+  bool box_on_line_ = false;
+  double box_radius_ = 0.15, box_clearance_ = 0.4;
+  std::optional<Eigen::Vector2d> last_box_;
+  int goals_with_box_ = 0, reached_with_box_ = 0;
   int goals_ = 50, seed_ = 1;
   std::string world_, out_;
   double min_goal_clearance_, robot_radius_, goal_timeout_, xy_tolerance_, yaw_tolerance_,
