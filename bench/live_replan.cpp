@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "sparse_nav/core/live_obstacle_planner.hpp"
 #include "sparse_nav/core/live_obstacles.hpp"
 #include "sparse_nav/core/site_index.hpp"
@@ -33,19 +34,13 @@
 
 namespace core = sparse_nav::core;
 namespace io = sparse_nav::io;
+namespace bench = sparse_nav::bench;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.5)];
-}
+using bench::Clock;
+using bench::msSince;
+using bench::quantile;
 
 Eigen::Vector2d alongPath(const std::vector<Eigen::Vector2d>& path, double distance) {
   double along = 0.0;
@@ -209,30 +204,21 @@ int main(int argc, char** argv) {
   int cases = 100;
   unsigned seed = 1;
   double along = 1.5;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "live_replan: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+  bench::forEachOption(argc, argv, "live_replan", [&](const std::string& a, const std::string& v) {
     if (a == "--maps")
-      maps_dir = next();
+      maps_dir = v;
     else if (a == "--flat")
-      flat = next();
+      flat = v;
     else if (a == "--cases")
-      cases = std::max(1, std::atoi(next().c_str()));
+      cases = std::max(1, std::atoi(v.c_str()));
     else if (a == "--seed")
-      seed = static_cast<unsigned>(std::atoi(next().c_str()));
+      seed = static_cast<unsigned>(std::atoi(v.c_str()));
     else if (a == "--along")
-      along = std::atof(next().c_str());
-    else {
-      std::fprintf(stderr, "live_replan: unknown argument '%s'\n", a.c_str());
-      return 2;
-    }
-  }
+      along = std::atof(v.c_str());
+    else
+      return false;
+    return true;
+  });
   try {
     std::vector<Row> rows;
     std::vector<std::pair<std::string, std::string>> maps;
@@ -257,9 +243,8 @@ int main(int argc, char** argv) {
           "| %s | %zu | %d | %d | %d | %d | %d / %d / %d | %d | %.2f / %.2f | %.3f | %.2f | %.0f | "
           "%.2f |\n",
           r.name.c_str(), r.sites, r.cases, r.planned, r.grid_connected, r.misses, r.by_map,
-          r.by_window, r.by_other,
-          r.too_close, r.ms_median, r.ms_p90, r.update_median, r.window_build_median,
-          r.window_sites_median, r.plan_static_median);
+          r.by_window, r.by_other, r.too_close, r.ms_median, r.ms_p90, r.update_median,
+          r.window_build_median, r.window_sites_median, r.plan_static_median);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "live_replan: %s\n", e.what());
     return 1;

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/site_index.hpp"
 #include "sparse_nav/core/voronoi_planner.hpp"
@@ -41,13 +42,13 @@
 
 namespace core = sparse_nav::core;
 namespace io = sparse_nav::io;
+namespace bench = sparse_nav::bench;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+using bench::Clock;
+using bench::msSince;
+using bench::quantile;
 
 /// CPU time of this thread (ms): on a shared machine it leaves out the time spent waiting for a
 /// core, which wall time includes.
@@ -55,15 +56,6 @@ double threadCpuMs() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
 /// The baseline's grid: the free mask's cells (axis-aligned masks only).
@@ -374,44 +366,29 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   double radius = 0.25, far = 5.0;
   std::map<std::string, double> map_radius;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "planner_maps: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
+  bench::forEachOption(argc, argv, "planner_maps", [&](const std::string& a, const std::string& v) {
     if (a == "--maps")
-      maps_dir = next();
+      maps_dir = v;
     else if (a == "--flat")
-      flat = next();
+      flat = v;
     else if (a == "--log")
-      log = next();
+      log = v;
     else if (a == "--pairs")
-      pairs = std::atoi(next().c_str());
+      pairs = std::atoi(v.c_str());
     else if (a == "--repeats")
-      repeats = std::max(1, std::atoi(next().c_str()));
+      repeats = std::max(1, std::atoi(v.c_str()));
     else if (a == "--seed")
-      seed = static_cast<unsigned>(std::atoi(next().c_str()));
+      seed = static_cast<unsigned>(std::atoi(v.c_str()));
     else if (a == "--far")
-      far = std::atof(next().c_str());
+      far = std::atof(v.c_str());
     else if (a == "--radius")
-      radius = std::atof(next().c_str());
-    else if (a == "--map-radius") {
-      const std::string v = next();
-      const auto eq = v.find('=');
-      if (eq == std::string::npos) {
-        std::fprintf(stderr, "planner_maps: --map-radius NAME=R\n");
-        return 2;
-      }
-      map_radius[v.substr(0, eq)] = std::atof(v.c_str() + eq + 1);
-    } else {
-      std::fprintf(stderr, "planner_maps: unknown argument '%s'\n", a.c_str());
-      return 2;
-    }
-  }
+      radius = std::atof(v.c_str());
+    else if (a == "--map-radius" && v.find('=') != std::string::npos)
+      map_radius[v.substr(0, v.find('='))] = std::atof(v.c_str() + v.find('=') + 1);
+    else
+      return false;
+    return true;
+  });
   try {
     std::vector<NamedMap> maps;
     const auto radiusFor = [&](const std::string& name) {

@@ -19,7 +19,7 @@ step: 0.01                   # physics step (s of sim time), also the /clock res
 start_time: 1.0              # sim time at start (> 0: time 0 means "no clock" to roscpp)
 max_steps_per_tick: 1000     # steps one timer tick may run to catch up; beyond: lag is counted and dropped
 cmd_timeout: 0.5             # sim s: a cmd_vel older than this commands a stop (ramped by the base's limits)
-obstacle_radius: 0.15        # m: discs placed through ~add_obstacle (geometry_msgs/PointStamped)
+obstacle_radius: 0.15        # m: discs placed through ~add_obstacle (geometry_msgs/PointStamped; ~remove_obstacle takes one away)
 
 # Base: a disc on a differential drive; commands pass through these limits (like a motor controller)
 robot_radius: 0.2
