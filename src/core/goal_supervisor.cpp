@@ -168,6 +168,12 @@ void GoalSupervisor::start(double now) {
   started_ = true;
 }
 
+void GoalSupervisor::newPath(double now) {
+  if (!started_) return;
+  best_ = std::numeric_limits<double>::infinity();
+  last_progress_time_ = std::max(now, last_now_);
+}
+
 SupervisorVerdict GoalSupervisor::update(double now, double distance, double yaw_error,
                                          bool blocked) {
   if (!started_ || now < last_now_) start(now);

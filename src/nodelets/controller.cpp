@@ -591,6 +591,7 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!path.empty() && source_ != Source::kNone) {
       path_ = std::move(path);
+      supervisor_->newPath(ros::Time::now().toSec());  // a detour is progress along it
       NODELET_INFO("Controller: replanned while blocked: %zu poses", path_.size());
     } else if (!error.empty()) {
       NODELET_WARN("Controller: replanning while blocked failed: %s", error.c_str());

@@ -100,6 +100,27 @@ TEST(GoalSupervisor, TurningInPlaceIsProgress) {
     EXPECT_EQ(s.update(t, 0.05, 3.0 - 0.5 * t, false), SupervisorVerdict::kContinue) << t;
 }
 
+// A replan round a box gives a path longer than what was left of the old one: driving it is
+// progress (the warehouse closed loop with boxes aborted 11 of 50 goals "no progress" without).
+TEST(GoalSupervisor, ALongerNewPathIsProgressAlongIt) {
+  SupervisorConfig c;
+  c.progress_timeout = 5.0;
+  const auto run = [&](bool tell_new_path) {
+    GoalSupervisor s(c);
+    s.start(0.0);
+    double t = 0.0;
+    for (; t < 2.0; t += 0.1) s.update(t, 4.0 - 0.5 * t, 0.0, false);  // 3 m left
+    if (tell_new_path) s.newPath(t);
+    // The detour: 12 m left, falling at 0.5 m/s for 10 s (still above the old 3 m).
+    SupervisorVerdict v = SupervisorVerdict::kContinue;
+    for (const double t0 = t; t < t0 + 10.0 && v == SupervisorVerdict::kContinue; t += 0.1)
+      v = s.update(t, 12.0 - 0.5 * (t - t0), 0.0, false);
+    return v;
+  };
+  EXPECT_EQ(run(true), SupervisorVerdict::kContinue);
+  EXPECT_EQ(run(false), SupervisorVerdict::kAbortNoProgress);  // what it did before
+}
+
 TEST(GoalSupervisor, ReplansWhileBlockedThenAborts) {
   SupervisorConfig c;
   c.blocked_timeout = 3.0;

@@ -67,6 +67,10 @@ class GoalSupervisor {
   /// One cycle: the distance and yaw error to the goal and whether the safety check stops the
   /// robot. Time must not go backwards (a smaller `now` restarts the clocks).
   SupervisorVerdict update(double now, double distance, double yaw_error, bool blocked);
+  /// The robot follows a new path from `now` (a replan round an obstacle): progress is measured
+  /// along it from here, so a detour longer than what was left of the old path is not "no
+  /// progress". The blocked clock is left alone: a replan does not clear the way.
+  void newPath(double now);
   double blockedSince() const { return blocked_since_; }
 
  private:
