@@ -2,7 +2,8 @@
      Included by sim.launch (with the Simulator) and robot.launch (with the robot's drivers).
        map:=FILE   localization on a map file saved by ~save_map (mode localization);
                    empty: mapping (the map frame starts at initial_pose)
-       places:=FILE  named places (config/places.yaml format) for ~go_to_place -->
+       places:=FILE  named places (config/places.yaml format) for ~go_to_place
+       places_file:=FILE  where ~save_place writes them -->
 <launch>
   <arg name="manager" default="sparse_nav_manager"/>
   <arg name="start_manager" default="true"/>
@@ -12,6 +13,9 @@
   <arg name="map_frame" default="map"/>
   <arg name="map" default=""/>
   <arg name="places" default="$(find sparse_nav)/config/places.yaml"/>
+  <!-- where ~save_place writes the places; empty: ~save_place refuses (pass the same file as
+       places:= to keep a home's places across starts) -->
+  <arg name="places_file" default=""/>
   <!-- [x, y, yaw] of the robot in the map frame at start: the first pose of a new map, or the
        pose to localize from in a loaded one -->
   <arg name="initial_pose" default="[0.0, 0.0, 0.0]"/>
@@ -52,6 +56,7 @@
         output="screen">
     <rosparam file="$(find sparse_nav)/config/planner.yaml" command="load"/>
     <rosparam file="$(arg places)" command="load"/>
+    <param name="places_file" value="$(arg places_file)"/>
     <param name="robot_radius" value="$(arg robot_radius)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
     <param name="map_frame" value="$(arg map_frame)"/>

@@ -12,6 +12,8 @@
   <arg name="map" default=""/>
   <arg name="initial_pose" default="[0.0, 0.0, 0.0]"/>
   <arg name="places" default="$(find sparse_nav)/config/places.yaml"/>
+  <!-- where ~save_place writes the places (all of them); empty: ~save_place refuses -->
+  <arg name="places_file" default=""/>
   <arg name="robot_radius" default="0.25"/>
   <!-- true: ICP ignores far faces of walls thinner than eps_d (see navigation.launch) -->
   <arg name="reject_back_faces" default="false"/>
@@ -28,6 +30,7 @@
     <arg name="map" value="$(arg map)"/>
     <arg name="initial_pose" value="$(arg initial_pose)"/>
     <arg name="places" value="$(arg places)"/>
+    <arg name="places_file" value="$(arg places_file)"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
     <arg name="degenerate_prior" value="$(arg degenerate_prior)"/>

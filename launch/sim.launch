@@ -1,5 +1,5 @@
 <!-- The whole stack in the 2D simulator (sim time, /clock from the Simulator):
-       roslaunch sparse_nav sim.launch [world:=MAP.yaml] [places:=PLACES.yaml]
+       roslaunch sparse_nav sim.launch [world:=MAP.yaml] [places:=PLACES.yaml] [places_file:=FILE]
                  [start:=x,y,yaw] [map:=MAPFILE] [speedup:=10] [rviz:=true]
      Then "Move to the fridge!":
        rosservice call /planner/go_to_place Fridge
@@ -7,6 +7,8 @@
 <launch>
   <arg name="world" default="$(find sparse_nav)/data/worlds/flat.yaml"/>
   <arg name="places" default="$(find sparse_nav)/config/places.yaml"/>
+  <!-- where ~save_place writes the places (all of them); empty: ~save_place refuses -->
+  <arg name="places_file" default=""/>
   <arg name="start" default="0.7,0.8,0.0"/>
   <arg name="map" default=""/>
   <arg name="speedup" default="10.0"/>
@@ -38,6 +40,7 @@
     <arg name="start_manager" value="false"/>
     <arg name="map" value="$(arg map)"/>
     <arg name="places" value="$(arg places)"/>
+    <arg name="places_file" value="$(arg places_file)"/>
     <arg name="initial_pose" value="[$(arg start)]"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>

@@ -93,4 +93,18 @@ Places parsePlaces(const std::string& text, const std::string& name_for_errors) 
 
 Places readPlaces(const std::string& path) { return parsePlaces(readFileBytes(path), path); }
 
+bool isValidPlaceName(const std::string& name) { return validName(name); }
+
+std::string formatPlaces(const Places& places) {
+  std::string out = "# Named places in the map frame (m, rad)\nplaces:\n";
+  for (const auto& [name, pose] : places)
+    out += "  " + name + ": [" + formatDouble(pose.x) + ", " + formatDouble(pose.y) + ", " +
+           formatDouble(pose.yaw) + "]\n";
+  return out;
+}
+
+void writePlaces(const std::string& path, const Places& places) {
+  writeFileAtomically(path, formatPlaces(places));
+}
+
 }  // namespace sparse_nav::io

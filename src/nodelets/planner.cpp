@@ -18,6 +18,8 @@
 //               ~go_to_place          (sparse_nav/GoToPlace): plan to a place of ~places and
 //                                     publish it on `plan`
 //               ~clear_obstacles      (std_srvs/Empty): forget the live obstacles
+//               ~save_place           (sparse_nav/SavePlace): the robot's pose becomes a named
+//                                     place, and all places are written to ~places_file
 //   parameters  see config/planner.yaml (ros_params::loadPlannerParams).
 //
 // The graph is rebuilt on a wall timer when a new map arrived (at most every rebuild_period),
@@ -36,6 +38,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/GoToPlace.h>
+#include <sparse_nav/SavePlace.h>
 #include <std_srvs/Empty.h>
 #include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
@@ -44,6 +47,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -51,10 +55,12 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/live_obstacle_planner.hpp"
 #include "sparse_nav/core/live_obstacles.hpp"
 #include "sparse_nav/core/planner_graph.hpp"
 #include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/io/places.hpp"
 #include "sparse_nav/io/planner_map.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
@@ -78,6 +84,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   void goalCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
   bool makePlanService(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res);
   bool goToPlaceService(GoToPlace::Request& req, GoToPlace::Response& res);
+  bool savePlaceService(SavePlace::Request& req, SavePlace::Response& res);
   void rebuildTimerCallback(const ros::WallTimerEvent& event);
   void pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
   /// Feeds one cloud to the live-obstacle layer (never waits); false when its tf is not there
@@ -99,6 +106,8 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   // Parameters: written in onInit only.
   ros_params::PlannerNodeParams params_;
+  // places_mutex_ guards the places (~save_place adds to them).
+  std::mutex places_mutex_;
   std::map<std::string, core::Pose2> places_;
 
   // mutex_ guards the inputs, their version and the current planner pointer. A planner, once
@@ -125,7 +134,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber map_points_sub_, grid_sub_, goal_sub_, points_sub_;
   ros::Publisher plan_pub_, graph_pub_, obstacles_pub_;
-  ros::ServiceServer make_plan_srv_, go_to_place_srv_, clear_obstacles_srv_;
+  ros::ServiceServer make_plan_srv_, go_to_place_srv_, clear_obstacles_srv_, save_place_srv_;
   ros::WallTimer rebuild_timer_;
 };
 
@@ -163,6 +172,8 @@ void PlannerNodelet::onInit() {
       "make_plan", guard_.service("make_plan", &PlannerNodelet::makePlanService, this));
   go_to_place_srv_ = mt_pnh.advertiseService(
       "go_to_place", guard_.service("~go_to_place", &PlannerNodelet::goToPlaceService, this));
+  save_place_srv_ = mt_pnh.advertiseService(
+      "save_place", guard_.service("~save_place", &PlannerNodelet::savePlaceService, this));
   rebuild_timer_ = nh.createWallTimer(
       ros::WallDuration(params_.rebuild_period),
       guard_.timer("rebuild timer", &PlannerNodelet::rebuildTimerCallback, this));
@@ -470,16 +481,21 @@ bool PlannerNodelet::makePlanService(nav_msgs::GetPlan::Request& req,
 
 bool PlannerNodelet::goToPlaceService(GoToPlace::Request& req, GoToPlace::Response& res) {
   res.success = false;
-  const auto it = places_.find(req.place);
-  if (it == places_.end()) {
-    std::string known;
+  std::optional<core::Pose2> place;
+  std::string known;
+  {
+    std::lock_guard<std::mutex> lock(places_mutex_);
+    const auto it = places_.find(req.place);
+    if (it != places_.end()) place = it->second;
     for (const auto& [name, pose] : places_) known += (known.empty() ? "" : ", ") + name;
+  }
+  if (!place) {
     res.message =
         "unknown place '" + req.place + "' (known: " + (known.empty() ? "none" : known) + ")";
   } else {
     std::string error;
     const std::optional<core::Pose2> start = robotPose(error);
-    if (start && plan(*start, it->second, res.plan, error)) {
+    if (start && plan(*start, *place, res.plan, error)) {
       res.success = true;
       res.message =
           "planned to " + req.place + ": " + std::to_string(res.plan.poses.size()) + " poses";
@@ -490,6 +506,38 @@ bool PlannerNodelet::goToPlaceService(GoToPlace::Request& req, GoToPlace::Respon
     }
   }
   if (!res.success) NODELET_WARN("Planner: go_to_place: %s", res.message.c_str());
+  return true;
+}
+
+bool PlannerNodelet::savePlaceService(SavePlace::Request& req, SavePlace::Response& res) {
+  res.success = false;
+  std::string error;
+  if (params_.places_file.empty()) {
+    res.message = "no places_file parameter: nowhere to save '" + req.name + "'";
+  } else if (!io::isValidPlaceName(req.name)) {
+    res.message = "bad place name '" + req.name + "': [A-Za-z][A-Za-z0-9_]*";
+  } else if (const std::optional<core::Pose2> pose = robotPose(error); !pose) {
+    res.message = "not saved: " + error;
+  } else {
+    std::lock_guard<std::mutex> lock(places_mutex_);
+    io::Places places = places_;
+    places[req.name] = *pose;
+    try {
+      io::writePlaces(params_.places_file, places);  // atomic: the old file stays on failure
+      places_ = std::move(places);
+      res.success = true;
+      char text[160];
+      std::snprintf(text, sizeof(text), " = (%.3f, %.3f, %.3f) in %s, written to ", pose->x,
+                    pose->y, pose->yaw, params_.map_frame.c_str());
+      res.message = req.name + text + params_.places_file;
+    } catch (const core::InputError& e) {
+      res.message = std::string("not saved: ") + e.what();
+    }
+  }
+  if (res.success)
+    NODELET_INFO("Planner: ~save_place: %s", res.message.c_str());
+  else
+    NODELET_WARN("Planner: ~save_place: %s", res.message.c_str());
   return true;
 }
 

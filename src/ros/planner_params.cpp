@@ -49,6 +49,7 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
            get(nh, "alternative_penalty", p.planner.alternative_penalty),
            get(nh, "map_frame", p.map_frame),
            get(nh, "base_frame", p.base_frame),
+           get(nh, "places_file", p.places_file),
            get(nh, "sites", sites),
            get(nh, "require_observed_free", p.require_observed_free),
            get(nh, "rebuild_period", p.rebuild_period),

@@ -140,6 +140,24 @@ TEST(Places, ParsesTheDocumentedFormat) {
   EXPECT_TRUE(parsePlaces("places:\n", "f").empty());
 }
 
+TEST(Places, WrittenFileReadsBackExactly) {
+  const Places places = {{"Fridge", core::Pose2(6.25, 3.6, 1.57)},
+                         {"Sofa", core::Pose2(-0.1, 1.0 / 3.0, -3.14159)}};
+  const Places back = parsePlaces(formatPlaces(places), "f");
+  ASSERT_EQ(back.size(), 2u);
+  for (const auto& [name, pose] : places) {
+    EXPECT_EQ(back.at(name).x, pose.x);  // bit for bit
+    EXPECT_EQ(back.at(name).y, pose.y);
+    EXPECT_EQ(back.at(name).yaw, pose.yaw);
+  }
+  EXPECT_TRUE(parsePlaces(formatPlaces({}), "f").empty());
+  EXPECT_THROW(writePlaces("/nonexistent/dir/places.yaml", places), core::InputError);
+  EXPECT_TRUE(isValidPlaceName("Kitchen_2"));
+  EXPECT_FALSE(isValidPlaceName("2nd"));
+  EXPECT_FALSE(isValidPlaceName("my place"));
+  EXPECT_FALSE(isValidPlaceName(""));
+}
+
 TEST(Places, ErrorsNameFileAndLine) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"", "f:1:"},                                           // no places: key

@@ -10,11 +10,13 @@
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <sparse_nav/GoToPlace.h>
+#include <sparse_nav/SavePlace.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -22,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/io/places.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "wait_for.hpp"
 
@@ -247,6 +250,33 @@ TEST_F(PlannerNode, GoToPlace) {
   EXPECT_FALSE(srv.response.success);
   EXPECT_NE(srv.response.message.find("goal_in_collision"), std::string::npos)
       << srv.response.message;
+}
+
+// planner.test sets places_file to this path.
+constexpr char kPlacesFile[] = "/tmp/sparse_nav_planner_test_places.yaml";
+
+TEST_F(PlannerNode, SavePlaceStoresTheRobotPoseAndWritesTheFile) {
+  std::remove(kPlacesFile);
+  SavePlace save;
+  save.request.name = "Here";
+  ASSERT_TRUE(ros::service::call("planner/save_place", save));
+  ASSERT_TRUE(save.response.success) << save.response.message;
+  const io::Places written = io::readPlaces(kPlacesFile);  // throws on a bad file
+  ASSERT_EQ(written.count("Here"), 1u);
+  EXPECT_NEAR(written.at("Here").x, 1.0, 1e-9);  // the static tf's robot pose
+  EXPECT_NEAR(written.at("Here").y, 1.0, 1e-9);
+  EXPECT_EQ(written.count("Fridge"), 1u) << "the loaded places are kept";
+  GoToPlace go;
+  go.request.place = "Here";
+  ASSERT_TRUE(ros::service::call("planner/go_to_place", go));
+  EXPECT_TRUE(go.response.success) << go.response.message;
+  // A bad name is refused and the file is left as it was.
+  save.request.name = "my place";
+  ASSERT_TRUE(ros::service::call("planner/save_place", save));
+  EXPECT_FALSE(save.response.success);
+  EXPECT_NE(save.response.message.find("bad place name"), std::string::npos)
+      << save.response.message;
+  EXPECT_EQ(io::readPlaces(kPlacesFile).size(), written.size());
 }
 
 TEST_F(PlannerNode, RvizGoalPublishesAPlan) {

@@ -26,5 +26,12 @@ using Places = std::map<std::string, core::Pose2>;
 Places parsePlaces(const std::string& text, const std::string& name_for_errors);
 /// Reads and parses `path`. Throws core::InputError.
 Places readPlaces(const std::string& path);
+/// True when `name` may be a place's name ([A-Za-z][A-Za-z0-9_]*).
+bool isValidPlaceName(const std::string& name);
+/// The file text for `places` (the format above, full precision: parsePlaces gives them back).
+std::string formatPlaces(const Places& places);
+/// Writes formatPlaces(places) to `path` atomically (io/atomic_file.hpp): a reader sees the old
+/// file or the new one, never half of it. Throws core::InputError when it cannot be written.
+void writePlaces(const std::string& path, const Places& places);
 
 }  // namespace sparse_nav::io

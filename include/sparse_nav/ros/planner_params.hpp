@@ -26,6 +26,8 @@ struct PlannerNodeParams {
   core::VoronoiPlannerConfig planner;
   std::string map_frame = "map";
   std::string base_frame = "base_link";
+  /// Where ~save_place writes the places (atomically); "" = ~save_place refuses.
+  std::string places_file;
   PlannerSites sites = PlannerSites::kAuto;
   /// Plan only through cells the `map` grid shows free (observed free space). Without a grid
   /// the planner waits for one when true, and uses the convex hull alone when false.
