@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh Debian 12 machine (as root): installs the dependencies, builds
 # everything (library, tools, tests, benchmarks), runs every gtest and rostest through catkin's
-# run_tests, then the libFuzzer targets for a bounded time. Fails on any failure.
+# run_tests, then the libFuzzer targets for a bounded time; checks that the core stays ROS-free
+# and that every C++ file is clang-format clean. Fails on any failure.
 #   Environment: BUILD_DIR (default build), JOBS (default 2), FUZZ_SECONDS (default 30).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -23,6 +24,13 @@ echo "== core stays ROS-free"
 if grep -rnE '#include[[:space:]]*[<"](ros/|tf2_ros/|sensor_msgs/|nav_msgs/|geometry_msgs/|nodelet/|pluginlib/|rosbag/)' \
     include/sparse_nav/core src/core; then
   echo "ROS headers in the core library" >&2
+  exit 1
+fi
+
+echo "== clang-format (.clang-format)"
+if ! find include src test bench fuzz \( -name '*.cpp' -o -name '*.hpp' \) -print0 |
+    xargs -0 clang-format --dry-run -Werror; then
+  echo "clang-format: the files above are not formatted (clang-format -i FILE)" >&2
   exit 1
 fi
 
