@@ -131,6 +131,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(time_math_test sparse_nav_ros gtest_main)
   catkin_add_gtest(callback_guard_test test/ros/callback_guard_test.cpp)
   target_link_libraries(callback_guard_test sparse_nav_ros gtest_main)
+  catkin_add_gtest(tf_wait_test test/ros/tf_wait_test.cpp)
+  target_link_libraries(tf_wait_test sparse_nav_ros gtest_main)
   # Every test/ros/NAME.test with a test/ros/NAME_test.cpp is a rostest (nodelets in one manager).
   file(GLOB ROSTEST_LAUNCH_FILES CONFIGURE_DEPENDS test/ros/*.test)
   foreach(launch ${ROSTEST_LAUNCH_FILES})

@@ -5,7 +5,7 @@ base_frame: base_link
 control_rate: 20.0     # Hz, cmd_vel rate (ROS time: follows /clock in simulation)
 pose_timeout: 0.5      # s: a map -> base_link tf older than this is stale: stop, keep the goal
 scan_timeout: 0.5      # s: no scan for this long with a goal: stop (0: no check)
-plan_timeout: 5.0      # s to wait for make_plan and for tf of a goal's frame
+plan_timeout: 5.0      # s (wall time) to wait for make_plan and for tf of a goal's frame
 max_plan_age: 0.0      # s: refuse a `plan` older than this when it arrives (0: accept any)
 use_scan: true         # laser safety stop
 

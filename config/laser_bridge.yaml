@@ -3,7 +3,7 @@
 # A bad value refuses to start the nodelet with the parameter's name in the error.
 base_frame: base_link       # frame the points are published in (tf base_frame <- laser frame
                             # at the scan stamp, full 3D: an upside-down laser is fine)
-tf_timeout: 0.1             # s to wait for tf at the scan stamp (and for de-skew's odometry)
+tf_timeout: 0.1             # s (wall time) to wait for tf at the scan stamp (and for de-skew's odometry)
 scan:
   min_range: 0.05           # m, nearer readings are dropped (also below the scan's range_min)
   max_range: 40.0           # m, farther readings are dropped (>= the scan's range_max: no return)

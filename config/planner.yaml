@@ -46,7 +46,8 @@ sites: auto
 require_observed_free: true
 # Wall-time period (s) of the check for a changed map; the graph is rebuilt then, off the lock.
 rebuild_period: 0.5
-# How long to wait for the robot pose / a goal frame's tf (s).
+# How long to wait for the robot pose / a goal frame's tf (s, wall time: a wait in sim time can
+# stall a manager that also runs the Simulator, ros/tf_wait.hpp).
 tf_timeout: 0.2
 # At most this many pruned edges are drawn in ~graph (0: none).
 max_pruned_markers: 20000

@@ -60,6 +60,7 @@
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/controller_params.hpp"
 #include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/tf_wait.hpp"
 #include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav {
@@ -203,10 +204,10 @@ bool ControllerNodelet::toPathPoints(const nav_msgs::Path& path,
   const std::string& frame = path.header.frame_id;
   if (!frame.empty() && frame != params_.map_frame) {
     try {
-      to_map = conv::fromTransformMsg(tf_buffer_
-                                          ->lookupTransform(params_.map_frame, frame, ros::Time(0),
-                                                            ros::Duration(params_.plan_timeout))
-                                          .transform);
+      to_map =
+          conv::fromTransformMsg(ros_tf::lookupTransformWall(*tf_buffer_, params_.map_frame, frame,
+                                                             ros::Time(0), params_.plan_timeout)
+                                     .transform);
     } catch (const tf2::TransformException& e) {
       error = "no tf " + params_.map_frame + " <- " + frame + " for the path: " + e.what();
       return false;
@@ -282,11 +283,10 @@ void ControllerNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg
   std::string error = problem;
   if (error.empty()) {
     try {
-      laser_in_base =
-          conv::fromTransformMsg(tf_buffer_
-                                     ->lookupTransform(params_.base_frame, msg->header.frame_id,
-                                                       ros::Time(0), ros::Duration(0.1))
-                                     .transform);
+      laser_in_base = conv::fromTransformMsg(
+          ros_tf::lookupTransformWall(*tf_buffer_, params_.base_frame, msg->header.frame_id,
+                                      ros::Time(0), 0.1)
+              .transform);
     } catch (const tf2::TransformException& e) {
       error = std::string("no tf to the laser frame: ") + e.what();
     }
@@ -337,11 +337,11 @@ void ControllerNodelet::goalCallback() {
     error = "the goal pose is not finite";
   } else if (!frame.empty() && frame != params_.map_frame) {
     try {
-      target = conv::fromTransformMsg(tf_buffer_
-                                          ->lookupTransform(params_.map_frame, frame, ros::Time(0),
-                                                            ros::Duration(params_.plan_timeout))
-                                          .transform) *
-               target;
+      target =
+          conv::fromTransformMsg(ros_tf::lookupTransformWall(*tf_buffer_, params_.map_frame, frame,
+                                                             ros::Time(0), params_.plan_timeout)
+                                     .transform) *
+          target;
     } catch (const tf2::TransformException& e) {
       error = "no tf " + params_.map_frame + " <- " + frame + " for the goal: " + e.what();
     }

@@ -41,6 +41,7 @@
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
 #include "sparse_nav/ros/scan_projection.hpp"
+#include "sparse_nav/ros/tf_wait.hpp"
 #include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav {
@@ -139,10 +140,10 @@ std::optional<core::Pose2> LaserBridgeNodelet::sweepMotion(const sensor_msgs::La
     const ros::Time start = msg.header.stamp;
     const ros::Time end = ros_time::addClamped(start, duration);  // never throws
     const core::Pose2 a = conv::fromTransformMsg(
-        tf_buffer_->lookupTransform(odom_frame_, base_frame_, start, ros::Duration(tf_timeout_))
+        ros_tf::lookupTransformWall(*tf_buffer_, odom_frame_, base_frame_, start, tf_timeout_)
             .transform);
     const core::Pose2 b = conv::fromTransformMsg(
-        tf_buffer_->lookupTransform(odom_frame_, base_frame_, end, ros::Duration(tf_timeout_))
+        ros_tf::lookupTransformWall(*tf_buffer_, odom_frame_, base_frame_, end, tf_timeout_)
             .transform);
     return core::Pose2::between(a, b);
   } catch (const tf2::TransformException& e) {
@@ -166,8 +167,8 @@ void LaserBridgeNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& ms
 
   tf2::Transform base_from_laser;
   try {
-    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(
-        base_frame_, msg->header.frame_id, msg->header.stamp, ros::Duration(tf_timeout_));
+    const geometry_msgs::TransformStamped t = ros_tf::lookupTransformWall(
+        *tf_buffer_, base_frame_, msg->header.frame_id, msg->header.stamp, tf_timeout_);
     const geometry_msgs::Quaternion& q = t.transform.rotation;
     const geometry_msgs::Vector3& v = t.transform.translation;
     base_from_laser =

@@ -67,6 +67,7 @@
 #include "sparse_nav/ros/params.hpp"
 #include "sparse_nav/ros/planner_conversions.hpp"
 #include "sparse_nav/ros/planner_params.hpp"
+#include "sparse_nav/ros/tf_wait.hpp"
 
 namespace sparse_nav {
 
@@ -388,8 +389,8 @@ std::optional<core::Pose2> PlannerNodelet::toMapFrame(const geometry_msgs::PoseS
   }
   if (pose.header.frame_id.empty() || pose.header.frame_id == params_.map_frame) return local;
   try {
-    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(
-        params_.map_frame, pose.header.frame_id, ros::Time(0), ros::Duration(params_.tf_timeout));
+    const geometry_msgs::TransformStamped t = ros_tf::lookupTransformWall(
+        *tf_buffer_, params_.map_frame, pose.header.frame_id, ros::Time(0), params_.tf_timeout);
     return conv::fromTransformMsg(t.transform) * local;
   } catch (const tf2::TransformException& e) {
     error = "no tf " + params_.map_frame + " <- " + pose.header.frame_id + ": " + e.what();
@@ -399,8 +400,8 @@ std::optional<core::Pose2> PlannerNodelet::toMapFrame(const geometry_msgs::PoseS
 
 std::optional<core::Pose2> PlannerNodelet::robotPose(std::string& error) const {
   try {
-    const geometry_msgs::TransformStamped t = tf_buffer_->lookupTransform(
-        params_.map_frame, params_.base_frame, ros::Time(0), ros::Duration(params_.tf_timeout));
+    const geometry_msgs::TransformStamped t = ros_tf::lookupTransformWall(
+        *tf_buffer_, params_.map_frame, params_.base_frame, ros::Time(0), params_.tf_timeout);
     return conv::fromTransformMsg(t.transform);
   } catch (const tf2::TransformException& e) {
     error =
