@@ -2,6 +2,7 @@
 #include "sparse_nav/core/odometry_motion_model.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -20,6 +21,18 @@ const char* toString(ScanUpdate::Status s) {
       return "rejected";
     case ScanUpdate::Status::kTooFewPoints:
       return "too_few_points";
+  }
+  return "unknown";
+}
+
+const char* toString(TrackingState s) {
+  switch (s) {
+    case TrackingState::kTracking:
+      return "tracking";
+    case TrackingState::kLost:
+      return "lost";
+    case TrackingState::kRelocalizing:
+      return "relocalizing";
   }
   return "unknown";
 }
@@ -85,6 +98,18 @@ std::string MapperConfig::validate() const {
       return std::string(name) + " must be a finite value >= 0, got " + std::to_string(v);
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
     return "min_inlier_ratio must be in [0, 1]";
+  if (const std::string e = odometry_noise.validate(); !e.empty()) return e;
+  if (const std::string e = relocalizer.validate(); !e.empty()) return e;
+  if (lost_after < 1) return "lost_after must be >= 1";
+  if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
+  if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
+  if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
+      !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
+    return "relocalize_xy_min, relocalize_yaw_min must be > 0 and relocalize_xy_local_max >= "
+           "relocalize_xy_min";
+  if (!(relocalize_min_inlier_ratio >= 0.0 && relocalize_min_inlier_ratio <= 1.0))
+    return "relocalize_min_inlier_ratio must be in [0, 1]";
+  if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
   if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
     return "max_correction_xy and max_correction_yaw must be > 0";
@@ -95,23 +120,68 @@ Mapper::Mapper(const MapperConfig& config)
     : config_(config), map_(config.map), field_(config.field), free_(config.free_space) {
   const std::string error = config.validate();
   if (!error.empty()) throw std::invalid_argument(error);
+  OdometryNoiseEstimatorConfig nc = config.odometry_noise;
+  nc.enabled = nc.enabled && config.adapt_odometry_noise;
+  noise_ = OdometryNoiseEstimator(
+      {config.odom_alpha1, config.odom_alpha2, config.odom_alpha3, config.odom_alpha4}, nc);
 }
 
 SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
-  SearchWindow w;
-  if (!inc) {
-    w.xy = config_.window_xy_no_odometry;
-    w.yaw = config_.window_yaw_no_odometry;
-    return w;
-  }
-  // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2.
-  const OdometryMotionNoise m = odometryMotionNoise(*inc, config_.odom_alpha1, config_.odom_alpha2,
-                                                    config_.odom_alpha3, config_.odom_alpha4);
-  const double k = config_.window_sigmas;
-  w.xy = std::min(config_.window_xy_max,
-                  config_.window_xy_base + k * (m.s_trans + m.trans * m.s_rot1));
-  w.yaw = std::min(config_.window_yaw_max, config_.window_yaw_base + k * (m.s_rot1 + m.s_rot2));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  propagateCovariance(cov, Pose2(), inc);
+  SearchWindow w = windowOf(cov);
+  w.xy = std::min(w.xy, config_.window_xy_max);
+  w.yaw = std::min(w.yaw, config_.window_yaw_max);
   return w;
+}
+
+void Mapper::propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
+                                 const std::optional<Pose2>& inc) const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  double s_xy, s_yaw;
+  Pose2 step;
+  if (inc) {
+    // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2. The
+    // position's sigma is taken as s_trans + trans * s_rot1 in every direction and the yaw's as
+    // s_rot1 + s_rot2 (one step from a registered pose is the window of the plain model).
+    const OdometryMotionNoise m = noise_.noise(*inc);
+    s_xy = m.s_trans + m.trans * m.s_rot1;
+    s_yaw = m.s_rot1 + m.s_rot2;
+    step = *inc;
+  } else {
+    // The fixed window without odometry (base included).
+    s_xy = std::max(0.0, config_.window_xy_no_odometry - config_.window_xy_base) / k;
+    s_yaw = std::max(0.0, config_.window_yaw_no_odometry - config_.window_yaw_base) / k;
+    step = last_delta_;
+  }
+  // p' = p * step: the pose's own uncertainty moves along (its yaw error swings the position
+  // by the distance driven), then the step's noise is added.
+  const double c = std::cos(from.yaw), s = std::sin(from.yaw);
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J(0, 2) = -s * step.x - c * step.y;
+  J(1, 2) = c * step.x - s * step.y;
+  cov = J * cov * J.transpose();
+  cov(0, 0) += s_xy * s_xy;
+  cov(1, 1) += s_xy * s_xy;
+  cov(2, 2) += s_yaw * s_yaw;
+}
+
+SearchWindow Mapper::windowOf(const Eigen::Matrix3d& cov) const {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
+  const double k = config_.window_sigmas;
+  SearchWindow w;
+  w.xy = config_.window_xy_base + k * std::sqrt(std::max(0.0, es.eigenvalues()(1)));
+  w.yaw = config_.window_yaw_base + k * std::sqrt(std::max(0.0, cov(2, 2)));
+  return w;
+}
+
+Eigen::Matrix3d Mapper::poseCovariance() const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  Eigen::Matrix3d c = cov_;
+  c(0, 0) += std::pow(config_.window_xy_base / k, 2);
+  c(1, 1) += std::pow(config_.window_xy_base / k, 2);
+  c(2, 2) += std::pow(config_.window_yaw_base / k, 2);
+  return c;
 }
 
 ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
@@ -231,46 +301,97 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     up.status = ScanUpdate::Status::kFirst;
     insert = true;
   } else {
-    // 2. Coarse search around the prior.
-    Pose2 start = up.prior;
-    if (config_.init == MapperConfig::Init::kCorrelative) {
-      const auto coarse_pts = pick(points, voxelSubsample(points, 2.0 * config_.search_subsample));
-      const auto fine_pts = pick(points, voxelSubsample(points, config_.search_subsample));
-      const CorrelativeResult cr = correlativeSearch(coarse_pts, fine_pts, field_, up.prior,
-                                                     windowFor(increment), config_.search);
-      start = cr.pose;
-      up.search_score = cr.score;
+    // The pose's uncertainty since the last registered scan, grown by this step.
+    propagateCovariance(cov_, pose_, increment);
+    const SearchWindow raw = windowOf(cov_);
+    up.window.xy = std::min(raw.xy, config_.window_xy_max);
+    up.window.yaw = std::min(raw.yaw, config_.window_yaw_max);
+    const bool past_bound = consecutive_rejections_ > 0 &&
+                            (raw.xy > config_.window_xy_max || raw.yaw > config_.window_yaw_max);
+    const bool can_relocalize = config_.relocalize && !plainLoop();
+    const std::size_t scan_index = counters_.scans - 1;
+    auto declareLost = [&]() {
+      state_ = TrackingState::kLost;
+      ++counters_.lost_episodes;
+      LostEpisode e;
+      e.first_rejected_scan = first_rejected_scan_;
+      e.first_rejected_stamp = first_rejected_stamp_;
+      e.lost_at_scan = scan_index;
+      e.lost_at_stamp = stamp;
+      episodes_.push_back(e);
+      lost_scans_in_episode_ = 0;
+    };
+    if (state_ == TrackingState::kTracking && past_bound && can_relocalize) declareLost();
+
+    // 2-4. Correlative search, ICP, acceptance (not while lost: the relocalization search does).
+    Pose2 result;
+    bool ok = false, relocalized = false;
+    if (state_ != TrackingState::kLost)
+      ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
+                      config_.max_rms_residual);
+    if (!ok && state_ == TrackingState::kTracking && can_relocalize &&
+        consecutive_rejections_ + 1 >= config_.lost_after) {
+      if (consecutive_rejections_ == 0) {
+        first_rejected_scan_ = scan_index;
+        first_rejected_stamp_ = stamp;
+      }
+      declareLost();
     }
-    // 3. ICP against the map.
-    icp_pts = config_.icp_subsample > 0.0
-                  ? pick(points, voxelSubsample(points, config_.icp_subsample))
-                  : points;
-    const Eigen::Vector2d viewpoint(start.x, start.y);
-    up.icp = alignIcp<2>(
-        icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
-        start.toIsometry(), config_.icp);
-    const Pose2 result = Pose2::fromIsometry(up.icp.transform);
-    // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
-    // taken as it is, so that the comparison shows what the robust front end adds.
-    const bool plain = config_.init == MapperConfig::Init::kNone;
-    const bool ok =
-        result.isFinite() && up.icp.inliers >= 3 &&
-        (plain ||
-         (up.icp.inlier_ratio >= config_.min_inlier_ratio &&
-          up.icp.rms_residual <= config_.max_rms_residual &&
-          std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
-          std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
+    if (!ok && state_ == TrackingState::kLost) {
+      ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
+      ++lost_scans_in_episode_;
+    }
+
     if (ok) {
       up.status = ScanUpdate::Status::kRegistered;
       up.pose = result;
-      if (increment) up.pose = blendDegenerate(result, up.prior, up.icp);
+      // A registration after a gap re-anchors the pose: the drift accumulated since the last
+      // registered scan is dropped with the covariance. Only one-step residuals (no gap) feed
+      // the noise estimate, as the motion model is per step.
+      if (increment && !relocalized) up.pose = blendDegenerate(result, up.prior, up.icp);
+      if (increment && consecutive_rejections_ == 0 && state_ == TrackingState::kTracking)
+        noise_.addResidual(*increment, Pose2::between(up.prior, result));
       ++counters_.registered;
-      insert = true;
+      cov_.setZero();
+      consecutive_rejections_ = 0;
+      if (relocalized) {
+        state_ = TrackingState::kRelocalizing;
+        confirmations_ = 0;
+        up.relocalized = true;
+      } else if (state_ == TrackingState::kRelocalizing) {
+        ++confirmations_;
+      }
+      if (state_ == TrackingState::kRelocalizing && confirmations_ >= config_.relocalize_confirm) {
+        state_ = TrackingState::kTracking;
+        ++counters_.recoveries;
+        up.recovered = true;
+        if (!episodes_.empty()) {
+          episodes_.back().recovered_at_scan = scan_index;
+          episodes_.back().recovered_at_stamp = stamp;
+        }
+        pyramid_ = ScorePyramid();  // the map grows again
+      }
+      // The map grows only while tracking: never from a lost or unconfirmed pose.
+      insert = state_ == TrackingState::kTracking;
     } else {
       up.status = ScanUpdate::Status::kRejected;
       ++counters_.rejected;
+      if (consecutive_rejections_ == 0 && state_ == TrackingState::kTracking) {
+        first_rejected_scan_ = scan_index;
+        first_rejected_stamp_ = stamp;
+      }
+      ++consecutive_rejections_;
+      // A relocalization the next scans do not confirm was wrong: lost again.
+      if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
+    }
+    if (!episodes_.empty() && !episodes_.back().recovered_at_scan) {
+      LostEpisode& e = episodes_.back();
+      const std::size_t n = scan_index + 1 - e.first_rejected_scan;
+      counters_.lost_scans += n - e.scans;
+      e.scans = n;
     }
   }
+  up.tracking = state_;
 
   // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
   if (graph_enabled_ && config_.loop_closure && !config_.localization_only && !known_pose) {
@@ -281,7 +402,8 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   // 5. Insert.
   if (insert && !config_.localization_only) insertScan(up.pose, parts, stamp, keyframe, up);
 
-  if (initialized_) last_delta_ = Pose2::between(pose_, up.pose);
+  // After a relocalization the jump is a correction, not a motion.
+  if (initialized_) last_delta_ = Pose2::between(pose_, up.relocalized ? up.prior : up.pose);
   pose_ = up.pose;
   trajectory_.push_back(up.pose);
   initialized_ = true;
@@ -289,6 +411,73 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   // (its motion was already extrapolated at constant velocity).
   last_odometry_ = odom;
   return up;
+}
+
+bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                        const SearchWindow& window, ScanUpdate& up,
+                        std::vector<Eigen::Vector2d>& icp_pts, Pose2& result,
+                        double min_inlier_ratio, double max_rms) {
+  // 2. Coarse search around the prior.
+  Pose2 start = prior;
+  if (config_.init == MapperConfig::Init::kCorrelative) {
+    const auto coarse_pts = pick(points, voxelSubsample(points, 2.0 * config_.search_subsample));
+    const auto fine_pts = pick(points, voxelSubsample(points, config_.search_subsample));
+    const CorrelativeResult cr =
+        correlativeSearch(coarse_pts, fine_pts, field_, prior, window, config_.search);
+    start = cr.pose;
+    up.search_score = cr.score;
+  }
+  // 3. ICP against the map.
+  icp_pts = config_.icp_subsample > 0.0 ? pick(points, voxelSubsample(points, config_.icp_subsample))
+                                        : points;
+  const Eigen::Vector2d viewpoint(start.x, start.y);
+  up.icp = alignIcp<2>(
+      icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
+      start.toIsometry(), config_.icp);
+  result = Pose2::fromIsometry(up.icp.transform);
+  // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
+  // taken as it is, so that the comparison shows what the robust front end adds.
+  return result.isFinite() && up.icp.inliers >= 3 &&
+         (plainLoop() ||
+          (up.icp.inlier_ratio >= min_inlier_ratio && up.icp.rms_residual <= max_rms &&
+           std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
+           std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
+}
+
+bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                            const SearchWindow& raw, ScanUpdate& up,
+                            std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (pyramid_.empty()) pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels);
+  const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
+  // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
+  RelocalizationWindow local;
+  local.center = prior;
+  local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
+  local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
+  RelocalizationResult r = relocalize(pts, pyramid_, local, config_.relocalizer);
+  // Then the whole map at every heading (throttled: it is the expensive one).
+  if (!r.found && lost_scans_in_episode_ % config_.relocalize_global_every == 0)
+    r = relocalize(pts, pyramid_, wholeMapWindow(pyramid_), config_.relocalizer);
+  bool ok = false;
+  if (r.found) {
+    // Verify: a fine correlative search and ICP from the candidate, with a stricter test.
+    SearchWindow fine;
+    fine.xy = 2.0 * pyramid_.resolution();
+    fine.yaw = 0.05;
+    ok = registerAt(points, r.pose, fine, up, icp_pts, result,
+                    config_.relocalize_min_inlier_ratio,
+                    std::min(config_.relocalize_max_rms, config_.max_rms_residual));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  up.relocalization_searched = true;
+  up.relocalization_ms = ms;
+  ++counters_.relocalization_searches;
+  if (ok) ++counters_.relocalizations;
+  counters_.relocalization_ms_total += ms;
+  counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
+  return ok;
 }
 
 Pose2 Mapper::blendDegenerate(const Pose2& result, const Pose2& reference,
@@ -413,6 +602,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   initialized_ = false;
   last_odometry_.reset();
   last_delta_ = Pose2();
+  resetTracking();
 }
 
 void Mapper::reset() {
@@ -433,6 +623,19 @@ void Mapper::reset() {
   last_delta_ = Pose2();
   last_odometry_.reset();
   next_keyframe_ = 0;
+  resetTracking();
+  episodes_.clear();
+  noise_.reset();
+}
+
+void Mapper::resetTracking() {
+  cov_.setZero();
+  state_ = TrackingState::kTracking;
+  consecutive_rejections_ = 0;
+  confirmations_ = 0;
+  lost_scans_in_episode_ = 0;
+  pyramid_ = ScorePyramid();
+  if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
 
 void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
@@ -440,6 +643,7 @@ void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
   initialized_ = true;
   last_delta_ = Pose2();
   last_odometry_ = (odometry && odometry->isFinite()) ? odometry : std::nullopt;
+  resetTracking();
 }
 
 std::size_t Mapper::memoryBytes() const {

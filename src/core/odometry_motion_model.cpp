@@ -1,5 +1,6 @@
 #include "sparse_nav/core/odometry_motion_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sparse_nav::core {
@@ -17,6 +18,91 @@ OdometryMotionNoise odometryMotionNoise(const Pose2& inc, double alpha1, double 
   m.s_rot2 = alpha1 * std::abs(m.rot2) + alpha2 * m.trans;
   m.s_trans = alpha3 * m.trans + alpha4 * (std::abs(m.rot1) + std::abs(m.rot2));
   return m;
+}
+
+std::string OdometryNoiseEstimatorConfig::validate() const {
+  if (!(prior_weight > 0.0) || !std::isfinite(prior_weight))
+    return "odometry noise prior_weight must be > 0";
+  if (!(forgetting >= 0.0 && forgetting < 1.0))
+    return "odometry noise forgetting must be in [0, 1)";
+  if (!(min_prior_weight > 0.0)) return "odometry noise min_prior_weight must be > 0";
+  if (!(alpha_min >= 0.0) || !(alpha_max > alpha_min) || !std::isfinite(alpha_max))
+    return "odometry noise alpha_min / alpha_max must satisfy 0 <= min < max";
+  return {};
+}
+
+namespace {
+// Typical feature magnitudes at which the prior's pseudo-residuals sit (a step of 0.5 m and
+// 0.3 rad): they set the ridge's scale in each feature.
+constexpr double kPriorRot = 0.3, kPriorTrans = 0.5;
+}  // namespace
+
+OdometryNoiseEstimator::OdometryNoiseEstimator(const OdometryNoiseAlphas& prior,
+                                               const OdometryNoiseEstimatorConfig& config)
+    : prior_(prior), alphas_(prior), config_(config), prior_w_(config.prior_weight) {}
+
+void OdometryNoiseEstimator::reset() {
+  alphas_ = prior_;
+  rot_ = Channel();
+  trans_ = Channel();
+  prior_w_ = config_.prior_weight;
+  samples_ = 0;
+}
+
+void OdometryNoiseEstimator::solve(const Channel& c, double prior0, double prior1, double scale0,
+                                   double scale1, double& a0, double& a1) const {
+  // Ridge towards the prior: prior_w_ pseudo-residuals at (scale0, 0) and (0, scale1).
+  const double l0 = prior_w_ * scale0 * scale0, l1 = prior_w_ * scale1 * scale1;
+  const double A00 = c.ff[0] + l0, A01 = c.ff[1], A11 = c.ff[2] + l1;
+  const double b0 = c.fy[0] + l0 * prior0, b1 = c.fy[1] + l1 * prior1;
+  const double det = A00 * A11 - A01 * A01;
+  a0 = (A11 * b0 - A01 * b1) / det;
+  a1 = (A00 * b1 - A01 * b0) / det;
+  // Non-negative least squares for two unknowns: clamp one, solve the other alone.
+  if (a0 < config_.alpha_min) {
+    a0 = config_.alpha_min;
+    a1 = (b1 - A01 * a0) / A11;
+  } else if (a1 < config_.alpha_min) {
+    a1 = config_.alpha_min;
+    a0 = (b0 - A01 * a1) / A00;
+  }
+  a0 = std::clamp(a0, config_.alpha_min, config_.alpha_max);
+  a1 = std::clamp(a1, config_.alpha_min, config_.alpha_max);
+}
+
+void OdometryNoiseEstimator::addResidual(const Pose2& increment, const Pose2& residual) {
+  if (!config_.enabled || !increment.isFinite() || !residual.isFinite()) return;
+  const OdometryMotionNoise m = odometryMotionNoise(increment, 0.0, 0.0, 0.0, 0.0);
+  const double rot = std::abs(m.rot1) + std::abs(m.rot2);
+  const double trans = m.trans;
+  if (rot + trans < 1e-3) return;  // no motion, no information
+  // Error along the drive (direction rot1 in the increment's frame, i.e. the prior's frame
+  // rotated back by rot2).
+  const double heading = -m.rot2;
+  const double along = std::cos(heading) * residual.x + std::sin(heading) * residual.y;
+  // E|e| = sigma sqrt(2 / pi) for a Gaussian error.
+  const double y_rot = std::sqrt(M_PI) * std::abs(normalizeAngle(residual.yaw));  // sqrt2*sqrt(pi/2)
+  const double y_trans = std::sqrt(M_PI / 2.0) * std::abs(along);
+  const double keep = 1.0 - config_.forgetting;
+  for (Channel* c : {&rot_, &trans_}) {
+    for (double& v : c->ff) v *= keep;
+    for (double& v : c->fy) v *= keep;
+  }
+  prior_w_ = std::max(config_.min_prior_weight, prior_w_ * keep);
+  auto add = [](Channel& c, double f0, double f1, double y) {
+    c.ff[0] += f0 * f0;
+    c.ff[1] += f0 * f1;
+    c.ff[2] += f1 * f1;
+    c.fy[0] += f0 * y;
+    c.fy[1] += f1 * y;
+  };
+  add(rot_, rot, 2.0 * trans, y_rot);
+  add(trans_, trans, rot, y_trans);
+  ++samples_;
+  solve(rot_, prior_.alpha1, prior_.alpha2, kPriorRot, 2.0 * kPriorTrans, alphas_.alpha1,
+        alphas_.alpha2);
+  solve(trans_, prior_.alpha3, prior_.alpha4, kPriorTrans, kPriorRot, alphas_.alpha3,
+        alphas_.alpha4);
 }
 
 }  // namespace sparse_nav::core

@@ -34,6 +34,7 @@
 
 #include "sparse_nav/core/correlative_matcher.hpp"
 #include "sparse_nav/core/icp.hpp"
+#include "sparse_nav/core/odometry_motion_model.hpp"
 #include "sparse_nav/core/pose2.hpp"
 #include "sparse_nav/core/registration_information.hpp"
 
@@ -90,12 +91,15 @@ struct BatchLoopClosureConfig {
   double sequential_sigma_yaw = 0.0087;           ///< rad (0.5 deg) ...
   double sequential_sigma_yaw_per_metre = 0.005;  ///< ... plus per metre of the step
   double unregistered_sigma_scale = 5.0;          ///< sigma factor of an edge into a rejected scan
-  // Odometry edges: the motion model of Thrun, Burgard & Fox 5.4 (as MapperConfig's alphas).
+  // Odometry edges: the motion model of Thrun, Burgard & Fox 5.4 (odometry_motion_model.hpp).
+  // The defaults are the model's generic prior; after a front-end run, set them to the front
+  // end's estimate (Mapper::odometryNoise().alphas(), as sparse_nav_offline's batch pass does):
+  // one model, one source.
   bool odometry_edges = true;
-  double odom_alpha1 = 0.05;          ///< rotation noise per radian of rotation
-  double odom_alpha2 = 0.03;          ///< rotation noise per metre of translation (rad/m)
-  double odom_alpha3 = 0.05;          ///< translation noise per metre of translation
-  double odom_alpha4 = 0.01;          ///< translation noise per radian of rotation (m/rad)
+  double odom_alpha1 = OdometryNoiseAlphas().alpha1;  ///< rotation noise per rad of rotation
+  double odom_alpha2 = OdometryNoiseAlphas().alpha2;  ///< rotation noise per metre (rad/m)
+  double odom_alpha3 = OdometryNoiseAlphas().alpha3;  ///< translation noise per metre
+  double odom_alpha4 = OdometryNoiseAlphas().alpha4;  ///< translation noise per rad (m/rad)
   double odom_sigma_min_xy = 0.01;    ///< m
   double odom_sigma_min_yaw = 0.005;  ///< rad
   double loop_sigma_xy = 0.05;        ///< a loop's sigma: the submap is not the truth (m)

@@ -25,8 +25,10 @@
 #include "sparse_nav/core/laser_scan.hpp"
 #include "sparse_nav/core/map_snapshot.hpp"
 #include "sparse_nav/core/nearest_point_field.hpp"
+#include "sparse_nav/core/odometry_motion_model.hpp"
 #include "sparse_nav/core/pose2.hpp"
 #include "sparse_nav/core/pose_graph.hpp"
+#include "sparse_nav/core/relocalizer.hpp"
 #include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/core/sparse_point_map.hpp"
 
@@ -62,20 +64,49 @@ struct MapperConfig {
   double search_subsample = 0.2;  ///< voxel edge for the correlative search points (m)
   double normal_radius = 0.3;     ///< neighbourhood for scan normals (m)
 
-  // Search window: the n-sigma envelope of the odometry increment under the odometry motion
-  // model of Thrun, Burgard & Fox, "Probabilistic Robotics" 5.4 (rot1, trans, rot2 with noise
-  // alphas), plus a base for the error already in the pose; a fixed window without odometry.
-  double odom_alpha1 = 0.05;  ///< rotation noise per radian of rotation
-  double odom_alpha2 = 0.03;  ///< rotation noise per metre of translation (rad/m)
-  double odom_alpha3 = 0.05;  ///< translation noise per metre of translation
-  double odom_alpha4 = 0.01;  ///< translation noise per radian of rotation (m/rad)
+  // Search window: the n-sigma envelope of the pose's uncertainty since the last registered
+  // scan, under the odometry motion model of Thrun, Burgard & Fox, "Probabilistic Robotics" 5.4
+  // (rot1, trans, rot2 with noise alphas; odometry_motion_model.hpp), plus a base for the error
+  // already in the pose. Each odometry increment since the last registration adds its model
+  // covariance, and the yaw uncertainty grows the position's with the distance driven, so the
+  // window widens with every rejected scan (a fixed window per scan without odometry).
+  // odom_alpha1..4 are the model's prior; with adapt_odometry_noise the mapper estimates them as
+  // the run goes from the residuals of accepted registrations against their priors
+  // (OdometryNoiseEstimator), and the estimate is what the window (and the batch pass) uses.
+  double odom_alpha1 = OdometryNoiseAlphas().alpha1;  ///< rotation noise per rad of rotation
+  double odom_alpha2 = OdometryNoiseAlphas().alpha2;  ///< rotation noise per metre (rad/m)
+  double odom_alpha3 = OdometryNoiseAlphas().alpha3;  ///< translation noise per metre
+  double odom_alpha4 = OdometryNoiseAlphas().alpha4;  ///< translation noise per rad (m/rad)
+  bool adapt_odometry_noise = true;
+  OdometryNoiseEstimatorConfig odometry_noise;
   double window_sigmas = 3.0;
   double window_xy_base = 0.1;
   double window_yaw_base = 0.035;  ///< 2 deg
+  /// The largest window of a normal registration. A window that would be wider (the pose has
+  /// been unregistered for long) means the pose is lost: the relocalization search takes over.
   double window_xy_max = 0.8;
   double window_yaw_max = 0.6;
   double window_xy_no_odometry = 0.3;
   double window_yaw_no_odometry = 0.25;
+
+  // Lost and relocalization. After lost_after consecutive rejected scans, or when the window
+  // needed exceeds window_*_max after a rejection, the pose is lost: no scan is inserted, and a
+  // relocalization search (relocalizer.hpp) runs against the map, first near the dead-reckoned
+  // pose (a window of the pose's uncertainty, at least relocalize_xy_min / relocalize_yaw_min),
+  // then, every relocalize_global_every lost scans, over the whole map at every heading. Its
+  // result is refined (correlative search, ICP) and must pass the acceptance test below; the
+  // pose then jumps there (state relocalizing) and the next relocalize_confirm scans must
+  // register normally before the map grows again (state tracking, one recovery).
+  int lost_after = 3;
+  bool relocalize = true;
+  RelocalizerConfig relocalizer;
+  double relocalize_xy_min = 2.0;    ///< m
+  double relocalize_yaw_min = 0.6;   ///< rad
+  double relocalize_xy_local_max = 8.0;  ///< the local window's largest half-width (m)
+  int relocalize_global_every = 5;   ///< lost scans between whole-map searches (1: every one)
+  int relocalize_confirm = 2;        ///< normal registrations that confirm a relocalization
+  double relocalize_min_inlier_ratio = 0.5;  ///< ICP inliers / points of the verified result
+  double relocalize_max_rms = 0.08;          ///< m
 
   /// Corridors: when the ICP degeneracy (smallest / largest eigenvalue of the translational
   /// normal matrix, 0 in a featureless corridor) is below this, the accepted pose takes its
@@ -131,6 +162,13 @@ struct MapperConfig {
   std::string validate() const;
 };
 
+/// The front end's tracking state. kTracking: registering (isolated rejections included);
+/// kLost: lost_after rejections in a row (or a window past its bound), the pose is dead
+/// reckoning, relocalization searches run; kRelocalizing: a verified relocalization moved the
+/// pose, the next scans confirm it. The map grows only while tracking.
+enum class TrackingState { kTracking, kLost, kRelocalizing };
+const char* toString(TrackingState s);
+
 struct ScanUpdate {
   enum class Status { kFirst, kRegistered, kRejected, kTooFewPoints };
   Status status = Status::kFirst;
@@ -143,6 +181,12 @@ struct ScanUpdate {
   bool optimized = false;    ///< the pose graph was optimised and the map re-anchored
   int valid_points = 0;
   ScanFilterStats filter;
+  SearchWindow window;  ///< the search window used (or that would have been used)
+  TrackingState tracking = TrackingState::kTracking;  ///< the state after this scan
+  bool relocalization_searched = false;  ///< a relocalization search ran for this scan
+  bool relocalized = false;  ///< ... and its verified result moved the pose
+  bool recovered = false;    ///< this scan ended a lost episode (tracking again)
+  double relocalization_ms = 0.0;
 };
 
 const char* toString(ScanUpdate::Status s);
@@ -151,6 +195,24 @@ struct MapperCounters {
   std::size_t scans = 0, registered = 0, rejected = 0, too_few_points = 0;
   std::size_t loop_edges = 0, optimizations = 0;
   ScanFilterStats filter;
+  std::size_t lost_episodes = 0;  ///< times the pose was declared lost
+  std::size_t lost_scans = 0;     ///< scans processed while not tracking
+  std::size_t recoveries = 0;     ///< lost episodes that ended tracking again
+  std::size_t relocalization_searches = 0, relocalizations = 0;  ///< searches, verified results
+  double relocalization_ms_total = 0.0, relocalization_ms_max = 0.0;
+};
+
+/// One lost episode: from the first rejected scan of the run that led to it until the scan
+/// that confirmed the recovery (none while still lost). Scan indices count every scan given to
+/// the mapper since its last reset.
+struct LostEpisode {
+  std::size_t first_rejected_scan = 0;
+  double first_rejected_stamp = 0.0;
+  std::size_t lost_at_scan = 0;  ///< the scan at which it was declared lost
+  double lost_at_stamp = 0.0;
+  std::optional<std::size_t> recovered_at_scan;
+  double recovered_at_stamp = 0.0;
+  std::size_t scans = 0;  ///< scans without a confirmed registration in the episode
 };
 
 class Mapper {
@@ -202,6 +264,14 @@ class Mapper {
   const FreeSpaceGrid& freeSpace() const;
   const MapperCounters& counters() const { return counters_; }
   const Pose2& pose() const { return pose_; }
+  TrackingState trackingState() const { return state_; }
+  int consecutiveRejections() const { return consecutive_rejections_; }
+  const std::vector<LostEpisode>& lostEpisodes() const { return episodes_; }
+  /// The odometry noise model: the prior alphas, or their running estimate.
+  const OdometryNoiseEstimator& odometryNoise() const { return noise_; }
+  /// Covariance (map frame x, y, yaw) of the current pose: the base window's error plus what the
+  /// motion model accumulated since the last registered scan; large while lost.
+  Eigen::Matrix3d poseCovariance() const;
   /// The estimated pose of every scan processed since the last reset, in order (including
   /// rejected and too-few-points scans, at their prior). Loop closures may revise past entries.
   const std::vector<Pose2>& trajectory() const { return trajectory_; }
@@ -238,7 +308,26 @@ class Mapper {
                             bool insert_known = true);
   /// processPoints' filter: non-finite and out-of-window points dropped and counted.
   ScanPoints filterPoints(const SensorPoints& sensor) const;
+  /// The window of one step from a registered pose (the back end's odometry information).
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
+  /// Adds the motion model's covariance of one step (odometry increment, or none) to `cov`
+  /// (map frame), moved along from `from`.
+  void propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
+                           const std::optional<Pose2>& increment) const;
+  /// The window of covariance `cov`, unclamped.
+  SearchWindow windowOf(const Eigen::Matrix3d& cov) const;
+  /// A relocalization search for the scan at `prior`; on a verified result sets `result`.
+  bool relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                      const SearchWindow& raw_window, ScanUpdate& up,
+                      std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
+  bool plainLoop() const { return config_.init == MapperConfig::Init::kNone; }
+  /// Back to tracking with no accumulated uncertainty (reset, setPose, loadSnapshot); an open
+  /// lost episode is dropped.
+  void resetTracking();
+  /// Correlative search in `window`, then ICP and the acceptance test.
+  bool registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                  const SearchWindow& window, ScanUpdate& up, std::vector<Eigen::Vector2d>& icp_pts,
+                  Pose2& result, double min_inlier_ratio, double max_rms);
   Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
   /// `result` with its translation along the match's weakest direction blended towards
   /// `reference` (config_.degenerate_prior); `result` itself when the match is not degenerate.
@@ -280,6 +369,18 @@ class Mapper {
   Pose2 last_delta_;  ///< last motion, for the constant-velocity prior
   std::optional<Pose2> last_odometry_;
   std::uint32_t next_keyframe_ = 0;
+
+  // Tracking state (see TrackingState).
+  OdometryNoiseEstimator noise_;
+  Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();  ///< accumulated since the last registration
+  TrackingState state_ = TrackingState::kTracking;
+  int consecutive_rejections_ = 0;
+  int confirmations_ = 0;
+  int lost_scans_in_episode_ = 0;
+  std::size_t first_rejected_scan_ = 0;
+  double first_rejected_stamp_ = 0.0;
+  std::vector<LostEpisode> episodes_;
+  ScorePyramid pyramid_;  ///< built once per lost episode (the map does not change while lost)
 };
 
 }  // namespace sparse_nav::core

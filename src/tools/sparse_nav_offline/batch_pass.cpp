@@ -29,11 +29,19 @@ void BatchPass::record(const core::LaserScan& scan, const core::ScanUpdate& up,
   scans_.push_back(scan);
 }
 
-BatchPassResult BatchPass::run(const core::MapperConfig& config) const {
+BatchPassResult BatchPass::run(const core::MapperConfig& config,
+                               const core::OdometryNoiseAlphas* noise) const {
   using Clock = std::chrono::steady_clock;
   BatchPassResult b;
+  core::BatchLoopClosureConfig batch_config = config_;
+  if (noise) {
+    batch_config.odom_alpha1 = noise->alpha1;
+    batch_config.odom_alpha2 = noise->alpha2;
+    batch_config.odom_alpha3 = noise->alpha3;
+    batch_config.odom_alpha4 = noise->alpha4;
+  }
   const auto t0 = Clock::now();
-  b.result = core::closeLoopsBatch(batch_scans_, config_);
+  b.result = core::closeLoopsBatch(batch_scans_, batch_config);
   const auto t1 = Clock::now();
   b.map = std::make_unique<core::Mapper>(config);
   // The extent is known: size the lookup once (no regrowth, no old and new copy at once).

@@ -28,8 +28,10 @@ class BatchPass {
               const std::optional<core::Pose2>& odometry, const core::Mapper& mapper);
   std::size_t size() const { return scans_.size(); }
 
-  /// Corrects the recorded run and rebuilds its map with `config` (the front end's).
-  BatchPassResult run(const core::MapperConfig& config) const;
+  /// Corrects the recorded run and rebuilds its map with `config` (the front end's). `noise`:
+  /// the front end's odometry noise estimate, for the odometry edges (else the batch config's).
+  BatchPassResult run(const core::MapperConfig& config,
+                      const core::OdometryNoiseAlphas* noise = nullptr) const;
 
  private:
   core::BatchLoopClosureConfig config_;

@@ -267,8 +267,55 @@ void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
                         grid.resolution, grid.origin_x, grid.origin_y);
 }
 
+/// The front end's tracking record, kept past the front end's lifetime (the batch pass frees it).
+struct TrackingReport {
+  core::TrackingState state = core::TrackingState::kTracking;
+  std::vector<core::LostEpisode> episodes;
+  core::OdometryNoiseAlphas noise;
+  long noise_samples = 0;
+  bool ends_registered = false;  ///< the last scan was registered (and tracking)
+};
+
+io::Json trackingJson(const core::MapperCounters& c,
+                      const TrackingReport& t) {
+  io::Json j = io::Json::object();
+  j["state_at_end"] = core::toString(t.state);
+  j["ends_registered"] = t.ends_registered;
+  j["lost_episodes"] = c.lost_episodes;
+  j["lost_scans"] = c.lost_scans;
+  j["recoveries"] = c.recoveries;
+  j["relocalization_searches"] = c.relocalization_searches;
+  j["relocalizations"] = c.relocalizations;
+  j["relocalization_ms_max"] = c.relocalization_ms_max;
+  j["relocalization_ms_mean"] =
+      c.relocalization_searches ? c.relocalization_ms_total / c.relocalization_searches : 0.0;
+  io::Json episodes = io::Json::array();
+  for (const core::LostEpisode& e : t.episodes) {
+    io::Json k = io::Json::object();
+    k["first_rejected_scan"] = e.first_rejected_scan;
+    k["first_rejected_stamp"] = e.first_rejected_stamp;
+    k["lost_at_scan"] = e.lost_at_scan;
+    k["lost_at_stamp"] = e.lost_at_stamp;
+    k["recovered"] = e.recovered_at_scan.has_value();
+    if (e.recovered_at_scan) {
+      k["recovered_at_scan"] = *e.recovered_at_scan;
+      k["recovered_at_stamp"] = e.recovered_at_stamp;
+    }
+    k["scans"] = e.scans;
+    episodes.push_back(k);
+  }
+  j["episodes"] = episodes;
+  j["odometry_noise"]["alpha1"] = t.noise.alpha1;
+  j["odometry_noise"]["alpha2"] = t.noise.alpha2;
+  j["odometry_noise"]["alpha3"] = t.noise.alpha3;
+  j["odometry_noise"]["alpha4"] = t.noise.alpha4;
+  j["odometry_noise"]["samples"] = t.noise_samples;
+  return j;
+}
+
 io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                   const core::Mapper& mapper, const BatchPassResult& batch) {
+                   const core::Mapper& mapper, const BatchPassResult& batch,
+                   const TrackingReport& tracking) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   io::Json s = io::Json::object();
   s["log"] = o.log;
@@ -297,6 +344,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
   s["config"]["init"] = o.init;
   s["config"]["icp"] = o.icp;
   s["config"]["loop_closure"] = o.loop_closure;
+  s["tracking"] = trackingJson(c, tracking);
   s["loop_edges"] = c.loop_edges;
   s["optimizations"] = c.optimizations;
   s["config"]["batch_loops"] = o.batch;
@@ -333,6 +381,11 @@ void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCou
   std::printf("%s (%s): %zu scans, %zu registered, %zu rejected, %zu too few points\n",
               o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
               c.too_few_points);
+  if (c.lost_episodes > 0)
+    std::printf("lost %zu times (%zu scans), recovered %zu times; %zu relocalization searches, "
+                "max %.0f ms\n",
+                c.lost_episodes, c.lost_scans, c.recoveries, c.relocalization_searches,
+                c.relocalization_ms_max);
   std::printf("map: %zu points; per scan median %.2f ms, p99 %.2f ms (%zu beams); wall %.2f s\n",
               mapper.map().size(), t.median, t.p99, r.beams,
               r.wall_s + (batch.ms + batch.rebuild_ms) / 1000.0);
@@ -358,10 +411,17 @@ int runMap(const std::vector<std::string>& argv) {
   auto front = std::make_unique<core::Mapper>(o.config);
   const RunResult r = o.bag ? runBagMapper(o, *front) : runMapper(o, *front);
   const core::MapperCounters counters = front->counters();  // the front end's registrations
+  TrackingReport tracking;
+  tracking.state = front->trackingState();
+  tracking.episodes = front->lostEpisodes();
+  tracking.noise = front->odometryNoise().alphas();
+  tracking.noise_samples = front->odometryNoise().samples();
+  tracking.ends_registered =
+      front->consecutiveRejections() == 0 && front->trackingState() == core::TrackingState::kTracking;
   BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
-    batch = r.batch.run(o.config);
+    batch = r.batch.run(o.config, &tracking.noise);  // the front end's noise estimate
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);
@@ -378,7 +438,7 @@ int runMap(const std::vector<std::string>& argv) {
   writeOccupancy(dir, mapper);
   io::saveMap(dir + "/map", mapper.snapshot());
   // stats.json last: its presence says the other files are complete.
-  io::writeJson(dir + "/stats.json", statsJson(o, r, counters, mapper, batch));
+  io::writeJson(dir + "/stats.json", statsJson(o, r, counters, mapper, batch, tracking));
   if (!o.quiet) printSummary(o, r, counters, mapper, batch);
   return 0;
 }
