@@ -102,6 +102,8 @@ std::string MapperConfig::validate() const {
   if (const std::string e = relocalizer.validate(); !e.empty()) return e;
   if (lost_after < 1) return "lost_after must be >= 1";
   if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
+  if (!(relocalize_global_min_score >= 0.0 && relocalize_global_min_score <= 1.0))
+    return "relocalize_global_min_score must be in [0, 1]";
   if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
   if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
       !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
@@ -110,6 +112,8 @@ std::string MapperConfig::validate() const {
   if (!(relocalize_min_inlier_ratio >= 0.0 && relocalize_min_inlier_ratio <= 1.0))
     return "relocalize_min_inlier_ratio must be in [0, 1]";
   if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
+  if (!(relocalize_max_free_conflict >= 0.0 && relocalize_max_free_conflict <= 1.0))
+    return "relocalize_max_free_conflict must be in [0, 1]";
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
   if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
     return "max_correction_xy and max_correction_yaw must be > 0";
@@ -321,24 +325,33 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
       episodes_.push_back(e);
       lost_scans_in_episode_ = 0;
     };
-    if (state_ == TrackingState::kTracking && past_bound && can_relocalize) declareLost();
 
-    // 2-4. Correlative search, ICP, acceptance (not while lost: the relocalization search does).
+    // 2-4. Correlative search, ICP, acceptance around the prior, in every state: while lost it
+    // is the first relocalization candidate (the dead-reckoned pose may still be close).
     Pose2 result;
     bool ok = false, relocalized = false;
-    if (state_ != TrackingState::kLost)
-      ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
-                      config_.max_rms_residual);
+    ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
+                    config_.max_rms_residual);
+    // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
+    // where the map has seen free space (a wrong place does; unmapped space does not).
+    if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
+        freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
+      ok = false;
+    // A registration around the prior passes the same test while lost as while tracking: it
+    // re-anchors the pose and ends the episode at once (this is also how a robot that drove
+    // into unmapped space, where little of the scan matches, picks up again: the map must be
+    // able to grow there). Only a jump by the relocalization search waits for confirmation.
+    const bool reanchored_while_lost = ok && state_ == TrackingState::kLost;
     if (!ok && state_ == TrackingState::kTracking && can_relocalize &&
-        consecutive_rejections_ + 1 >= config_.lost_after) {
+        (consecutive_rejections_ + 1 >= config_.lost_after || past_bound)) {
       if (consecutive_rejections_ == 0) {
         first_rejected_scan_ = scan_index;
         first_rejected_stamp_ = stamp;
       }
       declareLost();
     }
-    if (!ok && state_ == TrackingState::kLost) {
-      ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
+    if (state_ == TrackingState::kLost) {
+      if (!ok) ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
       ++lost_scans_in_episode_;
     }
 
@@ -361,7 +374,8 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
       } else if (state_ == TrackingState::kRelocalizing) {
         ++confirmations_;
       }
-      if (state_ == TrackingState::kRelocalizing && confirmations_ >= config_.relocalize_confirm) {
+      if (reanchored_while_lost || (state_ == TrackingState::kRelocalizing &&
+                                    confirmations_ >= config_.relocalize_confirm)) {
         state_ = TrackingState::kTracking;
         ++counters_.recoveries;
         up.recovered = true;
@@ -384,9 +398,12 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
       // A relocalization the next scans do not confirm was wrong: lost again.
       if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
     }
-    if (!episodes_.empty() && !episodes_.back().recovered_at_scan) {
+    // The episode's scans: from its first rejection up to this scan, or up to the one before
+    // when this scan recovered.
+    if (!episodes_.empty() && (!episodes_.back().recovered_at_scan ||
+                               *episodes_.back().recovered_at_scan == scan_index)) {
       LostEpisode& e = episodes_.back();
-      const std::size_t n = scan_index + 1 - e.first_rejected_scan;
+      const std::size_t n = (up.recovered ? scan_index : scan_index + 1) - e.first_rejected_scan;
       counters_.lost_scans += n - e.scans;
       e.scans = n;
     }
@@ -428,8 +445,9 @@ bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2&
     up.search_score = cr.score;
   }
   // 3. ICP against the map.
-  icp_pts = config_.icp_subsample > 0.0 ? pick(points, voxelSubsample(points, config_.icp_subsample))
-                                        : points;
+  icp_pts = config_.icp_subsample > 0.0
+                ? pick(points, voxelSubsample(points, config_.icp_subsample))
+                : points;
   const Eigen::Vector2d viewpoint(start.x, start.y);
   up.icp = alignIcp<2>(
       icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
@@ -456,19 +474,46 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Po
   local.center = prior;
   local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
   local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
-  RelocalizationResult r = relocalize(pts, pyramid_, local, config_.relocalizer);
-  // Then the whole map at every heading (throttled: it is the expensive one).
-  if (!r.found && lost_scans_in_episode_ % config_.relocalize_global_every == 0)
-    r = relocalize(pts, pyramid_, wholeMapWindow(pyramid_), config_.relocalizer);
-  bool ok = false;
-  if (r.found) {
-    // Verify: a fine correlative search and ICP from the candidate, with a stricter test.
+  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, and no
+  // scan points in space the map saw free. Two candidates nearly equal in score (ambiguous)
+  // are both verified; the answer stands only when exactly one passes.
+  auto verify = [&](const Pose2& candidate, ScanUpdate& u, std::vector<Eigen::Vector2d>& pts_out,
+                    Pose2& res) {
     SearchWindow fine;
     fine.xy = 2.0 * pyramid_.resolution();
     fine.yaw = 0.05;
-    ok = registerAt(points, r.pose, fine, up, icp_pts, result,
-                    config_.relocalize_min_inlier_ratio,
-                    std::min(config_.relocalize_max_rms, config_.max_rms_residual));
+    return registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
+                      std::min(config_.relocalize_max_rms, config_.max_rms_residual)) &&
+           freeSpaceConflict(pts_out, res) <= config_.relocalize_max_free_conflict;
+  };
+  auto accept = [&](const RelocalizationResult& r) {
+    bool ok = false;
+    if (r.found) {
+      ok = verify(r.pose, up, icp_pts, result);
+    } else if (r.ambiguous && !r.truncated) {
+      ScanUpdate u2 = up;
+      std::vector<Eigen::Vector2d> pts2;
+      Pose2 res2;
+      const bool first = verify(r.pose, up, icp_pts, result);
+      const bool second = verify(r.second_pose, u2, pts2, res2);
+      if (first != second) {
+        ok = true;
+        if (second) {
+          up = u2;
+          icp_pts = std::move(pts2);
+          result = res2;
+        }
+      }
+    }
+    return ok;
+  };
+  bool ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
+  // Then the whole map at every heading (throttled: it is the expensive one). A jump across
+  // the map needs a clearer match than one near the last good pose.
+  if (!ok && lost_scans_in_episode_ % config_.relocalize_global_every == 0) {
+    RelocalizerConfig global = config_.relocalizer;
+    global.min_score = std::max(global.min_score, config_.relocalize_global_min_score);
+    ok = accept(relocalize(pts, pyramid_, wholeMapWindow(pyramid_), global));
   }
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   up.relocalization_searched = true;
@@ -478,6 +523,19 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Po
   counters_.relocalization_ms_total += ms;
   counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
   return ok;
+}
+
+double Mapper::freeSpaceConflict(const std::vector<Eigen::Vector2d>& points,
+                                 const Pose2& pose) const {
+  if (points.empty()) return 0.0;
+  const FreeSpaceGrid& free = freeSpace();
+  std::size_t conflicts = 0;
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d w = pose.transform(p);
+    // Far from every map point (beyond the field's radius) and in space seen free twice.
+    if (field_.nearestIndex(w) < 0 && free.freeCount(w) >= 2) ++conflicts;
+  }
+  return static_cast<double>(conflicts) / static_cast<double>(points.size());
 }
 
 Pose2 Mapper::blendDegenerate(const Pose2& result, const Pose2& reference,

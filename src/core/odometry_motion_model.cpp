@@ -81,7 +81,8 @@ void OdometryNoiseEstimator::addResidual(const Pose2& increment, const Pose2& re
   const double heading = -m.rot2;
   const double along = std::cos(heading) * residual.x + std::sin(heading) * residual.y;
   // E|e| = sigma sqrt(2 / pi) for a Gaussian error.
-  const double y_rot = std::sqrt(M_PI) * std::abs(normalizeAngle(residual.yaw));  // sqrt2*sqrt(pi/2)
+  const double y_rot =
+      std::sqrt(M_PI) * std::abs(normalizeAngle(residual.yaw));  // sqrt2*sqrt(pi/2)
   const double y_trans = std::sqrt(M_PI / 2.0) * std::abs(along);
   const double keep = 1.0 - config_.forgetting;
   for (Channel* c : {&rot_, &trans_}) {

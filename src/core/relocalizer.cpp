@@ -13,6 +13,7 @@ std::string RelocalizerConfig::validate() const {
   if (!(min_score > 0.0 && min_score <= 1.0)) return "relocalizer min_score must be in (0, 1]";
   if (!(ambiguity_ratio > 0.0 && ambiguity_ratio <= 1.0))
     return "relocalizer ambiguity_ratio must be in (0, 1]";
+  if (max_nodes < 1) return "relocalizer max_nodes must be >= 1";
   if (!(ambiguity_xy >= 0.0) || !(ambiguity_yaw >= 0.0))
     return "relocalizer ambiguity_xy / ambiguity_yaw must be >= 0";
   return {};
@@ -87,8 +88,8 @@ struct Block {
 class Search {
  public:
   Search(const ScorePyramid& pyr, const std::vector<std::vector<Eigen::Vector2i>>& cells,
-         const std::vector<double>& yaws, const Pose2& center, int n)
-      : pyr_(pyr), cells_(cells), yaws_(yaws), center_(center), n_(n) {}
+         const std::vector<double>& yaws, const Pose2& center, int n, long max_nodes)
+      : pyr_(pyr), cells_(cells), yaws_(yaws), center_(center), n_(n), max_nodes_(max_nodes) {}
 
   int score(int h, int yaw, int i, int j) {
     ++nodes;
@@ -110,17 +111,23 @@ class Search {
     best_ = bar - 1;
     found_ = false;
     for (const Block& r : roots) {
-      if (r.score <= best_) break;  // sorted: no later root can win
+      if (r.score <= best_ || truncated) break;  // sorted: no later root can win
       descend(r, pyr_.levels());
     }
+    if (truncated) found_ = false;  // not the best: an unfinished search says nothing
     best = found_block_;
     return found_;
   }
   long nodes = 0;
+  bool truncated = false;
 
  private:
   void descend(const Block& b, int h) {
-    if (b.score <= best_) return;
+    if (b.score <= best_ || truncated) return;
+    if (nodes > max_nodes_) {
+      truncated = true;
+      return;
+    }
     if (h == 0) {
       if (b.i < -n_ || b.i > n_ || b.j < -n_ || b.j > n_) return;
       if (exclude_) {
@@ -148,7 +155,8 @@ class Search {
         kids[k++] = c;
       }
     for (int a = 1; a < k; ++a)  // best first (insertion sort of at most 4)
-      for (int q = a; q > 0 && kids[q].score > kids[q - 1].score; --q) std::swap(kids[q], kids[q - 1]);
+      for (int q = a; q > 0 && kids[q].score > kids[q - 1].score; --q)
+        std::swap(kids[q], kids[q - 1]);
     for (int q = 0; q < k; ++q) descend(kids[q], h - 1);
   }
 
@@ -157,6 +165,7 @@ class Search {
   const std::vector<double>& yaws_;
   Pose2 center_;
   int n_;
+  long max_nodes_;
   const Pose2* exclude_ = nullptr;
   double ex_xy_ = 0.0, ex_yaw_ = 0.0;
   int best_ = 0;
@@ -210,7 +219,7 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
                             static_cast<int>(std::floor(wy / res)) - pyr.minY());
     }
   }
-  Search search(pyr, cells, yaws, window.center, n);
+  Search search(pyr, cells, yaws, window.center, n, config.max_nodes);
   const int top = pyr.levels();
   const int block = 1 << top;
   std::vector<Block> roots;
@@ -234,16 +243,20 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
     out.pose = search.leafPose(best.yaw, best.i, best.j);
     out.score = best.score / full;
     // Ambiguity: a distinct pose nearly as good?
-    const int bar2 = std::max(bar, static_cast<int>(std::ceil(config.ambiguity_ratio * best.score)));
+    const int bar2 =
+        std::max(bar, static_cast<int>(std::ceil(config.ambiguity_ratio * best.score)));
     Block second;
-    if (search.run(roots, bar2, &out.pose, config.ambiguity_xy, config.ambiguity_yaw, second)) {
-      out.second_score = second.score / full;
+    if (search.run(roots, bar2, &out.pose, config.ambiguity_xy, config.ambiguity_yaw, second) ||
+        search.truncated) {  // unfinished: a distinct rival cannot be ruled out
+      out.second_score = search.truncated ? 0.0 : second.score / full;
+      if (!search.truncated) out.second_pose = search.leafPose(second.yaw, second.i, second.j);
       out.ambiguous = true;
     } else {
       out.found = true;
     }
   }
   out.nodes = search.nodes;
+  out.truncated = search.truncated;
   return out;
 }
 

@@ -100,12 +100,12 @@ struct BatchLoopClosureConfig {
   double odom_alpha2 = OdometryNoiseAlphas().alpha2;  ///< rotation noise per metre (rad/m)
   double odom_alpha3 = OdometryNoiseAlphas().alpha3;  ///< translation noise per metre
   double odom_alpha4 = OdometryNoiseAlphas().alpha4;  ///< translation noise per rad (m/rad)
-  double odom_sigma_min_xy = 0.01;    ///< m
-  double odom_sigma_min_yaw = 0.005;  ///< rad
-  double loop_sigma_xy = 0.05;        ///< a loop's sigma: the submap is not the truth (m)
-  double loop_sigma_yaw = 0.0175;     ///< rad (1 deg)
-  double loop_huber = 2.0;            ///< Huber kernel on loops (Mahalanobis distance)
-  double loop_max_chi = 3.0;          ///< loops still above this after optimisation are dropped
+  double odom_sigma_min_xy = 0.01;                    ///< m
+  double odom_sigma_min_yaw = 0.005;                  ///< rad
+  double loop_sigma_xy = 0.05;     ///< a loop's sigma: the submap is not the truth (m)
+  double loop_sigma_yaw = 0.0175;  ///< rad (1 deg)
+  double loop_huber = 2.0;         ///< Huber kernel on loops (Mahalanobis distance)
+  double loop_max_chi = 3.0;       ///< loops still above this after optimisation are dropped
   /// When every loop of the final graph agrees with the front end's poses within this
   /// Mahalanobis distance, the run has no drift to correct and comes back unchanged: the front
   /// end registered each scan against the whole map, and the graph's chains of short

@@ -90,7 +90,8 @@ struct MapperConfig {
   double window_yaw_no_odometry = 0.25;
 
   // Lost and relocalization. After lost_after consecutive rejected scans, or when the window
-  // needed exceeds window_*_max after a rejection, the pose is lost: no scan is inserted, and a
+  // needed exceeds window_*_max after a rejection, the pose is lost: no scan is inserted. Each
+  // lost scan is still registered around its prior as usual; when that fails, a
   // relocalization search (relocalizer.hpp) runs against the map, first near the dead-reckoned
   // pose (a window of the pose's uncertainty, at least relocalize_xy_min / relocalize_yaw_min),
   // then, every relocalize_global_every lost scans, over the whole map at every heading. Its
@@ -100,13 +101,18 @@ struct MapperConfig {
   int lost_after = 3;
   bool relocalize = true;
   RelocalizerConfig relocalizer;
-  double relocalize_xy_min = 2.0;    ///< m
-  double relocalize_yaw_min = 0.6;   ///< rad
+  double relocalize_xy_min = 2.0;        ///< m
+  double relocalize_yaw_min = 0.6;       ///< rad
   double relocalize_xy_local_max = 8.0;  ///< the local window's largest half-width (m)
-  int relocalize_global_every = 5;   ///< lost scans between whole-map searches (1: every one)
-  int relocalize_confirm = 2;        ///< normal registrations that confirm a relocalization
+  int relocalize_global_every = 5;       ///< lost scans between whole-map searches (1: every one)
+  double relocalize_global_min_score = 0.6;  ///< a whole-map result's score, at least (0..1)
+  int relocalize_confirm = 2;                ///< normal registrations that confirm a relocalization
   double relocalize_min_inlier_ratio = 0.5;  ///< ICP inliers / points of the verified result
   double relocalize_max_rms = 0.08;          ///< m
+  /// A registration while not tracking (and every relocalization) is refused when more than
+  /// this share of its points lands in observed free space, away from every map point: at a
+  /// wrong place the scan's walls cross space the map saw empty; in unmapped space they do not.
+  double relocalize_max_free_conflict = 0.1;
 
   /// Corridors: when the ICP degeneracy (smallest / largest eigenvalue of the translational
   /// normal matrix, 0 in a featureless corridor) is below this, the accepted pose takes its
@@ -183,7 +189,7 @@ struct ScanUpdate {
   ScanFilterStats filter;
   SearchWindow window;  ///< the search window used (or that would have been used)
   TrackingState tracking = TrackingState::kTracking;  ///< the state after this scan
-  bool relocalization_searched = false;  ///< a relocalization search ran for this scan
+  bool relocalization_searched = false;               ///< a relocalization search ran for this scan
   bool relocalized = false;  ///< ... and its verified result moved the pose
   bool recovered = false;    ///< this scan ended a lost episode (tracking again)
   double relocalization_ms = 0.0;
@@ -320,6 +326,9 @@ class Mapper {
   bool relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
                       const SearchWindow& raw_window, ScanUpdate& up,
                       std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
+  /// Share of `points` (base frame) that land, at `pose`, in observed free space farther than
+  /// the field's radius from every map point.
+  double freeSpaceConflict(const std::vector<Eigen::Vector2d>& points, const Pose2& pose) const;
   bool plainLoop() const { return config_.init == MapperConfig::Init::kNone; }
   /// Back to tracking with no accumulated uncertainty (reset, setPose, loadSnapshot); an open
   /// lost episode is dropped.

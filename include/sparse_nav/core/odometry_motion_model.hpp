@@ -41,11 +41,11 @@ inline OdometryMotionNoise odometryMotionNoise(const Pose2& increment,
 }
 
 struct OdometryNoiseEstimatorConfig {
-  bool enabled = true;         ///< false: the prior alphas are used as they are
-  double prior_weight = 5.0;   ///< the prior counts as this many residuals ...
-  double forgetting = 0.01;    ///< ... and every sample decays by this (memory ~1 / forgetting)
+  bool enabled = true;        ///< false: the prior alphas are used as they are
+  double prior_weight = 5.0;  ///< the prior counts as this many residuals ...
+  double forgetting = 0.01;   ///< ... and every sample decays by this (memory ~1 / forgetting)
   double min_prior_weight = 0.5;
-  double alpha_min = 0.002;    ///< bounds of an estimated alpha
+  double alpha_min = 0.002;  ///< bounds of an estimated alpha
   double alpha_max = 1.0;
   std::string validate() const;
 };
@@ -72,7 +72,7 @@ class OdometryNoiseEstimator {
   void reset();
 
  private:
-  struct Channel {  ///< y = a . f, weighted sums with forgetting
+  struct Channel {             ///< y = a . f, weighted sums with forgetting
     double ff[3] = {0, 0, 0};  ///< f0 f0, f0 f1, f1 f1
     double fy[2] = {0, 0};
   };

@@ -28,21 +28,25 @@
 namespace sparse_nav::core {
 
 struct RelocalizerConfig {
-  int levels = 6;              ///< pyramid heights 0..levels (top block 2^levels base cells)
-  double max_points = 160;     ///< scan points used (evenly thinned to this many)
-  double min_yaw_step = 0.006; ///< rad; the step is one base cell at the points' 90 % range
-  double max_yaw_step = 0.03;  ///< rad
-  double min_score = 0.45;     ///< mean per-point score (0..1) a result must reach
+  int levels = 6;                ///< pyramid heights 0..levels (top block 2^levels base cells)
+  double max_points = 160;       ///< scan points used (evenly thinned to this many)
+  double min_yaw_step = 0.006;   ///< rad; the step is one base cell at the points' 90 % range
+  double max_yaw_step = 0.03;    ///< rad
+  double min_score = 0.45;       ///< mean per-point score (0..1) a result must reach
   double ambiguity_ratio = 0.9;  ///< a distinct pose this close to the best: no answer
   double ambiguity_xy = 1.0;     ///< "distinct": farther than this (m) ...
   double ambiguity_yaw = 0.35;   ///< ... or turned more than this (rad)
+  /// Work bound: a search stops (nothing found) after this many blocks and leaves. A scan that
+  /// matches nowhere (unmapped space) is the worst case of branch and bound: the coarse bounds
+  /// stay above min_score almost everywhere. ~0.2 us per node at 160 points.
+  long max_nodes = 800000;
   std::string validate() const;
 };
 
 struct RelocalizationWindow {
   Pose2 center;
-  double xy = 3.0;     ///< half-width of the translation window (m)
-  double yaw = M_PI;   ///< half-width of the yaw window (rad); >= pi: every heading
+  double xy = 3.0;    ///< half-width of the translation window (m)
+  double yaw = M_PI;  ///< half-width of the yaw window (rad); >= pi: every heading
 };
 
 struct RelocalizationResult {
@@ -51,7 +55,9 @@ struct RelocalizationResult {
   Pose2 pose;
   double score = 0.0;         ///< mean per-point score of the best pose (0..1)
   double second_score = 0.0;  ///< best distinct pose's score, 0 when none reached the bar
+  Pose2 second_pose;          ///< that pose (when ambiguous and the search finished)
   long nodes = 0;             ///< blocks and leaves scored
+  bool truncated = false;     ///< max_nodes was reached
   int yaws = 0;
 };
 

@@ -276,8 +276,7 @@ struct TrackingReport {
   bool ends_registered = false;  ///< the last scan was registered (and tracking)
 };
 
-io::Json trackingJson(const core::MapperCounters& c,
-                      const TrackingReport& t) {
+io::Json trackingJson(const core::MapperCounters& c, const TrackingReport& t) {
   io::Json j = io::Json::object();
   j["state_at_end"] = core::toString(t.state);
   j["ends_registered"] = t.ends_registered;
@@ -382,10 +381,11 @@ void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCou
               o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
               c.too_few_points);
   if (c.lost_episodes > 0)
-    std::printf("lost %zu times (%zu scans), recovered %zu times; %zu relocalization searches, "
-                "max %.0f ms\n",
-                c.lost_episodes, c.lost_scans, c.recoveries, c.relocalization_searches,
-                c.relocalization_ms_max);
+    std::printf(
+        "lost %zu times (%zu scans), recovered %zu times; %zu relocalization searches, "
+        "max %.0f ms\n",
+        c.lost_episodes, c.lost_scans, c.recoveries, c.relocalization_searches,
+        c.relocalization_ms_max);
   std::printf("map: %zu points; per scan median %.2f ms, p99 %.2f ms (%zu beams); wall %.2f s\n",
               mapper.map().size(), t.median, t.p99, r.beams,
               r.wall_s + (batch.ms + batch.rebuild_ms) / 1000.0);
@@ -416,8 +416,8 @@ int runMap(const std::vector<std::string>& argv) {
   tracking.episodes = front->lostEpisodes();
   tracking.noise = front->odometryNoise().alphas();
   tracking.noise_samples = front->odometryNoise().samples();
-  tracking.ends_registered =
-      front->consecutiveRejections() == 0 && front->trackingState() == core::TrackingState::kTracking;
+  tracking.ends_registered = front->consecutiveRejections() == 0 &&
+                             front->trackingState() == core::TrackingState::kTracking;
   BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
