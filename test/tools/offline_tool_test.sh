@@ -117,6 +117,31 @@ for key in ate_rmse_m ate_mean_m ate_max_m rpe '"1"' '"10"' '"50"' trans_m rot_d
 done
 if [[ -z $missing ]]; then ok "eval --json keys"; else not_ok "eval --json keys" "missing:$missing"; fi
 
+# --- strong odometry noise: the bundled --level high log (data/SOURCES.md) ends registered ---
+# Before issue 12 the front end took a wrong registration on it that the rest of the run
+# inherited (ATE 7.9 m); now the search window follows the pose's uncertainty.
+hout=$tmp/high
+"$bin" map "$root/data/intel-odomhigh.log.gz" --out "$hout" --quiet > /dev/null 2> "$tmp/high.stderr"
+rc=$?
+if [[ $rc -eq 0 ]]; then ok "map (high noise) exits 0"
+else not_ok "map (high noise) exits 0" "exit $rc: $(head -c 300 "$tmp/high.stderr")"; fi
+track=$(/usr/bin/python3 -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+t = s['tracking']
+print(s['rejected'], s['scans'], int(t['ends_registered']), t['state_at_end'], t['lost_episodes'],
+      t['lost_scans'], t['recoveries'], len(t['episodes']))" "$hout/stats.json" 2> /dev/null)
+read -r hrej hscans hend hstate hlost hlost_scans hrec heps <<< "$track"
+if [[ $hend == 1 && $hstate == tracking ]]; then ok "high noise: the run ends registered (tracking)"
+else not_ok "high noise: the run ends registered" "tracking: '$track'"; fi
+if [[ -n $hrej ]] && (( hrej * 50 <= hscans )); then ok "high noise: $hrej of $hscans scans rejected (<= 2 %)"
+else not_ok "high noise: <= 2 % of scans rejected" "got '$hrej' of '$hscans'"; fi
+if [[ -n $heps && $heps -eq $hlost ]] && (( hrec <= hlost )); then ok "stats.json tracking: episodes listed"
+else not_ok "stats.json tracking: episodes listed" "'$track'"; fi
+hate=$(ate_of "$root/data/intel-corrected.log.gz" "$hout/trajectory.tum")
+if [[ -n $hate ]] && awk -v a="$hate" 'BEGIN { exit !(a < 0.3) }'; then ok "high noise: ATE $hate m < 0.3 m"
+else not_ok "high noise: ATE below 0.3 m" "got '$hate'"; fi
+
 # --- unreadable input: exit 2, one line on stderr ---
 expect_exit2 "map: missing log" "$bin" map "$tmp/no-such.log" --out "$tmp/o1"
 head -c 10000 "$log" > "$tmp/truncated.log.gz"
