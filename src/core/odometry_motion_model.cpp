@@ -26,6 +26,7 @@ std::string OdometryNoiseEstimatorConfig::validate() const {
   if (!(forgetting >= 0.0 && forgetting < 1.0))
     return "odometry noise forgetting must be in [0, 1)";
   if (!(min_prior_weight > 0.0)) return "odometry noise min_prior_weight must be > 0";
+  if (!(clip_sigmas >= 0.0)) return "odometry noise clip_sigmas must be >= 0";
   if (!(alpha_min >= 0.0) || !(alpha_max > alpha_min) || !std::isfinite(alpha_max))
     return "odometry noise alpha_min / alpha_max must satisfy 0 <= min < max";
   return {};
@@ -47,6 +48,21 @@ void OdometryNoiseEstimator::reset() {
   trans_ = Channel();
   prior_w_ = config_.prior_weight;
   samples_ = 0;
+  mean_w_ = mean_rot_ = mean_trans_ = 0.0;
+}
+
+OdometryNoiseAlphas OdometryNoiseEstimator::odometryOnly(double sigma_xy, double sigma_yaw) const {
+  if (samples_ == 0) return alphas_;
+  const OdometryNoiseAlphas& a = alphas_;
+  // The typical step's sigmas (yaw: (s_rot1 + s_rot2) / sqrt2, along the drive: s_trans).
+  const double s_yaw = (a.alpha1 * mean_rot_ + 2.0 * a.alpha2 * mean_trans_) / std::sqrt(2.0);
+  const double s_trans = a.alpha3 * mean_trans_ + a.alpha4 * mean_rot_;
+  auto share = [](double s, double reg) {
+    if (!(s > 0.0)) return 1.0;
+    return std::sqrt(std::max(0.25, 1.0 - 2.0 * reg * reg / (s * s)));
+  };
+  const double k_rot = share(s_yaw, sigma_yaw), k_trans = share(s_trans, sigma_xy);
+  return {a.alpha1 * k_rot, a.alpha2 * k_rot, a.alpha3 * k_trans, a.alpha4 * k_trans};
 }
 
 void OdometryNoiseEstimator::solve(const Channel& c, double prior0, double prior1, double scale0,
@@ -80,10 +96,18 @@ void OdometryNoiseEstimator::addResidual(const Pose2& increment, const Pose2& re
   // rotated back by rot2).
   const double heading = -m.rot2;
   const double along = std::cos(heading) * residual.x + std::sin(heading) * residual.y;
-  // E|e| = sigma sqrt(2 / pi) for a Gaussian error.
-  const double y_rot =
-      std::sqrt(M_PI) * std::abs(normalizeAngle(residual.yaw));  // sqrt2*sqrt(pi/2)
-  const double y_trans = std::sqrt(M_PI / 2.0) * std::abs(along);
+  // E|e| = sigma sqrt(2 / pi) for a Gaussian error; the yaw's sigma is (s_rot1 + s_rot2) / sqrt2.
+  double y_rot = std::sqrt(M_PI) * std::abs(normalizeAngle(residual.yaw));
+  double y_trans = std::sqrt(M_PI / 2.0) * std::abs(along);
+  // Robustness: a residual is counted at most clip_sigmas of the current model's sigma (a bad
+  // registration is not odometry noise). For Gaussian residuals this lowers the estimate by
+  // ~2 % at 2.5 sigma; noise larger than the estimate still raises it, step by step.
+  if (config_.clip_sigmas > 0.0 && samples_ > 0) {
+    const OdometryMotionNoise cur = odometryMotionNoise(increment, alphas_);
+    const double s_rot = (cur.s_rot1 + cur.s_rot2) / std::sqrt(2.0);
+    y_rot = std::min(y_rot, config_.clip_sigmas * s_rot * std::sqrt(M_PI));
+    y_trans = std::min(y_trans, config_.clip_sigmas * cur.s_trans * std::sqrt(M_PI / 2.0));
+  }
   const double keep = 1.0 - config_.forgetting;
   for (Channel* c : {&rot_, &trans_}) {
     for (double& v : c->ff) v *= keep;
@@ -97,6 +121,9 @@ void OdometryNoiseEstimator::addResidual(const Pose2& increment, const Pose2& re
     c.fy[0] += f0 * y;
     c.fy[1] += f1 * y;
   };
+  mean_w_ = mean_w_ * keep + 1.0;
+  mean_rot_ += (rot - mean_rot_) / mean_w_;
+  mean_trans_ += (trans - mean_trans_) / mean_w_;
   add(rot_, rot, 2.0 * trans, y_rot);
   add(trans_, trans, rot, y_trans);
   ++samples_;

@@ -45,6 +45,7 @@ struct OdometryNoiseEstimatorConfig {
   double prior_weight = 5.0;  ///< the prior counts as this many residuals ...
   double forgetting = 0.01;   ///< ... and every sample decays by this (memory ~1 / forgetting)
   double min_prior_weight = 0.5;
+  double clip_sigmas = 2.5;  ///< a residual counts at most this many model sigmas (0: off)
   double alpha_min = 0.002;  ///< bounds of an estimated alpha
   double alpha_max = 1.0;
   std::string validate() const;
@@ -64,6 +65,12 @@ class OdometryNoiseEstimator {
   /// frame of the prior (prior = last registered pose * increment).
   void addResidual(const Pose2& increment, const Pose2& residual);
   const OdometryNoiseAlphas& alphas() const { return alphas_; }
+  /// The odometry's own share of the estimate: a residual against a one-step prior holds the
+  /// odometry error plus two registration errors (of this scan and of the previous one), so
+  /// 2 sigma_reg^2 is taken off the variance of a typical step of the run (at least half the
+  /// sigma is kept). For the batch pass's odometry edges, which the registrations sit beside.
+  OdometryNoiseAlphas odometryOnly(double registration_sigma_xy,
+                                   double registration_sigma_yaw) const;
   const OdometryNoiseAlphas& prior() const { return prior_; }
   long samples() const { return samples_; }
   OdometryMotionNoise noise(const Pose2& increment) const {
@@ -84,6 +91,7 @@ class OdometryNoiseEstimator {
   Channel rot_, trans_;
   double prior_w_ = 0.0;
   long samples_ = 0;
+  double mean_w_ = 0.0, mean_rot_ = 0.0, mean_trans_ = 0.0;  ///< the run's typical step
 };
 
 }  // namespace sparse_nav::core

@@ -64,6 +64,9 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--batch-loops", true},
                    {"--reject-back-faces", true},
                    {"--degenerate-prior", true},
+                   {"--odom-alphas", true},
+                   {"--adapt-odometry-noise", true},
+                   {"--relocalize", true},
                    {"--scan-topic", true},
                    {"--base-frame", true},
                    {"--odom-frame", true},
@@ -83,6 +86,19 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   o.config.loop_closure = o.loop_closure == "on";
   o.config.reject_back_faces = args.choice("--reject-back-faces", {"off", "on"}) == "on";
   o.config.degenerate_prior = args.number("--degenerate-prior", o.config.degenerate_prior);
+  if (args.has("--odom-alphas")) {
+    const std::string v = args.value("--odom-alphas", "");
+    double a[4];
+    char tail = 0;
+    if (std::sscanf(v.c_str(), "%lf,%lf,%lf,%lf%c", &a[0], &a[1], &a[2], &a[3], &tail) != 4)
+      throw UsageError("--odom-alphas needs four numbers A1,A2,A3,A4, got '" + v + "'");
+    o.config.odom_alpha1 = a[0];
+    o.config.odom_alpha2 = a[1];
+    o.config.odom_alpha3 = a[2];
+    o.config.odom_alpha4 = a[3];
+  }
+  o.config.adapt_odometry_noise = args.choice("--adapt-odometry-noise", {"on", "off"}) == "on";
+  o.config.relocalize = args.choice("--relocalize", {"on", "off"}) == "on";
   o.config.map.eps_d = args.number("--eps", o.config.map.eps_d);
   o.config.init =
       o.init == "none" ? core::MapperConfig::Init::kNone : core::MapperConfig::Init::kCorrelative;
@@ -271,7 +287,7 @@ void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
 struct TrackingReport {
   core::TrackingState state = core::TrackingState::kTracking;
   std::vector<core::LostEpisode> episodes;
-  core::OdometryNoiseAlphas noise;
+  core::OdometryNoiseAlphas noise, batch_noise;
   long noise_samples = 0;
   bool ends_registered = false;  ///< the last scan was registered (and tracking)
 };
@@ -309,6 +325,10 @@ io::Json trackingJson(const core::MapperCounters& c, const TrackingReport& t) {
   j["odometry_noise"]["alpha3"] = t.noise.alpha3;
   j["odometry_noise"]["alpha4"] = t.noise.alpha4;
   j["odometry_noise"]["samples"] = t.noise_samples;
+  j["odometry_noise_batch"]["alpha1"] = t.batch_noise.alpha1;
+  j["odometry_noise_batch"]["alpha2"] = t.batch_noise.alpha2;
+  j["odometry_noise_batch"]["alpha3"] = t.batch_noise.alpha3;
+  j["odometry_noise_batch"]["alpha4"] = t.batch_noise.alpha4;
   return j;
 }
 
@@ -415,13 +435,17 @@ int runMap(const std::vector<std::string>& argv) {
   tracking.state = front->trackingState();
   tracking.episodes = front->lostEpisodes();
   tracking.noise = front->odometryNoise().alphas();
+  // The batch pass's odometry edges: the estimate without the registrations' own error (the
+  // registration model's floor, MapperConfig::info_floor_*).
+  tracking.batch_noise =
+      front->odometryNoise().odometryOnly(o.config.info_floor_xy, o.config.info_floor_yaw);
   tracking.noise_samples = front->odometryNoise().samples();
   tracking.ends_registered = front->consecutiveRejections() == 0 &&
                              front->trackingState() == core::TrackingState::kTracking;
   BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
-    batch = r.batch.run(o.config, &tracking.noise);  // the front end's noise estimate
+    batch = r.batch.run(o.config, &tracking.batch_noise);  // the front end's noise estimate
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);
