@@ -324,6 +324,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
       e.lost_at_stamp = stamp;
       episodes_.push_back(e);
       lost_scans_in_episode_ = 0;
+      up.became_lost = true;
     };
 
     // 2-4. Correlative search, ICP, acceptance around the prior, in every state: while lost it
@@ -409,6 +410,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     }
   }
   up.tracking = state_;
+  up.dead_reckoning_covariance = poseCovariance();
 
   // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
   if (graph_enabled_ && config_.loop_closure && !config_.localization_only && !known_pose) {

@@ -514,7 +514,29 @@ void SlamNodelet::publishPose(const ros::Time& stamp, const core::ScanUpdate& up
     if (c.allFinite()) cov = c;
   } else if (update.status == core::ScanUpdate::Status::kFirst) {
     cov.setZero();
+  } else {
+    // Rejected: the motion model's uncertainty since the last registered scan; while lost at
+    // least the loose 1 m / 0.5 rad.
+    cov = update.dead_reckoning_covariance;
+    if (update.tracking == core::TrackingState::kLost)
+      cov = cov.cwiseMax(Eigen::Matrix3d(Eigen::Vector3d(1.0, 1.0, 0.25).asDiagonal()));
   }
+  if (update.tracking == core::TrackingState::kRelocalizing) {
+    // A relocalization not yet confirmed by the following scans: at least 0.3 m / 0.1 rad.
+    cov = cov.cwiseMax(Eigen::Matrix3d(Eigen::Vector3d(0.09, 0.09, 0.01).asDiagonal()));
+  }
+  // Tracking state in the log (issue 12): lost / recovered, throttled.
+  if (update.became_lost || update.tracking == core::TrackingState::kLost)
+    NODELET_WARN_THROTTLE(5.0,
+                          "Slam: lost: scans rejected, not mapping, relocalizing (pose "
+                          "sigma %.2f m)",
+                          std::sqrt(std::max(cov(0, 0), cov(1, 1))));
+  if (update.relocalized)
+    NODELET_INFO_THROTTLE(1.0, "Slam: relocalized at (%.2f, %.2f, %.2f), confirming", update.pose.x,
+                          update.pose.y, update.pose.yaw);
+  if (update.recovered)
+    NODELET_INFO_THROTTLE(1.0, "Slam: recovered at (%.2f, %.2f, %.2f), mapping again",
+                          update.pose.x, update.pose.y, update.pose.yaw);
   const int idx[3] = {0, 1, 5};  // x, y, yaw in the 6 x 6 row-major covariance
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) msg->pose.covariance[idx[r] * 6 + idx[c]] = cov(r, c);

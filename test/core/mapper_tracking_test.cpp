@@ -4,6 +4,7 @@
 // lost, and the odometry noise is estimated from the registrations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -199,6 +200,8 @@ struct KidnapRun {
   int scans_to_recover = -1;
   std::size_t map_before = 0, map_at_recovery = 0;
   bool inserted_while_not_tracking = false;
+  int became_lost = 0;
+  double max_lost_sigma_xy = 0.0;  ///< of the dead-reckoning covariance while lost
   Pose2 truth, pose;
 };
 
@@ -225,6 +228,10 @@ KidnapRun kidnap(const std::vector<Segment>& world, const MapperConfig& cfg, int
     t += 0.1;
     if (up.tracking != TrackingState::kTracking && up.inserted > 0)
       run.inserted_while_not_tracking = true;
+    run.became_lost += up.became_lost ? 1 : 0;
+    if (up.tracking == TrackingState::kLost)
+      run.max_lost_sigma_xy =
+          std::max(run.max_lost_sigma_xy, std::sqrt(up.dead_reckoning_covariance(0, 0)));
     if (up.recovered && !run.recovered) {
       run.recovered = true;
       run.scans_to_recover = k + 1;
@@ -254,6 +261,8 @@ TEST(MapperTracking, RelocalizesAfterAKidnapOf5mAnd90Degrees) {
   EXPECT_LT(yawError(run.pose, run.truth), 1.5 * M_PI / 180.0);
   EXPECT_EQ(mapper->trackingState(), TrackingState::kTracking);
   EXPECT_EQ(c.lost_episodes, 1u);
+  EXPECT_EQ(run.became_lost, 1);
+  EXPECT_GT(run.max_lost_sigma_xy, 0.0);  // what the Slam nodelet's pose covariance reports
   EXPECT_EQ(c.recoveries, 1u);
   EXPECT_GE(c.relocalizations, 1u);
   ASSERT_EQ(mapper->lostEpisodes().size(), 1u);

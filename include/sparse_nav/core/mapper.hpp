@@ -192,6 +192,10 @@ struct ScanUpdate {
   bool relocalization_searched = false;               ///< a relocalization search ran for this scan
   bool relocalized = false;  ///< ... and its verified result moved the pose
   bool recovered = false;    ///< this scan ended a lost episode (tracking again)
+  bool became_lost = false;  ///< this scan declared the pose lost (a new episode)
+  /// Map-frame covariance (x, y, yaw) of the pose's uncertainty since the last registered scan
+  /// (Mapper::poseCovariance after this scan): the motion model's dead reckoning when rejected.
+  Eigen::Matrix3d dead_reckoning_covariance = Eigen::Matrix3d::Zero();
   double relocalization_ms = 0.0;
 };
 
