@@ -162,11 +162,12 @@ TEST(MapperTracking, RegistrationAfterAGapReanchorsThePose) {
   const auto world = roomWithBoxes();
   Odometry odom = mapTheRoom(mapper, world, rng, t);
   Pose2 truth = loopPath().back();
-  // Twelve scans that match nothing, while the odometry drifts steadily: 1.5 cm and 0.6 deg a
+  // Twenty scans that match nothing, while the odometry drifts steadily: 1.5 cm and 0.7 deg a
   // step (about one sigma of the model a step, in the same direction every time).
-  const Pose2 step(0.1, 0.0, 0.03);
-  const Pose2 bias(0.015, 0.0, 0.6 * M_PI / 180.0);
-  for (int k = 0; k < 12; ++k) {
+  // The loop ends at (1.2, 0.8) facing south: the robot backs up north, turning slowly.
+  const Pose2 step(-0.1, 0.0, 0.03);
+  const Pose2 bias(0.015, 0.0, 0.7 * M_PI / 180.0);
+  for (int k = 0; k < 20; ++k) {
     truth = truth * step;
     mapper.processScan(garbageScan(t), odom.step(step, bias));
     t += 0.1;
@@ -174,14 +175,15 @@ TEST(MapperTracking, RegistrationAfterAGapReanchorsThePose) {
   const double drift_xy = xyError(mapper.pose(), truth), drift_yaw = yawError(mapper.pose(), truth);
   std::printf("after the gap: dead reckoning off by %.3f m %.2f deg\n", drift_xy,
               drift_yaw * 180 / M_PI);
-  ASSERT_GT(drift_yaw, 0.1);  // more than the window of one step from a registered pose
+  // More than the window of one step from a registered pose plus ICP's largest correction.
+  ASSERT_GT(drift_yaw, 0.2);
   // The next real scan registers and takes the pose back.
   truth = truth * step;
   const ScanUpdate up = mapper.processScan(scanAt(world, truth, t, rng), odom.step(step));
   std::printf("window %.3f m %.3f rad; error after %.4f m %.3f deg\n", up.window.xy, up.window.yaw,
               xyError(up.pose, truth), yawError(up.pose, truth) * 180 / M_PI);
   EXPECT_EQ(up.status, ScanUpdate::Status::kRegistered);
-  EXPECT_LT(xyError(up.pose, truth), 0.1);
+  EXPECT_LT(xyError(up.pose, truth), 0.05);
   EXPECT_LT(yawError(up.pose, truth), 1.5 * M_PI / 180.0);
   EXPECT_EQ(mapper.consecutiveRejections(), 0);
   EXPECT_LT(mapper.poseCovariance()(2, 2), 1e-3);  // the accumulated uncertainty is dropped
@@ -191,7 +193,7 @@ TEST(MapperTracking, RegistrationAfterAGapReanchorsThePose) {
     const ScanUpdate next = mapper.processScan(scanAt(world, truth, t, rng), odom.step(step));
     t += 0.1;
     EXPECT_EQ(next.status, ScanUpdate::Status::kRegistered);
-    EXPECT_LT(xyError(next.pose, truth), 0.1) << "scan " << k + 2 << " after the gap";
+    EXPECT_LT(xyError(next.pose, truth), 0.05) << "scan " << k + 2 << " after the gap";
   }
 }
 
