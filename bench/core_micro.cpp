@@ -228,6 +228,24 @@ void BM_RelocalizeWholeMap50m(benchmark::State& state) {
 }
 BENCHMARK(BM_RelocalizeWholeMap50m)->Unit(benchmark::kMillisecond);
 
+/// The worst case: a scan that matches nowhere (the same scan mirrored), which branch and bound
+/// cannot cut early; RelocalizerConfig::max_nodes bounds it.
+void BM_RelocalizeNoMatch50m(benchmark::State& state) {
+  const RelocFixture& f = relocFixture();
+  auto pts = f.scan(Pose2(31.3, 17.6, 2.1));
+  for (auto& p : pts) p.y() = -p.y();
+  const auto window = sparse_nav::core::wholeMapWindow(f.pyramid);
+  sparse_nav::core::RelocalizationResult r;
+  for (auto _ : state) {
+    r = sparse_nav::core::relocalize(pts, f.pyramid, window, {});
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["found"] = r.found;
+  state.counters["truncated"] = r.truncated;
+  state.counters["nodes"] = static_cast<double>(r.nodes);
+}
+BENCHMARK(BM_RelocalizeNoMatch50m)->Unit(benchmark::kMillisecond);
+
 void BM_ScorePyramid50m(benchmark::State& state) {
   const RelocFixture& f = relocFixture();
   for (auto _ : state)
