@@ -26,7 +26,7 @@ for name in ${DATASETS:-intel aces fhw freiburg-101 csail seattle orebro edmonto
       else
         log=$work/$name-$level$seed.log.gz
         [ -f "$log" ] || /usr/bin/python3 "$noisy" "$data/$name-corrected.log.gz" "$log" \
-          --level "$level" --seed "$seed" > /dev/null
+          --level "$level" --seed "$seed" > /dev/null 2>&1
       fi
       out=$work/run-$(basename "$tool")-$name-$level$seed
       "$tool" map "$log" --out "$out" --quiet ${SLAM_OPTS:-}
