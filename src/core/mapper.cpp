@@ -2,6 +2,7 @@
 #include "sparse_nav/core/odometry_motion_model.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -20,6 +21,18 @@ const char* toString(ScanUpdate::Status s) {
       return "rejected";
     case ScanUpdate::Status::kTooFewPoints:
       return "too_few_points";
+  }
+  return "unknown";
+}
+
+const char* toString(TrackingState s) {
+  switch (s) {
+    case TrackingState::kTracking:
+      return "tracking";
+    case TrackingState::kLost:
+      return "lost";
+    case TrackingState::kRelocalizing:
+      return "relocalizing";
   }
   return "unknown";
 }
@@ -85,6 +98,22 @@ std::string MapperConfig::validate() const {
       return std::string(name) + " must be a finite value >= 0, got " + std::to_string(v);
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
     return "min_inlier_ratio must be in [0, 1]";
+  if (const std::string e = odometry_noise.validate(); !e.empty()) return e;
+  if (const std::string e = relocalizer.validate(); !e.empty()) return e;
+  if (lost_after < 1) return "lost_after must be >= 1";
+  if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
+  if (!(relocalize_global_min_score >= 0.0 && relocalize_global_min_score <= 1.0))
+    return "relocalize_global_min_score must be in [0, 1]";
+  if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
+  if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
+      !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
+    return "relocalize_xy_min, relocalize_yaw_min must be > 0 and relocalize_xy_local_max >= "
+           "relocalize_xy_min";
+  if (!(relocalize_min_inlier_ratio >= 0.0 && relocalize_min_inlier_ratio <= 1.0))
+    return "relocalize_min_inlier_ratio must be in [0, 1]";
+  if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
+  if (!(relocalize_max_free_conflict >= 0.0 && relocalize_max_free_conflict <= 1.0))
+    return "relocalize_max_free_conflict must be in [0, 1]";
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
   if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
     return "max_correction_xy and max_correction_yaw must be > 0";
@@ -95,23 +124,68 @@ Mapper::Mapper(const MapperConfig& config)
     : config_(config), map_(config.map), field_(config.field), free_(config.free_space) {
   const std::string error = config.validate();
   if (!error.empty()) throw std::invalid_argument(error);
+  OdometryNoiseEstimatorConfig nc = config.odometry_noise;
+  nc.enabled = nc.enabled && config.adapt_odometry_noise;
+  noise_ = OdometryNoiseEstimator(
+      {config.odom_alpha1, config.odom_alpha2, config.odom_alpha3, config.odom_alpha4}, nc);
 }
 
 SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
-  SearchWindow w;
-  if (!inc) {
-    w.xy = config_.window_xy_no_odometry;
-    w.yaw = config_.window_yaw_no_odometry;
-    return w;
-  }
-  // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2.
-  const OdometryMotionNoise m = odometryMotionNoise(*inc, config_.odom_alpha1, config_.odom_alpha2,
-                                                    config_.odom_alpha3, config_.odom_alpha4);
-  const double k = config_.window_sigmas;
-  w.xy = std::min(config_.window_xy_max,
-                  config_.window_xy_base + k * (m.s_trans + m.trans * m.s_rot1));
-  w.yaw = std::min(config_.window_yaw_max, config_.window_yaw_base + k * (m.s_rot1 + m.s_rot2));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  propagateCovariance(cov, Pose2(), inc);
+  SearchWindow w = windowOf(cov);
+  w.xy = std::min(w.xy, config_.window_xy_max);
+  w.yaw = std::min(w.yaw, config_.window_yaw_max);
   return w;
+}
+
+void Mapper::propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
+                                 const std::optional<Pose2>& inc) const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  double s_xy, s_yaw;
+  Pose2 step;
+  if (inc) {
+    // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2. The
+    // position's sigma is taken as s_trans + trans * s_rot1 in every direction and the yaw's as
+    // s_rot1 + s_rot2 (one step from a registered pose is the window of the plain model).
+    const OdometryMotionNoise m = noise_.noise(*inc);
+    s_xy = m.s_trans + m.trans * m.s_rot1;
+    s_yaw = m.s_rot1 + m.s_rot2;
+    step = *inc;
+  } else {
+    // The fixed window without odometry (base included).
+    s_xy = std::max(0.0, config_.window_xy_no_odometry - config_.window_xy_base) / k;
+    s_yaw = std::max(0.0, config_.window_yaw_no_odometry - config_.window_yaw_base) / k;
+    step = last_delta_;
+  }
+  // p' = p * step: the pose's own uncertainty moves along (its yaw error swings the position
+  // by the distance driven), then the step's noise is added.
+  const double c = std::cos(from.yaw), s = std::sin(from.yaw);
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J(0, 2) = -s * step.x - c * step.y;
+  J(1, 2) = c * step.x - s * step.y;
+  cov = J * cov * J.transpose();
+  cov(0, 0) += s_xy * s_xy;
+  cov(1, 1) += s_xy * s_xy;
+  cov(2, 2) += s_yaw * s_yaw;
+}
+
+SearchWindow Mapper::windowOf(const Eigen::Matrix3d& cov) const {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
+  const double k = config_.window_sigmas;
+  SearchWindow w;
+  w.xy = config_.window_xy_base + k * std::sqrt(std::max(0.0, es.eigenvalues()(1)));
+  w.yaw = config_.window_yaw_base + k * std::sqrt(std::max(0.0, cov(2, 2)));
+  return w;
+}
+
+Eigen::Matrix3d Mapper::poseCovariance() const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  Eigen::Matrix3d c = cov_;
+  c(0, 0) += std::pow(config_.window_xy_base / k, 2);
+  c(1, 1) += std::pow(config_.window_xy_base / k, 2);
+  c(2, 2) += std::pow(config_.window_yaw_base / k, 2);
+  return c;
 }
 
 ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
@@ -231,46 +305,112 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     up.status = ScanUpdate::Status::kFirst;
     insert = true;
   } else {
-    // 2. Coarse search around the prior.
-    Pose2 start = up.prior;
-    if (config_.init == MapperConfig::Init::kCorrelative) {
-      const auto coarse_pts = pick(points, voxelSubsample(points, 2.0 * config_.search_subsample));
-      const auto fine_pts = pick(points, voxelSubsample(points, config_.search_subsample));
-      const CorrelativeResult cr = correlativeSearch(coarse_pts, fine_pts, field_, up.prior,
-                                                     windowFor(increment), config_.search);
-      start = cr.pose;
-      up.search_score = cr.score;
+    // The pose's uncertainty since the last registered scan, grown by this step.
+    propagateCovariance(cov_, pose_, increment);
+    const SearchWindow raw = windowOf(cov_);
+    up.window.xy = std::min(raw.xy, config_.window_xy_max);
+    up.window.yaw = std::min(raw.yaw, config_.window_yaw_max);
+    const bool past_bound = consecutive_rejections_ > 0 &&
+                            (raw.xy > config_.window_xy_max || raw.yaw > config_.window_yaw_max);
+    const bool can_relocalize = config_.relocalize && !plainLoop();
+    const std::size_t scan_index = counters_.scans - 1;
+    auto declareLost = [&]() {
+      state_ = TrackingState::kLost;
+      ++counters_.lost_episodes;
+      LostEpisode e;
+      e.first_rejected_scan = first_rejected_scan_;
+      e.first_rejected_stamp = first_rejected_stamp_;
+      e.lost_at_scan = scan_index;
+      e.lost_at_stamp = stamp;
+      episodes_.push_back(e);
+      lost_scans_in_episode_ = 0;
+      up.became_lost = true;
+    };
+
+    // 2-4. Correlative search, ICP, acceptance around the prior, in every state: while lost it
+    // is the first relocalization candidate (the dead-reckoned pose may still be close).
+    Pose2 result;
+    bool ok = false, relocalized = false;
+    ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
+                    config_.max_rms_residual);
+    // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
+    // where the map has seen free space (a wrong place does; unmapped space does not).
+    if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
+        freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
+      ok = false;
+    // A registration around the prior passes the same test while lost as while tracking: it
+    // re-anchors the pose and ends the episode at once (this is also how a robot that drove
+    // into unmapped space, where little of the scan matches, picks up again: the map must be
+    // able to grow there). Only a jump by the relocalization search waits for confirmation.
+    const bool reanchored_while_lost = ok && state_ == TrackingState::kLost;
+    if (!ok && state_ == TrackingState::kTracking && can_relocalize &&
+        (consecutive_rejections_ + 1 >= config_.lost_after || past_bound)) {
+      if (consecutive_rejections_ == 0) {
+        first_rejected_scan_ = scan_index;
+        first_rejected_stamp_ = stamp;
+      }
+      declareLost();
     }
-    // 3. ICP against the map.
-    icp_pts = config_.icp_subsample > 0.0
-                  ? pick(points, voxelSubsample(points, config_.icp_subsample))
-                  : points;
-    const Eigen::Vector2d viewpoint(start.x, start.y);
-    up.icp = alignIcp<2>(
-        icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
-        start.toIsometry(), config_.icp);
-    const Pose2 result = Pose2::fromIsometry(up.icp.transform);
-    // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
-    // taken as it is, so that the comparison shows what the robust front end adds.
-    const bool plain = config_.init == MapperConfig::Init::kNone;
-    const bool ok =
-        result.isFinite() && up.icp.inliers >= 3 &&
-        (plain ||
-         (up.icp.inlier_ratio >= config_.min_inlier_ratio &&
-          up.icp.rms_residual <= config_.max_rms_residual &&
-          std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
-          std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
+    if (state_ == TrackingState::kLost) {
+      if (!ok) ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
+      ++lost_scans_in_episode_;
+    }
+
     if (ok) {
       up.status = ScanUpdate::Status::kRegistered;
       up.pose = result;
-      if (increment) up.pose = blendDegenerate(result, up.prior, up.icp);
+      // A registration after a gap re-anchors the pose: the drift accumulated since the last
+      // registered scan is dropped with the covariance. Only one-step residuals (no gap) feed
+      // the noise estimate, as the motion model is per step.
+      if (increment && !relocalized) up.pose = blendDegenerate(result, up.prior, up.icp);
+      if (increment && consecutive_rejections_ == 0 && state_ == TrackingState::kTracking)
+        noise_.addResidual(*increment, Pose2::between(up.prior, result));
       ++counters_.registered;
-      insert = true;
+      cov_.setZero();
+      consecutive_rejections_ = 0;
+      if (relocalized) {
+        state_ = TrackingState::kRelocalizing;
+        confirmations_ = 0;
+        up.relocalized = true;
+      } else if (state_ == TrackingState::kRelocalizing) {
+        ++confirmations_;
+      }
+      if (reanchored_while_lost || (state_ == TrackingState::kRelocalizing &&
+                                    confirmations_ >= config_.relocalize_confirm)) {
+        state_ = TrackingState::kTracking;
+        ++counters_.recoveries;
+        up.recovered = true;
+        if (!episodes_.empty()) {
+          episodes_.back().recovered_at_scan = scan_index;
+          episodes_.back().recovered_at_stamp = stamp;
+        }
+        pyramid_ = ScorePyramid();  // the map grows again
+      }
+      // The map grows only while tracking: never from a lost or unconfirmed pose.
+      insert = state_ == TrackingState::kTracking;
     } else {
       up.status = ScanUpdate::Status::kRejected;
       ++counters_.rejected;
+      if (consecutive_rejections_ == 0 && state_ == TrackingState::kTracking) {
+        first_rejected_scan_ = scan_index;
+        first_rejected_stamp_ = stamp;
+      }
+      ++consecutive_rejections_;
+      // A relocalization the next scans do not confirm was wrong: lost again.
+      if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
+    }
+    // The episode's scans: from its first rejection up to this scan, or up to the one before
+    // when this scan recovered.
+    if (!episodes_.empty() && (!episodes_.back().recovered_at_scan ||
+                               *episodes_.back().recovered_at_scan == scan_index)) {
+      LostEpisode& e = episodes_.back();
+      const std::size_t n = (up.recovered ? scan_index : scan_index + 1) - e.first_rejected_scan;
+      counters_.lost_scans += n - e.scans;
+      e.scans = n;
     }
   }
+  up.tracking = state_;
+  up.dead_reckoning_covariance = poseCovariance();
 
   // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
   if (graph_enabled_ && config_.loop_closure && !config_.localization_only && !known_pose) {
@@ -281,7 +421,8 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   // 5. Insert.
   if (insert && !config_.localization_only) insertScan(up.pose, parts, stamp, keyframe, up);
 
-  if (initialized_) last_delta_ = Pose2::between(pose_, up.pose);
+  // After a relocalization the jump is a correction, not a motion.
+  if (initialized_) last_delta_ = Pose2::between(pose_, up.relocalized ? up.prior : up.pose);
   pose_ = up.pose;
   trajectory_.push_back(up.pose);
   initialized_ = true;
@@ -289,6 +430,114 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   // (its motion was already extrapolated at constant velocity).
   last_odometry_ = odom;
   return up;
+}
+
+bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                        const SearchWindow& window, ScanUpdate& up,
+                        std::vector<Eigen::Vector2d>& icp_pts, Pose2& result,
+                        double min_inlier_ratio, double max_rms) {
+  // 2. Coarse search around the prior.
+  Pose2 start = prior;
+  if (config_.init == MapperConfig::Init::kCorrelative) {
+    const auto coarse_pts = pick(points, voxelSubsample(points, 2.0 * config_.search_subsample));
+    const auto fine_pts = pick(points, voxelSubsample(points, config_.search_subsample));
+    const CorrelativeResult cr =
+        correlativeSearch(coarse_pts, fine_pts, field_, prior, window, config_.search);
+    start = cr.pose;
+    up.search_score = cr.score;
+  }
+  // 3. ICP against the map.
+  icp_pts = config_.icp_subsample > 0.0
+                ? pick(points, voxelSubsample(points, config_.icp_subsample))
+                : points;
+  const Eigen::Vector2d viewpoint(start.x, start.y);
+  up.icp = alignIcp<2>(
+      icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
+      start.toIsometry(), config_.icp);
+  result = Pose2::fromIsometry(up.icp.transform);
+  // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
+  // taken as it is, so that the comparison shows what the robust front end adds.
+  return result.isFinite() && up.icp.inliers >= 3 &&
+         (plainLoop() ||
+          (up.icp.inlier_ratio >= min_inlier_ratio && up.icp.rms_residual <= max_rms &&
+           std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
+           std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
+}
+
+bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                            const SearchWindow& raw, ScanUpdate& up,
+                            std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (pyramid_.empty()) pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels);
+  const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
+  // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
+  RelocalizationWindow local;
+  local.center = prior;
+  local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
+  local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
+  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, and no
+  // scan points in space the map saw free. Two candidates nearly equal in score (ambiguous)
+  // are both verified; the answer stands only when exactly one passes.
+  auto verify = [&](const Pose2& candidate, ScanUpdate& u, std::vector<Eigen::Vector2d>& pts_out,
+                    Pose2& res) {
+    SearchWindow fine;
+    fine.xy = 2.0 * pyramid_.resolution();
+    fine.yaw = 0.05;
+    return registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
+                      std::min(config_.relocalize_max_rms, config_.max_rms_residual)) &&
+           freeSpaceConflict(pts_out, res) <= config_.relocalize_max_free_conflict;
+  };
+  auto accept = [&](const RelocalizationResult& r) {
+    bool ok = false;
+    if (r.found) {
+      ok = verify(r.pose, up, icp_pts, result);
+    } else if (r.ambiguous && !r.truncated) {
+      ScanUpdate u2 = up;
+      std::vector<Eigen::Vector2d> pts2;
+      Pose2 res2;
+      const bool first = verify(r.pose, up, icp_pts, result);
+      const bool second = verify(r.second_pose, u2, pts2, res2);
+      if (first != second) {
+        ok = true;
+        if (second) {
+          up = u2;
+          icp_pts = std::move(pts2);
+          result = res2;
+        }
+      }
+    }
+    return ok;
+  };
+  bool ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
+  // Then the whole map at every heading (throttled: it is the expensive one). A jump across
+  // the map needs a clearer match than one near the last good pose.
+  if (!ok && lost_scans_in_episode_ % config_.relocalize_global_every == 0) {
+    RelocalizerConfig global = config_.relocalizer;
+    global.min_score = std::max(global.min_score, config_.relocalize_global_min_score);
+    ok = accept(relocalize(pts, pyramid_, wholeMapWindow(pyramid_), global));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  up.relocalization_searched = true;
+  up.relocalization_ms = ms;
+  ++counters_.relocalization_searches;
+  if (ok) ++counters_.relocalizations;
+  counters_.relocalization_ms_total += ms;
+  counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
+  return ok;
+}
+
+double Mapper::freeSpaceConflict(const std::vector<Eigen::Vector2d>& points,
+                                 const Pose2& pose) const {
+  if (points.empty()) return 0.0;
+  const FreeSpaceGrid& free = freeSpace();
+  std::size_t conflicts = 0;
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d w = pose.transform(p);
+    // Far from every map point (beyond the field's radius) and in space seen free twice.
+    if (field_.nearestIndex(w) < 0 && free.freeCount(w) >= 2) ++conflicts;
+  }
+  return static_cast<double>(conflicts) / static_cast<double>(points.size());
 }
 
 Pose2 Mapper::blendDegenerate(const Pose2& result, const Pose2& reference,
@@ -413,6 +662,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   initialized_ = false;
   last_odometry_.reset();
   last_delta_ = Pose2();
+  resetTracking();
 }
 
 void Mapper::reset() {
@@ -433,6 +683,19 @@ void Mapper::reset() {
   last_delta_ = Pose2();
   last_odometry_.reset();
   next_keyframe_ = 0;
+  resetTracking();
+  episodes_.clear();
+  noise_.reset();
+}
+
+void Mapper::resetTracking() {
+  cov_.setZero();
+  state_ = TrackingState::kTracking;
+  consecutive_rejections_ = 0;
+  confirmations_ = 0;
+  lost_scans_in_episode_ = 0;
+  pyramid_ = ScorePyramid();
+  if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
 
 void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
@@ -440,6 +703,7 @@ void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
   initialized_ = true;
   last_delta_ = Pose2();
   last_odometry_ = (odometry && odometry->isFinite()) ? odometry : std::nullopt;
+  resetTracking();
 }
 
 std::size_t Mapper::memoryBytes() const {
