@@ -36,10 +36,11 @@ min_points: 20              # clouds with fewer valid points are not registered
 icp_subsample: 0.08         # m, voxel edge for the ICP source points
 search_subsample: 0.2       # m, voxel edge for the correlative search points
 normal_radius: 0.3          # m, neighbourhood for scan normals
-odom_alpha1: 0.05           # rotation noise per radian of rotation
-odom_alpha2: 0.03           # rotation noise per metre of translation (rad/m)
-odom_alpha3: 0.05           # translation noise per metre of translation
-odom_alpha4: 0.01           # translation noise per radian of rotation (m/rad)
+odom_alpha1: 0.2            # odometry noise prior: rotation noise per radian of rotation
+odom_alpha2: 0.2            # rotation noise per metre of translation (rad/m)
+odom_alpha3: 0.2            # translation noise per metre of translation
+odom_alpha4: 0.2            # translation noise per radian of rotation (m/rad)
+adapt_odometry_noise: true  # estimate the alphas from the registrations as the run goes
 window_sigmas: 3.0          # search window = base + sigmas * odometry-model sigma
 window_xy_base: 0.1         # m
 window_yaw_base: 0.035      # rad (2 deg)
@@ -47,6 +48,10 @@ window_xy_max: 0.8          # m
 window_yaw_max: 0.6         # rad
 window_xy_no_odometry: 0.3  # m, fixed window without odometry
 window_yaw_no_odometry: 0.25  # rad
+lost_after: 3               # rejections in a row that make the pose lost (nothing inserted while lost)
+relocalize: true            # when lost, search the map for the pose (branch and bound)
+relocalize_global_every: 5  # lost scans between whole-map searches
+relocalize_confirm: 2       # registrations that confirm a relocalization before mapping resumes
 min_inlier_ratio: 0.3       # acceptance: ICP inliers / points
 max_rms_residual: 0.1       # m, acceptance: ICP RMS residual
 max_correction_xy: 0.3      # m, acceptance: ICP result vs search result
