@@ -411,8 +411,11 @@ int runSimMap(const std::vector<std::string>& argv) {
   const core::MapperCounters counters = mapper.counters();  // the live front end's
   BatchPassResult corrected;
   if (batch_on) {
+    // The odometry edges take the front end's noise estimate (one model, one source).
+    const core::OdometryNoiseAlphas noise = mapper.odometryNoise().odometryOnly(
+        mapper_config.info_floor_xy, mapper_config.info_floor_yaw);
     live.reset();  // its map is rebuilt anyway: one map in memory, not two
-    corrected = batch.run(mapper_config);
+    corrected = batch.run(mapper_config, &noise);
   }
   const core::Mapper& final_map = corrected.map ? *corrected.map : *live;
 
