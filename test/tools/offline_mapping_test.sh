@@ -8,6 +8,9 @@
 # Usage: offline_mapping_test.sh BUILD_BIN_DIR [JUNIT.xml]  (needs the devel space's env, as
 # run_tests gives it, or `source build/devel/setup.bash`).
 set -uo pipefail
+# shellcheck source=junit.sh
+source "$(cd "$(dirname "$0")" && pwd)/junit.sh"
+junit_begin offline_mapping
 
 bindir=${1:?usage: $0 BUILD_BIN_DIR [JUNIT.xml]}
 junit=${2:-}
@@ -17,20 +20,7 @@ log=$root/data/intel-odom.log.gz
 scans=200
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-failures=0
-start=$SECONDS
 
-cases=()
-xml_escape() { sed -e 's/&/\&amp;/g' -e 's/</\&lt;/g' -e 's/>/\&gt;/g' -e 's/"/\&quot;/g' <<< "$1"; }
-ok() {
-  echo "ok - $1"
-  cases+=("<testcase classname=\"offline_mapping\" name=\"$(xml_escape "$1")\"/>")
-}
-not_ok() {
-  echo "not ok - $1${2:+: $2}"
-  failures=$((failures + 1))
-  cases+=("<testcase classname=\"offline_mapping\" name=\"$(xml_escape "$1")\"><failure message=\"$(xml_escape "${2:-failed}")\"/></testcase>")
-}
 
 "$bindir/carmen_to_bag" "$log" "$tmp/head.bag" --max-scans $scans --quiet
 if [[ -s $tmp/head.bag ]]; then ok "carmen_to_bag: $scans scans"; else not_ok "carmen_to_bag: $scans scans"; fi
@@ -179,18 +169,4 @@ if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a <= 0.01) }'; then
   ok "demo bag: nodelets vs sparse_nav_offline ATE $ate m <= 0.01 m"
 else not_ok "demo bag: nodelets vs sparse_nav_offline" "got '$ate'"; fi
 
-echo "# $((SECONDS - start)) s"
-if [[ -n $junit ]]; then
-  mkdir -p "$(dirname "$junit")"
-  {
-    echo '<?xml version="1.0" encoding="UTF-8"?>'
-    echo "<testsuite name=\"offline_mapping_test\" tests=\"${#cases[@]}\" failures=\"$failures\" errors=\"0\" time=\"$((SECONDS - start))\">"
-    printf '  %s\n' "${cases[@]}"
-    echo '</testsuite>'
-  } > "$junit"
-fi
-if [[ $failures -gt 0 ]]; then
-  echo "offline_mapping_test: $failures failed"
-  exit 1
-fi
-echo "offline_mapping_test: all passed"
+junit_end "$junit"

@@ -6,6 +6,9 @@
 # line on stderr). Usage: offline_tool_test.sh PATH/TO/sparse_nav_offline [JUNIT.xml]
 # With JUNIT.xml it also writes a JUnit result file (what catkin_test_results reads).
 set -uo pipefail
+# shellcheck source=junit.sh
+source "$(cd "$(dirname "$0")" && pwd)/junit.sh"
+junit_begin offline_tool
 
 bin=${1:?usage: $0 PATH/TO/sparse_nav_offline [JUNIT.xml]}
 junit=${2:-}
@@ -14,20 +17,7 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 log=$root/data/intel-odom.log.gz
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-failures=0
-start=$SECONDS
 
-cases=()  # JUnit <testcase> elements
-xml_escape() { sed -e 's/&/\&amp;/g' -e 's/</\&lt;/g' -e 's/>/\&gt;/g' -e 's/"/\&quot;/g' <<< "$1"; }
-ok() {
-  echo "ok - $1"
-  cases+=("<testcase classname=\"offline_tool\" name=\"$(xml_escape "$1")\"/>")
-}
-not_ok() {
-  echo "not ok - $1${2:+: $2}"
-  failures=$((failures + 1))
-  cases+=("<testcase classname=\"offline_tool\" name=\"$(xml_escape "$1")\"><failure message=\"$(xml_escape "${2:-failed}")\"/></testcase>")
-}
 
 # expect_exit2 NAME CMD...: exit code 2 and exactly one line on stderr, naming the tool
 # (sparse_nav_offline, or $tool when set).
@@ -364,18 +354,4 @@ else
   not_ok "carmen_to_bag built" "$c2b missing"
 fi
 
-echo "# $((SECONDS - start)) s"
-if [[ -n $junit ]]; then
-  mkdir -p "$(dirname "$junit")"
-  {
-    echo '<?xml version="1.0" encoding="UTF-8"?>'
-    echo "<testsuite name=\"offline_tool_test\" tests=\"${#cases[@]}\" failures=\"$failures\" errors=\"0\" time=\"$((SECONDS - start))\">"
-    printf '  %s\n' "${cases[@]}"
-    echo '</testsuite>'
-  } > "$junit"
-fi
-if [[ $failures -gt 0 ]]; then
-  echo "offline_tool_test: $failures failed"
-  exit 1
-fi
-echo "offline_tool_test: all passed"
+junit_end "$junit"

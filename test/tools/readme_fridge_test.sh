@@ -10,23 +10,13 @@
 # Usage: readme_fridge_test.sh [JUNIT.xml]  (needs the devel space's env, as run_tests gives it,
 # or `source build/devel/setup.bash`).
 set -uo pipefail
+# shellcheck source=junit.sh
+source "$(cd "$(dirname "$0")" && pwd)/junit.sh"
+junit_begin readme_fridge
 
 junit=${1:-}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
-failures=0
-start=$SECONDS
-cases=()
-xml_escape() { sed -e 's/&/\&amp;/g' -e 's/</\&lt;/g' -e 's/>/\&gt;/g' -e 's/"/\&quot;/g' <<< "$1"; }
-ok() {
-  echo "ok - $1"
-  cases+=("<testcase classname=\"readme_fridge\" name=\"$(xml_escape "$1")\"/>")
-}
-not_ok() {
-  echo "not ok - $1${2:+: $2}"
-  failures=$((failures + 1))
-  cases+=("<testcase classname=\"readme_fridge\" name=\"$(xml_escape "$1")\"><failure message=\"$(xml_escape "${2:-failed}")\"/></testcase>")
-}
 
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://127.0.0.1:$port ROS_LOG_DIR=$tmp/ros_log ROS_HOME=$tmp/ros_home
@@ -95,18 +85,4 @@ if rosservice call /planner/save_place AtTheFridge > "$tmp/save.txt" 2>&1 &&
 then ok "rosservice call /planner/save_place AtTheFridge: written"
 else not_ok "save_place" "$(head -c 400 "$tmp/save.txt")"; fi
 
-echo "# $((SECONDS - start)) s"
-if [[ -n $junit ]]; then
-  mkdir -p "$(dirname "$junit")"
-  {
-    echo '<?xml version="1.0" encoding="UTF-8"?>'
-    echo "<testsuite name=\"readme_fridge_test\" tests=\"${#cases[@]}\" failures=\"$failures\" errors=\"0\" time=\"$((SECONDS - start))\">"
-    printf '  %s\n' "${cases[@]}"
-    echo '</testsuite>'
-  } > "$junit"
-fi
-if [[ $failures -gt 0 ]]; then
-  echo "readme_fridge_test: $failures failed"
-  exit 1
-fi
-echo "readme_fridge_test: all passed"
+junit_end "$junit"
