@@ -28,6 +28,7 @@
 #include "bench_util.hpp"
 #include "sparse_nav/core/live_obstacle_planner.hpp"
 #include "sparse_nav/core/live_obstacles.hpp"
+#include "sparse_nav/core/path_shortcut.hpp"
 #include "sparse_nav/core/site_index.hpp"
 #include "sparse_nav/core/voronoi_diagram.hpp"
 #include "sparse_nav/io/planner_map.hpp"
@@ -178,10 +179,7 @@ Row benchmark(const std::string& name, const io::PlannerMap& map, int cases, uns
     row.by_map += info.route == core::LivePlanInfo::Route::kMap;
     row.by_window += info.route == core::LivePlanInfo::Route::kWindow;
     row.by_other += info.route == core::LivePlanInfo::Route::kOtherWay;
-    double d = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 1; i < r.path.size(); ++i)
-      for (const auto& q : disc)
-        d = std::min(d, core::pointSegmentDistance(q, r.path[i - 1], r.path[i]));
+    const double d = core::pathDistance(r.path, disc);
     if (d < config.edgeClearance() - 0.02) {  // the disc's sampled outline, 32 points
       ++row.too_close;
       std::fprintf(stderr, "# %s: path %.3f m from the disc at (%.2f, %.2f)\n", name.c_str(), d,

@@ -24,16 +24,6 @@ bool inside(const Eigen::Vector2d& p, const Eigen::Vector2d& lo, const Eigen::Ve
   return p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y();
 }
 
-/// Smallest distance from the path to the points (+inf without either).
-double distanceTo(const std::vector<Eigen::Vector2d>& path,
-                  const std::vector<Eigen::Vector2d>& points) {
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < path.size(); ++i)
-    for (const auto& q : points)
-      best = std::min(best, pointSegmentDistance(q, path[i - 1], path[i]));
-  return best;
-}
-
 /// Where `path` first leaves the box [lo, hi] (it starts inside): the index of the segment and the
 /// point on it; nullopt when it never does.
 std::optional<std::pair<std::size_t, Eigen::Vector2d>> exitPoint(
@@ -181,9 +171,9 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
   };
 
   PlanResult direct = map_->plan(start, goal);
-  if (points.empty() || !direct.ok() || distanceTo(direct.path, points) >= config.edgeClearance())
+  if (points.empty() || !direct.ok() || pathDistance(direct.path, points) >= config.edgeClearance())
     return finish(std::move(direct), LivePlanInfo::Route::kMap);
-  if (!(distanceTo({goal, goal}, points) >= config.robot_radius)) {
+  if (!(pathDistance({goal, goal}, points) >= config.robot_radius)) {
     PlanResult r;
     r.status = PlanStatus::kGoalInCollision;
     r.reason = "goal is closer than robot_radius to a live obstacle";
@@ -215,12 +205,13 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
       tail.insert(tail.end(), direct.path.begin() + exit->first, direct.path.end());
     }
     PlanResult r = window->plan(start, exit ? exit->second : goal);
-    if (r.ok() && exit && !(distanceTo(tail, points) >= config.edgeClearance())) {
+    const double tail_clearance = exit ? pathDistance(tail, points) : 0.0;
+    if (r.ok() && exit && !(tail_clearance >= config.edgeClearance())) {
       r.status = PlanStatus::kNoPath;
       r.reason = "the map route comes back to the obstacles after leaving the window";
     }
     if (r.ok()) {
-      if (exit) append(r, tail, std::min(distanceTo(tail, points), direct.min_clearance));
+      if (exit) append(r, tail, std::min(tail_clearance, direct.min_clearance));
       beside = std::move(r);
     } else {
       beside_reason = r.reason;

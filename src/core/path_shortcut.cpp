@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "sparse_nav/core/voronoi_diagram.hpp"
 
@@ -113,6 +114,15 @@ double pathLength(const std::vector<Eigen::Vector2d>& path) {
   double length = 0.0;
   for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
   return length;
+}
+
+double pathDistance(const std::vector<Eigen::Vector2d>& path,
+                    const std::vector<Eigen::Vector2d>& points) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < path.size(); ++i)
+    for (const auto& q : points)
+      best = std::min(best, pointSegmentDistance(q, path[i - 1], path[i]));
+  return best;
 }
 
 }  // namespace sparse_nav::core

@@ -147,13 +147,6 @@ struct VoronoiPlanner::Impl {
         if (pointSegmentDistance(q, a, b) < bound) return false;
       return true;
     }
-    double distance(const std::vector<Eigen::Vector2d>& path) const {
-      double best = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 1; i < path.size(); ++i)
-        for (const auto& q : points)
-          best = std::min(best, pointSegmentDistance(q, path[i - 1], path[i]));
-      return best;
-    }
     bool edgeBlocked(const ChainGraph& chains, int e) const {
       const auto it = blocked.find(chains.chainOf(e));
       return it != blocked.end() &&
@@ -529,7 +522,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
   if (m.config.shortcut && visible(start, goal)) {
     r.path = r.path_unshortcut = {start, goal};
     r.length = r.length_unshortcut = (goal - start).norm();
-    r.min_clearance = std::min(m.pathClearance(r.path), avoid.distance(r.path));
+    r.min_clearance = std::min(m.pathClearance(r.path), pathDistance(r.path, avoid.points));
     r.status = PlanStatus::kOk;
     r.total_ms = msSince(t_begin);
     return r;
@@ -553,7 +546,7 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
               m.funnelThrough(*portals, start, goal, channel_bound, visibleWith(channel_bound))) {
         r.path = r.path_unshortcut = *std::move(path);
         r.length = r.length_unshortcut = pathLength(r.path);
-        r.min_clearance = std::min(m.pathClearance(r.path), avoid.distance(r.path));
+        r.min_clearance = std::min(m.pathClearance(r.path), pathDistance(r.path, avoid.points));
         r.shortcut_ms = msSince(t0);
         r.status = PlanStatus::kOk;
         r.total_ms = msSince(t_begin);
@@ -781,7 +774,8 @@ PlanResult VoronoiPlanner::plan(const Eigen::Vector2d& start, const Eigen::Vecto
     r.min_clearance = unshortcut_clearance;
   }
   r.length = pathLength(r.path);
-  if (!avoid.empty()) r.min_clearance = std::min(r.min_clearance, avoid.distance(r.path));
+  if (!avoid.empty())
+    r.min_clearance = std::min(r.min_clearance, pathDistance(r.path, avoid.points));
   r.shortcut_ms = msSince(t0);
   r.status = PlanStatus::kOk;
   r.total_ms = msSince(t_begin);

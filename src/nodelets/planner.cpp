@@ -233,8 +233,7 @@ bool PlannerNodelet::addToLiveObstacles(const sensor_msgs::PointCloud2& msg) {
     planner = planner_;
   }
   if (!planner) return true;  // nothing to compare the returns with yet: dropped
-  std::string why;
-  if (!tf_buffer_->canTransform(params_.map_frame, msg.header.frame_id, msg.header.stamp, &why))
+  if (!tf_buffer_->canTransform(params_.map_frame, msg.header.frame_id, msg.header.stamp))
     return false;
   std::vector<Eigen::Vector2d> points;
   std::string error;

@@ -37,5 +37,9 @@ std::vector<Eigen::Vector2d> pullTaut(std::vector<Eigen::Vector2d> path, const S
 
 /// Sum of segment lengths.
 double pathLength(const std::vector<Eigen::Vector2d>& path);
+/// Smallest distance from the polyline `path` to any of `points` (brute force: for the few live
+/// obstacles of one query, not for map sites); +inf when either has nothing to measure.
+double pathDistance(const std::vector<Eigen::Vector2d>& path,
+                    const std::vector<Eigen::Vector2d>& points);
 
 }  // namespace sparse_nav::core
