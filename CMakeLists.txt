@@ -156,7 +156,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # The README's "Move to the fridge!" commands, literally (roslaunch, rosservice, rostopic).
   catkin_run_tests_target("tools" readme_fridge_test "readme_fridge_test.xml"
-    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/readme_fridge_test.sh ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/readme_fridge_test.xml"
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/readme_fridge_test.sh ${CATKIN_DEVEL_PREFIX} ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/readme_fridge_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DEPENDENCIES sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_py)
 endif()

@@ -7,14 +7,19 @@
 # success, the controller's status ends SUCCEEDED, the robot stands at the fridge
 # (ground_truth within 0.10 m), no collision. It fails when a Python message module the tools
 # need is missing (scripts/install_deps.sh installs them). Its own ROS master on a free port.
-# Usage: readme_fridge_test.sh [JUNIT.xml]  (needs the devel space's env, as run_tests gives it,
-# or `source build/devel/setup.bash`).
+# Usage: readme_fridge_test.sh DEVEL_SPACE [JUNIT.xml]
+# It sources DEVEL_SPACE/setup.bash itself, as the README tells a user to: catkin's run_tests
+# environment is the one cached at configure time, whose PYTHONPATH lacks the devel space's
+# generated Python services (sparse_nav.srv) unless a shell had sourced it before cmake ran.
+devel=${1:?usage: readme_fridge_test.sh DEVEL_SPACE [JUNIT.xml]}
+# shellcheck source=/dev/null
+source "$devel/setup.bash" || { echo "cannot source $devel/setup.bash" >&2; exit 1; }
 set -uo pipefail
 # shellcheck source=junit.sh
 source "$(cd "$(dirname "$0")" && pwd)/junit.sh"
 junit_begin readme_fridge
 
-junit=${1:-}
+junit=${2:-}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 
