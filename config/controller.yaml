@@ -66,5 +66,17 @@ supervisor:
   progress_timeout: 20.0
   progress_epsilon: 0.05
   yaw_weight: 0.5
-  blocked_timeout: 10.0
+  blocked_timeout: 10.0         # s blocked, with the recoveries below used up -> abort "blocked"
   replan_period: 1.0
+
+# Recovery behaviours while blocked, in this order, each followed by a replan; each is reported
+# on ~status and in the log. 0 (false) turns one off.
+recovery:
+  wait_time: 2.0          # s waiting first (a person walks on), and between behaviours
+  backup_distance: 0.30   # m backed up, only along the trail just driven and while no laser
+                          # return is in the corridor behind
+  backup_speed: 0.10      # m/s (<= limits/max_reverse_velocity)
+  rotate_angle: 6.283     # rad turned in place to re-see (a full turn: any laser's field of view)
+  rotate_speed: 0.8       # rad/s (<= limits/max_angular_velocity)
+  clear_obstacles: true   # ask the planner to forget its live obstacles (clear_obstacles service)
+  reset_after: 5.0        # s of unblocked driving after which the ladder starts again

@@ -69,5 +69,6 @@
     <param name="base_frame" value="$(arg base_frame)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
+    <remap from="clear_obstacles" to="planner/clear_obstacles"/>
   </node>
 </launch>

@@ -1,5 +1,6 @@
 #include "sparse_nav/ros/controller_params.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -20,7 +21,8 @@ struct Entry {
 std::vector<Entry> table(ControllerNodeParams& p) {
   auto d = [](std::string n, double& v) { return Entry{std::move(n), &v, nullptr}; };
   auto b = [](std::string n, bool& v) { return Entry{std::move(n), nullptr, &v}; };
-  auto& c = p.controller;
+  auto& n = p.navigation;
+  auto& c = n.controller;
   return {
       d("follower/desired_linear_velocity", c.follower.desired_linear_velocity),
       d("follower/lookahead_time", c.follower.lookahead_time),
@@ -54,21 +56,28 @@ std::vector<Entry> table(ControllerNodeParams& p) {
       d("position_reached_fraction", c.position_reached_fraction),
       d("yaw_reached_fraction", c.yaw_reached_fraction),
       d("rotate_gain", c.rotate_gain),
-      d("safety/robot_radius", p.safety.robot_radius),
-      d("safety/footprint_margin", p.safety.footprint_margin),
-      d("safety/stop_margin", p.safety.stop_margin),
-      d("safety/min_check_distance", p.safety.min_check_distance),
-      d("supervisor/progress_timeout", p.supervisor.progress_timeout),
-      d("supervisor/progress_epsilon", p.supervisor.progress_epsilon),
-      d("supervisor/yaw_weight", p.supervisor.yaw_weight),
-      d("supervisor/blocked_timeout", p.supervisor.blocked_timeout),
-      d("supervisor/replan_period", p.supervisor.replan_period),
-      d("control_rate", p.control_rate),
-      d("pose_timeout", p.pose_timeout),
-      d("scan_timeout", p.scan_timeout),
+      d("safety/robot_radius", n.safety.robot_radius),
+      d("safety/footprint_margin", n.safety.footprint_margin),
+      d("safety/stop_margin", n.safety.stop_margin),
+      d("safety/min_check_distance", n.safety.min_check_distance),
+      d("supervisor/progress_timeout", n.supervisor.progress_timeout),
+      d("supervisor/progress_epsilon", n.supervisor.progress_epsilon),
+      d("supervisor/yaw_weight", n.supervisor.yaw_weight),
+      d("supervisor/blocked_timeout", n.supervisor.blocked_timeout),
+      d("supervisor/replan_period", n.supervisor.replan_period),
+      d("recovery/wait_time", n.recovery.wait_time),
+      d("recovery/backup_distance", n.recovery.backup_distance),
+      d("recovery/backup_speed", n.recovery.backup_speed),
+      d("recovery/rotate_angle", n.recovery.rotate_angle),
+      d("recovery/rotate_speed", n.recovery.rotate_speed),
+      b("recovery/clear_obstacles", n.recovery.clear_obstacles),
+      d("recovery/reset_after", n.recovery.reset_after),
+      d("control_rate", n.control_rate),
+      d("pose_timeout", n.pose_timeout),
+      d("scan_timeout", n.scan_timeout),
       d("plan_timeout", p.plan_timeout),
       d("max_plan_age", p.max_plan_age),
-      b("use_scan", p.use_scan),
+      b("use_scan", n.use_scan),
   };
 }
 
@@ -82,21 +91,22 @@ std::string loadControllerParams(const ros::NodeHandle& nh, ControllerNodeParams
   for (const std::string& error :
        {get(nh, "map_frame", p.map_frame), get(nh, "base_frame", p.base_frame)})
     if (!error.empty()) return error;
+  auto& n = p.navigation;
   // The safety check brakes with the controller's own deceleration limit.
-  p.safety.max_deceleration = p.controller.limits.max_linear_acceleration;
-  p.controller.nominal_period = 1.0 / std::max(p.control_rate, 1e-3);
-  if (const std::string e = p.controller.validate(); !e.empty()) return "parameter " + e;
-  if (const std::string e = p.safety.validate(); !e.empty()) return "parameter safety/" + e;
-  if (const std::string e = p.supervisor.validate(); !e.empty()) return "parameter supervisor/" + e;
+  n.safety.max_deceleration = n.controller.limits.max_linear_acceleration;
+  n.controller.nominal_period = 1.0 / std::max(n.control_rate, 1e-3);
+  if (!(n.control_rate >= 1.0 && n.control_rate <= 1000.0))
+    return "parameter control_rate must be in [1, 1000] Hz";
+  // The core names nested fields with dots (recovery.wait_time); the parameters use slashes.
+  if (std::string e = n.validate(); !e.empty()) {
+    const std::size_t name_end = e.find(' ');
+    std::replace(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(std::min(name_end, e.size())),
+                 '.', '/');
+    return "parameter " + e;
+  }
   if (p.map_frame.empty()) return "parameter map_frame must not be empty";
   if (p.base_frame.empty()) return "parameter base_frame must not be empty";
   if (p.map_frame == p.base_frame) return "parameter map_frame must differ from base_frame";
-  if (!(p.control_rate >= 1.0 && p.control_rate <= 1000.0))
-    return "parameter control_rate must be in [1, 1000] Hz";
-  if (!(p.pose_timeout > 0.0) || !std::isfinite(p.pose_timeout))
-    return "parameter pose_timeout must be > 0 s";
-  if (!(p.scan_timeout >= 0.0) || !std::isfinite(p.scan_timeout))
-    return "parameter scan_timeout must be >= 0 s";
   if (!(p.plan_timeout > 0.0) || !std::isfinite(p.plan_timeout))
     return "parameter plan_timeout must be > 0 s";
   if (!(p.max_plan_age >= 0.0) || !std::isfinite(p.max_plan_age))

@@ -314,8 +314,12 @@ TEST_F(ControllerNode, ObstacleStopsTheRobotItReplansThenAbortsBlocked) {
   world_->resetObstacleDistance();
   world_->setObstacle(Eigen::Vector2d(2.0, 0.0));  // on the straight path to (4, 0)
   const int calls_before = world_->planCalls();
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    statuses_.clear();
+  }
   client_->sendGoal(goal(4.0, 0.0, 0.0));
-  ASSERT_TRUE(client_->waitForResult(ros::Duration(60.0)));
+  ASSERT_TRUE(client_->waitForResult(ros::Duration(90.0)));
   EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::ABORTED);
   EXPECT_NE(client_->getState().getText().find("blocked"), std::string::npos)
       << client_->getState().getText();
@@ -325,6 +329,19 @@ TEST_F(ControllerNode, ObstacleStopsTheRobotItReplansThenAbortsBlocked) {
   EXPECT_GT(world_->minObstacleDistance(), 0.25 + 0.1);
   EXPECT_LT(world_->pose().x, 2.0);
   world_->setObstacle(std::nullopt);
+  // Before the abort, each recovery behaviour was reported on ~status (ACTIVE + its text).
+  std::vector<std::string> texts;
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    for (const auto& s : statuses_)
+      if (s.status == actionlib_msgs::GoalStatus::ACTIVE) texts.push_back(s.text);
+  }
+  for (const char* behaviour : {"blocked: waiting", "recovery: backing up", "recovery: rotating",
+                                "recovery: cleared live obstacles", "recovery: replanning"}) {
+    bool seen = false;
+    for (const auto& t : texts) seen = seen || t.rfind(behaviour, 0) == 0;
+    EXPECT_TRUE(seen) << "~status never said \"" << behaviour << "\"";
+  }
 }
 
 TEST_F(ControllerNode, PlanTopicIsFollowedToSuccess) {

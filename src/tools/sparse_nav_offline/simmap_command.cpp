@@ -20,10 +20,11 @@
 #include "batch_pass.hpp"
 #include "commands.hpp"
 #include "output_dir.hpp"
-#include "sparse_nav/core/control/two_stage_controller.hpp"
+#include "sparse_nav/core/control/navigation_executor.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
 #include "sparse_nav/core/sim/odometry_noise.hpp"
@@ -297,8 +298,17 @@ int runSimMap(const std::vector<std::string>& argv) {
   core::sim::DiffDriveBase base(base_config, world, start);
   core::sim::LaserSimulator laser(core::sim::LaserSimConfig{}, seed);
   core::sim::OdometryNoise odom_noise(core::sim::OdometryNoiseConfig{}, seed + 1);
-  ctl::TwoStageControllerConfig control_config;
-  ctl::TwoStageController controller(control_config);
+  // The robot's own navigation behaviour (safety stop, replanning, recoveries, supervision),
+  // as the Controller nodelet runs it with config/controller.yaml's defaults.
+  ctl::NavigationExecutorConfig nav_config;
+  const ctl::TwoStageControllerConfig& control_config = nav_config.controller;
+  nav_config.controller.nominal_period = kControlEvery * kPhysicsStep;
+  nav_config.safety.robot_radius = radius;
+  nav_config.safety.max_deceleration = nav_config.controller.limits.max_linear_acceleration;
+  nav_config.control_rate = 1.0 / (kControlEvery * kPhysicsStep);
+  nav_config.recovery.clear_obstacles = false;  // the planner here has no live obstacles
+  ctl::NavigationExecutor executor(nav_config);
+  const core::ScanPointsConfig scan_points_config;
 
   core::MapperConfig mapper_config;
   mapper_config.map.eps_d = args.number("--eps", mapper_config.map.eps_d);
@@ -336,17 +346,36 @@ int runSimMap(const std::vector<std::string>& argv) {
   // controller reports success before `deadline` (simulated s).
   auto drive = [&](const std::vector<ctl::PathPoint>& path, const core::Pose2& goal,
                    double deadline) {
-    controller.reset(path, goal);
+    if (const std::string refused = executor.followPath(path, goal, t); !refused.empty()) {
+      if (!quiet) std::fprintf(stderr, "simmap: path refused: %s\n", refused.c_str());
+      return false;
+    }
     bool reached = false;
-    while (t < deadline && !reached) {
+    while (t < deadline && executor.active()) {
       if (step % kControlEvery == 0) {
-        // The controller drives on the mapper's estimate plus the odometry since its last scan,
-        // as the nodelets do through tf map -> odom -> base_link.
-        const ctl::ControllerOutput c =
-            controller.compute(mapper.pose() * core::Pose2::between(odom_at_scan, odom),
-                               base.velocity(), kControlEvery * kPhysicsStep);
-        command = c.command;
-        reached = c.status == ctl::ControllerStatus::kSucceeded;
+        // The robot drives on the mapper's estimate plus the odometry since its last scan, as
+        // the nodelets do through tf map -> odom -> base_link.
+        const core::Pose2 estimate = mapper.pose() * core::Pose2::between(odom_at_scan, odom);
+        executor.updateVelocity(base.velocity(), t);
+        ctl::NavigationStep s = executor.step(t, estimate, t);
+        if (s.request_plan && s.outcome == ctl::NavigationOutcome::kNone) {
+          const core::PlanResult replan =
+              planner.plan(estimate.translation(), executor.goal().translation());
+          std::vector<ctl::PathPoint> points;
+          for (const auto& p : replan.path) points.push_back({p.x(), p.y()});
+          const ctl::NavigationStep answer = executor.planResult(points, replan.reason, t);
+          if (answer.outcome != ctl::NavigationOutcome::kNone) s = answer;
+        }
+        if (!quiet)
+          for (const ctl::NavigationEvent& e : s.events)
+            std::fprintf(stderr, "simmap: t=%.1f s at (%.2f, %.2f): %s\n", t, base.pose().x,
+                         base.pose().y, e.text.c_str());
+        command = s.publish ? s.command : ctl::VelocityCommand{0.0, 0.0};
+        if (s.outcome != ctl::NavigationOutcome::kNone) {
+          reached = s.outcome == ctl::NavigationOutcome::kSucceeded;
+          if (!reached && !quiet)
+            std::fprintf(stderr, "simmap: leg ended: %s\n", s.outcome_text.c_str());
+        }
       }
       base.step(command, kPhysicsStep);
       t += kPhysicsStep;
@@ -357,6 +386,7 @@ int runSimMap(const std::vector<std::string>& argv) {
       }
       if (step % kScanEvery == 0) {
         const core::LaserScan scan = laser.scan(*world, base.pose(), t);
+        executor.updateScan(core::scanToPoints(scan, scan_points_config).points, t);
         const core::ScanUpdate up = mapper.processScan(scan, odom);
         if (batch_on) batch.record(scan, up, odom, mapper);
         odom_at_scan = odom;
@@ -364,6 +394,10 @@ int runSimMap(const std::vector<std::string>& argv) {
         truth_poses.push_back({t, base.pose()});
         online_poses.push_back({t, up.pose});
       }
+    }
+    if (executor.active()) {
+      executor.cancel();  // the leg's deadline
+      if (!quiet) std::fprintf(stderr, "simmap: leg ended: its deadline passed\n");
     }
     return reached;
   };
