@@ -12,6 +12,7 @@
   <arg name="robot_radius" default="0.25"/>
   <!-- true: a box the map does not know on the straight line to each goal (nav_benchmark) -->
   <arg name="box_on_line" default="false"/>
+  <arg name="people" default="0"/>
 
   <include file="$(find sparse_nav)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -20,6 +21,8 @@
     <arg name="speedup" value="$(arg speedup)"/>
     <arg name="rviz" value="false"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
+    <arg name="people" value="$(arg people)"/>
+    <arg name="people_seed" value="$(arg seed)"/>
   </include>
 
   <node pkg="sparse_nav" type="nav_benchmark" name="nav_benchmark" required="true" output="screen">

@@ -9,7 +9,8 @@
 # (default: the demo flat, plus ../shared/maps/{cave,maze,warehouse008} when present),
 # SIMMAP_OPTS (extra simmap options, e.g. "--seed 2" or "--tour-mode random"), GOAL_SEED (1: the
 # goals' seed), BOXES (1: a box the map does not know on the straight line to each goal, where
-# a way to the goal keeps 0.4 m from it and the walls; issue 13).
+# a way to the goal keeps 0.4 m from it and the walls; issue 13), PEOPLE (N walking people in the
+# simulator, seeded by GOAL_SEED; their contacts are reported apart from collisions).
 set -eo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -41,6 +42,7 @@ for world in $worlds; do
   echo "== $name: $goals goals from $start"
   ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
     start:="$start" out:="$out/$name.json" goals:="$goals" seed:="${GOAL_SEED:-1}" speedup:="$speedup" \
-    box_on_line:="$([[ ${BOXES:-0} == 1 ]] && echo true || echo false)" > "$out/$name.log" 2>&1 || true
+    box_on_line:="$([[ ${BOXES:-0} == 1 ]] && echo true || echo false)" people:="${PEOPLE:-0}" \
+    > "$out/$name.log" 2>&1 || true
   grep -E "nav_benchmark: .*(reached \(|boxes on the line)" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
 done

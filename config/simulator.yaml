@@ -51,4 +51,18 @@ odom:
   alpha3: 0.002              # translation noise from translation
   alpha4: 0.0005             # translation noise from rotation
 
+# Walking people: discs that walk between random places of the free space (never through walls),
+# seen by the laser, not in any map. Contacts with them are counted apart from `collisions`, on
+# ~people_contacts: [the robot drove into a person, ... who stood still, a person walked into
+# the robot]; ~people shows them in rviz.
+people: 0                    # how many (sim.launch people:=3)
+people_seed: 1               # their places and speeds; same seed -> same walk
+person:
+  radius: 0.2
+  min_speed: 0.3             # m/s, each person's speed is drawn from [min_speed, max_speed]
+  max_speed: 1.2
+  max_pause: 3.0             # s standing at each place (uniform in [0, max_pause])
+  personal_space: 0.5        # m: a person waits while the robot or another person is this close ahead
+  give_up_after: 4.0         # s of waiting before walking somewhere else
+
 seed: 1                      # laser and odometry noise; same seed, same commands -> same run

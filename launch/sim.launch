@@ -1,6 +1,6 @@
 <!-- The whole stack in the 2D simulator (sim time, /clock from the Simulator):
        roslaunch sparse_nav sim.launch [world:=MAP.yaml] [places:=PLACES.yaml] [places_file:=FILE]
-                 [start:=x,y,yaw] [map:=MAPFILE] [speedup:=10] [rviz:=true]
+                 [start:=x,y,yaw] [map:=MAPFILE] [speedup:=10] [rviz:=true] [people:=3]
      Then "Move to the fridge!":
        rosservice call /planner/go_to_place Fridge
      or a move_base action goal / an rviz "2D Nav Goal". -->
@@ -13,6 +13,9 @@
   <arg name="map" default=""/>
   <arg name="speedup" default="10.0"/>
   <arg name="rviz" default="true"/>
+  <!-- people walking in the world (not in any map), shown in rviz as orange cylinders -->
+  <arg name="people" default="0"/>
+  <arg name="people_seed" default="1"/>
   <arg name="robot_radius" default="0.25"/>
   <!-- the simulated worlds' walls are 0.1 m, thinner than eps_d: ICP ignores their far faces -->
   <arg name="reject_back_faces" default="true"/>
@@ -30,6 +33,8 @@
     <rosparam file="$(find sparse_nav)/config/simulator.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="speedup" value="$(arg speedup)"/>
+    <param name="people" value="$(arg people)"/>
+    <param name="people_seed" value="$(arg people_seed)"/>
     <param name="start_x" value="$(eval float(arg('start').split(',')[0]))"/>
     <param name="start_y" value="$(eval float(arg('start').split(',')[1]))"/>
     <param name="start_yaw" value="$(eval float(arg('start').split(',')[2]))"/>

@@ -29,7 +29,8 @@ LaserSimulator::LaserSimulator(const LaserSimConfig& config, std::uint64_t seed)
   if (std::string e = config_.validate(); !e.empty()) throw std::invalid_argument(e);
 }
 
-LaserScan LaserSimulator::scan(const OccupancyWorld& world, const Pose2& base_pose, double stamp) {
+LaserScan LaserSimulator::scan(const OccupancyWorld& world, const Pose2& base_pose, double stamp,
+                               const std::vector<Disc>& discs) {
   LaserScan s;
   s.stamp = stamp;
   s.angle_min = config_.angleMin();
@@ -44,7 +45,14 @@ LaserScan LaserSimulator::scan(const OccupancyWorld& world, const Pose2& base_po
                               : std::numeric_limits<float>::infinity();
   for (int i = 0; i < config_.beams; ++i) {
     const double angle = laser.yaw + s.angle_min + i * s.angle_increment;
-    const double r = world.castRay(laser.x, laser.y, angle, config_.range_max);
+    double r = world.castRay(laser.x, laser.y, angle, config_.range_max);
+    if (!discs.empty()) {
+      const Eigen::Vector2d origin(laser.x, laser.y), direction(std::cos(angle), std::sin(angle));
+      for (const Disc& d : discs) {
+        const double hit = rayDiscDistance(origin, direction, d);
+        if (hit <= config_.range_max && !(hit >= r)) r = hit;
+      }
+    }
     // The noise is drawn for every beam, so a beam's noise does not depend on what others hit.
     const double noisy = r + config_.noise_sigma * noise_(rng_);
     s.ranges[static_cast<std::size_t>(i)] = std::isfinite(r) && noisy < config_.range_max

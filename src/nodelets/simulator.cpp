@@ -11,6 +11,11 @@
 //               ~remove_obstacle (geometry_msgs/PointStamped: the obstacle nearest to the point,
 //                              within 0.5 m, leaves the world; a warning when there is none)
 //   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; every step)
+//               ~people       (visualization_msgs/MarkerArray, with the scan): the walking
+//                              people (~people > 0), as cylinders in ~ground_truth_frame
+//               ~people_contacts (std_msgs/UInt32MultiArray, latched: [robot drove into a
+//                              person, of which into one standing still, a person walked into the
+//                              robot]; contacts with people are not in `collisions`)
 //               scan          (sensor_msgs/LaserScan, frame ~laser_frame, ~scan_rate)
 //               odom          (nav_msgs/Odometry ~odom_frame -> ~base_frame, drifting, ~odom_rate)
 //               tf            ~odom_frame -> ~base_frame (with odom), static ~base_frame ->
@@ -38,8 +43,10 @@
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/UInt32.h>
+#include <std_msgs/UInt32MultiArray.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <Eigen/Core>
 #include <pluginlib/class_list_macros.hpp>
 
@@ -53,6 +60,7 @@
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
 #include "sparse_nav/core/sim/odometry_noise.hpp"
+#include "sparse_nav/core/sim/walking_people.hpp"
 #include "sparse_nav/io/sim_world.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
@@ -77,6 +85,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
   void publishOdometry(const ros::Time& stamp);
   void publishScan(const ros::Time& stamp);
   void publishCollisions();
+  void publishPeople(const ros::Time& stamp);
+  void publishPeopleContacts();
   ros::Time simTime() const;
 
   // Parameters.
@@ -99,11 +109,15 @@ class SimulatorNodelet : public nodelet::Nodelet {
   core::sim::DiffDriveConfig base_config_;
   core::sim::LaserSimConfig laser_config_;
   core::sim::OdometryNoiseConfig odom_config_;
+  core::sim::WalkingPeopleConfig people_config_;  ///< count 0: nobody walks
 
   // Simulation state (touched only from the single-threaded queue: tick and cmdCallback).
   std::unique_ptr<core::sim::DiffDriveBase> base_;
   std::unique_ptr<core::sim::LaserSimulator> laser_;
   std::unique_ptr<core::sim::OdometryNoise> odom_noise_;
+  std::unique_ptr<core::sim::WalkingPeople> people_;
+  std::unique_ptr<core::sim::PeopleContacts> people_contacts_;
+  core::sim::PeopleContactCounts last_published_contacts_;
   std::uint64_t step_index_ = 0;
   int scan_every_ = 10, odom_every_ = 2;  ///< in steps
   core::Pose2 odom_pose_;                 ///< base in the odom frame (starts at identity)
@@ -122,6 +136,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
   ros::Publisher clock_pub_, scan_pub_, odom_pub_, ground_truth_pub_, collisions_pub_;
+  ros::Publisher people_pub_, people_contacts_pub_;
   ros::Subscriber cmd_sub_, obstacle_sub_, remove_obstacle_sub_;
   /// The world as loaded (without obstacles) and the obstacles placed since, so one can leave.
   std::shared_ptr<const core::sim::OccupancyWorld> static_world_;
@@ -134,6 +149,9 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
   double laser_x = laser_config_.mounting.x, laser_y = laser_config_.mounting.y,
          laser_yaw = laser_config_.mounting.yaw;
   core::control::VelocityLimits& l = base_config_.limits;
+  int people_seed = 1;
+  core::sim::WalkingPeopleConfig& pc = people_config_;
+  pc.count = 0;
   for (const std::string& error : {
            ros_params::get(pnh, "world", world_path_),
            ros_params::get(pnh, "ground_truth_frame", ground_truth_frame_),
@@ -172,6 +190,14 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
            ros_params::get(pnh, "odom/alpha2", odom_config_.alpha2),
            ros_params::get(pnh, "odom/alpha3", odom_config_.alpha3),
            ros_params::get(pnh, "odom/alpha4", odom_config_.alpha4),
+           ros_params::get(pnh, "people", pc.count),
+           ros_params::get(pnh, "people_seed", people_seed),
+           ros_params::get(pnh, "person/radius", pc.radius),
+           ros_params::get(pnh, "person/min_speed", pc.min_speed),
+           ros_params::get(pnh, "person/max_speed", pc.max_speed),
+           ros_params::get(pnh, "person/max_pause", pc.max_pause),
+           ros_params::get(pnh, "person/personal_space", pc.personal_space),
+           ros_params::get(pnh, "person/give_up_after", pc.give_up_after),
        }) {
     if (!error.empty()) return error;
   }
@@ -213,6 +239,11 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
   }
   if (std::string e = laser_config_.validate(); !e.empty()) return "parameter laser/" + e;
   if (std::string e = odom_config_.validate(); !e.empty()) return "parameter odom/" + e;
+  if (people_seed < 0) return "parameter people_seed must be >= 0";
+  pc.seed = static_cast<std::uint64_t>(people_seed);
+  if (std::string e = pc.validate(); !e.empty())
+    return "parameter " +
+           std::string(e.rfind("count", 0) == 0 ? "people" + e.substr(5) : "person/" + e);
   return "";
 }
 
@@ -242,6 +273,19 @@ void SimulatorNodelet::onInit() {
     NODELET_ERROR("Simulator not started: parameter start_x/start_y/robot_radius: %s", e.what());
     return;
   }
+  if (people_config_.count > 0) {
+    try {
+      people_ = std::make_unique<core::sim::WalkingPeople>(
+          people_config_, world, start_.translation(), base_config_.robot_radius);
+      people_contacts_ = std::make_unique<core::sim::PeopleContacts>(base_config_.robot_radius);
+    } catch (const std::exception& e) {
+      NODELET_ERROR("Simulator not started: parameter people: %s", e.what());
+      return;
+    }
+    NODELET_INFO("Simulator: %d people walking at %.1f..%.1f m/s (radius %.2f m, seed %llu)",
+                 people_config_.count, people_config_.min_speed, people_config_.max_speed,
+                 people_config_.radius, static_cast<unsigned long long>(people_config_.seed));
+  }
   scan_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (scan_rate_ * step_))));
   odom_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (odom_rate_ * step_))));
   true_at_last_odom_ = start_;
@@ -269,6 +313,12 @@ void SimulatorNodelet::onInit() {
   ground_truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth", 10);
   collisions_pub_ = nh.advertise<std_msgs::UInt32>("collisions", 1, /*latch=*/true);
   publishCollisions();
+  if (people_) {
+    people_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("people", 1);
+    people_contacts_pub_ =
+        pnh.advertise<std_msgs::UInt32MultiArray>("people_contacts", 1, /*latch=*/true);
+    publishPeopleContacts();
+  }
 
   geometry_msgs::TransformStamped laser;
   laser.header.stamp = simTime();
@@ -402,13 +452,23 @@ void SimulatorNodelet::stepOnce() {
                   stale_events_);
   }
   base_->step(stale_ ? core::control::VelocityCommand{} : command_, step_);
+  if (people_) {
+    people_->step(t, step_, base_->pose().translation());
+    people_contacts_->update(base_->pose(), base_->velocity().v, people_->people(),
+                             people_config_.radius);
+    if (people_contacts_->counts().total() != last_published_contacts_.total())
+      publishPeopleContacts();
+  }
   ++step_index_;
   const ros::Time stamp = simTime();
   rosgraph_msgs::Clock::Ptr clock(new rosgraph_msgs::Clock);
   clock->clock = stamp;
   clock_pub_.publish(clock);
   if (step_index_ % static_cast<std::uint64_t>(odom_every_) == 0) publishOdometry(stamp);
-  if (step_index_ % static_cast<std::uint64_t>(scan_every_) == 0) publishScan(stamp);
+  if (step_index_ % static_cast<std::uint64_t>(scan_every_) == 0) {
+    publishScan(stamp);
+    if (people_) publishPeople(stamp);
+  }
   if (base_->collisions() != last_published_collisions_) publishCollisions();
 }
 
@@ -444,7 +504,8 @@ void SimulatorNodelet::publishOdometry(const ros::Time& stamp) {
 
 void SimulatorNodelet::publishScan(const ros::Time& stamp) {
   const core::LaserScan s =
-      laser_->scan(base_->world(), base_->pose(), start_time_ + step_index_ * step_);
+      laser_->scan(base_->world(), base_->pose(), start_time_ + step_index_ * step_,
+                   people_ ? people_->discs() : std::vector<core::sim::Disc>{});
   sensor_msgs::LaserScan::Ptr msg(new sensor_msgs::LaserScan);
   msg->header.stamp = stamp;
   msg->header.frame_id = laser_frame_;
@@ -468,6 +529,50 @@ void SimulatorNodelet::publishCollisions() {
   if (last_published_collisions_ > 0)
     NODELET_WARN_THROTTLE(2.0, "Simulator: collision (%llu so far)",
                           static_cast<unsigned long long>(last_published_collisions_));
+}
+
+void SimulatorNodelet::publishPeople(const ros::Time& stamp) {
+  visualization_msgs::MarkerArray::Ptr markers(new visualization_msgs::MarkerArray);
+  int id = 0;
+  for (const core::sim::Person& p : people_->people()) {
+    visualization_msgs::Marker m;
+    m.header.stamp = stamp;
+    m.header.frame_id = ground_truth_frame_;
+    m.ns = "people";
+    m.id = id++;
+    m.type = visualization_msgs::Marker::CYLINDER;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.position.x = p.position.x();
+    m.pose.position.y = p.position.y();
+    m.pose.position.z = 0.85;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = m.scale.y = 2.0 * people_config_.radius;
+    m.scale.z = 1.7;
+    m.color.r = 0.9f;
+    m.color.g = 0.5f;
+    m.color.b = 0.1f;
+    m.color.a = 0.8f;
+    m.lifetime = ros::Duration(1.0);
+    markers->markers.push_back(m);
+  }
+  people_pub_.publish(markers);
+}
+
+void SimulatorNodelet::publishPeopleContacts() {
+  const core::sim::PeopleContactCounts& c = people_contacts_->counts();
+  if (c.total() != last_published_contacts_.total())
+    NODELET_WARN(
+        "Simulator: contact with a person (robot drove into one: %llu, of them standing: "
+        "%llu; a person walked into the robot: %llu)",
+        static_cast<unsigned long long>(c.robot_fault),
+        static_cast<unsigned long long>(c.robot_fault_standing),
+        static_cast<unsigned long long>(c.person_fault));
+  last_published_contacts_ = c;
+  std_msgs::UInt32MultiArray::Ptr msg(new std_msgs::UInt32MultiArray);
+  msg->data = {static_cast<std::uint32_t>(c.robot_fault),
+               static_cast<std::uint32_t>(c.robot_fault_standing),
+               static_cast<std::uint32_t>(c.person_fault)};
+  people_contacts_pub_.publish(msg);
 }
 
 }  // namespace sparse_nav

@@ -22,8 +22,10 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <std_msgs/UInt32.h>
+#include <std_msgs/UInt32MultiArray.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -177,6 +179,8 @@ class Benchmark {
     remove_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/remove_obstacle", 1);
     gt_sub_ = nh_.subscribe("ground_truth", 10, &Benchmark::onTruth, this);
     collisions_sub_ = nh_.subscribe("collisions", 10, &Benchmark::onCollisions, this);
+    // Only when the simulator has walking people (~people > 0).
+    people_sub_ = nh_.subscribe("simulator/people_contacts", 10, &Benchmark::onPeople, this);
     cmd_sub_ = nh_.subscribe("cmd_vel", 100, &Benchmark::onCmd, this);
   }
 
@@ -237,6 +241,7 @@ class Benchmark {
         sign_changes_ = 0;
         last_w_sign_ = 0;
         collisions_at_start_ = collisions_;
+        people_at_start_ = people_;
         clearance_ = &clearance;
       }
       move_base_msgs::MoveBaseGoal g;
@@ -256,6 +261,7 @@ class Benchmark {
       io::Json r = io::Json::object();
       double length, min_clear;
       int osc, coll;
+      std::array<std::uint32_t, 3> people{};
       {
         std::lock_guard<std::mutex> lock(mutex_);
         tracking_ = false;
@@ -263,6 +269,7 @@ class Benchmark {
         min_clear = min_clearance_;
         osc = sign_changes_;
         coll = static_cast<int>(collisions_ - collisions_at_start_);
+        for (std::size_t k = 0; k < 3; ++k) people[k] = people_[k] - people_at_start_[k];
       }
       const double xy_err = (end.translation() - goal.translation()).norm();
       const double yaw_err = std::abs(core::normalizeAngle(end.yaw - goal.yaw));
@@ -287,6 +294,9 @@ class Benchmark {
       r["straight_m"] = (goal.translation() - start.translation()).norm();
       r["min_clearance_m"] = min_clear;
       r["collisions"] = coll;
+      r["people_contacts_robot_fault"] = people[0];
+      r["people_contacts_robot_fault_standing"] = people[1];
+      r["people_contacts_person_fault"] = people[2];
       r["stage2_w_sign_changes"] = osc;
       r["grid_reachable"] = grid_ok;
       if (box) {
@@ -313,6 +323,12 @@ class Benchmark {
     summary["success_rate"] = goals_ > 0 ? static_cast<double>(reached) / goals_ : 0.0;
     summary["failed_but_grid_reachable"] = failed_reachable;
     summary["collisions"] = total_collisions;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      summary["people_contacts_robot_fault"] = people_[0];
+      summary["people_contacts_robot_fault_standing"] = people_[1];
+      summary["people_contacts_person_fault"] = people_[2];
+    }
     summary["stage2_w_sign_changes_total"] = oscillations_total;
     summary["time_to_goal_median_s"] = times.empty() ? 0.0 : times[times.size() / 2];
     summary["time_to_goal_max_s"] = times.empty() ? 0.0 : times.back();
@@ -331,6 +347,14 @@ class Benchmark {
         world_.c_str(), reached, goals_, 100.0 * reached / std::max(goals_, 1), failed_reachable,
         total_collisions, times.empty() ? 0.0 : times[times.size() / 2], oscillations_total, sim,
         wall, wall > 0 ? sim / wall : 0.0);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (have_people_)
+        std::printf(
+            "nav_benchmark: %s: contacts with walking people: the robot drove into one %u times "
+            "(%u of them standing still), a person walked into the robot %u times\n",
+            world_.c_str(), people_[0], people_[1], people_[2]);
+    }
     if (box_on_line_)
       std::printf("nav_benchmark: %s: boxes on the line to %d of the goals, %d of those reached\n",
                   world_.c_str(), goals_with_box_, reached_with_box_);
@@ -394,6 +418,12 @@ class Benchmark {
     std::lock_guard<std::mutex> lock(mutex_);
     collisions_ = m->data;
   }
+  void onPeople(const std_msgs::UInt32MultiArray::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (m->data.size() != 3) return;
+    for (std::size_t k = 0; k < 3; ++k) people_[k] = m->data[k];
+    have_people_ = true;
+  }
   void onCmd(const geometry_msgs::Twist::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!tracking_ || (truth_.translation() - goal_.translation()).norm() > stage2_distance_)
@@ -407,7 +437,7 @@ class Benchmark {
   }
 
   ros::NodeHandle nh_, pnh_;
-  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_;
+  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_, people_sub_;
   ros::Publisher add_box_pub_, remove_box_pub_;
   bool box_on_line_ = false;
   double box_radius_ = 0.15, box_clearance_ = 0.4;
@@ -424,6 +454,9 @@ class Benchmark {
   double length_ = 0.0, min_clearance_ = 0.0;
   int sign_changes_ = 0, last_w_sign_ = 0;
   std::uint32_t collisions_ = 0, collisions_at_start_ = 0;
+  /// The simulator's people contacts: robot's fault, of which with a standing person, person's.
+  std::array<std::uint32_t, 3> people_{}, people_at_start_{};
+  bool have_people_ = false;
   const Clearance* clearance_ = nullptr;
 };
 

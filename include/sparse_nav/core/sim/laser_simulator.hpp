@@ -11,6 +11,7 @@
 #include "sparse_nav/core/laser_scan.hpp"
 #include "sparse_nav/core/pose2.hpp"
 #include "sparse_nav/core/sim/occupancy_world.hpp"
+#include "sparse_nav/core/sim/walking_people.hpp"
 
 namespace sparse_nav::core::sim {
 
@@ -40,7 +41,9 @@ class LaserSimulator {
 
   /// One scan from the base at `base_pose` (map frame). Readings: true range + N(0, sigma^2),
   /// at least 0; a reading at or beyond range_max (with the noise) is a no-return beam.
-  LaserScan scan(const OccupancyWorld& world, const Pose2& base_pose, double stamp);
+  /// `discs` are moving obstacles drawn on top of the world (walking people), map frame.
+  LaserScan scan(const OccupancyWorld& world, const Pose2& base_pose, double stamp,
+                 const std::vector<Disc>& discs = {});
   const LaserSimConfig& config() const { return config_; }
 
  private:
