@@ -80,3 +80,10 @@ recovery:
   rotate_speed: 0.8       # rad/s (<= limits/max_angular_velocity)
   clear_obstacles: true   # ask the planner to forget its live obstacles (clear_obstacles service)
   reset_after: 5.0        # s of unblocked driving after which the ladder starts again
+
+# Near people, slower: while an obstacle the planner saw move (its ~moving_obstacles, remapped
+# to moving_obstacles) is within `distance` of the robot, at most max_speed.
+caution:
+  distance: 1.5           # m (0: never slow down)
+  max_speed: 0.25         # m/s
+  timeout: 1.0            # s: moving obstacles older than this are forgotten

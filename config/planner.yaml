@@ -68,6 +68,10 @@ live_obstacles:
   cell: 0.05
   # A beam clears an obstacle it passes at least this much short of its own return (m).
   see_through_margin: 0.1
+  # Moving (published on ~moving_obstacles; the Controller slows down near them): an obstacle
+  # first seen within moving_age (s) near (moving_radius, m) a place the laser just saw through.
+  moving_age: 1.0
+  moving_radius: 0.6
   # Planning round them: a window of the map round the obstacles and the robot, grown by
   # window_margin (m), planned to where the map route leaves it shrunk by exit_margin (m); a
   # window path longer than detour_factor x the map route also tries the map's other ways.

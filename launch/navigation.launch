@@ -70,5 +70,6 @@
     <param name="map_frame" value="$(arg map_frame)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
     <remap from="clear_obstacles" to="planner/clear_obstacles"/>
+    <remap from="moving_obstacles" to="planner/moving_obstacles"/>
   </node>
 </launch>

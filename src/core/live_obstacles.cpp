@@ -24,6 +24,10 @@ std::string LiveObstaclesConfig::validate() const {
     return "see_through_margin must be >= 0 m, got " + std::to_string(see_through_margin);
   if (!(time_jump_tolerance >= 0.0) || !std::isfinite(time_jump_tolerance))
     return "time_jump_tolerance must be >= 0 s, got " + std::to_string(time_jump_tolerance);
+  if (!(moving_age >= 0.0) || !std::isfinite(moving_age))
+    return "moving_age must be >= 0 s, got " + std::to_string(moving_age);
+  if (!(moving_radius >= 0.0) || !std::isfinite(moving_radius))
+    return "moving_radius must be >= 0 m, got " + std::to_string(moving_radius);
   return {};
 }
 
@@ -38,7 +42,10 @@ std::int64_t LiveObstacles::keyOf(const Eigen::Vector2d& p) const {
   return (x << 32) ^ (y & 0xFFFFFFFF);
 }
 
-void LiveObstacles::clear() { cells_.clear(); }
+void LiveObstacles::clear() {
+  cells_.clear();
+  vacated_.clear();
+}
 
 int LiveObstacles::expire(double time) {
   int dropped = 0;
@@ -82,6 +89,7 @@ int LiveObstacles::clearSeenThrough(const Eigen::Vector2d& origin,
     if (gap < 0.0) gap += 2.0 * M_PI;
     const double beyond = range + config_.see_through_margin;
     if (gap <= max_gap && left.second > beyond && right.second > beyond) {
+      vacated_.push_back({it->second.point, last_time_});
       it = cells_.erase(it);
       ++dropped;
     } else {
@@ -99,9 +107,13 @@ LiveObstacles::UpdateStats LiveObstacles::update(
     return stats;
   if (time < last_time_ - config_.time_jump_tolerance) {
     stats.cleared = !cells_.empty();
-    cells_.clear();
+    clear();
   }
   last_time_ = time;
+  vacated_.erase(
+      std::remove_if(vacated_.begin(), vacated_.end(),
+                     [&](const Vacated& v) { return v.time < time - config_.moving_age; }),
+      vacated_.end());
   stats.expired = expire(time);
   stats.seen_through = clearSeenThrough(origin, returns);
   const double max_range2 = config_.max_range * config_.max_range;
@@ -109,7 +121,9 @@ LiveObstacles::UpdateStats LiveObstacles::update(
     if (!std::isfinite(r.x()) || !std::isfinite(r.y())) continue;
     if ((r - origin).squaredNorm() > max_range2) continue;
     if (map_distance(r) <= config_.unexplained_margin) continue;
-    Cell& cell = cells_[keyOf(r)];
+    const auto [it, created] = cells_.try_emplace(keyOf(r));
+    Cell& cell = it.value();
+    if (created) cell.first_seen = time;
     cell.point = r;
     cell.last_seen = time;
     ++stats.unexplained;
@@ -122,6 +136,24 @@ std::vector<Eigen::Vector2d> LiveObstacles::points() const {
   out.reserve(cells_.size());
   for (const auto& [key, cell] : cells_) out.push_back(cell.point);
   // A hash map's order is arbitrary: sorted, the same obstacles give the same sites.
+  std::sort(out.begin(), out.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  return out;
+}
+
+std::vector<Eigen::Vector2d> LiveObstacles::movingPoints() const {
+  std::vector<Eigen::Vector2d> out;
+  if (vacated_.empty()) return out;
+  const double r2 = config_.moving_radius * config_.moving_radius;
+  for (const auto& [key, cell] : cells_) {
+    if (cell.first_seen < last_time_ - config_.moving_age) continue;
+    for (const Vacated& v : vacated_)
+      if ((v.point - cell.point).squaredNorm() <= r2) {
+        out.push_back(cell.point);
+        break;
+      }
+  }
   std::sort(out.begin(), out.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });

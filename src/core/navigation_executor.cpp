@@ -54,11 +54,20 @@ std::string RecoveryConfig::validate() const {
   return "";
 }
 
+std::string CautionConfig::validate() const {
+  for (const std::string& e :
+       {nonNegative("caution.distance", distance), positive("caution.max_speed", max_speed),
+        positive("caution.timeout", timeout)})
+    if (!e.empty()) return e;
+  return "";
+}
+
 std::string NavigationExecutorConfig::validate() const {
   if (std::string e = controller.validate(); !e.empty()) return e;
   if (std::string e = safety.validate(); !e.empty()) return "safety." + e;
   if (std::string e = supervisor.validate(); !e.empty()) return "supervisor." + e;
   if (std::string e = recovery.validate(); !e.empty()) return e;
+  if (std::string e = caution.validate(); !e.empty()) return e;
   for (const std::string& e :
        {positive("control_rate", control_rate), positive("pose_timeout", pose_timeout),
         nonNegative("scan_timeout", scan_timeout)})
@@ -180,6 +189,31 @@ void NavigationExecutor::stopGoal() {
 void NavigationExecutor::updateScan(std::vector<Eigen::Vector2d> points, double stamp) {
   scan_ = std::move(points);
   scan_stamp_ = stamp;
+}
+
+void NavigationExecutor::updateMovingObstacles(std::vector<Eigen::Vector2d> points, double stamp) {
+  moving_ = std::move(points);
+  moving_stamp_ = stamp;
+}
+
+void NavigationExecutor::applyCaution(const Pose2& pose, double now, VelocityCommand& command,
+                                      NavigationStep& out) {
+  const CautionConfig& c = config_.caution;
+  bool near = false;
+  if (c.distance > 0.0 && moving_stamp_ >= 0.0 && now - moving_stamp_ <= c.timeout)
+    for (const auto& p : moving_)
+      near = near || (p - pose.translation()).squaredNorm() <= c.distance * c.distance;
+  if (near != cautious_) {
+    cautious_ = near;
+    out.events.push_back({false, near ? format("a moving obstacle within %.1f m: at most %.2f m/s",
+                                               c.distance, c.max_speed)
+                                      : "no moving obstacle near: full speed"});
+  }
+  if (near && std::abs(command.v) > c.max_speed) {
+    const double scale = c.max_speed / std::abs(command.v);  // keeps the curvature w / v
+    command.v *= scale;
+    command.w *= scale;
+  }
 }
 
 void NavigationExecutor::updateVelocity(const VelocityCommand& v, double stamp) {
@@ -306,6 +340,7 @@ void NavigationExecutor::followOrBlock(const Pose2& pose, double now, double dt,
   const VelocityCommand velocity = fresh_odom ? measured_ : controller_.lastCommand();
   const ControllerOutput law = controller_.compute(pose, velocity, dt);
   command = law.command;
+  applyCaution(pose, now, command, out);
   if (law.status == ControllerStatus::kSucceeded) {
     out.outcome = NavigationOutcome::kSucceeded;
     out.outcome_text = "goal reached";

@@ -7,6 +7,8 @@
 //                         ~go_to_place); preempts an action goal
 //               scan      (sensor_msgs/LaserScan): the safety stop (use_scan)
 //               odom      (nav_msgs/Odometry, optional): the measured velocity
+//               moving_obstacles (sensor_msgs/PointCloud2, optional; the Planner's
+//                         ~moving_obstacles): slower near them (caution/*)
 //   publishes   cmd_vel   (geometry_msgs/Twist) at control_rate while a goal is active and until
 //                         the ramp to zero is done; nothing while idle (teleop may drive)
 //               ~status   (actionlib_msgs/GoalStatus, latched): ACTIVE / SUCCEEDED / ABORTED
@@ -43,6 +45,7 @@
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Empty.h>
 #include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
@@ -81,6 +84,7 @@ class ControllerNodelet : public nodelet::Nodelet {
   void planCallback(const nav_msgs::Path::ConstPtr& msg);
   void scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg);
   void odomCallback(const nav_msgs::Odometry::ConstPtr& msg);
+  void movingCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
   void goalCallback();
   void preemptCallback();
   void controlTimerCallback(const ros::TimerEvent& event);
@@ -106,7 +110,7 @@ class ControllerNodelet : public nodelet::Nodelet {
   std::unique_ptr<ctl::NavigationExecutor> executor_;
   Source source_ = Source::kNone;
   std::uint64_t goal_id_ = 0;  ///< changes with every new goal, preempt and end
-  std::size_t bad_scans_ = 0, bad_plans_ = 0, non_finite_odom_ = 0;
+  std::size_t bad_scans_ = 0, bad_plans_ = 0, non_finite_odom_ = 0, bad_moving_ = 0;
   // --------------------------
 
   // ROS handles last: destroyed first, so no callback runs against destroyed members.
@@ -114,7 +118,7 @@ class ControllerNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<MoveBaseServer> action_server_;
   ros::ServiceClient make_plan_client_, clear_obstacles_client_;
-  ros::Subscriber plan_sub_, scan_sub_, odom_sub_;
+  ros::Subscriber plan_sub_, scan_sub_, odom_sub_, moving_sub_;
   ros::Publisher cmd_pub_, status_pub_;
   ros::Timer control_timer_;
 };
@@ -162,6 +166,9 @@ void ControllerNodelet::onInit() {
         nh.subscribe("scan", 1, guard_.message("scan", &ControllerNodelet::scanCallback, this));
   odom_sub_ =
       nh.subscribe("odom", 1, guard_.message("odom", &ControllerNodelet::odomCallback, this));
+  moving_sub_ =
+      nh.subscribe("moving_obstacles", 1,
+                   guard_.message("moving_obstacles", &ControllerNodelet::movingCallback, this));
   // A control cycle that threw sends a zero command: the safe state until a cycle succeeds.
   control_timer_ = nh.createTimer(
       ros::Duration(1.0 / params_.navigation.control_rate), [this](const ros::TimerEvent& e) {
@@ -291,6 +298,29 @@ void ControllerNodelet::odomCallback(const nav_msgs::Odometry::ConstPtr& msg) {
     return;
   }
   executor_->updateVelocity(v, msg->header.stamp.toSec());
+}
+
+void ControllerNodelet::movingCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  std::vector<Eigen::Vector2d> points;
+  std::string error;
+  if (conv::fromPointCloud2(*msg, points, &error) && msg->header.frame_id != params_.map_frame) {
+    try {
+      const core::Pose2 to_map = conv::fromTransformMsg(
+          tf_buffer_->lookupTransform(params_.map_frame, msg->header.frame_id, ros::Time(0))
+              .transform);
+      for (auto& p : points) p = to_map.transform(p);
+    } catch (const tf2::TransformException& e) {
+      error = std::string("no tf to the map frame: ") + e.what();
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!error.empty()) {
+    ++bad_moving_;
+    NODELET_WARN_THROTTLE(10.0, "Controller: moving obstacles ignored (%zu ignored): %s",
+                          bad_moving_, error.c_str());
+    return;
+  }
+  executor_->updateMovingObstacles(std::move(points), msg->header.stamp.toSec());
 }
 
 void ControllerNodelet::goalCallback() {

@@ -12,6 +12,8 @@
 //               ~graph                (visualization_msgs/MarkerArray, latched): kept and pruned
 //                                     edges, hull, the last plan's connectors
 //               ~obstacles            (sensor_msgs/PointCloud2, map frame): the live obstacles
+//               ~moving_obstacles     (sensor_msgs/PointCloud2, map frame): those that move
+//                                     (the Controller slows down near them)
 //   services    make_plan             (nav_msgs/GetPlan, the standard one; an empty start frame
 //                                     means "from the robot's pose"; `tolerance` is not used:
 //                                     the goal is planned exactly or the reason is logged)
@@ -134,7 +136,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber map_points_sub_, grid_sub_, goal_sub_, points_sub_;
-  ros::Publisher plan_pub_, graph_pub_, obstacles_pub_;
+  ros::Publisher plan_pub_, graph_pub_, obstacles_pub_, moving_pub_;
   ros::ServiceServer make_plan_srv_, go_to_place_srv_, clear_obstacles_srv_, save_place_srv_;
   ros::WallTimer rebuild_timer_;
 };
@@ -188,6 +190,7 @@ void PlannerNodelet::onInit() {
   if (params_.live_obstacles) {
     live_.emplace(params_.live);
     obstacles_pub_ = mt_pnh.advertise<sensor_msgs::PointCloud2>("obstacles", 1);
+    moving_pub_ = mt_pnh.advertise<sensor_msgs::PointCloud2>("moving_obstacles", 1);
     clear_obstacles_srv_ = mt_pnh.advertiseService(
         "clear_obstacles",
         guard_.service("~clear_obstacles", &PlannerNodelet::clearObstaclesService, this));
@@ -259,15 +262,18 @@ bool PlannerNodelet::addToLiveObstacles(const sensor_msgs::PointCloud2& msg) {
   for (auto& p : points) p = to_map.transform(p);
   origin = to_map.transform(origin);
   sensor_msgs::PointCloud2::Ptr cloud(new sensor_msgs::PointCloud2);
+  sensor_msgs::PointCloud2::Ptr moving(new sensor_msgs::PointCloud2);
   {
     std::lock_guard<std::mutex> lock(live_mutex_);
     live_->update(origin, points, conv::toSeconds(msg.header.stamp),
                   [&](const Eigen::Vector2d& p) { return planner->clearanceAt(p); });
     conv::toPointCloud2(live_->points(), *cloud);
+    conv::toPointCloud2(live_->movingPoints(), *moving);
   }
-  cloud->header.frame_id = params_.map_frame;
-  cloud->header.stamp = msg.header.stamp;
+  cloud->header.frame_id = moving->header.frame_id = params_.map_frame;
+  cloud->header.stamp = moving->header.stamp = msg.header.stamp;
   obstacles_pub_.publish(cloud);
+  moving_pub_.publish(moving);
   return true;
 }
 

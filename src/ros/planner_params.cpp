@@ -61,6 +61,8 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
            get(nh, "live_obstacles/persistence", p.live.persistence),
            get(nh, "live_obstacles/cell", p.live.cell),
            get(nh, "live_obstacles/see_through_margin", p.live.see_through_margin),
+           get(nh, "live_obstacles/moving_age", p.live.moving_age),
+           get(nh, "live_obstacles/moving_radius", p.live.moving_radius),
            get(nh, "live_obstacles/window_margin", p.live_planner.window_margin),
            get(nh, "live_obstacles/exit_margin", p.live_planner.exit_margin),
            get(nh, "live_obstacles/frame_step", p.live_planner.frame_step),

@@ -103,6 +103,38 @@ TEST(LiveObstacles, StillThereFromAnotherViewpointIsKept) {
   EXPECT_GE(live.size(), before);
 }
 
+TEST(LiveObstacles, AWalkingPersonIsMovingAStaticBoxSeenWhileDrivingIsNot) {
+  // A person walks across at 1 m/s in front of a standing sensor.
+  LiveObstacles live{LiveObstaclesConfig()};
+  const Eigen::Vector2d origin(2.0, 5.0);
+  std::size_t fewest_moving = std::numeric_limits<std::size_t>::max();
+  for (int i = 0; i <= 10; ++i) {
+    const Eigen::Vector2d person(4.0, 3.5 + 0.1 * i);
+    live.update(origin, scan(origin, &person, 0.2), 0.1 * i, mapDistance);
+    if (i >= 2) fewest_moving = std::min(fewest_moving, live.movingPoints().size());
+  }
+  const std::size_t moving = fewest_moving;
+  EXPECT_GT(moving, 0u) << "every scan after the first steps has moving points";
+  for (const auto& p : live.movingPoints())
+    EXPECT_LT((p - Eigen::Vector2d(4.0, 4.5)).norm(), 0.2 + 0.1 + 0.01)
+        << "on the person, or where its face was one step ago";
+
+  // A box, and the sensor drives past it: new cells along its face, nothing seen through.
+  LiveObstacles still{LiveObstaclesConfig()};
+  const Eigen::Vector2d box(5.0, 5.0);
+  std::size_t any = 0;
+  for (int i = 0; i <= 10; ++i) {
+    const Eigen::Vector2d sensor(2.0 + 0.15 * i, 4.0);
+    still.update(sensor, scan(sensor, &box, 0.15), 0.1 * i, mapDistance);
+    any += still.movingPoints().size();
+  }
+  EXPECT_GT(still.size(), 3u);
+  EXPECT_EQ(any, 0u);
+  LiveObstaclesConfig bad;
+  bad.moving_radius = -1.0;
+  EXPECT_NE(bad.validate().find("moving_radius"), std::string::npos);
+}
+
 TEST(LiveObstacles, ClockJumpBackClears) {
   LiveObstacles live{LiveObstaclesConfig()};
   const Eigen::Vector2d origin(2.0, 5.0), disc(4.0, 5.0);

@@ -218,6 +218,29 @@ TEST(NavigationExecutor, AWaitingPersonWhoWalksOnNeedsNoRecovery) {
   EXPECT_FALSE(contains(run.statuses, "recovery:"));
 }
 
+TEST(NavigationExecutor, SlowerNearAMovingObstacleFullSpeedWithout) {
+  NavigationExecutor ex{NavigationExecutorConfig{}};
+  World w;
+  ASSERT_EQ(ex.followPath(straight(0.0, 8.0), Pose2(8.0, 0.0, 0.0), w.t), "");
+  double fastest_near = 0.0, fastest_far = 0.0;
+  bool slowed_event = false;
+  for (int i = 0; i < 800 && ex.active(); ++i) {
+    // A person walks 1 m beside the path, keeping level with the robot from x = 3 to 5.
+    const bool near = w.pose.x > 3.0 && w.pose.x < 5.0;
+    if (near) ex.updateMovingObstacles({{w.pose.x, 1.0}}, w.t);
+    ex.updateScan(w.scan(), w.t);
+    const NavigationStep s = ex.step(w.t, w.pose, w.t);
+    for (const auto& e : s.events)
+      slowed_event = slowed_event || e.text.rfind("a moving obstacle", 0) == 0;
+    if (near && w.pose.x > 3.5) fastest_near = std::max(fastest_near, s.command.v);
+    if (w.pose.x > 6.5 && w.pose.x < 7.0) fastest_far = std::max(fastest_far, s.command.v);
+    w.move(s.command);
+  }
+  EXPECT_TRUE(slowed_event);
+  EXPECT_LE(fastest_near, 0.25 + 1e-9);
+  EXPECT_GT(fastest_far, 0.4) << "full speed again once the person is forgotten (timeout)";
+}
+
 TEST(NavigationExecutor, StalePoseRampsDownAndKeepsTheGoal) {
   NavigationExecutor ex{NavigationExecutorConfig{}};
   World w;

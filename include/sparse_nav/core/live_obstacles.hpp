@@ -5,7 +5,11 @@
 // and within `max_range` of the sensor become obstacle points, one per `cell` (the latest return
 // in it). An obstacle is dropped when it was not seen for `persistence` seconds, and at once when
 // a beam of a later scan passes through it (the laser sees through where it stood: a person who
-// walked away, a door that opened). The layer is ROS-free and single-threaded; the Planner
+// walked away, a door that opened). An obstacle is *moving* when it appeared within `moving_age`
+// seconds near (`moving_radius`) a place that a beam saw through within that time: something
+// left one place and is now at the next (a walking person). A static box seen from a driving
+// robot gets new cells along its face too, but nothing behind them is seen through, so it does
+// not count as moving. The layer is ROS-free and single-threaded; the Planner
 // nodelet feeds it and hands its points to VoronoiPlanner::plan as temporary sites.
 //
 //   core::LiveObstacles live(config);
@@ -40,6 +44,10 @@ struct LiveObstaclesConfig {
   /// A scan older than the last one by more than this (s) means the clock jumped back (a bag
   /// restarted): the layer is cleared.
   double time_jump_tolerance = 1.0;
+  /// An obstacle first seen this recently (s) near a place just seen through is moving.
+  double moving_age = 1.0;
+  /// How near (m) to a place seen through within moving_age.
+  double moving_radius = 0.6;
 
   /// "" or a message naming the bad field.
   std::string validate() const;
@@ -67,6 +75,8 @@ class LiveObstacles {
 
   /// The obstacle points (map frame, m), one per occupied cell.
   std::vector<Eigen::Vector2d> points() const;
+  /// The moving ones among them (see above), as of the last update.
+  std::vector<Eigen::Vector2d> movingPoints() const;
   std::size_t size() const { return cells_.size(); }
   const LiveObstaclesConfig& config() const { return config_; }
 
@@ -74,12 +84,18 @@ class LiveObstacles {
   struct Cell {
     Eigen::Vector2d point = Eigen::Vector2d::Zero();
     double last_seen = 0.0;
+    double first_seen = 0.0;
+  };
+  struct Vacated {
+    Eigen::Vector2d point;
+    double time;
   };
   std::int64_t keyOf(const Eigen::Vector2d& p) const;
   int clearSeenThrough(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& returns);
 
   LiveObstaclesConfig config_;
   tsl::robin_map<std::int64_t, Cell> cells_;
+  std::vector<Vacated> vacated_;  ///< obstacles seen through within moving_age
   double last_time_ = -std::numeric_limits<double>::infinity();
 };
 

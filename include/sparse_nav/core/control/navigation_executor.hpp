@@ -23,6 +23,9 @@
 //    only the footprint disc, so it is done only while no return lies inside it.
 //  - Abort `blocked` only when the ladder is used up and the robot has been blocked for
 //    blocked_timeout; abort `no progress` after progress_timeout without progress along the path.
+//  - Near people, slower: while a moving obstacle (updateMovingObstacles: what the planner's
+//    live-obstacle layer saw move) is within caution.distance of the robot, the speed is capped
+//    at caution.max_speed, keeping the path's curvature.
 //  - Every published command passes through limitVelocity() against the last published one.
 //
 // The caller owns the I/O: it feeds scans and odometry as they arrive, asks make_plan when a
@@ -52,11 +55,19 @@ struct RecoveryConfig {
   std::string validate() const;
 };
 
+struct CautionConfig {
+  double distance = 1.5;    ///< m from the robot's centre to a moving obstacle (0: never slow)
+  double max_speed = 0.25;  ///< m/s while one is that near
+  double timeout = 1.0;     ///< s: moving obstacles older than this are forgotten
+  std::string validate() const;
+};
+
 struct NavigationExecutorConfig {
   TwoStageControllerConfig controller;
   SafetyConfig safety;
   SupervisorConfig supervisor;
   RecoveryConfig recovery;
+  CautionConfig caution;
   double control_rate = 20.0;    ///< Hz: the nominal cycle when the clock jumps
   double pose_timeout = 0.5;     ///< s: an older pose is stale (stop); also the odometry's
   double scan_timeout = 0.5;     ///< s: no scan for this long blocks the robot (0: no check)
@@ -113,6 +124,8 @@ class NavigationExecutor {
 
   /// The latest laser returns in the base frame (x forward, y left; m), stamped.
   void updateScan(std::vector<Eigen::Vector2d> points, double stamp);
+  /// Moving obstacles (map frame), stamped; replaces the previous ones.
+  void updateMovingObstacles(std::vector<Eigen::Vector2d> points, double stamp);
   /// The measured base velocity (odometry twist), stamped. Non-finite values are ignored.
   void updateVelocity(const VelocityCommand& v, double stamp);
 
@@ -142,6 +155,8 @@ class NavigationExecutor {
   double remaining(const Pose2& pose) const;  ///< the supervisor's progress measure
   void recordTrail(const Pose2& pose);
   VelocityCommand recoveryMotion(const Pose2& pose, double now, NavigationStep& out);
+  /// Caps `command` near a moving obstacle (reporting the change).
+  void applyCaution(const Pose2& pose, double now, VelocityCommand& command, NavigationStep& out);
   void followOrBlock(const Pose2& pose, double now, double dt, NavigationStep& out,
                      VelocityCommand& command);
 
@@ -160,6 +175,9 @@ class NavigationExecutor {
 
   std::vector<Eigen::Vector2d> scan_;
   double scan_stamp_ = -1.0;  ///< < 0: no scan yet
+  std::vector<Eigen::Vector2d> moving_;
+  double moving_stamp_ = -1.0;
+  bool cautious_ = false;  ///< the speed is capped for a moving obstacle near
   VelocityCommand measured_;
   double measured_stamp_ = -1.0;
   VelocityCommand last_published_;
