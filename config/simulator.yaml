@@ -19,6 +19,9 @@ step: 0.01                   # physics step (s of sim time), also the /clock res
 start_time: 1.0              # sim time at start (> 0: time 0 means "no clock" to roscpp)
 max_steps_per_tick: 1000     # steps one timer tick may run to catch up; beyond: lag is counted and dropped
 cmd_timeout: 0.5             # sim s: a cmd_vel older than this commands a stop (ramped by the base's limits)
+# Doors: segments open for open_s, then closed for closed_s, repeating (shifted by phase_s);
+# closed, a wall for the laser, the base and the people; a door waits while someone is in it.
+doors: []                    # [x1, y1, x2, y2, open_s, closed_s, phase_s, ...] (7 numbers each)
 obstacle_radius: 0.15        # m: discs placed through ~add_obstacle (geometry_msgs/PointStamped; ~remove_obstacle takes one away)
 
 # Base: a disc on a differential drive; commands pass through these limits (like a motor controller)

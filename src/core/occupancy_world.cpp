@@ -92,4 +92,18 @@ void OccupancyWorld::addDisc(double x, double y, double radius) {
     }
 }
 
+void OccupancyWorld::addSegment(double x1, double y1, double x2, double y2) {
+  // Steps of a quarter cell mark every cell the segment touches (4-connected: no diagonal gap
+  // a ray could slip through).
+  const double length = std::hypot(x2 - x1, y2 - y1);
+  const int steps = std::max(1, static_cast<int>(std::ceil(4.0 * length / resolution)));
+  for (int i = 0; i <= steps; ++i) {
+    const double t = static_cast<double>(i) / steps;
+    const int cx = static_cast<int>(std::floor((x1 + t * (x2 - x1) - origin_x) / resolution));
+    const int cy = static_cast<int>(std::floor((y1 + t * (y2 - y1) - origin_y) / resolution));
+    if (cx >= 0 && cy >= 0 && cx < width && cy < height)
+      occupied[static_cast<std::size_t>(cy) * static_cast<std::size_t>(width) + cx] = 1;
+  }
+}
+
 }  // namespace sparse_nav::core::sim

@@ -10,6 +10,9 @@
 //                              collisions; refused with a warning on the robot or off the world)
 //               ~remove_obstacle (geometry_msgs/PointStamped: the obstacle nearest to the point,
 //                              within 0.5 m, leaves the world; a warning when there is none)
+//   doors       ~doors (x1, y1, x2, y2, open_s, closed_s, phase_s per door): segments that open
+//                              and close on a schedule; a door waits while the robot or a person
+//                              stands in it
 //   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; every step)
 //               ~people       (visualization_msgs/MarkerArray, with the scan): the walking
 //                              people (~people > 0), as cylinders in ~ground_truth_frame
@@ -58,6 +61,7 @@
 
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
+#include "sparse_nav/core/sim/door.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
 #include "sparse_nav/core/sim/odometry_noise.hpp"
 #include "sparse_nav/core/sim/walking_people.hpp"
@@ -81,6 +85,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
   void obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   void removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   void tick(const ros::WallTimerEvent& event);
+  /// The loaded world + the placed obstacles + the closed doors; swapped in for the base and the
+  /// people. False (nothing changed) when the robot would overlap it.
+  bool rebuildWorld(const std::vector<Eigen::Vector2d>& obstacles,
+                    const std::vector<bool>& door_closed);
+  /// Opens and closes the doors on their schedules at time t.
+  void updateDoors(double t);
   void stepOnce();
   void publishOdometry(const ros::Time& stamp);
   void publishScan(const ros::Time& stamp);
@@ -141,6 +151,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
   /// The world as loaded (without obstacles) and the obstacles placed since, so one can leave.
   std::shared_ptr<const core::sim::OccupancyWorld> static_world_;
   std::vector<Eigen::Vector2d> obstacles_;
+  std::vector<core::sim::Door> doors_;
+  std::vector<bool> door_closed_;
+  std::size_t door_waits_ = 0;  ///< steps a door stayed open because someone stood in it
   ros::WallTimer timer_;
 };
 
@@ -150,6 +163,7 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
          laser_yaw = laser_config_.mounting.yaw;
   core::control::VelocityLimits& l = base_config_.limits;
   int people_seed = 1;
+  std::vector<double> doors;
   core::sim::WalkingPeopleConfig& pc = people_config_;
   pc.count = 0;
   for (const std::string& error : {
@@ -190,6 +204,7 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
            ros_params::get(pnh, "odom/alpha2", odom_config_.alpha2),
            ros_params::get(pnh, "odom/alpha3", odom_config_.alpha3),
            ros_params::get(pnh, "odom/alpha4", odom_config_.alpha4),
+           ros_params::get(pnh, "doors", doors),
            ros_params::get(pnh, "people", pc.count),
            ros_params::get(pnh, "people_seed", people_seed),
            ros_params::get(pnh, "person/radius", pc.radius),
@@ -239,6 +254,9 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
   }
   if (std::string e = laser_config_.validate(); !e.empty()) return "parameter laser/" + e;
   if (std::string e = odom_config_.validate(); !e.empty()) return "parameter odom/" + e;
+  std::string door_error;
+  doors_ = core::sim::doorsFromList(doors, door_error);
+  if (!door_error.empty()) return "parameter doors: " + door_error;
   if (people_seed < 0) return "parameter people_seed must be >= 0";
   pc.seed = static_cast<std::uint64_t>(people_seed);
   if (std::string e = pc.validate(); !e.empty())
@@ -286,6 +304,8 @@ void SimulatorNodelet::onInit() {
                  people_config_.count, people_config_.min_speed, people_config_.max_speed,
                  people_config_.radius, static_cast<unsigned long long>(people_config_.seed));
   }
+  door_closed_.assign(doors_.size(), false);
+  if (!doors_.empty()) NODELET_INFO("Simulator: %zu doors on their schedules", doors_.size());
   scan_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (scan_rate_ * step_))));
   odom_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (odom_rate_ * step_))));
   true_at_last_odom_ = start_;
@@ -371,13 +391,13 @@ void SimulatorNodelet::obstacleCallback(const geometry_msgs::PointStamped::Const
                  y);
     return;
   }
-  auto changed = std::make_shared<core::sim::OccupancyWorld>(now);
-  changed->addDisc(x, y, obstacle_radius_);
-  if (!base_->replaceWorld(changed)) {
+  std::vector<Eigen::Vector2d> obstacles = obstacles_;
+  obstacles.emplace_back(x, y);
+  if (!rebuildWorld(obstacles, door_closed_)) {
     NODELET_WARN("Simulator: obstacle at (%.2f, %.2f) refused: it would overlap the robot", x, y);
     return;
   }
-  obstacles_.emplace_back(x, y);
+  obstacles_ = std::move(obstacles);
   NODELET_INFO("Simulator: obstacle of radius %.2f m placed at (%.2f, %.2f)", obstacle_radius_, x,
                y);
 }
@@ -402,17 +422,59 @@ void SimulatorNodelet::removeObstacleCallback(const geometry_msgs::PointStamped:
     return;
   }
   const Eigen::Vector2d removed = *nearest;
-  obstacles_.erase(nearest);
-  // The world again from the loaded one with the remaining obstacles (the discs are rasterised,
-  // so one cannot be taken out of the grid by itself where two overlap).
-  auto rebuilt = std::make_shared<core::sim::OccupancyWorld>(*static_world_);
-  for (const auto& o : obstacles_) rebuilt->addDisc(o.x(), o.y(), obstacle_radius_);
-  if (!base_->replaceWorld(rebuilt)) {  // the robot stands in another obstacle (a collision)
-    obstacles_.push_back(removed);
+  std::vector<Eigen::Vector2d> obstacles = obstacles_;
+  obstacles.erase(obstacles.begin() + (nearest - obstacles_.begin()));
+  // The world again from the loaded one (the discs are rasterised, so one cannot be taken out
+  // of the grid by itself where two overlap).
+  if (!rebuildWorld(obstacles, door_closed_)) {  // the robot stands in another obstacle
     NODELET_WARN("Simulator: ~remove_obstacle: the robot overlaps another obstacle; not removed");
     return;
   }
+  obstacles_ = std::move(obstacles);
   NODELET_INFO("Simulator: obstacle at (%.2f, %.2f) removed", removed.x(), removed.y());
+}
+
+bool SimulatorNodelet::rebuildWorld(const std::vector<Eigen::Vector2d>& obstacles,
+                                    const std::vector<bool>& door_closed) {
+  auto rebuilt = std::make_shared<core::sim::OccupancyWorld>(*static_world_);
+  for (const auto& o : obstacles) rebuilt->addDisc(o.x(), o.y(), obstacle_radius_);
+  for (std::size_t i = 0; i < doors_.size(); ++i)
+    if (door_closed[i])
+      rebuilt->addSegment(doors_[i].a.x(), doors_[i].a.y(), doors_[i].b.x(), doors_[i].b.y());
+  if (!base_->replaceWorld(rebuilt)) return false;
+  if (people_) people_->setWorld(rebuilt);
+  return true;
+}
+
+void SimulatorNodelet::updateDoors(double t) {
+  std::vector<bool> wanted(doors_.size());
+  bool change = false;
+  for (std::size_t i = 0; i < doors_.size(); ++i) {
+    wanted[i] = !doors_[i].openAt(t);
+    if (wanted[i] && !door_closed_[i] && people_) {
+      // A door does not close on a person standing in it (they would be inside the wall).
+      const core::sim::Door& d = doors_[i];
+      for (const core::sim::Person& p : people_->people()) {
+        const Eigen::Vector2d ab = d.b - d.a;
+        const double u = std::clamp((p.position - d.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        if ((d.a + u * ab - p.position).norm() < people_config_.radius + 0.05) wanted[i] = false;
+      }
+    }
+    change = change || wanted[i] != door_closed_[i];
+  }
+  if (!change) return;
+  if (!rebuildWorld(obstacles_, wanted)) {
+    ++door_waits_;  // the robot stands in a doorway: the door waits
+    NODELET_INFO_THROTTLE(10.0, "Simulator: a door waits: the robot is in it (%zu steps)",
+                          door_waits_);
+    return;
+  }
+  for (std::size_t i = 0; i < doors_.size(); ++i)
+    if (wanted[i] != door_closed_[i])
+      NODELET_INFO("Simulator: door %zu (%.2f, %.2f)-(%.2f, %.2f) %s at t = %.1f s", i + 1,
+                   doors_[i].a.x(), doors_[i].a.y(), doors_[i].b.x(), doors_[i].b.y(),
+                   wanted[i] ? "closed" : "opened", t);
+  door_closed_ = std::move(wanted);
 }
 
 void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
@@ -451,6 +513,7 @@ void SimulatorNodelet::stepOnce() {
     NODELET_DEBUG("Simulator: cmd_vel older than %.2f s, stopping (%zu times)", cmd_timeout_,
                   stale_events_);
   }
+  if (!doors_.empty()) updateDoors(t);
   base_->step(stale_ ? core::control::VelocityCommand{} : command_, step_);
   if (people_) {
     people_->step(t, step_, base_->pose().translation());

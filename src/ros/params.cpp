@@ -133,6 +133,9 @@ std::string get(const ros::NodeHandle& nh, const std::string& name, bool& value)
 std::string get(const ros::NodeHandle& nh, const std::string& name, std::string& value) {
   return getTyped(nh, name, value, "a string");
 }
+std::string get(const ros::NodeHandle& nh, const std::string& name, std::vector<double>& value) {
+  return getTyped(nh, name, value, "a list of numbers");
+}
 
 std::string loadMapperConfig(const ros::NodeHandle& nh, core::MapperConfig& config) {
   core::MapperConfig c = config;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
+#include "sparse_nav/core/sim/door.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
 #include "sparse_nav/core/sim/odometry_noise.hpp"
 
@@ -295,6 +296,30 @@ TEST(Simulator, SeededRunsAreIdentical) {
     return all;
   };
   EXPECT_EQ(run(), run());
+}
+
+TEST(Door, OpensAndClosesOnItsScheduleAndBlocksWhenClosed) {
+  std::string error;
+  const std::vector<Door> doors =
+      doorsFromList({2.0, -0.1, 2.0, 3.1, 10.0, 5.0, 2.0}, error);  // a wall across the room
+  ASSERT_EQ(error, "");
+  ASSERT_EQ(doors.size(), 1u);
+  const Door& d = doors[0];
+  EXPECT_TRUE(d.openAt(0.0));
+  EXPECT_TRUE(d.openAt(7.9));
+  EXPECT_FALSE(d.openAt(8.0)) << "phase 2 s: closes at 10 - 2";
+  EXPECT_FALSE(d.openAt(12.9));
+  EXPECT_TRUE(d.openAt(13.0));
+  OccupancyWorld w = room();
+  EXPECT_GT(w.castRay(1.0, 1.5, 0.0, 10.0), 2.9) << "open: the far wall";
+  w.addSegment(d.a.x(), d.a.y(), d.b.x(), d.b.y());
+  for (double y = 0.1; y < 3.0; y += 0.07)
+    EXPECT_LT(w.castRay(1.0, y, 0.0, 10.0), 1.01) << "closed: no ray through, y " << y;
+  EXPECT_TRUE(w.discCollides(2.0, 1.5, 0.2));
+  doorsFromList({1.0, 2.0, 3.0}, error);
+  EXPECT_NE(error.find("7 numbers"), std::string::npos);
+  doorsFromList({0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0}, error);
+  EXPECT_NE(error.find("door 1: its ends must differ"), std::string::npos);
 }
 
 }  // namespace

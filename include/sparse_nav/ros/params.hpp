@@ -7,6 +7,7 @@
 #include <ros/node_handle.h>
 
 #include <string>
+#include <vector>
 
 #include "sparse_nav/core/mapper.hpp"
 
@@ -18,6 +19,7 @@ std::string get(const ros::NodeHandle& nh, const std::string& name, double& valu
 std::string get(const ros::NodeHandle& nh, const std::string& name, int& value);
 std::string get(const ros::NodeHandle& nh, const std::string& name, bool& value);
 std::string get(const ros::NodeHandle& nh, const std::string& name, std::string& value);
+std::string get(const ros::NodeHandle& nh, const std::string& name, std::vector<double>& value);
 
 /// Fills `config` (starting from its current values, normally the defaults) from the private
 /// node handle `nh`:

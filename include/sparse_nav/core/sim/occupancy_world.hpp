@@ -40,6 +40,9 @@ struct OccupancyWorld {
   /// holding (x, y) itself (a dynamic obstacle for tests: a box on the floor). Cells outside the
   /// grid are left alone (they are obstacles already).
   void addDisc(double x, double y, double radius);
+  /// Marks the cells that the segment (x1, y1)-(x2, y2) passes through, one cell thick at least
+  /// (a closed door: a wall of cells that no ray or disc crosses).
+  void addSegment(double x1, double y1, double x2, double y2);
 };
 
 }  // namespace sparse_nav::core::sim
