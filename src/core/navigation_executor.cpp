@@ -15,6 +15,9 @@ constexpr double kTrailSpacing = 0.05;     ///< m between recorded trail positio
 constexpr double kTrailLength = 3.0;       ///< m of trail kept
 constexpr double kTrailTolerance = 0.10;   ///< m: a back-up point this near the trail is driven
 constexpr double kBackUpTimeFactor = 3.0;  ///< a back-up gives up after 3x its nominal time
+/// m of progress along the path since the ladder began that end it: the way was clear after all
+/// (a person walked on), and a later block is a new one.
+constexpr double kLadderProgress = 0.5;
 
 std::string positive(const char* name, double v) {
   return std::isfinite(v) && v > 0.0 ? "" : std::string(name) + " must be > 0";
@@ -320,6 +323,7 @@ void NavigationExecutor::followOrBlock(const Pose2& pose, double now, double dt,
     controller_.cancel();  // the law ramps to zero within the limits
     state_ = NavigationState::kBlocked;
     rung_since_ = now;
+    if (rung_ == Rung::kWait) ladder_remaining_ = remaining(pose);
     setStatus(rung_ == Rung::kWait ? "blocked: waiting (replanning)"
                                    : "blocked again: waiting before the next recovery",
               out);
@@ -331,7 +335,8 @@ void NavigationExecutor::followOrBlock(const Pose2& pose, double now, double dt,
     setStatus("following the path", out);
   }
   if (state_ == NavigationState::kFollowing && rung_ != Rung::kWait &&
-      now - unblocked_since_ >= config_.recovery.reset_after) {
+      (now - unblocked_since_ >= config_.recovery.reset_after ||
+       remaining(pose) < ladder_remaining_ - kLadderProgress)) {
     rung_ = Rung::kWait;  // driving freely again: a later block starts the ladder anew
     out.events.push_back({false, "recovery finished: driving freely again"});
   }

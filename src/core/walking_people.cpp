@@ -85,13 +85,16 @@ bool WalkingPeople::legIsFree(const Eigen::Vector2d& from, const Eigen::Vector2d
   return true;
 }
 
-void WalkingPeople::pickTarget(Person& p, double t) {
+void WalkingPeople::pickTarget(Person& p, double t, const Eigen::Vector2d* away_from) {
   std::uniform_real_distribution<double> pause(0.0, config_.max_pause);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   std::uniform_real_distribution<double> distance(1.0, config_.max_leg);
   for (int i = 0; i < kTargetTries; ++i) {
     const double a = angle(rng_), d = distance(rng_);
-    const Eigen::Vector2d to = p.position + d * Eigen::Vector2d(std::cos(a), std::sin(a));
+    const Eigen::Vector2d u(std::cos(a), std::sin(a));
+    // Stepping aside for whoever blocked the way: never straight back towards them.
+    if (away_from && u.dot(*away_from - p.position) > 0.0) continue;
+    const Eigen::Vector2d to = p.position + d * u;
     if (legIsFree(p.position, to)) {
       p.target = to;
       p.pause_until = t + pause(rng_);
@@ -121,12 +124,12 @@ void WalkingPeople::step(double t, double dt, const Eigen::Vector2d& robot) {
       const double gap = d.norm() - other_radius - config_.radius;
       return gap < config_.personal_space && d.dot(heading) > 0.0;
     };
-    bool blocked = blocks(robot, robot_radius_);
-    for (std::size_t j = 0; j < people_.size() && !blocked; ++j)
-      blocked = j != i && blocks(people_[j].position, config_.radius);
-    if (blocked) {
+    const Eigen::Vector2d* blocker = blocks(robot, robot_radius_) ? &robot : nullptr;
+    for (std::size_t j = 0; j < people_.size() && !blocker; ++j)
+      if (j != i && blocks(people_[j].position, config_.radius)) blocker = &people_[j].position;
+    if (blocker) {
       if (p.waiting_since < 0.0) p.waiting_since = t;
-      if (t - p.waiting_since > config_.give_up_after) pickTarget(p, t);
+      if (t - p.waiting_since > config_.give_up_after) pickTarget(p, t, blocker);
       continue;
     }
     p.waiting_since = -1.0;

@@ -69,13 +69,14 @@ const std::vector<Command> kCommands = {
      runPlan},
     {"simmap", "--world MAP.yaml --start x,y,yaw --out DIR [options]",
      "Maps a simulated world without ROS: the simulator core's robot (noisy 360-beam laser,\n"
-     "    drifting odometry) drives a tour planned on the true world and driven by the\n"
-     "    two-stage controller; every scan goes through the Mapper, reading only the odometry.\n"
+     "    drifting odometry) drives a tour planned on the true world, with the robot's own\n"
+     "    navigation behaviour (safety stop, replanning, recoveries: the Controller's);\n"
+     "    every scan goes through the Mapper, reading only the odometry.\n"
      "    The map frame is the world frame. Writes DIR/map (sparse map file), DIR/map.pgm +\n"
      "    map.yaml, DIR/trajectory.tum (the final estimate per scan), DIR/ground_truth.tum and\n"
      "    DIR/online.tum (the front end's estimate when each scan came) and DIR/simmap.json\n"
      "    (legs, scans, pose error against the truth, collisions, batch loops checked against\n"
-     "    the truth).",
+     "    the truth, the map against the true world: rmse and points where no wall is).",
      "    --world MAP.yaml   map_server world (as the Simulator nodelet reads it)\n"
      "    --start x,y,yaw    start pose in the world (m, rad), or auto (a random free pose)\n"
      "    --tour FILE        visit these places (places file), in nearest-first order\n"
@@ -93,6 +94,8 @@ const std::vector<Command> kCommands = {
      "                       --loop-closure on)\n"
      "    --reject-back-faces M  on or off: ICP ignores far faces of thin walls (default on)\n"
      "    --degenerate-prior D  0..1: in corridors trust odometry along them (default 0.4)\n"
+     "    --people N         N people walk in the world meanwhile (default 0)\n"
+     "    --people-seed N    their places and speeds (default 1)\n"
      "    --quiet            no summary on stdout\n"
      "    --out DIR          output directory, created if missing\n",
      runSimMap},

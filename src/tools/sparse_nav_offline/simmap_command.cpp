@@ -19,6 +19,7 @@
 #include "args.hpp"
 #include "batch_pass.hpp"
 #include "commands.hpp"
+#include "map_truth.hpp"
 #include "output_dir.hpp"
 #include "sparse_nav/core/control/navigation_executor.hpp"
 #include "sparse_nav/core/input_error.hpp"
@@ -28,6 +29,7 @@
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
 #include "sparse_nav/core/sim/odometry_noise.hpp"
+#include "sparse_nav/core/sim/walking_people.hpp"
 #include "sparse_nav/core/voronoi_planner.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/map_file.hpp"
@@ -240,6 +242,8 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--batch-loops", true},
                    {"--reject-back-faces", true},
                    {"--degenerate-prior", true},
+                   {"--people"},
+                   {"--people-seed"},
                    {"--quiet", false}},
                   {});
   if (args.help()) {
@@ -298,6 +302,17 @@ int runSimMap(const std::vector<std::string>& argv) {
   core::sim::DiffDriveBase base(base_config, world, start);
   core::sim::LaserSimulator laser(core::sim::LaserSimConfig{}, seed);
   core::sim::OdometryNoise odom_noise(core::sim::OdometryNoiseConfig{}, seed + 1);
+  // Walking people (the Simulator nodelet's), seen by the laser and mapped like anything else.
+  core::sim::WalkingPeopleConfig people_config;
+  people_config.count = static_cast<int>(args.number("--people", 0.0));
+  people_config.seed = static_cast<std::uint64_t>(args.number("--people-seed", 1.0));
+  if (const std::string e = people_config.validate(); !e.empty())
+    throw UsageError(e.rfind("count", 0) == 0 ? "--people" + e.substr(5) : "--people: " + e);
+  std::unique_ptr<core::sim::WalkingPeople> people;
+  if (people_config.count > 0)
+    people = std::make_unique<core::sim::WalkingPeople>(people_config, world, start.translation(),
+                                                        base_config.robot_radius);
+  core::sim::PeopleContacts people_contacts(base_config.robot_radius);
   // The robot's own navigation behaviour (safety stop, replanning, recoveries, supervision),
   // as the Controller nodelet runs it with config/controller.yaml's defaults.
   ctl::NavigationExecutorConfig nav_config;
@@ -378,6 +393,11 @@ int runSimMap(const std::vector<std::string>& argv) {
         }
       }
       base.step(command, kPhysicsStep);
+      if (people) {
+        people->step(t, kPhysicsStep, base.pose().translation());
+        people_contacts.update(base.pose(), base.velocity().v, people->people(),
+                               people_config.radius);
+      }
       t += kPhysicsStep;
       ++step;
       if (step % kOdomEvery == 0) {
@@ -385,7 +405,8 @@ int runSimMap(const std::vector<std::string>& argv) {
         truth_at_odom = base.pose();
       }
       if (step % kScanEvery == 0) {
-        const core::LaserScan scan = laser.scan(*world, base.pose(), t);
+        const core::LaserScan scan = laser.scan(
+            *world, base.pose(), t, people ? people->discs() : std::vector<core::sim::Disc>{});
         executor.updateScan(core::scanToPoints(scan, scan_points_config).points, t);
         const core::ScanUpdate up = mapper.processScan(scan, odom);
         if (batch_on) batch.record(scan, up, odom, mapper);
@@ -514,13 +535,26 @@ int runSimMap(const std::vector<std::string>& argv) {
   j["wall_s"] = wall_s;
   j["collisions"] = static_cast<long>(base.collisions());
   j["escapes"] = escapes;
+  std::vector<Eigen::Vector2d> map_points;
+  map_points.reserve(final_map.map().size());
+  for (const auto& p : final_map.map().points()) map_points.push_back(p.position);
+  const MapVsWorld vs_world = compareMapToWorld(map_points, *world);
+  j["map_vs_world_rmse_m"] = vs_world.rmse_m;
+  j["map_points_where_no_wall_is"] = static_cast<long>(vs_world.phantom);
+  j["people"] = people_config.count;
+  j["people_contacts_robot_fault"] = static_cast<long>(people_contacts.counts().robot_fault);
+  j["people_contacts_robot_fault_standing"] =
+      static_cast<long>(people_contacts.counts().robot_fault_standing);
+  j["people_contacts_person_fault"] = static_cast<long>(people_contacts.counts().person_fault);
   io::writeJson(out + "/simmap.json", j);
   if (!quiet)
     std::printf(
         "simmap: %d/%zu legs reached, %zu scans, %zu map points, pose error rmse %.3f m "
-        "max %.3f m (final trajectory rmse %.3f m), %zu collisions, %.0f s simulated in %.1f s\n",
+        "max %.3f m (final trajectory rmse %.3f m), %zu collisions, %.0f s simulated in %.1f s; "
+        "map vs world rmse %.3f m, %zu map points where no wall is\n",
         legs_done, waypoints.size(), errors.size(), final_map.map().size(), rmse, worst, final_rmse,
-        static_cast<std::size_t>(base.collisions()), t - 1.0, wall_s);
+        static_cast<std::size_t>(base.collisions()), t - 1.0, wall_s, vs_world.rmse_m,
+        vs_world.phantom);
   return legs_done > 0 ? 0 : 1;
 }
 

@@ -51,7 +51,9 @@ struct RecoveryConfig {
   double rotate_angle = 6.283185307179586;  ///< rad turned in place (0: never rotate)
   double rotate_speed = 0.8;                ///< rad/s
   bool clear_obstacles = true;              ///< ask the planner to forget its live obstacles
-  double reset_after = 5.0;  ///< s of unblocked driving after which the ladder starts again
+  /// s of unblocked driving (or 0.5 m of progress along the path) after which the ladder
+  /// starts again
+  double reset_after = 5.0;
   std::string validate() const;
 };
 
@@ -188,6 +190,7 @@ class NavigationExecutor {
   Rung rung_ = Rung::kWait;
   double rung_since_ = 0.0;      ///< when the current rung (or the wait) began
   double unblocked_since_ = -1;  ///< driving freely since (resets the ladder after reset_after)
+  double ladder_remaining_ = 0;  ///< the path left when the ladder began (progress resets it)
   Pose2 motion_start_;           ///< pose where a back-up or rotation began
   double motion_turned_ = 0.0;   ///< rad turned so far in a rotation
   double motion_last_yaw_ = 0.0;

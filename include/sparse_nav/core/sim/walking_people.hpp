@@ -6,7 +6,8 @@
 //    a straight line, and pauses there for a moment;
 //  - a person keeps `personal_space` from the others and from the robot in its walking
 //    direction: it stops and waits while one is that close ahead, and after `give_up_after`
-//    seconds of waiting picks another place (people step aside).
+//    seconds of waiting picks another place whose way does not lead towards them (people step
+//    aside, or turn back in a corridor).
 // People are not obstacles for the base's motion (DiffDriveBase stops only at the grid's walls):
 // a contact is counted and classified by PeopleContacts instead, so a benchmark can tell a robot
 // that drove into a person from a person who walked into a standing robot.
@@ -71,7 +72,8 @@ class WalkingPeople {
 
  private:
   bool legIsFree(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
-  void pickTarget(Person& p, double t);
+  /// A new place to walk to; with `away_from`, one whose leg does not head towards that point.
+  void pickTarget(Person& p, double t, const Eigen::Vector2d* away_from = nullptr);
   Eigen::Vector2d randomFreePoint();
 
   WalkingPeopleConfig config_;
