@@ -108,7 +108,10 @@ Row benchmark(const std::string& name, const io::PlannerMap& map, int cases, uns
   config.safety_margin = 0.15;
   config.shortcut_margin = 0.1;
   const auto planner = std::make_shared<const core::VoronoiPlanner>(map.sites, config, map.free);
-  const core::LiveObstaclePlanner live_planner(planner, core::LiveObstaclePlannerConfig());
+  // A way round or none: the benchmark counts the ways found, not the fallback through them.
+  core::LiveObstaclePlannerConfig live_config;
+  live_config.through_when_blocked = false;
+  const core::LiveObstaclePlanner live_planner(planner, live_config);
   Row row;
   row.name = name;
   row.sites = planner->sites().size();

@@ -79,3 +79,7 @@ live_obstacles:
   exit_margin: 0.75
   frame_step: 0.2
   detour_factor: 1.3
+  # No way round them (or one stands on the goal): the map route through them, so the Controller
+  # stops in front, waits (a person walks on), tries its recoveries and aborts "blocked" only
+  # after blocked_timeout. false: make_plan fails at once.
+  through_when_blocked: true

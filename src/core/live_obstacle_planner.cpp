@@ -102,6 +102,8 @@ const char* toString(LivePlanInfo::Route route) {
       return "window";
     case LivePlanInfo::Route::kOtherWay:
       return "other_way";
+    case LivePlanInfo::Route::kThrough:
+      return "through (no way round the live obstacles)";
     case LivePlanInfo::Route::kNone:
       return "none";
   }
@@ -174,6 +176,10 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
   if (points.empty() || !direct.ok() || pathDistance(direct.path, points) >= config.edgeClearance())
     return finish(std::move(direct), LivePlanInfo::Route::kMap);
   if (!(pathDistance({goal, goal}, points) >= config.robot_radius)) {
+    if (config_.through_when_blocked) {
+      out.blocked_reason = "goal is closer than robot_radius to a live obstacle";
+      return finish(std::move(direct), LivePlanInfo::Route::kThrough);
+    }
     PlanResult r;
     r.status = PlanStatus::kGoalInCollision;
     r.reason = "goal is closer than robot_radius to a live obstacle";
@@ -242,10 +248,15 @@ PlanResult LiveObstaclePlanner::plan(const Eigen::Vector2d& start, const Eigen::
     }
   }
   if (around) return finish(*std::move(around), LivePlanInfo::Route::kWindow);
+  const std::string reason = "live obstacles block the way: beside them, " + beside_reason +
+                             "; another way, " + other.reason;
+  if (config_.through_when_blocked) {
+    out.blocked_reason = reason;
+    return finish(std::move(direct), LivePlanInfo::Route::kThrough);
+  }
   PlanResult failed;
   failed.status = PlanStatus::kNoPath;
-  failed.reason = "live obstacles block the way: beside them, " + beside_reason +
-                  "; another way, " + other.reason;
+  failed.reason = reason;
   return finish(std::move(failed), LivePlanInfo::Route::kNone);
 }
 

@@ -438,6 +438,11 @@ bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav
     return false;
   }
   conv::toPathMsg(r.path, goal.yaw, params_.map_frame, ros::Time::now(), path);
+  if (info.route == core::LivePlanInfo::Route::kThrough)
+    NODELET_WARN_THROTTLE(5.0,
+                          "Planner: no way round the live obstacles (%s): the map route through "
+                          "them; the Controller stops in front of them and waits",
+                          info.blocked_reason.c_str());
   NODELET_INFO(
       "Planner: planned (%.2f, %.2f) -> (%.2f, %.2f): %zu poses, %.2f m (%.2f m before "
       "shortcutting), min clearance %.3f m, %.3f ms; %zu live obstacle points, route %s",

@@ -67,6 +67,7 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
            get(nh, "live_obstacles/exit_margin", p.live_planner.exit_margin),
            get(nh, "live_obstacles/frame_step", p.live_planner.frame_step),
            get(nh, "live_obstacles/detour_factor", p.live_planner.detour_factor),
+           get(nh, "live_obstacles/through_when_blocked", p.live_planner.through_when_blocked),
        })
     if (!error.empty()) return error;
   if (const std::string e = p.planner.validate(); !e.empty()) return "parameter " + e;

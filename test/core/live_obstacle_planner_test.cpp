@@ -116,10 +116,18 @@ TEST(LiveObstaclePlanner, ClosedCorridorTakesTheOtherWay) {
   }
   EXPECT_TRUE(other_side);
 
-  // Both ways closed: no path, and the reason says why.
+  // Both ways closed: by default the map route through them (the Controller waits in front),
+  // with the reason; without that fallback, no path, and the reason says why.
   std::vector<Eigen::Vector2d> both = wall;
   for (double y = 0.0; y <= 2.0 + 1e-9; y += 0.05) both.emplace_back(5.0, over ? y : 8.0 + y);
-  const PlanResult none = live.plan(start, goal, both, &info);
+  const PlanResult through = live.plan(start, goal, both, &info);
+  ASSERT_TRUE(through.ok());
+  EXPECT_EQ(info.route, LivePlanInfo::Route::kThrough);
+  EXPECT_NEAR(through.length, map->plan(start, goal).length, 1e-9) << "the map route";
+  EXPECT_NE(info.blocked_reason.find("live obstacles"), std::string::npos);
+  LiveObstaclePlannerConfig strict;
+  strict.through_when_blocked = false;
+  const PlanResult none = LiveObstaclePlanner(map, strict).plan(start, goal, both, &info);
   EXPECT_EQ(none.status, PlanStatus::kNoPath);
   EXPECT_NE(none.reason.find("live obstacles"), std::string::npos) << none.reason;
   EXPECT_EQ(info.route, LivePlanInfo::Route::kNone);
@@ -146,9 +154,16 @@ TEST(VoronoiPlannerAvoid, BlockedShortWayIsNotTaken) {
 
 TEST(LiveObstaclePlanner, GoalOnAnObstacleAndBadInput) {
   const auto map = planner(corridor());
-  const LiveObstaclePlanner live(map, LiveObstaclePlannerConfig());
+  LiveObstaclePlannerConfig strict;
+  strict.through_when_blocked = false;
+  const LiveObstaclePlanner live(map, strict);
   EXPECT_EQ(live.plan({1.0, 1.0}, {10.0, 1.0}, disc({10.0, 1.0}, 0.15)).status,
             PlanStatus::kGoalInCollision);
+  LivePlanInfo info;  // by default: the route to it, the Controller waits for the person to go
+  EXPECT_TRUE(LiveObstaclePlanner(map, LiveObstaclePlannerConfig())
+                  .plan({1.0, 1.0}, {10.0, 1.0}, disc({10.0, 1.0}, 0.15), &info)
+                  .ok());
+  EXPECT_EQ(info.route, LivePlanInfo::Route::kThrough);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(live.plan({nan, 1.0}, {10.0, 1.0}, disc({5.0, 1.0}, 0.15)).status,
             PlanStatus::kNonFiniteInput);

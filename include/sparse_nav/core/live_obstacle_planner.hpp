@@ -44,6 +44,11 @@ struct LiveObstaclePlannerConfig {
   double frame_step = 0.2;
   /// A window path longer than this times the map route's length also asks for another way.
   double detour_factor = 1.3;
+  /// When no way round the live obstacles exists (or one stands on the goal), return the map
+  /// route through them (Route::kThrough) instead of failing: live obstacles are often people
+  /// who walk on, and the Controller stops in front of them, waits, replans and tries its
+  /// recoveries, aborting `blocked` only after blocked_timeout. False: fail at once.
+  bool through_when_blocked = true;
 
   /// "" or a message naming the bad field.
   std::string validate() const;
@@ -51,7 +56,8 @@ struct LiveObstaclePlannerConfig {
 
 /// How a live plan was made, for logs and benchmarks.
 struct LivePlanInfo {
-  enum class Route { kMap, kWindow, kOtherWay, kNone } route = Route::kNone;
+  enum class Route { kMap, kWindow, kOtherWay, kThrough, kNone } route = Route::kNone;
+  std::string blocked_reason;    ///< for kThrough: why there was no way round
   std::size_t obstacles = 0;     ///< live obstacle points considered
   std::size_t window_sites = 0;  ///< sites of the window planner (0: none built)
   double window_build_ms = 0.0;
