@@ -61,6 +61,7 @@
 #include <vector>
 
 #include "sparse_nav/core/control/navigation_executor.hpp"
+#include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/controller_params.hpp"
 #include "sparse_nav/ros/conversions.hpp"
@@ -268,15 +269,11 @@ void ControllerNodelet::scanCallback(const sensor_msgs::LaserScan::ConstPtr& msg
   }
   std::vector<Eigen::Vector2d> points;
   if (error.empty()) {
-    points.reserve(msg->ranges.size());
-    for (std::size_t i = 0; i < msg->ranges.size(); ++i) {
-      const double r = msg->ranges[i];
-      if (!std::isfinite(r) || r < msg->range_min || r >= msg->range_max) continue;
-      const double a = msg->angle_min + static_cast<double>(i) * msg->angle_increment;
-      const Eigen::Vector2d p =
-          laser_in_base.transform(Eigen::Vector2d(r * std::cos(a), r * std::sin(a)));
-      points.push_back(p);
-    }
+    // The core's beam classifier, as the Mapper and simmap use it (no-return and invalid
+    // readings dropped).
+    core::LaserScan scan = conv::fromMsg(*msg);
+    scan.laser_in_base = laser_in_base;
+    points = core::scanToPoints(scan, core::ScanPointsConfig{}).points;
   }
   std::lock_guard<std::mutex> lock(mutex_);
   if (!error.empty()) {
