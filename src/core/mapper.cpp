@@ -46,6 +46,12 @@ std::string MapperConfig::validate() const {
            ") must be >= icp max_correspondence_distance (" +
            std::to_string(icp.max_correspondence_distance) + ")";
   if (min_points < 3) return "min_points must be >= 3";
+  if (forget_after < 1 || forget_after > 255) return "forget_after must be in [1, 255]";
+  if (!(forget_margin >= 0.0) || !std::isfinite(forget_margin)) return "forget_margin must be >= 0";
+  if (!(forget_max_range > 0.0) || !std::isfinite(forget_max_range))
+    return "forget_max_range must be > 0";
+  if (!(forget_min_incidence >= 0.0 && forget_min_incidence <= 1.0))
+    return "forget_min_incidence must be in [0, 1]";
   if (!(icp_subsample >= 0.0)) return "icp_subsample must be >= 0 (0: no subsampling)";
   if (!(search_subsample > 0.0)) return "search_subsample must be > 0";
   if (loop_min_gap < 1) return "loop_min_gap must be >= 1";
@@ -577,6 +583,10 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
   }
   if (inserted > 0) keyframes_.push_back({keyframe, stamp, pose});
   up.inserted = inserted;
+  if (config_.forget_seen_through) {
+    up.forgotten = forgetSeenThrough(pose, parts);
+    counters_.forgotten += static_cast<std::size_t>(up.forgotten);
+  }
 
   StoredScan stored;
   std::vector<Eigen::Vector2d> base_ends;
@@ -649,6 +659,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   for (const auto& k : s.keyframes) max_kf = std::max(max_kf, k.id + 1);
   config_.map = map_config;
   map_ = std::move(map);
+  see_through_.clear();
   field_ = std::move(field);
   free_ = std::move(free);
   keyframes_ = s.keyframes;
@@ -667,6 +678,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
 
 void Mapper::reset() {
   map_.clear();
+  see_through_.clear();
   field_.clear();
   free_.clear();
   keyframes_.clear();

@@ -206,6 +206,7 @@ void Mapper::reanchorMap(const std::vector<Pose2>& before) {
   const auto& nodes = graph_.nodes();
   const std::vector<SparsePointMap2::Point> points = map_.points();
   map_.clear();
+  see_through_.clear();  // the indices change
   field_.clear();
   // Re-insert in the original order, so where corrected points now crowd each other, the
   // oldest keeps its place (the eps_D rule again).

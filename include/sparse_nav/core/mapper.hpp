@@ -64,6 +64,19 @@ struct MapperConfig {
   double search_subsample = 0.2;  ///< voxel edge for the correlative search points (m)
   double normal_radius = 0.3;     ///< neighbourhood for scan normals (m)
 
+  // The map keeps up (mapping mode; mapper_forget.cpp): a map point that `forget_after` scans see
+  // through is removed, so a person who stood still or a door since opened leaves no wall. Seen
+  // through: the two beams that bracket its bearing both end more than forget_margin beyond it,
+  // it lies within forget_max_range of the laser, and the beams meet its surface at a steep
+  // enough angle (|cos| to its normal >= forget_min_incidence: a wall seen at a grazing angle
+  // is not seen through). A return on a point resets its count (hysteresis: one passing beam
+  // never removes static structure).
+  bool forget_seen_through = true;
+  int forget_after = 3;
+  double forget_margin = 0.2;          ///< m
+  double forget_max_range = 6.0;       ///< m
+  double forget_min_incidence = 0.34;  ///< |cos| (about 70 degrees from the normal)
+
   // Search window: the n-sigma envelope of the pose's uncertainty since the last registered
   // scan, under the odometry motion model of Thrun, Burgard & Fox, "Probabilistic Robotics" 5.4
   // (rot1, trans, rot2 with noise alphas; odometry_motion_model.hpp), plus a base for the error
@@ -183,6 +196,7 @@ struct ScanUpdate {
   double search_score = 0.0;
   IcpResult<2> icp;
   int inserted = 0;          ///< points added to the map
+  int forgotten = 0;         ///< map points removed: the laser saw through them
   bool loop_closed = false;  ///< a loop edge was added for this scan
   bool optimized = false;    ///< the pose graph was optimised and the map re-anchored
   int valid_points = 0;
@@ -209,6 +223,7 @@ struct MapperCounters {
   std::size_t lost_scans = 0;     ///< scans processed while not tracking
   std::size_t recoveries = 0;     ///< lost episodes that ended tracking again
   std::size_t relocalization_searches = 0, relocalizations = 0;  ///< searches, verified results
+  std::size_t forgotten = 0;  ///< map points removed because the laser saw through them
   double relocalization_ms_total = 0.0, relocalization_ms_max = 0.0;
 };
 
@@ -358,9 +373,15 @@ class Mapper {
   void rebuildFreeSpace() const;
   void insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
                   std::uint32_t keyframe, ScanUpdate& update);
+  /// Counts the map points this scan sees through and removes those seen through
+  /// forget_after times (mapper_forget.cpp); returns how many went.
+  int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
+  /// Rebuilds the map and its lookups without the points marked in `remove`.
+  void removePoints(const std::vector<bool>& remove);
 
   MapperConfig config_;
   SparsePointMap2 map_;
+  std::vector<std::uint8_t> see_through_;  ///< per map point: scans that saw through it lately
   NearestPointField field_;
   mutable FreeSpaceGrid free_;  // rebuilt lazily (free_stale_) from scan_store_
   mutable bool free_stale_ = false;

@@ -44,6 +44,13 @@ class NearestPointField {
   void addPoint(const Eigen::Vector2d& p, std::int32_t index, PositionOf&& position_of,
                 const Eigen::Vector2d& normal = Eigen::Vector2d::Zero());
   void clear();
+  /// Forgets map point `index` at p: cells whose nearest it was become empty, and every score
+  /// within config().radius of p is zeroed. The caller then re-adds the map points within
+  /// 2 * radius + 2 * resolution of p (addPoint), which restores exactly what others gave there.
+  void clearDisc(const Eigen::Vector2d& p, std::int32_t index);
+  /// Cells within radius of p whose nearest point is `from` now name `to` (the map moved the
+  /// point at p from index `from` to `to`).
+  void renameIndex(const Eigen::Vector2d& p, std::int32_t from, std::int32_t to);
   /// Sizes the lookup for points within the box [lo, hi] at once (a lookup built in one go then
   /// does not regrow and copy itself point after point).
   void reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);

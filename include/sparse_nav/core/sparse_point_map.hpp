@@ -7,6 +7,7 @@
 // size. D is the dimension (2 now; 3 for 3D scans later): nothing here is 2D-specific.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -126,6 +127,25 @@ class SparsePointMap {
       if ((points_[i].position - q).squaredNorm() <= r2) out.push_back(i);
       return true;
     });
+  }
+
+  /// Removes point i; the last point takes its index (so indices stay dense). Returns the old
+  /// index of the point that moved into i, nullopt when i was the last.
+  std::optional<std::uint32_t> removeSwap(std::uint32_t i) {
+    const auto last = static_cast<std::uint32_t>(points_.size() - 1);
+    const auto cell = cells_.find(key(points_[i].position));
+    auto& in_cell = cell.value();
+    in_cell.erase(std::find(in_cell.begin(), in_cell.end(), i));
+    if (in_cell.empty()) cells_.erase(cell);
+    std::optional<std::uint32_t> moved;
+    if (i != last) {
+      auto& of_last = cells_.find(key(points_[last].position)).value();
+      std::replace(of_last.begin(), of_last.end(), last, i);
+      points_[i] = points_[last];
+      moved = last;
+    }
+    points_.pop_back();
+    return moved;
   }
 
   void clear() {

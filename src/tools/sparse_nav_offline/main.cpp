@@ -41,6 +41,8 @@ const std::vector<Command> kCommands = {
      "                       0.2,0.2,0.2,0.2, generic); the run estimates them unless\n"
      "    --adapt-odometry-noise M  on or off (default on); the estimate is in stats.json\n"
      "    --relocalize M     on or off: search the map for the pose when lost (default on)\n"
+     "    --forget M         on or off: map points the laser sees through forget_after times\n"
+     "                       leave the map (people, opened doors; default on)\n"
      "    rosbag input only:\n"
      "    --scan-topic T     sensor_msgs/LaserScan topic (default scan; '/scan' matches too)\n"
      "    --base-frame F     robot base frame (default base_link)\n"
