@@ -58,6 +58,15 @@ max_correction_xy: 0.3      # m, acceptance: ICP result vs search result
 max_correction_yaw: 0.1     # rad
 reject_back_faces: false    # ICP ignores map points facing away (far faces of walls thinner than eps_d); sim.launch: true
 degenerate_prior: 0.0       # ICP degeneracy below which the corridor axis comes partly from odometry (0 = off); sim.launch: 0.4
+# The map keeps up (mapping mode): a map point the laser sees through from forget_after places
+# forget_view_spacing apart leaves the map (people, opened doors). Mixed on the real logs
+# (bench/RESULTS.md), hence off here; sim.launch: true.
+forget_seen_through: false
+forget_after: 3
+forget_margin: 0.2           # m a beam passes beyond the point
+forget_max_range: 6.0        # m
+forget_min_incidence: 0.34   # |cos| between the beam and the point's normal (grazing walls are no evidence)
+forget_view_spacing: 0.3     # m between the places that count
 loop_closure: false         # experimental pose-graph back end (bench/RESULTS.md)
 loop:
   min_gap: 50               # scans between a scan and the keyframes it may close a loop with

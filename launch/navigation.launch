@@ -27,6 +27,7 @@
        odometry (0 = off); on for the simulator's odometry, worse with the shared logs' noisy
        odometry (bench/RESULTS.md) -->
   <arg name="degenerate_prior" default="0.0"/>
+  <arg name="forget_seen_through" default="false"/>
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen">
@@ -49,6 +50,7 @@
     <param name="map_file" value="$(arg map)"/>
     <param name="reject_back_faces" value="$(arg reject_back_faces)"/>
     <param name="degenerate_prior" value="$(arg degenerate_prior)"/>
+    <param name="forget_seen_through" value="$(arg forget_seen_through)"/>
     <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
   </node>
 

@@ -21,6 +21,9 @@
   <arg name="reject_back_faces" default="true"/>
   <!-- the maze's long corridors: their axis comes partly from the (simulated) odometry -->
   <arg name="degenerate_prior" default="0.4"/>
+  <!-- people walk in the simulated worlds: in mapping mode the map forgets what the laser sees
+       through (a person who stood still); off on a real robot by default (config/slam.yaml) -->
+  <arg name="forget_seen_through" default="true"/>
   <arg name="manager" default="sparse_nav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -50,6 +53,7 @@
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
     <arg name="degenerate_prior" value="$(arg degenerate_prior)"/>
+    <arg name="forget_seen_through" value="$(arg forget_seen_through)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

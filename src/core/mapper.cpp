@@ -52,6 +52,8 @@ std::string MapperConfig::validate() const {
     return "forget_max_range must be > 0";
   if (!(forget_min_incidence >= 0.0 && forget_min_incidence <= 1.0))
     return "forget_min_incidence must be in [0, 1]";
+  if (!(forget_view_spacing >= 0.0) || !std::isfinite(forget_view_spacing))
+    return "forget_view_spacing must be >= 0";
   if (!(icp_subsample >= 0.0)) return "icp_subsample must be >= 0 (0: no subsampling)";
   if (!(search_subsample > 0.0)) return "search_subsample must be > 0";
   if (loop_min_gap < 1) return "loop_min_gap must be >= 1";

@@ -22,7 +22,7 @@ struct Beam {
 }  // namespace
 
 int Mapper::forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts) {
-  see_through_.resize(map_.size(), 0);
+  see_through_.resize(map_.size());
   std::vector<bool> remove;
   std::vector<std::uint32_t> near;
   int removing = 0;
@@ -59,7 +59,7 @@ int Mapper::forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& 
       const double hit_tolerance = 0.5 * config_.map.eps_d;
       if (std::abs(left.range - range) < hit_tolerance ||
           std::abs(right.range - range) < hit_tolerance) {
-        see_through_[i] = 0;  // seen: it is there
+        see_through_[i] = SeeThrough();  // seen: it is there
         continue;
       }
       const double beyond = range + config_.forget_margin;
@@ -68,8 +68,12 @@ int Mapper::forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& 
       if (point.normal.squaredNorm() > 0.5 &&
           std::abs(point.normal.dot(d / range)) < config_.forget_min_incidence)
         continue;
-      if (see_through_[i] < 255) ++see_through_[i];
-      if (see_through_[i] >= config_.forget_after) {
+      SeeThrough& st = see_through_[i];
+      const Eigen::Vector2f here = origin.cast<float>();
+      if (st.count > 0 && (here - st.from).norm() < config_.forget_view_spacing) continue;
+      st.from = here;
+      if (st.count < 255) ++st.count;
+      if (st.count >= config_.forget_after) {
         if (remove.empty()) remove.assign(map_.size(), false);
         if (!remove[i]) ++removing;
         remove[i] = true;

@@ -53,6 +53,7 @@ std::vector<Entry> table(core::MapperConfig& c) {
       d("forget_margin", c.forget_margin),
       d("forget_max_range", c.forget_max_range),
       d("forget_min_incidence", c.forget_min_incidence),
+      d("forget_view_spacing", c.forget_view_spacing),
       d("odom_alpha1", c.odom_alpha1),
       d("odom_alpha2", c.odom_alpha2),
       d("odom_alpha3", c.odom_alpha3),

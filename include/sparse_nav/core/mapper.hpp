@@ -64,18 +64,23 @@ struct MapperConfig {
   double search_subsample = 0.2;  ///< voxel edge for the correlative search points (m)
   double normal_radius = 0.3;     ///< neighbourhood for scan normals (m)
 
-  // The map keeps up (mapping mode; mapper_forget.cpp): a map point that `forget_after` scans see
+  // The map keeps up (mapping mode; mapper_forget.cpp): a map point that `forget_after` views see
   // through is removed, so a person who stood still or a door since opened leaves no wall. Seen
   // through: the two beams that bracket its bearing both end more than forget_margin beyond it,
   // it lies within forget_max_range of the laser, and the beams meet its surface at a steep
   // enough angle (|cos| to its normal >= forget_min_incidence: a wall seen at a grazing angle
   // is not seen through). A return on a point resets its count (hysteresis: one passing beam
-  // never removes static structure).
-  bool forget_seen_through = true;
+  // never removes static structure). Off by default: on the five real logs it is mixed (fhw ATE
+  // 0.141 -> 0.131 m, csail 0.101 -> 0.129 m, the others within 0.002 m; bench/RESULTS.md); on
+  // in the simulated worlds (sim.launch, simmap), where people walk and it is measured.
+  bool forget_seen_through = false;
   int forget_after = 3;
   double forget_margin = 0.2;          ///< m
   double forget_max_range = 6.0;       ///< m
   double forget_min_incidence = 0.34;  ///< |cos| (about 70 degrees from the normal)
+  /// Views count only from places at least this far apart (m): a robot standing still sees the
+  /// same gap between a chair's legs in every scan, which is one view, not forget_after.
+  double forget_view_spacing = 0.3;
 
   // Search window: the n-sigma envelope of the pose's uncertainty since the last registered
   // scan, under the odometry motion model of Thrun, Burgard & Fox, "Probabilistic Robotics" 5.4
@@ -381,7 +386,12 @@ class Mapper {
 
   MapperConfig config_;
   SparsePointMap2 map_;
-  std::vector<std::uint8_t> see_through_;  ///< per map point: scans that saw through it lately
+  /// Per map point: views that saw through it lately, and where the last such view was from.
+  struct SeeThrough {
+    std::uint8_t count = 0;
+    Eigen::Vector2f from = Eigen::Vector2f(NAN, NAN);
+  };
+  std::vector<SeeThrough> see_through_;
   NearestPointField field_;
   mutable FreeSpaceGrid free_;  // rebuilt lazily (free_stale_) from scan_store_
   mutable bool free_stale_ = false;

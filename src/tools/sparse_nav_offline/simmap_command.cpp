@@ -243,6 +243,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--reject-back-faces", true},
                    {"--degenerate-prior", true},
                    {"--people"},
+                   {"--forget", true},
                    {"--people-seed"},
                    {"--quiet", false}},
                   {});
@@ -331,6 +332,8 @@ int runSimMap(const std::vector<std::string>& argv) {
   // The simulated worlds' walls are thinner than eps_d, as in sim.launch.
   mapper_config.reject_back_faces = args.choice("--reject-back-faces", {"on", "off"}) == "on";
   mapper_config.degenerate_prior = args.number("--degenerate-prior", 0.4);
+  // People walk in the simulated worlds: the map forgets what the laser sees through.
+  mapper_config.forget_seen_through = args.choice("--forget", {"on", "off"}) == "on";
   // A bad value is the user's mistake (exit 2), not a failed job.
   if (const std::string problem = mapper_config.validate(); !problem.empty())
     throw UsageError(problem);
