@@ -33,9 +33,9 @@ std::string OdometryNoiseEstimatorConfig::validate() const {
 }
 
 namespace {
-// Typical feature magnitudes at which the prior's pseudo-residuals sit (a step of 0.5 m and
-// 0.3 rad): they set the ridge's scale in each feature.
-constexpr double kPriorRot = 0.3, kPriorTrans = 0.5;
+// The least feature magnitude at which the prior's pseudo-residuals sit (a run that never
+// turns still has a rotation scale).
+constexpr double kMinScale = 1e-3;
 }  // namespace
 
 OdometryNoiseEstimator::OdometryNoiseEstimator(const OdometryNoiseAlphas& prior,
@@ -127,9 +127,17 @@ void OdometryNoiseEstimator::addResidual(const Pose2& increment, const Pose2& re
   add(rot_, rot, 2.0 * trans, y_rot);
   add(trans_, trans, rot, y_trans);
   ++samples_;
-  solve(rot_, prior_.alpha1, prior_.alpha2, kPriorRot, 2.0 * kPriorTrans, alphas_.alpha1,
+  // The prior's pseudo-residuals sit at the run's typical step, so that prior_weight counts as
+  // that many of the run's own residuals. At a fixed nominal step (0.5 m, 0.3 rad, the size of
+  // a CARMEN log's steps) a robot scanning at 10 Hz, 5 cm a scan, gave each pseudo-residual
+  // the weight of ~100 real ones: the loose prior then held a third of the estimate for good
+  // (min_prior_weight against a memory of 1 / forgetting), the simulator's odometry came out
+  // ~10x too noisy and the search window too wide (bench/RESULTS.md, 2026-12-20).
+  const double rot_scale = std::max(mean_rot_, kMinScale);
+  const double trans_scale = std::max(mean_trans_, kMinScale);
+  solve(rot_, prior_.alpha1, prior_.alpha2, rot_scale, 2.0 * trans_scale, alphas_.alpha1,
         alphas_.alpha2);
-  solve(trans_, prior_.alpha3, prior_.alpha4, kPriorTrans, kPriorRot, alphas_.alpha3,
+  solve(trans_, prior_.alpha3, prior_.alpha4, trans_scale, rot_scale, alphas_.alpha3,
         alphas_.alpha4);
 }
 

@@ -389,5 +389,34 @@ TEST(OdometryNoiseEstimator, RecoversTheAlphasOfSimulatedResiduals) {
   }
 }
 
+TEST(OdometryNoiseEstimator, RecoversSmallNoiseAtSmallSteps) {
+  // A robot scanning at 10 Hz moves ~5 cm a scan; with good odometry (the simulator's scale)
+  // the generic prior (4 x 0.2) must not hold the estimate (it held a third of it while the
+  // prior's pseudo-residuals sat at a fixed 0.5 m / 0.3 rad step; RESULTS.md 2026-12-20).
+  const OdometryNoiseAlphas truth{0.02, 0.007, 0.02, 0.01};
+  OdometryNoiseEstimator est;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> trans(0.03, 0.07), turn(-0.05, 0.05);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int k = 0; k < 1000; ++k) {
+    const double r1 = turn(rng) * 0.5, t = trans(rng), r2 = turn(rng);
+    const Pose2 inc(t * std::cos(r1), t * std::sin(r1), r1 + r2);
+    const OdometryMotionNoise m = odometryMotionNoise(inc, truth);
+    const double e1 = m.s_rot1 * n01(rng), et = m.s_trans * n01(rng), e2 = m.s_rot2 * n01(rng);
+    const Pose2 actual((t + et) * std::cos(r1 + e1), (t + et) * std::sin(r1 + e1),
+                       r1 + e1 + r2 + e2);
+    est.addResidual(inc, Pose2::between(inc, actual));
+  }
+  const OdometryNoiseAlphas& a = est.alphas();
+  std::printf("small steps: truth %.3f %.3f %.3f %.3f -> estimate %.3f %.3f %.3f %.3f\n",
+              truth.alpha1, truth.alpha2, truth.alpha3, truth.alpha4, a.alpha1, a.alpha2, a.alpha3,
+              a.alpha4);
+  const Pose2 typical(0.05 * std::cos(0.01), 0.05 * std::sin(0.01), 0.02);
+  const OdometryMotionNoise want = odometryMotionNoise(typical, truth);
+  const OdometryMotionNoise got = est.noise(typical);
+  EXPECT_NEAR(got.s_trans / want.s_trans, 1.0, 0.35);
+  EXPECT_NEAR((got.s_rot1 + got.s_rot2) / (want.s_rot1 + want.s_rot2), 1.0, 0.35);
+}
+
 }  // namespace
 }  // namespace sparse_nav::core
