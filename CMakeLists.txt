@@ -148,6 +148,12 @@ if(CATKIN_ENABLE_TESTING)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DEPENDENCIES sparse_nav_offline carmen_to_bag)
 
+  # map3d and eval --se3 end to end on synthetic PCD scans, same style.
+  catkin_run_tests_target("tools" map3d_tool_test "map3d_tool_test.xml"
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/map3d_tool_test.sh ${CMAKE_BINARY_DIR}/bin/sparse_nav_offline ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/map3d_tool_test.xml"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DEPENDENCIES sparse_nav_offline)
+
   # launch/offline_mapping.launch end to end (bag_player + nodelets, its own master), same style.
   catkin_run_tests_target("tools" offline_mapping_test "offline_mapping_test.xml"
     COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/offline_mapping_test.sh ${CMAKE_BINARY_DIR}/bin ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/offline_mapping_test.xml"

@@ -7,7 +7,8 @@
 //
 // Outliers: correspondences farther than a maximum distance (which shrinks over the iterations)
 // are dropped, then either the worst (1 - trim_ratio) are trimmed (Chetverikov et al. 2002) or
-// a Cauchy M-estimator weights them down.
+// a Cauchy or Huber M-estimator weights them down (Huber keeps full weight up to its scale and
+// falls off as 1/r beyond: gentler than Cauchy on a good prior, used by the 3D mapper).
 //
 // Target is any type with
 //   bool nearest(const Vector& q, double max_distance, Vector& point, Vector& normal) const;
@@ -26,7 +27,7 @@ namespace sparse_nav::core {
 
 struct IcpConfig {
   enum class Metric { kPointToPoint, kPointToLine };
-  enum class Rejection { kTrimmed, kCauchy };
+  enum class Rejection { kTrimmed, kCauchy, kHuber };
   Metric metric = Metric::kPointToLine;
   Rejection rejection = Rejection::kCauchy;
   int max_iterations = 20;
@@ -34,6 +35,7 @@ struct IcpConfig {
   double min_correspondence_distance = 0.15;  ///< the distance shrinks to this (m)
   double trim_ratio = 0.8;                    ///< kTrimmed: fraction of correspondences kept
   double cauchy_scale = 0.05;                 ///< kCauchy: residual scale c (m)
+  double huber_scale = 0.05;                  ///< kHuber: residual scale k (m)
   double convergence_translation = 1e-4;      ///< stop when an update moves less (m)
   double convergence_rotation = 1e-4;         ///< ... and rotates less (rad)
   /// Point-to-line only: a Gaussian prior on the displacement from the initial pose, relative to
@@ -51,6 +53,7 @@ struct IcpConfig {
       return "icp min_correspondence_distance must be in (0, max_correspondence_distance]";
     if (!(trim_ratio > 0.0 && trim_ratio <= 1.0)) return "icp trim_ratio must be in (0, 1]";
     if (!(cauchy_scale > 0.0)) return "icp cauchy_scale must be > 0";
+    if (!(huber_scale > 0.0)) return "icp huber_scale must be > 0";
     if (!(convergence_translation > 0.0) || !(convergence_rotation > 0.0))
       return "icp convergence thresholds must be > 0";
     if (!(prior_sigma_xy >= 0.0) || !(prior_sigma_yaw >= 0.0) || !(residual_sigma > 0.0))
@@ -199,6 +202,9 @@ IcpResult<D> alignIcp(const std::vector<Eigen::Matrix<double, D, 1>>& source, co
       std::nth_element(sorted.begin(), sorted.begin() + (keep - 1), sorted.end());
       const double cut = sorted[keep - 1];
       for (std::size_t i = 0; i < m; ++i) w[i] = dist[i] <= cut ? 1.0 : 0.0;
+    } else if (config.rejection == IcpConfig::Rejection::kHuber) {
+      const double k = config.huber_scale;
+      for (std::size_t i = 0; i < m; ++i) w[i] = dist[i] <= k ? 1.0 : k / dist[i];
     } else {
       const double c2 = config.cauchy_scale * config.cauchy_scale;
       for (std::size_t i = 0; i < m; ++i) w[i] = 1.0 / (1.0 + dist[i] * dist[i] / c2);

@@ -2,6 +2,7 @@
 // Trajectories in the TUM RGB-D format, "t x y z qx qy qz qw" per line, as read by evo and the
 // TUM benchmark scripts. 2D poses go out as z = 0 and a rotation about +z.
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -33,5 +34,18 @@ std::vector<StampedPose> parseTum(const std::string& text, const std::string& na
 
 /// readFileBytes + parseTum.
 std::vector<StampedPose> readTum(const std::string& path);
+
+// 6-DoF trajectories (3D mapping): the same format with z and the full quaternion.
+struct StampedPose3 {
+  double stamp = 0.0;  ///< seconds
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+/// As formatTum, with the full 3D pose (quaternion from the rotation, qw >= 0 not enforced).
+std::string formatTum3(const std::vector<StampedPose3>& poses);
+void writeTum3(const std::string& path, const std::vector<StampedPose3>& poses);
+/// As parseTum (same line rules and errors); the quaternion is normalised.
+std::vector<StampedPose3> parseTum3(const std::string& text, const std::string& name_for_errors);
+std::vector<StampedPose3> readTum3(const std::string& path);
 
 }  // namespace sparse_nav::io

@@ -19,6 +19,7 @@ struct Command {
 };
 
 int runMap(const std::vector<std::string>& args);
+int runMap3d(const std::vector<std::string>& args);
 int runEval(const std::vector<std::string>& args);
 int runPlan(const std::vector<std::string>& args);
 int runSimMap(const std::vector<std::string>& args);

@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/trajectory_metrics.hpp"
+#include "sparse_nav/core/trajectory_metrics3.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/io/tum.hpp"
@@ -66,16 +67,70 @@ std::string fixed(double v, int decimals) {
   return text;
 }
 
+/// eval --se3: both files TUM, scored as 6-DoF trajectories (ATE after SE(3) alignment).
+int runEvalSe3(const std::string& ref_path, const std::string& tum, const Args& args) {
+  if (!endsWith(ref_path, ".tum"))
+    throw core::InputError("--se3 needs a TUM reference (REFERENCE ending in .tum), got " +
+                           ref_path);
+  const std::vector<io::StampedPose3> ref = io::readTum3(ref_path);
+  const std::vector<io::StampedPose3> est = io::readTum3(tum);
+  if (ref.empty()) throw core::InputError(ref_path + ": no poses");
+  if (est.size() != ref.size())
+    throw core::InputError(tum + " has " + std::to_string(est.size()) + " poses but " + ref_path +
+                           " has " + std::to_string(ref.size()) + " (poses are matched by order)");
+  std::vector<Eigen::Isometry3d> e, r;
+  std::size_t stamp_mismatches = 0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    e.push_back(est[i].pose);
+    r.push_back(ref[i].pose);
+    if (std::abs(est[i].stamp - ref[i].stamp) > 1e-3) ++stamp_mismatches;
+  }
+  if (stamp_mismatches > 0)
+    std::fprintf(stderr, "%s: warning: %zu of %zu stamps differ from the reference's by > 1 ms\n",
+                 kProgram, stamp_mismatches, est.size());
+  const core::Ate3Result ate = core::computeAte3(e, r);
+  std::vector<core::Rpe3Result> rpe;
+  for (const std::size_t k : kRpeOffsets) rpe.push_back(core::computeRpe3(e, r, k));
+
+  std::printf("%s vs %s: %zu poses (6-DoF)\n", tum.c_str(), ref_path.c_str(), e.size());
+  std::printf("ATE  rmse %s m  mean %s m  max %s m  (SE(3) alignment)\n",
+              fixed(ate.rmse_m, 4).c_str(), fixed(ate.mean_m, 4).c_str(),
+              fixed(ate.max_m, 4).c_str());
+  std::printf("RPE  %5s  %6s  %9s  %9s\n", "k", "pairs", "trans m", "rot deg");
+  for (const auto& x : rpe)
+    std::printf("     %5zu  %6zu  %9s  %9s\n", x.k, x.pairs, fixed(x.mean_trans_m, 4).c_str(),
+                fixed(x.mean_rot_deg, 3).c_str());
+  if (args.has("--json")) {
+    io::Json j = io::Json::object();
+    j["reference"] = ref_path;
+    j["trajectory"] = tum;
+    j["scans"] = e.size();
+    j["dof"] = 6;
+    j["ate_rmse_m"] = ate.rmse_m;
+    j["ate_mean_m"] = ate.mean_m;
+    j["ate_max_m"] = ate.max_m;
+    for (const auto& x : rpe) {
+      io::Json& o = j["rpe"][std::to_string(x.k)];
+      o["trans_m"] = x.mean_trans_m;
+      o["rot_deg"] = x.mean_rot_deg;
+      o["pairs"] = x.pairs;
+    }
+    io::writeJson(args.required("--json"), j);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int runEval(const std::vector<std::string>& argv) {
-  const Args args(argv, {{"--json", true}}, {"REFERENCE", "TRAJ.tum"});
+  const Args args(argv, {{"--json", true}, {"--se3", false}}, {"REFERENCE", "TRAJ.tum"});
   if (args.help()) {
     printCommandHelp("eval");
     return 0;
   }
   const std::string& log = args.positional()[0];
   const std::string& tum = args.positional()[1];
+  if (args.has("--se3")) return runEvalSe3(log, tum, args);
   const Reference ref = readReference(log);
   const std::vector<io::StampedPose> stamped = io::readTum(tum);
   if (stamped.size() != ref.poses.size())

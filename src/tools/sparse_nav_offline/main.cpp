@@ -49,11 +49,32 @@ const std::vector<Command> kCommands = {
      "    --odom-topic T     take the prior from this nav_msgs/Odometry topic instead of tf\n"
      "    --quiet            no progress bar, no summary on stdout\n",
      runMap},
-    {"eval", "REFERENCE TRAJ.tum [--json FILE]",
+    {"map3d", "DIR --out OUT [options]",
+     "Builds a 3D sparse point map from a folder of PCD scans (x y z, ascii or binary),\n"
+     "    registered in name order by point-to-plane ICP; no odometry needed. Writes\n"
+     "    OUT/trajectory.tum (6-DoF, one line per scan), map.pcd, map.png (top view) and\n"
+     "    stats.json (per-scan ms, map points, peak RSS).",
+     "    --out DIR          output directory, created if missing\n"
+     "    --eps METRES       minimum distance between map points (default 0.2)\n"
+     "    --voxel METRES     registration input voxel (default 0.5; 0 = every point); map\n"
+     "                       candidates use min(voxel, eps)\n"
+     "    --prior P          none: constant velocity (default); FILE.tum: its increments\n"
+     "                       are the motion prior, as odometry (pose i = scan i)\n"
+     "    --stamps FILE.tum  take the trajectory's stamps from this file (poses ignored);\n"
+     "                       default the --prior file's, else the scan index\n"
+     "    --min-range R      ignore points nearer than R (default 1 m: the robot itself)\n"
+     "    --max-range R      ignore points farther than R (default 100 m)\n"
+     "    --max-icp-points N at most N registration points, evenly strided (default 0 = all)\n"
+     "    --quiet            no progress bar, no summary on stdout\n",
+     runMap3d},
+    {"eval", "REFERENCE TRAJ.tum [--json FILE] [--se3]",
      "Prints ATE and RPE (k = 1, 10, 50) of TRAJ.tum against the log's pose fields, or\n"
      "    against another trajectory when REFERENCE ends in .tum; pose i is compared with\n"
-     "    scan i, so both must have one entry per scan.",
-     "    --json FILE        also write the numbers as JSON\n", runEval},
+     "    scan i, so both must have one entry per scan. With --se3 (TUM reference only):\n"
+     "    6-DoF poses, ATE after SE(3) alignment, RPE with the full 3D rotation.",
+     "    --json FILE        also write the numbers as JSON\n"
+     "    --se3              score full 6-DoF poses (3D trajectories, e.g. from map3d)\n",
+     runEval},
     {"plan", "--map MAP --from A --to B --out DIR [options]",
      "Plans a path on a map with the Voronoi planner. MAP is a sparse map file (from 'map')\n"
      "    or a map_server YAML; A and B are x,y[,yaw] (m, rad) or place names. Writes\n"

@@ -5,8 +5,6 @@
 // core entry point (bag_scans.hpp, cloud_registration.hpp), so that `map` on a bag gives the
 // trajectory the LaserBridge + Slam nodelets give when the bag is replayed.
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +22,7 @@
 #include "commands.hpp"
 #include "map_picture.hpp"
 #include "output_dir.hpp"
+#include "peak_rss.hpp"
 #include "progress_bar.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
@@ -143,12 +142,6 @@ std::size_t countScans(const std::string& log) {
   std::size_t n = 0;
   while (reader->next(record)) ++n;
   return n;
-}
-
-double peakRssMib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: KiB
 }
 
 struct RunResult {

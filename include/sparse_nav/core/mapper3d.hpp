@@ -1,0 +1,79 @@
+#pragma once
+// The poster's registration loop for 3D scans (6-DoF poses):
+//   1. prior  = last pose * motion increment: the caller's odometry increment when it has one,
+//      else constant velocity (the last registered increment repeated);
+//   2. the scan is voxel-subsampled (voxel_filter.hpp) and registered by point-to-plane ICP
+//      (icp.hpp, alignIcp<3>) against the sparse surface map (surface_map3.hpp), normals from
+//      map neighbours, Huber weights by default;
+//   3. the registered scan's points join the map by the exact eps_D rule.
+// No loop closure: a front end, as the poster's 3D result.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/icp.hpp"
+#include "sparse_nav/core/surface_map3.hpp"
+
+namespace sparse_nav::core {
+
+struct Mapper3dConfig {
+  SurfaceMap3Config map;
+  /// Registration input: one point per voxel of this edge (m); 0 keeps every point. The map
+  /// candidates are one point per voxel of min(voxel, eps_d), so that a coarse registration
+  /// voxel does not thin the map below the eps_D spacing.
+  double voxel = 0.5;
+  /// Points nearer than min_range (the robot itself) or beyond max_range are ignored (m).
+  double min_range = 1.0;
+  double max_range = 100.0;
+  /// At most this many registration points (evenly strided after the voxel filter); 0 = all.
+  std::size_t max_icp_points = 0;
+  /// ICP; its gates are raised to at least eps_d (min) and 1.5 eps_d (max), since map points
+  /// are up to eps_d apart along a surface.
+  IcpConfig icp = defaultIcp();
+  /// A registration with fewer inliers than this fraction of its points is rejected: the pose
+  /// stays at the prior and the scan does not touch the map.
+  double min_inlier_ratio = 0.2;
+  std::string validate() const;
+  static IcpConfig defaultIcp();
+  /// The ICP configuration used, with the gates raised as described above.
+  IcpConfig effectiveIcp() const;
+};
+
+struct Scan3Result {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< scan frame -> map frame
+  Eigen::Isometry3d prior = Eigen::Isometry3d::Identity();
+  bool registered = false;  ///< false: the first scan, or ICP rejected (pose = prior)
+  std::size_t input_points = 0, icp_points = 0, candidates = 0, added = 0;
+  double rms_residual = 0.0, inlier_ratio = 0.0;
+  int iterations = 0;
+};
+
+class Mapper3d {
+ public:
+  /// Throws std::invalid_argument when the config is invalid.
+  explicit Mapper3d(const Mapper3dConfig& config = Mapper3dConfig());
+  Mapper3d(const Mapper3d&) = delete;
+  Mapper3d& operator=(const Mapper3d&) = delete;
+
+  /// Registers one scan (points in the scan frame). `motion`: the increment from the previous
+  /// scan's pose to this one, in the previous scan's frame (odometry); nullopt = constant
+  /// velocity. Non-finite points are ignored.
+  Scan3Result addScan(const std::vector<Eigen::Vector3d>& points,
+                      const std::optional<Eigen::Isometry3d>& motion = std::nullopt);
+
+  const Mapper3dConfig& config() const { return config_; }
+  const SurfaceMap3& map() const { return map_; }
+  const std::vector<Eigen::Isometry3d>& trajectory() const { return trajectory_; }
+
+ private:
+  Mapper3dConfig config_;
+  IcpConfig icp_;
+  SurfaceMap3 map_;
+  std::vector<Eigen::Isometry3d> trajectory_;
+  Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();
+};
+
+}  // namespace sparse_nav::core

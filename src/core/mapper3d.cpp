@@ -1,0 +1,109 @@
+#include "sparse_nav/core/mapper3d.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sparse_nav/core/voxel_filter.hpp"
+
+namespace sparse_nav::core {
+
+IcpConfig Mapper3dConfig::defaultIcp() {
+  IcpConfig c;
+  c.metric = IcpConfig::Metric::kPointToLine;  // point-to-plane in 3D
+  c.rejection = IcpConfig::Rejection::kHuber;
+  c.huber_scale = 0.05;
+  c.max_iterations = 30;
+  c.max_correspondence_distance = 1.0;
+  c.min_correspondence_distance = 0.3;
+  c.convergence_translation = 1e-4;
+  c.convergence_rotation = 1e-4;
+  // The constant-velocity prior can be off by a walking step's jerk: no pull towards it.
+  c.prior_sigma_xy = 0.0;
+  c.prior_sigma_yaw = 0.0;
+  return c;
+}
+
+IcpConfig Mapper3dConfig::effectiveIcp() const {
+  IcpConfig c = icp;
+  c.min_correspondence_distance = std::max(c.min_correspondence_distance, map.eps_d);
+  c.max_correspondence_distance =
+      std::max({c.max_correspondence_distance, 1.5 * map.eps_d, c.min_correspondence_distance});
+  return c;
+}
+
+std::string Mapper3dConfig::validate() const {
+  if (const std::string e = map.validate(); !e.empty()) return e;
+  if (const std::string e = icp.validate(); !e.empty()) return e;
+  if (!(voxel >= 0.0) || !std::isfinite(voxel) || voxel > 10.0)
+    return "map3d voxel must be in [0, 10] m (0 = off), got " + std::to_string(voxel);
+  if (!(min_range >= 0.0) || !std::isfinite(min_range))
+    return "map3d min_range must be >= 0 m, got " + std::to_string(min_range);
+  if (!(max_range > min_range)) return "map3d max_range must be > min_range";
+  if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
+    return "map3d min_inlier_ratio must be in [0, 1], got " + std::to_string(min_inlier_ratio);
+  if (effectiveIcp().max_correspondence_distance > 5.0)
+    return "map3d icp max_correspondence_distance (raised to 1.5 eps_d) must be <= 5 m";
+  return {};
+}
+
+namespace {
+
+const Mapper3dConfig& checked(const Mapper3dConfig& config) {
+  if (const std::string e = config.validate(); !e.empty()) throw std::invalid_argument(e);
+  return config;
+}
+
+}  // namespace
+
+Mapper3d::Mapper3d(const Mapper3dConfig& config)
+    : config_(checked(config)),
+      icp_(config.effectiveIcp()),
+      map_(config.map, icp_.max_correspondence_distance) {}
+
+Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
+                              const std::optional<Eigen::Isometry3d>& motion) {
+  Scan3Result r;
+  r.input_points = points.size();
+  const std::vector<Eigen::Vector3d> source =
+      strideSubsample(voxelSubsample(points, config_.voxel, config_.min_range, config_.max_range),
+                      config_.max_icp_points);
+  const double insert_voxel =
+      config_.voxel > 0.0 ? std::min(config_.voxel, config_.map.eps_d) : 0.0;
+  const std::vector<Eigen::Vector3d> candidates =
+      insert_voxel == config_.voxel && config_.max_icp_points == 0
+          ? source
+          : voxelSubsample(points, insert_voxel, config_.min_range, config_.max_range);
+  r.icp_points = source.size();
+  r.candidates = candidates.size();
+
+  const Eigen::Isometry3d last =
+      trajectory_.empty() ? Eigen::Isometry3d::Identity() : trajectory_.back();
+  r.prior = last * (motion ? *motion : velocity_);
+  r.pose = r.prior;
+  bool insert = trajectory_.empty();
+  if (!trajectory_.empty() && map_.size() > 0) {
+    const IcpResult<3> icp = alignIcp<3>(source, map_, r.prior, icp_);
+    r.rms_residual = icp.rms_residual;
+    r.inlier_ratio = icp.inlier_ratio;
+    r.iterations = icp.iterations;
+    if (icp.transform.matrix().allFinite() && icp.inlier_ratio >= config_.min_inlier_ratio) {
+      r.pose = icp.transform;
+      // Re-orthonormalise: thousands of composed updates drift off SO(3) otherwise.
+      r.pose.linear() = Eigen::Quaterniond(r.pose.rotation()).normalized().toRotationMatrix();
+      r.registered = true;
+      insert = true;
+    }
+  }
+  if (insert) {
+    std::vector<Eigen::Vector3d> world;
+    world.reserve(candidates.size());
+    for (const Eigen::Vector3d& p : candidates) world.push_back(r.pose * p);
+    r.added = map_.insert(world, candidates, static_cast<std::uint32_t>(trajectory_.size()));
+  }
+  if (!trajectory_.empty()) velocity_ = last.inverse() * r.pose;
+  trajectory_.push_back(r.pose);
+  return r;
+}
+
+}  // namespace sparse_nav::core

@@ -1,0 +1,255 @@
+// sparse_nav_offline map3d: the 3D sparse point map (core/mapper3d.hpp) over a folder of PCD
+// scans, in name order. The prior is constant velocity, or with --prior FILE.tum the increments
+// of that trajectory (as odometry would give them); the absolute poses of FILE.tum never reach
+// the mapper. Per-scan time is the mapper's alone: reading and decoding a PCD file is timed
+// apart (read_ms), as a live driver would hand over a decoded cloud.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "map_picture.hpp"
+#include "output_dir.hpp"
+#include "peak_rss.hpp"
+#include "progress_bar.hpp"
+#include "sparse_nav/core/free_space_grid.hpp"
+#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/mapper3d.hpp"
+#include "sparse_nav/io/json_writer.hpp"
+#include "sparse_nav/io/pcd.hpp"
+#include "sparse_nav/io/tum.hpp"
+#include "timing_summary.hpp"
+
+namespace sparse_nav::offline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+struct Map3dOptions {
+  std::string dir, out, prior, stamps;
+  bool quiet = false;
+  core::Mapper3dConfig config;
+};
+
+Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
+  const Args args(argv,
+                  {{"--out", true},
+                   {"--eps", true},
+                   {"--voxel", true},
+                   {"--prior", true},
+                   {"--stamps", true},
+                   {"--min-range", true},
+                   {"--max-range", true},
+                   {"--max-icp-points", true},
+                   {"--quiet", false}},
+                  {"DIR"});
+  help = args.help();
+  Map3dOptions o;
+  if (help) return o;
+  o.dir = args.positional()[0];
+  o.out = args.required("--out");
+  o.prior = args.value("--prior", "none");
+  if (o.prior.empty()) throw UsageError("--prior needs none or a TUM file");
+  o.stamps = args.value("--stamps", "");
+  o.quiet = args.has("--quiet");
+  core::Mapper3dConfig& c = o.config;
+  c.map.eps_d = args.number("--eps", c.map.eps_d);
+  c.voxel = args.number("--voxel", c.voxel);
+  c.min_range = args.number("--min-range", c.min_range);
+  c.max_range = args.number("--max-range", c.max_range);
+  const double max_points = args.number("--max-icp-points", 0.0);
+  if (!(max_points >= 0.0) || max_points > 1e8 ||
+      max_points != static_cast<double>(static_cast<long>(max_points)))
+    throw UsageError("--max-icp-points must be a whole number >= 0");
+  c.max_icp_points = static_cast<std::size_t>(max_points);
+  // A bad value is the user's mistake (exit 2), not a failed job.
+  if (const std::string problem = c.validate(); !problem.empty()) throw UsageError(problem);
+  return o;
+}
+
+/// The *.pcd files of dir, sorted by name.
+std::vector<std::string> listScans(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw core::InputError(dir + ": not a directory");
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == ".pcd" && entry.is_regular_file(ec))
+      files.push_back(entry.path().string());
+  }
+  if (ec) throw core::InputError(dir + ": " + ec.message());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw core::InputError(dir + ": no .pcd files");
+  return files;
+}
+
+/// Poses of a TUM file with at least `scans` lines (pose i belongs to scan i).
+std::vector<io::StampedPose3> readPoses(const std::string& path, std::size_t scans,
+                                        const char* option) {
+  std::vector<io::StampedPose3> poses = io::readTum3(path);
+  if (poses.size() < scans)
+    throw core::InputError(std::string(option) + " " + path + " has " +
+                           std::to_string(poses.size()) + " poses for " + std::to_string(scans) +
+                           " scans (pose i belongs to scan i)");
+  return poses;
+}
+
+/// map.png: the top view (x, y) of the map points and the trajectory, through the 2D picture.
+void writeTopView(const std::string& path, const core::SurfaceMap3& map,
+                  const std::vector<Eigen::Isometry3d>& trajectory) {
+  core::SparsePointMap2 flat;
+  const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+  for (const auto& p : map.map().points())
+    flat.insertUnchecked(p.position.head<2>(), zero, zero, p.keyframe);
+  std::vector<core::Pose2> path2;
+  for (const auto& t : trajectory) {
+    const Eigen::Vector3d x = t.rotation().col(0);
+    path2.emplace_back(t.translation().x(), t.translation().y(), std::atan2(x.y(), x.x()));
+  }
+  io::writePng(path, renderMapPicture(flat, core::FreeSpaceGrid(), path2));
+}
+
+struct Run {
+  std::vector<double> scan_ms, read_ms;
+  std::vector<core::Scan3Result> results;
+  std::size_t input_points = 0, non_finite = 0;
+  double wall_s = 0.0;
+};
+
+Run runMapper(const Map3dOptions& o, const std::vector<std::string>& files,
+              const std::vector<io::StampedPose3>& prior, core::Mapper3d& mapper) {
+  Run run;
+  ProgressBar bar(files.size(), !o.quiet && ProgressBar::stderrIsTerminal());
+  const auto wall_start = Clock::now();
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const auto read_start = Clock::now();
+    const io::PcdCloud cloud = io::readPcd(files[i]);
+    points.clear();
+    points.reserve(cloud.points.size());
+    for (const Eigen::Vector3f& p : cloud.points) {
+      if (p.allFinite())
+        points.push_back(p.cast<double>());
+      else
+        ++run.non_finite;
+    }
+    run.input_points += cloud.points.size();
+    const auto start = Clock::now();
+    std::optional<Eigen::Isometry3d> motion;
+    if (!prior.empty() && i > 0) motion = prior[i - 1].pose.inverse() * prior[i].pose;
+    run.results.push_back(mapper.addScan(points, motion));
+    const auto end = Clock::now();
+    run.read_ms.push_back(std::chrono::duration<double, std::milli>(start - read_start).count());
+    run.scan_ms.push_back(std::chrono::duration<double, std::milli>(end - start).count());
+    bar.update(i + 1);
+  }
+  bar.finish();
+  run.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return run;
+}
+
+io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& mapper) {
+  const TimingSummary t = summarizeTimes(run.scan_ms);
+  const TimingSummary r = summarizeTimes(run.read_ms);
+  io::Json s = io::Json::object();
+  s["dir"] = o.dir;
+  s["scans"] = run.results.size();
+  std::size_t registered = 0, icp_points = 0;
+  for (const auto& x : run.results) {
+    registered += x.registered ? 1 : 0;
+    icp_points += x.icp_points;
+  }
+  s["registered"] = registered;
+  s["map_points"] = mapper.map().size();
+  s["input_points"] = run.input_points;
+  s["non_finite_points"] = run.non_finite;
+  s["mean_icp_points"] =
+      run.results.empty() ? 0.0 : static_cast<double>(icp_points) / run.results.size();
+  for (const auto& [name, v] : {std::pair{"per_scan_ms", t}, std::pair{"read_ms", r}}) {
+    s[name]["median"] = v.median;
+    s[name]["p90"] = v.p90;
+    s[name]["p99"] = v.p99;
+    s[name]["max"] = v.max;
+    s[name]["mean"] = v.mean;
+  }
+  s["wall_s"] = run.wall_s;
+  s["peak_rss_mib"] = peakRssMib();
+  s["map_memory_mib"] = static_cast<double>(mapper.map().memoryBytes()) / (1024.0 * 1024.0);
+  const core::Mapper3dConfig& c = mapper.config();
+  const core::IcpConfig icp = c.effectiveIcp();
+  s["config"]["eps_d"] = c.map.eps_d;
+  s["config"]["voxel"] = c.voxel;
+  s["config"]["normal_radius"] = c.map.effectiveNormalRadius();
+  s["config"]["min_range"] = c.min_range;
+  s["config"]["max_range"] = c.max_range;
+  s["config"]["max_icp_points"] = c.max_icp_points;
+  s["config"]["icp_gate_m"] = icp.max_correspondence_distance;
+  s["config"]["icp_min_gate_m"] = icp.min_correspondence_distance;
+  s["config"]["prior"] = o.prior;
+  io::Json& per = s["per_scan"] = io::Json::array();
+  for (std::size_t i = 0; i < run.results.size(); ++i) {
+    const core::Scan3Result& x = run.results[i];
+    io::Json e = io::Json::object();
+    e["ms"] = run.scan_ms[i];
+    e["registered"] = x.registered;
+    e["icp_points"] = x.icp_points;
+    e["added"] = x.added;
+    e["iterations"] = x.iterations;
+    e["rms_m"] = x.rms_residual;
+    e["inlier_ratio"] = x.inlier_ratio;
+    per.push_back(e);
+  }
+  return s;
+}
+
+}  // namespace
+
+int runMap3d(const std::vector<std::string>& argv) {
+  bool help = false;
+  const Map3dOptions o = parseOptions(argv, help);
+  if (help) {
+    printCommandHelp("map3d");
+    return 0;
+  }
+  const std::vector<std::string> files = listScans(o.dir);
+  std::vector<io::StampedPose3> prior, stamps;
+  if (o.prior != "none") prior = readPoses(o.prior, files.size(), "--prior");
+  if (!o.stamps.empty()) stamps = readPoses(o.stamps, files.size(), "--stamps");
+  makeOutputDirectory(o.out);
+
+  core::Mapper3d mapper(o.config);
+  const Run run = runMapper(o, files, prior, mapper);
+
+  std::vector<io::StampedPose3> trajectory;
+  const std::vector<io::StampedPose3>& stamp_source = stamps.empty() ? prior : stamps;
+  for (std::size_t i = 0; i < mapper.trajectory().size(); ++i) {
+    // Without stamps, the scan index: PCD files carry no time.
+    const double stamp = stamp_source.empty() ? static_cast<double>(i) : stamp_source[i].stamp;
+    trajectory.push_back({stamp, mapper.trajectory()[i]});
+  }
+  io::writeTum3(o.out + "/trajectory.tum", trajectory);
+  std::vector<Eigen::Vector3f> cloud;
+  cloud.reserve(mapper.map().size());
+  for (const auto& p : mapper.map().map().points()) cloud.push_back(p.position.cast<float>());
+  io::writePcd(o.out + "/map.pcd", cloud);
+  writeTopView(o.out + "/map.png", mapper.map(), mapper.trajectory());
+  io::writeJson(o.out + "/stats.json", statsJson(o, run, mapper));
+
+  if (!o.quiet) {
+    const TimingSummary t = summarizeTimes(run.scan_ms);
+    std::printf(
+        "%s: %zu scans; map: %zu points; per scan median %.2f ms, p90 %.2f ms, p99 %.2f ms;"
+        " peak RSS %.0f MiB\n",
+        o.dir.c_str(), files.size(), mapper.map().size(), t.median, t.p90, t.p99, peakRssMib());
+    std::printf("wrote %s/{trajectory.tum,map.pcd,map.png,stats.json}\n", o.out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace sparse_nav::offline
