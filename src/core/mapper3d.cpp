@@ -24,6 +24,17 @@ IcpConfig Mapper3dConfig::defaultIcp() {
   return c;
 }
 
+IcpConfig Mapper3dConfig::defaultCoarseIcp() {
+  IcpConfig c = defaultIcp();
+  c.huber_scale = 0.3;
+  c.max_iterations = 30;
+  c.max_correspondence_distance = 4.0;
+  c.min_correspondence_distance = 1.5;
+  c.convergence_translation = 1e-3;
+  c.convergence_rotation = 1e-3;
+  return c;
+}
+
 IcpConfig Mapper3dConfig::effectiveIcp() const {
   IcpConfig c = icp;
   c.min_correspondence_distance = std::max(c.min_correspondence_distance, map.eps_d);
@@ -42,6 +53,15 @@ std::string Mapper3dConfig::validate() const {
   if (!(max_range > min_range)) return "map3d max_range must be > min_range";
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
     return "map3d min_inlier_ratio must be in [0, 1], got " + std::to_string(min_inlier_ratio);
+  if (const std::string e = coarse_icp.validate(); !e.empty()) return "coarse " + e;
+  if (const std::string e = search.validate(); !e.empty()) return e;
+  if (!(coarse_eps >= 0.0) || !std::isfinite(coarse_eps) || coarse_eps > 5.0)
+    return "map3d coarse_eps must be in [0, 5] m (0 = no coarse stage), got " +
+           std::to_string(coarse_eps);
+  if (!(coarse_voxel >= 0.0) || !std::isfinite(coarse_voxel) || coarse_voxel > 10.0)
+    return "map3d coarse_voxel must be in [0, 10] m, got " + std::to_string(coarse_voxel);
+  if (coarse_icp.max_correspondence_distance > 5.0)
+    return "map3d coarse_icp max_correspondence_distance must be <= 5 m";
   if (effectiveIcp().max_correspondence_distance > 5.0)
     return "map3d icp max_correspondence_distance (raised to 1.5 eps_d) must be <= 5 m";
   return {};
@@ -59,7 +79,15 @@ const Mapper3dConfig& checked(const Mapper3dConfig& config) {
 Mapper3d::Mapper3d(const Mapper3dConfig& config)
     : config_(checked(config)),
       icp_(config.effectiveIcp()),
-      map_(config.map, icp_.max_correspondence_distance) {}
+      map_(config.map, icp_.max_correspondence_distance),
+      search_(config.search) {
+  if (config.coarse_eps > 0.0) {
+    SurfaceMap3Config c = config.map;
+    c.eps_d = config.coarse_eps;
+    c.normal_radius = 0.0;  // automatic for the coarse spacing
+    coarse_.emplace(c, config.coarse_icp.max_correspondence_distance);
+  }
+}
 
 Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
                               const std::optional<Eigen::Isometry3d>& motion) {
@@ -82,8 +110,27 @@ Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
   r.prior = last * (motion ? *motion : velocity_);
   r.pose = r.prior;
   bool insert = trajectory_.empty();
+  std::vector<Eigen::Vector3d> coarse_source;
+  if (coarse_)
+    coarse_source =
+        voxelSubsample(points, config_.coarse_voxel, config_.min_range, config_.max_range);
+  r.coarse = r.prior;
+  if (config_.rotation_search && !motion && !trajectory_.empty()) {
+    // Constant velocity, and standing still: the turn rate may just have reversed.
+    const RotationSearch3::Result found =
+        search_.search(coarse_source.empty() ? source : coarse_source, {r.prior, last});
+    r.coarse = found.pose;
+    r.search_score = found.score;
+    r.prior_score = found.base_score;
+  }
+  if (coarse_ && coarse_->size() > 0 && !trajectory_.empty()) {
+    const IcpResult<3> coarse = alignIcp<3>(coarse_source, *coarse_, r.coarse, config_.coarse_icp);
+    r.coarse_iterations = coarse.iterations;
+    if (coarse.transform.matrix().allFinite() && coarse.inlier_ratio >= config_.min_inlier_ratio)
+      r.coarse = coarse.transform;
+  }
   if (!trajectory_.empty() && map_.size() > 0) {
-    const IcpResult<3> icp = alignIcp<3>(source, map_, r.prior, icp_);
+    const IcpResult<3> icp = alignIcp<3>(source, map_, r.coarse, icp_);
     r.rms_residual = icp.rms_residual;
     r.inlier_ratio = icp.inlier_ratio;
     r.iterations = icp.iterations;
@@ -99,7 +146,19 @@ Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
     std::vector<Eigen::Vector3d> world;
     world.reserve(candidates.size());
     for (const Eigen::Vector3d& p : candidates) world.push_back(r.pose * p);
+    const std::size_t before = map_.size();
     r.added = map_.insert(world, candidates, static_cast<std::uint32_t>(trajectory_.size()));
+    if (config_.rotation_search) {
+      world.clear();
+      for (std::size_t i = before; i < map_.size(); ++i)
+        world.push_back(map_.map().point(static_cast<std::uint32_t>(i)).position);
+      search_.addPoints(world);
+    }
+    if (coarse_) {
+      world.clear();
+      for (const Eigen::Vector3d& p : coarse_source) world.push_back(r.pose * p);
+      coarse_->insert(world, coarse_source, static_cast<std::uint32_t>(trajectory_.size()));
+    }
   }
   if (!trajectory_.empty()) velocity_ = last.inverse() * r.pose;
   trajectory_.push_back(r.pose);

@@ -2,10 +2,16 @@
 // The poster's registration loop for 3D scans (6-DoF poses):
 //   1. prior  = last pose * motion increment: the caller's odometry increment when it has one,
 //      else constant velocity (the last registered increment repeated);
-//   2. the scan is voxel-subsampled (voxel_filter.hpp) and registered by point-to-plane ICP
+//   2. without odometry, a rotation search (rotation_search3.hpp) around the constant- and the
+//      zero-velocity predictions picks the start for ICP;
+//      then a coarse initialisation: point-to-plane ICP of a coarse voxel subsample against a
+//      coarse sparse map (eps coarse_eps, i.e. the poster's eps_D = 2 m kind of map) with wide
+//      correspondence gates, so that a prior that is off by a jerk of a hand-held sensor
+//      (tens of degrees, half a metre) still converges;
+//   3. the scan is voxel-subsampled (voxel_filter.hpp) and registered by point-to-plane ICP
 //      (icp.hpp, alignIcp<3>) against the sparse surface map (surface_map3.hpp), normals from
-//      map neighbours, Huber weights by default;
-//   3. the registered scan's points join the map by the exact eps_D rule.
+//      map neighbours, Huber weights by default, starting from the coarse result;
+//   4. the registered scan's points join the map by the exact eps_D rule.
 // No loop closure: a front end, as the poster's 3D result.
 
 #include <Eigen/Geometry>
@@ -15,6 +21,7 @@
 #include <vector>
 
 #include "sparse_nav/core/icp.hpp"
+#include "sparse_nav/core/rotation_search3.hpp"
 #include "sparse_nav/core/surface_map3.hpp"
 
 namespace sparse_nav::core {
@@ -33,11 +40,19 @@ struct Mapper3dConfig {
   /// ICP; its gates are raised to at least eps_d (min) and 1.5 eps_d (max), since map points
   /// are up to eps_d apart along a surface.
   IcpConfig icp = defaultIcp();
+  /// Rotation search when the caller gives no motion (off: ICP starts at the prediction).
+  bool rotation_search = true;
+  RotationSearch3Config search;
+  /// Coarse stage: map spacing (m; 0 = no coarse stage), input voxel (m) and ICP (gates in m).
+  double coarse_eps = 1.0;
+  double coarse_voxel = 1.0;
+  IcpConfig coarse_icp = defaultCoarseIcp();
   /// A registration with fewer inliers than this fraction of its points is rejected: the pose
   /// stays at the prior and the scan does not touch the map.
   double min_inlier_ratio = 0.2;
   std::string validate() const;
   static IcpConfig defaultIcp();
+  static IcpConfig defaultCoarseIcp();
   /// The ICP configuration used, with the gates raised as described above.
   IcpConfig effectiveIcp() const;
 };
@@ -47,6 +62,9 @@ struct Scan3Result {
   Eigen::Isometry3d prior = Eigen::Isometry3d::Identity();
   bool registered = false;  ///< false: the first scan, or ICP rejected (pose = prior)
   std::size_t input_points = 0, icp_points = 0, candidates = 0, added = 0;
+  Eigen::Isometry3d coarse = Eigen::Isometry3d::Identity();  ///< after the coarse stage
+  int coarse_iterations = 0;
+  double search_score = 0.0, prior_score = 0.0;  ///< rotation search, per point (0..2)
   double rms_residual = 0.0, inlier_ratio = 0.0;
   int iterations = 0;
 };
@@ -72,6 +90,8 @@ class Mapper3d {
   Mapper3dConfig config_;
   IcpConfig icp_;
   SurfaceMap3 map_;
+  std::optional<SurfaceMap3> coarse_;  ///< none without a coarse stage
+  RotationSearch3 search_;
   std::vector<Eigen::Isometry3d> trajectory_;
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();
 };

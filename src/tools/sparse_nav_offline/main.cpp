@@ -65,6 +65,9 @@ const std::vector<Command> kCommands = {
      "    --min-range R      ignore points nearer than R (default 1 m: the robot itself)\n"
      "    --max-range R      ignore points farther than R (default 100 m)\n"
      "    --max-icp-points N at most N registration points, evenly strided (default 0 = all)\n"
+     "    --coarse-eps M     spacing of the coarse map of the coarse registration stage,\n"
+     "                       which also sets its input voxel (default 1; 0 = no coarse stage)\n"
+     "    --coarse-gate M    first correspondence gate of the coarse stage (default 4 m)\n"
      "    --quiet            no progress bar, no summary on stdout\n",
      runMap3d},
     {"eval", "REFERENCE TRAJ.tum [--json FILE] [--se3]",

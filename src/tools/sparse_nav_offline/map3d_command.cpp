@@ -48,6 +48,8 @@ Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--min-range", true},
                    {"--max-range", true},
                    {"--max-icp-points", true},
+                   {"--coarse-eps", true},
+                   {"--coarse-gate", true},
                    {"--quiet", false}},
                   {"DIR"});
   help = args.help();
@@ -64,6 +66,12 @@ Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
   c.voxel = args.number("--voxel", c.voxel);
   c.min_range = args.number("--min-range", c.min_range);
   c.max_range = args.number("--max-range", c.max_range);
+  c.coarse_eps = args.number("--coarse-eps", c.coarse_eps);
+  c.coarse_voxel = std::max(c.coarse_eps, c.voxel);
+  c.coarse_icp.max_correspondence_distance =
+      args.number("--coarse-gate", c.coarse_icp.max_correspondence_distance);
+  c.coarse_icp.min_correspondence_distance =
+      std::min(c.coarse_icp.min_correspondence_distance, c.coarse_icp.max_correspondence_distance);
   const double max_points = args.number("--max-icp-points", 0.0);
   if (!(max_points >= 0.0) || max_points > 1e8 ||
       max_points != static_cast<double>(static_cast<long>(max_points)))
@@ -191,6 +199,9 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
   s["config"]["max_icp_points"] = c.max_icp_points;
   s["config"]["icp_gate_m"] = icp.max_correspondence_distance;
   s["config"]["icp_min_gate_m"] = icp.min_correspondence_distance;
+  s["config"]["coarse_eps"] = c.coarse_eps;
+  s["config"]["coarse_voxel"] = c.coarse_voxel;
+  s["config"]["coarse_gate_m"] = c.coarse_icp.max_correspondence_distance;
   s["config"]["prior"] = o.prior;
   io::Json& per = s["per_scan"] = io::Json::array();
   for (std::size_t i = 0; i < run.results.size(); ++i) {
@@ -201,6 +212,9 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
     e["icp_points"] = x.icp_points;
     e["added"] = x.added;
     e["iterations"] = x.iterations;
+    e["coarse_iterations"] = x.coarse_iterations;
+    e["search_score"] = x.search_score;
+    e["prior_score"] = x.prior_score;
     e["rms_m"] = x.rms_residual;
     e["inlier_ratio"] = x.inlier_ratio;
     per.push_back(e);
