@@ -53,6 +53,9 @@ std::string Mapper3dConfig::validate() const {
   if (!(max_range > min_range)) return "map3d max_range must be > min_range";
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
     return "map3d min_inlier_ratio must be in [0, 1], got " + std::to_string(min_inlier_ratio);
+  if (!(good_inlier_ratio >= min_inlier_ratio && good_inlier_ratio <= 1.0))
+    return "map3d good_inlier_ratio must be in [min_inlier_ratio, 1], got " +
+           std::to_string(good_inlier_ratio);
   if (const std::string e = coarse_icp.validate(); !e.empty()) return "coarse " + e;
   if (const std::string e = search.validate(); !e.empty()) return e;
   if (!(coarse_eps >= 0.0) || !std::isfinite(coarse_eps) || coarse_eps > 5.0)
@@ -89,6 +92,41 @@ Mapper3d::Mapper3d(const Mapper3dConfig& config)
   }
 }
 
+IcpResult<3> Mapper3d::refine(const Eigen::Isometry3d& start,
+                              const std::vector<Eigen::Vector3d>& coarse_source,
+                              const std::vector<Eigen::Vector3d>& source, Scan3Result& r) const {
+  Eigen::Isometry3d from = start;
+  if (coarse_ && coarse_->size() > 0) {
+    const IcpResult<3> coarse = alignIcp<3>(coarse_source, *coarse_, start, config_.coarse_icp);
+    r.coarse_iterations += coarse.iterations;
+    if (coarse.transform.matrix().allFinite() && coarse.inlier_ratio >= config_.min_inlier_ratio)
+      from = coarse.transform;
+  }
+  r.coarse = from;
+  return alignIcp<3>(source, map_, from, icp_);
+}
+
+void Mapper3d::insertScan(const std::vector<Eigen::Vector3d>& candidates,
+                          const std::vector<Eigen::Vector3d>& coarse_source, Scan3Result& r) {
+  const auto keyframe = static_cast<std::uint32_t>(trajectory_.size());
+  std::vector<Eigen::Vector3d> world;
+  world.reserve(candidates.size());
+  for (const Eigen::Vector3d& p : candidates) world.push_back(r.pose * p);
+  const std::size_t before = map_.size();
+  r.added = map_.insert(world, candidates, keyframe);
+  if (config_.rotation_search) {
+    world.clear();
+    for (std::size_t i = before; i < map_.size(); ++i)
+      world.push_back(map_.map().point(static_cast<std::uint32_t>(i)).position);
+    search_.addPoints(world);
+  }
+  if (coarse_) {
+    world.clear();
+    for (const Eigen::Vector3d& p : coarse_source) world.push_back(r.pose * p);
+    coarse_->insert(world, coarse_source, keyframe);
+  }
+}
+
 Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
                               const std::optional<Eigen::Isometry3d>& motion) {
   Scan3Result r;
@@ -102,64 +140,53 @@ Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
       insert_voxel == config_.voxel && config_.max_icp_points == 0
           ? source
           : voxelSubsample(points, insert_voxel, config_.min_range, config_.max_range);
+  std::vector<Eigen::Vector3d> coarse_source;
+  if (coarse_)
+    coarse_source =
+        voxelSubsample(points, config_.coarse_voxel, config_.min_range, config_.max_range);
   r.icp_points = source.size();
   r.candidates = candidates.size();
 
   const Eigen::Isometry3d last =
       trajectory_.empty() ? Eigen::Isometry3d::Identity() : trajectory_.back();
-  r.prior = last * (motion ? *motion : velocity_);
-  r.pose = r.prior;
+  r.prior = r.pose = r.coarse = last * (motion ? *motion : velocity_);
   bool insert = trajectory_.empty();
-  std::vector<Eigen::Vector3d> coarse_source;
-  if (coarse_)
-    coarse_source =
-        voxelSubsample(points, config_.coarse_voxel, config_.min_range, config_.max_range);
-  r.coarse = r.prior;
-  if (config_.rotation_search && !motion && !trajectory_.empty()) {
-    // Constant velocity, and standing still: the turn rate may just have reversed.
-    const RotationSearch3::Result found =
-        search_.search(coarse_source.empty() ? source : coarse_source, {r.prior, last});
-    r.coarse = found.pose;
-    r.search_score = found.score;
-    r.prior_score = found.base_score;
-  }
-  if (coarse_ && coarse_->size() > 0 && !trajectory_.empty()) {
-    const IcpResult<3> coarse = alignIcp<3>(coarse_source, *coarse_, r.coarse, config_.coarse_icp);
-    r.coarse_iterations = coarse.iterations;
-    if (coarse.transform.matrix().allFinite() && coarse.inlier_ratio >= config_.min_inlier_ratio)
-      r.coarse = coarse.transform;
-  }
   if (!trajectory_.empty() && map_.size() > 0) {
-    const IcpResult<3> icp = alignIcp<3>(source, map_, r.coarse, icp_);
-    r.rms_residual = icp.rms_residual;
-    r.inlier_ratio = icp.inlier_ratio;
-    r.iterations = icp.iterations;
-    if (icp.transform.matrix().allFinite() && icp.inlier_ratio >= config_.min_inlier_ratio) {
-      r.pose = icp.transform;
+    std::vector<Eigen::Isometry3d> starts = {r.prior};
+    if (config_.rotation_search && !motion) {
+      // Constant velocity, and standing still: the turn rate may just have reversed.
+      const RotationSearch3::Result found =
+          search_.search(coarse_source.empty() ? source : coarse_source, {r.prior, last});
+      starts = found.candidates;
+      r.search_score = found.score;
+      r.prior_score = found.base_score;
+    }
+    // The search's best first; the next only when ICP from it does not fit well.
+    IcpResult<3> best;
+    Eigen::Isometry3d best_coarse = r.prior;
+    for (const Eigen::Isometry3d& start : starts) {
+      const IcpResult<3> icp = refine(start, coarse_source, source, r);
+      if (!icp.transform.matrix().allFinite()) continue;
+      if (icp.inlier_ratio > best.inlier_ratio) {
+        best = icp;
+        best_coarse = r.coarse;
+      }
+      ++r.starts_tried;
+      if (best.inlier_ratio >= config_.good_inlier_ratio) break;
+    }
+    r.coarse = best_coarse;
+    r.rms_residual = best.rms_residual;
+    r.inlier_ratio = best.inlier_ratio;
+    r.iterations = best.iterations;
+    if (best.inlier_ratio >= config_.min_inlier_ratio) {
+      r.pose = best.transform;
       // Re-orthonormalise: thousands of composed updates drift off SO(3) otherwise.
       r.pose.linear() = Eigen::Quaterniond(r.pose.rotation()).normalized().toRotationMatrix();
       r.registered = true;
       insert = true;
     }
   }
-  if (insert) {
-    std::vector<Eigen::Vector3d> world;
-    world.reserve(candidates.size());
-    for (const Eigen::Vector3d& p : candidates) world.push_back(r.pose * p);
-    const std::size_t before = map_.size();
-    r.added = map_.insert(world, candidates, static_cast<std::uint32_t>(trajectory_.size()));
-    if (config_.rotation_search) {
-      world.clear();
-      for (std::size_t i = before; i < map_.size(); ++i)
-        world.push_back(map_.map().point(static_cast<std::uint32_t>(i)).position);
-      search_.addPoints(world);
-    }
-    if (coarse_) {
-      world.clear();
-      for (const Eigen::Vector3d& p : coarse_source) world.push_back(r.pose * p);
-      coarse_->insert(world, coarse_source, static_cast<std::uint32_t>(trajectory_.size()));
-    }
-  }
+  if (insert) insertScan(candidates, coarse_source, r);
   if (!trajectory_.empty()) velocity_ = last.inverse() * r.pose;
   trajectory_.push_back(r.pose);
   return r;

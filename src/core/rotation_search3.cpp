@@ -95,6 +95,7 @@ RotationSearch3::Result RotationSearch3::search(const std::vector<Eigen::Vector3
   Result result;
   if (bases.empty()) return result;
   result.pose = bases.front();
+  result.candidates = {bases.front()};
   std::vector<Eigen::Vector3d> near;
   for (const Eigen::Vector3d& p : points)
     if (p.allFinite() && p.norm() <= config_.max_range) near.push_back(p);
@@ -122,15 +123,23 @@ RotationSearch3::Result RotationSearch3::search(const std::vector<Eigen::Vector3
   };
   const double step = config_.step_deg * kDeg;
   const std::vector<Eigen::Vector3d> coarse = rotationGrid(config_.max_angle_deg * kDeg, step);
-  Eigen::Isometry3d best = result.pose;
-  double best_score = result.score;
-  for (const Eigen::Isometry3d& base : bases) best_of(base, coarse, best, best_score);
-  // A finer grid around the best: the coarse step alone leaves up to step/2 per axis.
+  // A finer grid around each base's best: the coarse step alone leaves up to step/2 per axis.
   const std::vector<Eigen::Vector3d> fine = rotationGrid(step * 0.5 * std::sqrt(3.0), step / 3.0);
-  const Eigen::Isometry3d coarse_best = best;
-  best_of(coarse_best, fine, best, best_score);
-  result.pose = best;
-  result.score = best_score;
+  std::vector<std::pair<double, Eigen::Isometry3d>> found;
+  for (const Eigen::Isometry3d& base : bases) {
+    Eigen::Isometry3d best = base;
+    double best_score = score(near, base) / n;
+    best_of(base, coarse, best, best_score);
+    const Eigen::Isometry3d coarse_best = best;
+    best_of(coarse_best, fine, best, best_score);
+    found.emplace_back(best_score, best);
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  result.candidates.clear();
+  for (const auto& f : found) result.candidates.push_back(f.second);
+  result.pose = found.front().second;
+  result.score = found.front().first;
   return result;
 }
 

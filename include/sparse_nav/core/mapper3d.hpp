@@ -49,7 +49,10 @@ struct Mapper3dConfig {
   IcpConfig coarse_icp = defaultCoarseIcp();
   /// A registration with fewer inliers than this fraction of its points is rejected: the pose
   /// stays at the prior and the scan does not touch the map.
-  double min_inlier_ratio = 0.2;
+  double min_inlier_ratio = 0.6;
+  /// A registration at least this good ends the search; a worse one tries the next start (the
+  /// rotation search's best around the other prediction) and keeps the better.
+  double good_inlier_ratio = 0.85;
   std::string validate() const;
   static IcpConfig defaultIcp();
   static IcpConfig defaultCoarseIcp();
@@ -64,6 +67,7 @@ struct Scan3Result {
   std::size_t input_points = 0, icp_points = 0, candidates = 0, added = 0;
   Eigen::Isometry3d coarse = Eigen::Isometry3d::Identity();  ///< after the coarse stage
   int coarse_iterations = 0;
+  int starts_tried = 0;                          ///< ICP starts (rotation search candidates) tried
   double search_score = 0.0, prior_score = 0.0;  ///< rotation search, per point (0..2)
   double rms_residual = 0.0, inlier_ratio = 0.0;
   int iterations = 0;
@@ -87,6 +91,13 @@ class Mapper3d {
   const std::vector<Eigen::Isometry3d>& trajectory() const { return trajectory_; }
 
  private:
+  /// Coarse then fine ICP from start; r.coarse gets the coarse result.
+  IcpResult<3> refine(const Eigen::Isometry3d& start,
+                      const std::vector<Eigen::Vector3d>& coarse_source,
+                      const std::vector<Eigen::Vector3d>& source, Scan3Result& r) const;
+  void insertScan(const std::vector<Eigen::Vector3d>& candidates,
+                  const std::vector<Eigen::Vector3d>& coarse_source, Scan3Result& r);
+
   Mapper3dConfig config_;
   IcpConfig icp_;
   SurfaceMap3 map_;

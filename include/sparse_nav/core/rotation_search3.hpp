@@ -38,6 +38,8 @@ class RotationSearch3 {
 
   struct Result {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    /// The best pose found around each base, best first (pose is the first).
+    std::vector<Eigen::Isometry3d> candidates;
     double score = 0.0;       ///< of the best pose, per scoring point (0..2)
     double base_score = 0.0;  ///< of the first base pose unperturbed
     std::size_t hypotheses = 0;

@@ -214,6 +214,7 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
     e["iterations"] = x.iterations;
     e["coarse_iterations"] = x.coarse_iterations;
     e["search_score"] = x.search_score;
+    e["starts_tried"] = x.starts_tried;
     e["prior_score"] = x.prior_score;
     e["rms_m"] = x.rms_residual;
     e["inlier_ratio"] = x.inlier_ratio;
