@@ -13,8 +13,10 @@ IcpConfig Mapper3dConfig::defaultIcp() {
   c.metric = IcpConfig::Metric::kPointToLine;  // point-to-plane in 3D
   c.rejection = IcpConfig::Rejection::kHuber;
   c.huber_scale = 0.05;
-  c.max_iterations = 30;
-  c.max_correspondence_distance = 1.0;
+  // The coarse stage has brought the scan within a few centimetres: a narrow gate keeps the
+  // query grid's cells small (twice the gate), which is most of the ICP time.
+  c.max_iterations = 20;
+  c.max_correspondence_distance = 0.5;
   c.min_correspondence_distance = 0.3;
   c.convergence_translation = 1e-4;
   c.convergence_rotation = 1e-4;

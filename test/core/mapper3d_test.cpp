@@ -181,6 +181,37 @@ TEST(VoxelFilter, OnePointPerVoxelAndRangeLimits) {
   EXPECT_EQ(strideSubsample(pts, 0).size(), pts.size());
 }
 
+TEST(RotationSearch3, FindsATwentyFiveDegreeTurnAndTracksAJerkyDrive) {
+  const auto scene = test3::sceneSurface(0.05);
+  Mapper3dConfig config;
+  config.min_range = 0.0;
+  const Eigen::Isometry3d start = makePose(-2.0, 0.0, 1.2, 0, 0, 0);
+  // A turn rate that reverses: +20 deg, then -25 deg about an oblique axis, then +15 deg.
+  const std::vector<Eigen::Isometry3d> truth = {start,
+                                                start * makePose(0.1, 0.0, 0.0, 0.0, 0.0, 0.35),
+                                                start * makePose(0.3, 0.1, 0.05, 0.15, -0.1, -0.1),
+                                                start * makePose(0.5, 0.1, 0.0, 0.0, 0.1, 0.2)};
+  for (const bool search : {true, false}) {
+    config.rotation_search = search;
+    Mapper3d mapper(config);
+    double worst_deg = 0.0;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      const Scan3Result r = mapper.addScan(test3::scanFrom(scene, truth[i], 0.01, 300 + i));
+      const Eigen::Isometry3d expected = truth[0].inverse() * truth[i];
+      worst_deg = std::max(worst_deg, rotationErrorDeg(r.pose, expected));
+      if (search) {
+        EXPECT_LT((r.pose.translation() - expected.translation()).norm(), 0.03) << i;
+      }
+    }
+    // Without the search the constant-velocity prior is 25-45 deg off: ICP must fail, or the
+    // test does not exercise the search.
+    if (search)
+      EXPECT_LT(worst_deg, 0.3);
+    else
+      EXPECT_GT(worst_deg, 2.0);
+  }
+}
+
 // --- real scans, when the shared dataset is present ---
 
 std::vector<Eigen::Vector3d> readBinaryXyz(const std::string& path) {
@@ -216,8 +247,10 @@ TEST(Mapper3d, RealBalmPairsAgreeWithTheDatasetPoses) {
     p.translation() = Eigen::Vector3d(x, y, z);
     ref.push_back(p);
   }
-  // Pairs where the sensor moves (it stands still for the first ~10 scans).
-  for (const int k : {20, 40, 60, 80}) {
+  // Pairs where the sensor moves (it stands still for the first ~10 scans), among them the
+  // fastest turns of the sequence (k = 29: 23.5 deg, 94: 31.6 deg, 52: 19.2 deg in 0.5 s),
+  // from an identity prior: only the rotation search brings those within ICP's reach.
+  for (const int k : {20, 29, 40, 52, 60, 80, 94}) {
     char a[32], b[32];
     std::snprintf(a, sizeof a, "/scan_%03d.pcd", k);
     std::snprintf(b, sizeof b, "/scan_%03d.pcd", k + 1);

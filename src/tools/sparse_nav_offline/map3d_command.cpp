@@ -2,7 +2,11 @@
 // scans, in name order. The prior is constant velocity, or with --prior FILE.tum the increments
 // of that trajectory (as odometry would give them); the absolute poses of FILE.tum never reach
 // the mapper. Per-scan time is the mapper's alone: reading and decoding a PCD file is timed
-// apart (read_ms), as a live driver would hand over a decoded cloud.
+// apart (read_ms), as a live driver would hand over a decoded cloud. Besides the wall time per
+// scan, stats.json has the thread's CPU time per scan (cpu_ms): on a shared machine the wall
+// time includes waiting for a core, the CPU time does not.
+
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -88,7 +92,9 @@ std::vector<std::string> listScans(const std::string& dir) {
   if (!fs::is_directory(dir, ec)) throw core::InputError(dir + ": not a directory");
   std::vector<std::string> files;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (entry.path().extension() == ".pcd" && entry.is_regular_file(ec))
+    // A broken link named *.pcd is kept: reading it then names it in the error.
+    std::error_code entry_ec;
+    if (entry.path().extension() == ".pcd" && !entry.is_directory(entry_ec))
       files.push_back(entry.path().string());
   }
   if (ec) throw core::InputError(dir + ": " + ec.message());
@@ -123,8 +129,14 @@ void writeTopView(const std::string& path, const core::SurfaceMap3& map,
   io::writePng(path, renderMapPicture(flat, core::FreeSpaceGrid(), path2));
 }
 
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
+
 struct Run {
-  std::vector<double> scan_ms, read_ms;
+  std::vector<double> scan_ms, cpu_ms, read_ms;
   std::vector<core::Scan3Result> results;
   std::size_t input_points = 0, non_finite = 0;
   double wall_s = 0.0;
@@ -148,10 +160,12 @@ Run runMapper(const Map3dOptions& o, const std::vector<std::string>& files,
         ++run.non_finite;
     }
     run.input_points += cloud.points.size();
-    const auto start = Clock::now();
     std::optional<Eigen::Isometry3d> motion;
     if (!prior.empty() && i > 0) motion = prior[i - 1].pose.inverse() * prior[i].pose;
+    const auto start = Clock::now();
+    const double cpu_start = threadCpuMs();
     run.results.push_back(mapper.addScan(points, motion));
+    run.cpu_ms.push_back(threadCpuMs() - cpu_start);
     const auto end = Clock::now();
     run.read_ms.push_back(std::chrono::duration<double, std::milli>(start - read_start).count());
     run.scan_ms.push_back(std::chrono::duration<double, std::milli>(end - start).count());
@@ -165,6 +179,7 @@ Run runMapper(const Map3dOptions& o, const std::vector<std::string>& files,
 io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& mapper) {
   const TimingSummary t = summarizeTimes(run.scan_ms);
   const TimingSummary r = summarizeTimes(run.read_ms);
+  const TimingSummary cpu = summarizeTimes(run.cpu_ms);
   io::Json s = io::Json::object();
   s["dir"] = o.dir;
   s["scans"] = run.results.size();
@@ -179,7 +194,8 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
   s["non_finite_points"] = run.non_finite;
   s["mean_icp_points"] =
       run.results.empty() ? 0.0 : static_cast<double>(icp_points) / run.results.size();
-  for (const auto& [name, v] : {std::pair{"per_scan_ms", t}, std::pair{"read_ms", r}}) {
+  for (const auto& [name, v] :
+       {std::pair{"per_scan_ms", t}, std::pair{"cpu_ms", cpu}, std::pair{"read_ms", r}}) {
     s[name]["median"] = v.median;
     s[name]["p90"] = v.p90;
     s[name]["p99"] = v.p99;
@@ -208,6 +224,7 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
     const core::Scan3Result& x = run.results[i];
     io::Json e = io::Json::object();
     e["ms"] = run.scan_ms[i];
+    e["cpu_ms"] = run.cpu_ms[i];
     e["registered"] = x.registered;
     e["icp_points"] = x.icp_points;
     e["added"] = x.added;
@@ -258,10 +275,12 @@ int runMap3d(const std::vector<std::string>& argv) {
 
   if (!o.quiet) {
     const TimingSummary t = summarizeTimes(run.scan_ms);
+    const TimingSummary cpu = summarizeTimes(run.cpu_ms);
     std::printf(
-        "%s: %zu scans; map: %zu points; per scan median %.2f ms, p90 %.2f ms, p99 %.2f ms;"
-        " peak RSS %.0f MiB\n",
-        o.dir.c_str(), files.size(), mapper.map().size(), t.median, t.p90, t.p99, peakRssMib());
+        "%s: %zu scans; map: %zu points; per scan median %.2f ms, p90 %.2f ms, p99 %.2f ms"
+        " (CPU median %.2f ms, p99 %.2f ms); peak RSS %.0f MiB\n",
+        o.dir.c_str(), files.size(), mapper.map().size(), t.median, t.p90, t.p99, cpu.median,
+        cpu.p99, peakRssMib());
     std::printf("wrote %s/{trajectory.tum,map.pcd,map.png,stats.json}\n", o.out.c_str());
   }
   return 0;
