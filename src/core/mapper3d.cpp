@@ -1,12 +1,22 @@
 #include "sparse_nav/core/mapper3d.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "sparse_nav/core/voxel_filter.hpp"
 
 namespace sparse_nav::core {
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
 
 IcpConfig Mapper3dConfig::defaultIcp() {
   IcpConfig c;
@@ -18,8 +28,9 @@ IcpConfig Mapper3dConfig::defaultIcp() {
   c.max_iterations = 20;
   c.max_correspondence_distance = 0.5;
   c.min_correspondence_distance = 0.3;
-  c.convergence_translation = 1e-4;
-  c.convergence_rotation = 1e-4;
+  // An update below 0.5 mm / 0.03 deg changes nothing that the next scan would notice.
+  c.convergence_translation = 5e-4;
+  c.convergence_rotation = 5e-4;
   // The constant-velocity prior can be off by a walking step's jerk: no pull towards it.
   c.prior_sigma_xy = 0.0;
   c.prior_sigma_yaw = 0.0;
@@ -98,6 +109,7 @@ IcpResult<3> Mapper3d::refine(const Eigen::Isometry3d& start,
                               const std::vector<Eigen::Vector3d>& coarse_source,
                               const std::vector<Eigen::Vector3d>& source, Scan3Result& r) const {
   Eigen::Isometry3d from = start;
+  auto t0 = std::chrono::steady_clock::now();
   if (coarse_ && coarse_->size() > 0) {
     const IcpResult<3> coarse = alignIcp<3>(coarse_source, *coarse_, start, config_.coarse_icp);
     r.coarse_iterations += coarse.iterations;
@@ -105,7 +117,11 @@ IcpResult<3> Mapper3d::refine(const Eigen::Isometry3d& start,
       from = coarse.transform;
   }
   r.coarse = from;
-  return alignIcp<3>(source, map_, from, icp_);
+  r.coarse_ms += msSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  IcpResult<3> fine = alignIcp<3>(source, map_, from, icp_);
+  r.fine_ms += msSince(t0);
+  return fine;
 }
 
 void Mapper3d::insertScan(const std::vector<Eigen::Vector3d>& candidates,
@@ -133,21 +149,29 @@ Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
                               const std::optional<Eigen::Isometry3d>& motion) {
   Scan3Result r;
   r.input_points = points.size();
-  const std::vector<Eigen::Vector3d> source =
-      strideSubsample(voxelSubsample(points, config_.voxel, config_.min_range, config_.max_range),
-                      config_.max_icp_points);
+  auto t0 = std::chrono::steady_clock::now();
+  // The map candidates first (the finest subsample), then the coarser ones from them: one
+  // pass over the raw cloud instead of three, at the price of "first point per voxel" meaning
+  // first among the candidates.
   const double insert_voxel =
       config_.voxel > 0.0 ? std::min(config_.voxel, config_.map.eps_d) : 0.0;
   const std::vector<Eigen::Vector3d> candidates =
-      insert_voxel == config_.voxel && config_.max_icp_points == 0
-          ? source
-          : voxelSubsample(points, insert_voxel, config_.min_range, config_.max_range);
+      voxelSubsample(points, insert_voxel, config_.min_range, config_.max_range);
+  const double all = std::numeric_limits<double>::infinity();
+  const std::vector<Eigen::Vector3d> source = strideSubsample(
+      config_.voxel > insert_voxel ? voxelSubsample(candidates, config_.voxel, 0.0, all)
+                                   : candidates,
+      config_.max_icp_points);
   std::vector<Eigen::Vector3d> coarse_source;
-  if (coarse_)
+  if (coarse_) {
     coarse_source =
-        voxelSubsample(points, config_.coarse_voxel, config_.min_range, config_.max_range);
+        config_.coarse_voxel >= insert_voxel
+            ? voxelSubsample(candidates, config_.coarse_voxel, 0.0, all)
+            : voxelSubsample(points, config_.coarse_voxel, config_.min_range, config_.max_range);
+  }
   r.icp_points = source.size();
   r.candidates = candidates.size();
+  r.subsample_ms = msSince(t0);
 
   const Eigen::Isometry3d last =
       trajectory_.empty() ? Eigen::Isometry3d::Identity() : trajectory_.back();
@@ -156,12 +180,14 @@ Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
   if (!trajectory_.empty() && map_.size() > 0) {
     std::vector<Eigen::Isometry3d> starts = {r.prior};
     if (config_.rotation_search && !motion) {
+      t0 = std::chrono::steady_clock::now();
       // Constant velocity, and standing still: the turn rate may just have reversed.
       const RotationSearch3::Result found =
           search_.search(coarse_source.empty() ? source : coarse_source, {r.prior, last});
       starts = found.candidates;
       r.search_score = found.score;
       r.prior_score = found.base_score;
+      r.search_ms = msSince(t0);
     }
     // The search's best first; the next only when ICP from it does not fit well.
     IcpResult<3> best;
@@ -188,7 +214,9 @@ Scan3Result Mapper3d::addScan(const std::vector<Eigen::Vector3d>& points,
       insert = true;
     }
   }
+  t0 = std::chrono::steady_clock::now();
   if (insert) insertScan(candidates, coarse_source, r);
+  r.insert_ms = msSince(t0);
   if (!trajectory_.empty()) velocity_ = last.inverse() * r.pose;
   trajectory_.push_back(r.pose);
   return r;

@@ -68,7 +68,11 @@ std::size_t SurfaceMap3::insert(const std::vector<Eigen::Vector3d>& world,
   const std::size_t before = map_.size();
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < world.size(); ++i) {
-    if (!map_.insert(world[i], local[i], zero, keyframe)) continue;
+    // The eps_D rule, exact, asked of the coarse grid: a radius of eps_D there touches 1 to 8
+    // cells (2.7 on average) where the eps_D grid always looks up 27, and most candidates are
+    // refused by a point in the first cell. The points then go into both grids.
+    if (!world[i].allFinite() || index_.hasPointWithin(world[i], config_.eps_d)) continue;
+    map_.insertUnchecked(world[i], local[i], zero, keyframe);
     index_.insertUnchecked(world[i], zero, zero, keyframe);
     normals_.push_back(zero);
     support_.push_back(0);

@@ -67,7 +67,10 @@ struct Scan3Result {
   std::size_t input_points = 0, icp_points = 0, candidates = 0, added = 0;
   Eigen::Isometry3d coarse = Eigen::Isometry3d::Identity();  ///< after the coarse stage
   int coarse_iterations = 0;
-  int starts_tried = 0;                          ///< ICP starts (rotation search candidates) tried
+  int starts_tried = 0;
+  /// Time per stage (ms, wall): subsampling, rotation search, coarse ICP, fine ICP, insertion.
+  double subsample_ms = 0.0, search_ms = 0.0, coarse_ms = 0.0, fine_ms = 0.0,
+         insert_ms = 0.0;                        ///< ICP starts (rotation search candidates) tried
   double search_score = 0.0, prior_score = 0.0;  ///< rotation search, per point (0..2)
   double rms_residual = 0.0, inlier_ratio = 0.0;
   int iterations = 0;

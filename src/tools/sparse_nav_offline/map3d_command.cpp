@@ -232,6 +232,11 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
     e["coarse_iterations"] = x.coarse_iterations;
     e["search_score"] = x.search_score;
     e["starts_tried"] = x.starts_tried;
+    e["stage_ms"]["subsample"] = x.subsample_ms;
+    e["stage_ms"]["search"] = x.search_ms;
+    e["stage_ms"]["coarse"] = x.coarse_ms;
+    e["stage_ms"]["fine"] = x.fine_ms;
+    e["stage_ms"]["insert"] = x.insert_ms;
     e["prior_score"] = x.prior_score;
     e["rms_m"] = x.rms_residual;
     e["inlier_ratio"] = x.inlier_ratio;
