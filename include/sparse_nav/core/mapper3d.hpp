@@ -36,7 +36,8 @@ struct Mapper3dConfig {
   double min_range = 1.0;
   double max_range = 100.0;
   /// At most this many registration points (evenly strided after the voxel filter); 0 = all.
-  std::size_t max_icp_points = 0;
+  /// 3000 of the ~5500 voxels of a BALM scan give the same trajectory in half the ICP time.
+  std::size_t max_icp_points = 3000;
   /// ICP; its gates are raised to at least eps_d (min) and 1.5 eps_d (max), since map points
   /// are up to eps_d apart along a surface.
   IcpConfig icp = defaultIcp();

@@ -76,7 +76,7 @@ Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
       args.number("--coarse-gate", c.coarse_icp.max_correspondence_distance);
   c.coarse_icp.min_correspondence_distance =
       std::min(c.coarse_icp.min_correspondence_distance, c.coarse_icp.max_correspondence_distance);
-  const double max_points = args.number("--max-icp-points", 0.0);
+  const double max_points = args.number("--max-icp-points", static_cast<double>(c.max_icp_points));
   if (!(max_points >= 0.0) || max_points > 1e8 ||
       max_points != static_cast<double>(static_cast<long>(max_points)))
     throw UsageError("--max-icp-points must be a whole number >= 0");
