@@ -72,7 +72,9 @@ TEST(SurfaceMap3, NearestMatchesBruteForceAndFloorNormalsPointUp) {
     Eigen::Vector3d point, normal;
     const bool found = map.nearest(q, 0.8, point, normal);
     ASSERT_EQ(found, best <= 0.8) << k;
-    if (found) ASSERT_NEAR((point - q).norm(), best, 1e-12);
+    if (found) {
+      ASSERT_NEAR((point - q).norm(), best, 1e-12);
+    }
   }
   // A floor point away from walls: its normal is +-z.
   Eigen::Vector3d point, normal;
@@ -123,7 +125,9 @@ TEST(Mapper3d, ConstantVelocityTracksASyntheticDrive) {
   const Eigen::Isometry3d start_inv = truth[0].inverse();
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const Scan3Result r = mapper.addScan(test3::scanFrom(scene, truth[i], 0.01, 100 + i));
-    if (i > 0) EXPECT_TRUE(r.registered) << i;
+    if (i > 0) {
+      EXPECT_TRUE(r.registered) << i;
+    }
     const Eigen::Isometry3d expected = start_inv * truth[i];  // the map frame is scan 0's
     EXPECT_LT((r.pose.translation() - expected.translation()).norm(), 0.03) << i;
     EXPECT_LT(rotationErrorDeg(r.pose, expected), 0.3) << i;
@@ -164,7 +168,7 @@ TEST(Mapper3d, ConfigValidationThrowsNamingTheField) {
   c = Mapper3dConfig();
   c.min_inlier_ratio = 2.0;
   expectThrow(c, "min_inlier_ratio");
-  EXPECT_NO_THROW(Mapper3d(Mapper3dConfig()));
+  EXPECT_NO_THROW(Mapper3d{Mapper3dConfig()});
 }
 
 TEST(VoxelFilter, OnePointPerVoxelAndRangeLimits) {
@@ -205,10 +209,11 @@ TEST(RotationSearch3, FindsATwentyFiveDegreeTurnAndTracksAJerkyDrive) {
     }
     // Without the search the constant-velocity prior is 25-45 deg off: ICP must fail, or the
     // test does not exercise the search.
-    if (search)
+    if (search) {
       EXPECT_LT(worst_deg, 0.3);
-    else
+    } else {
       EXPECT_GT(worst_deg, 2.0);
+    }
   }
 }
 
