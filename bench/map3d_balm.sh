@@ -35,8 +35,20 @@ print(f"| {sys.argv[3]} | {sys.argv[4]} | {s['registered']}/{s['scans']} | {s['m
       f"| {e['ate_rmse_m']:.4f} | {r1['trans_m']:.4f} / {r1['rot_deg']:.3f} "
       f"| {r10['trans_m']:.4f} / {r10['rot_deg']:.3f} |")
 PY
+    if [[ $eps == 0.2 && $prior == none ]]; then stages=$out/stats.json; cp "$stages" "$tmp/stages.json"; fi
   done
 done
+
+$py - "$tmp/stages.json" << 'PY'
+import json, statistics, sys
+s = json.load(open(sys.argv[1]))
+scans = s["per_scan"][1:]  # the first scan only seeds the map
+parts = ", ".join(f"{k} {statistics.median(e['stage_ms'][k] for e in scans):.1f}"
+                  for k in ("subsample", "search", "coarse", "fine", "insert"))
+print(f"\neps_D 0.2, no prior: stage medians (ms, wall) {parts}; read_ms median "
+      f"{s['read_ms']['median']:.1f}, p90 {s['read_ms']['p90']:.1f}; mean registration points "
+      f"{s['mean_icp_points']:.0f}")
+PY
 
 # Map growth: scans 0-19, then the same 20 again backwards (a continuous path), eps_D 0.2 m.
 mkdir -p "$tmp/first20" "$tmp/redrive"
