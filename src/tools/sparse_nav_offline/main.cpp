@@ -52,8 +52,8 @@ const std::vector<Command> kCommands = {
     {"map3d", "DIR --out OUT [options]",
      "Builds a 3D sparse point map from a folder of PCD scans (x y z, ascii or binary),\n"
      "    registered in name order by point-to-plane ICP; no odometry needed. Writes\n"
-     "    OUT/trajectory.tum (6-DoF, one line per scan), map.pcd, map.png (top view) and\n"
-     "    stats.json (per-scan ms, map points, peak RSS).",
+     "    OUT/trajectory.tum (6-DoF, one line per scan), map.pcd, map.png (top view of the\n"
+     "    walls) and stats.json (per-scan ms, map points, peak RSS).",
      "    --out DIR          output directory, created if missing\n"
      "    --eps METRES       minimum distance between map points (default 0.2)\n"
      "    --voxel METRES     registration input voxel (default 0.5; 0 = every point); map\n"

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -114,13 +115,18 @@ std::vector<io::StampedPose3> readPoses(const std::string& path, std::size_t sca
   return poses;
 }
 
-/// map.png: the top view (x, y) of the map points and the trajectory, through the 2D picture.
+/// map.png: the top view (x, y) of the map's vertical surfaces and the trajectory, through the
+/// 2D picture. Floor and ceiling points (normal within 45 deg of vertical) are left out: seen
+/// from above they cover the walls. Points without a normal (clutter, edges) are kept.
 void writeTopView(const std::string& path, const core::SurfaceMap3& map,
                   const std::vector<Eigen::Isometry3d>& trajectory) {
   core::SparsePointMap2 flat;
   const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
-  for (const auto& p : map.map().points())
-    flat.insertUnchecked(p.position.head<2>(), zero, zero, p.keyframe);
+  const auto& points = map.map().points();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (std::abs(map.normal(static_cast<std::uint32_t>(i)).z()) > std::sqrt(0.5)) continue;
+    flat.insertUnchecked(points[i].position.head<2>(), zero, zero, points[i].keyframe);
+  }
   std::vector<core::Pose2> path2;
   for (const auto& t : trajectory) {
     const Eigen::Vector3d x = t.rotation().col(0);
