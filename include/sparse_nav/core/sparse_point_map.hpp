@@ -4,7 +4,8 @@
 //
 // Storage is a hash grid keyed by integer cell coordinates (cell edge = eps_D), so the eps_D
 // test, nearest-neighbour and radius queries touch a fixed number of cells whatever the map
-// size. D is the dimension (2 now; 3 for 3D scans later): nothing here is 2D-specific.
+// size. D is the dimension: 2 for the laser mapper, 3 for the 3D mapper (surface_map3.hpp);
+// nothing here is 2D-specific.
 
 #include <Eigen/Core>
 #include <cmath>
