@@ -59,8 +59,8 @@ max_correction_yaw: 0.1     # rad
 reject_back_faces: false    # ICP ignores map points facing away (far faces of walls thinner than eps_d); sim.launch: true
 degenerate_prior: 0.0       # ICP degeneracy below which the corridor axis comes partly from odometry (0 = off); sim.launch: 0.4
 # The map keeps up (mapping mode): a map point the laser sees through from forget_after places
-# forget_view_spacing apart leaves the map (people, opened doors). Mixed on the real logs
-# (bench/RESULTS.md), hence off here; sim.launch: true.
+# forget_view_spacing apart leaves the map (people, opened doors). Mixed on the real logs and in
+# the simulator (bench/RESULTS.md), hence off (sim.launch forget_seen_through:=true turns it on).
 forget_seen_through: false
 forget_after: 3
 forget_margin: 0.2           # m a beam passes beyond the point

@@ -21,9 +21,9 @@
   <arg name="reject_back_faces" default="true"/>
   <!-- the maze's long corridors: their axis comes partly from the (simulated) odometry -->
   <arg name="degenerate_prior" default="0.4"/>
-  <!-- people walk in the simulated worlds: in mapping mode the map forgets what the laser sees
-       through (a person who stood still); off on a real robot by default (config/slam.yaml) -->
-  <arg name="forget_seen_through" default="true"/>
+  <!-- true: in mapping mode the map forgets what the laser sees through (a person who stood
+       still); off by default: it costs the maze's mapping tour (bench/RESULTS.md) -->
+  <arg name="forget_seen_through" default="false"/>
   <arg name="manager" default="sparse_nav_manager"/>
 
   <param name="/use_sim_time" value="true"/>

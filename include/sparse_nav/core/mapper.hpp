@@ -71,8 +71,9 @@ struct MapperConfig {
   // enough angle (|cos| to its normal >= forget_min_incidence: a wall seen at a grazing angle
   // is not seen through). A return on a point resets its count (hysteresis: one passing beam
   // never removes static structure). Off by default: on the five real logs it is mixed (fhw ATE
-  // 0.141 -> 0.131 m, csail 0.101 -> 0.129 m, the others within 0.002 m; bench/RESULTS.md); on
-  // in the simulated worlds (sim.launch, simmap), where people walk and it is measured.
+  // 0.141 -> 0.131 m, csail 0.101 -> 0.129 m, the others within 0.002 m; bench/RESULTS.md), and
+  // in the simulator it removes most of what walking people leave but costs the maze's tour
+  // (58 -> 44 of 62 legs): a drifted map is "seen through" too.
   bool forget_seen_through = false;
   int forget_after = 3;
   double forget_margin = 0.2;          ///< m

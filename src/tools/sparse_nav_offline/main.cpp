@@ -122,8 +122,8 @@ const std::vector<Command> kCommands = {
      "    --reject-back-faces M  on or off: ICP ignores far faces of thin walls (default on)\n"
      "    --degenerate-prior D  0..1: in corridors trust odometry along them (default 0.4)\n"
      "    --people N         N people walk in the world meanwhile (default 0)\n"
-     "    --forget M         on or off: the map forgets what the laser sees through\n"
-     "                       (default on)\n"
+     "    --forget M         off or on: the map forgets what the laser sees through\n"
+     "                       (default off)\n"
      "    --people-seed N    their places and speeds (default 1)\n"
      "    --quiet            no summary on stdout\n"
      "    --out DIR          output directory, created if missing\n",

@@ -332,8 +332,9 @@ int runSimMap(const std::vector<std::string>& argv) {
   // The simulated worlds' walls are thinner than eps_d, as in sim.launch.
   mapper_config.reject_back_faces = args.choice("--reject-back-faces", {"on", "off"}) == "on";
   mapper_config.degenerate_prior = args.number("--degenerate-prior", 0.4);
-  // People walk in the simulated worlds: the map forgets what the laser sees through.
-  mapper_config.forget_seen_through = args.choice("--forget", {"on", "off"}) == "on";
+  // The map forgetting what the laser sees through (people): off by default, as it costs the
+  // maze's tour (bench/RESULTS.md).
+  mapper_config.forget_seen_through = args.choice("--forget", {"off", "on"}) == "on";
   // A bad value is the user's mistake (exit 2), not a failed job.
   if (const std::string problem = mapper_config.validate(); !problem.empty())
     throw UsageError(problem);
