@@ -125,7 +125,7 @@ std::string NavigationExecutor::followPath(const std::vector<PathPoint>& path, c
     return refused;
   }
   goal_ = goal;
-  path_ = path;
+  setPath(path);
   state_ = NavigationState::kFollowing;
   rung_ = Rung::kWait;
   unblocked_since_ = now;
@@ -137,7 +137,7 @@ std::string NavigationExecutor::followPath(const std::vector<PathPoint>& path, c
 void NavigationExecutor::startGoal(const Pose2& goal, double now) {
   controller_.cancel();  // ramp down until the plan is there
   goal_ = goal;
-  path_.clear();
+  setPath({});
   state_ = NavigationState::kWaitingForPlan;
   plan_requested_ = false;
   rung_ = Rung::kWait;
@@ -156,7 +156,7 @@ NavigationStep NavigationExecutor::planResult(const std::vector<PathPoint>& path
       stopGoal();
       return out;
     }
-    path_ = path;
+    setPath(path);
     state_ = NavigationState::kFollowing;
     unblocked_since_ = now;
     setStatus("following the path", out);
@@ -169,7 +169,7 @@ NavigationStep NavigationExecutor::planResult(const std::vector<PathPoint>& path
   }
   // Followed when the corridor clears (the robot stands still while blocked), at once when the
   // robot drives already.
-  path_ = path;
+  setPath(path);
   if (state_ == NavigationState::kFollowing) controller_.reset(path_, goal_);
   supervisor_.newPath(now);  // a detour is progress along it
   char text[96];
@@ -180,11 +180,18 @@ NavigationStep NavigationExecutor::planResult(const std::vector<PathPoint>& path
 
 void NavigationExecutor::cancel() { stopGoal(); }
 
+void NavigationExecutor::setPath(const std::vector<PathPoint>& path) {
+  path_ = path;
+  path_xy_.clear();
+  path_xy_.reserve(path.size());
+  for (const auto& p : path) path_xy_.emplace_back(p.x, p.y);
+}
+
 void NavigationExecutor::stopGoal() {
   controller_.cancel();
   state_ = NavigationState::kIdle;
   stale_ = false;
-  path_.clear();
+  setPath({});
   ramping_down_ = true;
   status_ = "idle";
 }
@@ -286,15 +293,13 @@ bool NavigationExecutor::obstacleInCorridor(const Pose2& pose, double v_check,
                                             Eigen::Vector2d* hit) const {
   if (path_.size() < 2) return obstacleAhead(scan_, v_check, config_.safety, hit);
   // Along the path (see obstacleOnPath): returns in map coordinates.
-  std::vector<Eigen::Vector2d> path, in_map;
-  path.reserve(path_.size());
-  for (const auto& p : path_) path.emplace_back(p.x, p.y);
+  std::vector<Eigen::Vector2d> in_map;
   in_map.reserve(scan_.size());
   for (const auto& p : scan_) in_map.push_back(pose.transform(p));
   const SafetyConfig& s = config_.safety;
   const double length =
       v_check * v_check / (2.0 * s.max_deceleration) + s.stop_margin + s.robot_radius;
-  const bool obstacle = obstacleOnPath(in_map, pose.translation(), path, length,
+  const bool obstacle = obstacleOnPath(in_map, pose.translation(), path_xy_, length,
                                        s.robot_radius + s.footprint_margin, hit);
   if (obstacle && hit) *hit = pose.inverse().transform(*hit);
   return obstacle;
@@ -382,10 +387,7 @@ void NavigationExecutor::followOrBlock(const Pose2& pose, double now, double dt,
 
 double NavigationExecutor::remaining(const Pose2& pose) const {
   if (path_.empty()) return std::hypot(goal_.x - pose.x, goal_.y - pose.y);
-  std::vector<Eigen::Vector2d> path;
-  path.reserve(path_.size());
-  for (const auto& p : path_) path.emplace_back(p.x, p.y);
-  return remainingPathLength(path, pose.translation());
+  return remainingPathLength(path_xy_, pose.translation());
 }
 
 bool NavigationExecutor::nextRung(const Pose2& pose, double now, NavigationStep& out) {

@@ -42,16 +42,21 @@ void NearestPointField::reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d
   coarse_scores_.ensureGlobal(floorDiv(x0), floorDiv(y0), floorDiv(x1), floorDiv(y1));
 }
 
-void NearestPointField::clearDisc(const Eigen::Vector2d& p, std::int32_t index) {
-  if (!p.allFinite() || nearest_.width() == 0) return;
-  const int gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
-  const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
+bool NearestPointField::discInGrid(const Eigen::Vector2d& p, int& gx, int& gy) const {
+  if (!p.allFinite() || nearest_.width() == 0) return false;
+  gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
+  gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;
-  // addPoint grew the grids over this disc when the point came; a disc outside them (never
-  // added) has nothing to clear.
-  if (gx - r < nearest_.minX() || gy - r < nearest_.minY() ||
-      gx + r >= nearest_.minX() + nearest_.width() || gy + r >= nearest_.minY() + nearest_.height())
-    return;
+  // addPoint grew the grids over a point's disc when the point came; a disc outside them (never
+  // added) has nothing to change.
+  return gx - r >= nearest_.minX() && gy - r >= nearest_.minY() &&
+         gx + r < nearest_.minX() + nearest_.width() &&
+         gy + r < nearest_.minY() + nearest_.height();
+}
+
+void NearestPointField::clearDisc(const Eigen::Vector2d& p, std::int32_t index) {
+  int gx = 0, gy = 0;
+  if (!discInGrid(p, gx, gy)) return;
   forEachCellInDisc(p, gx, gy, [&](int x, int y, double, double, double, double, double) {
     std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
     if (n == index) n = -1;
@@ -63,13 +68,8 @@ void NearestPointField::clearDisc(const Eigen::Vector2d& p, std::int32_t index) 
 }
 
 void NearestPointField::renameIndex(const Eigen::Vector2d& p, std::int32_t from, std::int32_t to) {
-  if (!p.allFinite() || nearest_.width() == 0) return;
-  const int gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
-  const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
-  const int r = radius_cells_;
-  if (gx - r < nearest_.minX() || gy - r < nearest_.minY() ||
-      gx + r >= nearest_.minX() + nearest_.width() || gy + r >= nearest_.minY() + nearest_.height())
-    return;
+  int gx = 0, gy = 0;
+  if (!discInGrid(p, gx, gy)) return;
   forEachCellInDisc(p, gx, gy, [&](int x, int y, double, double, double, double, double) {
     std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
     if (n == from) n = to;

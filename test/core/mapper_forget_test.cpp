@@ -25,23 +25,7 @@ std::vector<Segment> room() {
   return s;
 }
 
-LaserScan scanAt(const std::vector<Segment>& world, const Pose2& base, double stamp,
-                 std::mt19937& rng) {
-  LaserScan s;
-  s.stamp = stamp;
-  s.angle_min = -M_PI;
-  s.angle_increment = M_PI / 180.0;
-  s.range_min = 0.02;
-  s.range_max = 30.0;
-  std::normal_distribution<double> noise(0.0, 0.01);
-  for (int i = 0; i < 360; ++i) {
-    const double a = base.yaw + s.angle_min + i * s.angle_increment;
-    const double r = testing::castRay(world, base.translation(), Vec(std::cos(a), std::sin(a)));
-    s.ranges.push_back(std::isfinite(r) ? static_cast<float>(r + noise(rng))
-                                        : static_cast<float>(s.range_max));
-  }
-  return s;
-}
+using testing::scanAt;
 
 /// Drives east along y = 1 and back along y = 4.7, 0.1 m steps; with `person`, a 0.4 m square
 /// stands at (4, 3) for the first `person_scans` scans.

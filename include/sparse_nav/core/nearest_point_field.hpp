@@ -72,6 +72,8 @@ class NearestPointField {
   }
 
  private:
+  /// p's cell (gx, gy); false when p's disc is not wholly inside the grid (nothing to change).
+  bool discInGrid(const Eigen::Vector2d& p, int& gx, int& gy) const;
   static int floorDiv(int v) {
     return v >= 0 ? v / kCoarseFactor : -((-v + kCoarseFactor - 1) / kCoarseFactor);
   }

@@ -148,6 +148,7 @@ class NavigationExecutor {
   enum class Rung { kWait, kBackUp, kRotate, kClear, kReplan, kExhausted };
 
   void stopGoal();
+  void setPath(const std::vector<PathPoint>& path);
   void setStatus(const std::string& text, NavigationStep& out);
   bool obstacleInCorridor(const Pose2& pose, double v_check, Eigen::Vector2d* hit) const;
   /// Enters the next rung of the ladder that applies here; returns false when none is left.
@@ -170,9 +171,10 @@ class NavigationExecutor {
   std::string status_ = "idle";
   Pose2 goal_;
   std::vector<PathPoint> path_;
-  bool ramping_down_ = false;    ///< idle, but the last published command was not zero yet
-  bool plan_requested_ = false;  ///< waiting for the first plan: asked for it already
-  bool stale_ = false;           ///< the last step had no fresh pose
+  std::vector<Eigen::Vector2d> path_xy_;  ///< path_'s points, for the safety and progress checks
+  bool ramping_down_ = false;             ///< idle, but the last published command was not zero yet
+  bool plan_requested_ = false;           ///< waiting for the first plan: asked for it already
+  bool stale_ = false;                    ///< the last step had no fresh pose
   std::size_t stale_cycles_ = 0;
 
   std::vector<Eigen::Vector2d> scan_;
