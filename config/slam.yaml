@@ -27,6 +27,8 @@ tf_queue_size: 20           # clouds waiting (tf2_ros::MessageFilter) for odom -
 transform_tolerance: 0.1    # s the published map -> odom is future-dated by
 time_jump_tolerance: 1.0    # s: a stamp older than the newest by more resets the map
                             # (localization: keeps the map, restarts the odometry chain)
+record_scans: true          # mapping: keep every scan (about 5 kB each) for ~optimize, the
+                            # batch loop closure of the whole run; false: ~optimize refused
 
 # --- mapper (core::MapperConfig) ---
 eps_d: 0.2                  # m, minimum distance between map points (the poster's eps_D)

@@ -6,7 +6,9 @@
      result within result_timeout wall seconds is counted as dropped and reported). It gives up
      within a second when the Slam is gone (e.g. the nodelet manager died), and after
      give_up_after consecutive scans without a result (e.g. a bag without odometry needs
-     use_odometry:=false). At the end it writes DIR/map (the Slam's ~save_map), DIR/map.pgm +
+     use_odometry:=false). After the last scan it calls the Slam's ~optimize (optimize:=true,
+     the default): the batch loop closure of the whole run, as sparse_nav_offline map runs it
+     after a bag, so both give the same final trajectory. At the end it writes DIR/map (the Slam's ~save_map), DIR/map.pgm +
      DIR/map.yaml (the latched `map` grid), DIR/trajectory.tum (one line per scan, as
      sparse_nav_offline map writes it) and DIR/replay.json (scans, results, dropped, wall time,
      real-time factor, "ok" and "reason"). It is required: when it exits, roslaunch shuts
@@ -30,6 +32,9 @@
   <arg name="result_timeout" default="10.0"/>
   <!-- consecutive scans without a result before the replay gives up (>= 1) -->
   <arg name="give_up_after" default="5"/>
+  <!-- the batch loop closure (the Slam's ~optimize) after the last scan; false: the front end's
+       trajectory and map are the result -->
+  <arg name="optimize" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -52,6 +57,7 @@
     <param name="odom_frame" value="$(arg odom_frame)"/>
     <param name="use_odometry" value="$(arg use_odometry)"/>
     <param name="save_map_service" value="slam/save_map"/>
+    <param if="$(arg optimize)" name="optimize_service" value="slam/optimize"/>
     <param name="result_timeout" value="$(arg result_timeout)"/>
     <param name="give_up_after" value="$(arg give_up_after)"/>
     <param name="map_settle" value="1.5"/>

@@ -209,11 +209,11 @@ ScanUpdate Mapper::processScanAt(const LaserScan& scan, const Pose2& pose, bool 
 }
 
 ScanUpdate Mapper::processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
-                                   const Pose2& pose) {
+                                   const Pose2& pose, bool insert) {
   std::vector<ScanPoints> parts;
   parts.reserve(sensors.size());
   for (const SensorPoints& s : sensors) parts.push_back(filterPoints(s));
-  return registerPoints(std::move(parts), stamp, std::nullopt, pose, true);
+  return registerPoints(std::move(parts), stamp, std::nullopt, pose, insert);
 }
 
 ScanUpdate Mapper::processPoints(const std::vector<SensorPoints>& sensors, double stamp,

@@ -12,7 +12,10 @@
 //               map_points / map only when the map changed.
 //   services    ~reset (std_srvs/Trigger): forget map and trajectory (mapping mode);
 //               ~save_map (sparse_nav/SaveMap): write the map file (path "" = ~map_file);
-//               ~load_map (sparse_nav/LoadMap): replace the map with a file (validated first).
+//               ~load_map (sparse_nav/LoadMap): replace the map with a file (validated first);
+//               ~optimize (std_srvs/Trigger): mapping mode, the batch loop closure of the whole
+//               run so far (as sparse_nav_offline map runs it after a log or bag): the
+//               trajectory corrected, the map rebuilt at the corrected poses and published.
 //   parameters  see config/slam.yaml (ros/slam_params.hpp and every core::MapperConfig field).
 //
 // Odometry: with an odometry frame, clouds pass a tf2_ros::MessageFilter that holds each one
@@ -28,7 +31,9 @@
 // work holds it only to copy: the timer copies map + free space and renders / converts outside;
 // ~save_map takes a snapshot under it and serialises + writes outside; ~load_map reads and
 // validates the file outside it and holds it only for Mapper::loadSnapshot (which validates
-// again before it replaces anything).
+// again before it replaces anything). ~optimize copies the record of scans under it (shared,
+// immutable scans), corrects and rebuilds outside it while scans go on into the old map, and
+// takes it again only to bring the scans of the meantime into the new map and swap the maps.
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -52,6 +57,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -60,6 +66,7 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/batch_pass.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
@@ -126,6 +133,11 @@ class SlamNodelet : public nodelet::Nodelet {
   bool resetService(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool saveMapService(SaveMap::Request& req, SaveMap::Response& res);
   bool loadMapService(LoadMap::Request& req, LoadMap::Response& res);
+  bool optimizeService(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  /// The mapper's trajectory as nav_msgs/Path, when it changed since the last one.
+  void publishTrajectory();
+  /// The map and its record start again (reset, time jump, load); with mutex_ held.
+  void restartRecord(bool covers_map);
   /// Reads and validates `path` and replaces the live map; "" on success, else the reason (the
   /// live map is untouched then).
   std::string loadMapFile(const std::string& path);
@@ -147,6 +159,13 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_;   ///< newest cloud stamp seen since the last reset
   bool have_map_ = false;  ///< localization: a map was loaded (clouds wait for one)
   std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0, no_map_ = 0;
+  /// Mapping with record_scans: every scan since the map started, for ~optimize. It covers the
+  /// map only when the map was built from these scans alone (not after ~load_map).
+  core::BatchPass record_;
+  bool record_covers_map_ = true;
+  std::uint64_t map_generation_ = 0;  ///< bumped when the map is reset or replaced
+  /// One ~optimize at a time (taken before mutex_, never while holding it).
+  std::mutex optimize_mutex_;
 
   /// Clouds of the current instant waiting for the other lasers (lasers > 1), guarded by
   /// group_mutex_ (taken before mutex_, never while holding it).
@@ -173,7 +192,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
   ros::Subscriber points_sub_, initial_pose_sub_;
   ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
-  ros::ServiceServer reset_srv_, save_srv_, load_srv_;
+  ros::ServiceServer reset_srv_, save_srv_, load_srv_, optimize_srv_;
   ros::WallTimer map_timer_;
 };
 
@@ -188,6 +207,12 @@ void SlamNodelet::onInit() {
   } catch (const std::invalid_argument& e) {  // validated above; kept as a second line
     NODELET_ERROR("Slam not started: parameter %s", e.what());
     return;
+  }
+  {
+    // The batch pass matches as the front end does (as sparse_nav_offline's).
+    core::BatchLoopClosureConfig batch_config;
+    batch_config.reject_back_faces = params_.mapper.reject_back_faces;
+    record_ = core::BatchPass(batch_config);
   }
   // Mapping from a known start (e.g. the simulator's start pose): the map frame is then the
   // frame initial_pose is given in, so named places in that frame stay valid.
@@ -233,6 +258,8 @@ void SlamNodelet::onInit() {
       "save_map", guard_.service("~save_map", &SlamNodelet::saveMapService, this));
   load_srv_ = mt_pnh.advertiseService(
       "load_map", guard_.service("~load_map", &SlamNodelet::loadMapService, this));
+  optimize_srv_ = mt_pnh.advertiseService(
+      "optimize", guard_.service("~optimize", &SlamNodelet::optimizeService, this));
   map_timer_ =
       mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
                             guard_.timer("map timer", &SlamNodelet::mapTimerCallback, this));
@@ -279,6 +306,7 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                      last_stamp_.toSec(), stamp.toSec());
         mapper_->reset();
         stamps_.clear();
+        restartRecord(true);
         ++map_version_;
         ++trajectory_version_;
       } else {
@@ -467,6 +495,8 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
     clouds_ += group.size();
     update = mapper_->processPoints(sensors, conv::toSeconds(stamp), first.odometry);
     stamps_.push_back(stamp);
+    if (params_.record_scans && params_.mode == SlamParams::Mode::kMapping && record_covers_map_)
+      record_.record(sensors, conv::toSeconds(stamp), update, first.odometry, *mapper_);
     if (update.inserted > 0 || update.optimized) ++map_version_;
     ++trajectory_version_;
   }
@@ -566,13 +596,34 @@ void SlamNodelet::publishPose(const ros::Time& stamp, const core::ScanUpdate& up
   pose_pub_.publish(msg);
 }
 
+void SlamNodelet::publishTrajectory() {
+  std::vector<core::Pose2> trajectory;
+  std::vector<ros::Time> stamps;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (trajectory_version_ == published_trajectory_version_) return;
+    trajectory = mapper_->trajectory();
+    stamps = stamps_;
+    published_trajectory_version_ = trajectory_version_;
+  }
+  nav_msgs::Path::Ptr path(new nav_msgs::Path);
+  path->header.frame_id = params_.map_frame;
+  path->header.stamp = stamps.empty() ? ros::Time::now() : stamps.back();
+  const std::size_t n = std::min(trajectory.size(), stamps.size());
+  path->poses.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    path->poses[i].header.frame_id = params_.map_frame;
+    path->poses[i].header.stamp = stamps[i];
+    path->poses[i].pose = conv::toPoseMsg(trajectory[i]);
+  }
+  trajectory_pub_.publish(path);
+}
+
 void SlamNodelet::mapTimerCallback(const ros::WallTimerEvent&) {
+  publishTrajectory();
   // Copy under the lock, convert and render outside it.
   std::optional<core::SparsePointMap2> map;
   std::optional<core::FreeSpaceGrid> free;
-  std::vector<core::Pose2> trajectory;
-  std::vector<ros::Time> stamps;
-  bool trajectory_changed = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (map_version_ != published_version_) {
@@ -580,28 +631,9 @@ void SlamNodelet::mapTimerCallback(const ros::WallTimerEvent&) {
       free.emplace(mapper_->freeSpace());
       published_version_ = map_version_;
     }
-    if (trajectory_version_ != published_trajectory_version_) {
-      trajectory = mapper_->trajectory();
-      stamps = stamps_;
-      published_trajectory_version_ = trajectory_version_;
-      trajectory_changed = true;
-    }
   }
   const ros::Time now = ros::Time::now();
 
-  if (trajectory_changed) {
-    nav_msgs::Path::Ptr path(new nav_msgs::Path);
-    path->header.frame_id = params_.map_frame;
-    path->header.stamp = stamps.empty() ? now : stamps.back();
-    const std::size_t n = std::min(trajectory.size(), stamps.size());
-    path->poses.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      path->poses[i].header.frame_id = params_.map_frame;
-      path->poses[i].header.stamp = stamps[i];
-      path->poses[i].pose = conv::toPoseMsg(trajectory[i]);
-    }
-    trajectory_pub_.publish(path);
-  }
   if (!map) return;
 
   sensor_msgs::PointCloud2::Ptr cloud(new sensor_msgs::PointCloud2);
@@ -635,6 +667,7 @@ bool SlamNodelet::resetService(std_srvs::Trigger::Request&, std_srvs::Trigger::R
   }
   mapper_->reset();
   stamps_.clear();
+  restartRecord(true);
   last_stamp_ = ros::Time();
   ++map_version_;
   ++trajectory_version_;
@@ -689,6 +722,7 @@ std::string SlamNodelet::loadMapFile(const std::string& path) {
   }
   if (params_.initial_pose) mapper_->setPose(*params_.initial_pose);
   stamps_.clear();
+  restartRecord(false);  // the loaded map's scans are not in the record
   have_map_ = true;
   ++map_version_;
   ++trajectory_version_;
@@ -716,6 +750,72 @@ bool SlamNodelet::loadMapService(LoadMap::Request& req, LoadMap::Response& res) 
   res.success = true;
   res.message = "loaded " + std::to_string(points) + " points from " + path;
   NODELET_INFO("Slam: %s", res.message.c_str());
+  return true;
+}
+
+void SlamNodelet::restartRecord(bool covers_map) {
+  record_.clear();
+  record_covers_map_ = covers_map;
+  ++map_generation_;
+}
+
+bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::unique_lock<std::mutex> running(optimize_mutex_, std::try_to_lock);
+  res.success = false;
+  if (!running) {
+    res.message = "an optimisation is already running";
+    return true;
+  }
+  core::BatchPass record;
+  core::OdometryNoiseAlphas noise;
+  std::uint64_t generation = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (params_.mode != SlamParams::Mode::kMapping)
+      res.message = "localization mode: the loaded map is not optimised";
+    else if (params_.mapper.loop_closure)
+      res.message = "the online back end (loop_closure: true) excludes the batch pass";
+    else if (!params_.record_scans)
+      res.message = "record_scans is false: no scans recorded";
+    else if (!record_covers_map_)
+      res.message = "the map was loaded from a file, its scans are not recorded (~reset first)";
+    else if (record_.size() < 2 || record_.size() != mapper_->trajectory().size())
+      res.message = "nothing to optimise yet (" + std::to_string(record_.size()) + " scans)";
+    if (!res.message.empty()) return true;
+    record = record_;  // shares the recorded scans
+    // The odometry edges take the front end's noise estimate without the registrations' own
+    // error, as sparse_nav_offline's batch pass does.
+    noise = mapper_->odometryNoise().odometryOnly(params_.mapper.info_floor_xy,
+                                                  params_.mapper.info_floor_yaw);
+    generation = map_generation_;
+  }
+  core::BatchPassResult result = record.run(params_.mapper, &noise);
+  const std::size_t corrected = result.scans;
+  core::Pose2 correction;
+  std::size_t points = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (generation != map_generation_) {
+      res.message = "the map was reset or replaced during the optimisation: result dropped";
+      return true;
+    }
+    correction = record_.adopt(result, *mapper_);  // the scans of the meantime, and tracking
+    mapper_ = std::move(result.map);
+    points = mapper_->map().size();
+    ++map_version_;
+    ++trajectory_version_;
+  }
+  publishTrajectory();  // at once: a caller (bag_player) reads the corrected one next
+  char text[320];
+  std::snprintf(text, sizeof(text),
+                "%zu scans, %d loops over %d keyframes%s; %.0f ms + %.0f ms map rebuild, %zu map "
+                "points; pose moved by (%.3f m, %.3f m, %.4f rad)",
+                corrected, result.result.kept, result.result.keyframes,
+                result.result.applied ? "" : " (no loop, or all agree: poses kept)", result.ms,
+                result.rebuild_ms, points, correction.x, correction.y, correction.yaw);
+  res.success = true;
+  res.message = text;
+  NODELET_INFO("Slam: ~optimize: %s", text);
   return true;
 }
 

@@ -50,6 +50,7 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "merge_window", p.merge_window),
            get(pnh, "transform_tolerance", p.transform_tolerance),
            get(pnh, "time_jump_tolerance", p.time_jump_tolerance),
+           get(pnh, "record_scans", p.record_scans),
        })
     if (!error.empty()) return error;
   if (mode == "mapping") {
@@ -100,7 +101,8 @@ std::string describe(const SlamParams& p) {
   out << ", map_publish_period " << p.map_publish_period << " s, map_resolution "
       << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", lasers " << p.lasers
       << ", merge_window " << p.merge_window << " s, transform_tolerance " << p.transform_tolerance
-      << " s, time_jump_tolerance " << p.time_jump_tolerance << " s";
+      << " s, time_jump_tolerance " << p.time_jump_tolerance << " s, record_scans "
+      << (p.record_scans ? "true" : "false");
   return out.str();
 }
 

@@ -1,7 +1,8 @@
 // ~save_map / ~load_map of the mapping Slam (see slam_services.test): saving into a missing
 // directory, loading missing / garbage / truncated / bit-flipped files (false + reason, live map
 // untouched: a save afterwards gives the same map), and the save -> reset -> load -> save round
-// trip (byte-identical), then mapping on in the loaded map. Scans are sent in lock step; every
+// trip (byte-identical), then mapping on in the loaded map; ~optimize mid-run (tracking goes on)
+// and refused on a loaded map. Scans are sent in lock step; every
 // wait is on a condition with a deadline.
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
@@ -132,6 +133,17 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   for (int k = 1; k <= 40; ++k) ASSERT_TRUE(step(k)) << "scan " << k;
   EXPECT_LT(worstError(poses_, ros::Time(0)), 0.1);
 
+  // ~optimize: the batch pass over the run so far; tracking goes on in the rebuilt map.
+  std_srvs::Trigger optimize;
+  ASSERT_TRUE(ros::service::waitForService("slam/optimize", ros::Duration(10.0)));
+  ASSERT_TRUE(ros::service::call("slam/optimize", optimize));
+  std::cout << "slam/optimize: " << optimize.response.message << "\n";
+  EXPECT_TRUE(optimize.response.success) << optimize.response.message;
+  EXPECT_NE(optimize.response.message.find(" scans, "), std::string::npos);
+  const ros::Time optimized = last_sent_ + ros::Duration(0.0005);
+  for (int k = 41; k <= 43; ++k) ASSERT_TRUE(step(k)) << "scan " << k;
+  EXPECT_LT(worstError(poses_, optimized), 0.1);
+
   // Saving into a missing directory: false, with the reason.
   const SaveMap missing_dir = call<SaveMap>("slam/save_map", kDir + "/no/such/dir/map.snavmap");
   EXPECT_FALSE(missing_dir.response.success);
@@ -182,10 +194,17 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   expectSameMap(io::loadMap(round), live);
   EXPECT_EQ(io::readFileBytes(round), bytes) << "save(load(save)) differs from save";
 
+  // A loaded map's scans are not recorded: ~optimize refuses, with the reason.
+  std_srvs::Trigger refused;
+  ASSERT_TRUE(ros::service::call("slam/optimize", refused));
+  EXPECT_FALSE(refused.response.success);
+  EXPECT_NE(refused.response.message.find("loaded from a file"), std::string::npos)
+      << refused.response.message;
+
   // Mapping goes on in the loaded map: tracking restarts at the odometry pose (0.13 m, 0.12 rad
   // off here) and the registration puts it back.
   const ros::Time resumed = last_sent_ + ros::Duration(0.0005);
-  for (int k = 41; k <= 45; ++k) ASSERT_TRUE(step(k)) << "scan " << k;
+  for (int k = 44; k <= 48; ++k) ASSERT_TRUE(step(k)) << "scan " << k;
   EXPECT_LT(worstError(poses_, resumed), 0.1);
 }
 

@@ -4,7 +4,8 @@
 # flow control. Checks the contract: roslaunch exits 0, DIR/{map,map.pgm,map.yaml,
 # trajectory.tum} exist, one trajectory line per scan in the bag, no scan dropped; and that the
 # nodelet pipeline's trajectory is sparse_nav_offline's on the same bag (ATE between them
-# <= 1 cm); the same for the scan_tools demo bag (no odometry, no tf). Its own ROS master on a free port, so it can run beside other ROS tests.
+# <= 1 cm), both with the batch loop closure (~optimize at the replay's end, the tool's default);
+# the same for the scan_tools demo bag (no odometry, no tf). Its own ROS master on a free port, so it can run beside other ROS tests.
 # Usage: offline_mapping_test.sh BUILD_BIN_DIR [JUNIT.xml]  (needs the devel space's env, as
 # run_tests gives it, or `source build/devel/setup.bash`).
 set -uo pipefail
@@ -56,6 +57,19 @@ if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a <= 0.01) }'; then
   ok "nodelet pipeline vs sparse_nav_offline on the same bag: ATE $ate m <= 0.01 m"
 else
   not_ok "nodelet pipeline vs sparse_nav_offline: ATE <= 0.01 m" "got '$ate': $(cat "$tmp/offline.stderr" "$tmp/eval.stderr" | head -c 300)"
+fi
+
+# Issue 14: both results above are the batch loop closure's (the Slam's ~optimize at the
+# replay's end, the tool's default pass): replay.json carries the answer, and the front end
+# alone (--batch-loops off) is a different trajectory.
+"$bindir/sparse_nav_offline" map "$tmp/head.bag" --out "$tmp/front" --batch-loops off --quiet 2> /dev/null
+moved=$("$bindir/sparse_nav_offline" eval "$tmp/front/trajectory.tum" "$out/trajectory.tum" \
+  2> /dev/null | awk '$1 == "ATE" && $2 == "rmse" { print $3 }')
+if grep -qs '"optimize": {' "$out/replay.json" && grep -qs '"message": "200 scans, ' "$out/replay.json" &&
+    [[ -n $moved ]] && awk -v a="$moved" 'BEGIN { exit !(a > 0.01) }'; then
+  ok "~optimize ran at the replay's end: 200 scans corrected, ATE $moved m from the front end alone"
+else
+  not_ok "~optimize ran at the replay's end" "moved '$moved': $(grep -a -A 3 '"optimize"' "$out/replay.json" | head -c 400)"
 fi
 
 # Issue 17: the same 200 scans with the first stamp at 1 ms (stamps under the Slam's 1 s

@@ -280,7 +280,10 @@ class Mapper {
   /// counts as rejected and adds nothing to the map.
   ScanUpdate processScanAt(const LaserScan& scan, const Pose2& pose, bool insert = true);
   ScanUpdate processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
-                             const Pose2& pose);
+                             const Pose2& pose, bool insert = true);
+  /// processPoints' filter of one laser's points: non-finite and out-of-window points dropped
+  /// and counted (the points the front end registers, e.g. for the batch pass's record).
+  ScanPoints filterPoints(const SensorPoints& sensor) const;
 
   /// Sizes the map's lookup for points inside [lo, hi] (map frame) at once, e.g. before
   /// rebuilding a map whose extent is known: it then never regrows, and never holds its old and
@@ -300,6 +303,9 @@ class Mapper {
   const std::vector<LostEpisode>& lostEpisodes() const { return episodes_; }
   /// The odometry noise model: the prior alphas, or their running estimate.
   const OdometryNoiseEstimator& odometryNoise() const { return noise_; }
+  /// Carries another run's estimate over (a map rebuilt by the batch pass tracks on with the
+  /// front end's knowledge of the odometry).
+  void setOdometryNoise(const OdometryNoiseEstimator& noise) { noise_ = noise; }
   /// Covariance (map frame x, y, yaw) of the current pose: the base window's error plus what the
   /// motion model accumulated since the last registered scan; large while lost.
   Eigen::Matrix3d poseCovariance() const;
@@ -337,8 +343,6 @@ class Mapper {
                             const std::optional<Pose2>& odometry,
                             const std::optional<Pose2>& known_pose = std::nullopt,
                             bool insert_known = true);
-  /// processPoints' filter: non-finite and out-of-window points dropped and counted.
-  ScanPoints filterPoints(const SensorPoints& sensor) const;
   /// The window of one step from a registered pose (the back end's odometry information).
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   /// Adds the motion model's covariance of one step (odometry increment, or none) to `cov`

@@ -36,6 +36,9 @@ struct SlamParams {
   double merge_window = 0.05;        ///< s
   double transform_tolerance = 0.1;  ///< s the map -> odom tf is future-dated by
   double time_jump_tolerance = 1.0;  ///< s a stamp may go back before the map is reset
+  /// Mapping: keep every scan (about 5 kB per 180-beam scan) for ~optimize, the batch loop
+  /// closure of the whole run (core/batch_pass.hpp). false: ~optimize is refused.
+  bool record_scans = true;
   core::MapperConfig mapper;
 
   /// True when clouds wait for (and are registered with) tf odom_frame <- base_frame.

@@ -15,7 +15,9 @@
 //   publishes   /clock (rosgraph_msgs/Clock: the bag's record times, never backwards), /tf,
 //               /tf_static (latched, every static transform so far), scan, odom
 //   subscribes  pose (Slam's per-scan result), trajectory (nav_msgs/Path), map (latched grid)
-//   calls       ~save_map_service (sparse_nav/SaveMap) at the end
+//   calls       ~optimize_service (std_srvs/Trigger, "" = none) after the last scan's result:
+//               the Slam's batch loop closure of the whole run, whose corrected trajectory and
+//               map are the ones written; then ~save_map_service (sparse_nav/SaveMap)
 //   writes      ~out/map (the Slam's map file, via ~save_map_service), ~out/map.pgm +
 //               ~out/map.yaml (the last `map` grid, io/map_server_map.hpp), ~out/trajectory.tum
 //               (one line per scan, bag order, from the final `trajectory`), ~out/replay.json
@@ -41,6 +43,7 @@
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sparse_nav/SaveMap.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
@@ -54,6 +57,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sparse_nav/core/occupancy_render.hpp"
@@ -96,10 +100,12 @@ struct Params {
   std::string base_frame = "base_link", odom_frame = "odom";
   bool use_odometry = true;  ///< the Slam's: only to warn about a bag without odometry
   std::string save_map_service = "slam/save_map";
-  double result_timeout = 10.0;  ///< wall s per scan
-  double start_timeout = 60.0;   ///< wall s for the consumers to connect
-  double map_settle = 2.5;       ///< wall s to wait for a last map after the final trajectory
-  int give_up_after = 5;         ///< consecutive scans without a result before giving up
+  std::string optimize_service;     ///< "" = the front end's result is the final one
+  double optimize_timeout = 600.0;  ///< wall s for the optimisation's answer
+  double result_timeout = 10.0;     ///< wall s per scan
+  double start_timeout = 60.0;      ///< wall s for the consumers to connect
+  double map_settle = 2.5;          ///< wall s to wait for a last map after the final trajectory
+  int give_up_after = 5;            ///< consecutive scans without a result before giving up
 };
 
 /// What the consumers send back; filled on the spinner thread, read by the main thread.
@@ -113,6 +119,7 @@ class Results {
   void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     trajectory_ = msg;
+    ++trajectories_;
     map_after_trajectory_ = false;
     changed_.notify_all();
   }
@@ -158,6 +165,26 @@ class Results {
     }
     return nullptr;
   }
+  /// Trajectories received so far.
+  std::size_t trajectoryCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return trajectories_;
+  }
+  /// After a call that published a new trajectory before it answered (the Slam's ~optimize):
+  /// waits for a trajectory beyond the first `count` (at most `seconds`), then `settle` s more
+  /// (one published before the call may still have been on its way; a publisher's messages
+  /// arrive in order, so the latest after that is the call's), and returns the latest.
+  nav_msgs::Path::ConstPtr trajectoryAfter(std::size_t count, double seconds, double settle) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!changed_.wait_until(lock, WallClock::now() + std::chrono::duration<double>(seconds),
+                             [&] { return trajectories_ > count || !ros::ok(); }) ||
+        !ros::ok())
+      return nullptr;
+    lock.unlock();
+    std::this_thread::sleep_for(std::chrono::duration<double>(settle));
+    lock.lock();
+    return trajectory_;
+  }
   /// The latest map: one published after the final trajectory if it comes within `seconds`
   /// (the Slam timer publishes the map right after the trajectory when it changed), else the
   /// latched one (the map did not change since it).
@@ -173,6 +200,7 @@ class Results {
   std::condition_variable changed_;
   std::set<ros::Time> poses_;
   nav_msgs::Path::ConstPtr trajectory_;
+  std::size_t trajectories_ = 0;
   nav_msgs::OccupancyGrid::ConstPtr map_;
   bool map_after_trajectory_ = false;
 };
@@ -186,6 +214,8 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   pnh.param("odom_frame", p.odom_frame, p.odom_frame);
   pnh.param("use_odometry", p.use_odometry, p.use_odometry);
   pnh.param("save_map_service", p.save_map_service, p.save_map_service);
+  pnh.param("optimize_service", p.optimize_service, p.optimize_service);
+  pnh.param("optimize_timeout", p.optimize_timeout, p.optimize_timeout);
   pnh.param("result_timeout", p.result_timeout, p.result_timeout);
   pnh.param("start_timeout", p.start_timeout, p.start_timeout);
   pnh.param("map_settle", p.map_settle, p.map_settle);
@@ -248,7 +278,9 @@ struct Report {
   double bag_s = 0.0, replay_s = 0.0, wall_s = 0.0;
   std::vector<double> wait_ms;
   bool ok = false;
-  std::string reason;  ///< "" when ok
+  std::string reason;    ///< "" when ok
+  std::string optimize;  ///< the ~optimize answer ("" when not called)
+  double optimize_s = 0.0;
 };
 
 void writeReport(const std::string& out, const Params& p, const Report& r) {
@@ -270,6 +302,10 @@ void writeReport(const std::string& out, const Params& p, const Report& r) {
   j["result_wait_ms"]["median"] = quantile(0.5);
   j["result_wait_ms"]["p99"] = quantile(0.99);
   j["result_wait_ms"]["max"] = sorted.empty() ? 0.0 : sorted.back();
+  if (!p.optimize_service.empty()) {
+    j["optimize"]["message"] = r.optimize;
+    j["optimize"]["wall_s"] = r.optimize_s;
+  }
   j["ok"] = r.ok;
   j["reason"] = r.reason;
   io::writeJson(out + "/replay.json", j);
@@ -522,8 +558,30 @@ int run() {
   std::vector<std::string> problems;
   if (dropped > 0) problems.push_back(std::to_string(dropped) + " scans without a result");
   std::vector<std::string> written;
-  const nav_msgs::Path::ConstPtr path =
+  nav_msgs::Path::ConstPtr path =
       results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
+  if (path && !p.optimize_service.empty()) {
+    // Every scan is in the Slam's trajectory: the batch pass now sees the whole run.
+    const std::size_t before = results.trajectoryCount();
+    const auto start = WallClock::now();
+    std_srvs::Trigger optimize;
+    ros::ServiceClient client = nh.serviceClient<std_srvs::Trigger>(p.optimize_service);
+    if (!client.waitForExistence(ros::Duration(5.0)) || !client.call(optimize)) {
+      ROS_ERROR("bag_player: %s did not answer", p.optimize_service.c_str());
+      problems.push_back(p.optimize_service + " did not answer");
+      ok = false;
+    } else if (!optimize.response.success) {
+      ROS_ERROR("bag_player: %s failed: %s", p.optimize_service.c_str(),
+                optimize.response.message.c_str());
+      problems.push_back(p.optimize_service + " failed: " + optimize.response.message);
+      ok = false;
+    } else {
+      ROS_INFO("bag_player: %s: %s", p.optimize_service.c_str(), optimize.response.message.c_str());
+      path = results.trajectoryAfter(before, p.result_timeout + 5.0, 0.3);
+    }
+    report.optimize = optimize.response.message;
+    report.optimize_s = std::chrono::duration<double>(WallClock::now() - start).count();
+  }
   if (!path) {
     ROS_ERROR("bag_player: no trajectory with the %zu scans' stamps arrived", expected.size());
     problems.push_back("no trajectory with the scans' stamps arrived");

@@ -17,13 +17,13 @@
 
 #include "args.hpp"
 #include "bag_scans.hpp"
-#include "batch_pass.hpp"
 #include "cloud_registration.hpp"
 #include "commands.hpp"
 #include "map_picture.hpp"
 #include "output_dir.hpp"
 #include "peak_rss.hpp"
 #include "progress_bar.hpp"
+#include "sparse_nav/core/batch_pass.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
@@ -85,6 +85,8 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   o.quiet = args.has("--quiet");
   o.config.loop_closure = o.loop_closure == "on";
   o.config.reject_back_faces = args.choice("--reject-back-faces", {"off", "on"}) == "on";
+  // The batch pass matches as the front end does (as simmap and the Slam nodelet's ~optimize).
+  o.batch_config.reject_back_faces = o.config.reject_back_faces;
   o.config.degenerate_prior = args.number("--degenerate-prior", o.config.degenerate_prior);
   if (args.has("--odom-alphas")) {
     const std::string v = args.value("--odom-alphas", "");
@@ -111,12 +113,12 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   if (const std::string problem = o.config.validate(); !problem.empty()) throw UsageError(problem);
 
   o.bag = looksLikeRosbag(o.log);
-  // Batch loop closure: on by default for logs. Off for bags, whose `map` gives what the
-  // nodelet pipeline gives, and beside the online back end (--loop-closure on).
-  const bool batch_default = !o.bag && !o.config.loop_closure;
+  // Batch loop closure: on by default, for logs and bags alike (on a bag the Slam nodelet's
+  // ~optimize at the replay's end gives the same result); off beside the online back end
+  // (--loop-closure on).
+  const bool batch_default = !o.config.loop_closure;
   o.batch = args.has("--batch-loops") ? args.choice("--batch-loops", {"off", "on"})
                                       : (batch_default ? "on" : "off");
-  if (o.batch == "on" && o.bag) throw UsageError("--batch-loops on is for log input, not bags");
   if (o.batch == "on" && o.config.loop_closure)
     throw UsageError("--batch-loops on and --loop-closure on exclude each other");
   for (const char* name : {"--scan-topic", "--base-frame", "--odom-frame", "--odom-topic"}) {
@@ -149,7 +151,7 @@ std::size_t countScans(const std::string& log) {
 struct RunResult {
   std::vector<double> stamps;
   /// --batch-loops on: the run recorded for the batch pass.
-  BatchPass batch;
+  core::BatchPass batch;
   /// Bag input only: per scan, its entry in mapper.trajectory(), or none for a scan the nodelet
   /// pipeline would have skipped (held_pose then holds the pose at that moment).
   std::vector<std::optional<std::size_t>> mapper_index;
@@ -166,7 +168,7 @@ struct RunResult {
 
 RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
   RunResult r;
-  r.batch = BatchPass(o.batch_config);
+  r.batch = core::BatchPass(o.batch_config);
   // The counting pass stays outside the wall time, so wall_s does not depend on the terminal.
   const bool show_progress = !o.quiet && ProgressBar::stderrIsTerminal();
   const std::size_t total = show_progress ? countScans(o.log) : 0;
@@ -205,6 +207,7 @@ void printNewNotes(const BagScanSource& source, std::size_t& printed) {
 
 RunResult runBagMapper(const MapOptions& o, core::Mapper& mapper) {
   RunResult r;
+  r.batch = core::BatchPass(o.batch_config);
   const auto wall_start = Clock::now();
   BagScanSource source(o.log, o.bag_options);
   r.format = "rosbag sensor_msgs/LaserScan";
@@ -221,9 +224,14 @@ RunResult runBagMapper(const MapOptions& o, core::Mapper& mapper) {
     if (scan.status == BagScan::Status::kOk) {
       if (scan.odometry) ++r.odometry_scans;
       const auto t0 = Clock::now();
-      registerCloud(mapper, scan.points, scan.sensor_origin, scan.stamp, scan.odometry);
+      const core::ScanUpdate up =
+          registerCloud(mapper, scan.points, scan.sensor_origin, scan.stamp, scan.odometry);
       const auto t1 = Clock::now();
       r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      // As the Slam nodelet records it for ~optimize (one laser, returns only).
+      if (o.batch == "on")
+        r.batch.record({core::SensorPoints{scan.points, scan.sensor_origin, {}}}, scan.stamp, up,
+                       scan.odometry, mapper);
       r.mapper_index.push_back(mapper.trajectory().size() - 1);
       r.held_pose.emplace_back();
     } else {
@@ -328,7 +336,7 @@ io::Json trackingJson(const core::MapperCounters& c, const TrackingReport& t) {
 }
 
 io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                   const core::Mapper& mapper, const BatchPassResult& batch,
+                   const core::Mapper& mapper, const core::BatchPassResult& batch,
                    const TrackingReport& tracking) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   io::Json s = io::Json::object();
@@ -390,7 +398,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
 }
 
 void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                  const core::Mapper& mapper, const BatchPassResult& batch) {
+                  const core::Mapper& mapper, const core::BatchPassResult& batch) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   std::printf("%s (%s): %zu scans, %zu registered, %zu rejected, %zu too few points\n",
               o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
@@ -437,7 +445,7 @@ int runMap(const std::vector<std::string>& argv) {
   tracking.noise_samples = front->odometryNoise().samples();
   tracking.ends_registered = front->consecutiveRejections() == 0 &&
                              front->trackingState() == core::TrackingState::kTracking;
-  BatchPassResult batch;
+  core::BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
     batch = r.batch.run(o.config, &tracking.batch_noise);  // the front end's noise estimate

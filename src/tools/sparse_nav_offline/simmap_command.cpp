@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "args.hpp"
-#include "batch_pass.hpp"
 #include "commands.hpp"
 #include "map_truth.hpp"
 #include "output_dir.hpp"
+#include "sparse_nav/core/batch_pass.hpp"
 #include "sparse_nav/core/control/navigation_executor.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
@@ -346,7 +346,7 @@ int runSimMap(const std::vector<std::string>& argv) {
     throw UsageError("--batch-loops on and --loop-closure on exclude each other");
   core::BatchLoopClosureConfig batch_config;
   batch_config.reject_back_faces = mapper_config.reject_back_faces;
-  BatchPass batch(batch_config);
+  core::BatchPass batch(batch_config);
   auto live = std::make_unique<core::Mapper>(mapper_config);
   core::Mapper& mapper = *live;
   core::Pose2 odom, odom_at_scan, truth_at_odom = start;
@@ -468,7 +468,7 @@ int runSimMap(const std::vector<std::string>& argv) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const core::MapperCounters counters = mapper.counters();  // the live front end's
-  BatchPassResult corrected;
+  core::BatchPassResult corrected;
   if (batch_on) {
     // The odometry edges take the front end's noise estimate (one model, one source).
     const core::OdometryNoiseAlphas noise = mapper.odometryNoise().odometryOnly(
