@@ -112,6 +112,7 @@ std::string MapperConfig::validate() const {
   if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
   if (!(relocalize_global_min_score >= 0.0 && relocalize_global_min_score <= 1.0))
     return "relocalize_global_min_score must be in [0, 1]";
+  if (relocalize_request_max_nodes < 1000) return "relocalize_request_max_nodes must be >= 1000";
   if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
   if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
       !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
@@ -339,8 +340,13 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     // is the first relocalization candidate (the dead-reckoned pose may still be close).
     Pose2 result;
     bool ok = false, relocalized = false;
-    ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
-                    config_.max_rms_residual);
+    // A requested relocalization does not trust the prior at all (the robot may have been
+    // carried away: a registration there could match a look-alike place).
+    if (requested_ && !episodes_.empty() && episodes_.back().scans == 0)
+      episodes_.back().first_rejected_stamp = episodes_.back().lost_at_stamp = stamp;
+    if (!requested_)
+      ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
+                      config_.max_rms_residual);
     // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
     // where the map has seen free space (a wrong place does; unmapped space does not).
     if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
@@ -517,19 +523,31 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Po
     }
     return ok;
   };
-  bool ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
-  // Then the whole map at every heading (throttled: it is the expensive one). A jump across
-  // the map needs a clearer match than one near the last good pose.
-  if (!ok && lost_scans_in_episode_ % config_.relocalize_global_every == 0) {
+  bool ok = false;
+  if (requested_ && requested_->window) {
+    ok = accept(relocalize(pts, pyramid_, *requested_->window, config_.relocalizer));
+  } else if (!requested_) {
+    ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
+  }
+  // Then the whole map at every heading (throttled: it is the expensive one; every scan of a
+  // requested search without a hint). A jump across the map needs a clearer match than one
+  // near the last good pose.
+  if (!ok && ((requested_ && !requested_->window) ||
+              (!requested_ && lost_scans_in_episode_ % config_.relocalize_global_every == 0))) {
     RelocalizerConfig global = config_.relocalizer;
     global.min_score = std::max(global.min_score, config_.relocalize_global_min_score);
+    if (requested_)
+      global.max_nodes = std::max(global.max_nodes, config_.relocalize_request_max_nodes);
     ok = accept(relocalize(pts, pyramid_, wholeMapWindow(pyramid_), global));
   }
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   up.relocalization_searched = true;
   up.relocalization_ms = ms;
   ++counters_.relocalization_searches;
-  if (ok) ++counters_.relocalizations;
+  if (ok) {
+    ++counters_.relocalizations;
+    requested_.reset();  // answered; the confirmation is the usual one
+  }
   counters_.relocalization_ms_total += ms;
   counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
   return ok;
@@ -709,6 +727,7 @@ void Mapper::resetTracking() {
   confirmations_ = 0;
   lost_scans_in_episode_ = 0;
   pyramid_ = ScorePyramid();
+  requested_.reset();
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
 
@@ -718,6 +737,30 @@ void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
   last_delta_ = Pose2();
   last_odometry_ = (odometry && odometry->isFinite()) ? odometry : std::nullopt;
   resetTracking();
+}
+
+bool Mapper::requestRelocalization(const std::optional<Pose2>& hint, double radius, double yaw) {
+  if (map_.empty() || !(radius > 0.0) || !std::isfinite(radius) || !(yaw > 0.0) ||
+      (hint && !hint->isFinite()))
+    return false;
+  resetTracking();
+  RequestedSearch search;
+  if (hint) {
+    RelocalizationWindow w;
+    w.center = *hint;
+    w.xy = radius;
+    w.yaw = std::min(yaw, M_PI);
+    search.window = w;
+  }
+  requested_ = search;
+  // A lost episode from the next scan on, as declared by the registration rule.
+  state_ = TrackingState::kLost;
+  ++counters_.lost_episodes;
+  LostEpisode e;
+  e.first_rejected_scan = e.lost_at_scan = counters_.scans;  // the next scan (its stamp then)
+  episodes_.push_back(e);
+  lost_scans_in_episode_ = 0;
+  return true;
 }
 
 std::size_t Mapper::memoryBytes() const {

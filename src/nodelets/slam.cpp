@@ -15,7 +15,9 @@
 //               ~load_map (sparse_nav/LoadMap): replace the map with a file (validated first);
 //               ~optimize (std_srvs/Trigger): mapping mode, the batch loop closure of the whole
 //               run so far (as sparse_nav_offline map runs it after a log or bag): the
-//               trajectory corrected, the map rebuilt at the corrected poses and published.
+//               trajectory corrected, the map rebuilt at the corrected poses and published;
+//               ~relocalize (sparse_nav/Relocalize): the robot may be anywhere: the next scans
+//               search the map for it (Mapper::requestRelocalization), with or without a hint.
 //   parameters  see config/slam.yaml (ros/slam_params.hpp and every core::MapperConfig field).
 //
 // Odometry: with an odometry frame, clouds pass a tf2_ros::MessageFilter that holds each one
@@ -44,6 +46,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/LoadMap.h>
+#include <sparse_nav/Relocalize.h>
 #include <sparse_nav/SaveMap.h>
 #include <std_srvs/Trigger.h>
 #include <tf2/exceptions.h>
@@ -134,6 +137,7 @@ class SlamNodelet : public nodelet::Nodelet {
   bool saveMapService(SaveMap::Request& req, SaveMap::Response& res);
   bool loadMapService(LoadMap::Request& req, LoadMap::Response& res);
   bool optimizeService(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
+  bool relocalizeService(Relocalize::Request& req, Relocalize::Response& res);
   /// The mapper's trajectory as nav_msgs/Path, when it changed since the last one.
   void publishTrajectory();
   /// The map and its record start again (reset, time jump, load); with mutex_ held.
@@ -192,7 +196,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
   ros::Subscriber points_sub_, initial_pose_sub_;
   ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
-  ros::ServiceServer reset_srv_, save_srv_, load_srv_, optimize_srv_;
+  ros::ServiceServer reset_srv_, save_srv_, load_srv_, optimize_srv_, relocalize_srv_;
   ros::WallTimer map_timer_;
 };
 
@@ -260,6 +264,8 @@ void SlamNodelet::onInit() {
       "load_map", guard_.service("~load_map", &SlamNodelet::loadMapService, this));
   optimize_srv_ = mt_pnh.advertiseService(
       "optimize", guard_.service("~optimize", &SlamNodelet::optimizeService, this));
+  relocalize_srv_ = mt_pnh.advertiseService(
+      "relocalize", guard_.service("~relocalize", &SlamNodelet::relocalizeService, this));
   map_timer_ =
       mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
                             guard_.timer("map timer", &SlamNodelet::mapTimerCallback, this));
@@ -816,6 +822,38 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
   res.success = true;
   res.message = text;
   NODELET_INFO("Slam: ~optimize: %s", text);
+  return true;
+}
+
+bool SlamNodelet::relocalizeService(Relocalize::Request& req, Relocalize::Response& res) {
+  std::optional<core::Pose2> hint;
+  if (req.use_hint) {
+    hint = core::Pose2(req.x, req.y, req.yaw);
+    if (!hint->isFinite() || !(req.radius > 0.0) || !std::isfinite(req.radius) ||
+        !(req.yaw_tolerance > 0.0)) {
+      res.success = false;
+      res.message = "a hint needs finite x, y, yaw, radius > 0 and yaw_tolerance > 0";
+      return true;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!mapper_->requestRelocalization(hint, req.radius, req.yaw_tolerance)) {
+    res.success = false;
+    res.message = "no map to search";
+    return true;
+  }
+  char text[200];
+  if (hint)
+    std::snprintf(
+        text, sizeof(text),
+        "searching within %.2f m of (%.2f, %.2f) and %.2f rad of %.2f with the next scans",
+        req.radius, req.x, req.y, std::min(req.yaw_tolerance, M_PI), req.yaw);
+  else
+    std::snprintf(text, sizeof(text), "searching the whole map (%zu points) with the next scans",
+                  mapper_->map().size());
+  res.success = true;
+  res.message = text;
+  NODELET_INFO("Slam: ~relocalize: %s", text);
   return true;
 }
 

@@ -10,6 +10,7 @@
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/LoadMap.h>
+#include <sparse_nav/Relocalize.h>
 #include <sparse_nav/SaveMap.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
@@ -201,11 +202,30 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   EXPECT_NE(refused.response.message.find("loaded from a file"), std::string::npos)
       << refused.response.message;
 
-  // Mapping goes on in the loaded map: tracking restarts at the odometry pose (0.13 m, 0.12 rad
-  // off here) and the registration puts it back.
+  // ~relocalize: a bad hint is refused; a good one starts a search that the next scans answer.
+  Relocalize bad;
+  bad.request.use_hint = true;
+  bad.request.radius = -1.0;
+  bad.request.yaw_tolerance = 0.5;
+  ASSERT_TRUE(ros::service::call("slam/relocalize", bad));
+  EXPECT_FALSE(bad.response.success);
+  Relocalize hinted;
+  hinted.request.use_hint = true;
+  hinted.request.x = truePose(44).x + 0.5;
+  hinted.request.y = truePose(44).y - 0.3;
+  hinted.request.yaw = truePose(44).yaw + 0.2;
+  hinted.request.radius = 1.5;
+  hinted.request.yaw_tolerance = 0.5;
+  ASSERT_TRUE(ros::service::call("slam/relocalize", hinted));
+  EXPECT_TRUE(hinted.response.success) << hinted.response.message;
+
+  // Mapping goes on in the loaded map: the search finds the robot and the registrations confirm
+  // it (without the request, tracking would restart at the odometry pose, 0.13 m and 0.12 rad
+  // off here, and the registration would put it back).
   const ros::Time resumed = last_sent_ + ros::Duration(0.0005);
   for (int k = 44; k <= 48; ++k) ASSERT_TRUE(step(k)) << "scan " << k;
   EXPECT_LT(worstError(poses_, resumed), 0.1);
+  EXPECT_TRUE(rosout_.waitForText("Slam: relocalized at", 5.0)) << "no relocalization logged";
 }
 
 }  // namespace

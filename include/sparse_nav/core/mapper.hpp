@@ -125,6 +125,10 @@ struct MapperConfig {
   double relocalize_xy_local_max = 8.0;  ///< the local window's largest half-width (m)
   int relocalize_global_every = 5;       ///< lost scans between whole-map searches (1: every one)
   double relocalize_global_min_score = 0.6;  ///< a whole-map result's score, at least (0..1)
+  /// Work bound of a requested whole-map search (requestRelocalization without a hint), in
+  /// place of relocalizer.max_nodes: the robot is known to be lost, so one search may take
+  /// longer (about 1 s on the Intel map) rather than give no answer (bench/kidnap.cpp).
+  long relocalize_request_max_nodes = 8000000;
   int relocalize_confirm = 2;                ///< normal registrations that confirm a relocalization
   double relocalize_min_inlier_ratio = 0.5;  ///< ICP inliers / points of the verified result
   double relocalize_max_rms = 0.08;          ///< m
@@ -328,6 +332,14 @@ class Mapper {
   /// since (without it the next scan is placed at `pose` itself, and anything the robot moved in
   /// between becomes an error of the whole map).
   void setPose(const Pose2& pose, const std::optional<Pose2>& odometry = std::nullopt);
+  /// The robot may be anywhere (kidnapped, started at an unknown place): the pose is declared
+  /// lost and the next scans are not registered around their prior; each is searched for over
+  /// the whole map at every heading, or, with a `hint`, within `radius` (m) of it and `yaw`
+  /// (rad, >= pi: any heading) of its heading, until a verified result (relocalizer.hpp) is then
+  /// confirmed by the next relocalize_confirm scans (state tracking), as after a lost episode.
+  /// False (and nothing changes) when there is no map to search or the radius is not > 0.
+  bool requestRelocalization(const std::optional<Pose2>& hint = std::nullopt, double radius = 3.0,
+                             double yaw = M_PI);
 
   std::size_t memoryBytes() const;
 
@@ -425,6 +437,12 @@ class Mapper {
   TrackingState state_ = TrackingState::kTracking;
   int consecutive_rejections_ = 0;
   int confirmations_ = 0;
+  /// A requestRelocalization() not yet answered by a relocalization: its window (none: the
+  /// whole map).
+  struct RequestedSearch {
+    std::optional<RelocalizationWindow> window;
+  };
+  std::optional<RequestedSearch> requested_;
   int lost_scans_in_episode_ = 0;
   std::size_t first_rejected_scan_ = 0;
   double first_rejected_stamp_ = 0.0;

@@ -1,0 +1,134 @@
+// Kidnapped-robot relocalization on each shared log's final map (issue 14 item 4): the log is
+// mapped as `sparse_nav_offline map` maps it (front end, then the batch pass); then, for each of
+// --kidnaps seeded scans k (after the first 50), a localization mapper on that map is told the
+// robot may be anywhere (Mapper::requestRelocalization, no hint) and gets scans k..k+3 with
+// their odometry. Outcome per kidnap, against the pose the run itself gave each scan:
+//   right:   tracking again by scan k+3 and within 0.2 m / 3 deg there;
+//   wrong:   tracking again but farther (a wrong relocalization accepted: must be 0);
+//   refused: not tracking by scan k+3 (no answer: ambiguous, or a search without result).
+// Also the search time per searched scan (median, p90, max) and the map's size.
+//   build/bin/kidnap [--data ../shared/datasets] [--logs intel,aces,...] [--kidnaps 100]
+//                    [--seed 1] [--scans 3]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench_util.hpp"
+#include "sparse_nav/core/batch_pass.hpp"
+#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/io/log_reader.hpp"
+
+namespace sparse_nav {
+namespace {
+
+struct Log {
+  std::vector<core::LaserScan> scans;
+  std::vector<std::optional<core::Pose2>> odometry;
+};
+
+Log readLog(const std::string& path) {
+  Log log;
+  auto reader = io::openLog(path);
+  io::LogRecord r;
+  while (reader->next(r)) {
+    log.scans.push_back(r.scan);
+    log.odometry.push_back(r.has_odometry ? std::optional<core::Pose2>(r.odometry) : std::nullopt);
+  }
+  return log;
+}
+
+struct Outcome {
+  int right = 0, wrong = 0, refused = 0;
+  std::vector<double> search_ms;
+  double worst_right_xy = 0.0;
+};
+
+}  // namespace
+}  // namespace sparse_nav
+
+int main(int argc, char** argv) {
+  using namespace sparse_nav;
+  std::string data = "../shared/datasets", logs = "intel,aces,fhw,freiburg-101,csail";
+  int kidnaps = 100, seed = 1, follow = 3;
+  bench::forEachOption(argc, argv, "kidnap", [&](const std::string& n, const std::string& v) {
+    if (n == "--data")
+      data = v;
+    else if (n == "--logs")
+      logs = v;
+    else if (n == "--kidnaps")
+      kidnaps = std::stoi(v);
+    else if (n == "--seed")
+      seed = std::stoi(v);
+    else if (n == "--scans")
+      follow = std::stoi(v);
+    else
+      return false;
+    return true;
+  });
+  std::printf(
+      "| log | scans | map points | kidnaps | right (<= 0.2 m, 3 deg) | wrong accepted | refused "
+      "| search ms median / p90 / max | worst right error m "
+      "|\n|---|---|---|---|---|---|---|---|---|\n");
+  std::stringstream names(logs);
+  for (std::string name; std::getline(names, name, ',');) {
+    const Log log = readLog(data + "/" + name + "-odom.log.gz");
+    const core::MapperConfig config;
+    auto front = std::make_unique<core::Mapper>(config);
+    core::BatchPass record;
+    for (std::size_t k = 0; k < log.scans.size(); ++k)
+      record.record(log.scans[k], front->processScan(log.scans[k], log.odometry[k]),
+                    log.odometry[k], *front);
+    const core::OdometryNoiseAlphas noise =
+        front->odometryNoise().odometryOnly(config.info_floor_xy, config.info_floor_yaw);
+    const core::BatchPassResult run = record.run(config, &noise);
+    const std::vector<core::Pose2>& poses = run.map->trajectory();
+    const core::MapSnapshot snapshot = run.map->snapshot();
+
+    core::MapperConfig loc_config = config;
+    loc_config.localization_only = true;
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    std::uniform_int_distribution<std::size_t> pick(50, log.scans.size() - 1 - follow);
+    Outcome o;
+    for (int i = 0; i < kidnaps; ++i) {
+      const std::size_t k = pick(rng);
+      core::Mapper loc(loc_config);
+      loc.loadSnapshot(snapshot);
+      // Tracking "somewhere else" first, with this scan's odometry: the kidnap.
+      loc.setPose(core::Pose2(0.0, 0.0, 0.0), log.odometry[k]);
+      loc.requestRelocalization();
+      core::ScanUpdate up;
+      for (std::size_t j = k; j <= k + follow; ++j) {
+        up = loc.processScan(log.scans[j], log.odometry[j]);
+        if (up.relocalization_searched) o.search_ms.push_back(up.relocalization_ms);
+      }
+      const core::Pose2& truth = poses[k + follow];
+      const double xy = std::hypot(up.pose.x - truth.x, up.pose.y - truth.y);
+      const double yaw = std::abs(core::normalizeAngle(up.pose.yaw - truth.yaw));
+      if (loc.trackingState() != core::TrackingState::kTracking) {
+        ++o.refused;
+        if (std::getenv("KIDNAP_DEBUG"))
+          std::fprintf(stderr, "kidnap: %s scan %zu: refused (%s; %zu searches, %zu found)\n",
+                       name.c_str(), k, core::toString(loc.trackingState()),
+                       loc.counters().relocalization_searches, loc.counters().relocalizations);
+      } else if (xy <= 0.2 && yaw <= 3.0 * M_PI / 180.0) {
+        ++o.right;
+        o.worst_right_xy = std::max(o.worst_right_xy, xy);
+      } else {
+        ++o.wrong;
+        std::fprintf(stderr, "kidnap: %s scan %zu: wrong, %.2f m / %.1f deg off\n", name.c_str(), k,
+                     xy, yaw * 180.0 / M_PI);
+      }
+    }
+    std::printf("| %s | %zu | %zu | %d | %d | %d | %d | %.1f / %.1f / %.1f | %.3f |\n",
+                name.c_str(), log.scans.size(), snapshot.points.size(), kidnaps, o.right, o.wrong,
+                o.refused, bench::quantile(o.search_ms, 0.5), bench::quantile(o.search_ms, 0.9),
+                bench::quantile(o.search_ms, 1.0), o.worst_right_xy);
+    std::fflush(stdout);
+  }
+  return 0;
+}
