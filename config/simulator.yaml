@@ -23,6 +23,9 @@ cmd_timeout: 0.5             # sim s: a cmd_vel older than this commands a stop 
 # closed, a wall for the laser, the base and the people; a door waits while someone is in it.
 doors: []                    # [x1, y1, x2, y2, open_s, closed_s, phase_s, ...] (7 numbers each)
 obstacle_radius: 0.15        # m: discs placed through ~add_obstacle (geometry_msgs/PointStamped; ~remove_obstacle takes one away)
+# Tests only (test/ros/fault_injection.test): the ~fault/odom_gap, ~fault/odom_jump and
+# ~fault/scan_burst topics that stall or shift the odometry and speed up the laser
+fault_injection: false
 
 # Base: a disc on a differential drive; commands pass through these limits (like a motor controller)
 robot_radius: 0.2

@@ -4,10 +4,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <random>
 
 #include "sparse_nav/core/input_error.hpp"
@@ -63,6 +67,37 @@ class TempFile {
   bool released_ = false;
 };
 
+/// setFullDiskForTesting's state; the environment is read once, at the first write.
+struct FullDisk {
+  std::mutex mutex;
+  bool initialised = false;
+  std::string directory;  ///< "" = off
+  std::size_t bytes = 0;
+};
+FullDisk& fullDisk() {
+  static FullDisk state;
+  return state;
+}
+
+/// How many bytes a write into `directory` may still put into a file before ENOSPC (the seam),
+/// or SIZE_MAX when the seam is off for it.
+std::size_t fullDiskLimit(const std::string& directory) {
+  FullDisk& f = fullDisk();
+  std::lock_guard<std::mutex> lock(f.mutex);
+  if (!f.initialised) {
+    f.initialised = true;
+    if (const char* env = std::getenv("SPARSE_NAV_TEST_FULL_DISK"); env && *env) {
+      const std::string value(env);
+      const auto colon = value.rfind(':');
+      f.directory = value.substr(0, colon);
+      if (colon != std::string::npos)
+        f.bytes = static_cast<std::size_t>(std::strtoull(value.c_str() + colon + 1, nullptr, 10));
+    }
+  }
+  if (f.directory.empty() || f.directory != directory) return SIZE_MAX;
+  return f.bytes;
+}
+
 [[noreturn]] void fail(const std::string& what, const std::string& path, int err) {
   throw InputError("cannot write '" + path + "': " + what + ": " + reason(err));
 }
@@ -83,8 +118,14 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
 
   const char* data = bytes.data();
   std::size_t left = bytes.size();
+  std::size_t room = fullDiskLimit(directoryOf(path));  // SIZE_MAX unless a test fills the disk
   while (left > 0) {
-    const ssize_t n = ::write(temp.fd(), data, left);
+    if (room == 0) {
+      errno = ENOSPC;
+      fail("write failed", path, errno);
+    }
+    const ssize_t n = ::write(temp.fd(), data, std::min(left, room));
+    if (n > 0 && room != SIZE_MAX) room -= static_cast<std::size_t>(n);
     if (n < 0) {
       if (errno == EINTR) continue;
       fail("write failed", path, errno);
@@ -106,6 +147,14 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
     ::fsync(dir_fd);
     ::close(dir_fd);
   }
+}
+
+void setFullDiskForTesting(const std::string& directory, std::size_t bytes) {
+  FullDisk& f = fullDisk();
+  std::lock_guard<std::mutex> lock(f.mutex);
+  f.initialised = true;  // an explicit setting wins over the environment
+  f.directory = directory;
+  f.bytes = bytes;
 }
 
 std::string readFileBytes(const std::string& path) {

@@ -26,7 +26,10 @@
 //
 // The graph is rebuilt on a wall timer when a new map arrived (at most every rebuild_period),
 // outside the lock; queries use the planner current at their start (a shared_ptr to a const,
-// thread-safe VoronoiPlanner), so a rebuild never blocks a query nor a query a rebuild.
+// thread-safe VoronoiPlanner), so a rebuild never blocks a query nor a query a rebuild. A map
+// without sites (an empty map) is refused with a warning and the last good graph kept; a map of
+// more than kLargeMapSites sites is announced (its build takes seconds; plans use the previous
+// graph meanwhile) and its build time logged (issue 17's fault injection).
 // Everything runs on the multi-threaded callback queue. mutex_ guards the members marked so.
 // tf: the robot pose and goals in other frames are looked up at the latest common time
 // (ros::Time(0)): goals are fixed places, and a plan starts where the robot is now.
@@ -48,6 +51,7 @@
 #include <visualization_msgs/MarkerArray.h>
 #include <pluginlib/class_list_macros.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -75,6 +79,10 @@ namespace sparse_nav {
 
 namespace conv = ros_conversions;
 using ros_params::PlannerSites;
+
+/// Maps with more sites are announced before their build (~1 ms per 1,000 sites: 0.1 s here,
+/// seconds for the 1 M point maps a misconfigured source could send).
+constexpr std::size_t kLargeMapSites = 100000;
 
 class PlannerNodelet : public nodelet::Nodelet {
  public:
@@ -360,6 +368,23 @@ void PlannerNodelet::rebuildTimerCallback(const ros::WallTimerEvent&) {
     if (!use_points) sites = std::move(from_grid.sites);
     if (params_.require_observed_free) mask = std::move(from_grid.free);
   }
+  if (sites.empty()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    built_version_ = version;
+    ++bad_inputs_;
+    NODELET_WARN(
+        "Planner: graph not built: the new map has no sites (an empty map); plans use "
+        "the previous graph%s",
+        planner_ ? "" : " (none yet: no plans)");
+    return;
+  }
+  const bool large = sites.size() > kLargeMapSites;
+  if (large)
+    NODELET_WARN(
+        "Planner: a map of %zu sites (more than %zu): building its graph takes a while; "
+        "plans use the previous graph until it is done",
+        sites.size(), kLargeMapSites);
+  const auto build_start = std::chrono::steady_clock::now();
   std::shared_ptr<const core::VoronoiPlanner> planner;
   try {
     planner = std::make_shared<const core::VoronoiPlanner>(sites, params_.planner, mask);
@@ -370,6 +395,12 @@ void PlannerNodelet::rebuildTimerCallback(const ros::WallTimerEvent&) {
     NODELET_ERROR_THROTTLE(5.0, "Planner: graph not built: %s", e.what());
     return;
   }
+  if (large)
+    NODELET_WARN(
+        "Planner: graph rebuilt from %zu sites in %.1f s: %zu vertices, %zu edges",
+        planner->sites().size(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count(),
+        planner->graph().vertexCount(), planner->graph().edgeCount());
   const core::PlannerBuildTimings& t = planner->buildTimings();
   NODELET_DEBUG(
       "Planner: graph rebuilt from %zu sites (%s): %zu vertices, %zu edges; voronoi %.2f, hull "

@@ -26,6 +26,13 @@
 //               ~odom_rate) collisions    (std_msgs/UInt32, latched: contacts counted so far)
 //   parameters  config/simulator.yaml documents every one; a bad value refuses to start with a
 //               message naming the parameter.
+//   faults      (only with ~fault_injection true, for test/ros/fault_injection.test; issue 17)
+//               ~fault/odom_gap   (std_msgs/Float64: for that many sim s, no odom and no tf
+//                                  odom -> base; the odometry keeps integrating meanwhile)
+//               ~fault/odom_jump  (geometry_msgs/Point: the odometry pose jumps by (x, y) in
+//                                  its own frame at once, the robot does not move)
+//               ~fault/scan_burst (std_msgs/Float64MultiArray [factor, seconds]: scans at
+//                                  factor x scan_rate, at most one per step, for that many sim s)
 //
 // Time: a WallTimer ticks every ~step / ~speedup wall-seconds (at least 1 ms); each tick runs the
 // steps that are due for sim time = ~speedup x wall time since start (at most ~max_steps_per_tick:
@@ -45,6 +52,8 @@
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/UInt32.h>
 #include <std_msgs/UInt32MultiArray.h>
 #include <tf2_ros/static_transform_broadcaster.h>
@@ -84,6 +93,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
   void cmdCallback(const geometry_msgs::Twist::ConstPtr& msg);
   void obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   void removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
+  /// The ~fault/* topics (test-only, ~fault_injection).
+  void odomGapCallback(const std_msgs::Float64::ConstPtr& msg);
+  void odomJumpCallback(const geometry_msgs::Point::ConstPtr& msg);
+  void scanBurstCallback(const std_msgs::Float64MultiArray::ConstPtr& msg);
   void tick(const ros::WallTimerEvent& event);
   /// The loaded world + the placed obstacles + the closed doors; swapped in for the base and the
   /// people. False (nothing changed) when the robot would overlap it.
@@ -92,7 +105,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
   /// Opens and closes the doors on their schedules at time t.
   void updateDoors(double t);
   void stepOnce();
-  void publishOdometry(const ros::Time& stamp);
+  /// Integrates the odometry to the current step; publishes odom and tf unless in an injected
+  /// gap (ground_truth always).
+  void publishOdometry(const ros::Time& stamp, bool odom_gap);
   void publishScan(const ros::Time& stamp);
   void publishCollisions();
   void publishPeople(const ros::Time& stamp);
@@ -115,6 +130,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   double scan_rate_ = 10.0;
   double odom_rate_ = 50.0;
   bool unknown_is_occupied_ = true;
+  bool fault_injection_ = false;  ///< the ~fault/* topics (tests only)
   int seed_ = 1;
   core::sim::DiffDriveConfig base_config_;
   core::sim::LaserSimConfig laser_config_;
@@ -139,6 +155,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::chrono::steady_clock::time_point wall_start_;
   std::uint64_t wall_start_step_ = 0;
   std::size_t nan_commands_ = 0, stale_events_ = 0, lag_events_ = 0;
+  // Injected faults (~fault/*), in sim seconds.
+  double odom_gap_until_ = -1.0, burst_until_ = -1.0;
+  int burst_every_ = 1;  ///< steps between scans during a burst
   /// Every callback runs through it (declared before the ROS handles, which it outlives).
   ros_guard::CallbackGuard guard_{"Simulator"};
 
@@ -148,6 +167,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   ros::Publisher clock_pub_, scan_pub_, odom_pub_, ground_truth_pub_, collisions_pub_;
   ros::Publisher people_pub_, people_contacts_pub_;
   ros::Subscriber cmd_sub_, obstacle_sub_, remove_obstacle_sub_;
+  ros::Subscriber odom_gap_sub_, odom_jump_sub_, scan_burst_sub_;
   /// The world as loaded (without obstacles) and the obstacles placed since, so one can leave.
   std::shared_ptr<const core::sim::OccupancyWorld> static_world_;
   std::vector<Eigen::Vector2d> obstacles_;
@@ -185,6 +205,7 @@ std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
            ros_params::get(pnh, "odom_rate", odom_rate_),
            ros_params::get(pnh, "unknown_is_occupied", unknown_is_occupied_),
            ros_params::get(pnh, "seed", seed_),
+           ros_params::get(pnh, "fault_injection", fault_injection_),
            ros_params::get(pnh, "robot_radius", base_config_.robot_radius),
            ros_params::get(pnh, "max_linear_velocity", l.max_linear_velocity),
            ros_params::get(pnh, "max_reverse_velocity", l.max_reverse_velocity),
@@ -356,6 +377,18 @@ void SimulatorNodelet::onInit() {
   remove_obstacle_sub_ = pnh.subscribe(
       "remove_obstacle", 10,
       guard_.message("~remove_obstacle", &SimulatorNodelet::removeObstacleCallback, this));
+  if (fault_injection_) {
+    odom_gap_sub_ =
+        pnh.subscribe("fault/odom_gap", 1,
+                      guard_.message("~fault/odom_gap", &SimulatorNodelet::odomGapCallback, this));
+    odom_jump_sub_ = pnh.subscribe(
+        "fault/odom_jump", 1,
+        guard_.message("~fault/odom_jump", &SimulatorNodelet::odomJumpCallback, this));
+    scan_burst_sub_ = pnh.subscribe(
+        "fault/scan_burst", 1,
+        guard_.message("~fault/scan_burst", &SimulatorNodelet::scanBurstCallback, this));
+    NODELET_WARN("Simulator: fault injection on (~fault/odom_gap, odom_jump, scan_burst)");
+  }
   wall_start_ = std::chrono::steady_clock::now();
   const double period = speedup_ > 0.0 ? std::clamp(step_ / speedup_, 0.001, 0.02) : 0.001;
   timer_ = nh.createWallTimer(ros::WallDuration(period),
@@ -432,6 +465,31 @@ void SimulatorNodelet::removeObstacleCallback(const geometry_msgs::PointStamped:
   }
   obstacles_ = std::move(obstacles);
   NODELET_INFO("Simulator: obstacle at (%.2f, %.2f) removed", removed.x(), removed.y());
+}
+
+void SimulatorNodelet::odomGapCallback(const std_msgs::Float64::ConstPtr& msg) {
+  const double t = start_time_ + static_cast<double>(step_index_) * step_;
+  if (!(std::isfinite(msg->data) && msg->data >= 0.0)) return;
+  odom_gap_until_ = t + msg->data;
+  NODELET_WARN("Simulator: fault: no odometry (odom, tf %s -> %s) for %.2f s", odom_frame_.c_str(),
+               base_frame_.c_str(), msg->data);
+}
+
+void SimulatorNodelet::odomJumpCallback(const geometry_msgs::Point::ConstPtr& msg) {
+  if (!std::isfinite(msg->x) || !std::isfinite(msg->y)) return;
+  odom_pose_ = core::Pose2(odom_pose_.x + msg->x, odom_pose_.y + msg->y, odom_pose_.yaw);
+  NODELET_WARN("Simulator: fault: odometry jumped by (%.2f, %.2f) m", msg->x, msg->y);
+}
+
+void SimulatorNodelet::scanBurstCallback(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+  if (msg->data.size() != 2 || !(msg->data[0] >= 1.0) || !(msg->data[1] >= 0.0) ||
+      !std::isfinite(msg->data[0]) || !std::isfinite(msg->data[1]))
+    return;
+  const double t = start_time_ + static_cast<double>(step_index_) * step_;
+  burst_every_ = std::max(1, static_cast<int>(std::lround(scan_every_ / msg->data[0])));
+  burst_until_ = t + msg->data[1];
+  NODELET_WARN("Simulator: fault: scans every %d steps (%.1f Hz) for %.2f s", burst_every_,
+               1.0 / (burst_every_ * step_), msg->data[1]);
 }
 
 bool SimulatorNodelet::rebuildWorld(const std::vector<Eigen::Vector2d>& obstacles,
@@ -527,15 +585,17 @@ void SimulatorNodelet::stepOnce() {
   rosgraph_msgs::Clock::Ptr clock(new rosgraph_msgs::Clock);
   clock->clock = stamp;
   clock_pub_.publish(clock);
-  if (step_index_ % static_cast<std::uint64_t>(odom_every_) == 0) publishOdometry(stamp);
-  if (step_index_ % static_cast<std::uint64_t>(scan_every_) == 0) {
+  if (step_index_ % static_cast<std::uint64_t>(odom_every_) == 0)
+    publishOdometry(stamp, t < odom_gap_until_);
+  const int scan_every = t < burst_until_ ? burst_every_ : scan_every_;
+  if (step_index_ % static_cast<std::uint64_t>(scan_every) == 0) {
     publishScan(stamp);
     if (people_) publishPeople(stamp);
   }
   if (base_->collisions() != last_published_collisions_) publishCollisions();
 }
 
-void SimulatorNodelet::publishOdometry(const ros::Time& stamp) {
+void SimulatorNodelet::publishOdometry(const ros::Time& stamp, bool odom_gap) {
   const core::Pose2& truth = base_->pose();
   odom_pose_ = odom_noise_->apply(odom_pose_, core::Pose2::between(true_at_last_odom_, truth));
   true_at_last_odom_ = truth;
@@ -552,8 +612,10 @@ void SimulatorNodelet::publishOdometry(const ros::Time& stamp) {
   tf.header = odom->header;
   tf.child_frame_id = base_frame_;
   tf.transform = conv::toTransformMsg(odom_pose_);
-  tf_broadcaster_->sendTransform(tf);
-  odom_pub_.publish(odom);
+  if (!odom_gap) {
+    tf_broadcaster_->sendTransform(tf);
+    odom_pub_.publish(odom);
+  }
 
   nav_msgs::Odometry::Ptr gt(new nav_msgs::Odometry);
   gt->header.stamp = stamp;

@@ -90,6 +90,25 @@ TEST_F(AtomicFileTest, FailedRenameRemovesTheTemporaryFile) {
   EXPECT_EQ(entries(), std::vector<std::string>{"target"});
 }
 
+// The full-disk seam (fault injection where no tmpfs can be mounted): the write fails with
+// ENOSPC after the allowed bytes, the old file stays whole, no temporary is left; other
+// directories and, once off, this one write normally.
+TEST_F(AtomicFileTest, FullDiskSeamFailsTheWriteAndKeepsTheOldFile) {
+  const std::string path = dir_ + "/map.map";
+  writeFileAtomically(path, "old content");
+  setFullDiskForTesting(dir_, 4);
+  const std::string msg = errorOf(path, std::string(100, 'n'));
+  EXPECT_NE(msg.find("No space left on device"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_EQ(readFileBytes(path), "old content");
+  EXPECT_EQ(entries(), std::vector<std::string>{"map.map"});
+  EXPECT_EQ(errorOf(path, "abc"), "");  // fits in the 4 bytes left
+  EXPECT_EQ(readFileBytes(path), "abc");
+  setFullDiskForTesting("");
+  writeFileAtomically(path, std::string(100, 'n'));
+  EXPECT_EQ(readFileBytes(path).size(), 100u);
+}
+
 TEST_F(AtomicFileTest, EmptyPathThrows) { EXPECT_NE(errorOf("", "x"), ""); }
 
 TEST_F(AtomicFileTest, ConcurrentWritersNeverMixContents) {

@@ -5,18 +5,36 @@
 // services answer), the Slam's pose comes back and matches the ground truth again once the fault
 // ends; at the end no callback anywhere threw (every ~callback_exceptions is 0). Faults, in the
 // issue's priority order: LaserScans with inconsistent sizes, all-NaN, all-max-range; a NaN
-// initialpose; the clock jumping back and forward; the laser silent for 3 s.
+// initialpose; the clock jumping back and forward; the laser silent for 3 s; a 2 s gap in the
+// odometry (tf odom -> base_link) and a 0.5 m odometry jump (the Simulator's test-only
+// ~fault/* topics, ~fault_injection); scans at 10x the rate for 10 s; 100 goals a second for
+// 5 s, then a normal goal is reached. (~save_map and the Planner's map faults:
+// fault_injection_io.test.)
+#include <actionlib/client/simple_action_client.h>
+#include <actionlib_msgs/GoalStatus.h>
+#include <geometry_msgs/Point.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
+#include <move_base_msgs/MoveBaseAction.h>
 #include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_msgs/UInt32.h>
 #include <std_msgs/UInt64.h>
+#include <tf2/exceptions.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
+#include <atomic>
 #include <cmath>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -48,6 +66,18 @@ class FaultInjection : public ::testing::Test {
     cmd_pub_ = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
     initial_pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("initialpose", 1);
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
+    odom_gap_pub_ = nh.advertise<std_msgs::Float64>("simulator/fault/odom_gap", 1);
+    odom_jump_pub_ = nh.advertise<geometry_msgs::Point>("simulator/fault/odom_jump", 1);
+    scan_burst_pub_ = nh.advertise<std_msgs::Float64MultiArray>("simulator/fault/scan_burst", 1);
+    goal_pub_ = nh.advertise<geometry_msgs::PoseStamped>("move_base_simple/goal", 100);
+    tf_buffer_ = new tf2_ros::Buffer;
+    tf_listener_ = new tf2_ros::TransformListener(*tf_buffer_);
+    subs_.push_back(nh.subscribe("plan", 100, &FaultInjection::onPlan));
+    subs_.push_back(
+        nh.subscribe<std_msgs::UInt32>("collisions", 1, [=](const std_msgs::UInt32::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          collisions_ = m->data;
+        }));
     subs_.push_back(nh.subscribe("sim_scan", 10, &FaultInjection::onScan));
     subs_.push_back(nh.subscribe("ground_truth", 100, &FaultInjection::onTruth));
     subs_.push_back(nh.subscribe("pose", 100, &FaultInjection::onPose));
@@ -62,6 +92,7 @@ class FaultInjection : public ::testing::Test {
     // Turn on the spot at the front door, 0.3 rad/s: 20 Hz wall is every 0.25 sim s at speedup
     // 5, inside the Simulator's 0.5 sim s cmd_timeout.
     drive_timer_ = nh.createWallTimer(ros::WallDuration(0.05), [](const ros::WallTimerEvent&) {
+      if (!driving_) return;  // the Controller drives (the goal tests)
       geometry_msgs::Twist cmd;
       cmd.angular.z = 0.3;
       cmd_pub_.publish(cmd);
@@ -70,6 +101,8 @@ class FaultInjection : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     drive_timer_.stop();
+    delete tf_listener_;
+    delete tf_buffer_;
     spinner_->stop();
     delete spinner_;
   }
@@ -100,6 +133,39 @@ class FaultInjection : public ::testing::Test {
     ++poses_;
     last_pose_ = conv::fromPoseMsg(m->pose.pose);
     last_pose_stamp_ = m->header.stamp;
+  }
+
+  static void onPlan(const nav_msgs::Path::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++plans_;
+  }
+  static std::size_t plans() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return plans_;
+  }
+  static std::size_t scansSeen() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return scans_seen_;
+  }
+  /// The newest Slam pose's stamp.
+  static ros::Time lastPoseStamp() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_pose_stamp_;
+  }
+  /// The ground truth nearest the newest stamp received.
+  static core::Pose2 latestTruth() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return truth_.empty() ? core::Pose2() : truth_.rbegin()->second;
+  }
+  /// tf map -> odom (the Slam's correction of the odometry), latest.
+  static bool mapToOdom(core::Pose2& out) {
+    try {
+      out = conv::fromTransformMsg(
+          tf_buffer_->lookupTransform("map", "odom", ros::Time(0)).transform);
+      return true;
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
   }
 
   static void onLog(const rosgraph_msgs::Log::ConstPtr& m) {
@@ -163,6 +229,12 @@ class FaultInjection : public ::testing::Test {
 
   static ros::AsyncSpinner* spinner_;
   static ros::Publisher scan_pub_, cmd_pub_, initial_pose_pub_, clock_pub_;
+  static ros::Publisher odom_gap_pub_, odom_jump_pub_, scan_burst_pub_, goal_pub_;
+  static tf2_ros::Buffer* tf_buffer_;
+  static tf2_ros::TransformListener* tf_listener_;
+  static std::atomic<bool> driving_;
+  static std::size_t plans_;
+  static std::uint32_t collisions_;
   static std::vector<ros::Subscriber> subs_;
   static ros::WallTimer drive_timer_;
   static std::mutex mutex_;
@@ -177,6 +249,13 @@ class FaultInjection : public ::testing::Test {
 ros::AsyncSpinner* FaultInjection::spinner_ = nullptr;
 ros::Publisher FaultInjection::scan_pub_, FaultInjection::cmd_pub_,
     FaultInjection::initial_pose_pub_, FaultInjection::clock_pub_;
+ros::Publisher FaultInjection::odom_gap_pub_, FaultInjection::odom_jump_pub_,
+    FaultInjection::scan_burst_pub_, FaultInjection::goal_pub_;
+tf2_ros::Buffer* FaultInjection::tf_buffer_ = nullptr;
+tf2_ros::TransformListener* FaultInjection::tf_listener_ = nullptr;
+std::atomic<bool> FaultInjection::driving_{true};
+std::size_t FaultInjection::plans_ = 0;
+std::uint32_t FaultInjection::collisions_ = 0;
 std::vector<ros::Subscriber> FaultInjection::subs_;
 ros::WallTimer FaultInjection::drive_timer_;
 std::mutex FaultInjection::mutex_;
@@ -251,6 +330,123 @@ TEST_F(FaultInjection, LaserSilentFor3s) {
   EXPECT_LE(poses(), before + 1) << "the Slam kept publishing poses without scans";
   setFault(Fault::kNone);
   expectRecovered("3 s without scans");
+}
+
+// No odometry for 2 s (sim): the Simulator publishes neither odom nor tf odom -> base_link.
+// The Slam's clouds wait in its tf filter (tf_queue_size 20 = 2 s of scans): no pose meanwhile
+// (the fault is real); when the odometry is back they pass (tf interpolates across the gap) and
+// tracking goes on.
+TEST_F(FaultInjection, OdomTfGap2s) {
+  ASSERT_TRUE(waitFor([] { return odom_gap_pub_.getNumSubscribers() > 0; }, 10.0));
+  std_msgs::Float64 gap;
+  gap.data = 2.0;
+  odom_gap_pub_.publish(gap);
+  EXPECT_TRUE(sleepSim(0.3));  // clouds with odometry still on their way
+  const std::size_t at_start = poses();
+  EXPECT_TRUE(sleepSim(1.4));
+  EXPECT_LE(poses(), at_start + 1) << "Slam poses during the odometry gap";
+  EXPECT_TRUE(sleepSim(0.5));  // past the gap's end
+  expectRecovered("a 2 s gap in the odometry (tf odom -> base_link)");
+}
+
+// The odometry jumps 0.5 m (a slip, a driver glitch) while the robot turns on the spot: the
+// Slam's prior is 0.5 m off; the pose comes back onto the ground truth and the correction map ->
+// odom takes the jump (it moves by about 0.5 m: the fault is real and was absorbed).
+TEST_F(FaultInjection, OdomJump50cm) {
+  ASSERT_TRUE(waitFor([] { return odom_jump_pub_.getNumSubscribers() > 0; }, 10.0));
+  core::Pose2 before, after;
+  ASSERT_TRUE(mapToOdom(before));
+  geometry_msgs::Point jump;
+  jump.x = 0.5;
+  odom_jump_pub_.publish(jump);
+  expectRecovered("a 0.5 m jump of the odometry", 40);
+  ASSERT_TRUE(mapToOdom(after));
+  EXPECT_NEAR(std::hypot(after.x - before.x, after.y - before.y), 0.5, 0.15)
+      << "map -> odom did not take the odometry's jump";
+}
+
+// Scans at 10x the rate (100 Hz sim, 500 Hz wall at speedup 5) for 10 s (sim): the relay counts
+// them (the fault is real). The Slam registers what it can (its queues drop the rest) and never
+// falls behind: right after the burst its newest pose is recent, and tracking goes on.
+TEST_F(FaultInjection, ScansAt10xRateFor10s) {
+  ASSERT_TRUE(waitFor([] { return scan_burst_pub_.getNumSubscribers() > 0; }, 10.0));
+  const std::size_t scans_before = scansSeen(), poses_before = poses();
+  std_msgs::Float64MultiArray burst;
+  burst.data = {10.0, 10.0};
+  scan_burst_pub_.publish(burst);
+  EXPECT_TRUE(sleepSim(10.0, 120.0));
+  const std::size_t scans = scansSeen() - scans_before, registered = poses() - poses_before;
+  std::cout << "10x burst: " << scans << " scans relayed, " << registered << " Slam poses\n";
+  EXPECT_GT(scans, 500u) << "not 10x the rate (10 s at 100 Hz is 1000 scans)";
+  EXPECT_GT(registered, 50u) << "the Slam stopped registering during the burst";
+  EXPECT_TRUE(sleepSim(0.5));
+  double lag = 1e9;
+  EXPECT_TRUE(waitFor(
+      [&] {
+        lag = ros_time::secondsBetween(lastPoseStamp(), ros::Time::now());
+        return lag < 1.0;
+      },
+      5.0))
+      << "the Slam is " << lag << " s behind the clock after the burst (a backlog)";
+  expectRecovered("10 s of scans at 10x the rate");
+}
+
+// 100 goals a second for 5 s (wall): move_base_simple/goal (the Planner plans each one it takes
+// and publishes it, the Controller follows the newest) alternating with move_base action goals
+// (each preempts the one before). Nothing crashes, the Planner planned many of them (the flood
+// arrived), and then a normal action goal is accepted, driven and reached without a collision.
+TEST_F(FaultInjection, GoalFloodThenAGoalIsReached) {
+  using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
+  driving_ = false;  // the Controller drives from now on
+  Client client("move_base", true);
+  ASSERT_TRUE(client.waitForServer(ros::Duration(30.0)));
+  ASSERT_TRUE(waitFor([] { return goal_pub_.getNumSubscribers() > 0; }, 10.0));
+  const auto goalAt = [](const core::Pose2& p) {
+    geometry_msgs::PoseStamped g;
+    g.header.frame_id = "map";
+    g.header.stamp = ros::Time::now();
+    g.pose = conv::toPoseMsg(p);
+    return g;
+  };
+  std::uint32_t collisions_before = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    collisions_before = collisions_;
+  }
+  const core::Pose2 targets[] = {
+      {5.0, 0.8, 0.0}, {3.5, 3.0, 1.57}, {1.5, 0.8, 3.14}, {2.5, 0.8, 0.0}};  // the flat's places
+  const std::size_t plans_before = plans();
+  std::size_t sent = 0;
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(5.0);
+  ros::WallRate rate(100.0);
+  for (std::size_t i = 0; ros::WallTime::now() < end; ++i, ++sent) {
+    const geometry_msgs::PoseStamped goal = goalAt(targets[i % 4]);
+    if (i % 2 == 0) {
+      goal_pub_.publish(goal);
+    } else {
+      move_base_msgs::MoveBaseGoal action_goal;
+      action_goal.target_pose = goal;
+      client.sendGoal(action_goal);
+    }
+    rate.sleep();
+  }
+  EXPECT_GE(sent, 400u) << "the flood was slower than 80 goals a second";
+  EXPECT_TRUE(waitFor([&] { return plans() >= plans_before + 20; }, 10.0))
+      << "the Planner planned " << plans() - plans_before << " of " << sent / 2 << " topic goals";
+  expectAlive("100 goals a second for 5 s");
+
+  const core::Pose2 target(2.5, 0.8, 0.0);
+  move_base_msgs::MoveBaseGoal goal;
+  goal.target_pose = goalAt(target);
+  client.sendGoal(goal);
+  ASSERT_TRUE(client.waitForResult(ros::Duration(90.0))) << "the goal after the flood never ended";
+  EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
+      << client.getState().toString() << ": " << client.getState().getText();
+  ros::WallDuration(0.3).sleep();  // the newest ground truth
+  const core::Pose2 at = latestTruth();
+  EXPECT_LT(std::hypot(at.x - target.x, at.y - target.y), 0.2) << "at " << at.x << ", " << at.y;
+  std::lock_guard<std::mutex> lock(mutex_);
+  EXPECT_EQ(collisions_, collisions_before) << "collisions during the goal flood";
 }
 
 TEST_F(FaultInjection, NoCallbackThrew) {
