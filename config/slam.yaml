@@ -27,6 +27,9 @@ tf_queue_size: 20           # clouds waiting (tf2_ros::MessageFilter) for odom -
 transform_tolerance: 0.1    # s the published map -> odom is future-dated by
 time_jump_tolerance: 1.0    # s: a stamp older than the newest by more resets the map
                             # (localization: keeps the map, restarts the odometry chain)
+trajectory_max_poses: 2000  # poses in the published `trajectory` Path, evenly decimated over
+                            # the run (the newest always in); in localization also the poses
+                            # kept in memory (the newest), so that memory stays bounded
 
 # --- mapper (core::MapperConfig) ---
 eps_d: 0.2                  # m, minimum distance between map points (the poster's eps_D)

@@ -712,6 +712,17 @@ void Mapper::resetTracking() {
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
 
+std::size_t Mapper::trimTrajectory(std::size_t keep) {
+  // The graph's node k is trajectory_[k] (processScan adds both, loop corrections rewrite the
+  // trajectory from the nodes): dropping entries would misalign them.
+  const bool graph_in_use = graph_.numNodes() > 0 ||
+                            (graph_enabled_ && config_.loop_closure && !config_.localization_only);
+  if (graph_in_use || trajectory_.size() <= keep) return 0;
+  const std::size_t drop = trajectory_.size() - keep;
+  trajectory_.erase(trajectory_.begin(), trajectory_.begin() + static_cast<std::ptrdiff_t>(drop));
+  return drop;
+}
+
 void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
   pose_ = pose;
   initialized_ = true;

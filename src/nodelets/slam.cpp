@@ -6,10 +6,15 @@
 //               initialpose (geometry_msgs/PoseWithCovarianceStamped in map_frame, rviz's
 //                            "2D Pose Estimate"): restart tracking at that pose
 //   publishes   tf map_frame -> odom_frame (REP-105; map_frame -> base_frame without odometry),
-//               pose (geometry_msgs/PoseWithCovarianceStamped), trajectory (nav_msgs/Path),
+//               pose (geometry_msgs/PoseWithCovarianceStamped), trajectory (nav_msgs/Path, at
+//               most trajectory_max_poses poses: evenly decimated over the run, the newest in),
 //               map_points (sensor_msgs/PointCloud2, latched) and map (nav_msgs/OccupancyGrid,
 //               latched); the last three from a wall timer every map_publish_period s, and
 //               map_points / map only when the map changed.
+//               ~stats (std_msgs/Float64MultiArray, with the map timer, for long-run monitoring
+//               such as bench/soak.sh): [scans registered since the last one, their mean and
+//               max registration time (ms, wall), trajectory poses kept, map points, ROS
+//               time now (s; a monitor then needs no /clock of its own)]
 //   services    ~reset (std_srvs/Trigger): forget map and trajectory (mapping mode);
 //               ~save_map (sparse_nav/SaveMap): write the map file (path "" = ~map_file);
 //               ~load_map (sparse_nav/LoadMap): replace the map with a file (validated first).
@@ -40,6 +45,7 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/LoadMap.h>
 #include <sparse_nav/SaveMap.h>
+#include <std_msgs/Float64MultiArray.h>
 #include <std_srvs/Trigger.h>
 #include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
@@ -60,6 +66,7 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/decimate.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
@@ -147,6 +154,9 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Time last_stamp_;   ///< newest cloud stamp seen since the last reset
   bool have_map_ = false;  ///< localization: a map was loaded (clouds wait for one)
   std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0, no_map_ = 0;
+  /// Registration times since the last ~stats (ms, wall).
+  std::size_t timed_scans_ = 0;
+  double scan_ms_sum_ = 0.0, scan_ms_max_ = 0.0;
 
   /// Clouds of the current instant waiting for the other lasers (lasers > 1), guarded by
   /// group_mutex_ (taken before mutex_, never while holding it).
@@ -172,7 +182,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::unique_ptr<CloudFilter> tf_filter_;
   std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
   ros::Subscriber points_sub_, initial_pose_sub_;
-  ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_;
+  ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_, stats_pub_;
   ros::ServiceServer reset_srv_, save_srv_, load_srv_;
   ros::WallTimer map_timer_;
 };
@@ -227,6 +237,7 @@ void SlamNodelet::onInit() {
   trajectory_pub_ = mt_nh.advertise<nav_msgs::Path>("trajectory", 1, true);
   map_points_pub_ = mt_nh.advertise<sensor_msgs::PointCloud2>("map_points", 1, true);
   map_pub_ = mt_nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
+  stats_pub_ = mt_pnh.advertise<std_msgs::Float64MultiArray>("stats", 1);
   reset_srv_ =
       mt_pnh.advertiseService("reset", guard_.service("~reset", &SlamNodelet::resetService, this));
   save_srv_ = mt_pnh.advertiseService(
@@ -465,8 +476,23 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
       return;
     }
     clouds_ += group.size();
+    const auto t0 = std::chrono::steady_clock::now();
     update = mapper_->processPoints(sensors, conv::toSeconds(stamp), first.odometry);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++timed_scans_;
+    scan_ms_sum_ += ms;
+    scan_ms_max_ = std::max(scan_ms_max_, ms);
     stamps_.push_back(stamp);
+    // Bounded memory in long runs: in localization the trajectory is only a record, so the
+    // newest trajectory_max_poses are kept (trimmed a quarter at a time: amortised O(1) per
+    // scan). Mapping keeps it all (32 bytes a scan: the whole run's Path, decimated; with loop
+    // closure the back end's pose graph indexes it).
+    const auto keep = static_cast<std::size_t>(params_.trajectory_max_poses);
+    if (params_.mode == SlamParams::Mode::kLocalization && stamps_.size() > keep + keep / 4) {
+      const std::size_t dropped = std::min(mapper_->trimTrajectory(keep), stamps_.size());
+      stamps_.erase(stamps_.begin(), stamps_.begin() + static_cast<std::ptrdiff_t>(dropped));
+    }
     if (update.inserted > 0 || update.optimized) ++map_version_;
     ++trajectory_version_;
   }
@@ -573,21 +599,37 @@ void SlamNodelet::mapTimerCallback(const ros::WallTimerEvent&) {
   std::vector<core::Pose2> trajectory;
   std::vector<ros::Time> stamps;
   bool trajectory_changed = false;
+  std_msgs::Float64MultiArray::Ptr stats(new std_msgs::Float64MultiArray);
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    stats->data = {static_cast<double>(timed_scans_),
+                   timed_scans_ > 0 ? scan_ms_sum_ / static_cast<double>(timed_scans_) : 0.0,
+                   scan_ms_max_,
+                   static_cast<double>(mapper_->trajectory().size()),
+                   static_cast<double>(mapper_->map().size()),
+                   ros::Time::now().toSec()};
+    timed_scans_ = 0;
+    scan_ms_sum_ = scan_ms_max_ = 0.0;
     if (map_version_ != published_version_) {
       map.emplace(mapper_->map());
       free.emplace(mapper_->freeSpace());
       published_version_ = map_version_;
     }
     if (trajectory_version_ != published_trajectory_version_) {
-      trajectory = mapper_->trajectory();
-      stamps = stamps_;
+      // Only the poses the Path shows are copied (a mapping run's trajectory grows for ever).
+      const std::vector<core::Pose2>& all = mapper_->trajectory();
+      const std::size_t n = std::min(all.size(), stamps_.size());
+      for (const std::size_t i :
+           core::decimatedIndices(n, static_cast<std::size_t>(params_.trajectory_max_poses))) {
+        trajectory.push_back(all[i]);
+        stamps.push_back(stamps_[i]);
+      }
       published_trajectory_version_ = trajectory_version_;
       trajectory_changed = true;
     }
   }
   const ros::Time now = ros::Time::now();
+  stats_pub_.publish(stats);
 
   if (trajectory_changed) {
     nav_msgs::Path::Ptr path(new nav_msgs::Path);

@@ -50,6 +50,7 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "merge_window", p.merge_window),
            get(pnh, "transform_tolerance", p.transform_tolerance),
            get(pnh, "time_jump_tolerance", p.time_jump_tolerance),
+           get(pnh, "trajectory_max_poses", p.trajectory_max_poses),
        })
     if (!error.empty()) return error;
   if (mode == "mapping") {
@@ -78,6 +79,8 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter transform_tolerance must be in [0, 10] s";
   if (!(p.time_jump_tolerance >= 0.0) || !std::isfinite(p.time_jump_tolerance))
     return "parameter time_jump_tolerance must be >= 0 s";
+  if (p.trajectory_max_poses < 2 || p.trajectory_max_poses > 10000000)
+    return "parameter trajectory_max_poses must be in [2, 10000000]";
   if (const std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
   if (p.mapper.localization_only && p.mode == SlamParams::Mode::kMapping && pnh.hasParam("mode"))
     return "parameter localization_only contradicts mode: mapping (use mode: localization)";
@@ -100,7 +103,8 @@ std::string describe(const SlamParams& p) {
   out << ", map_publish_period " << p.map_publish_period << " s, map_resolution "
       << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", lasers " << p.lasers
       << ", merge_window " << p.merge_window << " s, transform_tolerance " << p.transform_tolerance
-      << " s, time_jump_tolerance " << p.time_jump_tolerance << " s";
+      << " s, time_jump_tolerance " << p.time_jump_tolerance << " s, trajectory_max_poses "
+      << p.trajectory_max_poses;
   return out.str();
 }
 

@@ -4,9 +4,11 @@
 // odometry frame is 3 m and 0.5 rad away from that map, so the Slam can only localize once
 // rviz-style initialpose tells it where the robot is. Checked: clouds before a map are skipped
 // (and said so), ~load_map publishes the loaded map, poses follow the truth, the map does not
-// grow, ~reset is refused.
+// grow, ~reset is refused; the trajectory kept and published is bounded by trajectory_max_poses
+// (20 in the .test): the newest poses only.
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
+#include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -58,6 +60,7 @@ class Localization : public ::testing::Test {
         nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("initialpose", 1, true);
     pose_sub_ = nh_.subscribe("pose", 100, &Localization::onPose, this);
     map_points_sub_ = nh_.subscribe("map_points", 1, &Localization::onMapPoints, this);
+    trajectory_sub_ = nh_.subscribe("trajectory", 1, &Localization::onTrajectory, this);
     room::sendLaserMounting(static_broadcaster_, kLaserInBase);
   }
 
@@ -77,6 +80,11 @@ class Localization : public ::testing::Test {
     poses_[msg->header.stamp] = conv::fromPoseMsg(msg->pose.pose);
     waiter_.notify();
   }
+  void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
+    trajectory_ = msg;
+    waiter_.notify();
+  }
   void onMapPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(waiter_.mutex());
     map_points_ = msg->width;
@@ -87,7 +95,8 @@ class Localization : public ::testing::Test {
   room::Waiter waiter_;
   room::RosoutWatcher rosout_{nh_, waiter_};
   ros::Publisher scan_pub_, initial_pose_pub_;
-  ros::Subscriber pose_sub_, map_points_sub_;
+  ros::Subscriber pose_sub_, map_points_sub_, trajectory_sub_;
+  nav_msgs::Path::ConstPtr trajectory_;
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   ros::Time last_sent_;
@@ -147,9 +156,37 @@ TEST_F(Localization, LoadedMapInitialPoseNoInsertion) {
   ASSERT_TRUE(rosout_.waitForText("tracking restarted at initialpose", 10.0));
 
   const ros::Time start = last_sent_ + ros::Duration(0.0005);
+  std::vector<ros::Time> sent;
   for (int k = 0; k <= 60; ++k) {
     const ros::Time stamp = sendScan(k);
+    sent.push_back(stamp);
     ASSERT_TRUE(waiter_.waitFor([&] { return poses_.count(stamp) > 0; }, 10.0)) << "scan " << k;
+  }
+  // The trajectory: at most trajectory_max_poses (20) poses, the newest of them, each the pose
+  // published for its scan; in localization the older ones are gone from memory too (a
+  // decimated whole run would start at the first scans).
+  ASSERT_TRUE(waiter_.waitFor(
+      [&] {
+        return trajectory_ && !trajectory_->poses.empty() &&
+               trajectory_->poses.back().header.stamp == sent.back();
+      },
+      10.0))
+      << "no trajectory ending with the last scan";
+  {
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
+    const auto& path = trajectory_->poses;
+    EXPECT_LE(path.size(), 20u);
+    EXPECT_GE(path.size(), 10u);
+    EXPECT_GE(path.front().header.stamp, sent[sent.size() - 26]) << "older poses kept";
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (i > 0) {
+        EXPECT_LT(path[i - 1].header.stamp, path[i].header.stamp);
+      }
+      const auto it = poses_.find(path[i].header.stamp);
+      ASSERT_NE(it, poses_.end()) << "a trajectory pose at no published pose's stamp";
+      EXPECT_NEAR(path[i].pose.position.x, it->second.x, 1e-6);
+      EXPECT_NEAR(path[i].pose.position.y, it->second.y, 1e-6);
+    }
   }
   double worst = 0.0;
   {

@@ -306,6 +306,11 @@ class Mapper {
   /// The estimated pose of every scan processed since the last reset, in order (including
   /// rejected and too-few-points scans, at their prior). Loop closures may revise past entries.
   const std::vector<Pose2>& trajectory() const { return trajectory_; }
+  /// Forgets all but the newest `keep` trajectory entries, for long runs whose trajectory is only
+  /// a record (localization: a loaded map, or localization_only). While the back end holds a
+  /// pose-graph node per entry (mapping with loop closure) the entries are its node indices and
+  /// nothing is dropped. Returns how many entries were dropped.
+  std::size_t trimTrajectory(std::size_t keep);
   /// The back-end's pose graph (one node per scan while loop closure is on).
   const PoseGraph2& graph() const { return graph_; }
   void setLocalizationOnly(bool on) { config_.localization_only = on; }

@@ -36,6 +36,10 @@ struct SlamParams {
   double merge_window = 0.05;        ///< s
   double transform_tolerance = 0.1;  ///< s the map -> odom tf is future-dated by
   double time_jump_tolerance = 1.0;  ///< s a stamp may go back before the map is reset
+  /// At most this many poses in the published `trajectory` Path (evenly decimated over the run,
+  /// the newest always in); in localization also the trajectory kept in memory (the newest
+  /// ones), so a long run's memory stays bounded.
+  int trajectory_max_poses = 2000;
   core::MapperConfig mapper;
 
   /// True when clouds wait for (and are registered with) tf odom_frame <- base_frame.
