@@ -171,6 +171,9 @@ class Benchmark {
     pnh_.param("stage2_distance", stage2_distance_, 0.5);
     pnh_.param("max_goal_distance", max_goal_distance_, 0.0);
     pnh_.param("box_on_line", box_on_line_, false);
+    // s of sim time: no new goal after this (0: none); for the soak (bench/soak.sh), which asks
+    // for more goals than fit and ends by time.
+    pnh_.param("max_sim_duration", max_sim_duration_, 0.0);
     pnh_.param("box_radius", box_radius_, 0.15);  // the simulator's obstacle_radius
     // robot_radius + the planner's safety_margin (config/planner.yaml): a way round the box
     // that the planner may use.
@@ -208,6 +211,11 @@ class Benchmark {
     const ros::WallTime wall0 = ros::WallTime::now();
     const ros::Time sim0 = ros::Time::now();
     for (int i = 0; i < goals_ && ros::ok(); ++i) {
+      if (max_sim_duration_ > 0.0 && (ros::Time::now() - sim0).toSec() >= max_sim_duration_) {
+        ROS_INFO("nav_benchmark: max_sim_duration %.0f s reached after %d goals", max_sim_duration_,
+                 i);
+        break;
+      }
       core::Pose2 goal;
       const core::Pose2 start = truth();
       for (int tries = 0; tries < 100000; ++tries) {
@@ -314,6 +322,7 @@ class Benchmark {
           coll, osc);
     }
     std::sort(times.begin(), times.end());
+    goals_ = static_cast<int>(results.size());  // the goals run (fewer when stopped early)
     const double wall = (ros::WallTime::now() - wall0).toSec();
     const double sim = (ros::Time::now() - sim0).toSec();
     io::Json summary = io::Json::object();
@@ -446,7 +455,7 @@ class Benchmark {
   int goals_ = 50, seed_ = 1;
   std::string world_, out_;
   double min_goal_clearance_, robot_radius_, goal_timeout_, xy_tolerance_, yaw_tolerance_,
-      stage2_distance_, max_goal_distance_;
+      stage2_distance_, max_goal_distance_, max_sim_duration_ = 0.0;
 
   std::mutex mutex_;  // guards the members below (subscriber threads vs run())
   core::Pose2 truth_, goal_;

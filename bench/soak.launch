@@ -1,0 +1,37 @@
+<!-- One phase of the soak benchmark (bench/soak.sh): the whole stack in the Simulator (sim.launch),
+     mapping (map:="") or localizing on MAP, nav_benchmark sending seeded random move_base goals
+     until max_sim_duration of sim time has passed. Ends when nav_benchmark exits. -->
+<launch>
+  <arg name="world"/>
+  <arg name="map" default=""/>
+  <arg name="start"/>
+  <arg name="out"/>
+  <arg name="seed" default="1"/>
+  <arg name="speedup" default="20.0"/>
+  <arg name="sim_duration"/>
+  <!-- goals at most this far from the robot (m, 0: anywhere): mapping explores step by step -->
+  <arg name="max_goal_distance" default="0.0"/>
+  <arg name="box_on_line" default="true"/>
+  <arg name="people" default="3"/>
+
+  <include file="$(find sparse_nav)/launch/sim.launch">
+    <arg name="world" value="$(arg world)"/>
+    <arg name="map" value="$(arg map)"/>
+    <arg name="start" value="$(arg start)"/>
+    <arg name="speedup" value="$(arg speedup)"/>
+    <arg name="rviz" value="false"/>
+    <arg name="people" value="$(arg people)"/>
+    <arg name="people_seed" value="$(arg seed)"/>
+  </include>
+
+  <node pkg="sparse_nav" type="nav_benchmark" name="nav_benchmark" required="true" output="screen">
+    <param name="world" value="$(arg world)"/>
+    <param name="out" value="$(arg out)"/>
+    <param name="goals" value="1000000"/>
+    <param name="max_sim_duration" value="$(arg sim_duration)"/>
+    <param name="max_goal_distance" value="$(arg max_goal_distance)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="min_goal_clearance" value="0.4"/>
+    <param name="box_on_line" value="$(arg box_on_line)"/>
+  </node>
+</launch>

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Soak benchmark (issue 17; not in CI): SOAK_HOURS (8) of simulated time in all, at SPEEDUP (20x:
+# 8 h in ~25 min wall when the machine keeps up), split evenly over the demo flat and WORLD2
+# (../shared/maps/maze.yaml). Per world: mapping (the Slam nodelet in mapping mode, goals within
+# 3 m so that it explores step by step; a quarter of the world's time), then localization on the
+# map `sparse_nav_offline simmap` builds of it (as bench/closed_loop.sh; three quarters), both
+# with a box on the line to each goal (BOXES=1) and PEOPLE (3) walking people. nav_benchmark
+# sends seeded random move_base goals until the phase's sim time is used up; soak_monitor.py
+# samples the manager's RSS and CPU, the Slam's ~stats and every ~callback_exceptions every
+# SAMPLE (10) wall s. soak_report.py prints the table (first vs last hour: RSS, Slam ms per
+# scan, manager CPU ms per scan; goals, collisions, aborts by reason, exceptions).
+# Usage: bench/soak.sh [BUILD_DIR] [OUT_DIR]  (needs sparse_nav_nodelets, nav_benchmark and
+# sparse_nav_offline built). Its own ROS master on SOAK_PORT, by default a free port picked at
+# start (a fixed port once collided with another user's launch: nodes of the same name replace
+# each other).
+set -eo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+out=${2:-$here/bench_out/soak}
+hours=${SOAK_HOURS:-8}
+speedup=${SPEEDUP:-20}
+port=${SOAK_PORT:-$(python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])')}
+world2=${WORLD2:-$here/../shared/maps/maze.yaml}
+export PATH=/usr/bin:$PATH
+# shellcheck disable=SC1091
+source "$build/devel/setup.bash"
+export ROS_PACKAGE_PATH=$here:${ROS_PACKAGE_PATH:-}
+export ROS_MASTER_URI=http://localhost:$port
+mkdir -p "$out"
+per_world=$(python3 -c "print($hours * 3600 / 2)")
+mapping_s=$(python3 -c "print(round($per_world / 4))")
+localization_s=$(python3 -c "print(round($per_world * 3 / 4))")
+box=$([[ ${BOXES:-1} == 1 ]] && echo true || echo false)
+echo "soak: $hours sim h at ${speedup}x: per world $mapping_s s mapping + $localization_s s localization"
+
+run_phase() {  # NAME WORLD START MAP(or "") SIM_S MAX_GOAL_DISTANCE
+  local name=$1 world=$2 start=$3 map=$4 sim_s=$5 dist=$6
+  echo "== $name ($(date +%H:%M:%S)): $sim_s sim s"
+  roslaunch -p "$port" "$here/bench/soak.launch" world:="$world" map:="$map" start:="$start" \
+    out:="$out/$name.json" seed:="${GOAL_SEED:-1}" speedup:="$speedup" sim_duration:="$sim_s" \
+    max_goal_distance:="$dist" box_on_line:="$box" people:="${PEOPLE:-3}" \
+    > "$out/$name.log" 2>&1 &
+  local launch=$!
+  python3 "$here/bench/soak_monitor.py" --out "$out/$name.csv" --period "${SAMPLE:-10}" \
+    > "$out/$name.monitor.log" 2>&1 &
+  local monitor=$!
+  wait "$launch" || true
+  kill "$monitor" 2>/dev/null || true
+  wait "$monitor" 2>/dev/null || true
+  grep -E "nav_benchmark: .*reached \(" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
+}
+
+phases=()
+for world in "$here/data/worlds/flat.yaml" "$world2"; do
+  name=$(basename "$world" .yaml)
+  start=auto
+  tour=()
+  [[ $name == flat ]] && start=0.7,0.8,3.14 && tour=(--tour "$here/config/places.yaml")
+  # The localization map first (offline, seconds): its start pose is the phases' start.
+  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" "${tour[@]}" \
+    --out "$out/$name-map" > "$out/$name-simmap.log" 2>&1
+  start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
+  run_phase "$name-mapping" "$world" "$start" "" "$mapping_s" 3.0
+  run_phase "$name-localization" "$world" "$start" "$out/$name-map/map" "$localization_s" 0.0
+  phases+=("$name-mapping=$out/$name-mapping" "$name-localization=$out/$name-localization")
+done
+python3 "$here/bench/soak_report.py" "${phases[@]}" | tee "$out/report.md"
