@@ -29,6 +29,9 @@ time_jump_tolerance: 1.0    # s: a stamp older than the newest by more resets th
                             # (localization: keeps the map, restarts the odometry chain)
 record_scans: true          # mapping: keep every scan (about 5 kB each) for ~optimize, the
                             # batch loop closure of the whole run; false: ~optimize refused
+trajectory_max_poses: 2000  # poses in the published `trajectory` Path, evenly decimated over
+                            # the run (the newest always in); in localization also the poses
+                            # kept in memory (the newest), so that memory stays bounded
 
 # --- mapper (core::MapperConfig) ---
 eps_d: 0.2                  # m, minimum distance between map points (the poster's eps_D)

@@ -47,6 +47,8 @@
   <!-- After the include, so these win over config/slam.yaml: a shorter map period makes the
        final map arrive sooner after the last scan. -->
   <param name="slam/map_publish_period" value="0.5"/>
+  <!-- bag_player writes trajectory.tum from the final `trajectory`: every scan's pose. -->
+  <param name="slam/trajectory_max_poses" value="10000000"/>
 
   <node pkg="sparse_nav" type="bag_player" name="bag_player" required="true" output="screen">
     <param name="bag" value="$(arg bag)"/>

@@ -51,6 +51,7 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "transform_tolerance", p.transform_tolerance),
            get(pnh, "time_jump_tolerance", p.time_jump_tolerance),
            get(pnh, "record_scans", p.record_scans),
+           get(pnh, "trajectory_max_poses", p.trajectory_max_poses),
        })
     if (!error.empty()) return error;
   if (mode == "mapping") {
@@ -79,6 +80,8 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter transform_tolerance must be in [0, 10] s";
   if (!(p.time_jump_tolerance >= 0.0) || !std::isfinite(p.time_jump_tolerance))
     return "parameter time_jump_tolerance must be >= 0 s";
+  if (p.trajectory_max_poses < 2 || p.trajectory_max_poses > 10000000)
+    return "parameter trajectory_max_poses must be in [2, 10000000]";
   if (const std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
   if (p.mapper.localization_only && p.mode == SlamParams::Mode::kMapping && pnh.hasParam("mode"))
     return "parameter localization_only contradicts mode: mapping (use mode: localization)";
@@ -102,7 +105,7 @@ std::string describe(const SlamParams& p) {
       << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", lasers " << p.lasers
       << ", merge_window " << p.merge_window << " s, transform_tolerance " << p.transform_tolerance
       << " s, time_jump_tolerance " << p.time_jump_tolerance << " s, record_scans "
-      << (p.record_scans ? "true" : "false");
+      << (p.record_scans ? "true" : "false") << ", trajectory_max_poses " << p.trajectory_max_poses;
   return out.str();
 }
 

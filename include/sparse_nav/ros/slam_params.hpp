@@ -39,6 +39,10 @@ struct SlamParams {
   /// Mapping: keep every scan (about 5 kB per 180-beam scan) for ~optimize, the batch loop
   /// closure of the whole run (core/batch_pass.hpp). false: ~optimize is refused.
   bool record_scans = true;
+  /// At most this many poses in the published `trajectory` Path (evenly decimated over the run,
+  /// the newest always in); in localization also the trajectory kept in memory (the newest
+  /// ones), so a long run's memory stays bounded.
+  int trajectory_max_poses = 2000;
   core::MapperConfig mapper;
 
   /// True when clouds wait for (and are registered with) tf odom_frame <- base_frame.
