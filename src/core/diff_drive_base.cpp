@@ -26,6 +26,14 @@ DiffDriveBase::DiffDriveBase(const DiffDriveConfig& config,
                                 std::to_string(config_.robot_radius) + " m)");
 }
 
+bool DiffDriveBase::teleport(const Pose2& pose) {
+  if (!pose.isFinite() || world_->discCollides(pose.x, pose.y, config_.robot_radius)) return false;
+  pose_ = pose;
+  velocity_ = {};
+  in_contact_ = false;
+  return true;
+}
+
 bool DiffDriveBase::replaceWorld(std::shared_ptr<const OccupancyWorld> world) {
   if (!world || !world->validate().empty() ||
       world->discCollides(pose_.x, pose_.y, config_.robot_radius))

@@ -751,8 +751,8 @@ void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
 }
 
 bool Mapper::requestRelocalization(const std::optional<Pose2>& hint, double radius, double yaw) {
-  if (map_.empty() || !(radius > 0.0) || !std::isfinite(radius) || !(yaw > 0.0) ||
-      (hint && !hint->isFinite()))
+  if (map_.empty() ||
+      (hint && (!hint->isFinite() || !(radius > 0.0) || !std::isfinite(radius) || !(yaw > 0.0))))
     return false;
   resetTracking();
   RequestedSearch search;

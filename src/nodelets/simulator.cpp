@@ -8,6 +8,9 @@
 //               ~add_obstacle (geometry_msgs/PointStamped in ~ground_truth_frame: a disc of
 //                              ~obstacle_radius becomes part of the world, for the laser and for
 //                              collisions; refused with a warning on the robot or off the world)
+//               ~teleport (geometry_msgs/PoseStamped in ~ground_truth_frame: the robot is put
+//                          there at once, a kidnap the odometry does not see; refused where it
+//                          would overlap an obstacle)
 //               ~remove_obstacle (geometry_msgs/PointStamped: the obstacle nearest to the point,
 //                              within 0.5 m, leaves the world; a warning when there is none)
 //   doors       ~doors (x1, y1, x2, y2, open_s, closed_s, phase_s per door): segments that open
@@ -45,6 +48,7 @@
 // simulation state needs no mutex.
 
 #include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
@@ -92,6 +96,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::string loadParameters(const ros::NodeHandle& pnh);
   void cmdCallback(const geometry_msgs::Twist::ConstPtr& msg);
   void obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
+  void teleportCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
   void removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   /// The ~fault/* topics (test-only, ~fault_injection).
   void odomGapCallback(const std_msgs::Float64::ConstPtr& msg);
@@ -166,7 +171,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_broadcaster_;
   ros::Publisher clock_pub_, scan_pub_, odom_pub_, ground_truth_pub_, collisions_pub_;
   ros::Publisher people_pub_, people_contacts_pub_;
-  ros::Subscriber cmd_sub_, obstacle_sub_, remove_obstacle_sub_;
+  ros::Subscriber cmd_sub_, obstacle_sub_, remove_obstacle_sub_, teleport_sub_;
   ros::Subscriber odom_gap_sub_, odom_jump_sub_, scan_burst_sub_;
   /// The world as loaded (without obstacles) and the obstacles placed since, so one can leave.
   std::shared_ptr<const core::sim::OccupancyWorld> static_world_;
@@ -374,6 +379,8 @@ void SimulatorNodelet::onInit() {
   obstacle_sub_ =
       pnh.subscribe("add_obstacle", 10,
                     guard_.message("~add_obstacle", &SimulatorNodelet::obstacleCallback, this));
+  teleport_sub_ = pnh.subscribe(
+      "teleport", 2, guard_.message("~teleport", &SimulatorNodelet::teleportCallback, this));
   remove_obstacle_sub_ = pnh.subscribe(
       "remove_obstacle", 10,
       guard_.message("~remove_obstacle", &SimulatorNodelet::removeObstacleCallback, this));
@@ -433,6 +440,27 @@ void SimulatorNodelet::obstacleCallback(const geometry_msgs::PointStamped::Const
   obstacles_ = std::move(obstacles);
   NODELET_INFO("Simulator: obstacle of radius %.2f m placed at (%.2f, %.2f)", obstacle_radius_, x,
                y);
+}
+
+void SimulatorNodelet::teleportCallback(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != ground_truth_frame_) {
+    NODELET_WARN("Simulator: ~teleport refused: frame '%s', expected '%s'",
+                 msg->header.frame_id.c_str(), ground_truth_frame_.c_str());
+    return;
+  }
+  const core::Pose2 to = conv::fromPoseMsg(msg->pose);
+  const core::Pose2 from = base_->pose();
+  if (!base_->teleport(to)) {
+    NODELET_WARN(
+        "Simulator: ~teleport to (%.2f, %.2f, %.2f) refused: not finite, or the robot "
+        "would overlap an obstacle",
+        to.x, to.y, to.yaw);
+    return;
+  }
+  // The odometry does not see the carry: it goes on from here as if nothing had happened.
+  true_at_last_odom_ = to;
+  NODELET_INFO("Simulator: robot teleported from (%.2f, %.2f, %.2f) to (%.2f, %.2f, %.2f)", from.x,
+               from.y, from.yaw, to.x, to.y, to.yaw);
 }
 
 void SimulatorNodelet::removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg) {

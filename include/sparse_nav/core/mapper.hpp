@@ -342,7 +342,8 @@ class Mapper {
   /// the whole map at every heading, or, with a `hint`, within `radius` (m) of it and `yaw`
   /// (rad, >= pi: any heading) of its heading, until a verified result (relocalizer.hpp) is then
   /// confirmed by the next relocalize_confirm scans (state tracking), as after a lost episode.
-  /// False (and nothing changes) when there is no map to search or the radius is not > 0.
+  /// False (and nothing changes) when there is no map to search, or a hint is not finite or
+  /// its radius / yaw not > 0.
   bool requestRelocalization(const std::optional<Pose2>& hint = std::nullopt, double radius = 3.0,
                              double yaw = M_PI);
 

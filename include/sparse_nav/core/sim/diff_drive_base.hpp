@@ -47,6 +47,9 @@ class DiffDriveBase {
   /// Swaps in a changed world (e.g. with an obstacle added); refused (false, world kept) when it
   /// is invalid or the robot would overlap an obstacle in it where it stands.
   bool replaceWorld(std::shared_ptr<const OccupancyWorld> world);
+  /// Puts the robot at `pose` at once (a kidnap: carried, the wheels do not turn); refused
+  /// (false, nothing changes) when the pose is not finite or the robot would overlap an obstacle.
+  bool teleport(const Pose2& pose);
 
  private:
   DiffDriveConfig config_;
