@@ -30,10 +30,17 @@ find_package(tsl-robin-map REQUIRED)
 add_service_files(DIRECTORY srv)
 generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 
+# What a downstream package gets from find_package(catkin REQUIRED COMPONENTS sparse_nav): the
+# public headers (include/ and the generated services), the libraries, and the dependencies of
+# the public headers: the ROS packages (include/sparse_nav/ros), Eigen and tsl-robin-map
+# (header-only, include/sparse_nav/core). CGAL, zlib and libpng are used only inside the
+# libraries' sources, which link them themselves.
+get_target_property(TSL_ROBIN_MAP_INCLUDE_DIRS tsl::robin_map INTERFACE_INCLUDE_DIRECTORIES)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES sparse_nav_core sparse_nav_io sparse_nav_ros sparse_nav_nodelets
   CATKIN_DEPENDS ${SPARSE_NAV_CATKIN_COMPONENTS} message_runtime
+  DEPENDS EIGEN3 TSL_ROBIN_MAP
 )
 
 # --- sparse_nav_core: every algorithm; Eigen, CGAL and std only (no ROS, no I/O libraries) ---
@@ -92,12 +99,49 @@ add_dependencies(bag_player ${PROJECT_NAME}_generate_messages_cpp)
 set_target_properties(bag_player PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# --- install space (catkin layout): cmake --install build [--prefix DIR], or make install ---
+# scripts/install_test.sh installs into a temporary prefix and builds test/downstream against it.
+install(TARGETS sparse_nav_core sparse_nav_io sparse_nav_ros sparse_nav_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+# The public headers (src/core/*.hpp stay private); the generated service headers are installed
+# beside them by generate_messages().
+install(DIRECTORY include/sparse_nav/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
+  FILES_MATCHING PATTERN "*.hpp")
+# The tools in the package's libexec directory: rosrun sparse_nav sparse_nav_offline ..., and
+# type="bag_player" in launch/offline_mapping.launch.
+install(TARGETS sparse_nav_offline carmen_to_bag bag_player nav_benchmark
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# data/: only what the launch files use, the demo flat (sim.launch and simulator.launch load
+# data/worlds/flat.yaml + flat.pgm; flat.map is the README's map:= for localization, 58 KB) and
+# its sources. The Intel logs and bags (3.5 MB) are inputs of scripts/demo.sh and the tests, read
+# from the source tree; they are not installed.
+install(FILES data/worlds/flat.yaml data/worlds/flat.pgm data/worlds/flat.map
+  data/worlds/SOURCES.md DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/data/worlds)
+
 # --- benchmarks (bench/*.cpp, one executable each) ---
-# bench/*_micro.cpp are Google Benchmark programs; the others are plain dataset benchmarks.
-find_package(benchmark REQUIRED)
-file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+# bench/*_micro.cpp are Google Benchmark programs (skipped when libbenchmark-dev is missing);
+# the others are plain dataset benchmarks. SPARSE_NAV_BENCH=OFF skips them all (the sanitizer
+# build, scripts/sanitize.sh).
+option(SPARSE_NAV_BENCH "Build the benchmarks in bench/" ON)
+if(SPARSE_NAV_BENCH)
+  find_package(benchmark QUIET)
+  if(NOT benchmark_FOUND)
+    message(STATUS "sparse_nav: Google Benchmark not found: bench/*_micro.cpp not built "
+      "(apt-get install libbenchmark-dev)")
+  endif()
+  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+else()
+  set(BENCH_SOURCES "")
+endif()
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "_micro$" AND NOT benchmark_FOUND)
+    continue()
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sparse_nav_io)
   if(name MATCHES "_micro$")
@@ -133,6 +177,21 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(callback_guard_test sparse_nav_ros gtest_main)
   catkin_add_gtest(tf_wait_test test/ros/tf_wait_test.cpp)
   target_link_libraries(tf_wait_test sparse_nav_ros gtest_main)
+
+  # Every gtest without roscore (not the rostests): the target `gtests` builds only them and the
+  # libraries they link, and build/gtests.txt lists their executables (scripts/sanitize.sh).
+  set(SPARSE_NAV_GTESTS conversions_test scan_messages_test time_math_test callback_guard_test
+    tf_wait_test)
+  foreach(src ${GTEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    list(APPEND SPARSE_NAV_GTESTS ${name})
+  endforeach()
+  add_custom_target(gtests DEPENDS ${SPARSE_NAV_GTESTS})
+  set(gtest_files "")
+  foreach(name ${SPARSE_NAV_GTESTS})
+    string(APPEND gtest_files "$<TARGET_FILE:${name}>\n")
+  endforeach()
+  file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/gtests.txt CONTENT "${gtest_files}")
   # Every test/ros/NAME.test with a test/ros/NAME_test.cpp is a rostest (nodelets in one manager).
   file(GLOB ROSTEST_LAUNCH_FILES CONFIGURE_DEPENDS test/ros/*.test)
   foreach(launch ${ROSTEST_LAUNCH_FILES})
@@ -165,4 +224,10 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/readme_fridge_test.sh ${CATKIN_DEVEL_PREFIX} ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/readme_fridge_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DEPENDENCIES sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_py)
+endif()
+
+# --- libFuzzer targets (fuzz/CMakeLists.txt; clang only, its own build dir: scripts/fuzz.sh) ---
+option(SPARSE_NAV_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(SPARSE_NAV_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -41,6 +41,9 @@
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
+  <!-- Google Benchmark (Debian: libbenchmark-dev), only for bench/*_micro.cpp: CMake skips those
+       with a message when it is not found. -->
+  <test_depend>benchmark</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelets.xml"/>
