@@ -1,9 +1,6 @@
-// FUZZ_SOURCES: src/io/line_source.cpp src/io/log_reader.cpp
-// FUZZ_SOURCES: src/io/carmen_log.cpp src/io/exp1_log.cpp src/io/number_format.cpp
-// FUZZ_LIBS: -lz
-//
-// libFuzzer target for the log readers (built and run by scripts/fuzz.sh): any input must either
-// parse or throw core::InputError. A crash, a sanitizer report or any other exception is a bug.
+// libFuzzer target for the log readers (built by fuzz/CMakeLists.txt, run by scripts/fuzz.sh): any
+// input must either parse or throw core::InputError. A crash, a sanitizer report or any other
+// exception is a bug.
 
 #include <cmath>
 #include <cstddef>

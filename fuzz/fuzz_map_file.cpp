@@ -1,11 +1,8 @@
-// FUZZ_SOURCES: src/io/map_file.cpp src/io/crc32.cpp src/io/atomic_file.cpp
-// FUZZ_LIBS:
-//
-// libFuzzer target for the map file reader. Each input is tried twice: as it is (exercising
-// magic, version, size and CRC checks), and with its last 4 bytes replaced by the correct CRC,
-// so that mutations also reach the count and content checks behind the checksum, which a fuzzer
-// could otherwise never get past. InputError is the only acceptable failure; any accepted input
-// must re-serialize to exactly the same bytes (the format has one encoding per map).
+// libFuzzer target for the map file reader (fuzz/CMakeLists.txt). Each input is tried twice: as it
+// is (exercising magic, version, size and CRC checks), and with its last 4 bytes replaced by the
+// correct CRC, so that mutations also reach the count and content checks behind the checksum, which
+// a fuzzer could otherwise never get past. InputError is the only acceptable failure; any accepted
+// input must re-serialize to exactly the same bytes (the format has one encoding per map).
 
 #include <cstddef>
 #include <cstdint>

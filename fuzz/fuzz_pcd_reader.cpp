@@ -1,7 +1,3 @@
-// FUZZ_SOURCES: src/io/pcd_reader.cpp src/io/pcd.cpp src/io/number_format.cpp
-// FUZZ_SOURCES: src/io/atomic_file.cpp
-// FUZZ_LIBS:
-//
 // libFuzzer target for the PCD reader (io/pcd.hpp). InputError with a "fuzz: " prefix is the
 // only acceptable failure; an accepted cloud must hold exactly WIDTH * HEIGHT points, and the
 // reader must never allocate more than the input can hold (ASan's rss limit catches that).

@@ -1,6 +1,3 @@
-// FUZZ_SOURCES: src/io/places.cpp src/io/number_format.cpp src/io/atomic_file.cpp
-// FUZZ_LIBS:
-//
 // libFuzzer target for the places file parser (io/places.hpp). InputError with a "fuzz:LINE:"
 // prefix is the only acceptable failure; an accepted file must hold only valid names and finite
 // numbers.
