@@ -7,7 +7,7 @@ SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
-  build-essential cmake clang libclang-rt-14-dev clang-format \
+  build-essential cmake clang libclang-rt-14-dev clang-format clang-tidy \
   catkin python3-catkin-pkg python3-empy python3-rospkg python3-rosunit \
   ros-base-dev libroscpp-dev libnodelet-dev libnodeletlib-dev libnodeletlib-tools pluginlib-dev \
   libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev \

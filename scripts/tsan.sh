@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# ThreadSanitizer on the rostests of the threaded nodelets (Slam, Planner, Controller): builds
+# the nodelets library and those tests with -fsanitize=thread in their own build directory, then
+# runs each rostest with the nodelet managers (Debian's /usr/lib/nodelet/nodelet, which is not
+# instrumented) started with libtsan preloaded, so the nodelets' threads (timers, callbacks,
+# service calls, the Slam's worker) are checked where they really run. Reports go to
+# TSAN_BUILD_DIR/tsan_logs/tsan.<pid>; scripts/tsan.supp silences what comes from Debian's
+# uninstrumented roscpp/boost (their atomics and locks are invisible to TSan).
+# Not in CI (scripts/test.sh): it takes longer than the CI budget allows (README, "Tests").
+# Run it before each release of a change to a nodelet's threads.
+# Usage: scripts/tsan.sh [rostest_name...]
+#   (default: slam_pipeline slam_services slam_localization slam_two_lasers planner
+#    controller_node sim_navigation; the names of test/ros/NAME.test)
+# Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2).
+# Exits 1 when a rostest fails or any (unsuppressed) ThreadSanitizer report was written.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+export PATH=/usr/bin:$PATH  # catkin and the ROS tools need Debian's python3
+build=${TSAN_BUILD_DIR:-build-tsan}
+jobs=${JOBS:-2}
+if [ $# -gt 0 ]; then tests=("$@"); else
+  tests=(slam_pipeline slam_services slam_localization slam_two_lasers planner controller_node
+    sim_navigation)
+fi
+libtsan=$(g++ -print-file-name=libtsan.so)
+start=$(date +%s)
+
+echo "== configure $build (TSan)"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Tsan -DSPARSE_NAV_BENCH=OFF \
+  -DCMAKE_CXX_FLAGS_TSAN="-O1 -g1 -fsanitize=thread -fno-omit-frame-pointer" \
+  -DCMAKE_EXE_LINKER_FLAGS_TSAN="-fsanitize=thread" \
+  -DCMAKE_SHARED_LINKER_FLAGS_TSAN="-fsanitize=thread" \
+  > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
+targets=(sparse_nav_nodelets)
+for t in "${tests[@]}"; do targets+=("${t}_test"); done
+echo "== build ${targets[*]}"
+cmake --build "$build" -j"$jobs" --target "${targets[@]}"
+built=$(date +%s)
+
+# A catkin workspace of one file, first on CMAKE_PREFIX_PATH: roslaunch resolves
+# pkg="nodelet" type="nodelet" to its lib/nodelet/nodelet, which starts the real manager with
+# libtsan preloaded (the nodelets' library is instrumented; the manager binary is not).
+wrap=$root/$build/tsan_wrap
+mkdir -p "$wrap/lib/nodelet"
+touch "$wrap/.catkin"
+cat > "$wrap/lib/nodelet/nodelet" << WRAPPER
+#!/bin/sh
+LD_PRELOAD=$libtsan exec /usr/lib/nodelet/nodelet "\$@"
+WRAPPER
+chmod +x "$wrap/lib/nodelet/nodelet"
+
+logs=$root/$build/tsan_logs
+rm -rf "$logs"
+mkdir -p "$logs"
+set +u
+# shellcheck source=/dev/null
+source "$build/devel/setup.bash"
+set -u
+export CMAKE_PREFIX_PATH=$wrap:$CMAKE_PREFIX_PATH
+export ROS_HOME=$root/$build/tsan_ros_home ROS_LOG_DIR=$root/$build/tsan_ros_home/log
+export TSAN_OPTIONS="suppressions=$root/scripts/tsan.supp log_path=$logs/tsan second_deadlock_stack=1 report_signal_unsafe=0 halt_on_error=0"
+
+failed=()
+for t in "${tests[@]}"; do
+  echo "== rostest $t"
+  t0=$(date +%s)
+  if rostest --text "$root/test/ros/$t.test" > "$logs/$t.rostest.log" 2>&1; then
+    echo "   passed ($(($(date +%s) - t0)) s)"
+  else
+    echo "   FAILED ($(($(date +%s) - t0)) s): $logs/$t.rostest.log"
+    failed+=("$t")
+  fi
+  # Label this test's report files (one per process: the manager and the test node).
+  for f in "$logs"/tsan.*; do
+    [ -e "$f" ] || continue
+    case $f in *.txt) ;; *) mv "$f" "$logs/$t.$(basename "$f").txt" ;; esac
+  done
+done
+end=$(date +%s)
+
+reports=$(cat "$logs"/*.tsan.*.txt 2> /dev/null | grep -c '^WARNING: ThreadSanitizer' || true)
+echo "tsan.sh: build $((built - start)) s, rostests $((end - built)) s; $reports report(s)"
+if [ "$reports" -gt 0 ]; then
+  # One line per report: its kind and the first frame in sparse_nav's code.
+  for f in "$logs"/*.tsan.*.txt; do
+    awk -v file="$(basename "$f")" '
+      /^WARNING: ThreadSanitizer/ { kind = $0; sub(/^WARNING: ThreadSanitizer: /, "", kind); want = 1; next }
+      want && /#[0-9]+ / && /sparse_nav/ { print file ": " kind " at " $3 " " $4; want = 0 }' "$f"
+  done | sort | uniq -c | sort -rn | head -n 40
+fi
+if [ ${#failed[@]} -gt 0 ] || [ "$reports" -gt 0 ]; then
+  echo "tsan.sh: FAILED: ${failed[*]:-} ($reports report(s) in $logs)" >&2
+  exit 1
+fi
+echo "tsan.sh: ${#tests[@]} rostests passed with no ThreadSanitizer report"
