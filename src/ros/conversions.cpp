@@ -116,6 +116,9 @@ void toPointCloud2(const std::vector<Eigen::Vector2d>& points, sensor_msgs::Poin
   cloud.width = static_cast<std::uint32_t>(points.size());
   cloud.is_dense = true;
   cloud.is_bigendian = false;
+  // An iterator over an empty cloud binds a reference to data.front() of an empty vector
+  // (undefined behaviour, reported by UBSan in conversions_test): nothing to write anyway.
+  if (points.empty()) return;
   sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
   for (const Eigen::Vector2d& p : points) {
     *x = static_cast<float>(p.x());
