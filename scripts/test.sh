@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh Debian 12 machine (as root): installs the dependencies, builds
 # everything (library, tools, tests, benchmarks), runs every gtest and rostest through catkin's
-# run_tests, then the libFuzzer targets for a bounded time; checks that the core stays ROS-free
-# and that every C++ file is clang-format clean. Fails on any failure.
-#   Environment: BUILD_DIR (default build), JOBS (default 2), FUZZ_SECONDS (default 30).
+# run_tests, installs into a temporary prefix and builds a downstream package against it
+# (test/tools/install_test.sh), runs the gtests again under ASan + UBSan (scripts/sanitize.sh,
+# its own build in build-asan), clang-tidy on the changed sources (scripts/tidy.sh), then the
+# libFuzzer targets for a bounded time (scripts/fuzz.sh, build-fuzz); checks that the core stays
+# ROS-free and that every C++ file is clang-format clean. Fails on any failure.
+#   Environment: BUILD_DIR (default build), JOBS (default 2), FUZZ_SECONDS (default 30),
+#   TIDY_BASE (default HEAD~1; all: the whole tree).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -34,11 +38,15 @@ if ! find include src test bench fuzz \( -name '*.cpp' -o -name '*.hpp' \) -prin
   exit 1
 fi
 
-echo "== tests"
+echo "== tests ($((SECONDS / 60)) min so far)"
 rm -rf "$build/test_results"
 # run_tests runs every test even when one fails; catkin_test_results then sums them up.
 cmake --build "$build" --target run_tests -j1 > "$build/run_tests.log" 2>&1 || true
 grep -E '^\[ *(OK|FAILED|PASSED) *\]|tests? ran|FAILED TEST' "$build/run_tests.log" | tail -n 40 || true
+
+echo "== install test (temporary prefix, test/downstream)"
+# After run_tests, not in it: it reads the whole build tree. Its JUnit file is summed up below.
+bash test/tools/install_test.sh "$build" "$build/test_results/sparse_nav/install_test.xml" || true
 catkin_test_results --verbose "$build/test_results" | tail -n 30
 summary=$(catkin_test_results "$build/test_results" | tail -n 1) || {
   echo "$summary"
@@ -48,7 +56,24 @@ summary=$(catkin_test_results "$build/test_results" | tail -n 1) || {
 read -r total errors failures skipped < <(echo "$summary" | grep -oE '[0-9]+' | head -n 4 | xargs)
 [ "${total:-0}" -gt 0 ] || { echo "no test ran" >&2; exit 1; }
 
-echo "== fuzz (${FUZZ_SECONDS:-30} s per target)"
+echo "== sanitizers: ASan + UBSan on the gtests ($((SECONDS / 60)) min so far)"
+bash scripts/sanitize.sh
+
+# clang-tidy on the whole of src/ takes longer than CI's budget allows (README, Tests): CI checks
+# the sources changed since TIDY_BASE (default HEAD~1: the commit under test); TIDY_BASE=all
+# for the whole tree, as before a merge of a change to many files or to .clang-tidy.
+tidy_base=${TIDY_BASE:-HEAD~1}
+echo "== clang-tidy (.clang-tidy) since $tidy_base ($((SECONDS / 60)) min so far)"
+if [ "$tidy_base" = all ]; then
+  BUILD_DIR=$build bash scripts/tidy.sh
+elif git rev-parse -q --verify "$tidy_base^{commit}" > /dev/null; then
+  BUILD_DIR=$build bash scripts/tidy.sh --base "$tidy_base"
+else
+  echo "no commit $tidy_base (a shallow clone?): the whole tree"
+  BUILD_DIR=$build bash scripts/tidy.sh
+fi
+
+echo "== fuzz (${FUZZ_SECONDS:-30} s per target) ($((SECONDS / 60)) min so far)"
 bash scripts/fuzz.sh
-echo "test.sh: all passed"
+echo "test.sh: all passed in $((SECONDS / 60)) min $((SECONDS % 60)) s"
 echo "$((total - errors - failures - skipped)) passed, $((errors + failures)) failed, $skipped skipped"
