@@ -347,6 +347,16 @@ if [[ -x $c2b ]]; then
   if "$c2b" "$log" "$tmp/early.bag" --max-scans 3 --start-at 0.001 2> "$tmp/stderr" | grep -q ' 0\.001 \.\. '; then
     ok "carmen_to_bag --start-at 0.001: the first stamp is 1 ms"
   else not_ok "carmen_to_bag --start-at 0.001" "$(cat "$tmp/stderr")"; fi
+  # A log whose stamps repeat (as csail's six-digit "1.13486e+09" ones do): refused, and
+  # --rate restamps it (scan k at first + k / rate).
+  zcat "$log" | head -n 400 | awk '$1 == "FLASER" { $(NF) = "1.13486e+09"; $(NF - 2) = "1.13486e+09" } { print }' > "$tmp/coarse.log"
+  expect_exit2 "carmen_to_bag: repeated stamps refused" "$c2b" "$tmp/coarse.log" "$tmp/x.bag"
+  if grep -q 'repeat the stamp of the scan before.*--rate' "$tmp/stderr"; then ok "carmen_to_bag: repeated stamps: the reason and --rate"
+  else not_ok "carmen_to_bag: repeated stamps: the reason" "$(cat "$tmp/stderr")"; fi
+  if "$c2b" "$tmp/coarse.log" "$tmp/restamped.bag" --rate 4 2> "$tmp/stderr" | grep -q ' 1134860000\.000 \.\. '; then
+    ok "carmen_to_bag --rate 4: the coarse log restamped from its first stamp"
+  else not_ok "carmen_to_bag --rate 4" "$(cat "$tmp/stderr")"; fi
+  expect_exit2 "carmen_to_bag: bad --rate" "$c2b" "$log" "$tmp/x.bag" --rate 0
   if [[ ! -e $tmp/x.bag ]] && ! ls "$tmp"/x.bag.partial-* > /dev/null 2>&1; then ok "carmen_to_bag: a failed run leaves no file"
   else not_ok "carmen_to_bag: a failed run leaves no file" "$(ls "$tmp")"; fi
   unset tool

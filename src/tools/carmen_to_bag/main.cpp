@@ -10,9 +10,12 @@
 //
 // Record times are the scan stamps made monotonic (a log's stamps may step back a little:
 // Intel's do four times, by up to 0.86 s), so the bag plays the scans in log order while each
-// header keeps the log's stamp. The bag is written next to OUT.bag and renamed at the end, so a
-// failed run never leaves a half-written OUT.bag.
-// Exit codes: 0 ok, 1 failed, 2 bad usage or unreadable input (one line on stderr).
+// header keeps the log's stamp. A log whose stamps repeat (some CARMEN logs print them with six
+// digits, "1.13486e+09": csail's 406 scans share 2 stamps) is refused: tf keeps one odometry pose
+// per stamp and the Slam one scan, so such a bag maps nothing sensible; --rate HZ restamps the
+// scans evenly from the first one's stamp instead. The bag is written next to OUT.bag and renamed
+// at the end, so a failed run never leaves a half-written OUT.bag. Exit codes: 0 ok, 1 failed, 2
+// bad usage or unreadable input (one line on stderr).
 
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -55,6 +58,8 @@ constexpr const char* kUsage =
     "                       e.g. -32.9058 brings the Intel log's first stamp, 32.9068 s, to 1 ms)\n"
     "    --start-at S       shift every stamp so that the first scan's is S (> 0), e.g. 0.001;\n"
     "                       instead of --time-offset\n"
+    "    --rate HZ          stamp scan k at first + k / HZ instead of the log's stamps (for a\n"
+    "                       log whose stamps repeat: refused without it)\n"
     "    --scan-topic T     (default /scan)\n"
     "    --odom-topic T     (default /odom)\n"
     "    --laser-frame F    (default laser)\n"
@@ -68,6 +73,7 @@ struct Options {
   std::size_t max_scans = std::numeric_limits<std::size_t>::max();
   double time_offset = 0.0;
   std::optional<double> start_at;  ///< --start-at: the offset is taken from the first stamp
+  std::optional<double> rate;      ///< --rate: scans restamped evenly (Hz)
   std::string scan_topic, odom_topic, laser_frame, base_frame, odom_frame;
   bool quiet = false;
 };
@@ -77,6 +83,7 @@ Options parseOptions(const std::vector<std::string>& argv, bool& help) {
                   {{"--max-scans", true},
                    {"--time-offset", true},
                    {"--start-at", true},
+                   {"--rate", true},
                    {"--scan-topic", true},
                    {"--odom-topic", true},
                    {"--laser-frame", true},
@@ -103,6 +110,11 @@ Options parseOptions(const std::vector<std::string>& argv, bool& help) {
     const double s = args.number("--start-at", 0.0);
     if (!(s > 0.0) || !(s < 4e9)) throw UsageError("--start-at must be in (0, 4e9) s");
     o.start_at = s;
+  }
+  if (args.has("--rate")) {
+    const double hz = args.number("--rate", 0.0);
+    if (!(hz > 0.0) || !(hz <= 1e4)) throw UsageError("--rate must be in (0, 10000] Hz");
+    o.rate = hz;
   }
   o.scan_topic = args.value("--scan-topic", "/scan");
   o.odom_topic = args.value("--odom-topic", "/odom");
@@ -150,9 +162,16 @@ Summary convert(const Options& o, rosbag::Bag& bag) {
   std::optional<core::Pose2> mounting;
   ros::Time record_time;  // monotonic
   double offset = o.time_offset;
+  double first_stamp = 0.0, previous = 0.0;
+  std::size_t repeated = 0;  ///< scans with the stamp of the scan before
   while (s.scans < o.max_scans && reader->next(record)) {
+    if (s.scans == 0) first_stamp = record.scan.stamp;
     if (s.scans == 0 && o.start_at) offset = *o.start_at - record.scan.stamp;
-    const double t = record.scan.stamp + offset;
+    const double logged =
+        o.rate ? first_stamp + static_cast<double>(s.scans) / *o.rate : record.scan.stamp;
+    if (s.scans > 0 && logged == previous) ++repeated;
+    previous = logged;
+    const double t = logged + offset;
     // ros::Time cannot hold negative times, and 0 means "no time" to tf and to use_sim_time
     // (a stamp under 1 ns would round to it).
     const ros::Time stamp = conv::toRosTime(t);
@@ -193,6 +212,13 @@ Summary convert(const Options& o, rosbag::Bag& bag) {
     ++s.scans;
   }
   if (s.scans == 0) throw core::InputError(o.log + ": the log holds no scans");
+  // A few repeats (a logger hiccup) are harmless; many mean the stamps are too coarse.
+  if (repeated > 2 && repeated * 100 > s.scans)
+    throw core::InputError(o.log + ": " + std::to_string(repeated) + " of " +
+                           std::to_string(s.scans) +
+                           " scans repeat the stamp of the scan before (the log's stamps have "
+                           "too few digits?); tf and the Slam need distinct stamps: restamp "
+                           "the scans with --rate HZ");
   return s;
 }
 
