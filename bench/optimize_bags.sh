@@ -24,7 +24,9 @@ echo "|---|---|---|---|---|---|---|---|---|"
 for name in "${logs[@]}"; do
   log=$data/$name-odom.log.gz ref=$data/$name-corrected.log.gz w=$work/$name
   mkdir -p "$w"
-  "$bin/carmen_to_bag" "$log" "$w/x.bag" --quiet
+  # csail's stamps repeat (six digits): carmen_to_bag refuses it without --rate (README).
+  rate=(); [ "$name" = csail ] && rate=(--rate 5)
+  "$bin/carmen_to_bag" "$log" "$w/x.bag" --quiet "${rate[@]}"
   "$bin/sparse_nav_offline" map "$log" --out "$w/log" --quiet
   "$bin/sparse_nav_offline" map "$w/x.bag" --out "$w/bag" --quiet
   "$bin/sparse_nav_offline" map "$w/x.bag" --out "$w/front" --batch-loops off --quiet
