@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -314,5 +315,13 @@ void saveMap(const std::string& path, const MapSnapshot& map) {
 }
 
 MapSnapshot loadMap(const std::string& path) { return deserializeMap(readFileBytes(path), path); }
+
+bool isMapFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[sizeof(kMapFileMagic)] = {};
+  in.read(magic, sizeof(magic));
+  return in.gcount() == static_cast<std::streamsize>(sizeof(magic)) &&
+         std::memcmp(magic, kMapFileMagic, sizeof(magic)) == 0;
+}
 
 }  // namespace sparse_nav::io

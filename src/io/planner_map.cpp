@@ -66,14 +66,11 @@ PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
 }
 
 PlannerMap loadPlannerMap(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError("cannot open map '" + path + "': " + std::strerror(errno));
-  char magic[sizeof(kMapFileMagic)] = {};
-  in.read(magic, sizeof(magic));
-  const bool sparse = in.gcount() == static_cast<std::streamsize>(sizeof(magic)) &&
-                      std::memcmp(magic, kMapFileMagic, sizeof(magic)) == 0;
-  in.close();
-  if (sparse) return plannerMapFromSnapshot(loadMap(path));
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw core::InputError("cannot open map '" + path + "': " + std::strerror(errno));
+  }
+  if (isMapFile(path)) return plannerMapFromSnapshot(loadMap(path));
   return plannerMapFromMapServer(readMapServerMap(path));
 }
 

@@ -81,6 +81,7 @@
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
 #include "sparse_nav/io/map_file.hpp"
+#include "sparse_nav/io/map_server_snapshot.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
@@ -758,7 +759,10 @@ bool SlamNodelet::saveMapService(SaveMap::Request& req, SaveMap::Response& res) 
 std::string SlamNodelet::loadMapFile(const std::string& path) {
   core::MapSnapshot snapshot;
   try {
-    snapshot = io::loadMap(path);  // reads and validates everything, unlocked
+    // Reads and validates everything, unlocked: the Slam's own map file, or a map_server map
+    // (gmapping, slam_toolbox, a floor plan) converted to map points and free space.
+    snapshot = io::loadLocalizationMap(path, params_.mapper.map.eps_d,
+                                       params_.mapper.free_space.resolution);
   } catch (const std::exception& e) {
     return e.what();
   }

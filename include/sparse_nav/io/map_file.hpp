@@ -49,5 +49,8 @@ void saveMap(const std::string& path, const core::MapSnapshot& map);
 
 /// Reads and deserializes `path`; throws core::InputError.
 core::MapSnapshot loadMap(const std::string& path);
+/// True when the file at `path` starts with the map file's magic (false when it cannot be read:
+/// the caller's loader then reports why).
+bool isMapFile(const std::string& path);
 
 }  // namespace sparse_nav::io
