@@ -100,7 +100,10 @@ int main(int argc, char** argv) {
       loc.loadSnapshot(snapshot);
       // Tracking "somewhere else" first, with this scan's odometry: the kidnap.
       loc.setPose(core::Pose2(0.0, 0.0, 0.0), log.odometry[k]);
-      loc.requestRelocalization();
+      if (const std::string error = loc.requestRelocalization(); !error.empty()) {
+        std::fprintf(stderr, "kidnap: %s: %s\n", name.c_str(), error.c_str());
+        return 1;
+      }
       core::ScanUpdate up;
       for (std::size_t j = k; j <= k + follow; ++j) {
         up = loc.processScan(log.scans[j], log.odometry[j]);

@@ -340,10 +340,11 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     // is the first relocalization candidate (the dead-reckoned pose may still be close).
     Pose2 result;
     bool ok = false, relocalized = false;
-    // A requested relocalization does not trust the prior at all (the robot may have been
-    // carried away: a registration there could match a look-alike place).
+    // A requested episode starts at this scan: its stamp.
     if (requested_ && !episodes_.empty() && episodes_.back().scans == 0)
       episodes_.back().first_rejected_stamp = episodes_.back().lost_at_stamp = stamp;
+    // A requested relocalization does not trust the prior at all (the robot may have been
+    // carried away: a registration there could match a look-alike place).
     if (!requested_)
       ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
                       config_.max_rms_residual);
@@ -750,10 +751,11 @@ void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
   resetTracking();
 }
 
-bool Mapper::requestRelocalization(const std::optional<Pose2>& hint, double radius, double yaw) {
-  if (map_.empty() ||
-      (hint && (!hint->isFinite() || !(radius > 0.0) || !std::isfinite(radius) || !(yaw > 0.0))))
-    return false;
+std::string Mapper::requestRelocalization(const std::optional<Pose2>& hint, double radius,
+                                          double yaw) {
+  if (map_.empty()) return "no map to search";
+  if (hint && (!hint->isFinite() || !(radius > 0.0) || !std::isfinite(radius) || !(yaw > 0.0)))
+    return "a hint needs finite x, y, yaw, a radius > 0 and a yaw tolerance > 0";
   resetTracking();
   RequestedSearch search;
   if (hint) {
@@ -771,7 +773,7 @@ bool Mapper::requestRelocalization(const std::optional<Pose2>& hint, double radi
   e.first_rejected_scan = e.lost_at_scan = counters_.scans;  // the next scan (its stamp then)
   episodes_.push_back(e);
   lost_scans_in_episode_ = 0;
-  return true;
+  return {};
 }
 
 std::size_t Mapper::memoryBytes() const {

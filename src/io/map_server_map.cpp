@@ -19,16 +19,13 @@ using core::InputError;
 
 constexpr std::uint64_t kMaxCells = 100'000'000;
 
-// map_saver's defaults (navigation/map_server/src/map_saver.cpp): occupancy percentages.
-constexpr int kSaverFreeMax = 25;
-constexpr int kSaverOccupiedMin = 65;
 constexpr unsigned char kPgmOccupied = 0;
 constexpr unsigned char kPgmFree = 254;
 constexpr unsigned char kPgmUnknown = 205;
 
 unsigned char pixelFor(std::int8_t occupancy) {
-  if (occupancy >= 0 && occupancy <= kSaverFreeMax) return kPgmFree;
-  if (occupancy >= kSaverOccupiedMin) return kPgmOccupied;
+  if (isFreeOccupancy(occupancy)) return kPgmFree;
+  if (isOccupiedOccupancy(occupancy)) return kPgmOccupied;
   return kPgmUnknown;
 }
 

@@ -13,14 +13,11 @@
 namespace sparse_nav::io {
 namespace {
 
-constexpr int kOccupied = 65;  // map_saver's thresholds, as planner_map.cpp reads them
-constexpr int kFreeMax = 25;
 constexpr std::uint8_t kFreeCount = 10;  // "observed free" this often
 
 bool isFree(const MapServerMap& m, int x, int y) {
   if (x < 0 || y < 0 || x >= m.width || y >= m.height) return false;
-  const int v = m.at(x, y);
-  return v >= 0 && v <= kFreeMax;
+  return isFreeOccupancy(m.at(x, y));
 }
 
 }  // namespace
@@ -39,7 +36,7 @@ core::MapSnapshot snapshotFromMapServer(const MapServerMap& m, double eps_d, dou
   std::vector<Eigen::Vector2d> free_sides;  // per kept point: towards its free neighbours
   for (int y = 0; y < m.height; ++y)
     for (int x = 0; x < m.width; ++x) {
-      if (m.at(x, y) < kOccupied) continue;
+      if (!isOccupiedOccupancy(m.at(x, y))) continue;
       Eigen::Vector2d towards_free = Eigen::Vector2d::Zero();
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)

@@ -8,13 +8,6 @@
 #include "sparse_nav/io/map_file.hpp"
 
 namespace sparse_nav::io {
-namespace {
-constexpr int kOccupiedMin = 65;  // map_saver's occupied threshold (percent)
-constexpr int kFreeMax = 25;      // map_saver's free threshold (percent)
-
-bool isFreeValue(std::int8_t v) { return v >= 0 && v <= kFreeMax; }
-}  // namespace
-
 PlannerMap plannerMapFromSnapshot(const core::MapSnapshot& snapshot) {
   PlannerMap out;
   out.source = "sparse_map";
@@ -38,7 +31,7 @@ PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
   mask.free.assign(static_cast<std::size_t>(w) * h, 0);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      mask.free[static_cast<std::size_t>(y) * w + x] = isFreeValue(map.at(x, y));
+      mask.free[static_cast<std::size_t>(y) * w + x] = isFreeOccupancy(map.at(x, y));
   const double c = std::cos(map.origin_yaw), s = std::sin(map.origin_yaw);
   const auto addSite = [&](int x, int y) {
     const double lx = (x + 0.5) * map.resolution, ly = (y + 0.5) * map.resolution;
@@ -60,7 +53,7 @@ PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
       if (isFree(x, y) || !touchesFree(x, y)) continue;
       const bool inside = x >= 0 && y >= 0 && x < w && y < h;
       addSite(x, y);
-      if (!inside || map.at(x, y) < kOccupiedMin) ++out.frontier_sites;
+      if (!inside || !isOccupiedOccupancy(map.at(x, y))) ++out.frontier_sites;
     }
   return out;
 }

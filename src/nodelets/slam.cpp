@@ -150,6 +150,8 @@ class SlamNodelet : public nodelet::Nodelet {
   void publishTrajectory();
   /// The map and its record start again (reset, time jump, load); with mutex_ held.
   void restartRecord(bool covers_map);
+  /// Forgets map, trajectory and record (~reset, a time jump in mapping); with mutex_ held.
+  void resetMap();
   /// Reads and validates `path` and replaces the live map; "" on success, else the reason (the
   /// live map is untouched then).
   std::string loadMapFile(const std::string& path);
@@ -322,11 +324,7 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
         // A bag restarted or looped: the map belongs to the old timeline.
         NODELET_WARN("Slam: time jumped back from %.3f to %.3f s: map and trajectory reset",
                      last_stamp_.toSec(), stamp.toSec());
-        mapper_->reset();
-        stamps_.clear();
-        restartRecord(true);
-        ++map_version_;
-        ++trajectory_version_;
+        resetMap();
       } else {
         // Localization keeps its (loaded) map; tracking goes on from the last pose.
         NODELET_WARN("Slam: time jumped back from %.3f to %.3f s: odometry chain restarted",
@@ -648,9 +646,8 @@ void SlamNodelet::publishTrajectory() {
   nav_msgs::Path::Ptr path(new nav_msgs::Path);
   path->header.frame_id = params_.map_frame;
   path->header.stamp = stamps.empty() ? ros::Time::now() : stamps.back();
-  const std::size_t n = std::min(trajectory.size(), stamps.size());
-  path->poses.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  path->poses.resize(trajectory.size());  // one stamp per pose, copied together above
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
     path->poses[i].header.frame_id = params_.map_frame;
     path->poses[i].header.stamp = stamps[i];
     path->poses[i].pose = conv::toPoseMsg(trajectory[i]);
@@ -714,12 +711,8 @@ bool SlamNodelet::resetService(std_srvs::Trigger::Request&, std_srvs::Trigger::R
     res.message = "localization mode: the loaded map is kept (use ~load_map to replace it)";
     return true;
   }
-  mapper_->reset();
-  stamps_.clear();
-  restartRecord(true);
+  resetMap();
   last_stamp_ = ros::Time();
-  ++map_version_;
-  ++trajectory_version_;
   res.success = true;
   res.message = "map and trajectory reset";
   NODELET_INFO("Slam: reset by service");
@@ -805,6 +798,14 @@ bool SlamNodelet::loadMapService(LoadMap::Request& req, LoadMap::Response& res) 
   return true;
 }
 
+void SlamNodelet::resetMap() {
+  mapper_->reset();
+  stamps_.clear();
+  restartRecord(true);
+  ++map_version_;
+  ++trajectory_version_;
+}
+
 void SlamNodelet::restartRecord(bool covers_map) {
   record_.clear();
   record_covers_map_ = covers_map;
@@ -873,19 +874,12 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
 
 bool SlamNodelet::relocalizeService(Relocalize::Request& req, Relocalize::Response& res) {
   std::optional<core::Pose2> hint;
-  if (req.use_hint) {
-    hint = core::Pose2(req.x, req.y, req.yaw);
-    if (!hint->isFinite() || !(req.radius > 0.0) || !std::isfinite(req.radius) ||
-        !(req.yaw_tolerance > 0.0)) {
-      res.success = false;
-      res.message = "a hint needs finite x, y, yaw, radius > 0 and yaw_tolerance > 0";
-      return true;
-    }
-  }
+  if (req.use_hint) hint = core::Pose2(req.x, req.y, req.yaw);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!mapper_->requestRelocalization(hint, req.radius, req.yaw_tolerance)) {
+  if (const std::string error = mapper_->requestRelocalization(hint, req.radius, req.yaw_tolerance);
+      !error.empty()) {
     res.success = false;
-    res.message = "no map to search";
+    res.message = error;
     return true;
   }
   char text[200];

@@ -340,25 +340,33 @@ TEST(Relocalizer, FindsTheTruePoseOverTheWholeMapAndReportsAmbiguity) {
   EXPECT_TRUE(r2.ambiguous);
 }
 
+/// Feeds `est` `n` residuals drawn from the motion model with `truth`'s alphas: steps of
+/// `trans` m and half / whole `turn` rad turns (rot1, rot2), the true motion with the model's
+/// noise, each residual in the prior's frame.
+void feedModelResiduals(OdometryNoiseEstimator& est, const OdometryNoiseAlphas& truth, int n,
+                        std::uniform_real_distribution<double> trans,
+                        std::uniform_real_distribution<double> turn, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int k = 0; k < n; ++k) {
+    const double r1 = turn(rng) * 0.5, t = trans(rng), r2 = turn(rng);
+    const Pose2 inc(t * std::cos(r1), t * std::sin(r1), r1 + r2);
+    const OdometryMotionNoise m = odometryMotionNoise(inc, truth);
+    const double e1 = m.s_rot1 * n01(rng), et = m.s_trans * n01(rng), e2 = m.s_rot2 * n01(rng);
+    const Pose2 actual((t + et) * std::cos(r1 + e1), (t + et) * std::sin(r1 + e1),
+                       r1 + e1 + r2 + e2);
+    est.addResidual(inc, Pose2::between(inc, actual));
+  }
+}
+
 TEST(OdometryNoiseEstimator, RecoversTheAlphasOfSimulatedResiduals) {
   // Residuals drawn from the model with known alphas; the estimator starts from its generic
   // prior (4 x 0.2) and must end near the truth, for small and large noise alike.
   for (const OdometryNoiseAlphas truth :
        {OdometryNoiseAlphas{0.03, 0.02, 0.04, 0.01}, OdometryNoiseAlphas{0.12, 0.09, 0.12, 0.03}}) {
     OdometryNoiseEstimator est;
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> trans(0.2, 0.8), turn(-0.5, 0.5);
-    std::normal_distribution<double> n01(0.0, 1.0);
-    for (int k = 0; k < 400; ++k) {
-      const double r1 = turn(rng) * 0.5, t = trans(rng), r2 = turn(rng);
-      const Pose2 inc(t * std::cos(r1), t * std::sin(r1), r1 + r2);
-      const OdometryMotionNoise m = odometryMotionNoise(inc, truth);
-      // The true motion with the model's noise; the residual is it in the prior's frame.
-      const double e1 = m.s_rot1 * n01(rng), et = m.s_trans * n01(rng), e2 = m.s_rot2 * n01(rng);
-      const Pose2 actual((t + et) * std::cos(r1 + e1), (t + et) * std::sin(r1 + e1),
-                         r1 + e1 + r2 + e2);
-      est.addResidual(inc, Pose2::between(inc, actual));
-    }
+    feedModelResiduals(est, truth, 400, std::uniform_real_distribution<double>(0.2, 0.8),
+                       std::uniform_real_distribution<double>(-0.5, 0.5), 5);
     const OdometryNoiseAlphas& a = est.alphas();
     std::printf("truth %.3f %.3f %.3f %.3f -> estimate %.3f %.3f %.3f %.3f\n", truth.alpha1,
                 truth.alpha2, truth.alpha3, truth.alpha4, a.alpha1, a.alpha2, a.alpha3, a.alpha4);
@@ -378,18 +386,8 @@ TEST(OdometryNoiseEstimator, RecoversSmallNoiseAtSmallSteps) {
   // prior's pseudo-residuals sat at a fixed 0.5 m / 0.3 rad step; RESULTS.md 2026-12-20).
   const OdometryNoiseAlphas truth{0.02, 0.007, 0.02, 0.01};
   OdometryNoiseEstimator est;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> trans(0.03, 0.07), turn(-0.05, 0.05);
-  std::normal_distribution<double> n01(0.0, 1.0);
-  for (int k = 0; k < 1000; ++k) {
-    const double r1 = turn(rng) * 0.5, t = trans(rng), r2 = turn(rng);
-    const Pose2 inc(t * std::cos(r1), t * std::sin(r1), r1 + r2);
-    const OdometryMotionNoise m = odometryMotionNoise(inc, truth);
-    const double e1 = m.s_rot1 * n01(rng), et = m.s_trans * n01(rng), e2 = m.s_rot2 * n01(rng);
-    const Pose2 actual((t + et) * std::cos(r1 + e1), (t + et) * std::sin(r1 + e1),
-                       r1 + e1 + r2 + e2);
-    est.addResidual(inc, Pose2::between(inc, actual));
-  }
+  feedModelResiduals(est, truth, 1000, std::uniform_real_distribution<double>(0.03, 0.07),
+                     std::uniform_real_distribution<double>(-0.05, 0.05), 7);
   const OdometryNoiseAlphas& a = est.alphas();
   std::printf("small steps: truth %.3f %.3f %.3f %.3f -> estimate %.3f %.3f %.3f %.3f\n",
               truth.alpha1, truth.alpha2, truth.alpha3, truth.alpha4, a.alpha1, a.alpha2, a.alpha3,

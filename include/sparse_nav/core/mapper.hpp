@@ -342,10 +342,10 @@ class Mapper {
   /// the whole map at every heading, or, with a `hint`, within `radius` (m) of it and `yaw`
   /// (rad, >= pi: any heading) of its heading, until a verified result (relocalizer.hpp) is then
   /// confirmed by the next relocalize_confirm scans (state tracking), as after a lost episode.
-  /// False (and nothing changes) when there is no map to search, or a hint is not finite or
-  /// its radius / yaw not > 0.
-  bool requestRelocalization(const std::optional<Pose2>& hint = std::nullopt, double radius = 3.0,
-                             double yaw = M_PI);
+  /// Returns "" when the search is set up, else why not (nothing changes then): no map to search,
+  /// or a hint that is not finite or whose radius / yaw is not > 0.
+  std::string requestRelocalization(const std::optional<Pose2>& hint = std::nullopt,
+                                    double radius = 3.0, double yaw = M_PI);
 
   std::size_t memoryBytes() const;
 

@@ -29,6 +29,13 @@ struct MapServerMap {
   }
 };
 
+/// map_saver's thresholds (navigation/map_server/src/map_saver.cpp), occupancy percentages:
+/// 0..25 is free, 65..100 occupied, the rest (and -1) unknown.
+inline constexpr int kMapSaverFreeMax = 25;
+inline constexpr int kMapSaverOccupiedMin = 65;
+inline bool isFreeOccupancy(std::int8_t v) { return v >= 0 && v <= kMapSaverFreeMax; }
+inline bool isOccupiedOccupancy(std::int8_t v) { return v >= kMapSaverOccupiedMin; }
+
 /// Writes `pgm_path` (binary P5, map_saver's trinary convention: occupancy 0..25 -> 254 free,
 /// 65..100 -> 0 occupied, anything else (-1 and the uncertain middle) -> 205 unknown; image row
 /// 0 is the top = highest y) and `yaml_path` (image, resolution, origin [x, y, 0.0], negate 0,

@@ -100,12 +100,11 @@ struct Params {
   std::string base_frame = "base_link", odom_frame = "odom";
   bool use_odometry = true;  ///< the Slam's: only to warn about a bag without odometry
   std::string save_map_service = "slam/save_map";
-  std::string optimize_service;     ///< "" = the front end's result is the final one
-  double optimize_timeout = 600.0;  ///< wall s for the optimisation's answer
-  double result_timeout = 10.0;     ///< wall s per scan
-  double start_timeout = 60.0;      ///< wall s for the consumers to connect
-  double map_settle = 2.5;          ///< wall s to wait for a last map after the final trajectory
-  int give_up_after = 5;            ///< consecutive scans without a result before giving up
+  std::string optimize_service;  ///< "" = the front end's result is the final one
+  double result_timeout = 10.0;  ///< wall s per scan
+  double start_timeout = 60.0;   ///< wall s for the consumers to connect
+  double map_settle = 2.5;       ///< wall s to wait for a last map after the final trajectory
+  int give_up_after = 5;         ///< consecutive scans without a result before giving up
 };
 
 /// What the consumers send back; filled on the spinner thread, read by the main thread.
@@ -215,7 +214,6 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   pnh.param("use_odometry", p.use_odometry, p.use_odometry);
   pnh.param("save_map_service", p.save_map_service, p.save_map_service);
   pnh.param("optimize_service", p.optimize_service, p.optimize_service);
-  pnh.param("optimize_timeout", p.optimize_timeout, p.optimize_timeout);
   pnh.param("result_timeout", p.result_timeout, p.result_timeout);
   pnh.param("start_timeout", p.start_timeout, p.start_timeout);
   pnh.param("map_settle", p.map_settle, p.map_settle);
@@ -278,8 +276,9 @@ struct Report {
   double bag_s = 0.0, replay_s = 0.0, wall_s = 0.0;
   std::vector<double> wait_ms;
   bool ok = false;
-  std::string reason;    ///< "" when ok
-  std::string optimize;  ///< the ~optimize answer ("" when not called)
+  std::string reason;            ///< "" when ok
+  std::string optimize;          ///< the ~optimize answer ("" when not called)
+  std::string optimize_problem;  ///< why ~optimize gave no result ("" when it did)
   double optimize_s = 0.0;
 };
 
@@ -309,6 +308,30 @@ void writeReport(const std::string& out, const Params& p, const Report& r) {
   j["ok"] = r.ok;
   j["reason"] = r.reason;
   io::writeJson(out + "/replay.json", j);
+}
+
+/// Calls the Slam's ~optimize once every scan is in its trajectory (the batch pass then sees
+/// the whole run); on success `path` becomes the corrected trajectory it publishes (nullptr when
+/// none came). False when the call failed (report.optimize_problem says why; `path` is kept).
+bool optimizeRun(ros::NodeHandle& nh, const Params& p, Results& results, Report& report,
+                 nav_msgs::Path::ConstPtr& path) {
+  const std::size_t before = results.trajectoryCount();
+  const auto start = WallClock::now();
+  std_srvs::Trigger optimize;
+  ros::ServiceClient client = nh.serviceClient<std_srvs::Trigger>(p.optimize_service);
+  if (!client.waitForExistence(ros::Duration(5.0)) || !client.call(optimize)) {
+    report.optimize_problem = p.optimize_service + " did not answer";
+  } else if (!optimize.response.success) {
+    report.optimize_problem = p.optimize_service + " failed: " + optimize.response.message;
+  } else {
+    ROS_INFO("bag_player: %s: %s", p.optimize_service.c_str(), optimize.response.message.c_str());
+    path = results.trajectoryAfter(before, p.result_timeout + 5.0, 0.3);
+  }
+  if (!report.optimize_problem.empty())
+    ROS_ERROR("bag_player: %s", report.optimize_problem.c_str());
+  report.optimize = optimize.response.message;
+  report.optimize_s = std::chrono::duration<double>(WallClock::now() - start).count();
+  return report.optimize_problem.empty();
 }
 
 int run() {
@@ -560,27 +583,9 @@ int run() {
   std::vector<std::string> written;
   nav_msgs::Path::ConstPtr path =
       results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
-  if (path && !p.optimize_service.empty()) {
-    // Every scan is in the Slam's trajectory: the batch pass now sees the whole run.
-    const std::size_t before = results.trajectoryCount();
-    const auto start = WallClock::now();
-    std_srvs::Trigger optimize;
-    ros::ServiceClient client = nh.serviceClient<std_srvs::Trigger>(p.optimize_service);
-    if (!client.waitForExistence(ros::Duration(5.0)) || !client.call(optimize)) {
-      ROS_ERROR("bag_player: %s did not answer", p.optimize_service.c_str());
-      problems.push_back(p.optimize_service + " did not answer");
-      ok = false;
-    } else if (!optimize.response.success) {
-      ROS_ERROR("bag_player: %s failed: %s", p.optimize_service.c_str(),
-                optimize.response.message.c_str());
-      problems.push_back(p.optimize_service + " failed: " + optimize.response.message);
-      ok = false;
-    } else {
-      ROS_INFO("bag_player: %s: %s", p.optimize_service.c_str(), optimize.response.message.c_str());
-      path = results.trajectoryAfter(before, p.result_timeout + 5.0, 0.3);
-    }
-    report.optimize = optimize.response.message;
-    report.optimize_s = std::chrono::duration<double>(WallClock::now() - start).count();
+  if (path && !p.optimize_service.empty() && !optimizeRun(nh, p, results, report, path)) {
+    problems.push_back(report.optimize_problem);
+    ok = false;
   }
   if (!path) {
     ROS_ERROR("bag_player: no trajectory with the %zu scans' stamps arrived", expected.size());
