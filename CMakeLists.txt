@@ -38,22 +38,33 @@ generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 get_target_property(TSL_ROBIN_MAP_INCLUDE_DIRS tsl::robin_map INTERFACE_INCLUDE_DIRECTORIES)
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sparse_nav_core sparse_nav_io sparse_nav_ros sparse_nav_nodelets
+  LIBRARIES sparse_nav_core sparse_nav_planner sparse_nav_io sparse_nav_ros sparse_nav_nodelets
   CATKIN_DEPENDS ${SPARSE_NAV_CATKIN_COMPONENTS} message_runtime
   DEPENDS EIGEN3 TSL_ROBIN_MAP
 )
 
-# --- sparse_nav_core: every algorithm; Eigen, CGAL and std only (no ROS, no I/O libraries) ---
-file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+# --- the ROS-free core, one folder per concept (include/sparse_nav/core/<concept>, src/core/<concept>):
+# common, eval, slam, slam/backend, slam3d, control, sim in sparse_nav_core (Eigen, robin-map, std);
+# planner in sparse_nav_planner, the only library that compiles against CGAL. Headers beside the
+# sources in src/core/<concept> are implementation details, not installed.
+file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+file(GLOB_RECURSE PLANNER_SOURCES CONFIGURE_DEPENDS src/core/planner/*.cpp)
+list(REMOVE_ITEM CORE_SOURCES ${PLANNER_SOURCES})
 add_library(sparse_nav_core ${CORE_SOURCES})
 target_include_directories(sparse_nav_core PUBLIC include)
-target_link_libraries(sparse_nav_core PUBLIC Eigen3::Eigen CGAL::CGAL tsl::robin_map)
+target_link_libraries(sparse_nav_core PUBLIC Eigen3::Eigen tsl::robin_map)
 set_target_properties(sparse_nav_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(sparse_nav_planner ${PLANNER_SOURCES})
+target_include_directories(sparse_nav_planner PRIVATE src)
+target_link_libraries(sparse_nav_planner PUBLIC sparse_nav_core PRIVATE CGAL::CGAL)
+set_target_properties(sparse_nav_planner PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- sparse_nav_io: file formats (CARMEN logs, exp1.dat, map file, PNG/PGM/PCD/TUM) ---
 file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 add_library(sparse_nav_io ${IO_SOURCES})
-target_link_libraries(sparse_nav_io PUBLIC sparse_nav_core ZLIB::ZLIB PNG::PNG)
+# planner: the planner map loader builds the free mask (io/planner_map).
+target_link_libraries(sparse_nav_io PUBLIC sparse_nav_planner ZLIB::ZLIB PNG::PNG)
 set_target_properties(sparse_nav_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- sparse_nav_ros: message conversions and parameter loading (the only ROS-aware headers) ---
@@ -101,11 +112,11 @@ set_target_properties(bag_player PROPERTIES
 
 # --- install space (catkin layout): cmake --install build [--prefix DIR], or make install ---
 # scripts/install_test.sh installs into a temporary prefix and builds test/downstream against it.
-install(TARGETS sparse_nav_core sparse_nav_io sparse_nav_ros sparse_nav_nodelets
+install(TARGETS sparse_nav_core sparse_nav_planner sparse_nav_io sparse_nav_ros sparse_nav_nodelets
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-# The public headers (src/core/*.hpp stay private); the generated service headers are installed
+# The public headers (src/core/<concept>/*.hpp stay private); the generated service headers are installed
 # beside them by generate_messages().
 install(DIRECTORY include/sparse_nav/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
   FILES_MATCHING PATTERN "*.hpp")
@@ -144,6 +155,7 @@ foreach(src ${BENCH_SOURCES})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sparse_nav_io)
+  target_include_directories(${name} PRIVATE src)  # planner internals (site_index, path_shortcut)
   if(name MATCHES "_micro$")
     target_link_libraries(${name} PRIVATE benchmark::benchmark_main)
   endif()
@@ -157,11 +169,13 @@ endforeach()
 
 # --- tests: test/core and test/io are gtests without roscore (one executable per file) ---
 if(CATKIN_ENABLE_TESTING)
-  file(GLOB GTEST_SOURCES CONFIGURE_DEPENDS test/core/*_test.cpp test/io/*_test.cpp)
+  file(GLOB_RECURSE GTEST_SOURCES CONFIGURE_DEPENDS test/core/*_test.cpp test/io/*_test.cpp)
   foreach(src ${GTEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} sparse_nav_io gtest_main)
+    # test/core: the shared fixtures (synthetic worlds); src: the planner's internal headers.
+    target_include_directories(${name} PRIVATE test/core src)
     target_compile_definitions(${name} PRIVATE SPARSE_NAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 
@@ -224,6 +238,12 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/readme_fridge_test.sh ${CATKIN_DEVEL_PREFIX} ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/readme_fridge_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DEPENDENCIES sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_py)
+
+  # Each rviz config opened under Xvfb: it loads without errors and its window spans the screen.
+  catkin_run_tests_target("tools" rviz_load_test "rviz_load_test.xml"
+    COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/rviz_load_test.sh ${CATKIN_DEVEL_PREFIX} ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rviz_load_test.xml"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DEPENDENCIES sparse_nav_nodelets)
 endif()
 
 # --- libFuzzer targets (fuzz/CMakeLists.txt; clang only, its own build dir: scripts/fuzz.sh) ---

@@ -6,11 +6,11 @@
 #include <random>
 #include <vector>
 
-#include "sparse_nav/core/correlative_matcher.hpp"
-#include "sparse_nav/core/icp.hpp"
-#include "sparse_nav/core/nearest_point_field.hpp"
-#include "sparse_nav/core/relocalizer.hpp"
-#include "sparse_nav/core/sparse_point_map.hpp"
+#include "sparse_nav/core/slam/correlative_matcher.hpp"
+#include "sparse_nav/core/slam/icp.hpp"
+#include "sparse_nav/core/slam/nearest_point_field.hpp"
+#include "sparse_nav/core/slam/relocalizer.hpp"
+#include "sparse_nav/core/slam/sparse_point_map.hpp"
 
 namespace {
 

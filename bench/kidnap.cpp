@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "bench_util.hpp"
-#include "sparse_nav/core/batch_pass.hpp"
-#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/slam/backend/batch_pass.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 
 namespace sparse_nav {

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 

@@ -53,7 +53,7 @@ tf_timeout: 0.2
 max_pruned_markers: 20000
 
 # Live obstacles: returns on `points` (LaserBridge) that the map does not explain, planned round
-# (core/live_obstacles.hpp, core/live_obstacle_planner.hpp). Published on ~obstacles; cleared by
+# (core/planner/live_obstacles.hpp, core/planner/live_obstacle_planner.hpp). Published on ~obstacles; cleared by
 # ~clear_obstacles.
 live_obstacles:
   enabled: true

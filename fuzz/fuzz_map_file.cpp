@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/crc32.hpp"
 #include "sparse_nav/io/map_file.hpp"
 

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/pcd.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

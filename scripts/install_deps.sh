@@ -20,4 +20,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   python3-move-base-msgs \
   libcgal-dev libeigen3-dev libnanoflann-dev robin-map-dev libtbb-dev libgmp-dev libmpfr-dev \
   libgtest-dev googletest libbenchmark-dev libpng-dev zlib1g-dev \
+  rviz xvfb x11-utils \
   > /dev/null

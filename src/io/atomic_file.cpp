@@ -14,7 +14,7 @@
 #include <mutex>
 #include <random>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::io {
 namespace {

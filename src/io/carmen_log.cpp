@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::io {
 namespace {

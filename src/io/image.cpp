@@ -9,7 +9,7 @@
 #include <new>
 #include <stdexcept>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 
 namespace sparse_nav::io {

@@ -11,7 +11,7 @@
 #include <cstring>
 #include <utility>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::io {
 namespace {

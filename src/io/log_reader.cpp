@@ -6,7 +6,7 @@
 #include <limits>
 #include <utility>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/carmen_log.hpp"
 #include "sparse_nav/io/exp1_log.hpp"
 #include "sparse_nav/io/line_source.hpp"

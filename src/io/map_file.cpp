@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/io/crc32.hpp"
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/io/number_format.hpp"
 

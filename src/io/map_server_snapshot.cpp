@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/sparse_point_map.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/slam/sparse_point_map.hpp"
 #include "sparse_nav/io/map_file.hpp"
 
 namespace sparse_nav::io {

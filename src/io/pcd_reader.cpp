@@ -7,7 +7,7 @@
 #include <limits>
 #include <string_view>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/io/number_format.hpp"
 #include "sparse_nav/io/pcd.hpp"

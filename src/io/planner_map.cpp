@@ -4,7 +4,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/map_file.hpp"
 
 namespace sparse_nav::io {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::io {
 

@@ -7,7 +7,7 @@
 //                                     map_points (or sites: occupancy)
 //               move_base_simple/goal (geometry_msgs/PoseStamped, rviz "2D Nav Goal")
 //               points                (sensor_msgs/PointCloud2 from LaserBridge, with vp_*): the
-//                                     live obstacles (core/live_obstacles.hpp), planned round
+//                                     live obstacles (core/planner/live_obstacles.hpp), planned round
 //   publishes   plan                  (nav_msgs/Path, map frame) for goals and ~go_to_place
 //               ~graph                (visualization_msgs/MarkerArray, latched): kept and pruned
 //                                     edges, hull, the last plan's connectors
@@ -61,11 +61,11 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/live_obstacle_planner.hpp"
-#include "sparse_nav/core/live_obstacles.hpp"
-#include "sparse_nav/core/planner_graph.hpp"
-#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/planner/live_obstacle_planner.hpp"
+#include "sparse_nav/core/planner/live_obstacles.hpp"
+#include "sparse_nav/core/planner/planner_graph.hpp"
+#include "sparse_nav/core/planner/voronoi_planner.hpp"
 #include "sparse_nav/io/places.hpp"
 #include "sparse_nav/io/planner_map.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"

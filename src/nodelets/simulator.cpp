@@ -24,11 +24,12 @@
 //                              robot]; contacts with people are not in `collisions`)
 //               scan          (sensor_msgs/LaserScan, frame ~laser_frame, ~scan_rate)
 //               odom          (nav_msgs/Odometry ~odom_frame -> ~base_frame, drifting, ~odom_rate)
-//               tf            ~odom_frame -> ~base_frame (with odom), static ~base_frame ->
-//               ~laser_frame ground_truth  (nav_msgs/Odometry ~ground_truth_frame -> ~base_frame,
-//               ~odom_rate) collisions    (std_msgs/UInt32, latched: contacts counted so far)
-//   parameters  config/simulator.yaml documents every one; a bad value refuses to start with a
-//               message naming the parameter.
+//               tf            ~odom_frame -> ~base_frame (with odom), static
+//                             ~base_frame -> ~laser_frame
+//               ground_truth  (nav_msgs/Odometry ~ground_truth_frame -> ~base_frame, ~odom_rate)
+//               collisions    (std_msgs/UInt32, latched: contacts counted so far)
+//   parameters  config/simulator.yaml documents every one (ros/simulator_params.hpp); a bad
+//               value refuses to start with a message naming the parameter.
 //   faults      (only with ~fault_injection true, for test/ros/fault_injection.test; issue 17)
 //               ~fault/odom_gap   (std_msgs/Float64: for that many sim s, no odom and no tf
 //                                  odom -> base; the odometry keeps integrating meanwhile)
@@ -72,7 +73,7 @@
 #include <memory>
 #include <string>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
 #include "sparse_nav/core/sim/door.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
@@ -82,6 +83,7 @@
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
+#include "sparse_nav/ros/simulator_params.hpp"
 
 namespace sparse_nav {
 
@@ -93,7 +95,6 @@ class SimulatorNodelet : public nodelet::Nodelet {
 
  private:
   void onInit() override;
-  std::string loadParameters(const ros::NodeHandle& pnh);
   void cmdCallback(const geometry_msgs::Twist::ConstPtr& msg);
   void obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg);
   void teleportCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
@@ -119,28 +120,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   void publishPeopleContacts();
   ros::Time simTime() const;
 
-  // Parameters.
-  std::string world_path_;
-  std::string ground_truth_frame_ = "map";
-  std::string odom_frame_ = "odom";
-  std::string base_frame_ = "base_link";
-  std::string laser_frame_ = "laser";
-  core::Pose2 start_;
-  double speedup_ = 10.0;
-  double step_ = 0.01;
-  double start_time_ = 1.0;
-  int max_steps_per_tick_ = 1000;
-  double cmd_timeout_ = 0.5;
-  double obstacle_radius_ = 0.15;  ///< m, of the discs ~add_obstacle places
-  double scan_rate_ = 10.0;
-  double odom_rate_ = 50.0;
-  bool unknown_is_occupied_ = true;
-  bool fault_injection_ = false;  ///< the ~fault/* topics (tests only)
-  int seed_ = 1;
-  core::sim::DiffDriveConfig base_config_;
-  core::sim::LaserSimConfig laser_config_;
-  core::sim::OdometryNoiseConfig odom_config_;
-  core::sim::WalkingPeopleConfig people_config_;  ///< count 0: nobody walks
+  ros_params::SimulatorParams params_;
 
   // Simulation state (touched only from the single-threaded queue: tick and cmdCallback).
   std::unique_ptr<core::sim::DiffDriveBase> base_;
@@ -176,180 +156,74 @@ class SimulatorNodelet : public nodelet::Nodelet {
   /// The world as loaded (without obstacles) and the obstacles placed since, so one can leave.
   std::shared_ptr<const core::sim::OccupancyWorld> static_world_;
   std::vector<Eigen::Vector2d> obstacles_;
-  std::vector<core::sim::Door> doors_;
   std::vector<bool> door_closed_;
   std::size_t door_waits_ = 0;  ///< steps a door stayed open because someone stood in it
   ros::WallTimer timer_;
 };
 
-std::string SimulatorNodelet::loadParameters(const ros::NodeHandle& pnh) {
-  std::string no_return = "range_max";
-  double laser_x = laser_config_.mounting.x, laser_y = laser_config_.mounting.y,
-         laser_yaw = laser_config_.mounting.yaw;
-  core::control::VelocityLimits& l = base_config_.limits;
-  int people_seed = 1;
-  std::vector<double> doors;
-  core::sim::WalkingPeopleConfig& pc = people_config_;
-  pc.count = 0;
-  for (const std::string& error : {
-           ros_params::get(pnh, "world", world_path_),
-           ros_params::get(pnh, "ground_truth_frame", ground_truth_frame_),
-           ros_params::get(pnh, "odom_frame", odom_frame_),
-           ros_params::get(pnh, "base_frame", base_frame_),
-           ros_params::get(pnh, "laser_frame", laser_frame_),
-           ros_params::get(pnh, "start_x", start_.x),
-           ros_params::get(pnh, "start_y", start_.y),
-           ros_params::get(pnh, "start_yaw", start_.yaw),
-           ros_params::get(pnh, "speedup", speedup_),
-           ros_params::get(pnh, "step", step_),
-           ros_params::get(pnh, "start_time", start_time_),
-           ros_params::get(pnh, "max_steps_per_tick", max_steps_per_tick_),
-           ros_params::get(pnh, "cmd_timeout", cmd_timeout_),
-           ros_params::get(pnh, "obstacle_radius", obstacle_radius_),
-           ros_params::get(pnh, "scan_rate", scan_rate_),
-           ros_params::get(pnh, "odom_rate", odom_rate_),
-           ros_params::get(pnh, "unknown_is_occupied", unknown_is_occupied_),
-           ros_params::get(pnh, "seed", seed_),
-           ros_params::get(pnh, "fault_injection", fault_injection_),
-           ros_params::get(pnh, "robot_radius", base_config_.robot_radius),
-           ros_params::get(pnh, "max_linear_velocity", l.max_linear_velocity),
-           ros_params::get(pnh, "max_reverse_velocity", l.max_reverse_velocity),
-           ros_params::get(pnh, "max_angular_velocity", l.max_angular_velocity),
-           ros_params::get(pnh, "max_linear_acceleration", l.max_linear_acceleration),
-           ros_params::get(pnh, "max_angular_acceleration", l.max_angular_acceleration),
-           ros_params::get(pnh, "laser/beams", laser_config_.beams),
-           ros_params::get(pnh, "laser/field_of_view", laser_config_.field_of_view),
-           ros_params::get(pnh, "laser/range_min", laser_config_.range_min),
-           ros_params::get(pnh, "laser/range_max", laser_config_.range_max),
-           ros_params::get(pnh, "laser/noise_sigma", laser_config_.noise_sigma),
-           ros_params::get(pnh, "laser/no_return", no_return),
-           ros_params::get(pnh, "laser/x", laser_x),
-           ros_params::get(pnh, "laser/y", laser_y),
-           ros_params::get(pnh, "laser/yaw", laser_yaw),
-           ros_params::get(pnh, "odom/alpha1", odom_config_.alpha1),
-           ros_params::get(pnh, "odom/alpha2", odom_config_.alpha2),
-           ros_params::get(pnh, "odom/alpha3", odom_config_.alpha3),
-           ros_params::get(pnh, "odom/alpha4", odom_config_.alpha4),
-           ros_params::get(pnh, "doors", doors),
-           ros_params::get(pnh, "people", pc.count),
-           ros_params::get(pnh, "people_seed", people_seed),
-           ros_params::get(pnh, "person/radius", pc.radius),
-           ros_params::get(pnh, "person/min_speed", pc.min_speed),
-           ros_params::get(pnh, "person/max_speed", pc.max_speed),
-           ros_params::get(pnh, "person/max_pause", pc.max_pause),
-           ros_params::get(pnh, "person/personal_space", pc.personal_space),
-           ros_params::get(pnh, "person/give_up_after", pc.give_up_after),
-       }) {
-    if (!error.empty()) return error;
-  }
-  if (world_path_.empty()) return "parameter world must name a map_server YAML file";
-  for (const auto& [name, frame] :
-       {std::pair<const char*, const std::string&>{"ground_truth_frame", ground_truth_frame_},
-        {"odom_frame", odom_frame_},
-        {"base_frame", base_frame_},
-        {"laser_frame", laser_frame_}})
-    if (frame.empty()) return std::string("parameter ") + name + " must not be empty";
-  if (!start_.isFinite()) return "parameter start_x/start_y/start_yaw must be finite";
-  if (!(std::isfinite(obstacle_radius_) && obstacle_radius_ > 0.0))
-    return "parameter obstacle_radius must be > 0 m";
-  if (!(std::isfinite(speedup_) && speedup_ >= 0.0 && speedup_ <= 1000.0))
-    return "parameter speedup must be in [0, 1000] (0: as fast as possible)";
-  if (!(std::isfinite(step_) && step_ >= 1e-4 && step_ <= 0.1))
-    return "parameter step must be in [0.0001, 0.1] s";
-  if (!(std::isfinite(start_time_) && start_time_ > 0.0)) return "parameter start_time must be > 0";
-  if (max_steps_per_tick_ < 1) return "parameter max_steps_per_tick must be >= 1";
-  if (!(std::isfinite(cmd_timeout_) && cmd_timeout_ > 0.0))
-    return "parameter cmd_timeout must be > 0";
-  if (!(std::isfinite(scan_rate_) && scan_rate_ > 0.0 && scan_rate_ <= 1.0 / step_))
-    return "parameter scan_rate must be in (0, 1 / step]";
-  if (!(std::isfinite(odom_rate_) && odom_rate_ > 0.0 && odom_rate_ <= 1.0 / step_))
-    return "parameter odom_rate must be in (0, 1 / step]";
-  if (seed_ < 0) return "parameter seed must be >= 0";
-  if (no_return == "range_max") {
-    laser_config_.no_return = core::sim::NoReturnReport::kRangeMax;
-  } else if (no_return == "inf") {
-    laser_config_.no_return = core::sim::NoReturnReport::kInfinity;
-  } else {
-    return "parameter laser/no_return must be range_max or inf";
-  }
-  laser_config_.mounting = core::Pose2(laser_x, laser_y, laser_yaw);
-  if (std::string e = base_config_.validate(); !e.empty()) {
-    // DiffDriveConfig names "robot_radius" or "limits.<field>"; the parameters are flat.
-    if (e.rfind("limits.", 0) == 0) e = e.substr(7);
-    return "parameter " + e;
-  }
-  if (std::string e = laser_config_.validate(); !e.empty()) return "parameter laser/" + e;
-  if (std::string e = odom_config_.validate(); !e.empty()) return "parameter odom/" + e;
-  std::string door_error;
-  doors_ = core::sim::doorsFromList(doors, door_error);
-  if (!door_error.empty()) return "parameter doors: " + door_error;
-  if (people_seed < 0) return "parameter people_seed must be >= 0";
-  pc.seed = static_cast<std::uint64_t>(people_seed);
-  if (std::string e = pc.validate(); !e.empty())
-    return "parameter " +
-           std::string(e.rfind("count", 0) == 0 ? "people" + e.substr(5) : "person/" + e);
-  return "";
-}
-
 void SimulatorNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  if (const std::string error = loadParameters(pnh); !error.empty()) {
+  if (const std::string error = ros_params::loadSimulatorParams(pnh, params_); !error.empty()) {
     NODELET_ERROR("Simulator not started: %s", error.c_str());
     return;
   }
   std::shared_ptr<core::sim::OccupancyWorld> world;
   try {
     world = std::make_shared<core::sim::OccupancyWorld>(
-        io::toSimWorld(io::readMapServerMap(world_path_), unknown_is_occupied_));
+        io::toSimWorld(io::readMapServerMap(params_.world_path), params_.unknown_is_occupied));
   } catch (const core::InputError& e) {
     NODELET_ERROR("Simulator not started: parameter world: %s", e.what());
     return;
   }
   try {
     static_world_ = world;
-    base_ = std::make_unique<core::sim::DiffDriveBase>(base_config_, world, start_);
-    laser_ = std::make_unique<core::sim::LaserSimulator>(laser_config_,
-                                                         static_cast<std::uint64_t>(seed_));
+    base_ = std::make_unique<core::sim::DiffDriveBase>(params_.base, world, params_.start);
+    laser_ = std::make_unique<core::sim::LaserSimulator>(params_.laser,
+                                                         static_cast<std::uint64_t>(params_.seed));
     odom_noise_ = std::make_unique<core::sim::OdometryNoise>(
-        odom_config_, static_cast<std::uint64_t>(seed_) + 1000003u);
+        params_.odom_noise, static_cast<std::uint64_t>(params_.seed) + 1000003u);
   } catch (const std::invalid_argument& e) {
     NODELET_ERROR("Simulator not started: parameter start_x/start_y/robot_radius: %s", e.what());
     return;
   }
-  if (people_config_.count > 0) {
+  if (params_.people.count > 0) {
     try {
       people_ = std::make_unique<core::sim::WalkingPeople>(
-          people_config_, world, start_.translation(), base_config_.robot_radius);
-      people_contacts_ = std::make_unique<core::sim::PeopleContacts>(base_config_.robot_radius);
+          params_.people, world, params_.start.translation(), params_.base.robot_radius);
+      people_contacts_ = std::make_unique<core::sim::PeopleContacts>(params_.base.robot_radius);
     } catch (const std::exception& e) {
       NODELET_ERROR("Simulator not started: parameter people: %s", e.what());
       return;
     }
     NODELET_INFO("Simulator: %d people walking at %.1f..%.1f m/s (radius %.2f m, seed %llu)",
-                 people_config_.count, people_config_.min_speed, people_config_.max_speed,
-                 people_config_.radius, static_cast<unsigned long long>(people_config_.seed));
+                 params_.people.count, params_.people.min_speed, params_.people.max_speed,
+                 params_.people.radius, static_cast<unsigned long long>(params_.people.seed));
   }
-  door_closed_.assign(doors_.size(), false);
-  if (!doors_.empty()) NODELET_INFO("Simulator: %zu doors on their schedules", doors_.size());
-  scan_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (scan_rate_ * step_))));
-  odom_every_ = std::max(1, static_cast<int>(std::lround(1.0 / (odom_rate_ * step_))));
-  true_at_last_odom_ = start_;
+  door_closed_.assign(params_.doors.size(), false);
+  if (!params_.doors.empty())
+    NODELET_INFO("Simulator: %zu doors on their schedules", params_.doors.size());
+  scan_every_ =
+      std::max(1, static_cast<int>(std::lround(1.0 / (params_.scan_rate * params_.step))));
+  odom_every_ =
+      std::max(1, static_cast<int>(std::lround(1.0 / (params_.odom_rate * params_.step))));
+  true_at_last_odom_ = params_.start;
   NODELET_INFO(
       "Simulator: world %s (%d x %d cells, %.3f m), start (%.2f, %.2f, %.2f), speedup %.1f%s, "
       "step %.4f s, scan %.2f Hz (%d beams, fov %.3f rad, %.2f..%.2f m, sigma %.3f m, no return "
       "%s), odom %.2f Hz (alphas %g %g %g %g), robot_radius %.2f m, v %.2f/-%.2f m/s, w %.2f "
       "rad/s, a %.2f m/s^2, alpha %.2f rad/s^2, cmd_timeout %.2f s, seed %d",
-      world_path_.c_str(), world->width, world->height, world->resolution, start_.x, start_.y,
-      start_.yaw, speedup_, speedup_ == 0.0 ? " (as fast as possible)" : "", step_,
-      1.0 / (scan_every_ * step_), laser_config_.beams, laser_config_.field_of_view,
-      laser_config_.range_min, laser_config_.range_max, laser_config_.noise_sigma,
-      laser_config_.no_return == core::sim::NoReturnReport::kRangeMax ? "range_max" : "inf",
-      1.0 / (odom_every_ * step_), odom_config_.alpha1, odom_config_.alpha2, odom_config_.alpha3,
-      odom_config_.alpha4, base_config_.robot_radius, base_config_.limits.max_linear_velocity,
-      base_config_.limits.max_reverse_velocity, base_config_.limits.max_angular_velocity,
-      base_config_.limits.max_linear_acceleration, base_config_.limits.max_angular_acceleration,
-      cmd_timeout_, seed_);
+      params_.world_path.c_str(), world->width, world->height, world->resolution, params_.start.x,
+      params_.start.y, params_.start.yaw, params_.speedup,
+      params_.speedup == 0.0 ? " (as fast as possible)" : "", params_.step,
+      1.0 / (scan_every_ * params_.step), params_.laser.beams, params_.laser.field_of_view,
+      params_.laser.range_min, params_.laser.range_max, params_.laser.noise_sigma,
+      params_.laser.no_return == core::sim::NoReturnReport::kRangeMax ? "range_max" : "inf",
+      1.0 / (odom_every_ * params_.step), params_.odom_noise.alpha1, params_.odom_noise.alpha2,
+      params_.odom_noise.alpha3, params_.odom_noise.alpha4, params_.base.robot_radius,
+      params_.base.limits.max_linear_velocity, params_.base.limits.max_reverse_velocity,
+      params_.base.limits.max_angular_velocity, params_.base.limits.max_linear_acceleration,
+      params_.base.limits.max_angular_acceleration, params_.cmd_timeout, params_.seed);
 
   tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
@@ -368,9 +242,9 @@ void SimulatorNodelet::onInit() {
 
   geometry_msgs::TransformStamped laser;
   laser.header.stamp = simTime();
-  laser.header.frame_id = base_frame_;
-  laser.child_frame_id = laser_frame_;
-  laser.transform = conv::toTransformMsg(laser_config_.mounting);
+  laser.header.frame_id = params_.base_frame;
+  laser.child_frame_id = params_.laser_frame;
+  laser.transform = conv::toTransformMsg(params_.laser.mounting);
   static_broadcaster_->sendTransform(laser);
 
   guard_.advertise(pnh);
@@ -384,7 +258,7 @@ void SimulatorNodelet::onInit() {
   remove_obstacle_sub_ = pnh.subscribe(
       "remove_obstacle", 10,
       guard_.message("~remove_obstacle", &SimulatorNodelet::removeObstacleCallback, this));
-  if (fault_injection_) {
+  if (params_.fault_injection) {
     odom_gap_sub_ =
         pnh.subscribe("fault/odom_gap", 1,
                       guard_.message("~fault/odom_gap", &SimulatorNodelet::odomGapCallback, this));
@@ -397,13 +271,14 @@ void SimulatorNodelet::onInit() {
     NODELET_WARN("Simulator: fault injection on (~fault/odom_gap, odom_jump, scan_burst)");
   }
   wall_start_ = std::chrono::steady_clock::now();
-  const double period = speedup_ > 0.0 ? std::clamp(step_ / speedup_, 0.001, 0.02) : 0.001;
+  const double period =
+      params_.speedup > 0.0 ? std::clamp(params_.step / params_.speedup, 0.001, 0.02) : 0.001;
   timer_ = nh.createWallTimer(ros::WallDuration(period),
                               guard_.timer("step timer", &SimulatorNodelet::tick, this));
 }
 
 ros::Time SimulatorNodelet::simTime() const {
-  return conv::toRosTime(start_time_ + static_cast<double>(step_index_) * step_);
+  return conv::toRosTime(params_.start_time + static_cast<double>(step_index_) * params_.step);
 }
 
 void SimulatorNodelet::cmdCallback(const geometry_msgs::Twist::ConstPtr& msg) {
@@ -414,15 +289,15 @@ void SimulatorNodelet::cmdCallback(const geometry_msgs::Twist::ConstPtr& msg) {
     return;
   }
   command_ = {msg->linear.x, msg->angular.z};
-  last_command_time_ = start_time_ + static_cast<double>(step_index_) * step_;
+  last_command_time_ = params_.start_time + static_cast<double>(step_index_) * params_.step;
   stale_ = false;
 }
 
 void SimulatorNodelet::obstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg) {
   const double x = msg->point.x, y = msg->point.y;
-  if (!msg->header.frame_id.empty() && msg->header.frame_id != ground_truth_frame_) {
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != params_.ground_truth_frame) {
     NODELET_WARN("Simulator: obstacle refused: frame '%s', expected '%s'",
-                 msg->header.frame_id.c_str(), ground_truth_frame_.c_str());
+                 msg->header.frame_id.c_str(), params_.ground_truth_frame.c_str());
     return;
   }
   const core::sim::OccupancyWorld& now = base_->world();
@@ -438,14 +313,14 @@ void SimulatorNodelet::obstacleCallback(const geometry_msgs::PointStamped::Const
     return;
   }
   obstacles_ = std::move(obstacles);
-  NODELET_INFO("Simulator: obstacle of radius %.2f m placed at (%.2f, %.2f)", obstacle_radius_, x,
-               y);
+  NODELET_INFO("Simulator: obstacle of radius %.2f m placed at (%.2f, %.2f)",
+               params_.obstacle_radius, x, y);
 }
 
 void SimulatorNodelet::teleportCallback(const geometry_msgs::PoseStamped::ConstPtr& msg) {
-  if (!msg->header.frame_id.empty() && msg->header.frame_id != ground_truth_frame_) {
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != params_.ground_truth_frame) {
     NODELET_WARN("Simulator: ~teleport refused: frame '%s', expected '%s'",
-                 msg->header.frame_id.c_str(), ground_truth_frame_.c_str());
+                 msg->header.frame_id.c_str(), params_.ground_truth_frame.c_str());
     return;
   }
   const core::Pose2 to = conv::fromPoseMsg(msg->pose);
@@ -465,9 +340,9 @@ void SimulatorNodelet::teleportCallback(const geometry_msgs::PoseStamped::ConstP
 
 void SimulatorNodelet::removeObstacleCallback(const geometry_msgs::PointStamped::ConstPtr& msg) {
   const Eigen::Vector2d at(msg->point.x, msg->point.y);
-  if (!msg->header.frame_id.empty() && msg->header.frame_id != ground_truth_frame_) {
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != params_.ground_truth_frame) {
     NODELET_WARN("Simulator: ~remove_obstacle ignored: frame '%s', expected '%s'",
-                 msg->header.frame_id.c_str(), ground_truth_frame_.c_str());
+                 msg->header.frame_id.c_str(), params_.ground_truth_frame.c_str());
     return;
   }
   auto nearest = obstacles_.end();
@@ -496,11 +371,11 @@ void SimulatorNodelet::removeObstacleCallback(const geometry_msgs::PointStamped:
 }
 
 void SimulatorNodelet::odomGapCallback(const std_msgs::Float64::ConstPtr& msg) {
-  const double t = start_time_ + static_cast<double>(step_index_) * step_;
+  const double t = params_.start_time + static_cast<double>(step_index_) * params_.step;
   if (!(std::isfinite(msg->data) && msg->data >= 0.0)) return;
   odom_gap_until_ = t + msg->data;
-  NODELET_WARN("Simulator: fault: no odometry (odom, tf %s -> %s) for %.2f s", odom_frame_.c_str(),
-               base_frame_.c_str(), msg->data);
+  NODELET_WARN("Simulator: fault: no odometry (odom, tf %s -> %s) for %.2f s",
+               params_.odom_frame.c_str(), params_.base_frame.c_str(), msg->data);
 }
 
 void SimulatorNodelet::odomJumpCallback(const geometry_msgs::Point::ConstPtr& msg) {
@@ -513,37 +388,38 @@ void SimulatorNodelet::scanBurstCallback(const std_msgs::Float64MultiArray::Cons
   if (msg->data.size() != 2 || !(msg->data[0] >= 1.0) || !(msg->data[1] >= 0.0) ||
       !std::isfinite(msg->data[0]) || !std::isfinite(msg->data[1]))
     return;
-  const double t = start_time_ + static_cast<double>(step_index_) * step_;
+  const double t = params_.start_time + static_cast<double>(step_index_) * params_.step;
   burst_every_ = std::max(1, static_cast<int>(std::lround(scan_every_ / msg->data[0])));
   burst_until_ = t + msg->data[1];
   NODELET_WARN("Simulator: fault: scans every %d steps (%.1f Hz) for %.2f s", burst_every_,
-               1.0 / (burst_every_ * step_), msg->data[1]);
+               1.0 / (burst_every_ * params_.step), msg->data[1]);
 }
 
 bool SimulatorNodelet::rebuildWorld(const std::vector<Eigen::Vector2d>& obstacles,
                                     const std::vector<bool>& door_closed) {
   auto rebuilt = std::make_shared<core::sim::OccupancyWorld>(*static_world_);
-  for (const auto& o : obstacles) rebuilt->addDisc(o.x(), o.y(), obstacle_radius_);
-  for (std::size_t i = 0; i < doors_.size(); ++i)
+  for (const auto& o : obstacles) rebuilt->addDisc(o.x(), o.y(), params_.obstacle_radius);
+  for (std::size_t i = 0; i < params_.doors.size(); ++i)
     if (door_closed[i])
-      rebuilt->addSegment(doors_[i].a.x(), doors_[i].a.y(), doors_[i].b.x(), doors_[i].b.y());
+      rebuilt->addSegment(params_.doors[i].a.x(), params_.doors[i].a.y(), params_.doors[i].b.x(),
+                          params_.doors[i].b.y());
   if (!base_->replaceWorld(rebuilt)) return false;
   if (people_) people_->setWorld(rebuilt);
   return true;
 }
 
 void SimulatorNodelet::updateDoors(double t) {
-  std::vector<bool> wanted(doors_.size());
+  std::vector<bool> wanted(params_.doors.size());
   bool change = false;
-  for (std::size_t i = 0; i < doors_.size(); ++i) {
-    wanted[i] = !doors_[i].openAt(t);
+  for (std::size_t i = 0; i < params_.doors.size(); ++i) {
+    wanted[i] = !params_.doors[i].openAt(t);
     if (wanted[i] && !door_closed_[i] && people_) {
       // A door does not close on a person standing in it (they would be inside the wall).
-      const core::sim::Door& d = doors_[i];
+      const core::sim::Door& d = params_.doors[i];
       for (const core::sim::Person& p : people_->people()) {
         const Eigen::Vector2d ab = d.b - d.a;
         const double u = std::clamp((p.position - d.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-        if ((d.a + u * ab - p.position).norm() < people_config_.radius + 0.05) wanted[i] = false;
+        if ((d.a + u * ab - p.position).norm() < params_.people.radius + 0.05) wanted[i] = false;
       }
     }
     change = change || wanted[i] != door_closed_[i];
@@ -555,17 +431,17 @@ void SimulatorNodelet::updateDoors(double t) {
                           door_waits_);
     return;
   }
-  for (std::size_t i = 0; i < doors_.size(); ++i)
+  for (std::size_t i = 0; i < params_.doors.size(); ++i)
     if (wanted[i] != door_closed_[i])
       NODELET_INFO("Simulator: door %zu (%.2f, %.2f)-(%.2f, %.2f) %s at t = %.1f s", i + 1,
-                   doors_[i].a.x(), doors_[i].a.y(), doors_[i].b.x(), doors_[i].b.y(),
-                   wanted[i] ? "closed" : "opened", t);
+                   params_.doors[i].a.x(), params_.doors[i].a.y(), params_.doors[i].b.x(),
+                   params_.doors[i].b.y(), wanted[i] ? "closed" : "opened", t);
   door_closed_ = std::move(wanted);
 }
 
 void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
   const auto now = std::chrono::steady_clock::now();
-  if (speedup_ == 0.0) {
+  if (params_.speedup == 0.0) {
     const auto until = now + std::chrono::milliseconds(20);
     do {
       stepOnce();
@@ -573,16 +449,17 @@ void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
     return;
   }
   const double wall = std::chrono::duration<double>(now - wall_start_).count();
-  const auto due = wall_start_step_ + static_cast<std::uint64_t>(wall * speedup_ / step_);
+  const auto due =
+      wall_start_step_ + static_cast<std::uint64_t>(wall * params_.speedup / params_.step);
   if (due <= step_index_) return;
   std::uint64_t steps = due - step_index_;
-  if (steps > static_cast<std::uint64_t>(max_steps_per_tick_)) {
+  if (steps > static_cast<std::uint64_t>(params_.max_steps_per_tick)) {
     ++lag_events_;
     NODELET_WARN_THROTTLE(10.0,
                           "Simulator: slower than speedup %.1f (%zu ticks lagged); carrying on "
                           "from the current sim time",
-                          speedup_, lag_events_);
-    steps = static_cast<std::uint64_t>(max_steps_per_tick_);
+                          params_.speedup, lag_events_);
+    steps = static_cast<std::uint64_t>(params_.max_steps_per_tick);
   }
   for (std::uint64_t i = 0; i < steps; ++i) stepOnce();
   if (due > step_index_) {  // lagged: re-anchor so the backlog is dropped, not raced
@@ -592,19 +469,19 @@ void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
 }
 
 void SimulatorNodelet::stepOnce() {
-  const double t = start_time_ + static_cast<double>(step_index_) * step_;
-  if (!stale_ && t - last_command_time_ > cmd_timeout_) {
+  const double t = params_.start_time + static_cast<double>(step_index_) * params_.step;
+  if (!stale_ && t - last_command_time_ > params_.cmd_timeout) {
     stale_ = true;
     ++stale_events_;
-    NODELET_DEBUG("Simulator: cmd_vel older than %.2f s, stopping (%zu times)", cmd_timeout_,
+    NODELET_DEBUG("Simulator: cmd_vel older than %.2f s, stopping (%zu times)", params_.cmd_timeout,
                   stale_events_);
   }
-  if (!doors_.empty()) updateDoors(t);
-  base_->step(stale_ ? core::control::VelocityCommand{} : command_, step_);
+  if (!params_.doors.empty()) updateDoors(t);
+  base_->step(stale_ ? core::control::VelocityCommand{} : command_, params_.step);
   if (people_) {
-    people_->step(t, step_, base_->pose().translation());
+    people_->step(t, params_.step, base_->pose().translation());
     people_contacts_->update(base_->pose(), base_->velocity().v, people_->people(),
-                             people_config_.radius);
+                             params_.people.radius);
     if (people_contacts_->counts().total() != last_published_contacts_.total())
       publishPeopleContacts();
   }
@@ -631,14 +508,14 @@ void SimulatorNodelet::publishOdometry(const ros::Time& stamp, bool odom_gap) {
 
   nav_msgs::Odometry::Ptr odom(new nav_msgs::Odometry);
   odom->header.stamp = stamp;
-  odom->header.frame_id = odom_frame_;
-  odom->child_frame_id = base_frame_;
+  odom->header.frame_id = params_.odom_frame;
+  odom->child_frame_id = params_.base_frame;
   odom->pose.pose = conv::toPoseMsg(odom_pose_);
   odom->twist.twist.linear.x = v.v;
   odom->twist.twist.angular.z = v.w;
   geometry_msgs::TransformStamped tf;
   tf.header = odom->header;
-  tf.child_frame_id = base_frame_;
+  tf.child_frame_id = params_.base_frame;
   tf.transform = conv::toTransformMsg(odom_pose_);
   if (!odom_gap) {
     tf_broadcaster_->sendTransform(tf);
@@ -647,8 +524,8 @@ void SimulatorNodelet::publishOdometry(const ros::Time& stamp, bool odom_gap) {
 
   nav_msgs::Odometry::Ptr gt(new nav_msgs::Odometry);
   gt->header.stamp = stamp;
-  gt->header.frame_id = ground_truth_frame_;
-  gt->child_frame_id = base_frame_;
+  gt->header.frame_id = params_.ground_truth_frame;
+  gt->child_frame_id = params_.base_frame;
   gt->pose.pose = conv::toPoseMsg(truth);
   gt->twist.twist.linear.x = v.v;
   gt->twist.twist.angular.z = v.w;
@@ -657,17 +534,17 @@ void SimulatorNodelet::publishOdometry(const ros::Time& stamp, bool odom_gap) {
 
 void SimulatorNodelet::publishScan(const ros::Time& stamp) {
   const core::LaserScan s =
-      laser_->scan(base_->world(), base_->pose(), start_time_ + step_index_ * step_,
+      laser_->scan(base_->world(), base_->pose(), params_.start_time + step_index_ * params_.step,
                    people_ ? people_->discs() : std::vector<core::sim::Disc>{});
   sensor_msgs::LaserScan::Ptr msg(new sensor_msgs::LaserScan);
   msg->header.stamp = stamp;
-  msg->header.frame_id = laser_frame_;
+  msg->header.frame_id = params_.laser_frame;
   msg->angle_min = static_cast<float>(s.angle_min);
   msg->angle_increment = static_cast<float>(s.angle_increment);
   msg->angle_max = static_cast<float>(s.angle_min + (static_cast<double>(s.ranges.size()) - 1) *
                                                         s.angle_increment);
   msg->time_increment = 0.0f;  // the whole scan is taken at once
-  msg->scan_time = static_cast<float>(scan_every_ * step_);
+  msg->scan_time = static_cast<float>(scan_every_ * params_.step);
   msg->range_min = static_cast<float>(s.range_min);
   msg->range_max = static_cast<float>(s.range_max);
   msg->ranges = s.ranges;
@@ -690,7 +567,7 @@ void SimulatorNodelet::publishPeople(const ros::Time& stamp) {
   for (const core::sim::Person& p : people_->people()) {
     visualization_msgs::Marker m;
     m.header.stamp = stamp;
-    m.header.frame_id = ground_truth_frame_;
+    m.header.frame_id = params_.ground_truth_frame;
     m.ns = "people";
     m.id = id++;
     m.type = visualization_msgs::Marker::CYLINDER;
@@ -699,7 +576,7 @@ void SimulatorNodelet::publishPeople(const ros::Time& stamp) {
     m.pose.position.y = p.position.y();
     m.pose.position.z = 0.85;
     m.pose.orientation.w = 1.0;
-    m.scale.x = m.scale.y = 2.0 * people_config_.radius;
+    m.scale.x = m.scale.y = 2.0 * params_.people.radius;
     m.scale.z = 1.7;
     m.color.r = 0.9f;
     m.color.g = 0.5f;

@@ -75,11 +75,11 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/batch_pass.hpp"
-#include "sparse_nav/core/decimate.hpp"
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/mapper.hpp"
-#include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/core/slam/backend/batch_pass.hpp"
+#include "sparse_nav/core/common/decimate.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
+#include "sparse_nav/core/slam/occupancy_render.hpp"
 #include "sparse_nav/io/map_file.hpp"
 #include "sparse_nav/io/map_server_snapshot.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"

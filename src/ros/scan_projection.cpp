@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sparse_nav/core/common/scan_points.hpp"
+
 namespace sparse_nav::ros_conversions {
 
 std::string ScanProjectionConfig::validate() const {
@@ -24,15 +26,19 @@ ProjectedScan projectScan(const sensor_msgs::LaserScan& msg, const tf2::Transfor
   out.points.reserve(msg.ranges.size());
   const tf2::Vector3 o = base_from_laser.getOrigin();
   out.viewpoint = Eigen::Vector3d(o.x(), o.y(), o.z());
-  const double lo = std::max<double>(config.min_range, msg.range_min);
-  const double range_max = msg.range_max;
-  const double hi = std::min(config.max_range, range_max);
+  core::ScanPointsConfig ranges;
+  ranges.min_range = config.min_range;
+  ranges.max_range = config.max_range;
+  const core::BeamLimits limits = core::beamLimits(ranges, msg.range_min, msg.range_max);
   const std::size_t n = msg.ranges.size();
   const bool deskew = motion && motion->isFinite() && n > 1;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = msg.ranges[i];
     const double a =
         static_cast<double>(msg.angle_min) + static_cast<double>(i) * msg.angle_increment;
+    // Non-finite readings are counted before the window (as they always were); the ranges of
+    // the rest by the core's classifier. The cloud holds returns only: no-return beams do not
+    // cross ROS.
     if (!std::isfinite(a) || !std::isfinite(r)) {
       ++out.stats.nan_or_inf;
       continue;
@@ -41,15 +47,9 @@ ProjectedScan projectScan(const sensor_msgs::LaserScan& msg, const tf2::Transfor
       ++out.out_of_window;
       continue;
     }
-    if (r < lo) {
-      ++out.stats.below_min;
-      continue;
-    }
-    if (r >= range_max || r > hi) {
-      ++out.stats.max_range;
-      continue;
-    }
-    ++out.stats.valid;
+    const core::BeamClass c = core::classifyBeam(r, limits);
+    core::countBeam(c, out.stats);
+    if (c != core::BeamClass::kValid) continue;
     const tf2::Vector3 b = base_from_laser * tf2::Vector3(r * std::cos(a), r * std::sin(a), 0.0);
     Eigen::Vector3d p(b.x(), b.y(), b.z());
     if (deskew) {

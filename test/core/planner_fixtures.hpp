@@ -3,9 +3,11 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <random>
 #include <vector>
 
-#include "sparse_nav/core/free_mask.hpp"
+#include "sparse_nav/core/planner/free_mask.hpp"
+#include "sparse_nav/core/planner/voronoi_planner.hpp"
 
 namespace sparse_nav::core::test {
 
@@ -57,6 +59,28 @@ FreeMask makeMask(double x0, double y0, double x1, double y1, double res, Pred i
       m.free[static_cast<std::size_t>(y) * m.width + x] =
           is_free(Eigen::Vector2d(x0 + (x + 0.5) * res, y0 + (y + 0.5) * res)) ? 1 : 0;
   return m;
+}
+
+/// The planner's default configuration with a robot of `radius` (m).
+inline VoronoiPlannerConfig plannerConfig(double radius = 0.25) {
+  VoronoiPlannerConfig c;
+  c.robot_radius = radius;
+  return c;
+}
+
+/// A 12 x 8 m box with twelve 1.4 m walls at seeded random places and angles.
+inline std::vector<Eigen::Vector2d> clutter(unsigned seed) {
+  std::vector<Eigen::Vector2d> sites;
+  addBox(sites, 0.0, 0.0, 12.0, 8.0, 0.2);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> x(0.5, 11.5), y(0.5, 7.5), a(0.0, M_PI);
+  for (int k = 0; k < 12; ++k) {
+    const Eigen::Vector2d c(x(rng), y(rng));
+    const double t = a(rng);
+    const Eigen::Vector2d d(std::cos(t), std::sin(t));
+    addWall(sites, c - 0.7 * d, c + 0.7 * d, 0.2);
+  }
+  return sites;
 }
 
 }  // namespace sparse_nav::core::test

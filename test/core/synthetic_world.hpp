@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "sparse_nav/core/laser_scan.hpp"
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::core::testing {
 

@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::io {
 namespace {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/carmen_log.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
 

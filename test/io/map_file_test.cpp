@@ -11,7 +11,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/crc32.hpp"
 
 namespace sparse_nav::io {

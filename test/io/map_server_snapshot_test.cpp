@@ -8,8 +8,8 @@
 #include <random>
 
 #include "../core/synthetic_world.hpp"
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 
 namespace sparse_nav::io {
 namespace {

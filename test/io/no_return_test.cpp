@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "sparse_nav/core/scan_points.hpp"
+#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 
 namespace sparse_nav::io {

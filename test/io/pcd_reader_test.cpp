@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/pcd.hpp"
 #include "sparse_nav/io/tum.hpp"
 

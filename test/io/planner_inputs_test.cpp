@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/io/map_file.hpp"
 #include "sparse_nav/io/map_server_map.hpp"

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/sim_world.hpp"
 
 namespace sparse_nav::io {

@@ -22,7 +22,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 
 namespace sparse_nav::room {

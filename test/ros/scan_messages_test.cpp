@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "sparse_nav/core/scan_points.hpp"
+#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/scan_messages.hpp"

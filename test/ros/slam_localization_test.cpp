@@ -25,7 +25,7 @@
 #include <string>
 
 #include "room_world.hpp"
-#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/io/map_file.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 

@@ -67,8 +67,8 @@ if outside=$(grep -v "^$prefix/" "$build/install_manifest.txt") && [[ -n $outsid
 else ok "nothing installed outside the prefix"; fi
 
 missing=()
-for f in setup.bash lib/libsparse_nav_core.so lib/libsparse_nav_io.so lib/libsparse_nav_ros.so \
-    lib/libsparse_nav_nodelets.so include/sparse_nav/core/sparse_point_map.hpp \
+for f in setup.bash lib/libsparse_nav_core.so lib/libsparse_nav_planner.so lib/libsparse_nav_io.so lib/libsparse_nav_ros.so \
+    lib/libsparse_nav_nodelets.so include/sparse_nav/core/slam/sparse_point_map.hpp \
     include/sparse_nav/io/map_file.hpp include/sparse_nav/ros/conversions.hpp \
     include/sparse_nav/GoToPlace.h lib/sparse_nav/sparse_nav_offline lib/sparse_nav/carmen_to_bag \
     lib/sparse_nav/bag_player lib/sparse_nav/nav_benchmark share/sparse_nav/package.xml \
@@ -82,7 +82,8 @@ done
 if [[ ${#missing[@]} -eq 0 ]]; then ok "the install space holds libraries, headers, tools and share/"
 else not_ok "install space complete" "missing: ${missing[*]}"; fi
 # Nothing of the source tree's private parts.
-if [[ ! -e $prefix/include/sparse_nav/core/free_region.hpp ]] &&
+if [[ ! -e $prefix/include/sparse_nav/core/planner/site_index.hpp ]] &&
+    [[ ! -e $prefix/include/sparse_nav/core/site_index.hpp ]] &&
     ! find "$prefix/include" -name '*.cpp' | grep -q .; then ok "no private header installed"
 else not_ok "no private header installed"; fi
 

@@ -25,7 +25,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sparse_nav/core/map_snapshot.hpp"
+#include "sparse_nav/core/slam/map_snapshot.hpp"
 
 namespace sparse_nav::io {
 

@@ -8,7 +8,7 @@
 // at the origin. Unknown cells are neither: the frontier of an unexplored region is not a wall.
 #include <string>
 
-#include "sparse_nav/core/map_snapshot.hpp"
+#include "sparse_nav/core/slam/map_snapshot.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
 
 namespace sparse_nav::io {

@@ -15,7 +15,7 @@
 #include <map>
 #include <string>
 
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::io {
 

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/free_mask.hpp"
-#include "sparse_nav/core/map_snapshot.hpp"
+#include "sparse_nav/core/planner/free_mask.hpp"
+#include "sparse_nav/core/slam/map_snapshot.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
 
 namespace sparse_nav::io {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::io {
 

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/laser_scan.hpp"
-#include "sparse_nav/core/occupancy_render.hpp"
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/slam/occupancy_render.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::ros_conversions {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 
 namespace sparse_nav::ros_params {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/core/planner/voronoi_planner.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
 
 namespace sparse_nav::ros_conversions {

@@ -6,7 +6,7 @@
 #include <sensor_msgs/LaserScan.h>
 #include <string>
 
-#include "sparse_nav/core/laser_scan.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
 
 namespace sparse_nav::ros_conversions {
 

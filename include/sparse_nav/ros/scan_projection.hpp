@@ -2,7 +2,7 @@
 // LaserScan message -> base-frame points, the work of the LaserBridge nodelet without its tf
 // lookups (so it is testable without roscore, test/ros/conversions_test.cpp).
 //
-// Readings are classified like core::scanToPoints: NaN / inf, below min (max of the scan's
+// Readings are classified by core::classifyBeam, as in core::scanToPoints: NaN / inf, below min (max of the scan's
 // range_min and min_range), no return (>= the scan's range_max) and beyond max_range are
 // dropped and counted; beams whose angle (laser frame) lies outside [angle_min, angle_max] are
 // dropped and counted as out of window (e.g. to mask the robot's own body).
@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/laser_scan.hpp"
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::ros_conversions {
 

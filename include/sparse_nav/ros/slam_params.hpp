@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 
-#include "sparse_nav/core/mapper.hpp"
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::ros_params {
 
@@ -37,7 +37,7 @@ struct SlamParams {
   double transform_tolerance = 0.1;  ///< s the map -> odom tf is future-dated by
   double time_jump_tolerance = 1.0;  ///< s a stamp may go back before the map is reset
   /// Mapping: keep every scan (about 5 kB per 180-beam scan) for ~optimize, the batch loop
-  /// closure of the whole run (core/batch_pass.hpp). false: ~optimize is refused.
+  /// closure of the whole run (core/slam/backend/batch_pass.hpp). false: ~optimize is refused.
   bool record_scans = true;
   /// At most this many poses in the published `trajectory` Path (evenly decimated over the run,
   /// the newest always in); in localization also the trajectory kept in memory (the newest

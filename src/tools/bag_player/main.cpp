@@ -60,7 +60,7 @@
 #include <thread>
 #include <vector>
 
-#include "sparse_nav/core/occupancy_render.hpp"
+#include "sparse_nav/core/slam/occupancy_render.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
 #include "sparse_nav/io/tum.hpp"

@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "../sparse_nav_offline/args.hpp"
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/scan_messages.hpp"

@@ -33,13 +33,15 @@
 #include <optional>
 #include <queue>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
 #include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/params.hpp"
 
 namespace sparse_nav {
 namespace {
@@ -159,25 +161,31 @@ struct Clearance {
 class Benchmark {
  public:
   Benchmark() : pnh_("~") {
-    pnh_.param("goals", goals_, 50);
-    pnh_.param("seed", seed_, 1);
-    pnh_.param("world", world_, std::string());
-    pnh_.param("out", out_, std::string());
-    pnh_.param("min_goal_clearance", min_goal_clearance_, 0.45);
-    pnh_.param("robot_radius", robot_radius_, 0.25);
-    pnh_.param("goal_timeout", goal_timeout_, 180.0);
-    pnh_.param("xy_tolerance", xy_tolerance_, 0.10);
-    pnh_.param("yaw_tolerance", yaw_tolerance_, 5.0 * M_PI / 180.0);
-    pnh_.param("stage2_distance", stage2_distance_, 0.5);
-    pnh_.param("max_goal_distance", max_goal_distance_, 0.0);
-    pnh_.param("box_on_line", box_on_line_, false);
-    // s of sim time: no new goal after this (0: none); for the soak (bench/soak.sh), which asks
-    // for more goals than fit and ends by time.
-    pnh_.param("max_sim_duration", max_sim_duration_, 0.0);
-    pnh_.param("box_radius", box_radius_, 0.15);  // the simulator's obstacle_radius
-    // robot_radius + the planner's safety_margin (config/planner.yaml): a way round the box
-    // that the planner may use.
-    pnh_.param("box_clearance", box_clearance_, 0.4);
+    // A missing parameter keeps its default; a wrong type or value is an error (exit 2).
+    for (const std::string& error : {
+             ros_params::get(pnh_, "goals", goals_),
+             ros_params::get(pnh_, "seed", seed_),
+             ros_params::get(pnh_, "world", world_),
+             ros_params::get(pnh_, "out", out_),
+             ros_params::get(pnh_, "min_goal_clearance", min_goal_clearance_),
+             ros_params::get(pnh_, "robot_radius", robot_radius_),
+             ros_params::get(pnh_, "goal_timeout", goal_timeout_),
+             ros_params::get(pnh_, "xy_tolerance", xy_tolerance_),
+             ros_params::get(pnh_, "yaw_tolerance", yaw_tolerance_),
+             ros_params::get(pnh_, "stage2_distance", stage2_distance_),
+             ros_params::get(pnh_, "max_goal_distance", max_goal_distance_),
+             ros_params::get(pnh_, "box_on_line", box_on_line_),
+             // s of sim time: no new goal after this (0: none); for the soak (bench/soak.sh),
+             // which asks for more goals than fit and ends by time.
+             ros_params::get(pnh_, "max_sim_duration", max_sim_duration_),
+             ros_params::get(pnh_, "box_radius", box_radius_),  // the simulator's obstacle_radius
+             // robot_radius + the planner's safety_margin (config/planner.yaml): a way round the
+             // box that the planner may use.
+             ros_params::get(pnh_, "box_clearance", box_clearance_),
+         })
+      if (!error.empty()) throw std::runtime_error(error);
+    if (world_.empty()) throw std::runtime_error("parameter world must name a map_server YAML");
+    if (goals_ < 0) throw std::runtime_error("parameter goals must be >= 0");
     add_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/add_obstacle", 1);
     remove_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/remove_obstacle", 1);
     gt_sub_ = nh_.subscribe("ground_truth", 10, &Benchmark::onTruth, this);
@@ -203,11 +211,11 @@ class Benchmark {
 
     std::mt19937_64 rng(static_cast<std::uint64_t>(seed_));
     const double x0 = world.origin_x, y0 = world.origin_y;
-    std::uniform_real_distribution<double> ux(x0, x0 + world.width * world.resolution),
-        uy(y0, y0 + world.height * world.resolution), uyaw(-M_PI, M_PI);
-    io::Json results = io::Json::array();
-    int reached = 0, failed_reachable = 0, total_collisions = 0, oscillations_total = 0;
-    std::vector<double> times;
+    GoalSampler sampler{
+        std::uniform_real_distribution<double>(x0, x0 + world.width * world.resolution),
+        std::uniform_real_distribution<double>(y0, y0 + world.height * world.resolution),
+        std::uniform_real_distribution<double>(-M_PI, M_PI)};
+    Tally tally;
     const ros::WallTime wall0 = ros::WallTime::now();
     const ros::Time sim0 = ros::Time::now();
     for (int i = 0; i < goals_ && ros::ok(); ++i) {
@@ -216,129 +224,169 @@ class Benchmark {
                  i);
         break;
       }
-      core::Pose2 goal;
       const core::Pose2 start = truth();
-      for (int tries = 0; tries < 100000; ++tries) {
-        goal = core::Pose2(ux(rng), uy(rng), uyaw(rng));
-        if (clearance.at(goal.x, goal.y) < min_goal_clearance_) continue;
-        if (max_goal_distance_ > 0.0 &&
-            (goal.translation() - start.translation()).norm() > max_goal_distance_)
-          continue;
-        if (clearance.reachable(start.translation(), goal.translation(), robot_radius_)) break;
-      }
+      const core::Pose2 goal = pickGoal(clearance, rng, sampler, start);
       const bool grid_ok =
           clearance.reachable(start.translation(), goal.translation(), robot_radius_);
-      std::optional<Eigen::Vector2d> box;
-      if (box_on_line_) {
-        if (last_box_) publishBox(remove_box_pub_, *last_box_);
-        last_box_.reset();
-        box = boxOnLine(clearance, start.translation(), goal.translation());
-        if (box) {
-          publishBox(add_box_pub_, *box);
-          last_box_ = box;
-          ++goals_with_box_;
-        }
-        ros::WallDuration(0.5).sleep();  // the simulator's queue
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        tracking_ = true;
-        goal_ = goal;
-        length_ = 0.0;
-        min_clearance_ = std::numeric_limits<double>::infinity();
-        sign_changes_ = 0;
-        last_w_sign_ = 0;
-        collisions_at_start_ = collisions_;
-        people_at_start_ = people_;
-        clearance_ = &clearance;
-      }
-      move_base_msgs::MoveBaseGoal g;
-      g.target_pose.header.frame_id = "map";
-      g.target_pose.header.stamp = ros::Time::now();
-      g.target_pose.pose = conv::toPoseMsg(goal);
-      const ros::Time t0 = ros::Time::now();
-      client.sendGoal(g);
-      bool done = false;
-      while (ros::ok() && !(done = client.getState().isDone()) &&
-             (ros::Time::now() - t0).toSec() < goal_timeout_)
-        ros::WallDuration(0.01).sleep();
-      if (!done) client.cancelGoal();
-      const double elapsed = (ros::Time::now() - t0).toSec();
-      ros::WallDuration(0.3).sleep();  // the last ground truth and collision messages
-      const core::Pose2 end = truth();
-      io::Json r = io::Json::object();
-      double length, min_clear;
-      int osc, coll;
-      std::array<std::uint32_t, 3> people{};
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        tracking_ = false;
-        length = length_;
-        min_clear = min_clearance_;
-        osc = sign_changes_;
-        coll = static_cast<int>(collisions_ - collisions_at_start_);
-        for (std::size_t k = 0; k < 3; ++k) people[k] = people_[k] - people_at_start_[k];
-      }
-      const double xy_err = (end.translation() - goal.translation()).norm();
-      const double yaw_err = std::abs(core::normalizeAngle(end.yaw - goal.yaw));
-      const std::string state = done ? client.getState().toString() : "TIMEOUT";
-      const bool ok = state == "SUCCEEDED" && xy_err <= xy_tolerance_ && yaw_err <= yaw_tolerance_;
-      reached += ok;
-      if (!ok && grid_ok) ++failed_reachable;
-      total_collisions += coll;
-      oscillations_total += osc;
-      if (ok) times.push_back(elapsed);
-      r["goal"] = io::Json::array();
-      r["goal"].push_back(goal.x);
-      r["goal"].push_back(goal.y);
-      r["goal"].push_back(goal.yaw);
-      r["state"] = state;
-      r["text"] = done ? client.getState().getText() : std::string("no result within goal_timeout");
-      r["reached"] = ok;
-      r["xy_error_m"] = xy_err;
-      r["yaw_error_deg"] = yaw_err * 180.0 / M_PI;
-      r["time_s"] = elapsed;
-      r["length_m"] = length;
-      r["straight_m"] = (goal.translation() - start.translation()).norm();
-      r["min_clearance_m"] = min_clear;
-      r["collisions"] = coll;
-      r["people_contacts_robot_fault"] = people[0];
-      r["people_contacts_robot_fault_standing"] = people[1];
-      r["people_contacts_person_fault"] = people[2];
-      r["stage2_w_sign_changes"] = osc;
-      r["grid_reachable"] = grid_ok;
-      if (box) {
-        r["box"] = io::Json::array();
-        r["box"].push_back(box->x());
-        r["box"].push_back(box->y());
-        reached_with_box_ += ok;
-      }
-      results.push_back(r);
-      ROS_INFO(
-          "nav_benchmark: goal %d/%d (%.2f, %.2f, %.0f deg): %s%s, error %.3f m %.1f deg, "
-          "%.1f s, %.2f m, clearance %.3f m, %d collisions, %d w sign changes",
-          i + 1, goals_, goal.x, goal.y, goal.yaw * 180 / M_PI, state.c_str(),
-          ok ? "" : " (not reached)", xy_err, yaw_err * 180 / M_PI, elapsed, length, min_clear,
-          coll, osc);
+      const std::optional<Eigen::Vector2d> box =
+          box_on_line_ ? replaceBox(clearance, start, goal) : std::nullopt;
+      tally.results.push_back(runGoal(i, client, clearance, start, goal, grid_ok, box, tally));
     }
+    report(tally, (ros::WallTime::now() - wall0).toSec(), (ros::Time::now() - sim0).toSec());
+    return 0;
+  }
+
+ private:
+  using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
+
+  struct GoalSampler {
+    std::uniform_real_distribution<double> x, y, yaw;
+  };
+  /// What the goals so far added up to.
+  struct Tally {
+    io::Json results = io::Json::array();
+    int reached = 0, failed_reachable = 0, collisions = 0, oscillations = 0;
+    std::vector<double> times;  ///< of the goals reached (sim s)
+  };
+
+  /// A random goal with min_goal_clearance from the walls, within max_goal_distance of the
+  /// start (when set) and reachable from it on the true world's grid (else the last one tried).
+  core::Pose2 pickGoal(const Clearance& clearance, std::mt19937_64& rng, GoalSampler& sampler,
+                       const core::Pose2& start) {
+    core::Pose2 goal;
+    for (int tries = 0; tries < 100000; ++tries) {
+      goal = core::Pose2(sampler.x(rng), sampler.y(rng), sampler.yaw(rng));
+      if (clearance.at(goal.x, goal.y) < min_goal_clearance_) continue;
+      if (max_goal_distance_ > 0.0 &&
+          (goal.translation() - start.translation()).norm() > max_goal_distance_)
+        continue;
+      if (clearance.reachable(start.translation(), goal.translation(), robot_radius_)) break;
+    }
+    return goal;
+  }
+
+  /// The last goal's box leaves the world; a new one goes on the line to this goal when it fits.
+  std::optional<Eigen::Vector2d> replaceBox(const Clearance& clearance, const core::Pose2& start,
+                                            const core::Pose2& goal) {
+    if (last_box_) publishBox(remove_box_pub_, *last_box_);
+    last_box_.reset();
+    const std::optional<Eigen::Vector2d> box =
+        boxOnLine(clearance, start.translation(), goal.translation());
+    if (box) {
+      publishBox(add_box_pub_, *box);
+      last_box_ = box;
+      ++goals_with_box_;
+    }
+    ros::WallDuration(0.5).sleep();  // the simulator's queue
+    return box;
+  }
+
+  /// Sends one move_base goal, waits for its end (or goal_timeout), and measures it.
+  io::Json runGoal(int i, Client& client, const Clearance& clearance, const core::Pose2& start,
+                   const core::Pose2& goal, bool grid_ok, const std::optional<Eigen::Vector2d>& box,
+                   Tally& tally) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      tracking_ = true;
+      goal_ = goal;
+      length_ = 0.0;
+      min_clearance_ = std::numeric_limits<double>::infinity();
+      sign_changes_ = 0;
+      last_w_sign_ = 0;
+      collisions_at_start_ = collisions_;
+      people_at_start_ = people_;
+      clearance_ = &clearance;
+    }
+    move_base_msgs::MoveBaseGoal g;
+    g.target_pose.header.frame_id = "map";
+    g.target_pose.header.stamp = ros::Time::now();
+    g.target_pose.pose = conv::toPoseMsg(goal);
+    const ros::Time t0 = ros::Time::now();
+    client.sendGoal(g);
+    bool done = false;
+    while (ros::ok() && !(done = client.getState().isDone()) &&
+           (ros::Time::now() - t0).toSec() < goal_timeout_)
+      ros::WallDuration(0.01).sleep();
+    if (!done) client.cancelGoal();
+    const double elapsed = (ros::Time::now() - t0).toSec();
+    ros::WallDuration(0.3).sleep();  // the last ground truth and collision messages
+    const core::Pose2 end = truth();
+    double length, min_clear;
+    int osc, coll;
+    std::array<std::uint32_t, 3> people{};
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      tracking_ = false;
+      length = length_;
+      min_clear = min_clearance_;
+      osc = sign_changes_;
+      coll = static_cast<int>(collisions_ - collisions_at_start_);
+      for (std::size_t k = 0; k < 3; ++k) people[k] = people_[k] - people_at_start_[k];
+    }
+    const double xy_err = (end.translation() - goal.translation()).norm();
+    const double yaw_err = std::abs(core::normalizeAngle(end.yaw - goal.yaw));
+    const std::string state = done ? client.getState().toString() : "TIMEOUT";
+    const bool ok = state == "SUCCEEDED" && xy_err <= xy_tolerance_ && yaw_err <= yaw_tolerance_;
+    tally.reached += ok;
+    if (!ok && grid_ok) ++tally.failed_reachable;
+    tally.collisions += coll;
+    tally.oscillations += osc;
+    if (ok) tally.times.push_back(elapsed);
+    io::Json r = io::Json::object();
+    r["goal"] = io::Json::array();
+    r["goal"].push_back(goal.x);
+    r["goal"].push_back(goal.y);
+    r["goal"].push_back(goal.yaw);
+    r["state"] = state;
+    r["text"] = done ? client.getState().getText() : std::string("no result within goal_timeout");
+    r["reached"] = ok;
+    r["xy_error_m"] = xy_err;
+    r["yaw_error_deg"] = yaw_err * 180.0 / M_PI;
+    r["time_s"] = elapsed;
+    r["length_m"] = length;
+    r["straight_m"] = (goal.translation() - start.translation()).norm();
+    r["min_clearance_m"] = min_clear;
+    r["collisions"] = coll;
+    r["people_contacts_robot_fault"] = people[0];
+    r["people_contacts_robot_fault_standing"] = people[1];
+    r["people_contacts_person_fault"] = people[2];
+    r["stage2_w_sign_changes"] = osc;
+    r["grid_reachable"] = grid_ok;
+    if (box) {
+      r["box"] = io::Json::array();
+      r["box"].push_back(box->x());
+      r["box"].push_back(box->y());
+      reached_with_box_ += ok;
+    }
+    ROS_INFO(
+        "nav_benchmark: goal %d/%d (%.2f, %.2f, %.0f deg): %s%s, error %.3f m %.1f deg, "
+        "%.1f s, %.2f m, clearance %.3f m, %d collisions, %d w sign changes",
+        i + 1, goals_, goal.x, goal.y, goal.yaw * 180 / M_PI, state.c_str(),
+        ok ? "" : " (not reached)", xy_err, yaw_err * 180 / M_PI, elapsed, length, min_clear, coll,
+        osc);
+    return r;
+  }
+
+  /// Writes ~out (the summary and every goal) and prints the summary lines.
+  void report(Tally& tally, double wall, double sim) {
+    std::vector<double>& times = tally.times;
     std::sort(times.begin(), times.end());
-    goals_ = static_cast<int>(results.size());  // the goals run (fewer when stopped early)
-    const double wall = (ros::WallTime::now() - wall0).toSec();
-    const double sim = (ros::Time::now() - sim0).toSec();
+    goals_ = static_cast<int>(tally.results.size());  // the goals run (fewer when stopped early)
+    const int reached = tally.reached;
     io::Json summary = io::Json::object();
     summary["world"] = world_;
     summary["goals"] = goals_;
     summary["reached"] = reached;
     summary["success_rate"] = goals_ > 0 ? static_cast<double>(reached) / goals_ : 0.0;
-    summary["failed_but_grid_reachable"] = failed_reachable;
-    summary["collisions"] = total_collisions;
+    summary["failed_but_grid_reachable"] = tally.failed_reachable;
+    summary["collisions"] = tally.collisions;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       summary["people_contacts_robot_fault"] = people_[0];
       summary["people_contacts_robot_fault_standing"] = people_[1];
       summary["people_contacts_person_fault"] = people_[2];
     }
-    summary["stage2_w_sign_changes_total"] = oscillations_total;
+    summary["stage2_w_sign_changes_total"] = tally.oscillations;
     summary["time_to_goal_median_s"] = times.empty() ? 0.0 : times[times.size() / 2];
     summary["time_to_goal_max_s"] = times.empty() ? 0.0 : times.back();
     summary["sim_s"] = sim;
@@ -347,15 +395,15 @@ class Benchmark {
     summary["box_on_line"] = box_on_line_;
     summary["goals_with_box"] = goals_with_box_;
     summary["reached_with_box"] = reached_with_box_;
-    summary["goals_detail"] = results;
+    summary["goals_detail"] = tally.results;
     if (!out_.empty()) io::writeJson(out_, summary);
     std::printf(
         "nav_benchmark: %s: %d/%d reached (%.1f %%), %d failed but grid-reachable, %d "
         "collisions, median time to goal %.1f s, %d stage-2 w sign changes, %.0f sim s in "
         "%.0f wall s (%.1fx)\n",
-        world_.c_str(), reached, goals_, 100.0 * reached / std::max(goals_, 1), failed_reachable,
-        total_collisions, times.empty() ? 0.0 : times[times.size() / 2], oscillations_total, sim,
-        wall, wall > 0 ? sim / wall : 0.0);
+        world_.c_str(), reached, goals_, 100.0 * reached / std::max(goals_, 1),
+        tally.failed_reachable, tally.collisions, times.empty() ? 0.0 : times[times.size() / 2],
+        tally.oscillations, sim, wall, wall > 0 ? sim / wall : 0.0);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (have_people_)
@@ -367,11 +415,7 @@ class Benchmark {
     if (box_on_line_)
       std::printf("nav_benchmark: %s: boxes on the line to %d of the goals, %d of those reached\n",
                   world_.c_str(), goals_with_box_, reached_with_box_);
-    return 0;
   }
-
- private:
-  using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
 
   /// The point of the segment a-b nearest its middle, at least 1 m from both ends, where a box
   /// leaves a way to the goal for the planner's clearance (~box_clearance from the walls and the
@@ -454,8 +498,9 @@ class Benchmark {
   int goals_with_box_ = 0, reached_with_box_ = 0;
   int goals_ = 50, seed_ = 1;
   std::string world_, out_;
-  double min_goal_clearance_, robot_radius_, goal_timeout_, xy_tolerance_, yaw_tolerance_,
-      stage2_distance_, max_goal_distance_, max_sim_duration_ = 0.0;
+  double min_goal_clearance_ = 0.45, robot_radius_ = 0.25, goal_timeout_ = 180.0;
+  double xy_tolerance_ = 0.10, yaw_tolerance_ = 5.0 * M_PI / 180.0, stage2_distance_ = 0.5;
+  double max_goal_distance_ = 0.0, max_sim_duration_ = 0.0;
 
   std::mutex mutex_;  // guards the members below (subscriber threads vs run())
   core::Pose2 truth_, goal_;

@@ -13,7 +13,7 @@
 #include <fstream>
 #include <set>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/scan_projection.hpp"
 #include "sparse_nav/ros/time_math.hpp"

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/laser_scan.hpp"
-#include "sparse_nav/core/pose2.hpp"
-#include "sparse_nav/core/scan_points.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/ros/scan_projection.hpp"
 
 namespace sparse_nav::offline {

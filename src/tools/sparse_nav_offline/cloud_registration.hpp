@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 
 namespace sparse_nav::offline {
 

@@ -11,9 +11,9 @@
 
 #include "args.hpp"
 #include "commands.hpp"
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/trajectory_metrics.hpp"
-#include "sparse_nav/core/trajectory_metrics3.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/eval/trajectory_metrics.hpp"
+#include "sparse_nav/core/eval/trajectory_metrics3.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/io/tum.hpp"

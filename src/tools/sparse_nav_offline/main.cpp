@@ -12,7 +12,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::offline {
 

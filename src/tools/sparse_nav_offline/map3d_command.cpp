@@ -1,4 +1,4 @@
-// sparse_nav_offline map3d: the 3D sparse point map (core/mapper3d.hpp) over a folder of PCD
+// sparse_nav_offline map3d: the 3D sparse point map (core/slam3d/mapper3d.hpp) over a folder of PCD
 // scans, in name order. The prior is constant velocity, or with --prior FILE.tum the increments
 // of that trajectory (as odometry would give them); the absolute poses of FILE.tum never reach
 // the mapper. Per-scan time is the mapper's alone: reading and decoding a PCD file is timed
@@ -23,9 +23,9 @@
 #include "output_dir.hpp"
 #include "peak_rss.hpp"
 #include "progress_bar.hpp"
-#include "sparse_nav/core/free_space_grid.hpp"
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/mapper3d.hpp"
+#include "sparse_nav/core/slam/free_space_grid.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/slam3d/mapper3d.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/pcd.hpp"
 #include "sparse_nav/io/tum.hpp"

@@ -3,9 +3,9 @@
 
 #include <vector>
 
-#include "sparse_nav/core/free_space_grid.hpp"
-#include "sparse_nav/core/pose2.hpp"
-#include "sparse_nav/core/sparse_point_map.hpp"
+#include "sparse_nav/core/slam/free_space_grid.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/slam/sparse_point_map.hpp"
 #include "sparse_nav/io/image.hpp"
 
 namespace sparse_nav::offline {

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "sparse_nav/core/input_error.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
 
 namespace sparse_nav::offline {
 

@@ -1,4 +1,4 @@
-// sparse_nav_offline plan: the Voronoi planner (core/voronoi_planner.hpp) on a saved map, from
+// sparse_nav_offline plan: the Voronoi planner (core/planner/voronoi_planner.hpp) on a saved map, from
 // A to B; writes DIR/plan.png and DIR/plan.json (docs/DESIGN.md, "Offline tool").
 
 #include <chrono>
@@ -14,8 +14,8 @@
 #include "commands.hpp"
 #include "output_dir.hpp"
 #include "plan_picture.hpp"
-#include "sparse_nav/core/input_error.hpp"
-#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/planner/voronoi_planner.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/number_format.hpp"
 #include "sparse_nav/io/places.hpp"

@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "sparse_nav/core/free_mask.hpp"
-#include "sparse_nav/core/voronoi_planner.hpp"
+#include "sparse_nav/core/planner/free_mask.hpp"
+#include "sparse_nav/core/planner/voronoi_planner.hpp"
 #include "sparse_nav/io/image.hpp"
 
 namespace sparse_nav::offline {

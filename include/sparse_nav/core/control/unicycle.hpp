@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "sparse_nav/core/control/velocity_limiter.hpp"
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::core::control {
 

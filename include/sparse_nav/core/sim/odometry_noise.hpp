@@ -17,7 +17,7 @@
 #include <random>
 #include <string>
 
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::core::sim {
 

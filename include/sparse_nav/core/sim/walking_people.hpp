@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/pose2.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/sim/occupancy_world.hpp"
 
 namespace sparse_nav::core::sim {

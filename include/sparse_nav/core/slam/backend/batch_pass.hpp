@@ -1,0 +1,88 @@
+#pragma once
+// The batch loop closure of a whole mapping run (batch_loop_closure.hpp), as `sparse_nav_offline
+// map` / `simmap` run it after the front end and the Slam nodelet's ~optimize runs it on demand:
+// record every scan with the front end's result, then correct the trajectory and rebuild the map
+// at the corrected poses.
+//
+//   core::BatchPass batch;
+//   for (each scan) { up = mapper.processPoints(sensors, stamp, odom);
+//                     batch.record(sensors, stamp, up, odom, mapper); }
+//   const core::OdometryNoiseAlphas noise = mapper.odometryNoise().odometryOnly(...);
+//   core::BatchPassResult r = batch.run(mapper.config(), &noise);   // r.map: the corrected map
+//
+// Memory: every recorded scan is kept (its points, and the subsampled points and normals the
+// loop search matches), about 5 kB per 180-beam scan (memoryBytes()).
+//
+// Copies are cheap (the scans are shared, immutable): the Slam nodelet copies the record under
+// its lock and runs the pass outside it while the front end goes on; adopt() then brings the
+// scans that came meanwhile into the corrected map.
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
+
+namespace sparse_nav::core {
+
+struct BatchPassResult {
+  BatchLoopClosureResult result;
+  double ms = 0.0;          ///< loop search and optimisation
+  double rebuild_ms = 0.0;  ///< the map rebuilt at the corrected poses
+  std::unique_ptr<Mapper> map;
+  std::size_t scans = 0;  ///< the recorded scans the pass corrected (the first ones)
+};
+
+class BatchPass {
+ public:
+  explicit BatchPass(const BatchLoopClosureConfig& config = {}) : config_(config) {}
+
+  /// After mapper.processScan(scan, odometry) returned `update`.
+  void record(const LaserScan& scan, const ScanUpdate& update, const std::optional<Pose2>& odometry,
+              const Mapper& mapper);
+  /// After mapper.processPoints(sensors, stamp, odometry) returned `update`.
+  void record(const std::vector<SensorPoints>& sensors, double stamp, const ScanUpdate& update,
+              const std::optional<Pose2>& odometry, const Mapper& mapper);
+  std::size_t size() const { return entries_.size(); }
+  bool empty() const { return entries_.empty(); }
+  void clear();
+  std::size_t memoryBytes() const;
+
+  /// Corrects the first `count` recorded scans (all by default) and rebuilds their map with
+  /// `config` (the front end's). `noise`: the front end's odometry noise estimate for the
+  /// odometry edges (else the batch config's).
+  BatchPassResult run(const MapperConfig& config, const OdometryNoiseAlphas* noise = nullptr,
+                      std::optional<std::size_t> count = std::nullopt) const;
+
+  /// After run() on the first result.scans scans while `front` (the mapper those scans were
+  /// recorded from) went on: the scans recorded since are inserted into result.map, moved by the
+  /// correction of the last corrected scan (as the front end had them placed relative to it);
+  /// result.map then tracks on from `front`'s pose, moved likewise, with `front`'s odometry
+  /// noise estimate and the last recorded odometry; the record's poses become the corrected
+  /// ones, so a later run starts from them. Returns that correction (new pose = correction *
+  /// old pose).
+  Pose2 adopt(BatchPassResult& result, const Mapper& front);
+
+ private:
+  /// One recorded scan: the input as the front end got it (a LaserScan, or points) and what the
+  /// loop search needs of it; immutable once recorded (shared between copies).
+  struct Entry {
+    std::optional<LaserScan> scan;
+    std::vector<SensorPoints> sensors;
+    double stamp = 0.0;
+    BatchScan batch;  ///< its pose lives in poses_ (adopt rewrites it)
+  };
+  void add(Entry entry, const ScanUpdate& update, const std::optional<Pose2>& odometry,
+           const Mapper& mapper, const std::vector<ScanPoints>& parts);
+  /// Inserts entry k into `mapper` at `pose` (only recorded when the front end rejected it).
+  static void insert(const Entry& e, const Pose2& pose, Mapper& mapper);
+
+  BatchLoopClosureConfig config_;
+  std::vector<std::shared_ptr<const Entry>> entries_;
+  std::vector<Pose2> poses_;  ///< per entry: the front end's estimate (or an adopted correction)
+};
+
+}  // namespace sparse_nav::core

@@ -1,0 +1,459 @@
+#pragma once
+// The poster's incremental range-image registration loop, made robust:
+//   1. prior  = last pose ⊕ odometry increment (constant velocity without odometry);
+//   2. coarse correlative search around the prior, as wide as the prior's uncertainty;
+//   3. ICP (point-to-line by default; point-to-point as in the poster) against the map;
+//   4. accept or reject the registration (rule below); rejected scans keep the prior;
+//   5. insert the registered points into the sparse map with the eps_D rule and ray-cast the
+//      scan into the free-space grid (skipped in localization-only mode).
+//
+// Acceptance rule (documented in docs/ARCHITECTURE.md): a registration is accepted when
+//   inlier_ratio >= min_inlier_ratio, rms_residual <= max_rms_residual, and the ICP result lies
+//   within max_correction_xy / max_correction_yaw of the search result (ICP did not run away).
+// Otherwise the scan keeps the prior pose, is counted as rejected and is not inserted.
+// With init = kNone (the poster's plain loop) every finite ICP result is accepted.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sparse_nav/core/slam/correlative_matcher.hpp"
+#include "sparse_nav/core/slam/free_space_grid.hpp"
+#include "sparse_nav/core/slam/icp.hpp"
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/slam/map_snapshot.hpp"
+#include "sparse_nav/core/slam/nearest_point_field.hpp"
+#include "sparse_nav/core/slam/odometry_motion_model.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/slam/backend/pose_graph.hpp"
+#include "sparse_nav/core/slam/relocalizer.hpp"
+#include "sparse_nav/core/common/scan_points.hpp"
+#include "sparse_nav/core/slam/sparse_point_map.hpp"
+
+namespace sparse_nav::core {
+
+/// One laser's share of a scan, in the base frame (see Mapper::processPoints).
+struct SensorPoints {
+  std::vector<Eigen::Vector2d> points;  ///< valid returns, in beam order
+  Eigen::Vector2d sensor_origin = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> no_return_ends;  ///< optional: clear free space only
+};
+
+struct MapperConfig {
+  enum class Init { kCorrelative, kNone };
+
+  SparsePointMap2::Config map;
+  NearestPointField::Config field;
+  FreeSpaceGrid::Config free_space;
+  ScanPointsConfig scan;
+  IcpConfig icp;
+  CorrelativeConfig search;
+
+  Init init = Init::kCorrelative;  ///< kNone: the poster's plain loop (prior, then ICP)
+  bool localization_only = false;  ///< register against the map, never insert
+  int min_points = 20;             ///< scans with fewer valid points are not registered
+
+  /// ICP ignores map points whose normal faces away from the robot: the far face of a wall
+  /// thinner than eps_D, of which the map keeps only the face seen first (icp_targets.hpp).
+  /// A large gain in the simulated worlds (0.1 m walls), mixed on the five real logs
+  /// (bench/RESULTS.md), hence off by default.
+  bool reject_back_faces = false;
+  double icp_subsample = 0.08;    ///< voxel edge for the ICP source points (m)
+  double search_subsample = 0.2;  ///< voxel edge for the correlative search points (m)
+  double normal_radius = 0.3;     ///< neighbourhood for scan normals (m)
+
+  // The map keeps up (mapping mode; mapper_forget.cpp): a map point that `forget_after` views see
+  // through is removed, so a person who stood still or a door since opened leaves no wall. Seen
+  // through: the two beams that bracket its bearing both end more than forget_margin beyond it,
+  // it lies within forget_max_range of the laser, and the beams meet its surface at a steep
+  // enough angle (|cos| to its normal >= forget_min_incidence: a wall seen at a grazing angle
+  // is not seen through). A return on a point resets its count (hysteresis: one passing beam
+  // never removes static structure). Off by default: on the five real logs it is mixed (fhw ATE
+  // 0.141 -> 0.131 m, csail 0.101 -> 0.129 m, the others within 0.002 m; bench/RESULTS.md), and
+  // in the simulator it removes most of what walking people leave but costs the maze's tour
+  // (58 -> 44 of 62 legs): a drifted map is "seen through" too.
+  bool forget_seen_through = false;
+  int forget_after = 3;
+  double forget_margin = 0.2;          ///< m
+  double forget_max_range = 6.0;       ///< m
+  double forget_min_incidence = 0.34;  ///< |cos| (about 70 degrees from the normal)
+  /// Views count only from places at least this far apart (m): a robot standing still sees the
+  /// same gap between a chair's legs in every scan, which is one view, not forget_after.
+  double forget_view_spacing = 0.3;
+
+  // Search window: the n-sigma envelope of the pose's uncertainty since the last registered
+  // scan, under the odometry motion model of Thrun, Burgard & Fox, "Probabilistic Robotics" 5.4
+  // (rot1, trans, rot2 with noise alphas; odometry_motion_model.hpp), plus a base for the error
+  // already in the pose. Each odometry increment since the last registration adds its model
+  // covariance, and the yaw uncertainty grows the position's with the distance driven, so the
+  // window widens with every rejected scan (a fixed window per scan without odometry).
+  // odom_alpha1..4 are the model's prior; with adapt_odometry_noise the mapper estimates them as
+  // the run goes from the residuals of accepted registrations against their priors
+  // (OdometryNoiseEstimator), and the estimate is what the window (and the batch pass) uses.
+  double odom_alpha1 = OdometryNoiseAlphas().alpha1;  ///< rotation noise per rad of rotation
+  double odom_alpha2 = OdometryNoiseAlphas().alpha2;  ///< rotation noise per metre (rad/m)
+  double odom_alpha3 = OdometryNoiseAlphas().alpha3;  ///< translation noise per metre
+  double odom_alpha4 = OdometryNoiseAlphas().alpha4;  ///< translation noise per rad (m/rad)
+  bool adapt_odometry_noise = true;
+  OdometryNoiseEstimatorConfig odometry_noise;
+  double window_sigmas = 3.0;
+  double window_xy_base = 0.1;
+  double window_yaw_base = 0.035;  ///< 2 deg
+  /// The largest window of a normal registration. A window that would be wider (the pose has
+  /// been unregistered for long) means the pose is lost: the relocalization search takes over.
+  double window_xy_max = 0.8;
+  double window_yaw_max = 0.6;
+  double window_xy_no_odometry = 0.3;
+  double window_yaw_no_odometry = 0.25;
+
+  // Lost and relocalization. After lost_after consecutive rejected scans, or when the window
+  // needed exceeds window_*_max after a rejection, the pose is lost: no scan is inserted. Each
+  // lost scan is still registered around its prior as usual; when that fails, a
+  // relocalization search (relocalizer.hpp) runs against the map, first near the dead-reckoned
+  // pose (a window of the pose's uncertainty, at least relocalize_xy_min / relocalize_yaw_min),
+  // then, every relocalize_global_every lost scans, over the whole map at every heading. Its
+  // result is refined (correlative search, ICP) and must pass the acceptance test below; the
+  // pose then jumps there (state relocalizing) and the next relocalize_confirm scans must
+  // register normally before the map grows again (state tracking, one recovery).
+  int lost_after = 3;
+  bool relocalize = true;
+  RelocalizerConfig relocalizer;
+  double relocalize_xy_min = 2.0;        ///< m
+  double relocalize_yaw_min = 0.6;       ///< rad
+  double relocalize_xy_local_max = 8.0;  ///< the local window's largest half-width (m)
+  int relocalize_global_every = 5;       ///< lost scans between whole-map searches (1: every one)
+  double relocalize_global_min_score = 0.6;  ///< a whole-map result's score, at least (0..1)
+  /// Work bound of a requested whole-map search (requestRelocalization without a hint), in
+  /// place of relocalizer.max_nodes: the robot is known to be lost, so one search may take
+  /// longer (about 1 s on the Intel map) rather than give no answer (bench/kidnap.cpp).
+  long relocalize_request_max_nodes = 8000000;
+  int relocalize_confirm = 2;                ///< normal registrations that confirm a relocalization
+  double relocalize_min_inlier_ratio = 0.5;  ///< ICP inliers / points of the verified result
+  double relocalize_max_rms = 0.08;          ///< m
+  /// A registration while not tracking (and every relocalization) is refused when more than
+  /// this share of its points lands in observed free space, away from every map point: at a
+  /// wrong place the scan's walls cross space the map saw empty; in unmapped space they do not.
+  double relocalize_max_free_conflict = 0.1;
+
+  /// Corridors: when the ICP degeneracy (smallest / largest eigenvalue of the translational
+  /// normal matrix, 0 in a featureless corridor) is below this, the accepted pose takes its
+  /// translation along the weakest direction partly from the odometry prior, with weight
+  /// 1 - degeneracy / degenerate_prior (all of it at 0). Along a corridor of a sparse map the
+  /// match only has the eps_D spacing of the wall points to go by, and jitters by it. 0 = off.
+  double degenerate_prior = 0.0;
+
+  // Acceptance.
+  double min_inlier_ratio = 0.3;
+  double max_rms_residual = 0.1;
+  double max_correction_xy = 0.3;
+  double max_correction_yaw = 0.1;
+
+  // Loop closure: a pose graph over all scans. When a registered scan matches points of "old"
+  // keyframes (older than loop_min_gap scans), it is registered again against the old points
+  // only (a loop edge to the old keyframe it matches most) and against the recent points only
+  // (the sequential edge), so the drift accumulated in between shows up as disagreement; when a
+  // loop edge disagrees with the current estimate by more than loop_trigger_*, the graph is
+  // optimised and the map re-anchored (points move with their keyframes, then the eps_D rule is
+  // applied again).
+  bool loop_closure = false;  ///< experimental: not yet better than without (bench/RESULTS.md)
+  int loop_min_gap = 50;      ///< scans
+  double loop_min_old_fraction = 0.2;  ///< of the scan's inliers
+  int loop_min_old_points = 20;
+  double loop_min_inlier_ratio = 0.4;  ///< old-only ICP inliers / scan points
+  double loop_max_rms = 0.06;          ///< m
+  double loop_trigger_xy = 0.03;       ///< m
+  double loop_trigger_yaw = 0.01;      ///< rad
+  int loop_min_scans_between_optimizations = 10;
+  double loop_huber = 3.0;  ///< Huber kernel on loop edges (Mahalanobis distance)
+  // Wide loop search: when the scan does not already match old points (drift has put the robot
+  // beside the old walls, not on them) but old keyframes lie within loop_search_radius, the scan
+  // is matched against the old points alone with a correlative search of +-loop_window_*, then
+  // ICP. Strict acceptance, because a wrong loop is worse than none.
+  bool loop_wide_search = true;
+  int loop_search_interval = 5;             ///< scans between wide searches
+  double loop_search_radius = 3.0;          ///< old keyframe this close to the estimate (m)
+  double loop_points_radius = 12.0;         ///< old points this close to the estimate are used (m)
+  double loop_window_xy = 1.0;              ///< m
+  double loop_window_yaw = 0.2;             ///< rad
+  double loop_min_score = 0.5;              ///< correlative score of the wide search (0..1)
+  double loop_wide_min_inlier_ratio = 0.6;  ///< old-only ICP inliers / scan points
+  double loop_min_degeneracy = 0.05;        ///< ICP degeneracy (0 = a corridor) of a wide loop
+  /// Information of a registration = ICP J^T J / sigma^2 scaled to this many independent points
+  /// (neighbouring scan points are correlated; without it the graph trusts ICP far too much).
+  double info_effective_points = 30.0;
+  double info_sigma_min = 0.02;
+  double info_floor_xy = 0.02;     ///< model-error floor on a registration's sigma (m)
+  double info_floor_yaw = 0.0087;  ///< ... and on its yaw sigma (rad), 0.5 deg
+
+  /// Returns an empty string when valid, else a message naming the bad field.
+  std::string validate() const;
+};
+
+/// The front end's tracking state. kTracking: registering (isolated rejections included);
+/// kLost: lost_after rejections in a row (or a window past its bound), the pose is dead
+/// reckoning, relocalization searches run; kRelocalizing: a verified relocalization moved the
+/// pose, the next scans confirm it. The map grows only while tracking.
+enum class TrackingState { kTracking, kLost, kRelocalizing };
+const char* toString(TrackingState s);
+
+struct ScanUpdate {
+  enum class Status { kFirst, kRegistered, kRejected, kTooFewPoints };
+  Status status = Status::kFirst;
+  Pose2 prior;
+  Pose2 pose;  ///< estimated robot base pose in the map frame
+  double search_score = 0.0;
+  IcpResult<2> icp;
+  int inserted = 0;          ///< points added to the map
+  int forgotten = 0;         ///< map points removed: the laser saw through them
+  bool loop_closed = false;  ///< a loop edge was added for this scan
+  bool optimized = false;    ///< the pose graph was optimised and the map re-anchored
+  int valid_points = 0;
+  ScanFilterStats filter;
+  SearchWindow window;  ///< the search window used (or that would have been used)
+  TrackingState tracking = TrackingState::kTracking;  ///< the state after this scan
+  bool relocalization_searched = false;               ///< a relocalization search ran for this scan
+  bool relocalized = false;  ///< ... and its verified result moved the pose
+  bool recovered = false;    ///< this scan ended a lost episode (tracking again)
+  bool became_lost = false;  ///< this scan declared the pose lost (a new episode)
+  /// Map-frame covariance (x, y, yaw) of the pose's uncertainty since the last registered scan
+  /// (Mapper::poseCovariance after this scan): the motion model's dead reckoning when rejected.
+  Eigen::Matrix3d dead_reckoning_covariance = Eigen::Matrix3d::Zero();
+  double relocalization_ms = 0.0;
+};
+
+const char* toString(ScanUpdate::Status s);
+
+struct MapperCounters {
+  std::size_t scans = 0, registered = 0, rejected = 0, too_few_points = 0;
+  std::size_t loop_edges = 0, optimizations = 0;
+  ScanFilterStats filter;
+  std::size_t lost_episodes = 0;  ///< times the pose was declared lost
+  std::size_t lost_scans = 0;     ///< scans processed while not tracking
+  std::size_t recoveries = 0;     ///< lost episodes that ended tracking again
+  std::size_t relocalization_searches = 0, relocalizations = 0;  ///< searches, verified results
+  std::size_t forgotten = 0;  ///< map points removed because the laser saw through them
+  double relocalization_ms_total = 0.0, relocalization_ms_max = 0.0;
+};
+
+/// One lost episode: from the first rejected scan of the run that led to it until the scan
+/// that confirmed the recovery (none while still lost). Scan indices count every scan given to
+/// the mapper since its last reset.
+struct LostEpisode {
+  std::size_t first_rejected_scan = 0;
+  double first_rejected_stamp = 0.0;
+  std::size_t lost_at_scan = 0;  ///< the scan at which it was declared lost
+  double lost_at_stamp = 0.0;
+  std::optional<std::size_t> recovered_at_scan;
+  double recovered_at_stamp = 0.0;
+  std::size_t scans = 0;  ///< scans without a confirmed registration in the episode
+};
+
+class Mapper {
+ public:
+  explicit Mapper(const MapperConfig& config);  ///< throws std::invalid_argument when invalid
+  Mapper(const Mapper&) = delete;
+  Mapper& operator=(const Mapper&) = delete;
+
+  /// Registers one scan. `odometry` is the robot's odometry pose at the scan time, if any.
+  ScanUpdate processScan(const LaserScan& scan, const std::optional<Pose2>& odometry);
+
+  /// Registers one scan given as points (e.g. a ROS PointCloud2 from LaserBridge): `points` are
+  /// the valid returns in the base frame, in beam order (normals come from scan neighbours),
+  /// `sensor_origin` the laser's position in the base frame (ray-casting, normal orientation),
+  /// `no_return_ends` optional ends of beams without a return (they clear free space only).
+  /// Non-finite points and points outside config().scan's range window around the sensor are
+  /// dropped and counted. It shares processScan's code path after the scan-to-points step, so
+  ///   processPoints(p.points, p.sensor_origin, stamp, odom, p.no_return_ends)
+  /// with p = scanToPoints(scan, config().scan) gives the same pose and map as processScan.
+  ScanUpdate processPoints(const std::vector<Eigen::Vector2d>& points,
+                           const Eigen::Vector2d& sensor_origin, double stamp,
+                           const std::optional<Pose2>& odometry,
+                           const std::vector<Eigen::Vector2d>& no_return_ends = {});
+  /// Several lasers at one instant (their points moved into the base frame at `stamp` by the
+  /// caller): registered together as one scan, while normals and free-space rays use each
+  /// laser's own origin. One element is exactly the single-laser processPoints above.
+  ScanUpdate processPoints(const std::vector<SensorPoints>& sensors, double stamp,
+                           const std::optional<Pose2>& odometry);
+
+  /// Mapping with known poses: inserts the scan at `pose` (map frame) without registering it,
+  /// e.g. to rebuild the map after a batch correction of the whole run
+  /// (batch_loop_closure.hpp). Counts as registered; the pose graph is not touched. With
+  /// `insert` false the pose is only recorded (a scan the front end had rejected): the scan
+  /// counts as rejected and adds nothing to the map.
+  ScanUpdate processScanAt(const LaserScan& scan, const Pose2& pose, bool insert = true);
+  ScanUpdate processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
+                             const Pose2& pose, bool insert = true);
+  /// processPoints' filter of one laser's points: non-finite and out-of-window points dropped
+  /// and counted (the points the front end registers, e.g. for the batch pass's record).
+  ScanPoints filterPoints(const SensorPoints& sensor) const;
+
+  /// Sizes the map's lookup for points inside [lo, hi] (map frame) at once, e.g. before
+  /// rebuilding a map whose extent is known: it then never regrows, and never holds its old and
+  /// new copy at the same time (the peak memory of a growing lookup).
+  void reserveExtent(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+    field_.reserve(lo, hi);
+  }
+
+  const MapperConfig& config() const { return config_; }
+  const SparsePointMap2& map() const { return map_; }
+  /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).
+  const FreeSpaceGrid& freeSpace() const;
+  const MapperCounters& counters() const { return counters_; }
+  const Pose2& pose() const { return pose_; }
+  TrackingState trackingState() const { return state_; }
+  int consecutiveRejections() const { return consecutive_rejections_; }
+  const std::vector<LostEpisode>& lostEpisodes() const { return episodes_; }
+  /// The odometry noise model: the prior alphas, or their running estimate.
+  const OdometryNoiseEstimator& odometryNoise() const { return noise_; }
+  /// Carries another run's estimate over (a map rebuilt by the batch pass tracks on with the
+  /// front end's knowledge of the odometry).
+  void setOdometryNoise(const OdometryNoiseEstimator& noise) { noise_ = noise; }
+  /// Covariance (map frame x, y, yaw) of the current pose: the base window's error plus what the
+  /// motion model accumulated since the last registered scan; large while lost.
+  Eigen::Matrix3d poseCovariance() const;
+  /// The estimated pose of every scan processed since the last reset, in order (including
+  /// rejected and too-few-points scans, at their prior). Loop closures may revise past entries.
+  const std::vector<Pose2>& trajectory() const { return trajectory_; }
+  /// Forgets all but the newest `keep` trajectory entries, for long runs whose trajectory is only
+  /// a record (localization: a loaded map, or localization_only). While the back end holds a
+  /// pose-graph node per entry (mapping with loop closure) the entries are its node indices and
+  /// nothing is dropped. Returns how many entries were dropped.
+  std::size_t trimTrajectory(std::size_t keep);
+  /// The back-end's pose graph (one node per scan while loop closure is on).
+  const PoseGraph2& graph() const { return graph_; }
+  void setLocalizationOnly(bool on) { config_.localization_only = on; }
+
+  /// The whole map state (points, keyframes, free space, parameters) as plain data.
+  MapSnapshot snapshot() const;
+  /// Replaces the map with a snapshot (validated first; throws std::invalid_argument and leaves
+  /// the map untouched when it is inconsistent). The pose tracking restarts.
+  void loadSnapshot(const MapSnapshot& snapshot);
+  /// Forgets map and trajectory.
+  void reset();
+  /// Restarts pose tracking at `pose` (e.g. for localization in a loaded map). `odometry` is the
+  /// odometry reading at that moment, if known: the next scan's prior then includes the motion
+  /// since (without it the next scan is placed at `pose` itself, and anything the robot moved in
+  /// between becomes an error of the whole map).
+  void setPose(const Pose2& pose, const std::optional<Pose2>& odometry = std::nullopt);
+  /// The robot may be anywhere (kidnapped, started at an unknown place): the pose is declared
+  /// lost and the next scans are not registered around their prior; each is searched for over
+  /// the whole map at every heading, or, with a `hint`, within `radius` (m) of it and `yaw`
+  /// (rad, >= pi: any heading) of its heading, until a verified result (relocalizer.hpp) is then
+  /// confirmed by the next relocalize_confirm scans (state tracking), as after a lost episode.
+  /// Returns "" when the search is set up, else why not (nothing changes then): no map to search,
+  /// or a hint that is not finite or whose radius / yaw is not > 0.
+  std::string requestRelocalization(const std::optional<Pose2>& hint = std::nullopt,
+                                    double radius = 3.0, double yaw = M_PI);
+
+  std::size_t memoryBytes() const;
+
+  /// Information (robot frame x, y, yaw) of a registration: ICP's J^T J scaled by
+  /// info_effective_points and the residual, with the info_floor_* model-error floor. Weak along
+  /// a corridor. Used for the pose graphs (the online back end and batch_loop_closure.hpp).
+  Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
+
+ private:
+  /// Steps 2-5 of the loop on points already in the base frame (both entry points end here).
+  /// With `known_pose`, steps 1-4 are skipped and the scan is inserted there.
+  ScanUpdate registerPoints(std::vector<ScanPoints> parts, double stamp,
+                            const std::optional<Pose2>& odometry,
+                            const std::optional<Pose2>& known_pose = std::nullopt,
+                            bool insert_known = true);
+  /// The window of one step from a registered pose (the back end's odometry information).
+  SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
+  /// Adds the motion model's covariance of one step (odometry increment, or none) to `cov`
+  /// (map frame), moved along from `from`.
+  void propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
+                           const std::optional<Pose2>& increment) const;
+  /// The window of covariance `cov`, unclamped.
+  SearchWindow windowOf(const Eigen::Matrix3d& cov) const;
+  /// A relocalization search for the scan at `prior`; on a verified result sets `result`.
+  bool relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                      const SearchWindow& raw_window, ScanUpdate& up,
+                      std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
+  /// Share of `points` (base frame) that land, at `pose`, in observed free space farther than
+  /// the field's radius from every map point.
+  double freeSpaceConflict(const std::vector<Eigen::Vector2d>& points, const Pose2& pose) const;
+  bool plainLoop() const { return config_.init == MapperConfig::Init::kNone; }
+  /// Back to tracking with no accumulated uncertainty (reset, setPose, loadSnapshot); an open
+  /// lost episode is dropped.
+  void resetTracking();
+  /// Correlative search in `window`, then ICP and the acceptance test.
+  bool registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                  const SearchWindow& window, ScanUpdate& up, std::vector<Eigen::Vector2d>& icp_pts,
+                  Pose2& result, double min_inlier_ratio, double max_rms);
+  Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
+  /// `result` with its translation along the match's weakest direction blended towards
+  /// `reference` (config_.degenerate_prior); `result` itself when the match is not degenerate.
+  Pose2 blendDegenerate(const Pose2& result, const Pose2& reference, const IcpResult<2>& icp) const;
+  /// Back-end step for scan `node` after a registration: edges, loop detection, optimisation.
+  void updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
+                   const std::optional<Pose2>& increment, ScanUpdate& update);
+  /// Wide loop search of the registered scan `node` against old points only; adds the loop edge
+  /// and returns true when one is accepted.
+  bool searchWideLoop(int node, const std::vector<Eigen::Vector2d>& icp_points, ScanUpdate& up);
+  /// Adds a loop edge to `from` measured by `result` and optimises when it disagrees.
+  void addLoopEdge(int from, int node, const IcpResult<2>& result, ScanUpdate& up);
+  /// Moves every map point with its keyframe's node pose and rebuilds the lookups.
+  void reanchorMap(const std::vector<Pose2>& poses_before);
+  void rebuildFreeSpace() const;
+  void insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
+                  std::uint32_t keyframe, ScanUpdate& update);
+  /// Counts the map points this scan sees through and removes those seen through
+  /// forget_after times (mapper_forget.cpp); returns how many went.
+  int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
+  /// Rebuilds the map and its lookups without the points marked in `remove`.
+  void removePoints(const std::vector<bool>& remove);
+
+  MapperConfig config_;
+  SparsePointMap2 map_;
+  /// Per map point: views that saw through it lately, and where the last such view was from.
+  struct SeeThrough {
+    std::uint8_t count = 0;
+    Eigen::Vector2f from = Eigen::Vector2f(NAN, NAN);
+  };
+  std::vector<SeeThrough> see_through_;
+  NearestPointField field_;
+  mutable FreeSpaceGrid free_;  // rebuilt lazily (free_stale_) from scan_store_
+  mutable bool free_stale_ = false;
+  PoseGraph2 graph_;
+  bool graph_enabled_ = true;  ///< off after loadSnapshot (loaded keyframes have no nodes)
+  int last_optimization_ = -1000000;
+  int last_wide_search_ = -1000000;
+  struct StoredScan {
+    Eigen::Vector2f origin;             ///< sensor origin, base frame
+    std::vector<Eigen::Vector2f> ends;  ///< ray ends, base frame (decimated)
+  };
+  std::vector<StoredScan> scan_store_;  ///< per node, for re-ray-casting; empty ends: none
+  std::vector<MapSnapshot::Keyframe> keyframes_;
+  std::vector<Pose2> trajectory_;
+  MapperCounters counters_;
+
+  bool initialized_ = false;  ///< a first pose exists (tracking state, not two-phase init)
+  Pose2 pose_;
+  Pose2 last_delta_;  ///< last motion, for the constant-velocity prior
+  std::optional<Pose2> last_odometry_;
+  std::uint32_t next_keyframe_ = 0;
+
+  // Tracking state (see TrackingState).
+  OdometryNoiseEstimator noise_;
+  Eigen::Matrix3d cov_ = Eigen::Matrix3d::Zero();  ///< accumulated since the last registration
+  TrackingState state_ = TrackingState::kTracking;
+  int consecutive_rejections_ = 0;
+  int confirmations_ = 0;
+  /// A requestRelocalization() not yet answered by a relocalization: its window (none: the
+  /// whole map).
+  struct RequestedSearch {
+    std::optional<RelocalizationWindow> window;
+  };
+  std::optional<RequestedSearch> requested_;
+  int lost_scans_in_episode_ = 0;
+  std::size_t first_rejected_scan_ = 0;
+  double first_rejected_stamp_ = 0.0;
+  std::vector<LostEpisode> episodes_;
+  ScorePyramid pyramid_;  ///< built once per lost episode (the map does not change while lost)
+};
+
+}  // namespace sparse_nav::core

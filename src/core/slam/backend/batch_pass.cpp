@@ -1,0 +1,141 @@
+#include "sparse_nav/core/slam/backend/batch_pass.hpp"
+
+#include <chrono>
+#include <limits>
+#include <utility>
+
+#include "sparse_nav/core/common/scan_points.hpp"
+
+namespace sparse_nav::core {
+
+void BatchPass::record(const LaserScan& scan, const ScanUpdate& update,
+                       const std::optional<Pose2>& odometry, const Mapper& mapper) {
+  // The points as the front end's ICP uses them (subsampled), normals from the full scan.
+  Entry e;
+  e.scan = scan;
+  e.stamp = scan.stamp;
+  add(std::move(e), update, odometry, mapper, {scanToPoints(scan, mapper.config().scan)});
+}
+
+void BatchPass::record(const std::vector<SensorPoints>& sensors, double stamp,
+                       const ScanUpdate& update, const std::optional<Pose2>& odometry,
+                       const Mapper& mapper) {
+  Entry e;
+  e.sensors = sensors;
+  e.stamp = stamp;
+  std::vector<ScanPoints> parts;
+  parts.reserve(sensors.size());
+  for (const SensorPoints& s : sensors) parts.push_back(mapper.filterPoints(s));
+  add(std::move(e), update, odometry, mapper, parts);
+}
+
+void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2>& odometry,
+                    const Mapper& mapper, const std::vector<ScanPoints>& parts) {
+  const MapperConfig& config = mapper.config();
+  BatchScan& b = e.batch;
+  b.registered = update.status == ScanUpdate::Status::kRegistered ||
+                 update.status == ScanUpdate::Status::kFirst;
+  if (update.status == ScanUpdate::Status::kRegistered)
+    b.information = mapper.registrationInformation(update.icp);
+  b.odometry = odometry;
+  // Each laser's normals from its own points and origin, as the front end estimates them.
+  std::vector<Eigen::Vector2d> normals;
+  for (const ScanPoints& sp : parts) {
+    estimateScanNormals(sp.points, sp.sensor_origin, config.normal_radius, 6, normals);
+    for (const int i : voxelSubsample(sp.points, config.icp_subsample)) {
+      b.points.push_back(sp.points[static_cast<std::size_t>(i)]);
+      b.normals.push_back(normals[static_cast<std::size_t>(i)]);
+    }
+  }
+  entries_.push_back(std::make_shared<const Entry>(std::move(e)));
+  poses_.push_back(update.pose);
+}
+
+void BatchPass::clear() {
+  entries_.clear();
+  poses_.clear();
+}
+
+std::size_t BatchPass::memoryBytes() const {
+  std::size_t bytes = poses_.capacity() * sizeof(Pose2) +
+                      entries_.capacity() * sizeof(std::shared_ptr<const Entry>);
+  for (const auto& e : entries_) {
+    bytes += sizeof(Entry) +
+             (e->batch.points.capacity() + e->batch.normals.capacity()) * sizeof(Eigen::Vector2d);
+    if (e->scan) bytes += e->scan->ranges.capacity() * sizeof(e->scan->ranges[0]);
+    for (const SensorPoints& s : e->sensors)
+      bytes += (s.points.capacity() + s.no_return_ends.capacity()) * sizeof(Eigen::Vector2d);
+  }
+  return bytes;
+}
+
+void BatchPass::insert(const Entry& e, const Pose2& pose, Mapper& mapper) {
+  // Scans the front end rejected keep their (corrected) pose but stay out of the map, as they
+  // did in the front end's.
+  if (e.scan)
+    mapper.processScanAt(*e.scan, pose, e.batch.registered);
+  else
+    mapper.processPointsAt(e.sensors, e.stamp, pose, e.batch.registered);
+}
+
+BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAlphas* noise,
+                               std::optional<std::size_t> count) const {
+  using Clock = std::chrono::steady_clock;
+  const std::size_t n = std::min(count.value_or(entries_.size()), entries_.size());
+  BatchPassResult b;
+  b.scans = n;
+  BatchLoopClosureConfig batch_config = config_;
+  if (noise) {
+    batch_config.odom_alpha1 = noise->alpha1;
+    batch_config.odom_alpha2 = noise->alpha2;
+    batch_config.odom_alpha3 = noise->alpha3;
+    batch_config.odom_alpha4 = noise->alpha4;
+  }
+  const auto t0 = Clock::now();
+  {
+    std::vector<BatchScan> scans;
+    scans.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      scans.push_back(entries_[k]->batch);
+      scans.back().pose = poses_[k];
+    }
+    b.result = closeLoopsBatch(scans, batch_config);
+  }
+  const auto t1 = Clock::now();
+  b.map = std::make_unique<Mapper>(config);
+  // The extent is known: size the lookup once (no regrowth, no old and new copy at once).
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!entries_[k]->batch.registered) continue;
+    for (const Eigen::Vector2d& p : entries_[k]->batch.points) {
+      const Eigen::Vector2d w = b.result.poses[k].transform(p);
+      lo = lo.cwiseMin(w);
+      hi = hi.cwiseMax(w);
+    }
+  }
+  if (lo.allFinite()) b.map->reserveExtent(lo, hi);
+  for (std::size_t k = 0; k < n; ++k) insert(*entries_[k], b.result.poses[k], *b.map);
+  b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  return b;
+}
+
+Pose2 BatchPass::adopt(BatchPassResult& result, const Mapper& front) {
+  const std::size_t n = std::min(result.scans, entries_.size());
+  if (n == 0 || !result.map) return Pose2();
+  // The correction of the last corrected scan carries the scans the front end placed after it.
+  const Pose2 correction = result.result.poses[n - 1] * poses_[n - 1].inverse();
+  for (std::size_t k = 0; k < n; ++k) poses_[k] = result.result.poses[k];
+  for (std::size_t k = n; k < entries_.size(); ++k) {
+    poses_[k] = correction * poses_[k];
+    insert(*entries_[k], poses_[k], *result.map);
+  }
+  result.scans = entries_.size();
+  // The odometry of the newest scan, whose pose front.pose() is.
+  result.map->setPose(correction * front.pose(), entries_.back()->batch.odometry);
+  result.map->setOdometryNoise(front.odometryNoise());
+  return correction;
+}
+
+}  // namespace sparse_nav::core

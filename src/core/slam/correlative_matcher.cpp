@@ -1,0 +1,132 @@
+#include "sparse_nav/core/slam/correlative_matcher.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sparse_nav::core {
+namespace {
+
+struct Candidate {
+  Pose2 pose;
+  double mean = 0.0;   ///< mean score 0..1
+  double value = 0.0;  ///< mean minus penalties
+};
+
+/// Scores every (yaw, cell shift) in the window on `grid`; keeps the `keep` best by value.
+void scoreWindow(const std::vector<Eigen::Vector2d>& points, const GrowingGrid<std::uint8_t>& grid,
+                 const Pose2& center, int n, int n_yaw, double yaw_step, const Pose2& prior,
+                 const CorrelativeConfig& config, std::size_t keep, std::vector<Candidate>& best,
+                 long& evaluated) {
+  const double res = grid.resolution();
+  const double inv_res = 1.0 / res;
+  const int side = 2 * n + 1;
+  const int w = grid.width(), h = grid.height();
+  const std::uint8_t* data = grid.data();
+  const double norm = 1.0 / (255.0 * static_cast<double>(points.size()));
+  std::vector<std::uint32_t> acc(static_cast<std::size_t>(side) * side);
+  for (int k = -n_yaw; k <= n_yaw; ++k) {
+    const double yaw = center.yaw + k * yaw_step;
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    std::fill(acc.begin(), acc.end(), 0u);
+    for (const auto& p : points) {
+      const double wx = c * p.x() - s * p.y() + center.x;
+      const double wy = s * p.x() + c * p.y() + center.y;
+      const int ix = static_cast<int>(std::floor(wx * inv_res)) - grid.minX();
+      const int iy = static_cast<int>(std::floor(wy * inv_res)) - grid.minY();
+      if (ix - n >= 0 && iy - n >= 0 && ix + n < w && iy + n < h) {
+        // The whole window is inside the grid: contiguous rows, no bounds checks.
+        for (int sy = 0; sy < side; ++sy) {
+          const std::uint8_t* row = data + static_cast<std::size_t>(iy - n + sy) * w + (ix - n);
+          std::uint32_t* a = acc.data() + static_cast<std::size_t>(sy) * side;
+          for (int sx = 0; sx < side; ++sx) a[sx] += row[sx];
+        }
+      } else {
+        for (int sy = 0; sy < side; ++sy) {
+          const int y = iy - n + sy;
+          if (y < 0 || y >= h) continue;
+          for (int sx = 0; sx < side; ++sx) {
+            const int x = ix - n + sx;
+            if (x < 0 || x >= w) continue;
+            acc[static_cast<std::size_t>(sy) * side + sx] +=
+                data[static_cast<std::size_t>(y) * w + x];
+          }
+        }
+      }
+    }
+    for (int sy = 0; sy < side; ++sy) {
+      for (int sx = 0; sx < side; ++sx) {
+        Candidate cand;
+        cand.pose =
+            Pose2(center.x + (sx - n) * res, center.y + (sy - n) * res, normalizeAngle(yaw));
+        cand.mean = acc[static_cast<std::size_t>(sy) * side + sx] * norm;
+        cand.value =
+            cand.mean -
+            config.translation_penalty * std::hypot(cand.pose.x - prior.x, cand.pose.y - prior.y) -
+            config.rotation_penalty * std::abs(normalizeAngle(cand.pose.yaw - prior.yaw));
+        if (best.size() < keep) {
+          best.push_back(cand);
+        } else {
+          auto worst = std::min_element(
+              best.begin(), best.end(),
+              [](const Candidate& a, const Candidate& b) { return a.value < b.value; });
+          if (cand.value > worst->value) *worst = cand;
+        }
+      }
+    }
+    evaluated += static_cast<long>(side) * side;
+  }
+}
+
+}  // namespace
+
+std::string CorrelativeConfig::validate() const {
+  if (!(fine_yaw_step > 1e-5) || fine_yaw_step > 0.2)
+    return "search fine_yaw_step must be in (1e-5, 0.2] rad";
+  if (!(coarse_yaw_step >= fine_yaw_step) || coarse_yaw_step > 0.5)
+    return "search coarse_yaw_step must be in [fine_yaw_step, 0.5] rad";
+  if (coarse_candidates < 1 || coarse_candidates > 100)
+    return "search coarse_candidates must be in [1, 100]";
+  if (!(translation_penalty >= 0.0) || !(rotation_penalty >= 0.0))
+    return "search penalties must be >= 0";
+  return {};
+}
+
+CorrelativeResult correlativeSearch(const std::vector<Eigen::Vector2d>& coarse_points,
+                                    const std::vector<Eigen::Vector2d>& fine_points,
+                                    const NearestPointField& field, const Pose2& prior,
+                                    const SearchWindow& window, const CorrelativeConfig& config) {
+  CorrelativeResult result;
+  result.pose = prior;
+  if (coarse_points.empty() || fine_points.empty() || field.scores().empty()) return result;
+
+  // Coarse level.
+  const GrowingGrid<std::uint8_t>& coarse = field.coarseScores();
+  const double coarse_res = coarse.resolution();
+  std::vector<Candidate> coarse_best;
+  const int n_coarse = static_cast<int>(std::ceil(window.xy / coarse_res));
+  const int n_yaw_coarse = static_cast<int>(std::ceil(window.yaw / config.coarse_yaw_step));
+  // Coarse cells are aligned to the global grid, so shift the centre onto a cell corner of the
+  // prior's own cell offset: candidates are prior + k * coarse_res.
+  scoreWindow(coarse_points, coarse, prior, n_coarse, n_yaw_coarse, config.coarse_yaw_step, prior,
+              config, static_cast<std::size_t>(config.coarse_candidates), coarse_best,
+              result.candidates);
+
+  // Fine level around each coarse maximum: +-1 coarse cell, +-1 coarse yaw step.
+  const GrowingGrid<std::uint8_t>& fine = field.scores();
+  const int n_fine = static_cast<int>(std::ceil(coarse_res / fine.resolution()));
+  const int n_yaw_fine = static_cast<int>(std::ceil(config.coarse_yaw_step / config.fine_yaw_step));
+  std::vector<Candidate> fine_best;
+  for (const Candidate& c : coarse_best)
+    scoreWindow(fine_points, fine, c.pose, n_fine, n_yaw_fine, config.fine_yaw_step, prior, config,
+                1, fine_best, result.candidates);
+  const auto best =
+      std::max_element(fine_best.begin(), fine_best.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.value < b.value; });
+  if (best != fine_best.end()) {
+    result.pose = best->pose;
+    result.score = best->mean;
+  }
+  return result;
+}
+
+}  // namespace sparse_nav::core

@@ -1,0 +1,784 @@
+#include "sparse_nav/core/slam/mapper.hpp"
+#include "sparse_nav/core/slam/odometry_motion_model.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include "sparse_nav/core/slam/icp_targets.hpp"
+
+namespace sparse_nav::core {
+
+const char* toString(ScanUpdate::Status s) {
+  switch (s) {
+    case ScanUpdate::Status::kFirst:
+      return "first";
+    case ScanUpdate::Status::kRegistered:
+      return "registered";
+    case ScanUpdate::Status::kRejected:
+      return "rejected";
+    case ScanUpdate::Status::kTooFewPoints:
+      return "too_few_points";
+  }
+  return "unknown";
+}
+
+const char* toString(TrackingState s) {
+  switch (s) {
+    case TrackingState::kTracking:
+      return "tracking";
+    case TrackingState::kLost:
+      return "lost";
+    case TrackingState::kRelocalizing:
+      return "relocalizing";
+  }
+  return "unknown";
+}
+
+std::string MapperConfig::validate() const {
+  for (const std::string& e : {map.validate(), field.validate(), free_space.validate(),
+                               scan.validate(), icp.validate(), search.validate()})
+    if (!e.empty()) return e;
+  if (field.radius < icp.max_correspondence_distance)
+    return "field radius (" + std::to_string(field.radius) +
+           ") must be >= icp max_correspondence_distance (" +
+           std::to_string(icp.max_correspondence_distance) + ")";
+  if (min_points < 3) return "min_points must be >= 3";
+  if (forget_after < 1 || forget_after > 255) return "forget_after must be in [1, 255]";
+  if (!(forget_margin >= 0.0) || !std::isfinite(forget_margin)) return "forget_margin must be >= 0";
+  if (!(forget_max_range > 0.0) || !std::isfinite(forget_max_range))
+    return "forget_max_range must be > 0";
+  if (!(forget_min_incidence >= 0.0 && forget_min_incidence <= 1.0))
+    return "forget_min_incidence must be in [0, 1]";
+  if (!(forget_view_spacing >= 0.0) || !std::isfinite(forget_view_spacing))
+    return "forget_view_spacing must be >= 0";
+  if (!(icp_subsample >= 0.0)) return "icp_subsample must be >= 0 (0: no subsampling)";
+  if (!(search_subsample > 0.0)) return "search_subsample must be > 0";
+  if (loop_min_gap < 1) return "loop_min_gap must be >= 1";
+  if (!(loop_min_old_fraction >= 0.0 && loop_min_old_fraction <= 1.0))
+    return "loop_min_old_fraction must be in [0, 1]";
+  if (loop_min_old_points < 3) return "loop_min_old_points must be >= 3";
+  if (!(loop_min_inlier_ratio >= 0.0 && loop_min_inlier_ratio <= 1.0))
+    return "loop_min_inlier_ratio must be in [0, 1]";
+  if (!(loop_max_rms > 0.0)) return "loop_max_rms must be > 0";
+  if (!(loop_trigger_xy >= 0.0)) return "loop_trigger_xy must be >= 0";
+  if (!(loop_trigger_yaw >= 0.0)) return "loop_trigger_yaw must be >= 0";
+  if (loop_min_scans_between_optimizations < 0)
+    return "loop_min_scans_between_optimizations must be >= 0";
+  if (!(loop_huber >= 0.0)) return "loop_huber must be >= 0";
+  if (loop_search_interval < 1) return "loop_search_interval must be >= 1";
+  const std::pair<const char*, double> loop_positive[] = {
+      {"loop_search_radius", loop_search_radius},
+      {"loop_points_radius", loop_points_radius},
+      {"loop_window_xy", loop_window_xy},
+      {"loop_window_yaw", loop_window_yaw}};
+  for (const auto& [name, v] : loop_positive)
+    if (!(v > 0.0) || !std::isfinite(v))
+      return std::string(name) + " must be a finite value > 0, got " + std::to_string(v);
+  if (!(loop_min_score >= 0.0 && loop_min_score <= 1.0)) return "loop_min_score must be in [0, 1]";
+  if (!(loop_wide_min_inlier_ratio >= 0.0 && loop_wide_min_inlier_ratio <= 1.0))
+    return "loop_wide_min_inlier_ratio must be in [0, 1]";
+  if (!(loop_min_degeneracy >= 0.0 && loop_min_degeneracy <= 1.0))
+    return "loop_min_degeneracy must be in [0, 1]";
+  if (!(info_effective_points > 0.0)) return "info_effective_points must be > 0";
+  if (!(info_sigma_min > 0.0)) return "info_sigma_min must be > 0";
+  if (!(info_floor_xy >= 0.0)) return "info_floor_xy must be >= 0";
+  if (!(info_floor_yaw >= 0.0)) return "info_floor_yaw must be >= 0";
+  if (!(normal_radius > 0.0)) return "normal_radius must be > 0";
+  if (!(degenerate_prior >= 0.0 && degenerate_prior <= 1.0))
+    return "degenerate_prior must be in [0, 1]";
+  const std::pair<const char*, double> windows[] = {
+      {"odom_alpha1", odom_alpha1},
+      {"odom_alpha2", odom_alpha2},
+      {"odom_alpha3", odom_alpha3},
+      {"odom_alpha4", odom_alpha4},
+      {"window_sigmas", window_sigmas},
+      {"window_xy_base", window_xy_base},
+      {"window_yaw_base", window_yaw_base},
+      {"window_xy_max", window_xy_max},
+      {"window_yaw_max", window_yaw_max},
+      {"window_xy_no_odometry", window_xy_no_odometry},
+      {"window_yaw_no_odometry", window_yaw_no_odometry}};
+  for (const auto& [name, v] : windows)
+    if (!(v >= 0.0) || !std::isfinite(v))
+      return std::string(name) + " must be a finite value >= 0, got " + std::to_string(v);
+  if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
+    return "min_inlier_ratio must be in [0, 1]";
+  if (const std::string e = odometry_noise.validate(); !e.empty()) return e;
+  if (const std::string e = relocalizer.validate(); !e.empty()) return e;
+  if (lost_after < 1) return "lost_after must be >= 1";
+  if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
+  if (!(relocalize_global_min_score >= 0.0 && relocalize_global_min_score <= 1.0))
+    return "relocalize_global_min_score must be in [0, 1]";
+  if (relocalize_request_max_nodes < 1000) return "relocalize_request_max_nodes must be >= 1000";
+  if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
+  if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
+      !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
+    return "relocalize_xy_min, relocalize_yaw_min must be > 0 and relocalize_xy_local_max >= "
+           "relocalize_xy_min";
+  if (!(relocalize_min_inlier_ratio >= 0.0 && relocalize_min_inlier_ratio <= 1.0))
+    return "relocalize_min_inlier_ratio must be in [0, 1]";
+  if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
+  if (!(relocalize_max_free_conflict >= 0.0 && relocalize_max_free_conflict <= 1.0))
+    return "relocalize_max_free_conflict must be in [0, 1]";
+  if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
+  if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
+    return "max_correction_xy and max_correction_yaw must be > 0";
+  return {};
+}
+
+Mapper::Mapper(const MapperConfig& config)
+    : config_(config), map_(config.map), field_(config.field), free_(config.free_space) {
+  const std::string error = config.validate();
+  if (!error.empty()) throw std::invalid_argument(error);
+  OdometryNoiseEstimatorConfig nc = config.odometry_noise;
+  nc.enabled = nc.enabled && config.adapt_odometry_noise;
+  noise_ = OdometryNoiseEstimator(
+      {config.odom_alpha1, config.odom_alpha2, config.odom_alpha3, config.odom_alpha4}, nc);
+}
+
+SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  propagateCovariance(cov, Pose2(), inc);
+  SearchWindow w = windowOf(cov);
+  w.xy = std::min(w.xy, config_.window_xy_max);
+  w.yaw = std::min(w.yaw, config_.window_yaw_max);
+  return w;
+}
+
+void Mapper::propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
+                                 const std::optional<Pose2>& inc) const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  double s_xy, s_yaw;
+  Pose2 step;
+  if (inc) {
+    // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2. The
+    // position's sigma is taken as s_trans + trans * s_rot1 in every direction and the yaw's as
+    // s_rot1 + s_rot2 (one step from a registered pose is the window of the plain model).
+    const OdometryMotionNoise m = noise_.noise(*inc);
+    s_xy = m.s_trans + m.trans * m.s_rot1;
+    s_yaw = m.s_rot1 + m.s_rot2;
+    step = *inc;
+  } else {
+    // The fixed window without odometry (base included).
+    s_xy = std::max(0.0, config_.window_xy_no_odometry - config_.window_xy_base) / k;
+    s_yaw = std::max(0.0, config_.window_yaw_no_odometry - config_.window_yaw_base) / k;
+    step = last_delta_;
+  }
+  // p' = p * step: the pose's own uncertainty moves along (its yaw error swings the position
+  // by the distance driven), then the step's noise is added.
+  const double c = std::cos(from.yaw), s = std::sin(from.yaw);
+  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+  J(0, 2) = -s * step.x - c * step.y;
+  J(1, 2) = c * step.x - s * step.y;
+  cov = J * cov * J.transpose();
+  cov(0, 0) += s_xy * s_xy;
+  cov(1, 1) += s_xy * s_xy;
+  cov(2, 2) += s_yaw * s_yaw;
+}
+
+SearchWindow Mapper::windowOf(const Eigen::Matrix3d& cov) const {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
+  const double k = config_.window_sigmas;
+  SearchWindow w;
+  w.xy = config_.window_xy_base + k * std::sqrt(std::max(0.0, es.eigenvalues()(1)));
+  w.yaw = config_.window_yaw_base + k * std::sqrt(std::max(0.0, cov(2, 2)));
+  return w;
+}
+
+Eigen::Matrix3d Mapper::poseCovariance() const {
+  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
+  Eigen::Matrix3d c = cov_;
+  c(0, 0) += std::pow(config_.window_xy_base / k, 2);
+  c(1, 1) += std::pow(config_.window_xy_base / k, 2);
+  c(2, 2) += std::pow(config_.window_yaw_base / k, 2);
+  return c;
+}
+
+ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
+  std::vector<ScanPoints> parts(1);
+  parts[0] = scanToPoints(scan, config_.scan);
+  return registerPoints(std::move(parts), scan.stamp, odometry);
+}
+
+ScanUpdate Mapper::processScanAt(const LaserScan& scan, const Pose2& pose, bool insert) {
+  std::vector<ScanPoints> parts(1);
+  parts[0] = scanToPoints(scan, config_.scan);
+  return registerPoints(std::move(parts), scan.stamp, std::nullopt, pose, insert);
+}
+
+ScanUpdate Mapper::processPointsAt(const std::vector<SensorPoints>& sensors, double stamp,
+                                   const Pose2& pose, bool insert) {
+  std::vector<ScanPoints> parts;
+  parts.reserve(sensors.size());
+  for (const SensorPoints& s : sensors) parts.push_back(filterPoints(s));
+  return registerPoints(std::move(parts), stamp, std::nullopt, pose, insert);
+}
+
+ScanUpdate Mapper::processPoints(const std::vector<SensorPoints>& sensors, double stamp,
+                                 const std::optional<Pose2>& odometry) {
+  std::vector<ScanPoints> parts;
+  parts.reserve(sensors.size());
+  for (const SensorPoints& s : sensors) parts.push_back(filterPoints(s));
+  return registerPoints(std::move(parts), stamp, odometry);
+}
+
+ScanUpdate Mapper::processPoints(const std::vector<Eigen::Vector2d>& points,
+                                 const Eigen::Vector2d& sensor_origin, double stamp,
+                                 const std::optional<Pose2>& odometry,
+                                 const std::vector<Eigen::Vector2d>& no_return_ends) {
+  return processPoints({SensorPoints{points, sensor_origin, no_return_ends}}, stamp, odometry);
+}
+
+ScanPoints Mapper::filterPoints(const SensorPoints& sensor) const {
+  const std::vector<Eigen::Vector2d>& points = sensor.points;
+  const Eigen::Vector2d& sensor_origin = sensor.sensor_origin;
+  const std::vector<Eigen::Vector2d>& no_return_ends = sensor.no_return_ends;
+  ScanPoints sp;
+  sp.sensor_origin = sensor_origin.allFinite() ? sensor_origin : Eigen::Vector2d::Zero();
+  sp.points.reserve(points.size());
+  // The same range window as scanToPoints, measured from the sensor. The slack keeps points
+  // that scanToPoints itself produced at exactly min_range / max_range (rounding of cos/sin).
+  const double lo = config_.scan.min_range * (1.0 - 1e-9);
+  const double hi = config_.scan.max_range * (1.0 + 1e-9);
+  for (const Eigen::Vector2d& p : points) {
+    if (!p.allFinite()) {
+      ++sp.stats.nan_or_inf;
+      continue;
+    }
+    const double r = (p - sp.sensor_origin).norm();
+    if (r < lo) {
+      ++sp.stats.below_min;
+    } else if (r > hi) {
+      ++sp.stats.max_range;
+    } else {
+      ++sp.stats.valid;
+      sp.points.push_back(p);
+    }
+  }
+  for (const Eigen::Vector2d& p : no_return_ends)
+    if (p.allFinite()) sp.no_return_ends.push_back(p);
+  return sp;
+}
+
+ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
+                                  const std::optional<Pose2>& odometry,
+                                  const std::optional<Pose2>& known_pose, bool insert_known) {
+  ScanUpdate up;
+  ++counters_.scans;
+  const std::optional<Pose2> odom =
+      (odometry && odometry->isFinite()) ? odometry : std::optional<Pose2>();
+
+  // 1. The prior.
+  std::optional<Pose2> increment;
+  if (!initialized_) {
+    up.prior = odom ? *odom : Pose2();
+  } else if (odom && last_odometry_) {
+    increment = Pose2::between(*last_odometry_, *odom);
+    up.prior = pose_ * *increment;
+  } else {
+    // Constant velocity: the last scan-to-scan motion again (per scan, not per second).
+    up.prior = pose_ * last_delta_;
+  }
+  up.pose = up.prior;
+
+  // Registration uses the points of all parts (lasers) together; one part is used as it is.
+  std::vector<Eigen::Vector2d> merged;
+  for (const ScanPoints& part : parts) {
+    up.filter.add(part.stats);
+    if (parts.size() > 1) merged.insert(merged.end(), part.points.begin(), part.points.end());
+  }
+  const std::vector<Eigen::Vector2d>& points = parts.size() == 1 ? parts[0].points : merged;
+  counters_.filter.add(up.filter);
+  up.valid_points = static_cast<int>(points.size());
+  const std::uint32_t keyframe = next_keyframe_++;
+
+  const int node = static_cast<int>(trajectory_.size());
+  bool insert = false;
+  std::vector<Eigen::Vector2d> icp_pts;
+  if (known_pose) up.prior = up.pose = *known_pose;
+  if (static_cast<int>(points.size()) < config_.min_points) {
+    up.status = ScanUpdate::Status::kTooFewPoints;
+    ++counters_.too_few_points;
+  } else if (known_pose && !insert_known) {
+    up.status = ScanUpdate::Status::kRejected;
+    ++counters_.rejected;
+  } else if (known_pose) {
+    // Mapping with known poses: no registration, the pose is taken as it is.
+    up.status = map_.empty() ? ScanUpdate::Status::kFirst : ScanUpdate::Status::kRegistered;
+    if (!map_.empty()) ++counters_.registered;
+    insert = true;
+  } else if (map_.empty()) {
+    up.status = ScanUpdate::Status::kFirst;
+    insert = true;
+  } else {
+    // The pose's uncertainty since the last registered scan, grown by this step.
+    propagateCovariance(cov_, pose_, increment);
+    const SearchWindow raw = windowOf(cov_);
+    up.window.xy = std::min(raw.xy, config_.window_xy_max);
+    up.window.yaw = std::min(raw.yaw, config_.window_yaw_max);
+    const bool past_bound = consecutive_rejections_ > 0 &&
+                            (raw.xy > config_.window_xy_max || raw.yaw > config_.window_yaw_max);
+    const bool can_relocalize = config_.relocalize && !plainLoop();
+    const std::size_t scan_index = counters_.scans - 1;
+    auto declareLost = [&]() {
+      state_ = TrackingState::kLost;
+      ++counters_.lost_episodes;
+      LostEpisode e;
+      e.first_rejected_scan = first_rejected_scan_;
+      e.first_rejected_stamp = first_rejected_stamp_;
+      e.lost_at_scan = scan_index;
+      e.lost_at_stamp = stamp;
+      episodes_.push_back(e);
+      lost_scans_in_episode_ = 0;
+      up.became_lost = true;
+    };
+
+    // 2-4. Correlative search, ICP, acceptance around the prior, in every state: while lost it
+    // is the first relocalization candidate (the dead-reckoned pose may still be close).
+    Pose2 result;
+    bool ok = false, relocalized = false;
+    // A requested episode starts at this scan: its stamp.
+    if (requested_ && !episodes_.empty() && episodes_.back().scans == 0)
+      episodes_.back().first_rejected_stamp = episodes_.back().lost_at_stamp = stamp;
+    // A requested relocalization does not trust the prior at all (the robot may have been
+    // carried away: a registration there could match a look-alike place).
+    if (!requested_)
+      ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
+                      config_.max_rms_residual);
+    // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
+    // where the map has seen free space (a wrong place does; unmapped space does not).
+    if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
+        freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
+      ok = false;
+    // A registration around the prior passes the same test while lost as while tracking: it
+    // re-anchors the pose and ends the episode at once (this is also how a robot that drove
+    // into unmapped space, where little of the scan matches, picks up again: the map must be
+    // able to grow there). Only a jump by the relocalization search waits for confirmation.
+    const bool reanchored_while_lost = ok && state_ == TrackingState::kLost;
+    if (!ok && state_ == TrackingState::kTracking && can_relocalize &&
+        (consecutive_rejections_ + 1 >= config_.lost_after || past_bound)) {
+      if (consecutive_rejections_ == 0) {
+        first_rejected_scan_ = scan_index;
+        first_rejected_stamp_ = stamp;
+      }
+      declareLost();
+    }
+    if (state_ == TrackingState::kLost) {
+      if (!ok) ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
+      ++lost_scans_in_episode_;
+    }
+
+    if (ok) {
+      up.status = ScanUpdate::Status::kRegistered;
+      up.pose = result;
+      // A registration after a gap re-anchors the pose: the drift accumulated since the last
+      // registered scan is dropped with the covariance. Only one-step residuals (no gap) feed
+      // the noise estimate, as the motion model is per step.
+      if (increment && !relocalized) up.pose = blendDegenerate(result, up.prior, up.icp);
+      if (increment && consecutive_rejections_ == 0 && state_ == TrackingState::kTracking)
+        noise_.addResidual(*increment, Pose2::between(up.prior, result));
+      ++counters_.registered;
+      cov_.setZero();
+      consecutive_rejections_ = 0;
+      if (relocalized) {
+        state_ = TrackingState::kRelocalizing;
+        confirmations_ = 0;
+        up.relocalized = true;
+      } else if (state_ == TrackingState::kRelocalizing) {
+        ++confirmations_;
+      }
+      if (reanchored_while_lost || (state_ == TrackingState::kRelocalizing &&
+                                    confirmations_ >= config_.relocalize_confirm)) {
+        state_ = TrackingState::kTracking;
+        ++counters_.recoveries;
+        up.recovered = true;
+        if (!episodes_.empty()) {
+          episodes_.back().recovered_at_scan = scan_index;
+          episodes_.back().recovered_at_stamp = stamp;
+        }
+        pyramid_ = ScorePyramid();  // the map grows again
+      }
+      // The map grows only while tracking: never from a lost or unconfirmed pose.
+      insert = state_ == TrackingState::kTracking;
+    } else {
+      up.status = ScanUpdate::Status::kRejected;
+      ++counters_.rejected;
+      if (consecutive_rejections_ == 0 && state_ == TrackingState::kTracking) {
+        first_rejected_scan_ = scan_index;
+        first_rejected_stamp_ = stamp;
+      }
+      ++consecutive_rejections_;
+      // A relocalization the next scans do not confirm was wrong: lost again.
+      if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
+    }
+    // The episode's scans: from its first rejection up to this scan, or up to the one before
+    // when this scan recovered.
+    if (!episodes_.empty() && (!episodes_.back().recovered_at_scan ||
+                               *episodes_.back().recovered_at_scan == scan_index)) {
+      LostEpisode& e = episodes_.back();
+      const std::size_t n = (up.recovered ? scan_index : scan_index + 1) - e.first_rejected_scan;
+      counters_.lost_scans += n - e.scans;
+      e.scans = n;
+    }
+  }
+  up.tracking = state_;
+  up.dead_reckoning_covariance = poseCovariance();
+
+  // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
+  if (graph_enabled_ && config_.loop_closure && !config_.localization_only && !known_pose) {
+    graph_.addNode(up.pose);
+    if (node > 0) updateGraph(node, icp_pts, increment, up);
+  }
+
+  // 5. Insert.
+  if (insert && !config_.localization_only) insertScan(up.pose, parts, stamp, keyframe, up);
+
+  // After a relocalization the jump is a correction, not a motion.
+  if (initialized_) last_delta_ = Pose2::between(pose_, up.relocalized ? up.prior : up.pose);
+  pose_ = up.pose;
+  trajectory_.push_back(up.pose);
+  initialized_ = true;
+  // A scan without odometry breaks the odometry chain: the next increment must not span it
+  // (its motion was already extrapolated at constant velocity).
+  last_odometry_ = odom;
+  return up;
+}
+
+bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                        const SearchWindow& window, ScanUpdate& up,
+                        std::vector<Eigen::Vector2d>& icp_pts, Pose2& result,
+                        double min_inlier_ratio, double max_rms) {
+  // 2. Coarse search around the prior.
+  Pose2 start = prior;
+  if (config_.init == MapperConfig::Init::kCorrelative) {
+    const auto coarse_pts = pick(points, voxelSubsample(points, 2.0 * config_.search_subsample));
+    const auto fine_pts = pick(points, voxelSubsample(points, config_.search_subsample));
+    const CorrelativeResult cr =
+        correlativeSearch(coarse_pts, fine_pts, field_, prior, window, config_.search);
+    start = cr.pose;
+    up.search_score = cr.score;
+  }
+  // 3. ICP against the map.
+  icp_pts = config_.icp_subsample > 0.0
+                ? pick(points, voxelSubsample(points, config_.icp_subsample))
+                : points;
+  const Eigen::Vector2d viewpoint(start.x, start.y);
+  up.icp = alignIcp<2>(
+      icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
+      start.toIsometry(), config_.icp);
+  result = Pose2::fromIsometry(up.icp.transform);
+  // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
+  // taken as it is, so that the comparison shows what the robust front end adds.
+  return result.isFinite() && up.icp.inliers >= 3 &&
+         (plainLoop() ||
+          (up.icp.inlier_ratio >= min_inlier_ratio && up.icp.rms_residual <= max_rms &&
+           std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
+           std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
+}
+
+bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+                            const SearchWindow& raw, ScanUpdate& up,
+                            std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (pyramid_.empty()) pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels);
+  const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
+  // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
+  RelocalizationWindow local;
+  local.center = prior;
+  local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
+  local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
+  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, and no
+  // scan points in space the map saw free. Two candidates nearly equal in score (ambiguous)
+  // are both verified; the answer stands only when exactly one passes.
+  auto verify = [&](const Pose2& candidate, ScanUpdate& u, std::vector<Eigen::Vector2d>& pts_out,
+                    Pose2& res) {
+    SearchWindow fine;
+    fine.xy = 2.0 * pyramid_.resolution();
+    fine.yaw = 0.05;
+    return registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
+                      std::min(config_.relocalize_max_rms, config_.max_rms_residual)) &&
+           freeSpaceConflict(pts_out, res) <= config_.relocalize_max_free_conflict;
+  };
+  auto accept = [&](const RelocalizationResult& r) {
+    bool ok = false;
+    if (r.found) {
+      ok = verify(r.pose, up, icp_pts, result);
+    } else if (r.ambiguous && !r.truncated) {
+      ScanUpdate u2 = up;
+      std::vector<Eigen::Vector2d> pts2;
+      Pose2 res2;
+      const bool first = verify(r.pose, up, icp_pts, result);
+      const bool second = verify(r.second_pose, u2, pts2, res2);
+      if (first != second) {
+        ok = true;
+        if (second) {
+          up = u2;
+          icp_pts = std::move(pts2);
+          result = res2;
+        }
+      }
+    }
+    return ok;
+  };
+  bool ok = false;
+  if (requested_ && requested_->window) {
+    ok = accept(relocalize(pts, pyramid_, *requested_->window, config_.relocalizer));
+  } else if (!requested_) {
+    ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
+  }
+  // Then the whole map at every heading (throttled: it is the expensive one; every scan of a
+  // requested search without a hint). A jump across the map needs a clearer match than one
+  // near the last good pose.
+  if (!ok && ((requested_ && !requested_->window) ||
+              (!requested_ && lost_scans_in_episode_ % config_.relocalize_global_every == 0))) {
+    RelocalizerConfig global = config_.relocalizer;
+    global.min_score = std::max(global.min_score, config_.relocalize_global_min_score);
+    if (requested_)
+      global.max_nodes = std::max(global.max_nodes, config_.relocalize_request_max_nodes);
+    ok = accept(relocalize(pts, pyramid_, wholeMapWindow(pyramid_), global));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  up.relocalization_searched = true;
+  up.relocalization_ms = ms;
+  ++counters_.relocalization_searches;
+  if (ok) {
+    ++counters_.relocalizations;
+    requested_.reset();  // answered; the confirmation is the usual one
+  }
+  counters_.relocalization_ms_total += ms;
+  counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
+  return ok;
+}
+
+double Mapper::freeSpaceConflict(const std::vector<Eigen::Vector2d>& points,
+                                 const Pose2& pose) const {
+  if (points.empty()) return 0.0;
+  const FreeSpaceGrid& free = freeSpace();
+  std::size_t conflicts = 0;
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d w = pose.transform(p);
+    // Far from every map point (beyond the field's radius) and in space seen free twice.
+    if (field_.nearestIndex(w) < 0 && free.freeCount(w) >= 2) ++conflicts;
+  }
+  return static_cast<double>(conflicts) / static_cast<double>(points.size());
+}
+
+Pose2 Mapper::blendDegenerate(const Pose2& result, const Pose2& reference,
+                              const IcpResult<2>& icp) const {
+  if (!(icp.degeneracy < config_.degenerate_prior)) return result;
+  // The weakest translational direction of the match (target axes = map axes).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(icp.hessian.topLeftCorner<2, 2>());
+  const Eigen::Vector2d weak = es.eigenvectors().col(0);
+  const double keep = icp.degeneracy / config_.degenerate_prior;  // ICP's share along `weak`
+  const Eigen::Vector2d moved(result.x - reference.x, result.y - reference.y);
+  const Eigen::Vector2d fixed = moved - (1.0 - keep) * weak.dot(moved) * weak;
+  Pose2 out = result;
+  out.x = reference.x + fixed.x();
+  out.y = reference.y + fixed.y();
+  return out;
+}
+
+void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
+                        std::uint32_t keyframe, ScanUpdate& up) {
+  const Eigen::Matrix2d rot = pose.rotation();
+  int inserted = 0;
+  for (const ScanPoints& sp : parts) {
+    // Normals from each laser's own beam neighbours, facing that laser.
+    std::vector<Eigen::Vector2d> normals;
+    estimateScanNormals(sp.points, sp.sensor_origin, config_.normal_radius, 6, normals);
+    for (std::size_t i = 0; i < sp.points.size(); ++i) {
+      const Eigen::Vector2d w = pose.transform(sp.points[i]);
+      const Eigen::Vector2d normal = rot * normals[i];
+      const auto index = map_.insert(w, sp.points[i], normal, keyframe);
+      if (!index) continue;
+      field_.addPoint(
+          w, static_cast<std::int32_t>(*index),
+          [this](std::int32_t j) { return map_.point(static_cast<std::uint32_t>(j)).position; },
+          normal);
+      ++inserted;
+    }
+  }
+  if (inserted > 0) keyframes_.push_back({keyframe, stamp, pose});
+  up.inserted = inserted;
+  if (config_.forget_seen_through) {
+    up.forgotten = forgetSeenThrough(pose, parts);
+    counters_.forgotten += static_cast<std::size_t>(up.forgotten);
+  }
+
+  StoredScan stored;
+  std::vector<Eigen::Vector2d> base_ends;
+  for (const ScanPoints& sp : parts) {
+    std::vector<Eigen::Vector2d> ends;
+    ends.reserve(sp.points.size() + sp.no_return_ends.size());
+    for (const auto& p : sp.points) ends.push_back(pose.transform(p));
+    // No-return beams clear free space up to the configured ray length, but are no obstacles.
+    for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
+    // While stale (after a loop correction) the grid is rebuilt from scan_store_ when next read.
+    if (!free_stale_) free_.addScan(pose.transform(sp.sensor_origin), ends);
+    if (graph_enabled_ && config_.loop_closure) {
+      base_ends.insert(base_ends.end(), sp.points.begin(), sp.points.end());
+      base_ends.insert(base_ends.end(), sp.no_return_ends.begin(), sp.no_return_ends.end());
+    }
+  }
+  if (graph_enabled_ && config_.loop_closure) {
+    // Keep the rays in the base frame (decimated) to re-ray-cast after a loop correction. With
+    // several lasers they are stored from the first one's origin (an approximation of the
+    // experimental back end: free space behind the robot is cleared from the front laser).
+    stored.origin = parts.empty() ? Eigen::Vector2f(Eigen::Vector2f::Zero())
+                                  : Eigen::Vector2f(parts[0].sensor_origin.cast<float>());
+    for (int i : voxelSubsample(base_ends, 0.5 * config_.free_space.resolution))
+      stored.ends.push_back(base_ends[i].cast<float>());
+    scan_store_.resize(keyframe + 1);
+    scan_store_[keyframe] = std::move(stored);
+  }
+}
+
+MapSnapshot Mapper::snapshot() const {
+  MapSnapshot s;
+  s.eps_d = config_.map.eps_d;
+  s.keyframes = keyframes_;
+  s.points.reserve(map_.size());
+  for (const auto& p : map_.points()) {
+    MapSnapshot::Point q;
+    q.x = p.position.x();
+    q.y = p.position.y();
+    q.local_x = p.local.x();
+    q.local_y = p.local.y();
+    q.normal_x = static_cast<float>(p.normal.x());
+    q.normal_y = static_cast<float>(p.normal.y());
+    q.keyframe = p.keyframe;
+    s.points.push_back(q);
+  }
+  freeSpace().toSnapshot(s);
+  return s;
+}
+
+void Mapper::loadSnapshot(const MapSnapshot& s) {
+  // Validate everything before touching the live map.
+  SparsePointMap2::Config map_config = config_.map;
+  map_config.eps_d = s.eps_d;
+  if (const std::string e = map_config.validate(); !e.empty()) throw std::invalid_argument(e);
+  FreeSpaceGrid free(config_.free_space);
+  free.fromSnapshot(s);  // throws on an inconsistent grid
+  SparsePointMap2 map(map_config);
+  NearestPointField field(config_.field);
+  for (const auto& p : s.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      throw std::invalid_argument("map point with non-finite coordinates");
+    const auto i = map.insertUnchecked({p.x, p.y}, {p.local_x, p.local_y}, {p.normal_x, p.normal_y},
+                                       p.keyframe);
+    field.addPoint(
+        {p.x, p.y}, static_cast<std::int32_t>(i),
+        [&map](std::int32_t j) { return map.point(static_cast<std::uint32_t>(j)).position; },
+        {p.normal_x, p.normal_y});
+  }
+  std::uint32_t max_kf = 0;
+  for (const auto& k : s.keyframes) max_kf = std::max(max_kf, k.id + 1);
+  config_.map = map_config;
+  map_ = std::move(map);
+  see_through_.clear();
+  field_ = std::move(field);
+  free_ = std::move(free);
+  keyframes_ = s.keyframes;
+  next_keyframe_ = max_kf;
+  // Loaded keyframes have no pose-graph nodes: loop closure stays off until reset().
+  graph_.clear();
+  graph_enabled_ = false;
+  scan_store_.clear();
+  free_stale_ = false;
+  trajectory_.clear();
+  initialized_ = false;
+  last_odometry_.reset();
+  last_delta_ = Pose2();
+  resetTracking();
+}
+
+void Mapper::reset() {
+  map_.clear();
+  see_through_.clear();
+  field_.clear();
+  free_.clear();
+  keyframes_.clear();
+  trajectory_.clear();
+  graph_.clear();
+  graph_enabled_ = true;
+  scan_store_.clear();
+  free_stale_ = false;
+  last_optimization_ = -1000000;
+  last_wide_search_ = -1000000;
+  counters_ = MapperCounters();
+  initialized_ = false;
+  pose_ = Pose2();
+  last_delta_ = Pose2();
+  last_odometry_.reset();
+  next_keyframe_ = 0;
+  resetTracking();
+  episodes_.clear();
+  noise_.reset();
+}
+
+void Mapper::resetTracking() {
+  cov_.setZero();
+  state_ = TrackingState::kTracking;
+  consecutive_rejections_ = 0;
+  confirmations_ = 0;
+  lost_scans_in_episode_ = 0;
+  pyramid_ = ScorePyramid();
+  requested_.reset();
+  if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
+}
+
+std::size_t Mapper::trimTrajectory(std::size_t keep) {
+  // The graph's node k is trajectory_[k] (processScan adds both, loop corrections rewrite the
+  // trajectory from the nodes): dropping entries would misalign them.
+  const bool graph_in_use = graph_.numNodes() > 0 ||
+                            (graph_enabled_ && config_.loop_closure && !config_.localization_only);
+  if (graph_in_use || trajectory_.size() <= keep) return 0;
+  const std::size_t drop = trajectory_.size() - keep;
+  trajectory_.erase(trajectory_.begin(), trajectory_.begin() + static_cast<std::ptrdiff_t>(drop));
+  return drop;
+}
+
+void Mapper::setPose(const Pose2& pose, const std::optional<Pose2>& odometry) {
+  pose_ = pose;
+  initialized_ = true;
+  last_delta_ = Pose2();
+  last_odometry_ = (odometry && odometry->isFinite()) ? odometry : std::nullopt;
+  resetTracking();
+}
+
+std::string Mapper::requestRelocalization(const std::optional<Pose2>& hint, double radius,
+                                          double yaw) {
+  if (map_.empty()) return "no map to search";
+  if (hint && (!hint->isFinite() || !(radius > 0.0) || !std::isfinite(radius) || !(yaw > 0.0)))
+    return "a hint needs finite x, y, yaw, a radius > 0 and a yaw tolerance > 0";
+  resetTracking();
+  RequestedSearch search;
+  if (hint) {
+    RelocalizationWindow w;
+    w.center = *hint;
+    w.xy = radius;
+    w.yaw = std::min(yaw, M_PI);
+    search.window = w;
+  }
+  requested_ = search;
+  // A lost episode from the next scan on, as declared by the registration rule.
+  state_ = TrackingState::kLost;
+  ++counters_.lost_episodes;
+  LostEpisode e;
+  e.first_rejected_scan = e.lost_at_scan = counters_.scans;  // the next scan (its stamp then)
+  episodes_.push_back(e);
+  lost_scans_in_episode_ = 0;
+  return {};
+}
+
+std::size_t Mapper::memoryBytes() const {
+  return map_.size() * sizeof(SparsePointMap2::Point) + field_.memoryBytes() +
+         free_.grid().memoryBytes() + keyframes_.size() * sizeof(MapSnapshot::Keyframe);
+}
+
+}  // namespace sparse_nav::core

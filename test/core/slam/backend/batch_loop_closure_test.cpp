@@ -1,0 +1,262 @@
+// The batch loop closure. Covers core/slam/backend/batch_loop_closure and
+// registration_information.
+#include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "sparse_nav/core/slam/mapper.hpp"
+#include "sparse_nav/core/common/scan_points.hpp"
+#include "sparse_nav/core/eval/trajectory_metrics.hpp"
+#include "synthetic_world.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using Vec = Eigen::Vector2d;
+using testing::Segment;
+
+/// A ring corridor 3 m wide round a 18 x 8 m block, with niches and pillars so that a position
+/// along each corridor is observable.
+std::vector<Segment> ringWorld() {
+  std::vector<Segment> s;
+  testing::addBox(s, {0.0, 0.0}, {24.0, 14.0});
+  testing::addBox(s, {3.0, 3.0}, {21.0, 11.0});
+  for (const auto& [lo, hi] : std::vector<std::pair<Vec, Vec>>{{{5.0, 0.0}, {5.6, 0.5}},
+                                                               {{11.0, 0.0}, {11.4, 0.8}},
+                                                               {{17.0, 0.0}, {18.0, 0.4}},
+                                                               {{23.4, 5.0}, {24.0, 5.5}},
+                                                               {{23.5, 9.0}, {24.0, 10.0}},
+                                                               {{8.0, 13.4}, {8.8, 14.0}},
+                                                               {{15.0, 13.6}, {15.3, 14.0}},
+                                                               {{0.0, 6.0}, {0.6, 6.4}},
+                                                               {{0.0, 10.0}, {0.4, 11.0}},
+                                                               {{9.0, 2.6}, {9.5, 3.0}},
+                                                               {{14.0, 11.0}, {14.6, 11.5}}})
+    testing::addBox(s, lo, hi);
+  return s;
+}
+
+/// Two laps of the corridor's midline, a scan every 0.4 m and every 0.4 rad at the corners.
+std::vector<Pose2> twoLaps() {
+  const std::vector<Vec> corners{{1.5, 1.5}, {22.5, 1.5}, {22.5, 12.5}, {1.5, 12.5}};
+  std::vector<Pose2> out;
+  double yaw = 0.0;
+  for (int lap = 0; lap < 2; ++lap)
+    for (std::size_t c = 0; c < corners.size(); ++c) {
+      const Vec a = corners[c], b = corners[(c + 1) % corners.size()];
+      const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+      for (; std::abs(normalizeAngle(heading - yaw)) > 0.4; yaw = normalizeAngle(yaw + 0.4))
+        out.push_back({a.x(), a.y(), yaw});
+      yaw = heading;
+      const int steps = static_cast<int>(std::round((b - a).norm() / 0.4));
+      for (int k = 0; k < steps; ++k) {
+        const Vec p = a + (b - a) * (static_cast<double>(k) / steps);
+        out.push_back({p.x(), p.y(), yaw});
+      }
+    }
+  return out;
+}
+
+/// A 180-beam, 180 deg scan at `truth` as points in the base frame (1 cm range noise).
+BatchScan scanAt(const std::vector<Segment>& world, const Pose2& truth, std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<Vec> points;
+  for (int i = 0; i < 180; ++i) {
+    const double a = -M_PI / 2 + i * M_PI / 179.0;
+    const Vec dir(std::cos(truth.yaw + a), std::sin(truth.yaw + a));
+    const double r = testing::castRay(world, Vec(truth.x, truth.y), dir);
+    if (!(r < 15.0)) continue;
+    points.push_back((r + noise(rng)) * Vec(std::cos(a), std::sin(a)));
+  }
+  std::vector<Vec> normals;
+  estimateScanNormals(points, Vec::Zero(), 0.3, 6, normals);
+  BatchScan s;
+  for (const int i : voxelSubsample(points, 0.08)) {
+    s.points.push_back(points[static_cast<std::size_t>(i)]);
+    s.normals.push_back(normals[static_cast<std::size_t>(i)]);
+  }
+  return s;
+}
+
+/// The true trajectory walked with a heading drift of `drift` rad per metre and a 1 % scale
+/// error: what a front end without loop closure and its odometry report.
+std::vector<Pose2> drifted(const std::vector<Pose2>& truth, double drift) {
+  const double scale = 1.01;
+  std::vector<Pose2> out{truth.front()};
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    Pose2 inc = Pose2::between(truth[k - 1], truth[k]);
+    const double step = std::hypot(inc.x, inc.y);
+    inc.x *= scale;
+    inc.y *= scale;
+    inc.yaw += drift * step;
+    out.push_back(out.back() * inc);
+  }
+  return out;
+}
+
+std::vector<BatchScan> runOf(const std::vector<Pose2>& truth, const std::vector<Pose2>& front) {
+  const std::vector<Segment> world = ringWorld();
+  std::mt19937 rng(7);
+  std::vector<BatchScan> scans;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    BatchScan s = scanAt(world, truth[k], rng);
+    s.pose = front[k];
+    s.odometry = front[k];
+    scans.push_back(std::move(s));
+  }
+  return scans;
+}
+
+TEST(BatchLoopClosure, ClosesTheLoopsOfADriftedRun) {
+  const std::vector<Pose2> truth = twoLaps();
+  const std::vector<Pose2> front = drifted(truth, 0.0015);
+  const std::vector<BatchScan> scans = runOf(truth, front);
+  const BatchLoopClosureResult r = closeLoopsBatch(scans, BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), truth.size());
+  const double before = computeAte(front, truth).rmse_m;
+  const double after = computeAte(r.poses, truth).rmse_m;
+  EXPECT_GT(before, 0.3);  // the test means something: the run is broken without loops
+  EXPECT_LT(after, 0.08) << "before " << before;
+  EXPECT_GT(r.kept, 20);
+  EXPECT_TRUE(r.applied);
+  EXPECT_EQ(static_cast<int>(r.loops.size()), r.kept);
+  for (const BatchLoop& l : r.loops) {
+    EXPECT_LT(l.from, l.to);
+    // Every kept loop agrees with the truth (the two scans' true relative pose).
+    const Pose2 t = Pose2::between(truth[l.from], truth[l.to]);
+    EXPECT_LT(std::hypot(l.measurement.x - t.x, l.measurement.y - t.y), 0.1);
+  }
+}
+
+// A run without drift: the loops are found and agree with the front end's poses, so the poses
+// come back unchanged (loop_agree_chi); with the rule off, the graph moves them.
+TEST(BatchLoopClosure, LoopsThatAgreeWithTheFrontEndChangeNothing) {
+  const std::vector<Pose2> truth = twoLaps();
+  const std::vector<BatchScan> scans = runOf(truth, truth);
+  const BatchLoopClosureResult r = closeLoopsBatch(scans, BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), truth.size());
+  EXPECT_GT(r.kept, 5);
+  EXPECT_FALSE(r.applied);
+  EXPECT_LE(r.front_loop_chi_max, BatchLoopClosureConfig().loop_agree_chi);
+  // (Scans between keyframes are composed onto theirs again: equal up to rounding.)
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    ASSERT_NEAR(r.poses[k].x, truth[k].x, 1e-9) << k;
+    ASSERT_NEAR(r.poses[k].y, truth[k].y, 1e-9) << k;
+    ASSERT_NEAR(normalizeAngle(r.poses[k].yaw - truth[k].yaw), 0.0, 1e-9) << k;
+  }
+  BatchLoopClosureConfig always;
+  always.loop_agree_chi = 0.0;
+  const BatchLoopClosureResult moved = closeLoopsBatch(scans, always);
+  EXPECT_TRUE(moved.applied);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < truth.size(); ++k)
+    largest =
+        std::max(largest, std::hypot(moved.poses[k].x - truth[k].x, moved.poses[k].y - truth[k].y));
+  EXPECT_GT(largest, 0.0);
+}
+
+TEST(BatchLoopClosure, NoLoopsOnAOneWayTrip) {
+  std::vector<Pose2> truth;
+  for (int k = 0; k < 50; ++k) truth.push_back({1.5 + 0.4 * k, 1.5, 0.0});
+  const std::vector<Pose2> front = drifted(truth, 0.0006);
+  const BatchLoopClosureResult r = closeLoopsBatch(runOf(truth, front), BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), truth.size());
+  EXPECT_EQ(r.kept, 0);
+  // Nothing to close: the front end's poses come back as they were.
+  EXPECT_FALSE(r.applied);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_DOUBLE_EQ(r.poses[k].x, front[k].x);
+    EXPECT_DOUBLE_EQ(r.poses[k].yaw, front[k].yaw);
+  }
+}
+
+TEST(BatchLoopClosure, ScansBetweenKeyframesRideOnTheirKeyframe) {
+  // Four scans 0.1 m apart per keyframe (keyframe_distance 0.3 m): the graph has a quarter of
+  // the nodes, and every scan keeps its front-end offset to its keyframe.
+  std::vector<Pose2> coarse = twoLaps(), truth;
+  for (std::size_t k = 0; k + 1 < coarse.size(); ++k)
+    for (int q = 0; q < 4; ++q) {
+      const Pose2 d = Pose2::between(coarse[k], coarse[k + 1]);
+      const double f = q / 4.0;
+      truth.push_back(coarse[k] * Pose2{f * d.x, f * d.y, f * d.yaw});
+    }
+  const std::vector<Pose2> front = drifted(truth, 0.0015);
+  const BatchLoopClosureResult r = closeLoopsBatch(runOf(truth, front), BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), truth.size());
+  EXPECT_TRUE(r.applied);
+  EXPECT_LT(r.keyframes, static_cast<int>(truth.size()) / 2);
+  EXPECT_GT(computeAte(front, truth).rmse_m, 0.3);
+  EXPECT_LT(computeAte(r.poses, truth).rmse_m, 0.08);
+}
+
+TEST(BatchLoopClosure, ShortRunsComeBackUnchanged) {
+  EXPECT_TRUE(closeLoopsBatch({}, BatchLoopClosureConfig()).poses.empty());
+  BatchScan one;
+  one.pose = {1.0, 2.0, 0.3};
+  const auto r = closeLoopsBatch({one}, BatchLoopClosureConfig());
+  ASSERT_EQ(r.poses.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.poses[0].x, 1.0);
+  EXPECT_DOUBLE_EQ(r.poses[0].yaw, 0.3);
+}
+
+TEST(BatchLoopClosure, ValidationNamesTheField) {
+  EXPECT_EQ(BatchLoopClosureConfig().validate(), "");
+  struct Case {
+    void (*mutate)(BatchLoopClosureConfig&);
+    const char* field;
+  };
+  const Case cases[] = {
+      {[](BatchLoopClosureConfig& c) { c.submap_travel = 0.0; }, "submap_travel"},
+      {[](BatchLoopClosureConfig& c) { c.submap_resolution = 0.0; }, "submap_resolution"},
+      {[](BatchLoopClosureConfig& c) { c.loop_min_travel = -1.0; }, "loop_min_travel"},
+      {[](BatchLoopClosureConfig& c) { c.loop_max_search_radius = 1.0; }, "loop_search_radius"},
+      {[](BatchLoopClosureConfig& c) { c.loop_window_xy_max = 0.1; }, "loop_window_xy_min"},
+      {[](BatchLoopClosureConfig& c) { c.loop_min_score = 1.5; }, "loop_min_score"},
+      {[](BatchLoopClosureConfig& c) { c.loop_min_degeneracy = -0.1; }, "loop_min_degeneracy"},
+      {[](BatchLoopClosureConfig& c) { c.sequential_max_rms = 0.0; }, "sequential_max_rms"},
+      {[](BatchLoopClosureConfig& c) { c.loop_sigma_xy = 0.0; }, "loop sigmas"},
+      {[](BatchLoopClosureConfig& c) { c.rounds = 0; }, "rounds"},
+      {[](BatchLoopClosureConfig& c) { c.odom_alpha3 = -1.0; }, "odom_alpha"},
+      {[](BatchLoopClosureConfig& c) { c.icp.max_iterations = 0; }, "max_iterations"},
+  };
+  for (const Case& c : cases) {
+    BatchLoopClosureConfig config;
+    c.mutate(config);
+    EXPECT_NE(config.validate().find(c.field), std::string::npos) << config.validate();
+    BatchScan a, b;
+    EXPECT_THROW(closeLoopsBatch({a, b}, config), std::invalid_argument) << c.field;
+  }
+}
+
+TEST(MapperKnownPoses, InsertsAtTheGivenPoseWithoutRegistering) {
+  Mapper mapper{MapperConfig()};
+  LaserScan scan;
+  scan.angle_min = -M_PI / 2;
+  scan.angle_increment = M_PI / 179.0;
+  scan.range_max = 30.0;
+  scan.ranges.assign(180, 2.0f);  // a circle of radius 2 m round the laser
+  const Pose2 first{1.0, -1.0, 0.5}, second{3.0, 0.0, -0.2};
+  const ScanUpdate a = mapper.processScanAt(scan, first);
+  const ScanUpdate b = mapper.processScanAt(scan, second);
+  EXPECT_EQ(a.status, ScanUpdate::Status::kFirst);
+  EXPECT_EQ(b.status, ScanUpdate::Status::kRegistered);
+  ASSERT_EQ(mapper.trajectory().size(), 2u);
+  EXPECT_DOUBLE_EQ(mapper.trajectory()[1].x, second.x);
+  EXPECT_DOUBLE_EQ(mapper.pose().yaw, second.yaw);
+  ASSERT_GT(mapper.map().size(), 10u);
+  // Every map point lies on one of the two circles, i.e. where the poses put it.
+  for (const auto& p : mapper.map().points()) {
+    const double d1 = (p.position - Vec(first.x, first.y)).norm();
+    const double d2 = (p.position - Vec(second.x, second.y)).norm();
+    EXPECT_LT(std::min(std::abs(d1 - 2.0), std::abs(d2 - 2.0)), 1e-3);
+  }
+  EXPECT_EQ(mapper.counters().registered, 1u);
+}
+
+}  // namespace
+}  // namespace sparse_nav::core

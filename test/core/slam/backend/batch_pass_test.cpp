@@ -1,0 +1,165 @@
+// core::BatchPass: the record of a mapping run, its correction and rebuild, and adopt() (the
+// Slam nodelet's ~optimize while the front end goes on).
+
+#include "sparse_nav/core/slam/backend/batch_pass.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sparse_nav/core/common/scan_points.hpp"
+#include "synthetic_world.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using testing::Segment;
+
+std::vector<Segment> roomWorld() {
+  std::vector<Segment> w;
+  testing::addBox(w, {-6.0, -4.0}, {6.0, 4.0});
+  testing::addBox(w, {-3.0, -1.0}, {-2.0, 0.5});
+  testing::addBox(w, {2.0, 1.0}, {3.5, 1.6});
+  testing::addBox(w, {0.5, -3.0}, {1.0, -2.2});
+  return w;
+}
+
+/// A lap round the room's middle, 0.1 m apart.
+std::vector<Pose2> lap() {
+  std::vector<Pose2> out;
+  for (int i = 0; i < 160; ++i) {
+    const double t = 2.0 * M_PI * i / 160.0;
+    out.push_back({4.0 * std::cos(t), 2.3 * std::sin(t), t + M_PI / 2.0});
+  }
+  return out;
+}
+
+/// The lap's odometry with a heading drift and a scale error.
+std::vector<Pose2> odometryOf(const std::vector<Pose2>& truth) {
+  std::vector<Pose2> out{truth.front()};
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    Pose2 inc = Pose2::between(truth[k - 1], truth[k]);
+    inc.x *= 1.03;
+    inc.yaw += 0.01;
+    out.push_back(out.back() * inc);
+  }
+  return out;
+}
+
+std::vector<SensorPoints> sensorsOf(const LaserScan& scan, const MapperConfig& config) {
+  const ScanPoints sp = scanToPoints(scan, config.scan);
+  return {SensorPoints{sp.points, sp.sensor_origin, sp.no_return_ends}};
+}
+
+struct Recorded {
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> odometry;
+};
+
+Recorded recordedLap() {
+  const std::vector<Segment> world = roomWorld();
+  const std::vector<Pose2> truth = lap();
+  Recorded r;
+  r.odometry = odometryOf(truth);
+  std::mt19937 rng(3);
+  for (std::size_t k = 0; k < truth.size(); ++k)
+    r.scans.push_back(testing::scanAt(world, truth[k], 0.1 * static_cast<double>(k), rng));
+  return r;
+}
+
+TEST(BatchPass, ScanAndPointsRecordsGiveTheSameResult) {
+  const Recorded lap = recordedLap();
+  const MapperConfig config;
+  Mapper by_scan(config), by_points(config);
+  BatchPass scans, points;
+  for (std::size_t k = 0; k < lap.scans.size(); ++k) {
+    const ScanUpdate a = by_scan.processScan(lap.scans[k], lap.odometry[k]);
+    scans.record(lap.scans[k], a, lap.odometry[k], by_scan);
+    const std::vector<SensorPoints> s = sensorsOf(lap.scans[k], config);
+    const ScanUpdate b = by_points.processPoints(s, lap.scans[k].stamp, lap.odometry[k]);
+    points.record(s, lap.scans[k].stamp, b, lap.odometry[k], by_points);
+  }
+  ASSERT_EQ(scans.size(), lap.scans.size());
+  EXPECT_GT(scans.memoryBytes(), lap.scans.size() * 1000);
+  const BatchPassResult a = scans.run(config);
+  const BatchPassResult b = points.run(config);
+  ASSERT_TRUE(a.map && b.map);
+  EXPECT_EQ(a.scans, lap.scans.size());
+  ASSERT_EQ(a.result.poses.size(), b.result.poses.size());
+  for (std::size_t k = 0; k < a.result.poses.size(); ++k) {
+    EXPECT_NEAR(a.result.poses[k].x, b.result.poses[k].x, 1e-9) << k;
+    EXPECT_NEAR(a.result.poses[k].yaw, b.result.poses[k].yaw, 1e-9) << k;
+  }
+  EXPECT_EQ(a.map->map().size(), b.map->map().size());
+  EXPECT_EQ(a.map->trajectory().size(), lap.scans.size());
+}
+
+TEST(BatchPass, RunOnAPrefixThenAdoptTheScansOfTheMeantime) {
+  const Recorded lap = recordedLap();
+  const MapperConfig config;
+  Mapper front(config);
+  BatchPass live;
+  const std::size_t n = 120;  // corrected; the rest arrive "during" the pass
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::vector<SensorPoints> s = sensorsOf(lap.scans[k], config);
+    live.record(s, lap.scans[k].stamp, front.processPoints(s, lap.scans[k].stamp, lap.odometry[k]),
+                lap.odometry[k], front);
+  }
+  const BatchPass copy = live;  // what ~optimize runs on, outside the lock
+  BatchPassResult result = copy.run(config);
+  ASSERT_EQ(result.scans, n);
+  const std::size_t m = lap.scans.size() - 10;
+  for (std::size_t k = n; k < m; ++k) {
+    const std::vector<SensorPoints> s = sensorsOf(lap.scans[k], config);
+    live.record(s, lap.scans[k].stamp, front.processPoints(s, lap.scans[k].stamp, lap.odometry[k]),
+                lap.odometry[k], front);
+  }
+  EXPECT_EQ(copy.size(), n);  // the copy did not see the later scans
+  const std::vector<Pose2> front_poses = front.trajectory();
+  const Pose2 correction = live.adopt(result, front);
+  Mapper& adopted = *result.map;
+  ASSERT_EQ(adopted.trajectory().size(), m);
+  EXPECT_EQ(result.scans, m);
+  // The corrected scans keep the pass's poses; the later ones moved by the last correction.
+  for (std::size_t k = 0; k < n; ++k)
+    EXPECT_NEAR(adopted.trajectory()[k].x, result.result.poses[k].x, 1e-12);
+  for (std::size_t k = n; k < m; ++k) {
+    const Pose2 expected = correction * front_poses[k];
+    EXPECT_NEAR(adopted.trajectory()[k].x, expected.x, 1e-9) << k;
+    EXPECT_NEAR(adopted.trajectory()[k].y, expected.y, 1e-9) << k;
+  }
+  const Pose2 expected_pose = correction * front.pose();
+  EXPECT_NEAR(adopted.pose().x, expected_pose.x, 1e-9);
+  EXPECT_NEAR(adopted.pose().yaw, expected_pose.yaw, 1e-9);
+  EXPECT_EQ(adopted.odometryNoise().samples(), front.odometryNoise().samples());
+  // The adopted map tracks on: the remaining scans register, next to the front end's poses
+  // (moved by the correction).
+  for (std::size_t k = m; k < lap.scans.size(); ++k) {
+    const std::vector<SensorPoints> s = sensorsOf(lap.scans[k], config);
+    const ScanUpdate up = adopted.processPoints(s, lap.scans[k].stamp, lap.odometry[k]);
+    EXPECT_EQ(up.status, ScanUpdate::Status::kRegistered) << k;
+    const ScanUpdate f = front.processPoints(s, lap.scans[k].stamp, lap.odometry[k]);
+    const Pose2 moved = correction * f.pose;
+    EXPECT_LT(std::hypot(up.pose.x - moved.x, up.pose.y - moved.y), 0.1) << k;
+  }
+  // A second pass starts from the adopted poses.
+  const BatchPassResult again = live.run(config);
+  EXPECT_EQ(again.scans, m);
+}
+
+TEST(BatchPass, EmptyAndClear) {
+  BatchPass b;
+  EXPECT_TRUE(b.empty());
+  const BatchPassResult r = b.run(MapperConfig());
+  EXPECT_EQ(r.scans, 0u);
+  ASSERT_TRUE(r.map);
+  EXPECT_EQ(r.map->map().size(), 0u);
+  Mapper front{MapperConfig()};
+  BatchPassResult none;
+  EXPECT_NEAR(b.adopt(none, front).x, 0.0, 0.0);
+}
+
+}  // namespace
+}  // namespace sparse_nav::core

@@ -1,0 +1,141 @@
+// The map keeps up (issue 13 item 4): map points the laser sees through leave the map (a person
+// who stood still), static structure stays, and removing points leaves the nearest-point field
+// exactly as if they had never been added (map_point_removal.hpp; mapper_forget.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sparse_nav/core/slam/map_point_removal.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
+#include "synthetic_world.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using Vec = Eigen::Vector2d;
+using testing::Segment;
+
+std::vector<Segment> room() {
+  std::vector<Segment> s;
+  testing::addBox(s, {0.0, 0.0}, {8.0, 6.0});
+  testing::addBox(s, {2.0, 1.5}, {2.6, 2.1});
+  testing::addBox(s, {5.5, 3.5}, {6.3, 4.0});
+  return s;
+}
+
+using testing::scanAt;
+
+/// Drives east along y = 1 and back along y = 4.7, 0.1 m steps; with `person`, a 0.4 m square
+/// stands at (4, 3) for the first `person_scans` scans.
+struct MapCount {
+  std::size_t points = 0, near_person = 0, near_walls = 0, forgotten = 0;
+};
+MapCount drive(bool forget, int person_scans) {
+  MapperConfig c;
+  c.forget_seen_through = forget;
+  Mapper mapper(c);
+  std::mt19937 rng(3);
+  const std::vector<Segment> still = room();
+  std::vector<Segment> with_person = still;
+  testing::addBox(with_person, {3.8, 2.8}, {4.2, 3.2});
+  std::vector<Pose2> path;
+  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
+  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  int k = 0;
+  for (const Pose2& p : path) {
+    const auto& world = k < person_scans ? with_person : still;
+    mapper.processScan(scanAt(world, p, 0.1 * k, rng), p);
+    ++k;
+  }
+  MapCount r;
+  r.points = mapper.map().size();
+  r.forgotten = mapper.counters().forgotten;
+  for (const auto& p : mapper.map().points()) {
+    const Vec q = p.position;
+    if (std::abs(q.x() - 4.0) < 0.35 && std::abs(q.y() - 3.0) < 0.35) ++r.near_person;
+    bool on_wall = false;
+    for (const auto& s : still) {
+      const Vec e = s.b - s.a;
+      const double t = std::clamp((q - s.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+      on_wall = on_wall || (s.a + t * e - q).norm() < 0.1;
+    }
+    r.near_walls += on_wall;
+  }
+  return r;
+}
+
+TEST(MapperForget, APersonWhoStoodStillLeavesNoWallStaticStructureStays) {
+  const MapCount kept = drive(false, 25);  // the person stands there for the first 2.5 m
+  const MapCount forgot = drive(true, 25);
+  const MapCount never = drive(true, 0);
+  ASSERT_GT(kept.near_person, 2u) << "without forgetting the person stays in the map";
+  EXPECT_EQ(forgot.near_person, 0u) << "seen through once it had gone";
+  EXPECT_GE(forgot.forgotten, kept.near_person);
+  // The walls and boxes: as many points as without a person (within a few).
+  EXPECT_NEAR(static_cast<double>(forgot.near_walls), static_cast<double>(never.near_walls), 3.0);
+  EXPECT_NEAR(static_cast<double>(never.near_walls), static_cast<double>(kept.near_walls), 3.0);
+  // Nothing static was forgotten in the room without a person: no beam passes behind a wall.
+  EXPECT_LE(never.forgotten, 2u);
+}
+
+TEST(MapPointRemoval, TheFieldIsAsIfThePointsHadNeverBeenAdded) {
+  NearestPointFieldConfig fc;
+  fc.segment_half_length = 0.1;
+  SparsePointMap2 map;
+  NearestPointField field(fc);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 6.0), a(-M_PI, M_PI);
+  auto position = [&map](std::int32_t j) {
+    return map.point(static_cast<std::uint32_t>(j)).position;
+  };
+  for (int i = 0; i < 400; ++i) {
+    const Vec p(u(rng), u(rng));
+    const double t = a(rng);
+    if (const auto index = map.insert(p, p, Vec(std::cos(t), std::sin(t)), 0))
+      field.addPoint(p, static_cast<std::int32_t>(*index), position, map.point(*index).normal);
+  }
+  std::vector<bool> remove(map.size(), false);
+  for (std::size_t i = 0; i < remove.size(); i += 3) remove[i] = true;
+  std::vector<std::uint32_t> tag(map.size());
+  for (std::size_t i = 0; i < tag.size(); ++i) tag[i] = static_cast<std::uint32_t>(i);
+  std::vector<std::uint32_t> expected_tags;
+  for (std::size_t i = 0; i < tag.size(); ++i)
+    if (!remove[i]) expected_tags.push_back(tag[i]);
+  removeMapPoints(map, field, remove,
+                  [&](std::uint32_t from, std::uint32_t to) { tag[to] = tag[from]; });
+  tag.resize(map.size());
+  ASSERT_EQ(map.size(), expected_tags.size());
+  std::sort(tag.begin(), tag.end());
+  EXPECT_EQ(tag, expected_tags) << "per-point data followed the moves";
+
+  NearestPointField fresh(fc);
+  for (std::uint32_t i = 0; i < map.size(); ++i)
+    fresh.addPoint(map.point(i).position, static_cast<std::int32_t>(i), position,
+                   map.point(i).normal);
+  int compared = 0;
+  for (double y = -0.5; y < 6.5; y += 0.05)
+    for (double x = -0.5; x < 6.5; x += 0.05) {
+      const Vec q(x + 0.01, y + 0.01);
+      const std::int32_t i = field.nearestIndex(q), j = fresh.nearestIndex(q);
+      ASSERT_EQ(i < 0, j < 0) << q.transpose();
+      if (i >= 0) {
+        // The same distance (equidistant points may differ in index).
+        EXPECT_NEAR((position(i) - q).norm(), (position(j) - q).norm(), 1e-12);
+        ++compared;
+      }
+      const int gx = GrowingGrid<std::int32_t>::globalCell(q.x(), 1.0 / fc.resolution);
+      const int gy = GrowingGrid<std::int32_t>::globalCell(q.y(), 1.0 / fc.resolution);
+      ASSERT_EQ(field.scores().atGlobal(gx, gy), fresh.scores().atGlobal(gx, gy)) << q.transpose();
+      // The coarse grid pools kCoarseFactor x kCoarseFactor fine cells (floor division).
+      const int k = NearestPointField::kCoarseFactor;
+      const int cx = static_cast<int>(std::floor(static_cast<double>(gx) / k));
+      const int cy = static_cast<int>(std::floor(static_cast<double>(gy) / k));
+      ASSERT_EQ(field.coarseScores().atGlobal(cx, cy), fresh.coarseScores().atGlobal(cx, cy));
+    }
+  EXPECT_GT(compared, 1000);
+}
+
+}  // namespace
+}  // namespace sparse_nav::core
