@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "callback_exceptions.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "wait_for.hpp"
@@ -74,13 +75,7 @@ class FaultInjectionIo : public ::testing::Test {
                                                        std::lock_guard<std::mutex> lock(mutex_);
                                                        logs_.push_back(m->msg);
                                                      }));
-    for (const char* node : kNodes)
-      subs_.push_back(
-          nh.subscribe<std_msgs::UInt64>(std::string("/") + node + "/callback_exceptions", 1,
-                                         [node](const std_msgs::UInt64::ConstPtr& m) {
-                                           std::lock_guard<std::mutex> lock(mutex_);
-                                           exceptions_[node] = m->data;
-                                         }));
+    exception_watch_.watch(nh, {std::begin(kNodes), std::end(kNodes)});
     ASSERT_TRUE(ros::service::waitForService("slam/save_map", ros::Duration(60.0)));
     ASSERT_TRUE(ros::service::waitForService("make_plan", ros::Duration(60.0)));
     ASSERT_TRUE(waitFor(
@@ -161,7 +156,7 @@ class FaultInjectionIo : public ::testing::Test {
   static sensor_msgs::PointCloud2::ConstPtr slam_points_;
   static nav_msgs::OccupancyGrid::ConstPtr slam_grid_;
   static std::vector<std::string> logs_;
-  static std::map<std::string, std::uint64_t> exceptions_;
+  static test::CallbackExceptionWatch exception_watch_;
   static std::string dir_;
 };
 
@@ -172,7 +167,7 @@ std::mutex FaultInjectionIo::mutex_;
 sensor_msgs::PointCloud2::ConstPtr FaultInjectionIo::slam_points_;
 nav_msgs::OccupancyGrid::ConstPtr FaultInjectionIo::slam_grid_;
 std::vector<std::string> FaultInjectionIo::logs_;
-std::map<std::string, std::uint64_t> FaultInjectionIo::exceptions_;
+test::CallbackExceptionWatch FaultInjectionIo::exception_watch_;
 std::string FaultInjectionIo::dir_;
 
 TEST_F(FaultInjectionIo, SaveMapToAVanishingDirectory) {
@@ -323,15 +318,7 @@ TEST_F(FaultInjectionIo, PlannerMillionPointMap) {
       << "plans did not come back to the real map's";
 }
 
-TEST_F(FaultInjectionIo, NoCallbackThrew) {
-  ros::WallDuration(0.5).sleep();  // the latched counters
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const char* node : kNodes) {
-    const auto it = exceptions_.find(node);
-    ASSERT_NE(it, exceptions_.end()) << "no ~callback_exceptions from " << node;
-    EXPECT_EQ(it->second, 0u) << node << " caught exceptions in its callbacks";
-  }
-}
+TEST_F(FaultInjectionIo, NoCallbackThrew) { EXPECT_EQ(exception_watch_.problems(), ""); }
 
 }  // namespace
 }  // namespace sparse_nav

@@ -42,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "callback_exceptions.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/time_math.hpp"
 #include "wait_for.hpp"
@@ -82,13 +83,7 @@ class FaultInjection : public ::testing::Test {
     subs_.push_back(nh.subscribe("ground_truth", 100, &FaultInjection::onTruth));
     subs_.push_back(nh.subscribe("pose", 100, &FaultInjection::onPose));
     subs_.push_back(nh.subscribe("/rosout", 1000, &FaultInjection::onLog));
-    for (const char* node : kNodes)
-      subs_.push_back(
-          nh.subscribe<std_msgs::UInt64>(std::string("/") + node + "/callback_exceptions", 1,
-                                         [node](const std_msgs::UInt64::ConstPtr& m) {
-                                           std::lock_guard<std::mutex> lock(mutex_);
-                                           exceptions_[node] = m->data;
-                                         }));
+    exception_watch_.watch(nh, {std::begin(kNodes), std::end(kNodes)});
     // Turn on the spot at the front door, 0.3 rad/s: 20 Hz wall is every 0.25 sim s at speedup
     // 5, inside the Simulator's 0.5 sim s cmd_timeout.
     drive_timer_ = nh.createWallTimer(ros::WallDuration(0.05), [](const ros::WallTimerEvent&) {
@@ -243,7 +238,7 @@ class FaultInjection : public ::testing::Test {
   static core::Pose2 last_pose_;
   static ros::Time last_pose_stamp_;
   static std::map<ros::Time, core::Pose2> truth_;
-  static std::map<std::string, std::uint64_t> exceptions_;
+  static test::CallbackExceptionWatch exception_watch_;
 };
 
 ros::AsyncSpinner* FaultInjection::spinner_ = nullptr;
@@ -265,7 +260,7 @@ std::size_t FaultInjection::scans_seen_ = 0, FaultInjection::poses_ = 0,
 core::Pose2 FaultInjection::last_pose_;
 ros::Time FaultInjection::last_pose_stamp_;
 std::map<ros::Time, core::Pose2> FaultInjection::truth_;
-std::map<std::string, std::uint64_t> FaultInjection::exceptions_;
+test::CallbackExceptionWatch FaultInjection::exception_watch_;
 
 TEST_F(FaultInjection, TracksBeforeAnyFault) { expectRecovered("start"); }
 
@@ -449,15 +444,7 @@ TEST_F(FaultInjection, GoalFloodThenAGoalIsReached) {
   EXPECT_EQ(collisions_, collisions_before) << "collisions during the goal flood";
 }
 
-TEST_F(FaultInjection, NoCallbackThrew) {
-  ros::WallDuration(0.5).sleep();  // the latched counters
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const char* node : kNodes) {
-    const auto it = exceptions_.find(node);
-    ASSERT_NE(it, exceptions_.end()) << "no ~callback_exceptions from " << node;
-    EXPECT_EQ(it->second, 0u) << node << " caught exceptions in its callbacks";
-  }
-}
+TEST_F(FaultInjection, NoCallbackThrew) { EXPECT_EQ(exception_watch_.problems(), ""); }
 
 }  // namespace
 }  // namespace sparse_nav

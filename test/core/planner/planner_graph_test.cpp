@@ -23,7 +23,7 @@ namespace {
 using test::addBox;
 using test::addWall;
 using test::clutter;
-const auto config = test::plannerConfig;
+VoronoiPlannerConfig config(double radius = 0.25) { return test::plannerConfig(radius); }
 
 TEST(VoronoiDiagram, ClearanceMinimumCanBeInteriorOrAtAnEnd) {
   const Eigen::Vector2d p(0.0, -1.0), q(0.0, 1.0);                           // bisector: the x axis

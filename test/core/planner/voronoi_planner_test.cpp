@@ -27,7 +27,7 @@ using test::room10;
 using test::twoRooms;
 
 using test::clutter;
-const auto config = test::plannerConfig;
+VoronoiPlannerConfig config(double radius = 0.25) { return test::plannerConfig(radius); }
 
 double bruteClearance(const std::vector<Eigen::Vector2d>& sites, const Eigen::Vector2d& a,
                       const Eigen::Vector2d& b) {
