@@ -75,9 +75,10 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/slam/backend/batch_pass.hpp"
+#include "slam_inputs.hpp"
 #include "sparse_nav/core/common/decimate.hpp"
 #include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/core/slam/occupancy_render.hpp"
 #include "sparse_nav/io/map_file.hpp"
@@ -120,23 +121,12 @@ class SlamNodelet : public nodelet::Nodelet {
   void cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg);
   void cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
                     tf2_ros::FilterFailureReason reason);
-  /// ROS 1's MessageFilter::add registers the tf request before it queues the message, so a
-  /// tf arriving in between is consumed for nothing and the cloud waits forever (seen as a
-  /// silently missing pose in bench/ros_overhead). This timer finds clouds whose odometry has
-  /// been available for a while but were never delivered: re-added (in order) when nothing
-  /// newer was registered since, else skipped with a warning; both counted.
+  /// Re-adds the clouds the tf filter forgot (TfFilterLedger, slam_inputs.hpp), with a
+  /// warning; both kinds counted.
   void rescueStuckClouds(const ros::WallTimerEvent& event);
-  /// Bookkeeping for rescueStuckClouds; false when `msg` is no longer tracked.
-  bool leaveFilter(const sensor_msgs::PointCloud2::ConstPtr& msg);
   /// A cloud whose odometry is available (or no odometry is used): register and publish.
   void processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
-  /// One cloud, parsed, with the odometry at its stamp.
-  struct Cloud {
-    ros::Time stamp;
-    core::SensorPoints sensor;
-    bool has_viewpoint = false;
-    std::optional<core::Pose2> odometry;
-  };
+  using Cloud = SlamCloud;
   /// Registers clouds of one instant (one per laser; the first one's stamp) and publishes.
   void registerGroup(const std::vector<Cloud>& group);
   void initialPoseCallback(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
@@ -187,22 +177,16 @@ class SlamNodelet : public nodelet::Nodelet {
   /// Clouds of the current instant waiting for the other lasers (lasers > 1), guarded by
   /// group_mutex_ (taken before mutex_, never while holding it).
   std::mutex group_mutex_;
-  std::vector<Cloud> group_;
+  LaserGroup group_{1, 0.0};  ///< made in onInit from lasers and merge_window
 
   // The ROS handles come last so they are destroyed first: no callback can then run against a
   // destroyed mutex_ or mapper_ while the nodelet unloads (the filter before the tf buffer).
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;
-  // Clouds handed to the tf filter and not yet delivered or dropped, for the rescue timer (see
-  // rescueStuckClouds), guarded by in_filter_mutex_ (only tf's own buffer lock is
-  // taken under it). The newest stamp delivered tells whether a rescued cloud is still in order.
-  std::mutex in_filter_mutex_;
-  std::map<const sensor_msgs::PointCloud2*,
-           std::pair<sensor_msgs::PointCloud2::ConstPtr, ros::WallTime>>
-      in_filter_;
-  ros::Time newest_delivered_;
-  std::size_t rescued_ = 0, lost_in_filter_ = 0;
+  // Clouds handed to the tf filter and not yet delivered or dropped, for the rescue timer
+  // (only tf's own buffer lock is taken under the ledger's lock).
+  TfFilterLedger filter_ledger_;
   ros::WallTimer rescue_timer_;
   ros::CallbackQueue filter_queue_;  ///< the filter's callbacks (processCloud), own thread
   std::unique_ptr<CloudFilter> tf_filter_;
@@ -243,6 +227,7 @@ void SlamNodelet::onInit() {
   }
   NODELET_INFO("Slam: %s; mapper:\n%s", ros_params::describe(params_).c_str(),
                ros_params::describe(params_.mapper).c_str());
+  group_ = LaserGroup(params_.lasers, params_.merge_window);
 
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& mt_nh = getMTNodeHandle();
@@ -341,9 +326,7 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     // Outside mutex_: clear() waits for a running filter callback, which may want mutex_.
     if (tf_filter_) {
       tf_filter_->clear();
-      std::lock_guard<std::mutex> lock(in_filter_mutex_);
-      in_filter_.clear();
-      newest_delivered_ = ros::Time();
+      filter_ledger_.clear();
     }
     std::lock_guard<std::mutex> lock(group_mutex_);
     group_.clear();
@@ -352,60 +335,29 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     processCloud(msg);
     return;
   }
-  {
-    std::lock_guard<std::mutex> lock(in_filter_mutex_);
-    in_filter_[msg.get()] = {msg, ros::WallTime::now()};
-  }
+  filter_ledger_.add(msg);
   tf_filter_->add(msg);
 }
 
-bool SlamNodelet::leaveFilter(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(in_filter_mutex_);
-  if (in_filter_.erase(msg.get()) == 0) return false;
-  if (msg->header.stamp > newest_delivered_) newest_delivered_ = msg->header.stamp;
-  return true;
-}
-
 void SlamNodelet::rescueStuckClouds(const ros::WallTimerEvent&) {
-  const ros::WallTime now = ros::WallTime::now();
-  std::vector<sensor_msgs::PointCloud2::ConstPtr> readd;
-  std::size_t lost = 0, rescued = 0;
-  {
-    std::lock_guard<std::mutex> lock(in_filter_mutex_);
-    for (auto it = in_filter_.begin(); it != in_filter_.end();) {
-      const sensor_msgs::PointCloud2::ConstPtr& msg = it->second.first;
-      // Young clouds may just be on their way through the filter's queue.
-      if (now - it->second.second < ros::WallDuration(0.2) ||
-          !tf_buffer_->canTransform(params_.odom_frame, params_.base_frame, msg->header.stamp)) {
-        ++it;
-        continue;
-      }
-      if (msg->header.stamp > newest_delivered_) {
-        readd.push_back(msg);
-        rescued = ++rescued_;
-      } else {
-        lost = ++lost_in_filter_;
-      }
-      it = in_filter_.erase(it);
-    }
-    for (const auto& msg : readd) in_filter_[msg.get()] = {msg, now};
-  }
-  if (lost > 0)
+  const TfFilterLedger::Stuck stuck =
+      filter_ledger_.collect(ros::WallTime::now(), ros::WallDuration(0.2), [&](const ros::Time& t) {
+        return tf_buffer_->canTransform(params_.odom_frame, params_.base_frame, t);
+      });
+  if (stuck.lost > 0)
     NODELET_WARN_THROTTLE(5.0,
                           "Slam: a cloud stuck in the tf filter was overtaken by newer ones, "
                           "skipping (%zu skipped so)",
-                          lost);
-  if (readd.empty()) return;
+                          stuck.lost);
+  if (stuck.readd.empty()) return;
   NODELET_WARN_THROTTLE(5.0, "Slam: re-adding a cloud stuck in the tf filter (%zu so far)",
-                        rescued);
-  std::sort(readd.begin(), readd.end(),
-            [](const auto& a, const auto& b) { return a->header.stamp < b->header.stamp; });
-  for (const auto& msg : readd) tf_filter_->add(msg);  // transformable now: delivered at once
+                        stuck.rescued);
+  for (const auto& msg : stuck.readd) tf_filter_->add(msg);  // transformable now: delivered at once
 }
 
 void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
                                tf2_ros::FilterFailureReason reason) {
-  if (!leaveFilter(msg)) return;  // a stale copy of a rescued cloud
+  if (!filter_ledger_.leave(msg)) return;  // a stale copy of a rescued cloud
   std::lock_guard<std::mutex> lock(mutex_);
   ++no_odometry_;
   const char* why = reason == tf2_ros::filter_failure_reasons::OutTheBack
@@ -418,7 +370,7 @@ void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
 }
 
 void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-  if (tf_filter_ && !leaveFilter(msg)) return;  // rescued meanwhile, or the filter was cleared
+  if (tf_filter_ && !filter_ledger_.leave(msg)) return;  // rescued meanwhile, or cleared
   Cloud cloud;
   cloud.stamp = msg->header.stamp;
   std::string error;
@@ -451,23 +403,9 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     registerGroup(one);
     return;
   }
-  // Several lasers: gather one cloud per laser (viewpoint) within merge_window of the first.
+  // Several lasers: one cloud per laser (viewpoint) within merge_window of the first.
   std::lock_guard<std::mutex> lock(group_mutex_);
-  const auto same_laser = [&](const Cloud& c) {
-    return c.has_viewpoint && cloud.has_viewpoint &&
-           (c.sensor.sensor_origin - cloud.sensor.sensor_origin).norm() < 1e-3;
-  };
-  if (!group_.empty() && (std::abs(ros_time::secondsBetween(group_.front().stamp, cloud.stamp)) >
-                              params_.merge_window ||
-                          std::any_of(group_.begin(), group_.end(), same_laser))) {
-    registerGroup(group_);  // a laser missed this round: register what came
-    group_.clear();
-  }
-  group_.push_back(std::move(cloud));
-  if (static_cast<int>(group_.size()) >= params_.lasers) {
-    registerGroup(group_);
-    group_.clear();
-  }
+  for (const std::vector<Cloud>& group : group_.add(std::move(cloud))) registerGroup(group);
 }
 
 void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <vector>
 
 #include "sparse_nav/ros/params.hpp"
@@ -11,16 +10,9 @@ namespace sparse_nav::ros_params {
 
 namespace {
 
-/// One table drives loading and describing (as for the mapper), so they cannot drift apart.
-struct Entry {
-  std::string name;
-  double* d = nullptr;
-  bool* b = nullptr;
-};
-
-std::vector<Entry> table(ControllerNodeParams& p) {
-  auto d = [](std::string n, double& v) { return Entry{std::move(n), &v, nullptr}; };
-  auto b = [](std::string n, bool& v) { return Entry{std::move(n), nullptr, &v}; };
+std::vector<ParamEntry> table(ControllerNodeParams& p) {
+  auto d = [](std::string n, double& v) { return ParamEntry{std::move(n), &v, nullptr, nullptr}; };
+  auto b = [](std::string n, bool& v) { return ParamEntry{std::move(n), nullptr, nullptr, &v}; };
   auto& n = p.navigation;
   auto& c = n.controller;
   return {
@@ -87,10 +79,7 @@ std::vector<Entry> table(ControllerNodeParams& p) {
 }  // namespace
 
 std::string loadControllerParams(const ros::NodeHandle& nh, ControllerNodeParams& p) {
-  for (const Entry& e : table(p)) {
-    const std::string error = e.d ? get(nh, e.name, *e.d) : get(nh, e.name, *e.b);
-    if (!error.empty()) return error;
-  }
+  if (std::string error = loadTable(nh, table(p)); !error.empty()) return error;
   for (const std::string& error :
        {get(nh, "map_frame", p.map_frame), get(nh, "base_frame", p.base_frame)})
     if (!error.empty()) return error;
@@ -118,17 +107,7 @@ std::string loadControllerParams(const ros::NodeHandle& nh, ControllerNodeParams
 }
 
 std::string describe(ControllerNodeParams& p) {
-  std::ostringstream os;
-  for (const Entry& e : table(p)) {
-    os << e.name << ": ";
-    if (e.d)
-      os << *e.d;
-    else
-      os << (*e.b ? "true" : "false");
-    os << "\n";
-  }
-  os << "map_frame: " << p.map_frame << "\nbase_frame: " << p.base_frame;
-  return os.str();
+  return describeTable(table(p)) + "map_frame: " + p.map_frame + "\nbase_frame: " + p.base_frame;
 }
 
 }  // namespace sparse_nav::ros_params

@@ -28,14 +28,7 @@ const char* rejectionName(core::IcpConfig::Rejection r) {
   return r == core::IcpConfig::Rejection::kTrimmed ? "trimmed" : "cauchy";
 }
 
-/// One table of (name, accessor) pairs drives both loading and describing, so the two cannot
-/// drift apart.
-struct Entry {
-  std::string name;
-  double* d = nullptr;
-  int* i = nullptr;
-  bool* b = nullptr;
-};
+using Entry = ParamEntry;
 
 std::vector<Entry> table(core::MapperConfig& c) {
   auto d = [](std::string n, double& v) { return Entry{std::move(n), &v, nullptr, nullptr}; };
@@ -143,15 +136,32 @@ std::string get(const ros::NodeHandle& nh, const std::string& name, std::vector<
   return getTyped(nh, name, value, "a list of numbers");
 }
 
-std::string loadMapperConfig(const ros::NodeHandle& nh, core::MapperConfig& config) {
-  core::MapperConfig c = config;
-  for (const Entry& e : table(c)) {
+std::string loadTable(const ros::NodeHandle& nh, const std::vector<ParamEntry>& table) {
+  for (const ParamEntry& e : table) {
     std::string error;
     if (e.d) error = get(nh, e.name, *e.d);
     if (e.i) error = get(nh, e.name, *e.i);
     if (e.b) error = get(nh, e.name, *e.b);
     if (!error.empty()) return error;
   }
+  return {};
+}
+
+std::string describeTable(const std::vector<ParamEntry>& table) {
+  std::ostringstream out;
+  for (const ParamEntry& e : table) {
+    out << e.name << ": ";
+    if (e.d) out << *e.d;
+    if (e.i) out << *e.i;
+    if (e.b) out << (*e.b ? "true" : "false");
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string loadMapperConfig(const ros::NodeHandle& nh, core::MapperConfig& config) {
+  core::MapperConfig c = config;
+  if (std::string error = loadTable(nh, table(c)); !error.empty()) return error;
 
   std::string s = initName(c.init);
   if (std::string e = get(nh, "init", s); !e.empty()) return e;
@@ -201,13 +211,7 @@ std::string describe(const core::MapperConfig& config) {
   out << "init: " << initName(c.init) << "\n"
       << "icp/metric: " << metricName(c.icp.metric) << "\n"
       << "icp/rejection: " << rejectionName(c.icp.rejection) << "\n";
-  for (const Entry& e : table(c)) {
-    out << e.name << ": ";
-    if (e.d) out << *e.d;
-    if (e.i) out << *e.i;
-    if (e.b) out << (*e.b ? "true" : "false");
-    out << "\n";
-  }
+  out << describeTable(table(c));
   return out.str();
 }
 

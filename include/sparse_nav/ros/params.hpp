@@ -21,6 +21,20 @@ std::string get(const ros::NodeHandle& nh, const std::string& name, bool& value)
 std::string get(const ros::NodeHandle& nh, const std::string& name, std::string& value);
 std::string get(const ros::NodeHandle& nh, const std::string& name, std::vector<double>& value);
 
+/// One named parameter bound to a field (exactly one of d, i, b set). A table of them drives
+/// both loading and describing a large config (the mapper's, the controller's), so the two
+/// cannot drift apart; every value still goes through get().
+struct ParamEntry {
+  std::string name;
+  double* d = nullptr;
+  int* i = nullptr;
+  bool* b = nullptr;
+};
+/// get() of each entry in order; "" or the first error.
+std::string loadTable(const ros::NodeHandle& nh, const std::vector<ParamEntry>& table);
+/// One "name: value" line per entry.
+std::string describeTable(const std::vector<ParamEntry>& table);
+
 /// Fills `config` (starting from its current values, normally the defaults) from the private
 /// node handle `nh`:
 ///   eps_d, init (correlative|none), localization_only, min_points, icp_subsample,

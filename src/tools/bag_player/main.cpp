@@ -65,6 +65,7 @@
 #include "sparse_nav/io/map_server_map.hpp"
 #include "sparse_nav/io/tum.hpp"
 #include "sparse_nav/ros/conversions.hpp"
+#include "sparse_nav/ros/params.hpp"
 #include "sparse_nav/ros/time_math.hpp"
 
 namespace sparse_nav::bag_player {
@@ -205,19 +206,26 @@ class Results {
 };
 
 bool loadParams(const ros::NodeHandle& pnh, Params& p) {
-  pnh.param("bag", p.bag, p.bag);
-  pnh.param("out", p.out, p.out);
-  pnh.param("scan_topic", p.scan_topic, p.scan_topic);
-  pnh.param("odom_topic", p.odom_topic, p.odom_topic);
-  pnh.param("base_frame", p.base_frame, p.base_frame);
-  pnh.param("odom_frame", p.odom_frame, p.odom_frame);
-  pnh.param("use_odometry", p.use_odometry, p.use_odometry);
-  pnh.param("save_map_service", p.save_map_service, p.save_map_service);
-  pnh.param("optimize_service", p.optimize_service, p.optimize_service);
-  pnh.param("result_timeout", p.result_timeout, p.result_timeout);
-  pnh.param("start_timeout", p.start_timeout, p.start_timeout);
-  pnh.param("map_settle", p.map_settle, p.map_settle);
-  pnh.param("give_up_after", p.give_up_after, p.give_up_after);
+  for (const std::string& error : {
+           ros_params::get(pnh, "bag", p.bag),
+           ros_params::get(pnh, "out", p.out),
+           ros_params::get(pnh, "scan_topic", p.scan_topic),
+           ros_params::get(pnh, "odom_topic", p.odom_topic),
+           ros_params::get(pnh, "base_frame", p.base_frame),
+           ros_params::get(pnh, "odom_frame", p.odom_frame),
+           ros_params::get(pnh, "use_odometry", p.use_odometry),
+           ros_params::get(pnh, "save_map_service", p.save_map_service),
+           ros_params::get(pnh, "optimize_service", p.optimize_service),
+           ros_params::get(pnh, "result_timeout", p.result_timeout),
+           ros_params::get(pnh, "start_timeout", p.start_timeout),
+           ros_params::get(pnh, "map_settle", p.map_settle),
+           ros_params::get(pnh, "give_up_after", p.give_up_after),
+       }) {
+    if (!error.empty()) {  // a wrong type: an error, not silently the default
+      ROS_ERROR("bag_player: %s", error.c_str());
+      return false;
+    }
+  }
   if (p.bag.empty()) {
     ROS_ERROR("bag_player: parameter ~bag (the bag file) is required");
     return false;
