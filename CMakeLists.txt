@@ -84,6 +84,11 @@ add_executable(carmen_to_bag ${CARMEN_TO_BAG_SOURCES} src/tools/sparse_nav_offli
 target_link_libraries(carmen_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
 set_target_properties(carmen_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# pcd_to_bag: a folder of PCD scans -> a rosbag of PointCloud2 (map3d BAG, slam3d.launch).
+add_executable(pcd_to_bag src/tools/pcd_to_bag/main.cpp src/tools/sparse_nav_offline/args.cpp)
+target_link_libraries(pcd_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
+set_target_properties(pcd_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 # nav_benchmark: the closed-loop benchmark's driver (bench/closed_loop.launch), in libexec.
 add_executable(nav_benchmark src/tools/nav_benchmark/main.cpp)
 target_link_libraries(nav_benchmark PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
@@ -111,7 +116,7 @@ install(DIRECTORY include/sparse_nav/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTI
   FILES_MATCHING PATTERN "*.hpp")
 # The tools in the package's libexec directory: rosrun sparse_nav sparse_nav_offline ..., and
 # type="bag_player" in launch/offline_mapping.launch.
-install(TARGETS sparse_nav_offline carmen_to_bag bag_player nav_benchmark
+install(TARGETS sparse_nav_offline carmen_to_bag pcd_to_bag bag_player nav_benchmark
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -168,6 +173,8 @@ if(CATKIN_ENABLE_TESTING)
   # test/ros: conversions without roscore; the nodelet pipeline as a rostest (one manager).
   catkin_add_gtest(conversions_test test/ros/conversions_test.cpp)
   target_link_libraries(conversions_test sparse_nav_ros gtest_main)
+  catkin_add_gtest(cloud3_conversions_test test/ros/cloud3_conversions_test.cpp)
+  target_link_libraries(cloud3_conversions_test sparse_nav_ros gtest_main)
   catkin_add_gtest(scan_messages_test test/ros/scan_messages_test.cpp)
   target_link_libraries(scan_messages_test sparse_nav_ros sparse_nav_io gtest_main)
   # Stamp arithmetic that never throws, and the callbacks' exception guard (issue 17).
@@ -180,8 +187,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # Every gtest without roscore (not the rostests): the target `gtests` builds only them and the
   # libraries they link, and build/gtests.txt lists their executables (scripts/sanitize.sh).
-  set(SPARSE_NAV_GTESTS conversions_test scan_messages_test time_math_test callback_guard_test
-    tf_wait_test)
+  set(SPARSE_NAV_GTESTS conversions_test cloud3_conversions_test scan_messages_test
+    time_math_test callback_guard_test tf_wait_test)
   foreach(src ${GTEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     list(APPEND SPARSE_NAV_GTESTS ${name})
@@ -198,6 +205,8 @@ if(CATKIN_ENABLE_TESTING)
     get_filename_component(name ${launch} NAME_WE)
     add_rostest_gtest(${name}_test ${launch} test/ros/${name}_test.cpp)
     target_link_libraries(${name}_test sparse_nav_ros sparse_nav_io)
+    # For data beside the repository (../shared), used when present (slam3d_test).
+    target_compile_definitions(${name}_test PRIVATE SPARSE_NAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${name}_test sparse_nav_nodelets ${PROJECT_NAME}_generate_messages_cpp)
   endforeach()
 
@@ -211,7 +220,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("tools" map3d_tool_test "map3d_tool_test.xml"
     COMMAND "bash ${PROJECT_SOURCE_DIR}/test/tools/map3d_tool_test.sh ${CMAKE_BINARY_DIR}/bin/sparse_nav_offline ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/map3d_tool_test.xml"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    DEPENDENCIES sparse_nav_offline)
+    DEPENDENCIES sparse_nav_offline pcd_to_bag)
 
   # launch/offline_mapping.launch end to end (bag_player + nodelets, its own master), same style.
   catkin_run_tests_target("tools" offline_mapping_test "offline_mapping_test.xml"

@@ -14,6 +14,15 @@
       ~load_map, ~reset; mapping or localization mode.
     </description>
   </class>
+  <class name="sparse_nav/Slam3d" type="sparse_nav::Slam3dNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>
+      3D sparse point map SLAM (core::Mapper3d): registers PointCloud2 scans of a 3D lidar
+      (constant velocity or tf odometry), publishes tf map->odom (or map->base_link), pose,
+      trajectory, the 3D map_points and the 2D obstacle slice obstacle_points for the Planner;
+      ~save_map, ~reset.
+    </description>
+  </class>
   <class name="sparse_nav/Planner" type="sparse_nav::PlannerNodelet"
          base_class_type="nodelet::Nodelet">
     <description>

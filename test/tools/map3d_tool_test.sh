@@ -82,6 +82,41 @@ bad=$("$bin" eval "$scans/poses.tum" "$tmp/bad.tum" --se3 2> /dev/null | awk '$1
 if [[ -n $bad ]] && awk -v a="$bad" 'BEGIN { exit !(a > 0.1) }'; then ok "a shifted trajectory scores ATE $bad m"
 else not_ok "a shifted trajectory scores badly" "got '$bad'"; fi
 
+# --- the same scans as a PointCloud2 bag (pcd_to_bag beside the tool): the same result ---
+p2b=$(dirname "$bin")/pcd_to_bag
+if [[ -x $p2b ]]; then
+  if "$p2b" "$scans" "$tmp/scans.bag" --stamps "$scans/poses.tum" --quiet 2> "$tmp/p2b.stderr"
+  then ok "pcd_to_bag exits 0"; else not_ok "pcd_to_bag exits 0" "$(head -c 300 "$tmp/p2b.stderr")"; fi
+  "$bin" map3d "$tmp/scans.bag" --out "$tmp/out_bag" --min-range 0 > "$tmp/bag.stdout" 2> "$tmp/bag.stderr"
+  rc=$?
+  sed 's/^/# /' "$tmp/bag.stdout"
+  if [[ $rc -eq 0 ]]; then ok "map3d BAG exits 0"
+  else not_ok "map3d BAG exits 0" "exit $rc: $(head -c 300 "$tmp/bag.stderr")"; fi
+  # Poses (columns 2-8) equal to the PCD folder's; stamps from the bag's headers (poses.tum's).
+  if cmp -s <(grep -v '^#' "$tmp/out_none/trajectory.tum" | cut -d' ' -f2-) \
+            <(grep -v '^#' "$tmp/out_bag/trajectory.tum" | cut -d' ' -f2-); then
+    ok "map3d BAG: the same poses as the PCD folder"
+  else not_ok "map3d BAG: the same poses as the PCD folder"; fi
+  if cmp -s "$tmp/out_none/map.pcd" "$tmp/out_bag/map.pcd"; then ok "map3d BAG: the same map.pcd"
+  else not_ok "map3d BAG: the same map.pcd"; fi
+  first_stamp=$(grep -v '^#' "$tmp/out_bag/trajectory.tum" | head -n 1 | cut -d' ' -f1)
+  want_stamp=$(grep -v '^#' "$scans/poses.tum" | head -n 1 | cut -d' ' -f1)
+  if awk -v a="$first_stamp" -v b="$want_stamp" 'BEGIN { d = a - b; exit !(d < 1e-6 && d > -1e-6) }'
+  then ok "map3d BAG: stamps from the messages ($first_stamp)"
+  else not_ok "map3d BAG: stamps from the messages" "got '$first_stamp', want '$want_stamp'"; fi
+  if grep -qs '"input": "bag topic cloud"' "$tmp/out_bag/stats.json" ||
+     grep -qs '"input": "bag topic /cloud"' "$tmp/out_bag/stats.json"; then ok "stats.json input"
+  else not_ok "stats.json input" "$(grep -o '"input": "[^"]*"' "$tmp/out_bag/stats.json")"; fi
+  expect_exit2 "map3d: bag without that topic" "$bin" map3d "$tmp/scans.bag" --out "$tmp/o8" --topic nope
+  expect_exit2 "map3d: --topic on a folder" "$bin" map3d "$scans" --out "$tmp/o9" --topic cloud
+  "$p2b" "$tmp/nope" "$tmp/x.bag" 2> "$tmp/p2b.stderr"
+  rc=$?
+  if [[ $rc -eq 2 && ! -e $tmp/x.bag ]]; then ok "pcd_to_bag: missing folder exits 2, no bag"
+  else not_ok "pcd_to_bag: missing folder exits 2, no bag" "exit $rc"; fi
+else
+  not_ok "PointCloud2 bags" "no pcd_to_bag beside $bin"
+fi
+
 # --- bad usage and unreadable input: exit 2, one line ---
 expect_exit2 "map3d: missing directory" "$bin" map3d "$tmp/nope" --out "$tmp/o1"
 mkdir -p "$tmp/empty"

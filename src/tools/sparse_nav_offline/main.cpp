@@ -51,9 +51,10 @@ const std::vector<Command> kCommands = {
      "    --odom-topic T     take the prior from this nav_msgs/Odometry topic instead of tf\n"
      "    --quiet            no progress bar, no summary on stdout\n",
      runMap},
-    {"map3d", "DIR --out OUT [options]",
+    {"map3d", "DIR|BAG --out OUT [options]",
      "Builds a 3D sparse point map from a folder of PCD scans (x y z, ascii or binary),\n"
-     "    registered in name order by point-to-plane ICP; no odometry needed. Writes\n"
+     "    in name order, or from the sensor_msgs/PointCloud2 messages of a rosbag, in bag\n"
+     "    order; registered by point-to-plane ICP; no odometry needed. Writes\n"
      "    OUT/trajectory.tum (6-DoF, one line per scan), map.pcd, map.png (top view of the\n"
      "    walls) and stats.json (per-scan ms, map points, peak RSS).",
      "    --out DIR          output directory, created if missing\n"
@@ -63,7 +64,9 @@ const std::vector<Command> kCommands = {
      "    --prior P          none: constant velocity (default); FILE.tum: its increments\n"
      "                       are the motion prior, as odometry (pose i = scan i)\n"
      "    --stamps FILE.tum  take the trajectory's stamps from this file (poses ignored);\n"
-     "                       default the --prior file's, else the scan index\n"
+     "                       default a bag's header stamps, else the --prior file's, else\n"
+     "                       the scan index\n"
+     "    --topic TOPIC      bags: the PointCloud2 topic (default the first in name order)\n"
      "    --min-range R      ignore points nearer than R (default 1 m: the robot itself)\n"
      "    --max-range R      ignore points farther than R (default 100 m)\n"
      "    --max-icp-points N at most N registration points, evenly strided (default 3000;\n"

@@ -1,9 +1,10 @@
 // sparse_nav_offline map3d: the 3D sparse point map (core/mapper3d.hpp) over a folder of PCD
-// scans, in name order. The prior is constant velocity, or with --prior FILE.tum the increments
-// of that trajectory (as odometry would give them); the absolute poses of FILE.tum never reach
-// the mapper. Per-scan time is the mapper's alone: reading and decoding a PCD file is timed
-// apart (read_ms), as a live driver would hand over a decoded cloud. Besides the wall time per
-// scan, stats.json has the thread's CPU time per scan (cpu_ms): on a shared machine the wall
+// scans, in name order, or over the PointCloud2 messages of a rosbag (scan_source3.hpp). The prior
+// is constant velocity, or with --prior FILE.tum the increments of that trajectory (as odometry
+// would give them); the absolute poses of FILE.tum never reach the mapper. Per-scan time is the
+// mapper's alone: reading and decoding a PCD file is timed apart (read_ms; for a bag, reading and
+// converting the message), as a live driver would hand over a decoded cloud. Besides the wall time
+// per scan, stats.json has the thread's CPU time per scan (cpu_ms): on a shared machine the wall
 // time includes waiting for a core, the CPU time does not.
 
 #include <time.h>
@@ -12,7 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "output_dir.hpp"
 #include "peak_rss.hpp"
 #include "progress_bar.hpp"
+#include "scan_source3.hpp"
 #include "sparse_nav/core/free_space_grid.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper3d.hpp"
@@ -35,12 +37,12 @@ namespace sparse_nav::offline {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-namespace fs = std::filesystem;
 
 struct Map3dOptions {
-  std::string dir, out, prior, stamps;
+  std::string dir, out, prior, stamps, topic;
   bool quiet = false;
   core::Mapper3dConfig config;
+  std::string input_kind;  ///< Scan3Source::describe()
 };
 
 Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
@@ -50,6 +52,7 @@ Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--voxel", true},
                    {"--prior", true},
                    {"--stamps", true},
+                   {"--topic", true},
                    {"--min-range", true},
                    {"--max-range", true},
                    {"--max-icp-points", true},
@@ -65,6 +68,7 @@ Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
   o.prior = args.value("--prior", "none");
   if (o.prior.empty()) throw UsageError("--prior needs none or a TUM file");
   o.stamps = args.value("--stamps", "");
+  o.topic = args.value("--topic", "");
   o.quiet = args.has("--quiet");
   core::Mapper3dConfig& c = o.config;
   c.map.eps_d = args.number("--eps", c.map.eps_d);
@@ -85,23 +89,6 @@ Map3dOptions parseOptions(const std::vector<std::string>& argv, bool& help) {
   // A bad value is the user's mistake (exit 2), not a failed job.
   if (const std::string problem = c.validate(); !problem.empty()) throw UsageError(problem);
   return o;
-}
-
-/// The *.pcd files of dir, sorted by name.
-std::vector<std::string> listScans(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw core::InputError(dir + ": not a directory");
-  std::vector<std::string> files;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    // A broken link named *.pcd is kept: reading it then names it in the error.
-    std::error_code entry_ec;
-    if (entry.path().extension() == ".pcd" && !entry.is_directory(entry_ec))
-      files.push_back(entry.path().string());
-  }
-  if (ec) throw core::InputError(dir + ": " + ec.message());
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw core::InputError(dir + ": no .pcd files");
-  return files;
 }
 
 /// Poses of a TUM file with at least `scans` lines (pose i belongs to scan i).
@@ -143,34 +130,29 @@ double threadCpuMs() {
 
 struct Run {
   std::vector<double> scan_ms, cpu_ms, read_ms;
+  std::vector<double> stamps;  ///< from the bag's headers; empty for PCD files
   std::vector<core::Scan3Result> results;
   std::size_t input_points = 0, non_finite = 0;
   double wall_s = 0.0;
 };
 
-Run runMapper(const Map3dOptions& o, const std::vector<std::string>& files,
-              const std::vector<io::StampedPose3>& prior, core::Mapper3d& mapper) {
+Run runMapper(const Map3dOptions& o, Scan3Source& scans, const std::vector<io::StampedPose3>& prior,
+              core::Mapper3d& mapper) {
   Run run;
-  ProgressBar bar(files.size(), !o.quiet && ProgressBar::stderrIsTerminal());
+  ProgressBar bar(scans.size(), !o.quiet && ProgressBar::stderrIsTerminal());
   const auto wall_start = Clock::now();
-  std::vector<Eigen::Vector3d> points;
-  for (std::size_t i = 0; i < files.size(); ++i) {
+  Scan3Input scan;
+  for (std::size_t i = 0;; ++i) {
     const auto read_start = Clock::now();
-    const io::PcdCloud cloud = io::readPcd(files[i]);
-    points.clear();
-    points.reserve(cloud.points.size());
-    for (const Eigen::Vector3f& p : cloud.points) {
-      if (p.allFinite())
-        points.push_back(p.cast<double>());
-      else
-        ++run.non_finite;
-    }
-    run.input_points += cloud.points.size();
+    if (!scans.next(scan)) break;
+    run.non_finite += scan.non_finite;
+    run.input_points += scan.input_points;
+    if (scan.stamp) run.stamps.push_back(*scan.stamp);
     std::optional<Eigen::Isometry3d> motion;
     if (!prior.empty() && i > 0) motion = prior[i - 1].pose.inverse() * prior[i].pose;
     const auto start = Clock::now();
     const double cpu_start = threadCpuMs();
-    run.results.push_back(mapper.addScan(points, motion));
+    run.results.push_back(mapper.addScan(scan.points, motion));
     run.cpu_ms.push_back(threadCpuMs() - cpu_start);
     const auto end = Clock::now();
     run.read_ms.push_back(std::chrono::duration<double, std::milli>(start - read_start).count());
@@ -188,6 +170,7 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
   const TimingSummary cpu = summarizeTimes(run.cpu_ms);
   io::Json s = io::Json::object();
   s["dir"] = o.dir;
+  s["input"] = o.input_kind;
   s["scans"] = run.results.size();
   std::size_t registered = 0, icp_points = 0;
   for (const auto& x : run.results) {
@@ -255,25 +238,34 @@ io::Json statsJson(const Map3dOptions& o, const Run& run, const core::Mapper3d& 
 
 int runMap3d(const std::vector<std::string>& argv) {
   bool help = false;
-  const Map3dOptions o = parseOptions(argv, help);
+  Map3dOptions o = parseOptions(argv, help);
   if (help) {
     printCommandHelp("map3d");
     return 0;
   }
-  const std::vector<std::string> files = listScans(o.dir);
+  const std::unique_ptr<Scan3Source> scans = openScans3(o.dir, o.topic);
+  o.input_kind = scans->describe();
+  const std::size_t count = scans->size();
   std::vector<io::StampedPose3> prior, stamps;
-  if (o.prior != "none") prior = readPoses(o.prior, files.size(), "--prior");
-  if (!o.stamps.empty()) stamps = readPoses(o.stamps, files.size(), "--stamps");
+  if (o.prior != "none") prior = readPoses(o.prior, count, "--prior");
+  if (!o.stamps.empty()) stamps = readPoses(o.stamps, count, "--stamps");
   makeOutputDirectory(o.out);
 
   core::Mapper3d mapper(o.config);
-  const Run run = runMapper(o, files, prior, mapper);
+  const Run run = runMapper(o, *scans, prior, mapper);
 
   std::vector<io::StampedPose3> trajectory;
   const std::vector<io::StampedPose3>& stamp_source = stamps.empty() ? prior : stamps;
   for (std::size_t i = 0; i < mapper.trajectory().size(); ++i) {
-    // Without stamps, the scan index: PCD files carry no time.
-    const double stamp = stamp_source.empty() ? static_cast<double>(i) : stamp_source[i].stamp;
+    // --stamps first, then the bag's header stamps, then the --prior file's, else the scan
+    // index: PCD files carry no time.
+    double stamp = static_cast<double>(i);
+    if (!stamps.empty())
+      stamp = stamps[i].stamp;
+    else if (i < run.stamps.size())
+      stamp = run.stamps[i];
+    else if (!stamp_source.empty())
+      stamp = stamp_source[i].stamp;
     trajectory.push_back({stamp, mapper.trajectory()[i]});
   }
   io::writeTum3(o.out + "/trajectory.tum", trajectory);
@@ -290,7 +282,7 @@ int runMap3d(const std::vector<std::string>& argv) {
     std::printf(
         "%s: %zu scans; map: %zu points; per scan median %.2f ms, p90 %.2f ms, p99 %.2f ms"
         " (CPU median %.2f ms, p99 %.2f ms); peak RSS %.0f MiB\n",
-        o.dir.c_str(), files.size(), mapper.map().size(), t.median, t.p90, t.p99, cpu.median,
+        o.dir.c_str(), run.results.size(), mapper.map().size(), t.median, t.p90, t.p99, cpu.median,
         cpu.p99, peakRssMib());
     std::printf("wrote %s/{trajectory.tum,map.pcd,map.png,stats.json}\n", o.out.c_str());
   }
