@@ -10,6 +10,8 @@ base_frame: base_link
 use_odometry: true
 # Wall seconds to wait for a cloud's tf (mounting, odometry) before the cloud is skipped.
 tf_timeout: 0.2
+# Clouds waiting while one is registered (the oldest beyond are dropped by roscpp).
+queue_size: 5
 # Wall seconds between two publications of map_points / obstacle_points / trajectory (when
 # changed): a 3D map is tens of thousands of points.
 map_publish_period: 1.0

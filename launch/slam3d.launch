@@ -54,7 +54,7 @@
     <param name="base_frame" value="$(arg base_frame)"/>
   </node>
 
-  <node pkg="rosbag" type="play" name="player" args="--clock -q -r $(arg rate) $(arg bag)"
+  <node pkg="rosbag" type="play" name="player" args="--clock -q -d 3 -r $(arg rate) $(arg bag)"
         output="screen" if="$(eval bag != '')">
     <remap from="cloud" to="$(arg cloud_topic)"/>
   </node>

@@ -148,8 +148,8 @@ void Slam3dNodelet::onInit() {
   map_timer_ =
       mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
                             guard_.timer("map timer", &Slam3dNodelet::mapTimerCallback, this));
-  cloud_sub_ =
-      nh.subscribe("cloud", 2, guard_.message("cloud", &Slam3dNodelet::cloudCallback, this));
+  cloud_sub_ = nh.subscribe("cloud", static_cast<std::uint32_t>(params_.queue_size),
+                            guard_.message("cloud", &Slam3dNodelet::cloudCallback, this));
 }
 
 void Slam3dNodelet::skip(const std::string& why) {

@@ -44,6 +44,7 @@ std::string loadSlam3dParams(const ros::NodeHandle& pnh, Slam3dParams& params) {
            get(pnh, "base_frame", p.base_frame),
            get(pnh, "use_odometry", p.use_odometry),
            get(pnh, "tf_timeout", p.tf_timeout),
+           get(pnh, "queue_size", p.queue_size),
            get(pnh, "map_publish_period", p.map_publish_period),
            get(pnh, "transform_tolerance", p.transform_tolerance),
            get(pnh, "trajectory_max_poses", p.trajectory_max_poses),
@@ -61,6 +62,7 @@ std::string loadSlam3dParams(const ros::NodeHandle& pnh, Slam3dParams& params) {
     return "parameter odom_frame must differ from base_frame";
   if (!(p.tf_timeout >= 0.0) || p.tf_timeout > 10.0)
     return "parameter tf_timeout must be in [0, 10] s";
+  if (p.queue_size < 1 || p.queue_size > 1000) return "parameter queue_size must be in [1, 1000]";
   if (!(p.map_publish_period >= 0.01) || p.map_publish_period > 3600.0)
     return "parameter map_publish_period must be in [0.01, 3600] s";
   if (!(p.transform_tolerance >= 0.0) || p.transform_tolerance > 10.0)
@@ -82,7 +84,7 @@ std::string describe(const Slam3dParams& p) {
       << p.mapper.max_icp_points << ", coarse_eps " << p.mapper.coarse_eps << " m, slice z in ["
       << p.slice.min_height << ", " << p.slice.max_height << "] m at " << p.slice.eps_d
       << " m, map_publish_period " << p.map_publish_period << " s, tf_timeout " << p.tf_timeout
-      << " s, map_file '" << p.map_file << "'";
+      << " s, queue_size " << p.queue_size << ", map_file '" << p.map_file << "'";
   return out.str();
 }
 

@@ -49,8 +49,10 @@ inline double castRay(const World& w, const Eigen::Vector3d& o, const Eigen::Vec
 }
 
 struct Lidar {
-  int rings = 16;
-  double min_elevation_deg = -25.0, max_elevation_deg = 25.0;
+  /// An HDL-32E-like sensor: 32 rings 1.33 deg apart (a coarser ring spacing leaves the floor's
+  /// ring points without normals: see slam3d_test.cpp).
+  int rings = 32;
+  double min_elevation_deg = -30.67, max_elevation_deg = 10.67;
   int azimuths = 720;
   double noise_sigma = 0.01;  ///< m, range noise
 };

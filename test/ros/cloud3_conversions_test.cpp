@@ -36,7 +36,10 @@ TEST(Cloud3Conversions, OrganisedFloat64WithNaNsAndExtraFields) {
   const auto f64 = sensor_msgs::PointField::FLOAT64;
   const auto f32 = sensor_msgs::PointField::FLOAT32;
   modifier.setPointCloud2Fields(4, "intensity", 1, f32, "x", 1, f64, "y", 1, f64, "z", 1, f64);
-  modifier.resize(2, 2);  // organised 2 x 2
+  modifier.resize(4);
+  cloud.height = 2;  // organised 2 x 2
+  cloud.width = 2;
+  cloud.row_step = 2 * cloud.point_step;
   sensor_msgs::PointCloud2Iterator<double> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double values[4][3] = {{1.0, 2.0, 3.0}, {nan, nan, nan}, {0.5, 0.25, 0.125}, {1, nan, 1}};

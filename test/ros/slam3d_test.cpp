@@ -18,9 +18,11 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <sparse_nav/SaveMap.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -54,10 +56,15 @@ box3::World boxWorld() {
 
 constexpr int kScans = 12;
 
+/// The drive: from standstill, 0.05 m more per scan up to 0.22 m per scan (0.44 m/s at 2 Hz),
+/// turning 0.09 rad per metre. (A jump from standstill to 0.22 m in one scan, against the
+/// zero-velocity prediction, is registered 0.10 m short and caught up at the next scan.)
 Eigen::Isometry3d worldFromBase(int i) {
+  double s = 0.0;  // distance driven
+  for (int k = 1; k <= i; ++k) s += std::min(0.05 * k, 0.22);
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(2.0 + 0.22 * i, 2.0 - 0.05 * i, 0.0);
-  t.linear() = Eigen::AngleAxisd(0.1 + 0.02 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(2.0 + s, 2.0 - 0.2 * s, 0.0);
+  t.linear() = Eigen::AngleAxisd(0.1 + 0.09 * s, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return t;
 }
 
@@ -89,10 +96,11 @@ class Slam3dListener {
     t.rotation = pose_->pose.pose.orientation;
     return conv::fromTransformMsg3(t);
   }
-  /// Map and slice published after `after` (wall time: no sim time here).
-  bool mapsSince(const ros::Time& after) {
+  /// A map of `points` points and a slice have arrived.
+  bool mapOfSize(std::size_t points) {
     std::lock_guard<std::mutex> lock(mutex_);
-    return map_ && slice_ && map_->header.stamp > after && slice_->header.stamp > after;
+    return map_ && slice_ && static_cast<std::size_t>(map_->width) * map_->height == points &&
+           slice_->header.stamp == map_->header.stamp;
   }
   sensor_msgs::PointCloud2 map() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -123,22 +131,23 @@ class Slam3dListener {
 };
 
 /// Publishes every cloud of the bag on `topic`, each after the pose of the one before arrived.
-/// Returns how many got their pose within the deadline.
-int replay(const std::string& bag_path, const std::string& topic, Slam3dListener& listener) {
+/// Returns the poses that arrived within the deadline, one per cloud until the first missing.
+std::vector<Eigen::Isometry3d> replay(const std::string& bag_path, const std::string& topic,
+                                      Slam3dListener& listener) {
   ros::NodeHandle nh;
   ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(topic, 2);
   EXPECT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 20.0)) << topic;
   rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
   rosbag::View view(bag);
-  int posed = 0;
+  std::vector<Eigen::Isometry3d> poses;
   for (const rosbag::MessageInstance& m : view) {
     const sensor_msgs::PointCloud2::ConstPtr cloud = m.instantiate<sensor_msgs::PointCloud2>();
     if (!cloud) continue;
     pub.publish(cloud);
     if (!waitFor([&] { return listener.hasPoseAt(cloud->header.stamp); }, 30.0)) break;
-    ++posed;
+    poses.push_back(listener.pose());
   }
-  return posed;
+  return poses;
 }
 
 std::string tempBag(const char* name) {
@@ -199,18 +208,35 @@ TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
     }
   }
   Slam3dListener listener("");
-  ASSERT_EQ(replay(bag_path, "cloud", listener), kScans) << "every cloud gets its pose";
+  const std::vector<Eigen::Isometry3d> poses = replay(bag_path, "cloud", listener);
+  ASSERT_EQ(poses.size(), static_cast<std::size_t>(kScans)) << "every cloud gets its pose";
   std::filesystem::remove(bag_path);
 
   // The map frame is the first base pose: map <- base_i = (world <- base_0)^-1 world <- base_i.
   const Eigen::Isometry3d map_from_world = worldFromBase(0).inverse();
+  for (int i = 0; i < kScans; ++i) {
+    const Eigen::Isometry3d error = (map_from_world * worldFromBase(i)).inverse() * poses[i];
+    EXPECT_LT(error.translation().norm(), 0.05)
+        << "scan " << i << ": " << error.translation().transpose();
+    EXPECT_LT(rotationDeg(error), 1.0) << "scan " << i;
+  }
   const Eigen::Isometry3d truth = map_from_world * worldFromBase(kScans - 1);
-  const Eigen::Isometry3d error = truth.inverse() * listener.pose();
-  EXPECT_LT(error.translation().norm(), 0.05) << error.translation().transpose();
-  EXPECT_LT(rotationDeg(error), 1.0);
 
-  const ros::Time done = ros::Time::now();
-  ASSERT_TRUE(waitFor([&] { return listener.mapsSince(done); }, 10.0));
+  // ~save_map says how many points the map has; the latched map_points catches up with it
+  // within a map_publish_period (0.2 s).
+  sparse_nav::SaveMap save;
+  save.request.path = (std::filesystem::temp_directory_path() /
+                       ("sparse_nav_slam3d_save_" + std::to_string(getpid())))
+                          .string();
+  ASSERT_TRUE(ros::service::call("slam3d/save_map", save));
+  ASSERT_TRUE(save.response.success) << save.response.message;
+  EXPECT_GT(std::filesystem::file_size(save.request.path + "/map.pcd"), 1000u);
+  EXPECT_EQ(io::readTum3(save.request.path + "/trajectory.tum").size(),
+            static_cast<std::size_t>(kScans));
+  const io::PcdCloud saved = io::readPcd(save.request.path + "/map.pcd");
+  std::filesystem::remove_all(save.request.path);
+  ASSERT_TRUE(waitFor([&] { return listener.mapOfSize(saved.points.size()); }, 10.0))
+      << save.response.message;
   std::vector<Eigen::Vector3d> map;
   ASSERT_TRUE(conv::fromPointCloud2Xyz(listener.map(), map));
   EXPECT_EQ(listener.map().header.frame_id, "map");
@@ -221,7 +247,7 @@ TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
     z_max = std::max(z_max, p.z());
   }
   EXPECT_LT(z_min, 0.1) << "the floor is mapped";
-  EXPECT_GT(z_max, 2.9) << "the ceiling is mapped";
+  EXPECT_GT(z_max, 2.5) << "the walls are mapped high up (the top ring, +10.7 deg, reaches 2.7 m)";
   for (std::size_t i = 0; i < map.size(); ++i)  // eps_D = 0.2 m exactly (float32 rounding)
     for (std::size_t j = i + 1; j < map.size(); ++j)
       ASSERT_GE((map[i] - map[j]).norm(), 0.2 - 1e-5) << i << " " << j;
@@ -233,14 +259,18 @@ TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
   for (const auto& p : slice) {
     ASSERT_EQ(p.z(), 0.0);
     const Eigen::Vector2d w = (map_from_world.inverse() * p).head<2>();
-    EXPECT_LT(distanceToWalls(w, world), 0.1) << "slice point " << w.transpose();
+    EXPECT_LT(distanceToWalls(w, world), 0.1)
+        << "slice point " << w.transpose() << " (map " << p.transpose() << ")";
     EXPECT_GT(footprintDistance(w, world.solids[2]), 0.0)
         << "the table top (1.8 m) is above max_height: " << w.transpose();
     on_cabinet += footprintDistance(w, world.solids[0]) < 0.1 ? 1 : 0;
     on_pillar += footprintDistance(w, world.solids[1]) < 0.1 ? 1 : 0;
   }
+  std::size_t pillar_3d = 0;
+  for (const auto& p : map)
+    pillar_3d += footprintDistance((map_from_world.inverse() * p).head<2>(), world.solids[1]) < 0.1;
   EXPECT_GE(on_cabinet, 10u);
-  EXPECT_GE(on_pillar, 2u);
+  EXPECT_GE(on_pillar, 2u) << pillar_3d << " map points on the pillar";
   for (std::size_t i = 0; i < slice.size(); ++i)
     for (std::size_t j = i + 1; j < slice.size(); ++j)
       ASSERT_GE((slice[i] - slice[j]).norm(), 0.2 - 1e-5);
@@ -263,10 +293,11 @@ TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
       },
       10.0, 0.2);
   ASSERT_TRUE(planned) << "no plan on the obstacle slice";
-  const auto& poses = plan.response.plan.poses;
-  for (std::size_t i = 1; i < poses.size(); ++i) {
-    const Eigen::Vector3d a(poses[i - 1].pose.position.x, poses[i - 1].pose.position.y, 0.0);
-    const Eigen::Vector3d b(poses[i].pose.position.x, poses[i].pose.position.y, 0.0);
+  const auto& plan_poses = plan.response.plan.poses;
+  for (std::size_t i = 1; i < plan_poses.size(); ++i) {
+    const Eigen::Vector3d a(plan_poses[i - 1].pose.position.x, plan_poses[i - 1].pose.position.y,
+                            0.0);
+    const Eigen::Vector3d b(plan_poses[i].pose.position.x, plan_poses[i].pose.position.y, 0.0);
     for (double s = 0.0; s <= 1.0; s += 0.02) {
       const Eigen::Vector2d w = (map_from_world.inverse() * (a + s * (b - a))).head<2>();
       ASSERT_GT(footprintDistance(w, world.solids[0]), 0.2)
@@ -306,7 +337,7 @@ TEST(Slam3d, RealBalmScansGiveTheCorePoses) {
     }
   }
   Slam3dListener listener("balm");
-  ASSERT_EQ(replay(bag_path, "/balm/cloud", listener), kBalmScans);
+  ASSERT_EQ(replay(bag_path, "/balm/cloud", listener).size(), static_cast<std::size_t>(kBalmScans));
   std::filesystem::remove(bag_path);
   const Eigen::Isometry3d nodelet = listener.pose();
   // The nodelet is the core: the same float32 points in, the same pose out (the pose message

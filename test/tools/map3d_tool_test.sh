@@ -85,25 +85,25 @@ else not_ok "a shifted trajectory scores badly" "got '$bad'"; fi
 # --- the same scans as a PointCloud2 bag (pcd_to_bag beside the tool): the same result ---
 p2b=$(dirname "$bin")/pcd_to_bag
 if [[ -x $p2b ]]; then
-  if "$p2b" "$scans" "$tmp/scans.bag" --stamps "$scans/poses.tum" --quiet 2> "$tmp/p2b.stderr"
+  # (The synthetic poses.tum starts at stamp 0, which a bag cannot hold: evenly stamped.)
+  if "$p2b" "$scans" "$tmp/scans.bag" --rate 2 --start 100 --quiet 2> "$tmp/p2b.stderr"
   then ok "pcd_to_bag exits 0"; else not_ok "pcd_to_bag exits 0" "$(head -c 300 "$tmp/p2b.stderr")"; fi
   "$bin" map3d "$tmp/scans.bag" --out "$tmp/out_bag" --min-range 0 > "$tmp/bag.stdout" 2> "$tmp/bag.stderr"
   rc=$?
   sed 's/^/# /' "$tmp/bag.stdout"
   if [[ $rc -eq 0 ]]; then ok "map3d BAG exits 0"
   else not_ok "map3d BAG exits 0" "exit $rc: $(head -c 300 "$tmp/bag.stderr")"; fi
-  # Poses (columns 2-8) equal to the PCD folder's; stamps from the bag's headers (poses.tum's).
+  # Poses (columns 2-8) equal to the PCD folder's; stamps from the bag's headers.
   if cmp -s <(grep -v '^#' "$tmp/out_none/trajectory.tum" | cut -d' ' -f2-) \
             <(grep -v '^#' "$tmp/out_bag/trajectory.tum" | cut -d' ' -f2-); then
     ok "map3d BAG: the same poses as the PCD folder"
   else not_ok "map3d BAG: the same poses as the PCD folder"; fi
   if cmp -s "$tmp/out_none/map.pcd" "$tmp/out_bag/map.pcd"; then ok "map3d BAG: the same map.pcd"
   else not_ok "map3d BAG: the same map.pcd"; fi
-  first_stamp=$(grep -v '^#' "$tmp/out_bag/trajectory.tum" | head -n 1 | cut -d' ' -f1)
-  want_stamp=$(grep -v '^#' "$scans/poses.tum" | head -n 1 | cut -d' ' -f1)
-  if awk -v a="$first_stamp" -v b="$want_stamp" 'BEGIN { d = a - b; exit !(d < 1e-6 && d > -1e-6) }'
-  then ok "map3d BAG: stamps from the messages ($first_stamp)"
-  else not_ok "map3d BAG: stamps from the messages" "got '$first_stamp', want '$want_stamp'"; fi
+  stamps=$(grep -v '^#' "$tmp/out_bag/trajectory.tum" 2> /dev/null | head -n 2 | cut -d' ' -f1 | tr '\n' ' ')
+  if [[ -n $stamps ]] && awk -v s="$stamps" 'BEGIN { split(s, t, " "); exit !(t[1] == 100 && t[2] == 100.5) }'
+  then ok "map3d BAG: stamps from the messages ($stamps)"
+  else not_ok "map3d BAG: stamps from the messages" "got '$stamps', want '100 100.5'"; fi
   if grep -qs '"input": "bag topic cloud"' "$tmp/out_bag/stats.json" ||
      grep -qs '"input": "bag topic /cloud"' "$tmp/out_bag/stats.json"; then ok "stats.json input"
   else not_ok "stats.json input" "$(grep -o '"input": "[^"]*"' "$tmp/out_bag/stats.json")"; fi

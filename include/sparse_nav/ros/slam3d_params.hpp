@@ -23,6 +23,9 @@ struct Slam3dParams {
   bool use_odometry = true;
   /// s (wall) to wait for a cloud's tf (sensor mounting, odometry) before it is skipped.
   double tf_timeout = 0.2;
+  /// Clouds waiting while one is registered; beyond, the oldest is dropped (roscpp). A bag
+  /// played in real time on a loaded machine needs a few; a live lidar, few for low latency.
+  int queue_size = 5;
   double map_publish_period = 1.0;   ///< s, wall: map_points / obstacle_points at most this often
   double transform_tolerance = 0.1;  ///< s the map tf is future-dated by
   int trajectory_max_poses = 2000;   ///< at most this many poses in `trajectory` (decimated)
