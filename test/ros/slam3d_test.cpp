@@ -83,6 +83,11 @@ class Slam3dListener {
     map_sub_ = nh.subscribe("map_points", 1, &Slam3dListener::onMap, this);
     slice_sub_ = nh.subscribe("obstacle_points", 1, &Slam3dListener::onSlice, this);
   }
+  /// Connected to the Slam3d's publishers (a pose published before would be missed).
+  bool connected() const {
+    return pose_sub_.getNumPublishers() > 0 && map_sub_.getNumPublishers() > 0 &&
+           slice_sub_.getNumPublishers() > 0;
+  }
   bool hasPoseAt(const ros::Time& stamp) {
     std::lock_guard<std::mutex> lock(mutex_);
     return pose_ && pose_->header.stamp == stamp;
@@ -137,6 +142,7 @@ std::vector<Eigen::Isometry3d> replay(const std::string& bag_path, const std::st
   ros::NodeHandle nh;
   ros::Publisher pub = nh.advertise<sensor_msgs::PointCloud2>(topic, 2);
   EXPECT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 20.0)) << topic;
+  EXPECT_TRUE(waitFor([&] { return listener.connected(); }, 20.0)) << "Slam3d outputs";
   rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
   rosbag::View view(bag);
   std::vector<Eigen::Isometry3d> poses;
@@ -183,6 +189,53 @@ double distanceToWalls(const Eigen::Vector2d& p, const box3::World& w) {
   return d;
 }
 
+/// The box room's clouds (lidar frame, 0.5 s apart from now) as a bag at `path`.
+void writeBoxBag(const box3::World& world, const std::string& path) {
+  const ros::Time t0 = ros::Time::now();
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  for (int i = 0; i < kScans; ++i) {
+    sensor_msgs::PointCloud2 cloud;
+    conv::toPointCloud2Xyz(
+        box3::scan(world, box3::Lidar(), worldFromBase(i) * baseFromLidar(), 100 + i), cloud);
+    cloud.header.frame_id = "lidar";
+    cloud.header.stamp = t0 + ros::Duration(0.5 * i);
+    bag.write("cloud", cloud.header.stamp, cloud);
+  }
+}
+
+/// The Planner plans on the slice: from `start` (map frame) to behind the cabinet, round it.
+void expectPlanRoundTheCabinet(const box3::World& world, const Eigen::Isometry3d& map_from_world,
+                               const Eigen::Isometry3d& start) {
+  nav_msgs::GetPlan plan;
+  plan.request.start.header.frame_id = "map";
+  plan.request.start.pose = conv::toPoseMsg3(start);
+  plan.request.goal.header.frame_id = "map";
+  Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+  goal.translation() = Eigen::Vector3d(7.5, 4.0, 0.0);
+  plan.request.goal.pose = conv::toPoseMsg3(map_from_world * goal);
+  ASSERT_TRUE(ros::service::waitForService("make_plan", ros::Duration(20.0)));
+  bool planned = false;
+  // The graph is rebuilt on the planner's timer after the slice arrived.
+  waitFor(
+      [&] {
+        planned = ros::service::call("make_plan", plan) && plan.response.plan.poses.size() >= 2;
+        return planned;
+      },
+      10.0, 0.2);
+  ASSERT_TRUE(planned) << "no plan on the obstacle slice";
+  const auto& plan_poses = plan.response.plan.poses;
+  for (std::size_t i = 1; i < plan_poses.size(); ++i) {
+    const Eigen::Vector3d a(plan_poses[i - 1].pose.position.x, plan_poses[i - 1].pose.position.y,
+                            0.0);
+    const Eigen::Vector3d b(plan_poses[i].pose.position.x, plan_poses[i].pose.position.y, 0.0);
+    for (double s = 0.0; s <= 1.0; s += 0.02) {
+      const Eigen::Vector2d w = (map_from_world.inverse() * (a + s * (b - a))).head<2>();
+      ASSERT_GT(footprintDistance(w, world.solids[0]), 0.2)
+          << "through the cabinet at " << w.transpose();
+    }
+  }
+}
+
 TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
   const box3::World world = boxWorld();
   tf2_ros::StaticTransformBroadcaster static_tf;
@@ -195,18 +248,7 @@ TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
 
   // The bag, made here: the clouds in the lidar frame, stamped 0.5 s apart.
   const std::string bag_path = tempBag("sparse_nav_slam3d_box");
-  const ros::Time t0 = ros::Time::now();
-  {
-    rosbag::Bag bag(bag_path, rosbag::bagmode::Write);
-    for (int i = 0; i < kScans; ++i) {
-      sensor_msgs::PointCloud2 cloud;
-      conv::toPointCloud2Xyz(
-          box3::scan(world, box3::Lidar(), worldFromBase(i) * baseFromLidar(), 100 + i), cloud);
-      cloud.header.frame_id = "lidar";
-      cloud.header.stamp = t0 + ros::Duration(0.5 * i);
-      bag.write("cloud", cloud.header.stamp, cloud);
-    }
-  }
+  writeBoxBag(world, bag_path);
   Slam3dListener listener("");
   const std::vector<Eigen::Isometry3d> poses = replay(bag_path, "cloud", listener);
   ASSERT_EQ(poses.size(), static_cast<std::size_t>(kScans)) << "every cloud gets its pose";
@@ -275,35 +317,7 @@ TEST(Slam3d, MapsABoxRoomAndPlansOnTheSlice) {
     for (std::size_t j = i + 1; j < slice.size(); ++j)
       ASSERT_GE((slice[i] - slice[j]).norm(), 0.2 - 1e-5);
 
-  // The Planner plans on the slice: from the last pose to behind the cabinet, round it.
-  nav_msgs::GetPlan plan;
-  plan.request.start.header.frame_id = "map";
-  plan.request.start.pose = conv::toPoseMsg3(truth);
-  plan.request.goal.header.frame_id = "map";
-  Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
-  goal.translation() = Eigen::Vector3d(7.5, 4.0, 0.0);
-  plan.request.goal.pose = conv::toPoseMsg3(map_from_world * goal);
-  ASSERT_TRUE(ros::service::waitForService("make_plan", ros::Duration(20.0)));
-  bool planned = false;
-  // The graph is rebuilt on the planner's timer after the slice arrived.
-  waitFor(
-      [&] {
-        planned = ros::service::call("make_plan", plan) && plan.response.plan.poses.size() >= 2;
-        return planned;
-      },
-      10.0, 0.2);
-  ASSERT_TRUE(planned) << "no plan on the obstacle slice";
-  const auto& plan_poses = plan.response.plan.poses;
-  for (std::size_t i = 1; i < plan_poses.size(); ++i) {
-    const Eigen::Vector3d a(plan_poses[i - 1].pose.position.x, plan_poses[i - 1].pose.position.y,
-                            0.0);
-    const Eigen::Vector3d b(plan_poses[i].pose.position.x, plan_poses[i].pose.position.y, 0.0);
-    for (double s = 0.0; s <= 1.0; s += 0.02) {
-      const Eigen::Vector2d w = (map_from_world.inverse() * (a + s * (b - a))).head<2>();
-      ASSERT_GT(footprintDistance(w, world.solids[0]), 0.2)
-          << "through the cabinet at " << w.transpose();
-    }
-  }
+  expectPlanRoundTheCabinet(world, map_from_world, truth);
 }
 
 TEST(Slam3d, RealBalmScansGiveTheCorePoses) {
