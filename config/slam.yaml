@@ -11,12 +11,21 @@ use_odometry: true          # false (or odom_frame ""): constant-velocity prior,
                             # map -> base_frame is published instead of map -> odom
 mode: mapping               # mapping | localization (register against a loaded map, no
                             # insertion; the map comes from map_file at start or ~load_map)
-map_file: ""                # default path of ~save_map / ~load_map (request path ""); loaded
-                            # at start in localization mode (a bad file refuses to start)
+map_file: ""                # default path of ~load_map (and ~save_map without map_file_out);
+                            # loaded at start (a bad file refuses to start): localization
+                            # localizes on it; mapping CONTINUES it when it exists (its map and
+                            # record of scans: ~optimize then covers every session), else starts
+                            # a new map
 initial_pose: []            # [x, y, yaw] (m, rad) of the base in the map after a map load
-                            # (start or ~load_map); [] = the first cloud's odometry pose.
-                            # The `initialpose` topic (rviz "2D Pose Estimate") does the same
-                            # at any time.
+                            # (start or ~load_map); [] = localization: the first cloud's odometry
+                            # pose; continued mapping: the pose saved in the file, else (format
+                            # 1, map_server map) a search of the whole map. The `initialpose`
+                            # topic (rviz "2D Pose Estimate") does the same at any time.
+map_file_out: ""            # mapping: the autosave and the save on shutdown write here ("" =
+                            # neither); ~save_map's default path when set
+autosave_period: 0.0        # s (wall), mapping: save to map_file_out this often while the map
+                            # changes (0 = off; > 0 needs map_file_out); a crash or power cut
+                            # loses at most this much
 lasers: 1                   # LaserBridges publishing into `points`; > 1: the clouds of one
                             # instant (one per laser origin) are registered together
 merge_window: 0.05          # s: clouds within this of the first of a group are one instant

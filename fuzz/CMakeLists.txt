@@ -33,7 +33,7 @@ sparse_nav_add_fuzzer(log_parser
           src/io/number_format.cpp
   LIBS ZLIB::ZLIB)
 sparse_nav_add_fuzzer(map_file
-  SOURCES src/io/map_file.cpp src/io/crc32.cpp src/io/atomic_file.cpp)
+  SOURCES src/io/map_file.cpp src/io/map_file_graph.cpp src/io/crc32.cpp src/io/atomic_file.cpp)
 sparse_nav_add_fuzzer(pcd_reader
   SOURCES src/io/pcd_reader.cpp src/io/pcd.cpp src/io/number_format.cpp src/io/atomic_file.cpp)
 sparse_nav_add_fuzzer(places

@@ -2,7 +2,10 @@
 // is (exercising magic, version, size and CRC checks), and with its last 4 bytes replaced by the
 // correct CRC, so that mutations also reach the count and content checks behind the checksum, which
 // a fuzzer could otherwise never get past. InputError is the only acceptable failure; any accepted
-// input must re-serialize to exactly the same bytes (the format has one encoding per map).
+// input of the newest version must re-serialize to exactly the same bytes (the format has one
+// encoding per map); an accepted older version (1) must re-serialize to a newest-version file
+// that reads back to the same bytes again. The corpus holds both versions, and version 2 files
+// with a graph section (recorded scans of both input kinds, loops, a robot pose).
 
 #include <cstddef>
 #include <cstdint>
@@ -17,8 +20,11 @@ namespace {
 
 void check(const std::string& bytes) {
   try {
-    const sparse_nav::core::MapSnapshot map = sparse_nav::io::deserializeMap(bytes, "fuzz");
-    if (sparse_nav::io::serializeMap(map) != bytes) std::abort();
+    namespace io = sparse_nav::io;
+    const io::MapFile file = io::deserializeMapFile(bytes, "fuzz");
+    const std::string again = io::serializeMapFile(file);
+    if (file.version == io::kMapFileVersion && again != bytes) std::abort();
+    if (io::serializeMapFile(io::deserializeMapFile(again, "fuzz again")) != again) std::abort();
   } catch (const sparse_nav::core::InputError&) {
     // Refused with a reason: the expected outcome for almost every input.
   }

@@ -17,7 +17,11 @@
      (ROS 1 does not pass its exit code on), so check DIR/replay.json: "ok": true means every
      scan got its result and every file was written; on failure it holds "ok": false and the
      "reason" (bag_player removes an old replay.json at start, and exits 1). Or use
-     scripts/offline_mapping.sh BAG DIR [args], which does that check and exits 0 / 1. -->
+     scripts/offline_mapping.sh BAG DIR [args], which does that check and exits 0 / 1.
+     Continued mapping: map_file:=A_SAVED_MAP (e.g. DIR/map of an earlier replay) continues that
+     map and its record of scans (the Slam's mapping mode with map_file), so the ~optimize at the
+     end covers both sessions; whole_trajectory:=true then writes every pose of the final
+     trajectory (the earlier sessions' too) to DIR/trajectory.tum (bench/continue_mapping.sh). -->
 <launch>
   <arg name="bag"/>
   <arg name="out"/>
@@ -35,6 +39,12 @@
   <!-- the batch loop closure (the Slam's ~optimize) after the last scan; false: the front end's
        trajectory and map are the result -->
   <arg name="optimize" default="true"/>
+  <!-- a saved map to continue ("" = a new map), and trajectory.tum with every pose of it -->
+  <arg name="map_file" default=""/>
+  <arg name="whole_trajectory" default="false"/>
+  <!-- replay only the bag's scans [first_scan, first_scan + scan_count) (-1: to the end) -->
+  <arg name="first_scan" default="0"/>
+  <arg name="scan_count" default="-1"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -43,6 +53,7 @@
     <arg name="base_frame" value="$(arg base_frame)"/>
     <arg name="odom_frame" value="$(arg odom_frame)"/>
     <arg name="use_odometry" value="$(arg use_odometry)"/>
+    <arg name="map_file" value="$(arg map_file)"/>
   </include>
   <!-- After the include, so these win over config/slam.yaml: a shorter map period makes the
        final map arrive sooner after the last scan. -->
@@ -63,6 +74,9 @@
     <param name="result_timeout" value="$(arg result_timeout)"/>
     <param name="give_up_after" value="$(arg give_up_after)"/>
     <param name="map_settle" value="1.5"/>
+    <param name="whole_trajectory" value="$(arg whole_trajectory)"/>
+    <param name="first_scan" value="$(arg first_scan)"/>
+    <param name="scan_count" value="$(arg scan_count)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

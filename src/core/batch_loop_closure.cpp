@@ -377,7 +377,8 @@ class BatchLoopCloser {
       e.measurement = seq_measurement_[k];
       e.information = seq_information_[k];
       g.addEdge(e);
-      if (config_.odometry_edges && scans_[k].odometry && scans_[k - 1].odometry) {
+      if (config_.odometry_edges && scans_[k].odometry && scans_[k - 1].odometry &&
+          !scans_[k].odometry_restart) {
         PoseGraphEdge o;
         o.from = e.from;
         o.to = e.to;
@@ -459,17 +460,24 @@ BatchLoopClosureResult closeLoopsBatch(const std::vector<BatchScan>& scans,
   std::vector<std::size_t> keyframe_of(scans.size(), 0);
   std::vector<BatchScan> keyframes;
   std::vector<std::size_t> keyframe_scan;
+  // An odometry restart between two keyframes (at either scan or between them) breaks the
+  // odometry edge between them: their readings are in different odometry frames.
+  bool restart_pending = false;
   for (std::size_t k = 0; k < scans.size(); ++k) {
     bool key = keyframes.empty();
+    restart_pending = restart_pending || scans[k].odometry_restart;
     if (!key) {
       const Pose2 d = Pose2::between(scans[keyframe_scan.back()].pose, scans[k].pose);
       key = std::hypot(d.x, d.y) >= config.keyframe_distance ||
-            std::abs(d.yaw) >= config.keyframe_yaw || k + 1 == scans.size();
+            std::abs(d.yaw) >= config.keyframe_yaw || k + 1 == scans.size() ||
+            scans[k].odometry_restart;
       // A rejected scan is no keyframe (its pose is the front end's prior, not a match).
       key = key && (scans[k].registered || k + 1 == scans.size());
     }
     if (key) {
       keyframes.push_back(scans[k]);
+      keyframes.back().odometry_restart = restart_pending && keyframes.size() > 1;
+      restart_pending = false;
       keyframe_scan.push_back(k);
     }
     keyframe_of[k] = keyframes.size() - 1;

@@ -38,6 +38,8 @@ void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2
   if (update.status == ScanUpdate::Status::kRegistered)
     b.information = mapper.registrationInformation(update.icp);
   b.odometry = odometry;
+  b.odometry_restart = restart_odometry_;
+  restart_odometry_ = false;
   // Each laser's normals from its own points and origin, as the front end estimates them.
   std::vector<Eigen::Vector2d> normals;
   for (const ScanPoints& sp : parts) {
@@ -54,6 +56,26 @@ void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2
 void BatchPass::clear() {
   entries_.clear();
   poses_.clear();
+  restart_odometry_ = false;
+}
+
+std::vector<RecordedScan> BatchPass::recordedScans() const {
+  std::vector<RecordedScan> out;
+  out.reserve(entries_.size());
+  for (std::size_t k = 0; k < entries_.size(); ++k) {
+    out.push_back(*entries_[k]);
+    out.back().batch.pose = poses_[k];
+  }
+  return out;
+}
+
+void BatchPass::restore(std::vector<RecordedScan> scans) {
+  entries_.reserve(entries_.size() + scans.size());
+  poses_.reserve(poses_.size() + scans.size());
+  for (RecordedScan& s : scans) {
+    poses_.push_back(s.batch.pose);
+    entries_.push_back(std::make_shared<const Entry>(std::move(s)));
+  }
 }
 
 std::size_t BatchPass::memoryBytes() const {

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "map_file_bytes.hpp"
+#include "map_file_graph.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 #include "sparse_nav/io/crc32.hpp"
@@ -17,106 +19,14 @@ namespace {
 
 using core::InputError;
 using core::MapSnapshot;
+using map_file_detail::ByteReader;
+using map_file_detail::ByteWriter;
+using map_file_detail::checkCountFits;
+using map_file_detail::kCrcSize;
 
 constexpr std::size_t kHeaderSize = 76;
 constexpr std::size_t kKeyframeSize = 4 + 4 * 8;
 constexpr std::size_t kPointSize = 4 * 8 + 2 * 4 + 4;
-constexpr std::size_t kCrcSize = 4;
-
-// --- encoding: explicit little-endian bytes, independent of the host's layout and endianness ---
-
-class ByteWriter {
- public:
-  explicit ByteWriter(std::size_t expected_size) { out_.reserve(expected_size); }
-  void bytes(const char* p, std::size_t n) { out_.append(p, n); }
-  void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
-  void u32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  void u64(std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  void f32(float v) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &v, sizeof(bits));
-    u32(bits);
-  }
-  void f64(double v) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof(bits));
-    u64(bits);
-  }
-  std::string& str() { return out_; }
-
- private:
-  std::string out_;
-};
-
-/// Bounds-checked reader: every read past the end is a "truncated" error naming what was being
-/// read, so no caller can forget a length check.
-class ByteReader {
- public:
-  ByteReader(const std::string& bytes, const std::string& name)
-      : p_(reinterpret_cast<const unsigned char*>(bytes.data())),
-        size_(bytes.size()),
-        name_(name) {}
-
-  std::size_t pos() const { return pos_; }
-  std::size_t remaining() const { return size_ - pos_; }
-
-  std::uint32_t u32(const char* what) {
-    need(4, what);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(p_[pos_ + i]) << (8 * i);
-    pos_ += 4;
-    return v;
-  }
-  std::uint64_t u64(const char* what) {
-    need(8, what);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(p_[pos_ + i]) << (8 * i);
-    pos_ += 8;
-    return v;
-  }
-  float f32(const char* what) {
-    const std::uint32_t bits = u32(what);
-    float v;
-    std::memcpy(&v, &bits, sizeof(v));
-    return v;
-  }
-  double f64(const char* what) {
-    const std::uint64_t bits = u64(what);
-    double v;
-    std::memcpy(&v, &bits, sizeof(v));
-    return v;
-  }
-  std::uint8_t u8(const char* what) {
-    need(1, what);
-    return p_[pos_++];
-  }
-  void copy(void* dst, std::size_t n, const char* what) {
-    need(n, what);
-    if (n > 0) std::memcpy(dst, p_ + pos_, n);
-    pos_ += n;
-  }
-
-  [[noreturn]] void fail(const std::string& why) const {
-    throw InputError("map file '" + name_ + "': " + why);
-  }
-
- private:
-  void need(std::size_t n, const char* what) const {
-    if (remaining() < n) {
-      fail("truncated: " + std::to_string(size_) + " bytes end inside the " + what + " at byte " +
-           std::to_string(pos_));
-    }
-  }
-
-  const unsigned char* p_;
-  std::size_t size_;
-  std::size_t pos_ = 0;
-  const std::string& name_;
-};
 
 // --- content validation, shared by writer (std::invalid_argument) and reader (InputError) ---
 
@@ -176,26 +86,17 @@ std::string problemWith(const MapSnapshot& map) {
   return "";
 }
 
-/// Checks, before anything is allocated, that `count` records of `record_size` bytes fit in
-/// what is left before the checksum (a fuzzed count of 2^60 must fail here, not in new[]).
-void checkCountFits(const ByteReader& in, std::uint64_t count, std::size_t record_size,
-                    const char* what) {
-  const std::size_t available = in.remaining() > kCrcSize ? in.remaining() - kCrcSize : 0;
-  if (count > available / record_size) {
-    in.fail("truncated or corrupt: header says " + std::to_string(count) + " " + what + " (" +
-            std::to_string(record_size) + " bytes each) but only " + std::to_string(available) +
-            " bytes remain before the checksum");
-  }
-}
-
 }  // namespace
 
-std::string serializeMap(const MapSnapshot& map) {
-  const std::string problem = problemWith(map);
+std::string serializeMapFile(const MapFile& file) {
+  const MapSnapshot& map = file.map;
+  std::string problem = problemWith(map);
+  if (problem.empty()) problem = graphProblem(file);
   if (!problem.empty()) throw std::invalid_argument("serializeMap: invalid map: " + problem);
 
   const std::size_t size = kHeaderSize + kKeyframeSize * map.keyframes.size() +
-                           kPointSize * map.points.size() + map.free_cells.size() + kCrcSize;
+                           kPointSize * map.points.size() + map.free_cells.size() +
+                           graphBytes(file) + kCrcSize;
   ByteWriter out(size);
   out.bytes(kMapFileMagic, sizeof(kMapFileMagic));
   out.u32(kMapFileVersion);
@@ -225,11 +126,18 @@ std::string serializeMap(const MapSnapshot& map) {
     out.u32(p.keyframe);
   }
   out.bytes(reinterpret_cast<const char*>(map.free_cells.data()), map.free_cells.size());
+  writeGraph(out, file);
   out.u32(crc32(out.str().data(), out.str().size()));
   return std::move(out.str());
 }
 
-MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for_errors) {
+std::string serializeMap(const MapSnapshot& map) {
+  MapFile file;
+  file.map = map;
+  return serializeMapFile(file);
+}
+
+MapFile deserializeMapFile(const std::string& bytes, const std::string& name_for_errors) {
   ByteReader in(bytes, name_for_errors);
 
   // Magic first, so that a wrong kind of file (PGM, gzip, text) is named as such rather than as
@@ -241,12 +149,14 @@ MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for
   char magic[sizeof(kMapFileMagic)];
   in.copy(magic, sizeof(magic), "magic");
   const std::uint32_t version = in.u32("format version");
-  if (version != kMapFileVersion) {
+  if (version < kMapFileOldestVersion || version > kMapFileVersion) {
     in.fail("unsupported format version " + std::to_string(version) + " (this build reads " +
-            std::to_string(kMapFileVersion) + ")");
+            std::to_string(kMapFileOldestVersion) + " to " + std::to_string(kMapFileVersion) + ")");
   }
 
-  MapSnapshot map;
+  MapFile file;
+  file.version = version;
+  MapSnapshot& map = file.map;
   map.eps_d = in.f64("eps_d");
   map.free_resolution = in.f64("free_resolution");
   map.free_origin_x = in.f64("free-grid origin");
@@ -291,6 +201,7 @@ MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for
   checkCountFits(in, cell_count, 1, "free cells");
   map.free_cells.resize(cell_count);
   in.copy(map.free_cells.data(), map.free_cells.size(), "free cells");
+  if (version >= 2) readGraph(in, file);
 
   const std::size_t body_size = in.pos();
   const std::uint32_t stored_crc = in.u32("checksum");
@@ -305,9 +216,22 @@ MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for
     in.fail(buffer);
   }
 
-  const std::string problem = problemWith(map);
+  std::string problem = problemWith(map);
+  if (problem.empty()) problem = graphProblem(file);
   if (!problem.empty()) in.fail(problem);
-  return map;
+  return file;
+}
+
+MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for_errors) {
+  return deserializeMapFile(bytes, name_for_errors).map;
+}
+
+void saveMapFile(const std::string& path, const MapFile& file) {
+  writeFileAtomically(path, serializeMapFile(file));
+}
+
+MapFile loadMapFile(const std::string& path) {
+  return deserializeMapFile(readFileBytes(path), path);
 }
 
 void saveMap(const std::string& path, const MapSnapshot& map) {

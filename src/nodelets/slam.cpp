@@ -16,8 +16,10 @@
 //               max registration time (ms, wall), trajectory poses kept, map points, ROS
 //               time now (s; a monitor then needs no /clock of its own)]
 //   services    ~reset (std_srvs/Trigger): forget map and trajectory (mapping mode);
-//               ~save_map (sparse_nav/SaveMap): write the map file (path "" = ~map_file);
-//               ~load_map (sparse_nav/LoadMap): replace the map with a file (validated first);
+//               ~save_map (sparse_nav/SaveMap): write the map file (path "" = ~map_file_out,
+//               else ~map_file) with the record of scans and the robot's pose (format 2);
+//               ~load_map (sparse_nav/LoadMap): replace the map with a file (validated first;
+//               in mapping mode the map and its record are continued, io/map_session.hpp);
 //               ~optimize (std_srvs/Trigger): mapping mode, the batch loop closure of the whole
 //               run so far (as sparse_nav_offline map runs it after a log or bag): the
 //               trajectory corrected, the map rebuilt at the corrected poses and published;
@@ -38,9 +40,11 @@
 // work holds it only to copy: the timer copies map + free space and renders / converts outside;
 // ~save_map takes a snapshot under it and serialises + writes outside; ~load_map reads and
 // validates the file outside it and holds it only for Mapper::loadSnapshot (which validates
-// again before it replaces anything). ~optimize copies the record of scans under it (shared,
-// immutable scans), corrects and rebuilds outside it while scans go on into the old map, and
-// takes it again only to bring the scans of the meantime into the new map and swap the maps.
+// again before it replaces anything). The autosave (autosave_period) and the save on shutdown
+// (map_file_out) save as ~save_map does (nodelets/slam_map_storage.hpp). ~optimize copies the
+// record of scans under it (shared, immutable scans), corrects and rebuilds outside it while scans
+// go on into the old map, and takes it again only to bring the scans of the meantime into the new
+// map and swap the maps.
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -60,6 +64,7 @@
 #include <tf2_ros/message_filter.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
+#include <unistd.h>
 #include <pluginlib/class_list_macros.hpp>
 
 #include <Eigen/Dense>
@@ -75,13 +80,14 @@
 #include <string>
 #include <vector>
 
+#include "slam_map_storage.hpp"
 #include "sparse_nav/core/batch_pass.hpp"
 #include "sparse_nav/core/decimate.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
 #include "sparse_nav/io/map_file.hpp"
-#include "sparse_nav/io/map_server_snapshot.hpp"
+#include "sparse_nav/io/map_session.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
@@ -106,6 +112,9 @@ class SlamNodelet : public nodelet::Nodelet {
   /// (the only writer into the buffer) is gone before the filter.
   ~SlamNodelet() override {
     points_sub_.shutdown();
+    map_writer_.stopAutosave();
+    if (mapper_ && params_.mode == SlamParams::Mode::kMapping)
+      map_writer_.saveOnShutdown(params_.map_file_out, [this] { return captureForSave(); });
     rescue_timer_.stop();
     if (filter_spinner_) filter_spinner_->stop();
     tf_listener_.reset();
@@ -146,6 +155,8 @@ class SlamNodelet : public nodelet::Nodelet {
   bool loadMapService(LoadMap::Request& req, LoadMap::Response& res);
   bool optimizeService(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool relocalizeService(Relocalize::Request& req, Relocalize::Response& res);
+  /// What a save writes, copied under mutex_ (taken here).
+  MapSaveCapture captureForSave();
   /// The mapper's trajectory as nav_msgs/Path, when it changed since the last one.
   void publishTrajectory();
   /// The map and its record start again (reset, time jump, load); with mutex_ held.
@@ -177,9 +188,15 @@ class SlamNodelet : public nodelet::Nodelet {
   /// map only when the map was built from these scans alone (not after ~load_map).
   core::BatchPass record_;
   bool record_covers_map_ = true;
-  std::uint64_t map_generation_ = 0;  ///< bumped when the map is reset or replaced
+  /// Scans at the record's start from a loaded map file: not in mapper_->trajectory() (nor in
+  /// stamps_) until an ~optimize rebuilds the map from the whole record.
+  std::size_t record_loaded_ = 0;
+  std::vector<core::BatchLoop> last_loops_;  ///< of the last ~optimize (saved with the map)
+  std::uint64_t map_generation_ = 0;         ///< bumped when the map is reset or replaced
   /// One ~optimize at a time (taken before mutex_, never while holding it).
   std::mutex optimize_mutex_;
+  /// ~save_map, the autosave and the save on shutdown: one at a time, outside mutex_.
+  SlamMapWriter map_writer_;
   /// Registration times since the last ~stats (ms, wall).
   std::size_t timed_scans_ = 0;
   double scan_ms_sum_ = 0.0, scan_ms_max_ = 0.0;
@@ -235,11 +252,16 @@ void SlamNodelet::onInit() {
   // frame initial_pose is given in, so named places in that frame stay valid.
   if (params_.mode == SlamParams::Mode::kMapping && params_.initial_pose)
     mapper_->setPose(*params_.initial_pose);
-  if (params_.mode == SlamParams::Mode::kLocalization && !params_.map_file.empty()) {
+  // Localization needs its map; mapping continues map_file when it exists (else it is a new
+  // map, saved there by ~save_map).
+  if (!params_.map_file.empty() && (params_.mode == SlamParams::Mode::kLocalization ||
+                                    ::access(params_.map_file.c_str(), F_OK) == 0)) {
     if (const std::string error = loadMapFile(params_.map_file); !error.empty()) {
       NODELET_ERROR("Slam not started: parameter map_file: %s", error.c_str());
       return;
     }
+  } else if (!params_.map_file.empty()) {
+    NODELET_INFO("Slam: map_file '%s' does not exist: a new map", params_.map_file.c_str());
   }
   NODELET_INFO("Slam: %s; mapper:\n%s", ros_params::describe(params_).c_str(),
                ros_params::describe(params_.mapper).c_str());
@@ -283,6 +305,9 @@ void SlamNodelet::onInit() {
   map_timer_ =
       mt_nh.createWallTimer(ros::WallDuration(params_.map_publish_period),
                             guard_.timer("map timer", &SlamNodelet::mapTimerCallback, this));
+  if (params_.mode == SlamParams::Mode::kMapping)
+    map_writer_.startAutosave(mt_nh, guard_, params_.autosave_period, params_.map_file_out,
+                              [this] { return captureForSave(); });
   if (tf_filter_)
     rescue_timer_ =
         mt_nh.createWallTimer(ros::WallDuration(0.1),
@@ -720,57 +745,62 @@ bool SlamNodelet::resetService(std_srvs::Trigger::Request&, std_srvs::Trigger::R
 }
 
 bool SlamNodelet::saveMapService(SaveMap::Request& req, SaveMap::Response& res) {
-  const std::string path = req.path.empty() ? params_.map_file : req.path;
+  const std::string& default_path =
+      params_.map_file_out.empty() ? params_.map_file : params_.map_file_out;
+  const std::string path = req.path.empty() ? default_path : req.path;
   if (path.empty()) {
     res.success = false;
-    res.message = "no path given and parameter map_file is empty";
+    res.message = "no path given and parameters map_file_out and map_file are empty";
     return true;
   }
-  core::MapSnapshot snapshot;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    snapshot = mapper_->snapshot();  // a copy; serialising and writing happen unlocked
-  }
-  const auto start = std::chrono::steady_clock::now();
-  try {
-    io::saveMap(path, snapshot);       // atomic: the old file stays whole if this fails
-  } catch (const std::exception& e) {  // core::InputError (I/O), std::invalid_argument
-    res.success = false;
-    res.message = e.what();
-    NODELET_WARN("Slam: save_map failed: %s", e.what());
-    return true;
-  }
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  res.success = true;
-  res.message = "saved " + std::to_string(snapshot.points.size()) + " points, " +
-                std::to_string(snapshot.keyframes.size()) + " keyframes to " + path;
-  NODELET_INFO("Slam: %s (%.1f ms)", res.message.c_str(), ms);
+  const SlamMapWriter::Result r = map_writer_.write(path, captureForSave());
+  res.success = r.ok;
+  res.message = r.message;
+  if (r.ok)
+    NODELET_INFO("Slam: %s", r.message.c_str());
+  else
+    NODELET_WARN("Slam: save_map failed: %s", r.message.c_str());
   return true;
 }
 
 std::string SlamNodelet::loadMapFile(const std::string& path) {
-  core::MapSnapshot snapshot;
+  io::MapFile file;
   try {
-    // Reads and validates everything, unlocked: the Slam's own map file, or a map_server map
-    // (gmapping, slam_toolbox, a floor plan) converted to map points and free space.
-    snapshot = io::loadLocalizationMap(path, params_.mapper.map.eps_d,
-                                       params_.mapper.free_space.resolution);
+    // Reads and validates everything, unlocked: the Slam's own map file (any version), or a
+    // map_server map (gmapping, slam_toolbox, a floor plan) converted to map points and free
+    // space.
+    file = readSlamMap(path, params_.mapper.map.eps_d, params_.mapper.free_space.resolution);
   } catch (const std::exception& e) {
     return e.what();
   }
   std::lock_guard<std::mutex> lock(mutex_);
+  io::SessionStart start;
   try {
-    mapper_->loadSnapshot(snapshot);  // validates again; throws before replacing anything
+    if (params_.mode == SlamParams::Mode::kMapping) {
+      // Validates first; throws before replacing anything. The record goes on from the file's.
+      start = io::continueMapping(file, params_.initial_pose, *mapper_, record_);
+    } else {
+      mapper_->loadSnapshot(file.map);
+      if (params_.initial_pose) mapper_->setPose(*params_.initial_pose);
+    }
   } catch (const std::exception& e) {
     return std::string("map not loaded: ") + e.what();
   }
-  if (params_.initial_pose) mapper_->setPose(*params_.initial_pose);
   stamps_.clear();
-  restartRecord(false);  // the loaded map's scans are not in the record
+  ++map_generation_;
+  record_covers_map_ = params_.mode == SlamParams::Mode::kMapping && !file.scans.empty();
+  record_loaded_ = record_covers_map_ ? record_.size() : 0;
+  if (!record_covers_map_) record_.clear();  // the loaded map's scans are not in the record
+  last_loops_ = file.loops;
   have_map_ = true;
   ++map_version_;
   ++trajectory_version_;
+  if (params_.mode == SlamParams::Mode::kMapping)
+    NODELET_INFO(
+        "Slam: continuing map file '%s' (format %u, %zu points, %zu recorded scans); "
+        "start: %s",
+        path.c_str(), file.version, file.map.points.size(), file.scans.size(),
+        start.source.c_str());
   return {};
 }
 
@@ -809,7 +839,23 @@ void SlamNodelet::resetMap() {
 void SlamNodelet::restartRecord(bool covers_map) {
   record_.clear();
   record_covers_map_ = covers_map;
+  record_loaded_ = 0;
+  last_loops_.clear();
   ++map_generation_;
+}
+
+MapSaveCapture SlamNodelet::captureForSave() {
+  MapSaveCapture c;
+  std::lock_guard<std::mutex> lock(mutex_);
+  c.map = mapper_->snapshot();  // copies; converting and writing happen unlocked
+  c.pose = mapper_->pose();
+  if (params_.mode == SlamParams::Mode::kMapping && record_covers_map_ && !record_.empty() &&
+      record_.size() == record_loaded_ + mapper_->trajectory().size()) {
+    c.record = record_;  // shares the recorded scans
+    c.loops = last_loops_;
+  }
+  c.map_version = map_version_;
+  return c;
 }
 
 bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -831,8 +877,10 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
     else if (!params_.record_scans)
       res.message = "record_scans is false: no scans recorded";
     else if (!record_covers_map_)
-      res.message = "the map was loaded from a file, its scans are not recorded (~reset first)";
-    else if (record_.size() < 2 || record_.size() != mapper_->trajectory().size())
+      res.message =
+          "the map was loaded from a file without a record of scans (format 1, a map_server map "
+          "or saved without record_scans): its scans cannot be corrected (~reset first)";
+    else if (record_.size() < 2 || record_.size() != record_loaded_ + mapper_->trajectory().size())
       res.message = "nothing to optimise yet (" + std::to_string(record_.size()) + " scans)";
     if (!res.message.empty()) return true;
     record = record_;  // shares the recorded scans
@@ -854,6 +902,12 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
     }
     correction = record_.adopt(result, *mapper_);  // the scans of the meantime, and tracking
     mapper_ = std::move(result.map);
+    if (record_loaded_ > 0) {  // the loaded sessions' scans are in the trajectory now
+      stamps_.clear();
+      for (std::size_t k = 0; k < record_.size(); ++k) stamps_.emplace_back(record_.stamp(k));
+      record_loaded_ = 0;
+    }
+    last_loops_ = result.result.loops;
     points = mapper_->map().size();
     ++map_version_;
     ++trajectory_version_;

@@ -42,6 +42,8 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "use_odometry", p.use_odometry),
            get(pnh, "mode", mode),
            get(pnh, "map_file", p.map_file),
+           get(pnh, "map_file_out", p.map_file_out),
+           get(pnh, "autosave_period", p.autosave_period),
            loadInitialPose(pnh, p.initial_pose),
            get(pnh, "map_publish_period", p.map_publish_period),
            get(pnh, "map_resolution", p.map_resolution),
@@ -80,6 +82,13 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter transform_tolerance must be in [0, 10] s";
   if (!(p.time_jump_tolerance >= 0.0) || !std::isfinite(p.time_jump_tolerance))
     return "parameter time_jump_tolerance must be >= 0 s";
+  if (!(p.autosave_period >= 0.0) || p.autosave_period > 86400.0)
+    return "parameter autosave_period must be in [0, 86400] s (0 = off)";
+  if (p.autosave_period > 0.0 && p.map_file_out.empty())
+    return "parameter autosave_period > 0 needs map_file_out (the file it writes)";
+  if (p.autosave_period > 0.0 && p.mode == SlamParams::Mode::kLocalization)
+    return "parameter autosave_period applies to mode: mapping (localization does not change "
+           "the map)";
   if (p.trajectory_max_poses < 2 || p.trajectory_max_poses > 10000000)
     return "parameter trajectory_max_poses must be in [2, 10000000]";
   if (const std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
@@ -95,7 +104,8 @@ std::string describe(const SlamParams& p) {
   std::ostringstream out;
   out << "mode " << toString(p.mode) << ", map_frame " << p.map_frame << ", odom_frame "
       << (p.odometry() ? p.odom_frame : std::string("(none: constant velocity)")) << ", base_frame "
-      << p.base_frame << ", map_file '" << p.map_file << "', initial_pose ";
+      << p.base_frame << ", map_file '" << p.map_file << "', map_file_out '" << p.map_file_out
+      << "', autosave_period " << p.autosave_period << " s, initial_pose ";
   if (p.initial_pose)
     out << "[" << p.initial_pose->x << ", " << p.initial_pose->y << ", " << p.initial_pose->yaw
         << "]";

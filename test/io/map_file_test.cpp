@@ -94,7 +94,7 @@ void expectBitIdentical(const MapSnapshot& a, const MapSnapshot& b) {
   }
 }
 
-// Byte offsets of the version-1 layout (map_file.hpp).
+// Byte offsets of the layout (map_file.hpp; the same in versions 1 and 2 up to the free cells).
 constexpr std::size_t kVersionAt = 8, kEpsAt = 12, kResAt = 20, kOriginXAt = 28, kWidthAt = 44,
                       kHeightAt = 48, kKeyframeCountAt = 52, kPointCountAt = 60, kCellCountAt = 68,
                       kHeader = 76, kKeyframe = 36, kPoint = 44;
@@ -203,8 +203,8 @@ TEST_F(MapFileTest, RefusesBadMagic) {
 
 TEST_F(MapFileTest, RefusesUnsupportedVersion) {
   std::string b = bytes_;
-  putU32(b, kVersionAt, 2);
-  EXPECT_REFUSED(withCrc(b), "unsupported format version 2");
+  putU32(b, kVersionAt, 3);
+  EXPECT_REFUSED(withCrc(b), "unsupported format version 3");
   putU32(b, kVersionAt, 0);
   EXPECT_REFUSED(withCrc(b), "unsupported format version 0");
 }

@@ -34,7 +34,12 @@ namespace {
 namespace conv = ros_conversions;
 
 const std::string kDir = "/tmp/sparse_nav_slam_services_test";
-const std::string kDefaultFile = kDir + "/default.snavmap";  // ~map_file in the launch file
+/// ~map_file in the launch file (a name of its own per run).
+std::string defaultFile() {
+  std::string path;
+  ros::param::get("/slam/map_file", path);
+  return path;
+}
 const core::Pose2 kLaserInBase(0.2, 0.05, 0.1);
 
 core::Pose2 truePose(int k) { return {0.05 * k, 0.01 * k, 0.004 * k}; }
@@ -152,10 +157,10 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   EXPECT_NE(missing_dir.response.message.find("No such file"), std::string::npos);
 
   // Empty path = ~map_file.
-  std::remove(kDefaultFile.c_str());
+  std::remove(defaultFile().c_str());
   const SaveMap saved = call<SaveMap>("slam/save_map", "");
   ASSERT_TRUE(saved.response.success);
-  const core::MapSnapshot live = io::loadMap(kDefaultFile);
+  const core::MapSnapshot live = io::loadMap(defaultFile());
   EXPECT_GT(live.points.size(), 100u);
 
   // load_map of a missing, a garbage and a truncated file: false + reason, live map untouched.
@@ -168,7 +173,7 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   EXPECT_FALSE(bad_magic.response.success);
   EXPECT_FALSE(bad_magic.response.message.empty());
   const std::string truncated = kDir + "/truncated.snavmap";
-  const std::string bytes = io::readFileBytes(kDefaultFile);
+  const std::string bytes = io::readFileBytes(defaultFile());
   io::writeFileAtomically(truncated, bytes.substr(0, bytes.size() / 2));
   const LoadMap cut = call<LoadMap>("slam/load_map", truncated);
   EXPECT_FALSE(cut.response.success);

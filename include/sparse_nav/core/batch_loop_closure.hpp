@@ -52,6 +52,9 @@ struct BatchScan {
   /// Odometry pose at the scan, if any: consecutive readings add an odometry edge, which
   /// holds the directions the registration leaves weak.
   std::optional<Pose2> odometry;
+  /// The odometry starts anew at this scan (a new mapping session on a saved map): its reading
+  /// is in another odometry frame than the scan before's, so no odometry edge links the two.
+  bool odometry_restart = false;
 };
 
 struct BatchLoopClosureConfig {

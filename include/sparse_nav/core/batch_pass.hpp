@@ -28,6 +28,17 @@
 
 namespace sparse_nav::core {
 
+/// One recorded scan as plain data: the input as the front end got it (a LaserScan, or points)
+/// and what the loop search needs of it. The map file stores the record this way
+/// (io/map_file.hpp), so that a saved map's batch pass can go on in a later session.
+struct RecordedScan {
+  std::optional<LaserScan> scan;      ///< the input: a LaserScan ...
+  std::vector<SensorPoints> sensors;  ///< ... or points, one entry per laser
+  double stamp = 0.0;
+  /// batch.pose: the record's pose of the scan (the front end's, or an adopted correction).
+  BatchScan batch;
+};
+
 struct BatchPassResult {
   BatchLoopClosureResult result;
   double ms = 0.0;          ///< loop search and optimisation
@@ -47,6 +58,18 @@ class BatchPass {
   void record(const std::vector<SensorPoints>& sensors, double stamp, const ScanUpdate& update,
               const std::optional<Pose2>& odometry, const Mapper& mapper);
   std::size_t size() const { return entries_.size(); }
+  /// The stamp of recorded scan k (k < size()).
+  double stamp(std::size_t k) const { return entries_[k]->stamp; }
+  /// The record as plain data, each scan with its current pose (a deep copy: call it outside
+  /// any lock that scans wait for; copy the BatchPass under the lock instead, which is cheap).
+  std::vector<RecordedScan> recordedScans() const;
+  /// Appends scans recorded elsewhere (a saved map's, in run order) to the record. Their
+  /// batch.pose is their pose; a later run() corrects them together with the scans recorded
+  /// after them.
+  void restore(std::vector<RecordedScan> scans);
+  /// The next recorded scan starts a new odometry (a new session on a saved map): no odometry
+  /// edge links it to the scan before (BatchScan::odometry_restart).
+  void restartOdometry() { restart_odometry_ = true; }
   bool empty() const { return entries_.empty(); }
   void clear();
   std::size_t memoryBytes() const;
@@ -67,14 +90,9 @@ class BatchPass {
   Pose2 adopt(BatchPassResult& result, const Mapper& front);
 
  private:
-  /// One recorded scan: the input as the front end got it (a LaserScan, or points) and what the
-  /// loop search needs of it; immutable once recorded (shared between copies).
-  struct Entry {
-    std::optional<LaserScan> scan;
-    std::vector<SensorPoints> sensors;
-    double stamp = 0.0;
-    BatchScan batch;  ///< its pose lives in poses_ (adopt rewrites it)
-  };
+  /// Immutable once recorded (shared between copies); its pose lives in poses_ (adopt rewrites
+  /// it), not in batch.pose.
+  using Entry = RecordedScan;
   void add(Entry entry, const ScanUpdate& update, const std::optional<Pose2>& odometry,
            const Mapper& mapper, const std::vector<ScanPoints>& parts);
   /// Inserts entry k into `mapper` at `pose` (only recorded when the front end rejected it).
@@ -83,6 +101,7 @@ class BatchPass {
   BatchLoopClosureConfig config_;
   std::vector<std::shared_ptr<const Entry>> entries_;
   std::vector<Pose2> poses_;  ///< per entry: the front end's estimate (or an adopted correction)
+  bool restart_odometry_ = false;  ///< the next recorded scan gets odometry_restart
 };
 
 }  // namespace sparse_nav::core

@@ -22,8 +22,15 @@ struct SlamParams {
   std::string base_frame = "base_link";
   bool use_odometry = true;
   Mode mode = Mode::kMapping;
-  /// Default path of ~save_map / ~load_map; loaded at start in localization mode when set.
+  /// Default path of ~load_map (and of ~save_map without map_file_out); loaded at start when
+  /// set: localization mode localizes on it, mapping mode continues it (when the file exists).
   std::string map_file;
+  /// Mapping: where the autosave and the save on shutdown write ("" = neither), and ~save_map's
+  /// default path when set.
+  std::string map_file_out;
+  /// Mapping: save to map_file_out every this many s of wall time while the map changes (0 =
+  /// off); a crash or a power cut then loses at most that much.
+  double autosave_period = 0.0;
   /// Pose of the base in the map at start of localization (after a map load); [x, y, yaw].
   std::optional<core::Pose2> initial_pose;
   double map_publish_period = 1.0;  ///< s, wall

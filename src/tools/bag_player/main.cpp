@@ -20,7 +20,9 @@
 //               map are the ones written; then ~save_map_service (sparse_nav/SaveMap)
 //   writes      ~out/map (the Slam's map file, via ~save_map_service), ~out/map.pgm +
 //               ~out/map.yaml (the last `map` grid, io/map_server_map.hpp), ~out/trajectory.tum
-//               (one line per scan, bag order, from the final `trajectory`), ~out/replay.json
+//               (one line per scan, bag order, from the final `trajectory`; with
+//               ~whole_trajectory true every pose of it, e.g. a continued map's earlier
+//               sessions too), ~out/replay.json
 //               (scans, results, dropped, wall time, bag duration, real-time factor, "ok",
 //               "reason": "" when ok, else why not); an old replay.json is removed at start, so
 //               a script never reads a stale one
@@ -100,6 +102,13 @@ struct Params {
   std::string base_frame = "base_link", odom_frame = "odom";
   bool use_odometry = true;  ///< the Slam's: only to warn about a bag without odometry
   std::string save_map_service = "slam/save_map";
+  /// trajectory.tum: every pose of the final trajectory (path order), not only this bag's scans
+  /// (a Slam that continued a saved map has the earlier sessions' scans in it too).
+  bool whole_trajectory = false;
+  /// Replay only the scans [first_scan, first_scan + scan_count) of the bag (scan_count < 0: to
+  /// the end), with the tf and odometry recorded since the scan before and every static
+  /// transform: one bag as two mapping sessions (bench/continue_mapping.sh).
+  int first_scan = 0, scan_count = -1;
   std::string optimize_service;  ///< "" = the front end's result is the final one
   double result_timeout = 10.0;  ///< wall s per scan
   double start_timeout = 60.0;   ///< wall s for the consumers to connect
@@ -218,6 +227,13 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   pnh.param("start_timeout", p.start_timeout, p.start_timeout);
   pnh.param("map_settle", p.map_settle, p.map_settle);
   pnh.param("give_up_after", p.give_up_after, p.give_up_after);
+  pnh.param("whole_trajectory", p.whole_trajectory, p.whole_trajectory);
+  pnh.param("first_scan", p.first_scan, p.first_scan);
+  pnh.param("scan_count", p.scan_count, p.scan_count);
+  if (p.first_scan < 0) {
+    ROS_ERROR("bag_player: ~first_scan must be >= 0");
+    return false;
+  }
   if (p.bag.empty()) {
     ROS_ERROR("bag_player: parameter ~bag (the bag file) is required");
     return false;
@@ -268,6 +284,26 @@ std::vector<Item> readItems(rosbag::View& view, const Params& p) {
     return (a.kind == Kind::kScan) < (b.kind == Kind::kScan);
   });
   return items;
+}
+
+/// The items of ~first_scan / ~scan_count (Params): those scans, the tf and odometry recorded
+/// after the scan before the first one (up to the last one), and every static transform before
+/// the last one.
+std::vector<Item> scanRange(const std::vector<Item>& items, const Params& p) {
+  const auto first = static_cast<std::size_t>(p.first_scan);
+  std::vector<std::size_t> scan_at;  // item index of each scan
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (items[i].kind == Kind::kScan) scan_at.push_back(i);
+  if (first >= scan_at.size()) return {};
+  const std::size_t last =
+      p.scan_count < 0 ? scan_at.size() - 1
+                       : std::min(scan_at.size() - 1,
+                                  first + static_cast<std::size_t>(std::max(p.scan_count, 1)) - 1);
+  const std::size_t begin = first == 0 ? 0 : scan_at[first - 1] + 1;
+  std::vector<Item> out;
+  for (std::size_t i = 0; i <= scan_at[last]; ++i)
+    if (items[i].kind == Kind::kStatic || i >= begin) out.push_back(items[i]);
+  return out;
 }
 
 /// What replay.json reports; written on success and on every failure after ~out exists.
@@ -380,6 +416,7 @@ int run() {
   } catch (const rosbag::BagException& e) {
     return fail(p.bag + ": not a readable rosbag: " + e.what());
   }
+  if (p.first_scan > 0 || p.scan_count >= 0) items = scanRange(items, p);
   const std::size_t scans_in_bag = static_cast<std::size_t>(std::count_if(
       items.begin(), items.end(), [](const Item& i) { return i.kind == Kind::kScan; }));
   report.scans_in_bag = scans_in_bag;
@@ -596,7 +633,10 @@ int run() {
     for (const auto& ps : path->poses)
       by_stamp.emplace(ps.header.stamp, conv::fromPoseMsg(ps.pose));
     std::vector<io::StampedPose> tum;
-    for (std::size_t k = 0; k < scan_stamps.size(); ++k) {
+    if (p.whole_trajectory)
+      for (const auto& ps : path->poses)
+        tum.push_back({conv::toSeconds(ps.header.stamp), conv::fromPoseMsg(ps.pose)});
+    for (std::size_t k = 0; k < scan_stamps.size() && !p.whole_trajectory; ++k) {
       if (!got_result[k]) continue;  // no line: the scan was dropped (reported above)
       const auto it = by_stamp.find(scan_stamps[k]);  // there: the path holds every such stamp
       tum.push_back({conv::toSeconds(it->first), it->second});

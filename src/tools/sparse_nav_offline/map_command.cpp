@@ -32,6 +32,7 @@
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/io/map_file.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
+#include "sparse_nav/io/map_session.hpp"
 #include "sparse_nav/io/pcd.hpp"
 #include "sparse_nav/io/tum.hpp"
 #include "timing_summary.hpp"
@@ -463,7 +464,15 @@ int runMap(const std::vector<std::string>& argv) {
   io::writePcd(dir + "/map.pcd", cloud);
   io::writePng(dir + "/map.png", renderMapPicture(mapper.map(), mapper.freeSpace(), trajectory));
   writeOccupancy(dir, mapper);
-  io::saveMap(dir + "/map", mapper.snapshot());
+  {
+    // With the batch pass, the map file holds its record at the corrected poses, so that a
+    // later session (the Slam's map_file in mapping mode) continues map and graph.
+    io::MapFile file =
+        io::mapFileOf(mapper, o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
+    for (std::size_t k = 0; k < file.scans.size() && k < batch.result.poses.size(); ++k)
+      file.scans[k].batch.pose = batch.result.poses[k];
+    io::saveMapFile(dir + "/map", file);
+  }
   // stats.json last: its presence says the other files are complete.
   io::writeJson(dir + "/stats.json", statsJson(o, r, counters, mapper, batch, tracking));
   if (!o.quiet) printSummary(o, r, counters, mapper, batch);

@@ -1,0 +1,48 @@
+#include "sparse_nav/io/map_session.hpp"
+
+#include <utility>
+
+namespace sparse_nav::io {
+
+MapFile mapFileOf(const core::Mapper& mapper, const core::BatchPass* record,
+                  const std::vector<core::BatchLoop>& loops) {
+  return mapFileOf(mapper.snapshot(), mapper.pose(), record, loops);
+}
+
+MapFile mapFileOf(core::MapSnapshot map, const core::Pose2& pose, const core::BatchPass* record,
+                  const std::vector<core::BatchLoop>& loops) {
+  MapFile file;
+  file.map = std::move(map);
+  file.robot_pose = pose;
+  if (record) {
+    file.scans = record->recordedScans();
+    for (const core::BatchLoop& l : loops)
+      if (l.from >= 0 && l.from < l.to && static_cast<std::size_t>(l.to) < file.scans.size())
+        file.loops.push_back(l);
+  }
+  return file;
+}
+
+SessionStart sessionStart(const MapFile& file, const std::optional<core::Pose2>& initial_pose) {
+  if (initial_pose) return {initial_pose, "initial_pose"};
+  if (file.robot_pose) return {file.robot_pose, "saved pose"};
+  return {std::nullopt, "global search"};
+}
+
+SessionStart continueMapping(const MapFile& file, const std::optional<core::Pose2>& initial_pose,
+                             core::Mapper& mapper, core::BatchPass& record) {
+  mapper.loadSnapshot(file.map);  // validates first; throws before replacing anything
+  record.clear();
+  record.restore(file.scans);
+  record.restartOdometry();
+  SessionStart start = sessionStart(file, initial_pose);
+  if (start.pose) {
+    mapper.setPose(*start.pose);
+  } else if (!mapper.requestRelocalization(std::nullopt, 0.0, 0.0).empty()) {
+    // An empty map: nothing to search; the first scan starts it at the origin.
+    start.source = "origin (empty map)";
+  }
+  return start;
+}
+
+}  // namespace sparse_nav::io
