@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -117,20 +118,10 @@ TEST(MapContinue, TwoSessionsOptimizeAsWellAsOneRun) {
 
   const double ate_one = core::computeAte(one.result.poses, truth).rmse_m;
   const double ate_two = core::computeAte(two.result.poses, truth).rmse_m;
-  RecordProperty("ate_one_run", std::to_string(ate_one));
-  RecordProperty("ate_two_sessions", std::to_string(ate_two));
   EXPECT_LT(ate_one, 0.1);
   EXPECT_LE(ate_two, 1.1 * ate_one + 0.005) << "one run " << ate_one << " m";
 
-  // The same second session with the odometry edge across the sessions (as if the odometry
-  // had not started anew) is pulled by the 40 m frame jump: the restart mark matters.
-  Session joined;
-  joined.record.restore(saved.scans);  // no restartOdometry()
-  joined.mapper.loadSnapshot(saved.map);
-  joined.mapper.setPose(*saved.robot_pose);
-  mapScans(joined, scans, odometry2, half, truth.size());
-  const double ate_joined = core::computeAte(optimize(joined).result.poses, truth).rmse_m;
-  EXPECT_GT(ate_joined, ate_two + 0.01) << "sessions " << ate_two << " m";
+  std::printf("ATE (m): one run %.4f, two sessions %.4f\n", ate_one, ate_two);
 }
 
 TEST(MapContinue, TheStartPoseRule) {

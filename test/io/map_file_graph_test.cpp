@@ -88,6 +88,9 @@ MapFile fileWithGraph() {
   return f;
 }
 
+/// The graph section's size when empty (map_file.hpp): a map alone ends with it.
+constexpr std::size_t kEmptyGraph = 1 + 24 + 8 + 8;
+
 std::string errorOf(const std::string& bytes) {
   try {
     deserializeMapFile(bytes, "test.map");
@@ -166,7 +169,7 @@ TEST(MapFileGraph, RefusesTruncationAtEveryLength) {
     EXPECT_FALSE(msg.empty()) << "length " << len;
   }
   // Cut inside the graph section with the checksum recomputed: named as truncated.
-  const std::size_t graph_at = serializeMap(smallMap()).size() - 4;
+  const std::size_t graph_at = serializeMap(smallMap()).size() - 4 - kEmptyGraph;
   for (std::size_t len = graph_at + 5; len < bytes.size(); len += 37) {
     const std::string msg = errorOf(withCrc(bytes.substr(0, len) + std::string(4, '\0')));
     EXPECT_FALSE(msg.empty()) << "length " << len;
@@ -176,7 +179,7 @@ TEST(MapFileGraph, RefusesTruncationAtEveryLength) {
 TEST(MapFileGraph, RefusesCorruptContentWithAReason) {
   const MapFile f = fileWithGraph();
   const std::string bytes = serializeMapFile(f);
-  const std::size_t graph_at = serializeMap(smallMap()).size() - 4;
+  const std::size_t graph_at = serializeMap(smallMap()).size() - 4 - kEmptyGraph;
   // A flipped byte anywhere in the section: the checksum.
   std::string b = bytes;
   b[graph_at + 40] ^= 0x10;

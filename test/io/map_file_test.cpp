@@ -98,6 +98,8 @@ void expectBitIdentical(const MapSnapshot& a, const MapSnapshot& b) {
 constexpr std::size_t kVersionAt = 8, kEpsAt = 12, kResAt = 20, kOriginXAt = 28, kWidthAt = 44,
                       kHeightAt = 48, kKeyframeCountAt = 52, kPointCountAt = 60, kCellCountAt = 68,
                       kHeader = 76, kKeyframe = 36, kPoint = 44;
+// Version 2's graph section when it is empty: robot-pose flag and pose, scan and loop counts.
+constexpr std::size_t kEmptyGraph = 1 + 24 + 8 + 8;
 
 void putU32(std::string& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<char>(v >> (8 * i));
@@ -156,9 +158,9 @@ TEST_F(MapFileTest, RoundTripIsBitExact) {
 }
 
 TEST_F(MapFileTest, LayoutIsAsDocumented) {
-  ASSERT_EQ(bytes_.size(), kHeader + 5 * kKeyframe + 40 * kPoint + 35 + 4);
+  ASSERT_EQ(bytes_.size(), kHeader + 5 * kKeyframe + 40 * kPoint + 35 + kEmptyGraph + 4);
   EXPECT_EQ(0, std::memcmp(bytes_.data(), "SNAVMAP\0", 8));
-  EXPECT_EQ(bytes_.substr(kVersionAt, 4), std::string("\x01\x00\x00\x00", 4));
+  EXPECT_EQ(bytes_.substr(kVersionAt, 4), std::string("\x02\x00\x00\x00", 4));
   EXPECT_EQ(static_cast<unsigned char>(bytes_[kWidthAt]), 7);
   EXPECT_EQ(static_cast<unsigned char>(bytes_[kHeightAt]), 5);
   EXPECT_EQ(static_cast<unsigned char>(bytes_[kKeyframeCountAt]), 5);
@@ -180,7 +182,7 @@ TEST_F(MapFileTest, LayoutIsAsDocumented) {
 TEST(MapFile, EmptyMapRoundTrips) {
   MapSnapshot empty;
   const std::string bytes = serializeMap(empty);
-  EXPECT_EQ(bytes.size(), kHeader + 4);
+  EXPECT_EQ(bytes.size(), kHeader + kEmptyGraph + 4);
   expectBitIdentical(empty, deserializeMap(bytes, "empty"));
 }
 
@@ -330,8 +332,8 @@ TEST_F(MapFileTest, EveryByteFlipBehindAFixedCrcIsHandled) {
       b[i] = static_cast<char>(b[i] ^ mask);
       b = withCrc(b);
       try {
-        const MapSnapshot s = deserializeMap(b, "flip");
-        EXPECT_EQ(serializeMap(s), b) << "byte " << i;
+        const MapFile s = deserializeMapFile(b, "flip");  // the graph section too
+        EXPECT_EQ(serializeMapFile(s), b) << "byte " << i;
         ++accepted;
       } catch (const InputError&) {
       }
