@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <string>
 #include <type_traits>
@@ -98,6 +99,7 @@ class Continue : public ::testing::Test {
   /// Scan k with odometry `odometry`; waits for its pose (false: none within 10 s).
   bool step(int k, const core::Pose2& odometry) {
     const ros::Time stamp = room::nextStamp(last_sent_);
+    k_of_[stamp] = k;
     room::sendOdometry(tf_broadcaster_, odometry, stamp);
     scan_pub_.publish(room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI,
                                          2.0 * M_PI / 180, 180));
@@ -108,6 +110,26 @@ class Continue : public ::testing::Test {
       worst_ = std::max(worst_, std::hypot(p.x - truePose(k).x, p.y - truePose(k).y));
     }
     return ok;
+  }
+
+  /// The first scan of a session, repeated until the new Slam's subscriptions (tf, points) are
+  /// up and it answers; returns the poses received in the session so far (each one a
+  /// recorded scan).
+  long connect(int k, const core::Pose2& odometry) {
+    const std::size_t before = posesReceived();
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const ros::Time stamp = room::nextStamp(last_sent_);
+      k_of_[stamp] = k;
+      room::sendOdometry(tf_broadcaster_, odometry, stamp);
+      scan_pub_.publish(room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI,
+                                           2.0 * M_PI / 180, 180));
+      if (waiter_.waitFor([&] { return poses_.count(stamp) > 0; }, 0.3)) break;
+    }
+    return static_cast<long>(posesReceived() - before);
+  }
+  std::size_t posesReceived() {
+    std::lock_guard<std::mutex> lock(waiter_.mutex());
+    return poses_.size();
   }
 
   template <typename Srv>
@@ -147,6 +169,7 @@ class Continue : public ::testing::Test {
   const std::string dir_ = param("dir");
   room::Waiter waiter_;
   std::map<ros::Time, core::Pose2> poses_;
+  std::map<ros::Time, int> k_of_;  ///< the loop index of every scan sent
   long map_points_ = -1, trajectory_ = -1;
   double worst_ = 0.0;
   bool loaded_ = false;
@@ -179,20 +202,41 @@ TEST_F(Continue, AutosaveShutdownSaveAndASecondSession) {
   const std::string first = dir_ + "/session1.snavmap", second = dir_ + "/session2.snavmap";
   const int n1 = 45, n2 = 55;
   // Session 1, with the autosave.
-  ASSERT_TRUE(loadSlam({{"mode", "mapping"}, {"map_file_out", first}, {"autosave_period", 0.5}}));
-  for (int k = 0; k < n1; ++k) ASSERT_TRUE(step(k, odometryPose(k, 0, core::Pose2())));
+  // The map frame is the room's: session 1 starts at the true start pose.
+  XmlRpc::XmlRpcValue start;
+  start.setSize(3);
+  start[0] = truePose(0).x;
+  start[1] = truePose(0).y;
+  start[2] = truePose(0).yaw;
+  ASSERT_TRUE(loadSlam({{"mode", "mapping"},
+                        {"map_file_out", first},
+                        {"autosave_period", 0.5},
+                        {"initial_pose", start}}));
+  const std::size_t before = posesReceived();
+  ASSERT_GT(connect(0, core::Pose2()), 0) << "no pose for the first scans";
+  for (int k = 1; k < n1; ++k) ASSERT_TRUE(step(k, odometryPose(k, 0, core::Pose2())));
   EXPECT_LT(worst_, 0.1);
-  // Within a period or two of the last scan, the autosave holds every scan.
-  EXPECT_TRUE(test::waitFor([&] { return scansIn(first) == n1; }, 5.0, 0.1)) << scansIn(first);
+  // Within a period or two of the last scan, the autosave holds every scan: at least the ones
+  // whose pose came, at most the ones sent (the pose of a connect attempt may have gone out
+  // before this test's subscription to the new Slam was up).
+  const long received = static_cast<long>(posesReceived() - before);
+  const long sent1 = static_cast<long>(k_of_.size());
+  EXPECT_GE(received, n1);
+  ros::WallDuration(1.5).sleep();  // three autosave periods
+  const long recorded = scansIn(first);
+  EXPECT_GE(recorded, received);
+  EXPECT_LE(recorded, sent1);
   std::remove(first.c_str());
   EXPECT_TRUE(unloadSlam());  // the save on shutdown writes it again
-  EXPECT_EQ(scansIn(first), n1);
+  EXPECT_EQ(scansIn(first), recorded);
 
   // Session 2: the map of session 1, an odometry in a frame of its own.
   worst_ = 0.0;
   ASSERT_TRUE(loadSlam({{"mode", "mapping"}, {"map_file", first}, {"map_file_out", second}}));
   const core::Pose2 other_frame(-7.0, 3.0, 1.2);
-  for (int k = n1; k < n1 + n2; ++k) ASSERT_TRUE(step(k, odometryPose(k, n1, other_frame)));
+  const long first2 = connect(n1, other_frame);
+  ASSERT_GT(first2, 0) << "no pose for the first scans of session 2";
+  for (int k = n1 + 1; k < n1 + n2; ++k) ASSERT_TRUE(step(k, odometryPose(k, n1, other_frame)));
   EXPECT_LT(worst_, 0.1) << "session 2 tracks in session 1's map frame";
   {
     std::lock_guard<std::mutex> lock(waiter_.mutex());
@@ -200,22 +244,29 @@ TEST_F(Continue, AutosaveShutdownSaveAndASecondSession) {
   }
   const auto optimize = call<std_srvs::Trigger>("/slam/optimize");
   EXPECT_TRUE(optimize.response.success) << optimize.response.message;
-  EXPECT_EQ(optimize.response.message.rfind(std::to_string(n1 + n2) + " scans", 0), 0u)
-      << optimize.response.message;
-  EXPECT_TRUE(waiter_.waitFor([&] { return trajectory_ == n1 + n2; }, 10.0)) << trajectory_;
+  // "N scans, ...": every scan of both sessions, as above at least those whose pose came.
+  const long total = std::atol(optimize.response.message.c_str());
+  EXPECT_GE(total, recorded + n2) << optimize.response.message;
+  EXPECT_LE(total, static_cast<long>(k_of_.size())) << optimize.response.message;
+  EXPECT_TRUE(waiter_.waitFor([&] { return trajectory_ == total; }, 10.0)) << trajectory_;
   EXPECT_TRUE(call<SaveMap>("/slam/save_map").response.success);  // "" = map_file_out
   const io::MapFile saved = io::loadMapFile(second);
-  ASSERT_EQ(saved.scans.size(), static_cast<std::size_t>(n1 + n2));
-  EXPECT_FALSE(saved.scans[n1 - 1].batch.odometry_restart);
-  EXPECT_TRUE(saved.scans[n1].batch.odometry_restart);
+  ASSERT_EQ(saved.scans.size(), static_cast<std::size_t>(total));
+  const auto restart = static_cast<std::size_t>(recorded);  // session 2's first scan
+  EXPECT_FALSE(saved.scans[restart - 1].batch.odometry_restart);
+  EXPECT_TRUE(saved.scans[restart].batch.odometry_restart);
+  for (std::size_t k = restart + 1; k < saved.scans.size(); ++k)
+    EXPECT_FALSE(saved.scans[k].batch.odometry_restart) << k;
   ASSERT_TRUE(saved.robot_pose);
   const core::Pose2 last = truePose(n1 + n2 - 1);
   EXPECT_LT(std::hypot(saved.robot_pose->x - last.x, saved.robot_pose->y - last.y), 0.1);
   // The optimised poses of both sessions stay on the truth.
   double worst = 0.0;
-  for (int k = 0; k < n1 + n2; ++k) {
-    const core::Pose2& p = saved.scans[static_cast<std::size_t>(k)].batch.pose;
-    worst = std::max(worst, std::hypot(p.x - truePose(k).x, p.y - truePose(k).y));
+  for (const core::RecordedScan& scan : saved.scans) {
+    const auto it = k_of_.lower_bound(ros::Time(scan.stamp - 1e-6));
+    ASSERT_NE(it, k_of_.end());
+    const core::Pose2 t = truePose(it->second);
+    worst = std::max(worst, std::hypot(scan.batch.pose.x - t.x, scan.batch.pose.y - t.y));
   }
   EXPECT_LT(worst, 0.1);
 }
