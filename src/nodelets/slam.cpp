@@ -87,7 +87,6 @@
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/occupancy_render.hpp"
 #include "sparse_nav/io/map_file.hpp"
-#include "sparse_nav/io/map_session.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
@@ -774,33 +773,22 @@ std::string SlamNodelet::loadMapFile(const std::string& path) {
     return e.what();
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  io::SessionStart start;
-  try {
-    if (params_.mode == SlamParams::Mode::kMapping) {
-      // Validates first; throws before replacing anything. The record goes on from the file's.
-      start = io::continueMapping(file, params_.initial_pose, *mapper_, record_);
-    } else {
-      mapper_->loadSnapshot(file.map);
-      if (params_.initial_pose) mapper_->setPose(*params_.initial_pose);
-    }
+  std::string loaded;
+  try {  // validates first; throws before replacing anything
+    loaded = loadIntoSlam(file, path, params_.mode == SlamParams::Mode::kMapping,
+                          params_.initial_pose, *mapper_, record_);
   } catch (const std::exception& e) {
     return std::string("map not loaded: ") + e.what();
   }
   stamps_.clear();
   ++map_generation_;
-  record_covers_map_ = params_.mode == SlamParams::Mode::kMapping && !file.scans.empty();
-  record_loaded_ = record_covers_map_ ? record_.size() : 0;
-  if (!record_covers_map_) record_.clear();  // the loaded map's scans are not in the record
+  record_covers_map_ = !record_.empty();  // a continued map's record goes on
+  record_loaded_ = record_.size();
   last_loops_ = file.loops;
   have_map_ = true;
   ++map_version_;
   ++trajectory_version_;
-  if (params_.mode == SlamParams::Mode::kMapping)
-    NODELET_INFO(
-        "Slam: continuing map file '%s' (format %u, %zu points, %zu recorded scans); "
-        "start: %s",
-        path.c_str(), file.version, file.map.points.size(), file.scans.size(),
-        start.source.c_str());
+  if (!loaded.empty()) NODELET_INFO("Slam: %s", loaded.c_str());
   return {};
 }
 

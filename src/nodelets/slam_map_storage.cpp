@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/io/map_server_snapshot.hpp"
 #include "sparse_nav/io/map_session.hpp"
 
@@ -86,6 +87,23 @@ io::MapFile readSlamMap(const std::string& path, double eps_d, double free_resol
   io::MapFile file;
   file.map = io::loadLocalizationMap(path, eps_d, free_resolution);  // map_server YAML
   return file;
+}
+
+std::string loadIntoSlam(const io::MapFile& file, const std::string& path, bool mapping,
+                         const std::optional<core::Pose2>& initial_pose, core::Mapper& mapper,
+                         core::BatchPass& record) {
+  if (!mapping) {
+    mapper.loadSnapshot(file.map);
+    if (initial_pose) mapper.setPose(*initial_pose);
+    record.clear();
+    return "";
+  }
+  const io::SessionStart start = io::continueMapping(file, initial_pose, mapper, record);
+  char text[160];
+  std::snprintf(text, sizeof(text),
+                "' (format %u, %zu points, %zu recorded scans); start: ", file.version,
+                file.map.points.size(), file.scans.size());
+  return "continuing map file '" + path + text + start.source;
 }
 
 }  // namespace sparse_nav

@@ -72,4 +72,13 @@ class SlamMapWriter {
 /// core::InputError / std::exception naming the file.
 io::MapFile readSlamMap(const std::string& path, double eps_d, double free_resolution);
 
+/// Puts a read map file (from `path`) into the Slam's mapper and record; throws
+/// std::invalid_argument with nothing changed when the map does not fit the mapper. Mapping
+/// continues it (io::continueMapping: its record restored, empty when the file has none);
+/// localization loads the map alone (tracking from `initial_pose` if set) and empties the
+/// record. Returns the log line of a continued map ("" in localization).
+std::string loadIntoSlam(const io::MapFile& file, const std::string& path, bool mapping,
+                         const std::optional<core::Pose2>& initial_pose, core::Mapper& mapper,
+                         core::BatchPass& record);
+
 }  // namespace sparse_nav
