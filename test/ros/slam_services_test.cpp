@@ -200,12 +200,15 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   expectSameMap(io::loadMap(round), live);
   EXPECT_EQ(io::readFileBytes(round), bytes) << "save(load(save)) differs from save";
 
-  // A loaded map's scans are not recorded: ~optimize refuses, with the reason.
-  std_srvs::Trigger refused;
-  ASSERT_TRUE(ros::service::call("slam/optimize", refused));
-  EXPECT_FALSE(refused.response.success);
-  EXPECT_NE(refused.response.message.find("loaded from a file"), std::string::npos)
-      << refused.response.message;
+  // Mapping mode continues a loaded map with its record of scans (format 2): ~optimize corrects
+  // the file's scans. (A file without a record is refused: slam_continue.test.)
+  const std::size_t recorded = io::loadMapFile(defaultFile()).scans.size();
+  ASSERT_GT(recorded, 0u);
+  std_srvs::Trigger continued;
+  ASSERT_TRUE(ros::service::call("slam/optimize", continued));
+  EXPECT_TRUE(continued.response.success) << continued.response.message;
+  EXPECT_EQ(continued.response.message.rfind(std::to_string(recorded) + " scans", 0), 0u)
+      << continued.response.message;
 
   // ~relocalize: a bad hint is refused; a good one starts a search that the next scans answer.
   Relocalize bad;
