@@ -62,6 +62,21 @@ TEST(SlamBadParams, NodeletsRefuseToStartAndTheManagerSurvives) {
          n.setParam("map_file", "/nonexistent/sparse_nav/room.snavmap");
        },
        "Slam not started: parameter map_file: cannot open '/nonexistent/sparse_nav/room.snavmap'"},
+      {"/bad_autosave/slam", "sparse_nav/Slam",
+       [](ros::NodeHandle& n) { n.setParam("autosave_period", 30.0); },
+       "Slam not started: parameter autosave_period > 0 needs map_file_out"},
+      {"/negative_autosave/slam", "sparse_nav/Slam",
+       [](ros::NodeHandle& n) {
+         n.setParam("autosave_period", -1.0);
+         n.setParam("map_file_out", "/tmp/sparse_nav_never_written.snavmap");
+       },
+       "Slam not started: parameter autosave_period must be in [0, 86400] s"},
+      {"/bad_continued_map/slam", "sparse_nav/Slam",
+       [](ros::NodeHandle& n) {
+         n.setParam("mode", "mapping");
+         n.setParam("map_file", "/proc/version");  // exists, is no map
+       },
+       "Slam not started: parameter map_file: "},
       {"/bad_initial_pose/slam", "sparse_nav/Slam",
        [](ros::NodeHandle& n) {
          n.setParam("initial_pose", std::vector<double>{1.0, 2.0});
