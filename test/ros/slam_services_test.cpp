@@ -34,7 +34,12 @@ namespace {
 namespace conv = ros_conversions;
 
 const std::string kDir = "/tmp/sparse_nav_slam_services_test";
-const std::string kDefaultFile = kDir + "/default.snavmap";  // ~map_file in the launch file
+/// ~map_file in the launch file (a name of its own per run).
+std::string defaultFile() {
+  std::string path;
+  ros::param::get("/slam/map_file", path);
+  return path;
+}
 const core::Pose2 kLaserInBase(0.2, 0.05, 0.1);
 
 core::Pose2 truePose(int k) { return {0.05 * k, 0.01 * k, 0.004 * k}; }
@@ -152,10 +157,10 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   EXPECT_NE(missing_dir.response.message.find("No such file"), std::string::npos);
 
   // Empty path = ~map_file.
-  std::remove(kDefaultFile.c_str());
+  std::remove(defaultFile().c_str());
   const SaveMap saved = call<SaveMap>("slam/save_map", "");
   ASSERT_TRUE(saved.response.success);
-  const core::MapSnapshot live = io::loadMap(kDefaultFile);
+  const core::MapSnapshot live = io::loadMap(defaultFile());
   EXPECT_GT(live.points.size(), 100u);
 
   // load_map of a missing, a garbage and a truncated file: false + reason, live map untouched.
@@ -168,7 +173,7 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   EXPECT_FALSE(bad_magic.response.success);
   EXPECT_FALSE(bad_magic.response.message.empty());
   const std::string truncated = kDir + "/truncated.snavmap";
-  const std::string bytes = io::readFileBytes(kDefaultFile);
+  const std::string bytes = io::readFileBytes(defaultFile());
   io::writeFileAtomically(truncated, bytes.substr(0, bytes.size() / 2));
   const LoadMap cut = call<LoadMap>("slam/load_map", truncated);
   EXPECT_FALSE(cut.response.success);
@@ -195,12 +200,15 @@ TEST_F(Services, SaveLoadFailuresAndRoundTrip) {
   expectSameMap(io::loadMap(round), live);
   EXPECT_EQ(io::readFileBytes(round), bytes) << "save(load(save)) differs from save";
 
-  // A loaded map's scans are not recorded: ~optimize refuses, with the reason.
-  std_srvs::Trigger refused;
-  ASSERT_TRUE(ros::service::call("slam/optimize", refused));
-  EXPECT_FALSE(refused.response.success);
-  EXPECT_NE(refused.response.message.find("loaded from a file"), std::string::npos)
-      << refused.response.message;
+  // Mapping mode continues a loaded map with its record of scans (format 2): ~optimize corrects
+  // the file's scans. (A file without a record is refused: slam_continue.test.)
+  const std::size_t recorded = io::loadMapFile(defaultFile()).scans.size();
+  ASSERT_GT(recorded, 0u);
+  std_srvs::Trigger continued;
+  ASSERT_TRUE(ros::service::call("slam/optimize", continued));
+  EXPECT_TRUE(continued.response.success) << continued.response.message;
+  EXPECT_EQ(continued.response.message.rfind(std::to_string(recorded) + " scans", 0), 0u)
+      << continued.response.message;
 
   // ~relocalize: a bad hint is refused; a good one starts a search that the next scans answer.
   Relocalize bad;
