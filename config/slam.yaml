@@ -29,6 +29,18 @@ time_jump_tolerance: 1.0    # s: a stamp older than the newest by more resets th
                             # (localization: keeps the map, restarts the odometry chain)
 record_scans: true          # mapping: keep every scan (about 5 kB each) for ~optimize, the
                             # batch loop closure of the whole run; false: ~optimize refused
+loop_closure: false         # mapping: online loop closure (the batch pass's rules while mapping, on
+                            # a worker thread; needs record_scans); ~graph and ~corrections
+max_correction_step_xy: 0.05   # m: a back-end correction moves map -> base_link by at most this
+max_correction_step_yaw: 0.02  # rad  ... and this per publish (spread over the next scans)
+back_end:                   # the loop closure's rules (online and ~optimize; core/batch_loop_closure.hpp)
+  keyframe_distance: 0.3    # m of travel between the graph's nodes ...
+  keyframe_yaw: 0.2         # ... or rad of turn
+  loop_min_travel: 8.0      # m of travel between the two ends of a loop, at least
+  loop_search_radius: 3.0   # m: candidates this close in the estimate (+3 % of the travel between)
+  loop_node_stride: 1.0     # m of travel between keyframes that search for loops
+  loop_min_score: 0.55      # correlative score (0..1) a loop's match needs
+  loop_agree_chi: 2.0       # loops all within this (Mahalanobis) of the poses: no correction; 0: always
 trajectory_max_poses: 2000  # poses in the published `trajectory` Path, evenly decimated over
                             # the run (the newest always in); in localization also the poses
                             # kept in memory (the newest), so that memory stays bounded
@@ -72,26 +84,7 @@ forget_margin: 0.2           # m a beam passes beyond the point
 forget_max_range: 6.0        # m
 forget_min_incidence: 0.34   # |cos| between the beam and the point's normal (grazing walls are no evidence)
 forget_view_spacing: 0.3     # m between the places that count
-loop_closure: false         # experimental pose-graph back end (bench/RESULTS.md)
-loop:
-  min_gap: 50               # scans between a scan and the keyframes it may close a loop with
-  min_old_fraction: 0.2     # of the scan's inliers on old keyframes
-  min_old_points: 20
-  min_inlier_ratio: 0.4
-  max_rms: 0.06             # m
-  trigger_xy: 0.03          # m, disagreement that triggers an optimisation
-  trigger_yaw: 0.01         # rad
-  min_scans_between_optimizations: 10
-  huber: 3.0                # Huber kernel on loop edges (Mahalanobis)
-  wide_search: true         # also search old points alone +-window when old keyframes are near
-  search_interval: 5        # scans between wide searches
-  search_radius: 3.0        # m: an old keyframe this close triggers a wide search
-  points_radius: 12.0       # m: old points this close are searched
-  window_xy: 1.0            # m
-  window_yaw: 0.2           # rad
-  min_score: 0.5            # correlative score (0..1) a wide loop needs
-  wide_min_inlier_ratio: 0.6  # old-only ICP inliers / scan points
-  min_degeneracy: 0.05      # ICP degeneracy (0 = corridor) below which no loop edge is added
+loop:                       # registration information (the pose covariance, the odometry noise estimate)
   info_effective_points: 30.0  # registration information scaled to this many points
   info_sigma_min: 0.02      # m
   info_floor_xy: 0.02       # m

@@ -10,7 +10,8 @@
      the default): the batch loop closure of the whole run, as sparse_nav_offline map runs it
      after a bag, so both give the same final trajectory. At the end it writes DIR/map (the Slam's ~save_map), DIR/map.pgm +
      DIR/map.yaml (the latched `map` grid), DIR/trajectory.tum (one line per scan, as
-     sparse_nav_offline map writes it) and DIR/replay.json (scans, results, dropped, wall time,
+     sparse_nav_offline map writes it), DIR/published.tum (each scan's pose as published when it
+     came), DIR/online.tum (the trajectory before ~optimize) and DIR/replay.json (scans, results, dropped, wall time,
      real-time factor, "ok" and "reason"). It is required: when it exits, roslaunch shuts
      everything down.
      Success or failure, for a script: roslaunch itself exits 0 whenever a required node ends
@@ -35,6 +36,9 @@
   <!-- the batch loop closure (the Slam's ~optimize) after the last scan; false: the front end's
        trajectory and map are the result -->
   <arg name="optimize" default="true"/>
+  <!-- the Slam's online loop closure while the bag plays (the batch pass's rules on a worker
+       thread, corrections during the run); ~optimize still runs at the end when optimize:=true -->
+  <arg name="loop_closure" default="false"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -49,6 +53,7 @@
   <param name="slam/map_publish_period" value="0.5"/>
   <!-- bag_player writes trajectory.tum from the final `trajectory`: every scan's pose. -->
   <param name="slam/trajectory_max_poses" value="10000000"/>
+  <param name="slam/loop_closure" value="$(arg loop_closure)"/>
 
   <node pkg="sparse_nav" type="bag_player" name="bag_player" required="true" output="screen">
     <param name="bag" value="$(arg bag)"/>

@@ -102,6 +102,22 @@ BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAl
     b.result = closeLoopsBatch(scans, batch_config);
   }
   const auto t1 = Clock::now();
+  BatchPassResult rebuilt = rebuild(config, std::move(b.result.poses));
+  b.result.poses = std::move(rebuilt.result.poses);
+  b.map = std::move(rebuilt.map);
+  b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  return b;
+}
+
+BatchPassResult BatchPass::rebuild(const MapperConfig& config, std::vector<Pose2> poses) const {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const std::size_t n = std::min(poses.size(), entries_.size());
+  poses.resize(n);
+  BatchPassResult b;
+  b.scans = n;
+  b.result.poses = std::move(poses);
   b.map = std::make_unique<Mapper>(config);
   // The extent is known: size the lookup once (no regrowth, no old and new copy at once).
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
@@ -116,9 +132,14 @@ BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAl
   }
   if (lo.allFinite()) b.map->reserveExtent(lo, hi);
   for (std::size_t k = 0; k < n; ++k) insert(*entries_[k], b.result.poses[k], *b.map);
-  b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return b;
+}
+
+BatchScan BatchPass::scan(std::size_t k) const {
+  BatchScan s = entries_.at(k)->batch;
+  s.pose = poses_[k];
+  return s;
 }
 
 Pose2 BatchPass::adopt(BatchPassResult& result, const Mapper& front) {

@@ -23,6 +23,9 @@
 //               trajectory corrected, the map rebuilt at the corrected poses and published;
 //               ~relocalize (sparse_nav/Relocalize): the robot may be anywhere: the next scans
 //               search the map for it (Mapper::requestRelocalization), with or without a hint.
+//   loop_closure: the online back end on a worker thread (slam_back_end.hpp): ~graph
+//               (visualization_msgs/MarkerArray) and ~corrections; a correction (and ~optimize's)
+//               reaches map -> odom over the next publishes, max_correction_step_xy/yaw each.
 //   parameters  see config/slam.yaml (ros/slam_params.hpp and every core::MapperConfig field).
 //
 // Odometry: with an odometry frame, clouds pass a tf2_ros::MessageFilter that holds each one
@@ -75,7 +78,9 @@
 #include <string>
 #include <vector>
 
+#include "slam_back_end.hpp"
 #include "sparse_nav/core/batch_pass.hpp"
+#include "sparse_nav/core/correction_smoother.hpp"
 #include "sparse_nav/core/decimate.hpp"
 #include "sparse_nav/core/input_error.hpp"
 #include "sparse_nav/core/mapper.hpp"
@@ -180,6 +185,11 @@ class SlamNodelet : public nodelet::Nodelet {
   std::uint64_t map_generation_ = 0;  ///< bumped when the map is reset or replaced
   /// One ~optimize at a time (taken before mutex_, never while holding it).
   std::mutex optimize_mutex_;
+  /// Spreads back-end corrections over the next map -> odom publishes.
+  std::optional<core::CorrectionSmoother> smoother_;
+  /// Per-scan time of registerGroup (the scan callback's work, ms wall), for the latency
+  /// percentiles in the ~optimize answer (4 bytes a scan; cleared with the map).
+  std::vector<float> callback_ms_;
   /// Registration times since the last ~stats (ms, wall).
   std::size_t timed_scans_ = 0;
   double scan_ms_sum_ = 0.0, scan_ms_max_ = 0.0;
@@ -211,6 +221,13 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_, stats_pub_;
   ros::ServiceServer reset_srv_, save_srv_, load_srv_, optimize_srv_, relocalize_srv_;
   ros::WallTimer map_timer_;
+  /// loop_closure: the worker (its thread reaches mutex_ and mapper_ through its hooks), so it
+  /// is declared last and stopped first.
+  std::unique_ptr<SlamBackEnd> back_end_;
+  /// Starts back_end_ (onInit, after the publishers).
+  void startBackEnd();
+  /// "p50 / p99 / max ms over N scans" of callback_ms_; with mutex_ held.
+  std::string callbackLatency() const;
 };
 
 void SlamNodelet::onInit() {
@@ -225,12 +242,7 @@ void SlamNodelet::onInit() {
     NODELET_ERROR("Slam not started: parameter %s", e.what());
     return;
   }
-  {
-    // The batch pass matches as the front end does (as sparse_nav_offline's).
-    core::BatchLoopClosureConfig batch_config;
-    batch_config.reject_back_faces = params_.mapper.reject_back_faces;
-    record_ = core::BatchPass(batch_config);
-  }
+  record_ = core::BatchPass(params_.back_end);  // the batch pass's rules, as the back end's
   // Mapping from a known start (e.g. the simulator's start pose): the map frame is then the
   // frame initial_pose is given in, so named places in that frame stay valid.
   if (params_.mode == SlamParams::Mode::kMapping && params_.initial_pose)
@@ -241,6 +253,7 @@ void SlamNodelet::onInit() {
       return;
     }
   }
+  smoother_.emplace(params_.max_correction_step_xy, params_.max_correction_step_yaw);
   NODELET_INFO("Slam: %s; mapper:\n%s", ros_params::describe(params_).c_str(),
                ros_params::describe(params_.mapper).c_str());
 
@@ -289,6 +302,7 @@ void SlamNodelet::onInit() {
                               guard_.timer("rescue timer", &SlamNodelet::rescueStuckClouds, this));
   initial_pose_sub_ = nh.subscribe(
       "initialpose", 2, guard_.message("initialpose", &SlamNodelet::initialPoseCallback, this));
+  if (params_.loop_closure && params_.mode == SlamParams::Mode::kMapping) startBackEnd();
   points_sub_ =
       nh.subscribe("points", 10, guard_.message("points", &SlamNodelet::cloudCallback, this));
 }
@@ -471,6 +485,7 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
 }
 
 void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
+  const auto callback_start = std::chrono::steady_clock::now();
   // The earliest cloud gives the stamp (lasers' clouds may arrive in any order).
   std::vector<const Cloud*> group;
   for (const Cloud& c : clouds) group.push_back(&c);
@@ -498,6 +513,7 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
   }
 
   core::ScanUpdate update;
+  core::Pose2 shown;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (params_.mode == SlamParams::Mode::kLocalization && !have_map_) {
@@ -517,8 +533,10 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
     scan_ms_sum_ += ms;
     scan_ms_max_ = std::max(scan_ms_max_, ms);
     stamps_.push_back(stamp);
-    if (params_.record_scans && params_.mode == SlamParams::Mode::kMapping && record_covers_map_)
+    if (params_.record_scans && params_.mode == SlamParams::Mode::kMapping && record_covers_map_) {
       record_.record(sensors, conv::toSeconds(stamp), update, first.odometry, *mapper_);
+      if (back_end_) back_end_->notify();
+    }
     // Bounded memory in long runs: in localization the trajectory is only a record, so the
     // newest trajectory_max_poses are kept (trimmed a quarter at a time: amortised O(1) per
     // scan). Mapping keeps it all (32 bytes a scan: the whole run's Path, decimated; with loop
@@ -530,6 +548,8 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
     }
     if (update.inserted > 0 || update.optimized) ++map_version_;
     ++trajectory_version_;
+    // What map -> base_link shows: the estimate, or on the way to it after a correction.
+    shown = smoother_->publish(update.pose);
   }
 
   // tf: map -> odom = map<-base * (odom<-base)^-1, future-dated by transform_tolerance so that
@@ -539,13 +559,18 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
   tf.header.frame_id = params_.map_frame;
   if (first.odometry) {
     tf.child_frame_id = params_.odom_frame;
-    tf.transform = conv::toTransformMsg(update.pose * first.odometry->inverse());
+    tf.transform = conv::toTransformMsg(shown * first.odometry->inverse());
   } else {
     tf.child_frame_id = params_.base_frame;
-    tf.transform = conv::toTransformMsg(update.pose);
+    tf.transform = conv::toTransformMsg(shown);
   }
   tf_broadcaster_->sendTransform(tf);
-  publishPose(stamp, update);
+  publishPose(stamp, update);  // the estimate itself (what the back end and a replay judge)
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - callback_start)
+          .count();
+  std::lock_guard<std::mutex> lock(mutex_);
+  callback_ms_.push_back(static_cast<float>(ms));
 }
 
 void SlamNodelet::initialPoseCallback(
@@ -801,6 +826,7 @@ bool SlamNodelet::loadMapService(LoadMap::Request& req, LoadMap::Response& res) 
 void SlamNodelet::resetMap() {
   mapper_->reset();
   stamps_.clear();
+  callback_ms_.clear();
   restartRecord(true);
   ++map_version_;
   ++trajectory_version_;
@@ -813,7 +839,12 @@ void SlamNodelet::restartRecord(bool covers_map) {
 }
 
 bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-  std::unique_lock<std::mutex> running(optimize_mutex_, std::try_to_lock);
+  // With the online back end its worker holds the mutex for one iteration at a time: wait for it.
+  std::unique_lock<std::mutex> running(optimize_mutex_, std::defer_lock);
+  if (back_end_)
+    running.lock();
+  else
+    running.try_lock();
   res.success = false;
   if (!running) {
     res.message = "an optimisation is already running";
@@ -826,8 +857,6 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
     std::lock_guard<std::mutex> lock(mutex_);
     if (params_.mode != SlamParams::Mode::kMapping)
       res.message = "localization mode: the loaded map is not optimised";
-    else if (params_.mapper.loop_closure)
-      res.message = "the online back end (loop_closure: true) excludes the batch pass";
     else if (!params_.record_scans)
       res.message = "record_scans is false: no scans recorded";
     else if (!record_covers_map_)
@@ -846,30 +875,85 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
   const std::size_t corrected = result.scans;
   core::Pose2 correction;
   std::size_t points = 0;
+  std::string latency;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (generation != map_generation_) {
       res.message = "the map was reset or replaced during the optimisation: result dropped";
       return true;
     }
+    const core::Pose2 base_before = mapper_->pose();
     correction = record_.adopt(result, *mapper_);  // the scans of the meantime, and tracking
     mapper_ = std::move(result.map);
     points = mapper_->map().size();
+    smoother_->correct(correction, base_before);
+    if (back_end_) back_end_->rebase(record_.poses(), generation);
+    latency = callbackLatency();
     ++map_version_;
     ++trajectory_version_;
   }
   publishTrajectory();  // at once: a caller (bag_player) reads the corrected one next
-  char text[320];
+  char text[480];
   std::snprintf(text, sizeof(text),
                 "%zu scans, %d loops over %d keyframes%s; %.0f ms + %.0f ms map rebuild, %zu map "
-                "points; pose moved by (%.3f m, %.3f m, %.4f rad)",
+                "points; pose moved by (%.3f m, %.3f m, %.4f rad); scan callback %s",
                 corrected, result.result.kept, result.result.keyframes,
                 result.result.applied ? "" : " (no loop, or all agree: poses kept)", result.ms,
-                result.rebuild_ms, points, correction.x, correction.y, correction.yaw);
+                result.rebuild_ms, points, correction.x, correction.y, correction.yaw,
+                latency.c_str());
   res.success = true;
   res.message = text;
   NODELET_INFO("Slam: ~optimize: %s", text);
+  if (back_end_)
+    NODELET_INFO("Slam: online back end at ~optimize: %s", back_end_->summary().c_str());
   return true;
+}
+
+void SlamNodelet::startBackEnd() {
+  SlamBackEnd::Hooks hooks;
+  hooks.snapshot = [this] {
+    SlamBackEnd::Snapshot snap;
+    std::lock_guard<std::mutex> lock(mutex_);
+    snap.generation = map_generation_;
+    snap.usable = params_.record_scans && record_covers_map_ &&
+                  record_.size() == mapper_->trajectory().size();
+    if (!snap.usable) return snap;
+    snap.record = record_;  // shares the recorded scans
+    snap.noise = mapper_->odometryNoise().odometryOnly(params_.mapper.info_floor_xy,
+                                                       params_.mapper.info_floor_yaw);
+    return snap;
+  };
+  hooks.apply = [this](core::BatchPassResult& rebuilt,
+                       std::uint64_t generation) -> std::optional<SlamBackEnd::Applied> {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (generation != map_generation_) return std::nullopt;  // reset or replaced meanwhile
+    SlamBackEnd::Applied applied;
+    applied.base_before = mapper_->pose();
+    applied.correction = record_.adopt(rebuilt, *mapper_);  // the scans of the meantime
+    mapper_ = std::move(rebuilt.map);
+    applied.map_points = mapper_->map().size();
+    smoother_->correct(applied.correction, applied.base_before);
+    ++map_version_;
+    ++trajectory_version_;
+    return applied;
+  };
+  back_end_ =
+      std::make_unique<SlamBackEnd>(params_.back_end, params_.mapper, params_.map_frame,
+                                    getMTPrivateNodeHandle(), optimize_mutex_, std::move(hooks));
+}
+
+std::string SlamNodelet::callbackLatency() const {
+  if (callback_ms_.empty()) return "latency: no scans";
+  std::vector<float> ms = callback_ms_;
+  auto at = [&ms](double q) {
+    const auto k = static_cast<std::size_t>(q * static_cast<double>(ms.size() - 1));
+    std::nth_element(ms.begin(), ms.begin() + static_cast<std::ptrdiff_t>(k), ms.end());
+    return static_cast<double>(ms[k]);
+  };
+  char text[160];
+  std::snprintf(text, sizeof(text), "latency p50 %.3f ms, p99 %.3f ms, max %.3f ms over %zu scans",
+                at(0.5), at(0.99), at(1.0), ms.size());
+  return text;
 }
 
 bool SlamNodelet::relocalizeService(Relocalize::Request& req, Relocalize::Response& res) {

@@ -52,6 +52,16 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "time_jump_tolerance", p.time_jump_tolerance),
            get(pnh, "record_scans", p.record_scans),
            get(pnh, "trajectory_max_poses", p.trajectory_max_poses),
+           get(pnh, "loop_closure", p.loop_closure),
+           get(pnh, "max_correction_step_xy", p.max_correction_step_xy),
+           get(pnh, "max_correction_step_yaw", p.max_correction_step_yaw),
+           get(pnh, "back_end/keyframe_distance", p.back_end.keyframe_distance),
+           get(pnh, "back_end/keyframe_yaw", p.back_end.keyframe_yaw),
+           get(pnh, "back_end/loop_min_travel", p.back_end.loop_min_travel),
+           get(pnh, "back_end/loop_search_radius", p.back_end.loop_search_radius),
+           get(pnh, "back_end/loop_node_stride", p.back_end.loop_node_stride),
+           get(pnh, "back_end/loop_min_score", p.back_end.loop_min_score),
+           get(pnh, "back_end/loop_agree_chi", p.back_end.loop_agree_chi),
        })
     if (!error.empty()) return error;
   if (mode == "mapping") {
@@ -82,11 +92,20 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter time_jump_tolerance must be >= 0 s";
   if (p.trajectory_max_poses < 2 || p.trajectory_max_poses > 10000000)
     return "parameter trajectory_max_poses must be in [2, 10000000]";
+  if (!(p.max_correction_step_xy > 0.0) || p.max_correction_step_xy > 100.0)
+    return "parameter max_correction_step_xy must be in (0, 100] m";
+  if (!(p.max_correction_step_yaw > 0.0) || p.max_correction_step_yaw > 2.0 * M_PI)
+    return "parameter max_correction_step_yaw must be in (0, 2 pi] rad";
   if (const std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
   if (p.mapper.localization_only && p.mode == SlamParams::Mode::kMapping && pnh.hasParam("mode"))
     return "parameter localization_only contradicts mode: mapping (use mode: localization)";
   if (p.mapper.localization_only) p.mode = SlamParams::Mode::kLocalization;
   p.mapper.localization_only = p.mode == SlamParams::Mode::kLocalization;
+  p.back_end.reject_back_faces = p.mapper.reject_back_faces;  // matches as the front end does
+  if (const std::string error = p.back_end.validate(); !error.empty())
+    return "parameter back_end/: " + error;
+  if (p.loop_closure && p.mode == SlamParams::Mode::kMapping && !p.record_scans)
+    return "parameter loop_closure needs record_scans: true (the back end works on the record)";
   params = p;
   return {};
 }
@@ -105,7 +124,9 @@ std::string describe(const SlamParams& p) {
       << p.map_resolution << " m, tf_queue_size " << p.tf_queue_size << ", lasers " << p.lasers
       << ", merge_window " << p.merge_window << " s, transform_tolerance " << p.transform_tolerance
       << " s, time_jump_tolerance " << p.time_jump_tolerance << " s, record_scans "
-      << (p.record_scans ? "true" : "false") << ", trajectory_max_poses " << p.trajectory_max_poses;
+      << (p.record_scans ? "true" : "false") << ", trajectory_max_poses " << p.trajectory_max_poses
+      << ", loop_closure " << (p.loop_closure ? "true" : "false") << ", max_correction_step "
+      << p.max_correction_step_xy << " m / " << p.max_correction_step_yaw << " rad";
   return out.str();
 }
 

@@ -57,6 +57,15 @@ class BatchPass {
   BatchPassResult run(const MapperConfig& config, const OdometryNoiseAlphas* noise = nullptr,
                       std::optional<std::size_t> count = std::nullopt) const;
 
+  /// The map of the first poses.size() recorded scans rebuilt at `poses` (as run() rebuilds it
+  /// at the batch pass's), e.g. at the online back end's correction; result.result.poses =
+  /// `poses`, so adopt() takes it as it takes run()'s.
+  BatchPassResult rebuild(const MapperConfig& config, std::vector<Pose2> poses) const;
+  /// Recorded scan k as the loop closure takes it, at its pose now (front end's, or adopted).
+  BatchScan scan(std::size_t k) const;
+  /// Per recorded scan: the front end's pose, or the adopted correction.
+  const std::vector<Pose2>& poses() const { return poses_; }
+
   /// After run() on the first result.scans scans while `front` (the mapper those scans were
   /// recorded from) went on: the scans recorded since are inserted into result.map, moved by the
   /// correction of the last corrected scan (as the front end had them placed relative to it);

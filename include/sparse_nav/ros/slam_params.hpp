@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "sparse_nav/core/batch_loop_closure.hpp"
 #include "sparse_nav/core/mapper.hpp"
 #include "sparse_nav/core/pose2.hpp"
 
@@ -43,6 +44,18 @@ struct SlamParams {
   /// the newest always in); in localization also the trajectory kept in memory (the newest
   /// ones), so a long run's memory stays bounded.
   int trajectory_max_poses = 2000;
+  /// Mapping: the online back end (core/online_back_end.hpp, the batch pass's rules while
+  /// mapping) on a worker thread; needs record_scans. (The Mapper's experimental pose graph,
+  /// MapperConfig::loop_closure, is no longer reachable from the nodelet.)
+  bool loop_closure = false;
+  /// A back-end correction (online or ~optimize) moves the published map -> base_link by at most
+  /// this per publish (m, rad); the rest follows with the next publishes.
+  double max_correction_step_xy = 0.05;
+  double max_correction_step_yaw = 0.02;
+  /// The loop closure's rules, shared by the online back end and ~optimize's batch pass
+  /// (back_end/* parameters: a few of core::BatchLoopClosureConfig's fields, the rest default;
+  /// reject_back_faces follows the mapper's).
+  core::BatchLoopClosureConfig back_end;
   core::MapperConfig mapper;
 
   /// True when clouds wait for (and are registered with) tf odom_frame <- base_frame.

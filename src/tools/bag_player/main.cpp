@@ -20,7 +20,9 @@
 //               map are the ones written; then ~save_map_service (sparse_nav/SaveMap)
 //   writes      ~out/map (the Slam's map file, via ~save_map_service), ~out/map.pgm +
 //               ~out/map.yaml (the last `map` grid, io/map_server_map.hpp), ~out/trajectory.tum
-//               (one line per scan, bag order, from the final `trajectory`), ~out/replay.json
+//               (one line per scan, bag order, from the final `trajectory`), ~out/published.tum
+//               (each scan's `pose` as the Slam published it when the scan came),
+//               ~out/online.tum (the trajectory before ~optimize, if called), ~out/replay.json
 //               (scans, results, dropped, wall time, bag duration, real-time factor, "ok",
 //               "reason": "" when ok, else why not); an old replay.json is removed at start, so
 //               a script never reads a stale one
@@ -113,6 +115,7 @@ class Results {
   void onPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     poses_.insert(msg->header.stamp);
+    published_.emplace(msg->header.stamp, conv::fromPoseMsg(msg->pose.pose));
     changed_.notify_all();
   }
   void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
@@ -198,6 +201,20 @@ class Results {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::set<ros::Time> poses_;
+  std::multimap<ros::Time, core::Pose2> published_;  ///< each pose message, as it came
+
+ public:
+  /// Each scan's pose as published (the first one per stamp), in `stamps` order.
+  std::vector<io::StampedPose> published(const std::vector<ros::Time>& stamps) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<io::StampedPose> out;
+    for (const ros::Time& t : stamps)
+      if (const auto it = published_.find(t); it != published_.end())
+        out.push_back({conv::toSeconds(t), it->second});
+    return out;
+  }
+
+ private:
   nav_msgs::Path::ConstPtr trajectory_;
   std::size_t trajectories_ = 0;
   nav_msgs::OccupancyGrid::ConstPtr map_;
@@ -583,6 +600,15 @@ int run() {
   std::vector<std::string> written;
   nav_msgs::Path::ConstPtr path =
       results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
+  io::writeTum(out + "/published.tum", results.published(scan_stamps));
+  written.push_back("published.tum");
+  if (path && !p.optimize_service.empty()) {
+    std::vector<io::StampedPose> online;
+    for (const auto& ps : path->poses)
+      online.push_back({conv::toSeconds(ps.header.stamp), conv::fromPoseMsg(ps.pose)});
+    io::writeTum(out + "/online.tum", online);
+    written.push_back("online.tum");
+  }
   if (path && !p.optimize_service.empty() && !optimizeRun(nh, p, results, report, path)) {
     problems.push_back(report.optimize_problem);
     ok = false;
