@@ -13,7 +13,11 @@
 # and the corrections made, the worker's time per loop search and per solve (the Slam's log),
 # the scan callback's latency p99 (the ~optimize answer) and the replay's real-time factor, off
 # and on.
-#   Usage: bench/online_loop_closure_bags.sh [LOG ...]   (default: intel aces fhw freiburg-101 csail)
+# "worker at the end": the back end's scans and busy time when ~optimize came (it may lag behind
+# a replay that runs hundreds of times faster than real time).
+#   Usage: [MAX_RATE=R] bench/online_loop_closure_bags.sh [LOG ...]
+#   (default: intel aces fhw freiburg-101 csail; MAX_RATE: bag_player's max_rate, no faster than
+#   R times real time, both replays; default 0 = as fast as the Slam answers)
 # Needs ../shared/datasets and a build (sparse_nav_offline, carmen_to_bag, bag_player, nodelets).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -34,12 +38,12 @@ replay() {  # bag out loop_closure
   port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
   ROS_MASTER_URI=http://127.0.0.1:$port ROS_LOG_DIR=$2.ros ROS_HOME=$2.home \
     roslaunch -p "$port" sparse_nav offline_mapping.launch bag:="$1" out:="$2" \
-    loop_closure:="$3" result_timeout:=60 > "$2.launch.log" 2>&1 || true
+    loop_closure:="$3" max_rate:="${MAX_RATE:-0}" result_timeout:=60 > "$2.launch.log" 2>&1 || true
 }
 logs=("$@")
 [ ${#logs[@]} -gt 0 ] || logs=(intel aces fhw freiburg-101 csail)
-echo "| log | scans | map LOG | online final | + ~optimize | vs map LOG | as published, off | as published, on | corrections | loop search ms mean / max | solve ms mean / max | callback p99 ms off / on | real-time factor off / on |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| log | scans | map LOG | online final | + ~optimize | vs map LOG | as published, off | as published, on | corrections | loop search ms mean / max | solve ms mean / max | worker at the end | callback p99 ms off / on | real-time factor off / on |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for name in "${logs[@]}"; do
   log=$data/$name-odom.log.gz ref=$data/$name-corrected.log.gz w=$work/$name
   mkdir -p "$w"
@@ -54,6 +58,7 @@ for name in "${logs[@]}"; do
   worker=$(grep -a "online back end" "$w/on.launch.log" | tail -1 || true)
   corrections=$(grep -ac "online back end: correction" "$w/on.launch.log" || true)
   search=$(sed -n 's/.* \([0-9]*\) loop searches \([0-9.]*\) ms mean \([0-9.]*\) max.*/\2 \/ \3 (\1)/p' <<< "$worker")
+  atend=$(sed -n 's/.*at ~optimize: \([0-9]*\) scans, .* busy \([0-9.]*\) s .*/\1 scans, busy \2 s/p' <<< "$worker")
   solve=$(sed -n 's/.* \([0-9]*\) solves \([0-9.]*\) ms mean \([0-9.]*\) max.*/\2 \/ \3 (\1)/p' <<< "$worker")
-  echo "| $name | $(wc -l < "$w/log/trajectory.tum") | $ref_ate | $(ate "$ref" "$w/on/online.tum") | $final | $(pct "$final" "$ref_ate") | $(ate "$ref" "$w/off/published.tum") | $(ate "$ref" "$w/on/published.tum") | $corrections | ${search:--} | ${solve:--} | $(p99 "$w/off/replay.json") / $(p99 "$w/on/replay.json") | $(rtf "$w/off/replay.json") / $(rtf "$w/on/replay.json") |"
+  echo "| $name | $(wc -l < "$w/log/trajectory.tum") | $ref_ate | $(ate "$ref" "$w/on/online.tum") | $final | $(pct "$final" "$ref_ate") | $(ate "$ref" "$w/off/published.tum") | $(ate "$ref" "$w/on/published.tum") | $corrections | ${search:--} | ${solve:--} | ${atend:--} | $(p99 "$w/off/replay.json") / $(p99 "$w/on/replay.json") | $(rtf "$w/off/replay.json") / $(rtf "$w/on/replay.json") |"
 done

@@ -39,6 +39,9 @@
   <!-- the Slam's online loop closure while the bag plays (the batch pass's rules on a worker
        thread, corrections during the run); ~optimize still runs at the end when optimize:=true -->
   <arg name="loop_closure" default="false"/>
+  <!-- > 0: the bag no faster than this many times real time (a robot's pace); 0: as fast as
+       the Slam answers -->
+  <arg name="max_rate" default="0"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -67,6 +70,7 @@
     <param if="$(arg optimize)" name="optimize_service" value="slam/optimize"/>
     <param name="result_timeout" value="$(arg result_timeout)"/>
     <param name="give_up_after" value="$(arg give_up_after)"/>
+    <param name="max_rate" value="$(arg max_rate)"/>
     <param name="map_settle" value="1.5"/>
   </node>
 

@@ -142,6 +142,18 @@ BatchScan BatchPass::scan(std::size_t k) const {
   return s;
 }
 
+void BatchPass::catchUp(BatchPassResult& result, std::size_t count) const {
+  const std::size_t n = std::min(result.scans, entries_.size());
+  count = std::min(count, entries_.size());
+  if (n == 0 || !result.map || count <= n || result.result.poses.size() != n) return;
+  const Pose2 correction = result.result.poses[n - 1] * poses_[n - 1].inverse();
+  for (std::size_t k = n; k < count; ++k) {
+    result.result.poses.push_back(correction * poses_[k]);
+    insert(*entries_[k], result.result.poses.back(), *result.map);
+  }
+  result.scans = count;
+}
+
 Pose2 BatchPass::adopt(BatchPassResult& result, const Mapper& front) {
   const std::size_t n = std::min(result.scans, entries_.size());
   if (n == 0 || !result.map) return Pose2();

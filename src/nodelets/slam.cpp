@@ -873,6 +873,15 @@ bool SlamNodelet::optimizeService(std_srvs::Trigger::Request&, std_srvs::Trigger
   }
   core::BatchPassResult result = record.run(params_.mapper, &noise);
   const std::size_t corrected = result.scans;
+  // As the online back end's hand-over: the scans of the meantime outside the lock, mostly.
+  for (int round = 0; round < 3; ++round) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (generation != map_generation_ || record_.size() <= result.scans + 2) break;
+      record = record_;
+    }
+    record.catchUp(result, record.size());
+  }
   core::Pose2 correction;
   std::size_t points = 0;
   std::string latency;
@@ -925,6 +934,19 @@ void SlamNodelet::startBackEnd() {
   };
   hooks.apply = [this](core::BatchPassResult& rebuilt,
                        std::uint64_t generation) -> std::optional<SlamBackEnd::Applied> {
+    // The scans recorded since the worker's snapshot go into the rebuilt map outside the lock
+    // (a worker that fell behind would otherwise hold it, and the scan callback, for hundreds
+    // of insertions); adopt() under it then has the last few left.
+    for (int round = 0; round < 3; ++round) {
+      core::BatchPass copy;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (generation != map_generation_) return std::nullopt;
+        if (record_.size() <= rebuilt.scans + 2) break;
+        copy = record_;  // shares the recorded scans
+      }
+      copy.catchUp(rebuilt, copy.size());
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     if (generation != map_generation_) return std::nullopt;  // reset or replaced meanwhile
     SlamBackEnd::Applied applied;

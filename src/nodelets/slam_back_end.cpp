@@ -81,9 +81,20 @@ void SlamBackEnd::rebase(const std::vector<core::Pose2>& poses, std::uint64_t ge
   back_->rebase(poses);
 }
 
-std::string SlamBackEnd::summary() {
-  std::lock_guard<std::mutex> lock(wake_mutex_);
-  return summary_;
+std::string SlamBackEnd::summary() const {
+  const core::OnlineBackEndStats& st = back_->stats();
+  auto mean = [](double sum, std::size_t n) { return n > 0 ? sum / static_cast<double>(n) : 0.0; };
+  char text[400];
+  std::snprintf(text, sizeof(text),
+                "%zu scans, %zu keyframes, %zu corrections; %zu loop searches %.2f ms mean %.1f "
+                "max, %zu solves %.1f ms mean %.0f max, rebuild %.1f ms mean %.0f max; busy "
+                "%.1f s in %zu iterations",
+                st.scans, st.keyframes, st.corrections, st.loop_searches,
+                mean(st.loop_search_ms, st.loop_searches), st.loop_search_ms_max, st.solves,
+                mean(st.solve_ms, st.solves), st.solve_ms_max,
+                mean(rebuild_ms_sum_, st.corrections), rebuild_ms_max_, busy_ms_ / 1000.0,
+                iterations_);
+  return text;
 }
 
 void SlamBackEnd::run() {
@@ -105,6 +116,16 @@ void SlamBackEnd::run() {
 
 void SlamBackEnd::iterate() {
   std::lock_guard<std::mutex> exclusive(exclusive_);
+  const auto t0 = std::chrono::steady_clock::now();
+  ++iterations_;
+  struct Busy {  // counted however the iteration ends
+    double& ms;
+    std::chrono::steady_clock::time_point t0;
+    ~Busy() {
+      ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
+  } busy{busy_ms_, t0};
   Snapshot snap = hooks_.snapshot();
   if (snap.generation != generation_) {
     // The map was reset or replaced: a new graph for the new record.
@@ -137,24 +158,14 @@ void SlamBackEnd::report(const core::OnlineSolve& solve, const Applied& applied,
   const double jump_xy =
       std::hypot(after.x - applied.base_before.x, after.y - applied.base_before.y);
   const double jump_yaw = core::normalizeAngle(after.yaw - applied.base_before.yaw);
-  const core::OnlineBackEndStats& st = back_->stats();
-  auto mean = [](double sum, std::size_t n) { return n > 0 ? sum / static_cast<double>(n) : 0.0; };
-  char text[512];
+  char text[256];
   std::snprintf(text, sizeof(text),
                 "correction %zu: the robot moved by %.3f m, %.4f rad (%d loops over %d "
                 "keyframes, largest loop %.1f sigma from the poses); solve %.0f ms, map "
-                "rebuild %.0f ms (%zu points); worker so far: %zu loop searches %.2f ms mean "
-                "%.1f max, %zu solves %.1f ms mean %.0f max, rebuild %.1f ms mean %.0f max",
-                st.corrections, jump_xy, jump_yaw, solve.loops, solve.keyframes, solve.chi,
-                solve.ms, rebuild_ms, applied.map_points, st.loop_searches,
-                mean(st.loop_search_ms, st.loop_searches), st.loop_search_ms_max, st.solves,
-                mean(st.solve_ms, st.solves), st.solve_ms_max,
-                mean(rebuild_ms_sum_, st.corrections), rebuild_ms_max_);
-  ROS_INFO("Slam: online back end: %s", text);
-  {
-    std::lock_guard<std::mutex> lock(wake_mutex_);
-    summary_ = text;
-  }
+                "rebuild %.0f ms (%zu points)",
+                back_->stats().corrections, jump_xy, jump_yaw, solve.loops, solve.keyframes,
+                solve.chi, solve.ms, rebuild_ms, applied.map_points);
+  ROS_INFO("Slam: online back end: %s; worker so far: %s", text, summary().c_str());
   std_msgs::Float64MultiArray::Ptr msg(new std_msgs::Float64MultiArray);
   msg->data = {ros::Time::now().toSec(),
                jump_xy,

@@ -63,8 +63,9 @@ class SlamBackEnd {
   void notify();
   /// The record's poses were replaced (~optimize adopted a batch pass); with `exclusive` held.
   void rebase(const std::vector<core::Pose2>& poses, std::uint64_t generation);
-  /// One line of the worker's timing so far (loop searches, solves, corrections).
-  std::string summary();
+  /// One line of the worker's timing so far (loop searches, solves, corrections, busy time);
+  /// with `exclusive` held (or from the worker).
+  std::string summary() const;
 
  private:
   void run();
@@ -84,11 +85,12 @@ class SlamBackEnd {
   std::uint64_t generation_ = 0;
   std::size_t graph_published_loops_ = 0, graph_published_keyframes_ = 0;
   double rebuild_ms_sum_ = 0.0, rebuild_ms_max_ = 0.0;
+  double busy_ms_ = 0.0;  ///< wall time in iterations
+  std::size_t iterations_ = 0;
 
-  std::mutex wake_mutex_;  ///< guards the three below and summary_
+  std::mutex wake_mutex_;  ///< guards the two flags below
   std::condition_variable wake_;
   bool pending_ = false, stop_ = false;
-  std::string summary_;
   std::thread worker_;  ///< last: started when everything above exists
 };
 

@@ -51,7 +51,8 @@ class OnlineLoops : public ::testing::Test {
     room::sendLaserMounting(static_broadcaster_, kLaserInBase);
   }
 
-  bool step(int k) {
+  bool step(int k) { return stepWithin(k, 10.0); }
+  bool stepWithin(int k, double seconds) {
     const ros::Time stamp = room::nextStamp(last_sent_);
     room::sendOdometry(tf_broadcaster_, odometryPose(k), stamp);
     {
@@ -60,7 +61,7 @@ class OnlineLoops : public ::testing::Test {
     }
     scan_pub_.publish(room::simulateScan(truePose(k) * kLaserInBase, "laser", stamp, -M_PI,
                                          2.0 * M_PI / 180, 180));
-    return waiter_.waitFor([&] { return poses_.count(stamp) > 0; }, 10.0);
+    return waiter_.waitFor([&] { return poses_.count(stamp) > 0; }, seconds);
   }
 
   void onPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
@@ -104,7 +105,11 @@ class OnlineLoops : public ::testing::Test {
 
 TEST_F(OnlineLoops, GraphCorrectionsAndNoException) {
   const int laps_scans = static_cast<int>(2.3 * 2.0 * M_PI * kRadius / kStep);
-  for (int k = 0; k < laps_scans; ++k) ASSERT_TRUE(step(k)) << "no pose for scan " << k;
+  ASSERT_TRUE(waiter_.waitFor([&] { return scan_pub_.getNumSubscribers() > 0; }, 30.0));
+  bool connected = false;  // the first scans may go before the pipeline is connected
+  for (int attempt = 0; attempt < 100 && !connected; ++attempt) connected = stepWithin(0, 0.3);
+  ASSERT_TRUE(connected) << "no pose for the first scans";
+  for (int k = 1; k < laps_scans; ++k) ASSERT_TRUE(step(k)) << "no pose for scan " << k;
   // The worker runs behind the scans: wait for it.
   EXPECT_TRUE(waiter_.waitFor([&] { return !corrections_.empty(); }, 30.0))
       << "no correction on slam/corrections";
@@ -123,8 +128,10 @@ TEST_F(OnlineLoops, GraphCorrectionsAndNoException) {
     EXPECT_LT(c[1], 0.5);  // a correction in a room without drift is small
     // Tracking stayed on the truth, corrections and all.
     double worst = 0.0;
+    const core::Pose2 align = poses_.begin()->second * truth_.at(poses_.begin()->first).inverse();
     for (const auto& [stamp, pose] : poses_) {
-      const core::Pose2& t = truth_.at(stamp);
+      // The map frame: where the Slam put the first scan (the first odometry pose).
+      const core::Pose2 t = align * truth_.at(stamp);
       worst = std::max(worst, std::hypot(pose.x - t.x, pose.y - t.y));
     }
     EXPECT_LT(worst, 0.15);

@@ -66,6 +66,13 @@ class BatchPass {
   /// Per recorded scan: the front end's pose, or the adopted correction.
   const std::vector<Pose2>& poses() const { return poses_; }
 
+  /// Brings result (a run() or rebuild() of this record's first result.scans scans) up to the
+  /// first `count` recorded scans, as adopt() would: each inserted into result.map, moved by
+  /// the correction of the last corrected scan. Reads only; so a copy of the record can do it
+  /// outside the lock that guards the original, and adopt() on the original then has only the
+  /// scans recorded after the copy left to insert.
+  void catchUp(BatchPassResult& result, std::size_t count) const;
+
   /// After run() on the first result.scans scans while `front` (the mapper those scans were
   /// recorded from) went on: the scans recorded since are inserted into result.map, moved by the
   /// correction of the last corrected scan (as the front end had them placed relative to it);

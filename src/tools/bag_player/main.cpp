@@ -107,6 +107,9 @@ struct Params {
   double start_timeout = 60.0;   ///< wall s for the consumers to connect
   double map_settle = 2.5;       ///< wall s to wait for a last map after the final trajectory
   int give_up_after = 5;         ///< consecutive scans without a result before giving up
+  /// > 0: no faster than this many times real time (a robot's pace, for what the Slam's
+  /// worker threads can do meanwhile); 0: as fast as the Slam answers.
+  double max_rate = 0.0;
 };
 
 /// What the consumers send back; filled on the spinner thread, read by the main thread.
@@ -235,6 +238,7 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   pnh.param("start_timeout", p.start_timeout, p.start_timeout);
   pnh.param("map_settle", p.map_settle, p.map_settle);
   pnh.param("give_up_after", p.give_up_after, p.give_up_after);
+  pnh.param("max_rate", p.max_rate, p.max_rate);
   if (p.bag.empty()) {
     ROS_ERROR("bag_player: parameter ~bag (the bag file) is required");
     return false;
@@ -245,6 +249,10 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   }
   if (!(p.result_timeout > 0.0) || !(p.start_timeout > 0.0) || !(p.map_settle >= 0.0)) {
     ROS_ERROR("bag_player: ~result_timeout and ~start_timeout must be > 0, ~map_settle >= 0");
+    return false;
+  }
+  if (!(p.max_rate >= 0.0)) {
+    ROS_ERROR("bag_player: ~max_rate must be >= 0 (0: as fast as the Slam answers)");
     return false;
   }
   if (p.give_up_after < 1) {
@@ -502,6 +510,8 @@ int run() {
   std::vector<double>& wait_ms = report.wait_ms;
   std::size_t dropped = 0, consecutive_dropped = 0;
   std::string failure;  // set: the replay gives up
+  WallClock::time_point pace_start;
+  ros::Time pace_first;
   for (std::size_t i = 0; i < items.size() && ros::ok() && failure.empty(); ++i) {
     const Item& item = items[i];
     const ros::Time t = item.time;
@@ -541,6 +551,16 @@ int run() {
         }
         return !slam_gone;
       };
+      if (p.max_rate > 0.0) {  // a robot's pace: the scan not before its time at max_rate
+        if (scan_stamps.size() == 1) {
+          pace_start = WallClock::now();
+          pace_first = stamp;
+        }
+        std::this_thread::sleep_until(
+            pace_start +
+            std::chrono::duration_cast<WallClock::duration>(
+                std::chrono::duration<double>((stamp - pace_first).toSec() / p.max_rate)));
+      }
       const auto t0 = WallClock::now();
       scan_pub.publish(msg);
       const bool ok = results.waitForPose(stamp, p.result_timeout, idle);
