@@ -9,7 +9,7 @@
 # Not in CI (scripts/test.sh): it takes longer than the CI budget allows (README, "Tests").
 # Run it before each release of a change to a nodelet's threads.
 # Usage: scripts/tsan.sh [rostest_name...]
-#   (default: slam_pipeline slam_services slam_localization slam_two_lasers planner
+#   (default: slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner
 #    controller_node sim_navigation; the names of test/ros/NAME.test)
 # Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2).
 # Exits 1 when a rostest fails or any (unsuppressed) ThreadSanitizer report was written.
@@ -20,7 +20,7 @@ export PATH=/usr/bin:$PATH  # catkin and the ROS tools need Debian's python3
 build=${TSAN_BUILD_DIR:-build-tsan}
 jobs=${JOBS:-2}
 if [ $# -gt 0 ]; then tests=("$@"); else
-  tests=(slam_pipeline slam_services slam_localization slam_two_lasers planner controller_node
+  tests=(slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner controller_node
     sim_navigation)
 fi
 libtsan=$(g++ -print-file-name=libtsan.so)

@@ -188,7 +188,7 @@ class SlamNodelet : public nodelet::Nodelet {
   /// Spreads back-end corrections over the next map -> odom publishes.
   std::optional<core::CorrectionSmoother> smoother_;
   /// Per-scan time of registerGroup (the scan callback's work, ms wall), for the latency
-  /// percentiles in the ~optimize answer (4 bytes a scan; cleared with the map).
+  /// percentiles in the ~optimize answer (4 bytes a scan, at most 1 M; cleared with the map).
   std::vector<float> callback_ms_;
   /// Registration times since the last ~stats (ms, wall).
   std::size_t timed_scans_ = 0;
@@ -570,6 +570,9 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - callback_start)
           .count();
   std::lock_guard<std::mutex> lock(mutex_);
+  // Bounded in long runs (localization never resets): the newest half is kept past 1 M scans.
+  if (callback_ms_.size() >= (1u << 20))
+    callback_ms_.erase(callback_ms_.begin(), callback_ms_.begin() + (1 << 19));
   callback_ms_.push_back(static_cast<float>(ms));
 }
 
