@@ -10,7 +10,8 @@
      the default): the batch loop closure of the whole run, as sparse_nav_offline map runs it
      after a bag, so both give the same final trajectory. At the end it writes DIR/map (the Slam's ~save_map), DIR/map.pgm +
      DIR/map.yaml (the latched `map` grid), DIR/trajectory.tum (one line per scan, as
-     sparse_nav_offline map writes it) and DIR/replay.json (scans, results, dropped, wall time,
+     sparse_nav_offline map writes it), DIR/published.tum (each scan's pose as published when it
+     came), DIR/online.tum (the trajectory before ~optimize) and DIR/replay.json (scans, results, dropped, wall time,
      real-time factor, "ok" and "reason"). It is required: when it exits, roslaunch shuts
      everything down.
      Success or failure, for a script: roslaunch itself exits 0 whenever a required node ends
@@ -46,6 +47,13 @@
   <arg name="first_scan" default="0"/>
   <arg name="scan_count" default="-1"/>
 
+  <!-- the Slam's online loop closure while the bag plays (the batch pass's rules on a worker
+       thread, corrections during the run); ~optimize still runs at the end when optimize:=true -->
+  <arg name="loop_closure" default="false"/>
+  <!-- > 0: the bag no faster than this many times real time (a robot's pace); 0: as fast as
+       the Slam answers -->
+  <arg name="max_rate" default="0"/>
+
   <param name="/use_sim_time" value="true"/>
 
   <include file="$(find sparse_nav)/launch/slam.launch">
@@ -60,6 +68,7 @@
   <param name="slam/map_publish_period" value="0.5"/>
   <!-- bag_player writes trajectory.tum from the final `trajectory`: every scan's pose. -->
   <param name="slam/trajectory_max_poses" value="10000000"/>
+  <param name="slam/loop_closure" value="$(arg loop_closure)"/>
 
   <node pkg="sparse_nav" type="bag_player" name="bag_player" required="true" output="screen">
     <param name="bag" value="$(arg bag)"/>
@@ -73,6 +82,7 @@
     <param if="$(arg optimize)" name="optimize_service" value="slam/optimize"/>
     <param name="result_timeout" value="$(arg result_timeout)"/>
     <param name="give_up_after" value="$(arg give_up_after)"/>
+    <param name="max_rate" value="$(arg max_rate)"/>
     <param name="map_settle" value="1.5"/>
     <param name="whole_trajectory" value="$(arg whole_trajectory)"/>
     <param name="first_scan" value="$(arg first_scan)"/>

@@ -22,7 +22,9 @@
 //               ~out/map.yaml (the last `map` grid, io/map_server_map.hpp), ~out/trajectory.tum
 //               (one line per scan, bag order, from the final `trajectory`; with
 //               ~whole_trajectory true every pose of it, e.g. a continued map's earlier
-//               sessions too), ~out/replay.json
+//               sessions too), ~out/published.tum (each scan's `pose` as the Slam
+//               published it when the scan came), ~out/online.tum (the trajectory
+//               before ~optimize, if called), ~out/replay.json
 //               (scans, results, dropped, wall time, bag duration, real-time factor, "ok",
 //               "reason": "" when ok, else why not); an old replay.json is removed at start, so
 //               a script never reads a stale one
@@ -115,6 +117,9 @@ struct Params {
   double start_timeout = 60.0;   ///< wall s for the consumers to connect
   double map_settle = 2.5;       ///< wall s to wait for a last map after the final trajectory
   int give_up_after = 5;         ///< consecutive scans without a result before giving up
+  /// > 0: no faster than this many times real time (a robot's pace, for what the Slam's
+  /// worker threads can do meanwhile); 0: as fast as the Slam answers.
+  double max_rate = 0.0;
 };
 
 /// What the consumers send back; filled on the spinner thread, read by the main thread.
@@ -123,6 +128,7 @@ class Results {
   void onPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     poses_.insert(msg->header.stamp);
+    published_.emplace(msg->header.stamp, conv::fromPoseMsg(msg->pose.pose));
     changed_.notify_all();
   }
   void onTrajectory(const nav_msgs::Path::ConstPtr& msg) {
@@ -208,6 +214,20 @@ class Results {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::set<ros::Time> poses_;
+  std::multimap<ros::Time, core::Pose2> published_;  ///< each pose message, as it came
+
+ public:
+  /// Each scan's pose as published (the first one per stamp), in `stamps` order.
+  std::vector<io::StampedPose> published(const std::vector<ros::Time>& stamps) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<io::StampedPose> out;
+    for (const ros::Time& t : stamps)
+      if (const auto it = published_.find(t); it != published_.end())
+        out.push_back({conv::toSeconds(t), it->second});
+    return out;
+  }
+
+ private:
   nav_msgs::Path::ConstPtr trajectory_;
   std::size_t trajectories_ = 0;
   nav_msgs::OccupancyGrid::ConstPtr map_;
@@ -232,6 +252,7 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
            ros_params::get(pnh, "whole_trajectory", p.whole_trajectory),
            ros_params::get(pnh, "first_scan", p.first_scan),
            ros_params::get(pnh, "scan_count", p.scan_count),
+           ros_params::get(pnh, "max_rate", p.max_rate),
        }) {
     if (!error.empty()) {  // a wrong type: an error, not silently the default
       ROS_ERROR("bag_player: %s", error.c_str());
@@ -252,6 +273,10 @@ bool loadParams(const ros::NodeHandle& pnh, Params& p) {
   }
   if (!(p.result_timeout > 0.0) || !(p.start_timeout > 0.0) || !(p.map_settle >= 0.0)) {
     ROS_ERROR("bag_player: ~result_timeout and ~start_timeout must be > 0, ~map_settle >= 0");
+    return false;
+  }
+  if (!(p.max_rate >= 0.0)) {
+    ROS_ERROR("bag_player: ~max_rate must be >= 0 (0: as fast as the Slam answers)");
     return false;
   }
   if (p.give_up_after < 1) {
@@ -530,6 +555,8 @@ int run() {
   std::vector<double>& wait_ms = report.wait_ms;
   std::size_t dropped = 0, consecutive_dropped = 0;
   std::string failure;  // set: the replay gives up
+  WallClock::time_point pace_start;
+  ros::Time pace_first;
   for (std::size_t i = 0; i < items.size() && ros::ok() && failure.empty(); ++i) {
     const Item& item = items[i];
     const ros::Time t = item.time;
@@ -569,6 +596,16 @@ int run() {
         }
         return !slam_gone;
       };
+      if (p.max_rate > 0.0) {  // a robot's pace: the scan not before its time at max_rate
+        if (scan_stamps.size() == 1) {
+          pace_start = WallClock::now();
+          pace_first = stamp;
+        }
+        std::this_thread::sleep_until(
+            pace_start +
+            std::chrono::duration_cast<WallClock::duration>(
+                std::chrono::duration<double>((stamp - pace_first).toSec() / p.max_rate)));
+      }
       const auto t0 = WallClock::now();
       scan_pub.publish(msg);
       const bool ok = results.waitForPose(stamp, p.result_timeout, idle);
@@ -628,6 +665,15 @@ int run() {
   std::vector<std::string> written;
   nav_msgs::Path::ConstPtr path =
       results.waitForTrajectory(expected, dropped == 0, p.result_timeout + 5.0);
+  io::writeTum(out + "/published.tum", results.published(scan_stamps));
+  written.push_back("published.tum");
+  if (path && !p.optimize_service.empty()) {
+    std::vector<io::StampedPose> online;
+    for (const auto& ps : path->poses)
+      online.push_back({conv::toSeconds(ps.header.stamp), conv::fromPoseMsg(ps.pose)});
+    io::writeTum(out + "/online.tum", online);
+    written.push_back("online.tum");
+  }
   if (path && !p.optimize_service.empty() && !optimizeRun(nh, p, results, report, path)) {
     problems.push_back(report.optimize_problem);
     ok = false;
