@@ -1,6 +1,6 @@
 // Live-obstacle benchmark: the cost of one scan's live-obstacle update plus a replan round a box
-// the map does not know (core/planner/live_obstacles.hpp, core/planner/live_obstacle_planner.hpp), on the shared
-// maps and the demo flat.
+// the map does not know (core/planner/live_obstacles.hpp, core/planner/live_obstacle_planner.hpp),
+// on the shared maps and the demo flat.
 //   Usage: live_replan [--maps DIR] [--flat MAP.yaml] [--cases 100] [--seed 1] [--along 1.5]
 // Per case: a seeded start/goal pair in free space (clearance >= 0.5 m, >= 4 m apart) that the
 // map planner plans; a 0.15 m disc on that path `--along` m from the start (cases whose disc
@@ -26,10 +26,10 @@
 #include <vector>
 
 #include "bench_util.hpp"
-#include "sparse_nav/core/planner/live_obstacle_planner.hpp"
-#include "sparse_nav/core/planner/live_obstacles.hpp"
 #include "core/planner/path_shortcut.hpp"
 #include "core/planner/site_index.hpp"
+#include "sparse_nav/core/planner/live_obstacle_planner.hpp"
+#include "sparse_nav/core/planner/live_obstacles.hpp"
 #include "sparse_nav/core/planner/voronoi_diagram.hpp"
 #include "sparse_nav/io/planner_map.hpp"
 

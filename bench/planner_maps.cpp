@@ -1,5 +1,5 @@
-// Planner benchmark: the Voronoi planner (core/planner/voronoi_planner.hpp) against an 8-connected grid
-// A* baseline on the same maps, with the same robot radius.
+// Planner benchmark: the Voronoi planner (core/planner/voronoi_planner.hpp) against an 8-connected
+// grid A* baseline on the same maps, with the same robot radius.
 //   Usage: planner_maps [--maps DIR] [--flat MAP.yaml] [--log LOG] [--pairs 100] [--repeats 15]
 //                       [--seed 1] [--radius R] [--map-radius NAME=R ...] [--far 5]
 // Maps: cave, maze, warehouse008, hall from DIR (default ../shared/maps; skipped with a message
@@ -34,9 +34,9 @@
 #include <vector>
 
 #include "bench_util.hpp"
-#include "sparse_nav/core/slam/mapper.hpp"
 #include "core/planner/site_index.hpp"
 #include "sparse_nav/core/planner/voronoi_planner.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 #include "sparse_nav/io/planner_map.hpp"
 

@@ -60,8 +60,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/control/navigation_executor.hpp"
 #include "sparse_nav/core/common/scan_points.hpp"
+#include "sparse_nav/core/control/navigation_executor.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/controller_params.hpp"
 #include "sparse_nav/ros/conversions.hpp"

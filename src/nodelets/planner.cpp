@@ -7,7 +7,8 @@
 //                                     map_points (or sites: occupancy)
 //               move_base_simple/goal (geometry_msgs/PoseStamped, rviz "2D Nav Goal")
 //               points                (sensor_msgs/PointCloud2 from LaserBridge, with vp_*): the
-//                                     live obstacles (core/planner/live_obstacles.hpp), planned round
+//                                     live obstacles (core/planner/live_obstacles.hpp), planned
+//                                     round
 //   publishes   plan                  (nav_msgs/Path, map frame) for goals and ~go_to_place
 //               ~graph                (visualization_msgs/MarkerArray, latched): kept and pruned
 //                                     edges, hull, the last plan's connectors

@@ -22,8 +22,8 @@
 // odom_frame <- base_frame between the previous cloud's stamp and this one's, and map ->
 // odom_frame is published so that map -> base_frame is the registered pose (REP-105). Without
 // (use_odometry false or odom_frame ""): constant velocity and a rotation search
-// (core/slam3d/mapper3d.hpp) and map -> base_frame is published, as the 2D Slam does: there is no odom
-// frame to hang map under, and inventing one would claim a drift-free odometry that does not
+// (core/slam3d/mapper3d.hpp) and map -> base_frame is published, as the 2D Slam does: there is no
+// odom frame to hang map under, and inventing one would claim a drift-free odometry that does not
 // exist. The sensor's mounting is tf base_frame <- cloud frame at the cloud stamp.
 //
 // Threads: clouds arrive on the nodelet's single-threaded queue (registration there, one at a

@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
-#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/core/slam/backend/online_back_end.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 
 namespace sparse_nav {
 

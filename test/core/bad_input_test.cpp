@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/free_space_grid.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
-#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/sparse_point_map.hpp"
 
 namespace sparse_nav::core {

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "sparse_nav/core/common/scan_points.hpp"
+#include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "synthetic_world.hpp"
 
 namespace sparse_nav::core::testing {

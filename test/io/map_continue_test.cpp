@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "../core/synthetic_world.hpp"
-#include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "sparse_nav/core/eval/trajectory_metrics.hpp"
+#include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "sparse_nav/io/map_file.hpp"
 #include "sparse_nav/io/map_session.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
-// 3D point clouds and 6-DoF poses between ROS messages and the core (core/slam3d/mapper3d.hpp), shared
-// by the Slam3d nodelet, the offline tool's PointCloud2 bag reader and pcd_to_bag, so that a
+// 3D point clouds and 6-DoF poses between ROS messages and the core (core/slam3d/mapper3d.hpp),
+// shared by the Slam3d nodelet, the offline tool's PointCloud2 bag reader and pcd_to_bag, so that a
 // PCD folder, its bag and the nodelet see the same numbers: clouds are float32 x, y, z in both
 // directions (as PCD files and 3D lidar drivers give them), read into double without rounding.
 

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "sparse_nav/core/common/laser_scan.hpp"
-#include "sparse_nav/core/slam/occupancy_render.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/slam/occupancy_render.hpp"
 
 namespace sparse_nav::ros_conversions {
 

@@ -8,9 +8,9 @@
 #include <map>
 #include <string>
 
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/planner/live_obstacle_planner.hpp"
 #include "sparse_nav/core/planner/live_obstacles.hpp"
-#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/planner/voronoi_planner.hpp"
 
 namespace sparse_nav::ros_params {

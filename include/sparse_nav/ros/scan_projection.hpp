@@ -2,10 +2,10 @@
 // LaserScan message -> base-frame points, the work of the LaserBridge nodelet without its tf
 // lookups (so it is testable without roscore, test/ros/conversions_test.cpp).
 //
-// Readings are classified by core::classifyBeam, as in core::scanToPoints: NaN / inf, below min (max of the scan's
-// range_min and min_range), no return (>= the scan's range_max) and beyond max_range are
-// dropped and counted; beams whose angle (laser frame) lies outside [angle_min, angle_max] are
-// dropped and counted as out of window (e.g. to mask the robot's own body).
+// Readings are classified by core::classifyBeam, as in core::scanToPoints: NaN / inf, below min
+// (max of the scan's range_min and min_range), no return (>= the scan's range_max) and beyond
+// max_range are dropped and counted; beams whose angle (laser frame) lies outside [angle_min,
+// angle_max] are dropped and counted as out of window (e.g. to mask the robot's own body).
 //
 // De-skew (optional): beam i is measured at stamp + i * time_increment while the robot moves.
 // Given the base's motion over the sweep (base at the last beam, in the base frame at the first

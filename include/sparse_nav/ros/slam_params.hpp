@@ -9,9 +9,9 @@
 #include <optional>
 #include <string>
 
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
-#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::ros_params {
 
@@ -51,8 +51,8 @@ struct SlamParams {
   /// the newest always in); in localization also the trajectory kept in memory (the newest
   /// ones), so a long run's memory stays bounded.
   int trajectory_max_poses = 2000;
-  /// Mapping: the online back end (core/slam/backend/online_back_end.hpp, the batch pass's rules while
-  /// mapping) on a worker thread; needs record_scans. (The Mapper's experimental pose graph,
+  /// Mapping: the online back end (core/slam/backend/online_back_end.hpp, the batch pass's rules
+  /// while mapping) on a worker thread; needs record_scans. (The Mapper's experimental pose graph,
   /// MapperConfig::loop_closure, is no longer reachable from the nodelet.)
   bool loop_closure = false;
   /// A back-end correction (online or ~optimize) moves the published map -> base_link by at most

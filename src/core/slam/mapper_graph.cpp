@@ -6,9 +6,9 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "sparse_nav/core/slam/backend/registration_information.hpp"
 #include "sparse_nav/core/slam/icp_targets.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
-#include "sparse_nav/core/slam/backend/registration_information.hpp"
 
 namespace sparse_nav::core {
 

@@ -3,8 +3,8 @@
 
 #include <vector>
 
-#include "sparse_nav/core/slam/free_space_grid.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/slam/free_space_grid.hpp"
 #include "sparse_nav/core/slam/sparse_point_map.hpp"
 #include "sparse_nav/io/image.hpp"
 

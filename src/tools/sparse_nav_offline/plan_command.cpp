@@ -1,5 +1,5 @@
-// sparse_nav_offline plan: the Voronoi planner (core/planner/voronoi_planner.hpp) on a saved map, from
-// A to B; writes DIR/plan.png and DIR/plan.json (docs/DESIGN.md, "Offline tool").
+// sparse_nav_offline plan: the Voronoi planner (core/planner/voronoi_planner.hpp) on a saved map,
+// from A to B; writes DIR/plan.png and DIR/plan.json (docs/DESIGN.md, "Offline tool").
 
 #include <chrono>
 #include <cmath>

@@ -7,10 +7,10 @@
 #include <random>
 #include <vector>
 
+#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/icp.hpp"
 #include "sparse_nav/core/slam/icp_targets.hpp"
 #include "sparse_nav/core/slam/nearest_point_field.hpp"
-#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/sparse_point_map.hpp"
 
 #include "synthetic_world.hpp"

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/core/eval/trajectory_metrics.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 
 namespace sparse_nav::core {

@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "sparse_nav/core/planner/convex_hull.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
-#include "sparse_nav/core/slam/sparse_point_map.hpp"
 #include "sparse_nav/core/eval/trajectory_metrics.hpp"
+#include "sparse_nav/core/planner/convex_hull.hpp"
+#include "sparse_nav/core/slam/sparse_point_map.hpp"
 
 namespace core = sparse_nav::core;
 

@@ -38,9 +38,9 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/control/goal_supervisor.hpp"
 #include "sparse_nav/core/control/two_stage_controller.hpp"
-#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::core::control {
 

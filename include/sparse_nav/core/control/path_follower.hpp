@@ -38,8 +38,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/control/velocity_limiter.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/control/velocity_limiter.hpp"
 
 namespace sparse_nav::core::control {
 

@@ -30,8 +30,8 @@
 
 #include <string>
 
-#include "sparse_nav/core/control/velocity_limiter.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/control/velocity_limiter.hpp"
 
 namespace sparse_nav::core::control {
 

@@ -35,10 +35,10 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/control/path_follower.hpp"
 #include "sparse_nav/core/control/pose_regulator.hpp"
 #include "sparse_nav/core/control/velocity_limiter.hpp"
-#include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::core::control {
 

@@ -12,8 +12,8 @@
 #include <memory>
 #include <string>
 
-#include "sparse_nav/core/control/velocity_limiter.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/control/velocity_limiter.hpp"
 #include "sparse_nav/core/sim/occupancy_world.hpp"
 
 namespace sparse_nav::core::sim {

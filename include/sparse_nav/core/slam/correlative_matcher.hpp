@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/slam/nearest_point_field.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/slam/nearest_point_field.hpp"
 
 namespace sparse_nav::core {
 

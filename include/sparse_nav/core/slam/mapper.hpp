@@ -19,17 +19,17 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/common/scan_points.hpp"
+#include "sparse_nav/core/slam/backend/pose_graph.hpp"
 #include "sparse_nav/core/slam/correlative_matcher.hpp"
 #include "sparse_nav/core/slam/free_space_grid.hpp"
 #include "sparse_nav/core/slam/icp.hpp"
-#include "sparse_nav/core/common/laser_scan.hpp"
 #include "sparse_nav/core/slam/map_snapshot.hpp"
 #include "sparse_nav/core/slam/nearest_point_field.hpp"
 #include "sparse_nav/core/slam/odometry_motion_model.hpp"
-#include "sparse_nav/core/common/pose2.hpp"
-#include "sparse_nav/core/slam/backend/pose_graph.hpp"
 #include "sparse_nav/core/slam/relocalizer.hpp"
-#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/sparse_point_map.hpp"
 
 namespace sparse_nav::core {

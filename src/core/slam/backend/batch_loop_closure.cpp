@@ -6,13 +6,13 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/backend/loop_graph.hpp"
+#include "sparse_nav/core/slam/backend/pose_graph.hpp"
+#include "sparse_nav/core/slam/backend/registration_information.hpp"
 #include "sparse_nav/core/slam/icp_targets.hpp"
 #include "sparse_nav/core/slam/nearest_point_field.hpp"
 #include "sparse_nav/core/slam/odometry_motion_model.hpp"
-#include "sparse_nav/core/slam/backend/pose_graph.hpp"
-#include "sparse_nav/core/slam/backend/registration_information.hpp"
-#include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/slam/sparse_point_map.hpp"
 
 namespace sparse_nav::core {

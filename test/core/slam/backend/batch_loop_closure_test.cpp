@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "loop_closure_world.hpp"
-#include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/eval/trajectory_metrics.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
 #include "synthetic_world.hpp"
 
 namespace sparse_nav::core {

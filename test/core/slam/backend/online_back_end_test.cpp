@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "loop_closure_world.hpp"
+#include "sparse_nav/core/eval/trajectory_metrics.hpp"
 #include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "sparse_nav/core/slam/backend/correction_smoother.hpp"
-#include "sparse_nav/core/eval/trajectory_metrics.hpp"
 #include "synthetic_world.hpp"
 
 namespace sparse_nav::core {

@@ -32,11 +32,11 @@
 #include <string>
 #include <vector>
 
+#include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/slam/backend/registration_information.hpp"
 #include "sparse_nav/core/slam/correlative_matcher.hpp"
 #include "sparse_nav/core/slam/icp.hpp"
 #include "sparse_nav/core/slam/odometry_motion_model.hpp"
-#include "sparse_nav/core/common/pose2.hpp"
-#include "sparse_nav/core/slam/backend/registration_information.hpp"
 
 namespace sparse_nav::core {
 

@@ -22,8 +22,8 @@
 #include <optional>
 #include <vector>
 
-#include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "sparse_nav/core/common/laser_scan.hpp"
+#include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
 
 namespace sparse_nav::core {
