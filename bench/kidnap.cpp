@@ -6,9 +6,13 @@
 //   right:   tracking again by scan k+3 and within 0.2 m / 3 deg there;
 //   wrong:   tracking again but farther (a wrong relocalization accepted: must be 0);
 //   refused: not tracking by scan k+3 (no answer: ambiguous, or a search without result).
-// Also the search time per searched scan (median, p90, max) and the map's size.
+// Also the search time per searched scan (median, p90, max), its branch-and-bound nodes, the
+// map's size and the time to load the map into a localization mapper (loadSnapshot: the
+// relocalizer's pyramids are built there, once per map, not per request).
+// KIDNAP_DEBUG=1 prints every kidnap's searches (verdict, score, rival, nodes, ms) to stderr.
 //   build/bin/kidnap [--data ../shared/datasets] [--logs intel,aces,...] [--kidnaps 100]
-//                    [--seed 1] [--scans 3]
+//                    [--seed 1] [--scans 3] [--max-see-through S] [--free-margin M]
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +25,7 @@
 #include "bench_util.hpp"
 #include "sparse_nav/core/batch_pass.hpp"
 #include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/relocalizer_check.hpp"
 #include "sparse_nav/io/log_reader.hpp"
 
 namespace sparse_nav {
@@ -44,9 +49,35 @@ Log readLog(const std::string& path) {
 
 struct Outcome {
   int right = 0, wrong = 0, refused = 0;
-  std::vector<double> search_ms;
+  std::vector<double> search_ms, nodes, load_ms;
   double worst_right_xy = 0.0;
 };
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The view check's seen-through share of `scan` at `pose` on `mapper`'s map (diagnostics).
+double seenThrough(const core::Mapper& mapper, const core::LaserScan& scan,
+                   const core::Pose2& pose) {
+  const std::vector<core::ScanPoints> parts = {core::scanToPoints(scan, mapper.config().scan)};
+  return core::checkView(mapper.map(), pose, parts, mapper.config().relocalize_view)
+      .seenThroughShare();
+}
+
+/// The candidates' verified scores, best search score first ("-" when one failed).
+std::string verifiedScores(const core::RelocalizationResult& r) {
+  std::string s;
+  char buf[32];
+  for (const core::RelocalizationCandidate& c : r.candidates) {
+    if (c.verified < 0.0)
+      std::snprintf(buf, sizeof buf, "%s-", s.empty() ? "" : " ");
+    else
+      std::snprintf(buf, sizeof buf, "%s%.3f", s.empty() ? "" : " ", c.verified);
+    s += buf;
+  }
+  return s;
+}
 
 }  // namespace
 }  // namespace sparse_nav
@@ -55,6 +86,8 @@ int main(int argc, char** argv) {
   using namespace sparse_nav;
   std::string data = "../shared/datasets", logs = "intel,aces,fhw,freiburg-101,csail";
   int kidnaps = 100, seed = 1, follow = 3;
+  core::MapperConfig loc_config;  // the localization mapper's; options may change it
+  loc_config.localization_only = true;
   bench::forEachOption(argc, argv, "kidnap", [&](const std::string& n, const std::string& v) {
     if (n == "--data")
       data = v;
@@ -66,14 +99,19 @@ int main(int argc, char** argv) {
       seed = std::stoi(v);
     else if (n == "--scans")
       follow = std::stoi(v);
+    else if (n == "--max-see-through")  // MapperConfig::relocalize_max_see_through
+      loc_config.relocalize_max_see_through = std::stod(v);
+    else if (n == "--free-margin")  // RelocalizerConfig::free_margin (< 0: off)
+      loc_config.relocalizer.free_margin = std::stod(v);
     else
       return false;
     return true;
   });
+  const bool debug = std::getenv("KIDNAP_DEBUG") != nullptr;
   std::printf(
       "| log | scans | map points | kidnaps | right (<= 0.2 m, 3 deg) | wrong accepted | refused "
-      "| search ms median / p90 / max | worst right error m "
-      "|\n|---|---|---|---|---|---|---|---|---|\n");
+      "| search ms median / p90 / max | nodes median | map load ms | worst right error m "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream names(logs);
   for (std::string name; std::getline(names, name, ',');) {
     const Log log = readLog(data + "/" + name + "-odom.log.gz");
@@ -89,15 +127,15 @@ int main(int argc, char** argv) {
     const std::vector<core::Pose2>& poses = run.map->trajectory();
     const core::MapSnapshot snapshot = run.map->snapshot();
 
-    core::MapperConfig loc_config = config;
-    loc_config.localization_only = true;
     std::mt19937 rng(static_cast<unsigned>(seed));
     std::uniform_int_distribution<std::size_t> pick(50, log.scans.size() - 1 - follow);
     Outcome o;
     for (int i = 0; i < kidnaps; ++i) {
       const std::size_t k = pick(rng);
       core::Mapper loc(loc_config);
+      const auto t_load = std::chrono::steady_clock::now();
       loc.loadSnapshot(snapshot);
+      o.load_ms.push_back(msSince(t_load));
       // Tracking "somewhere else" first, with this scan's odometry: the kidnap.
       loc.setPose(core::Pose2(0.0, 0.0, 0.0), log.odometry[k]);
       if (const std::string error = loc.requestRelocalization(); !error.empty()) {
@@ -107,14 +145,31 @@ int main(int argc, char** argv) {
       core::ScanUpdate up;
       for (std::size_t j = k; j <= k + follow; ++j) {
         up = loc.processScan(log.scans[j], log.odometry[j]);
-        if (up.relocalization_searched) o.search_ms.push_back(up.relocalization_ms);
+        if (up.relocalization_searched) {
+          o.search_ms.push_back(up.relocalization_ms);
+          o.nodes.push_back(static_cast<double>(up.relocalization.nodes));
+        }
+        if (debug && up.relocalization_searched) {
+          const core::RelocalizationResult& r = up.relocalization;
+          const core::Pose2& t = poses[j];
+          std::fprintf(stderr,
+                       "kidnap: %s scan %zu+%zu: %s; score %.3f, %zu candidates (2nd %.3f; "
+                       "verified %s), "
+                       "best %.2f m / %.1f deg from the run's pose, %ld nodes, %.1f ms; seen "
+                       "through at the run's pose %.3f\n",
+                       name.c_str(), k, j - k, up.relocalization_verdict, r.score,
+                       r.candidates.size(), r.second_score, verifiedScores(r).c_str(),
+                       std::hypot(r.pose.x - t.x, r.pose.y - t.y),
+                       std::abs(core::normalizeAngle(r.pose.yaw - t.yaw)) * 180.0 / M_PI, r.nodes,
+                       up.relocalization_ms, seenThrough(loc, log.scans[j], t));
+        }
       }
       const core::Pose2& truth = poses[k + follow];
       const double xy = std::hypot(up.pose.x - truth.x, up.pose.y - truth.y);
       const double yaw = std::abs(core::normalizeAngle(up.pose.yaw - truth.yaw));
       if (loc.trackingState() != core::TrackingState::kTracking) {
         ++o.refused;
-        if (std::getenv("KIDNAP_DEBUG"))
+        if (debug)
           std::fprintf(stderr, "kidnap: %s scan %zu: refused (%s; %zu searches, %zu found)\n",
                        name.c_str(), k, core::toString(loc.trackingState()),
                        loc.counters().relocalization_searches, loc.counters().relocalizations);
@@ -123,14 +178,20 @@ int main(int argc, char** argv) {
         o.worst_right_xy = std::max(o.worst_right_xy, xy);
       } else {
         ++o.wrong;
-        std::fprintf(stderr, "kidnap: %s scan %zu: wrong, %.2f m / %.1f deg off\n", name.c_str(), k,
-                     xy, yaw * 180.0 / M_PI);
+        std::fprintf(stderr,
+                     "kidnap: %s scan %zu: wrong, %.2f m / %.1f deg off (seen through there %.3f, "
+                     "at the run's pose %.3f)\n",
+                     name.c_str(), k, xy, yaw * 180.0 / M_PI,
+                     seenThrough(loc, log.scans[k + follow], up.pose),
+                     seenThrough(loc, log.scans[k + follow], truth));
       }
     }
-    std::printf("| %s | %zu | %zu | %d | %d | %d | %d | %.1f / %.1f / %.1f | %.3f |\n",
-                name.c_str(), log.scans.size(), snapshot.points.size(), kidnaps, o.right, o.wrong,
-                o.refused, bench::quantile(o.search_ms, 0.5), bench::quantile(o.search_ms, 0.9),
-                bench::quantile(o.search_ms, 1.0), o.worst_right_xy);
+    std::printf(
+        "| %s | %zu | %zu | %d | %d | %d | %d | %.1f / %.1f / %.1f | %.0f | %.1f | %.3f |\n",
+        name.c_str(), log.scans.size(), snapshot.points.size(), kidnaps, o.right, o.wrong,
+        o.refused, bench::quantile(o.search_ms, 0.5), bench::quantile(o.search_ms, 0.9),
+        bench::quantile(o.search_ms, 1.0), bench::quantile(o.nodes, 0.5),
+        bench::quantile(o.load_ms, 0.5), o.worst_right_xy);
     std::fflush(stdout);
   }
   return 0;

@@ -123,6 +123,9 @@ std::string MapperConfig::validate() const {
   if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
   if (!(relocalize_max_free_conflict >= 0.0 && relocalize_max_free_conflict <= 1.0))
     return "relocalize_max_free_conflict must be in [0, 1]";
+  if (!(relocalize_max_see_through >= 0.0 && relocalize_max_see_through <= 1.0))
+    return "relocalize_max_see_through must be in [0, 1]";
+  if (const std::string e = relocalize_view.validate(); !e.empty()) return e;
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
   if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
     return "max_correction_xy and max_correction_yaw must be > 0";
@@ -350,8 +353,11 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                       config_.max_rms_residual);
     // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
     // where the map has seen free space (a wrong place does; unmapped space does not).
+    // Nor may its beams pass through map points (a confirmation of a relocalization at a
+    // look-alike place fails here).
     if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
-        freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
+        (freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict ||
+         !viewConsistent(parts, result)))
       ok = false;
     // A registration around the prior passes the same test while lost as while tracking: it
     // re-anchors the pose and ends the episode at once (this is also how a robot that drove
@@ -367,7 +373,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
       declareLost();
     }
     if (state_ == TrackingState::kLost) {
-      if (!ok) ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
+      if (!ok) ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
       ++lost_scans_in_episode_;
     }
 
@@ -399,7 +405,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
           episodes_.back().recovered_at_scan = scan_index;
           episodes_.back().recovered_at_stamp = stamp;
         }
-        pyramid_ = ScorePyramid();  // the map grows again
+        if (!config_.localization_only) pyramid_ = ScorePyramid();  // the map grows again
       }
       // The map grows only while tracking: never from a lost or unconfirmed pose.
       insert = state_ == TrackingState::kTracking;
@@ -479,50 +485,95 @@ bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2&
            std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
 }
 
-bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+void Mapper::ensurePyramid() {
+  if (pyramid_.empty())
+    pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels, freeSpace(),
+                            config_.relocalizer.free_margin);
+}
+
+bool Mapper::viewConsistent(const std::vector<ScanPoints>& parts, const Pose2& pose) const {
+  return checkView(map_, pose, parts, config_.relocalize_view).seenThroughShare() <=
+         config_.relocalize_max_see_through;
+}
+
+bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
+                            const std::vector<ScanPoints>& parts, const Pose2& prior,
                             const SearchWindow& raw, ScanUpdate& up,
                             std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  if (pyramid_.empty()) pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels);
+  ensurePyramid();
   const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
   // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
   RelocalizationWindow local;
   local.center = prior;
   local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
   local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
-  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, and no
-  // scan points in space the map saw free. Two candidates nearly equal in score (ambiguous)
-  // are both verified; the answer stands only when exactly one passes.
-  auto verify = [&](const Pose2& candidate, ScanUpdate& u, std::vector<Eigen::Vector2d>& pts_out,
-                    Pose2& res) {
+  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, no
+  // scan points in space the map saw free, and no map points the scan sees through. Returns
+  // why it failed, or nullptr.
+  auto verify = [&](const Pose2& candidate, double leaf, ScanUpdate& u,
+                    std::vector<Eigen::Vector2d>& pts_out, Pose2& res) -> const char* {
     SearchWindow fine;
-    fine.xy = 2.0 * pyramid_.resolution();
+    fine.xy = 2.0 * leaf;
     fine.yaw = 0.05;
-    return registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
-                      std::min(config_.relocalize_max_rms, config_.max_rms_residual)) &&
-           freeSpaceConflict(pts_out, res) <= config_.relocalize_max_free_conflict;
+    if (!registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
+                    std::min(config_.relocalize_max_rms, config_.max_rms_residual)))
+      return "refused: ICP test";
+    if (freeSpaceConflict(pts_out, res) > config_.relocalize_max_free_conflict)
+      return "refused: scan points in free space";
+    if (!viewConsistent(parts, res)) return "refused: sees through map points";
+    return nullptr;
   };
+  // Every distinct hypothesis the search returned (the best, and those nearly as good) is
+  // verified. The one with the best refined (fine-grid) score is the answer, unless another that
+  // passed scores at least ambiguity_ratio of it: two places the scan cannot tell apart give no
+  // answer rather than a wrong one. (The search's own scores are on 2^leaf_level-cell blocks;
+  // the refined ones on the fine grid at the refined poses tell look-alikes apart better.)
   auto accept = [&](const RelocalizationResult& r) {
-    bool ok = false;
-    if (r.found) {
-      ok = verify(r.pose, up, icp_pts, result);
-    } else if (r.ambiguous && !r.truncated) {
-      ScanUpdate u2 = up;
-      std::vector<Eigen::Vector2d> pts2;
-      Pose2 res2;
-      const bool first = verify(r.pose, up, icp_pts, result);
-      const bool second = verify(r.second_pose, u2, pts2, res2);
-      if (first != second) {
-        ok = true;
-        if (second) {
-          up = u2;
-          icp_pts = std::move(pts2);
-          result = res2;
-        }
+    up.relocalization = r;
+    if (r.truncated) {
+      up.relocalization_verdict = "truncated";
+      return false;
+    }
+    if (r.candidates.empty()) {
+      up.relocalization_verdict = "not found";
+      return false;
+    }
+    const char* failure = "";
+    ScanUpdate kept = up;
+    double best = -1.0, rival = -1.0;
+    for (RelocalizationCandidate& c : up.relocalization.candidates) {
+      ScanUpdate u = up;
+      std::vector<Eigen::Vector2d> p;
+      Pose2 res;
+      if (const char* why = verify(c.pose, r.leaf_size, u, p, res)) {
+        if (!*failure) failure = why;
+        continue;
+      }
+      c.verified = u.search_score;
+      if (c.verified > best) {
+        rival = best;
+        best = c.verified;
+        kept = u;
+        icp_pts = std::move(p);
+        result = res;
+      } else {
+        rival = std::max(rival, c.verified);
       }
     }
-    return ok;
+    if (best < 0.0) {
+      up.relocalization_verdict = failure;
+      return false;
+    }
+    if (rival >= config_.relocalizer.ambiguity_ratio * best) {
+      up.relocalization_verdict = "refused: several places verified";
+      return false;
+    }
+    up.icp = kept.icp;
+    up.search_score = kept.search_score;
+    up.relocalization_verdict = "accepted";
+    return true;
   };
   bool ok = false;
   if (requested_ && requested_->window) {
@@ -695,10 +746,15 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   last_odometry_.reset();
   last_delta_ = Pose2();
   resetTracking();
+  // A localization map never changes: its relocalization pyramids are built now, once, not
+  // at the first request.
+  pyramid_ = ScorePyramid();
+  if (config_.localization_only && config_.relocalize) ensurePyramid();
 }
 
 void Mapper::reset() {
   map_.clear();
+  pyramid_ = ScorePyramid();
   see_through_.clear();
   field_.clear();
   free_.clear();
@@ -727,7 +783,7 @@ void Mapper::resetTracking() {
   consecutive_rejections_ = 0;
   confirmations_ = 0;
   lost_scans_in_episode_ = 0;
-  pyramid_ = ScorePyramid();
+  if (!config_.localization_only) pyramid_ = ScorePyramid();
   requested_.reset();
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }

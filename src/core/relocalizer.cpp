@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sparse_nav/core/free_space_grid.hpp"
+
 namespace sparse_nav::core {
 
 std::string RelocalizerConfig::validate() const {
   if (levels < 0 || levels > 10) return "relocalizer levels must be in [0, 10]";
+  if (leaf_level < 0 || leaf_level > levels) return "relocalizer leaf_level must be in [0, levels]";
   if (!(max_points >= 10)) return "relocalizer max_points must be >= 10";
   if (!(min_yaw_step > 1e-4) || !(max_yaw_step >= min_yaw_step) || max_yaw_step > 0.2)
     return "relocalizer yaw steps must satisfy 1e-4 < min <= max <= 0.2 rad";
@@ -16,6 +19,9 @@ std::string RelocalizerConfig::validate() const {
   if (max_nodes < 1) return "relocalizer max_nodes must be >= 1";
   if (!(ambiguity_xy >= 0.0) || !(ambiguity_yaw >= 0.0))
     return "relocalizer ambiguity_xy / ambiguity_yaw must be >= 0";
+  if (max_candidates < 2) return "relocalizer max_candidates must be >= 2";
+  if (!std::isfinite(free_margin) || free_margin > 5.0)
+    return "relocalizer free_margin must be finite and <= 5 m (< 0: off)";
   return {};
 }
 
@@ -37,17 +43,61 @@ ScorePyramid::ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels)
     std::copy(base.data() + static_cast<std::size_t>(y) * base.width(),
               base.data() + static_cast<std::size_t>(y + 1) * base.width(),
               l0.begin() + static_cast<std::size_t>(y + pad) * width_ + pad);
+  buildLevels(levels_, levels);
+}
+
+ScorePyramid::ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels,
+                           const FreeSpaceGrid& free, double free_margin)
+    : ScorePyramid(base, levels) {
+  if (empty() || free_margin < 0.0 || free.grid().empty()) return;
+  // Level 0: the cells observed free, at this pyramid's resolution (a cell is free when the
+  // free-space grid saw its centre free), then grown by free_margin (a square: cheaper, and
+  // the margin is a tolerance, not a measurement).
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
+  std::vector<std::uint8_t> mask(n, 0);
+  std::size_t any = 0;
+  for (int y = 0; y < height_; ++y)
+    for (int x = 0; x < width_; ++x) {
+      const Eigen::Vector2d c((min_x_ + x + 0.5) * resolution_, (min_y_ + y + 0.5) * resolution_);
+      if (free.freeCount(c) > 0) {
+        mask[static_cast<std::size_t>(y) * width_ + x] = 1;
+        ++any;
+      }
+    }
+  if (any == 0) return;  // a map without free space: everywhere allowed
+  const int r = static_cast<int>(std::ceil(free_margin / resolution_));
+  std::vector<std::uint8_t> grown(n, 0);
+  for (int y = 0; y < height_; ++y)  // along x
+    for (int x = 0; x < width_; ++x) {
+      if (!mask[static_cast<std::size_t>(y) * width_ + x]) continue;
+      for (int u = std::max(0, x - r); u <= std::min(width_ - 1, x + r); ++u)
+        grown[static_cast<std::size_t>(y) * width_ + u] = 1;
+    }
+  std::fill(mask.begin(), mask.end(), 0);
+  for (int y = 0; y < height_; ++y)  // along y
+    for (int x = 0; x < width_; ++x) {
+      if (!grown[static_cast<std::size_t>(y) * width_ + x]) continue;
+      for (int v = std::max(0, y - r); v <= std::min(height_ - 1, y + r); ++v)
+        mask[static_cast<std::size_t>(v) * width_ + x] = 1;
+    }
+  allowed_.assign(levels_.size(), {});
+  allowed_[0] = std::move(mask);
+  buildLevels(allowed_, static_cast<int>(levels_.size()) - 1);
+}
+
+void ScorePyramid::buildLevels(Levels& out, int levels) const {
+  const std::size_t n = static_cast<std::size_t>(width_) * height_;
   std::vector<std::uint8_t> tmp(n);
   for (int h = 1; h <= levels; ++h) {
     const int s = 1 << (h - 1);
-    const std::vector<std::uint8_t>& prev = levels_[static_cast<std::size_t>(h) - 1];
+    const std::vector<std::uint8_t>& prev = out[static_cast<std::size_t>(h) - 1];
     // Max over [x, x + 2^h) from two blocks of 2^(h-1): first along x, then along y.
     for (int y = 0; y < height_; ++y) {
       const std::uint8_t* p = prev.data() + static_cast<std::size_t>(y) * width_;
       std::uint8_t* t = tmp.data() + static_cast<std::size_t>(y) * width_;
       for (int x = 0; x < width_; ++x) t[x] = x + s < width_ ? std::max(p[x], p[x + s]) : p[x];
     }
-    std::vector<std::uint8_t>& cur = levels_[static_cast<std::size_t>(h)];
+    std::vector<std::uint8_t>& cur = out[static_cast<std::size_t>(h)];
     cur.assign(n, 0);
     for (int y = 0; y < height_; ++y) {
       const std::uint8_t* a = tmp.data() + static_cast<std::size_t>(y) * width_;
@@ -62,9 +112,17 @@ ScorePyramid::ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels)
   }
 }
 
+double ScorePyramid::allowedShare() const {
+  if (allowed_.empty()) return 1.0;
+  const auto& l0 = allowed_[0];
+  if (l0.empty()) return 0.0;
+  return static_cast<double>(std::count(l0.begin(), l0.end(), 1)) / static_cast<double>(l0.size());
+}
+
 std::size_t ScorePyramid::memoryBytes() const {
   std::size_t b = 0;
   for (const auto& l : levels_) b += l.size();
+  for (const auto& l : allowed_) b += l.size();
   return b;
 }
 
@@ -85,11 +143,24 @@ struct Block {
   int i = 0, j = 0;
 };
 
+/// One branch-and-bound pass that visits every leaf scoring at least
+/// max(bar, ceil(ratio * best so far)), and keeps them (they are few: the bar follows the best).
 class Search {
  public:
   Search(const ScorePyramid& pyr, const std::vector<std::vector<Eigen::Vector2i>>& cells,
-         const std::vector<double>& yaws, const Pose2& center, int n, long max_nodes)
-      : pyr_(pyr), cells_(cells), yaws_(yaws), center_(center), n_(n), max_nodes_(max_nodes) {}
+         const std::vector<double>& yaws, const Pose2& center, int n, long max_nodes,
+         int leaf_level)
+      : pyr_(pyr),
+        cells_(cells),
+        yaws_(yaws),
+        center_(center),
+        n_(n),
+        max_nodes_(max_nodes),
+        leaf_level_(leaf_level) {
+    const double r = pyr.resolution();
+    cx_ = static_cast<int>(std::floor(center.x / r)) - pyr.minX();
+    cy_ = static_cast<int>(std::floor(center.y / r)) - pyr.minY();
+  }
 
   int score(int h, int yaw, int i, int j) {
     ++nodes;
@@ -98,47 +169,44 @@ class Search {
       s += pyr_.at(h, c.x() + i, c.y() + j);
     return s;
   }
+  /// Translation offset (i, j) of a level-h block: may the robot stand somewhere in it?
+  bool allowed(int h, int i, int j) const { return pyr_.allowed(h, cx_ + i, cy_ + j); }
+  /// The centre of the leaf block at offset (i, j) (a single cell's corner at leaf level 0,
+  /// as the cells are offsets from the window's centre).
   Pose2 leafPose(int yaw, int i, int j) const {
     const double r = pyr_.resolution();
-    return Pose2(center_.x + i * r, center_.y + j * r, normalizeAngle(yaws_[yaw]));
+    const double half = leaf_level_ > 0 ? 0.5 * ((1 << leaf_level_) - 1) : 0.0;
+    return Pose2(center_.x + (i + half) * r, center_.y + (j + half) * r,
+                 normalizeAngle(yaws_[yaw]));
   }
-  /// Best leaf with score >= `bar`; with `exclude`, leaves near it are skipped.
-  bool run(const std::vector<Block>& roots, int bar, const Pose2* exclude, double ex_xy,
-           double ex_yaw, Block& best) {
-    exclude_ = exclude;
-    ex_xy_ = ex_xy;
-    ex_yaw_ = ex_yaw;
-    best_ = bar - 1;
-    found_ = false;
+  void run(const std::vector<Block>& roots, int bar, double ratio) {
+    bar_ = bar;
+    ratio_ = ratio;
     for (const Block& r : roots) {
-      if (r.score <= best_ || truncated) break;  // sorted: no later root can win
+      if (r.score < currentBar() || truncated) break;  // sorted: no later root can reach it
       descend(r, pyr_.levels());
     }
-    if (truncated) found_ = false;  // not the best: an unfinished search says nothing
-    best = found_block_;
-    return found_;
   }
+  /// The leaves visited that reached the bar at their time, any order.
+  const std::vector<Block>& leaves() const { return leaves_; }
+  int best() const { return best_; }
   long nodes = 0;
   bool truncated = false;
 
  private:
+  int currentBar() const {
+    return std::max(bar_, static_cast<int>(std::ceil(ratio_ * static_cast<double>(best_))));
+  }
   void descend(const Block& b, int h) {
-    if (b.score <= best_ || truncated) return;
+    if (b.score < currentBar() || truncated) return;
     if (nodes > max_nodes_) {
       truncated = true;
       return;
     }
-    if (h == 0) {
+    if (h == leaf_level_) {
       if (b.i < -n_ || b.i > n_ || b.j < -n_ || b.j > n_) return;
-      if (exclude_) {
-        const Pose2 p = leafPose(b.yaw, b.i, b.j);
-        if (std::hypot(p.x - exclude_->x, p.y - exclude_->y) <= ex_xy_ &&
-            std::abs(normalizeAngle(p.yaw - exclude_->yaw)) <= ex_yaw_)
-          return;
-      }
-      best_ = b.score;
-      found_block_ = b;
-      found_ = true;
+      leaves_.push_back(b);
+      best_ = std::max(best_, b.score);
       return;
     }
     const int s = 1 << (h - 1);
@@ -150,7 +218,7 @@ class Search {
         c.yaw = b.yaw;
         c.i = b.i + di * s;
         c.j = b.j + dj * s;
-        if (c.i > n_ || c.j > n_) continue;
+        if (c.i > n_ || c.j > n_ || !allowed(h - 1, c.i, c.j)) continue;
         c.score = score(h - 1, c.yaw, c.i, c.j);
         kids[k++] = c;
       }
@@ -166,35 +234,33 @@ class Search {
   Pose2 center_;
   int n_;
   long max_nodes_;
-  const Pose2* exclude_ = nullptr;
-  double ex_xy_ = 0.0, ex_yaw_ = 0.0;
+  int leaf_level_;
+  int cx_ = 0, cy_ = 0;  ///< the window centre's local pyramid cell
+  int bar_ = 0;
+  double ratio_ = 1.0;
   int best_ = 0;
-  bool found_ = false;
-  Block found_block_;
+  std::vector<Block> leaves_;
 };
 
-}  // namespace
-
-RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
-                                const ScorePyramid& pyr, const RelocalizationWindow& window,
-                                const RelocalizerConfig& config) {
-  RelocalizationResult out;
-  out.pose = window.center;
-  if (pyr.empty() || all_points.size() < 3) return out;
-  // Evenly thinned points (beam order keeps them spread over the scan).
+/// The scan's points thinned evenly to at most `max_points` (beam order keeps them spread).
+std::vector<Eigen::Vector2d> thinned(const std::vector<Eigen::Vector2d>& all, double max_points) {
   std::vector<Eigen::Vector2d> points;
-  const std::size_t stride = static_cast<std::size_t>(
-      std::ceil(static_cast<double>(all_points.size()) / config.max_points));
-  for (std::size_t k = 0; k < all_points.size(); k += std::max<std::size_t>(1, stride))
-    points.push_back(all_points[k]);
+  const std::size_t stride = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(static_cast<double>(all.size()) / max_points)));
+  for (std::size_t k = 0; k < all.size(); k += stride) points.push_back(all[k]);
+  return points;
+}
+
+/// The yaws of `window`: a step that moves the points at their 90 % range by about one leaf
+/// cell (`res`).
+std::vector<double> yawTable(const std::vector<Eigen::Vector2d>& points, double res,
+                             const RelocalizationWindow& window, const RelocalizerConfig& config) {
   std::vector<double> ranges;
   for (const auto& p : points) ranges.push_back(p.norm());
   const std::size_t k90 = ranges.size() * 9 / 10;
   std::nth_element(ranges.begin(), ranges.begin() + k90, ranges.end());
   const double far = std::max(ranges[k90], 1.0);
-  const double res = pyr.resolution();
   double step = std::clamp(res / far, config.min_yaw_step, config.max_yaw_step);
-
   std::vector<double> yaws;
   if (window.yaw >= M_PI) {
     const int n = static_cast<int>(std::ceil(M_PI / step));
@@ -204,6 +270,23 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
     const int n = static_cast<int>(std::ceil(window.yaw / step));
     for (int k = -n; k <= n; ++k) yaws.push_back(window.center.yaw + k * step);
   }
+  return yaws;
+}
+
+}  // namespace
+
+RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
+                                const ScorePyramid& pyr, const RelocalizationWindow& window,
+                                const RelocalizerConfig& config) {
+  RelocalizationResult out;
+  out.pose = window.center;
+  if (pyr.empty() || all_points.size() < 3) return out;
+  const std::vector<Eigen::Vector2d> points = thinned(all_points, config.max_points);
+  const double res = pyr.resolution();
+  const int leaf_level = std::min(config.leaf_level, pyr.levels());
+  const double leaf = res * (1 << leaf_level);
+  out.leaf_size = leaf;
+  const std::vector<double> yaws = yawTable(points, leaf, window, config);
   out.yaws = static_cast<int>(yaws.size());
   const int n = static_cast<int>(std::ceil(window.xy / res));
 
@@ -219,13 +302,14 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
                             static_cast<int>(std::floor(wy / res)) - pyr.minY());
     }
   }
-  Search search(pyr, cells, yaws, window.center, n, config.max_nodes);
+  Search search(pyr, cells, yaws, window.center, n, config.max_nodes, leaf_level);
   const int top = pyr.levels();
   const int block = 1 << top;
   std::vector<Block> roots;
-  for (std::size_t a = 0; a < yaws.size(); ++a)
-    for (int j = -n; j <= n; j += block)
-      for (int i = -n; i <= n; i += block) {
+  for (int j = -n; j <= n; j += block)
+    for (int i = -n; i <= n; i += block) {
+      if (!search.allowed(top, i, j)) continue;  // no free space anywhere in the block
+      for (std::size_t a = 0; a < yaws.size(); ++a) {
         Block b;
         b.yaw = static_cast<int>(a);
         b.i = i;
@@ -233,30 +317,49 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
         b.score = search.score(top, b.yaw, i, j);
         roots.push_back(b);
       }
+    }
   std::sort(roots.begin(), roots.end(),
             [](const Block& x, const Block& y) { return x.score > y.score; });
 
   const double full = 255.0 * static_cast<double>(points.size());
   const int bar = static_cast<int>(std::ceil(config.min_score * full));
-  Block best;
-  if (search.run(roots, bar, nullptr, 0.0, 0.0, best)) {
-    out.pose = search.leafPose(best.yaw, best.i, best.j);
-    out.score = best.score / full;
-    // Ambiguity: a distinct pose nearly as good?
-    const int bar2 =
-        std::max(bar, static_cast<int>(std::ceil(config.ambiguity_ratio * best.score)));
-    Block second;
-    if (search.run(roots, bar2, &out.pose, config.ambiguity_xy, config.ambiguity_yaw, second) ||
-        search.truncated) {  // unfinished: a distinct rival cannot be ruled out
-      out.second_score = search.truncated ? 0.0 : second.score / full;
-      if (!search.truncated) out.second_pose = search.leafPose(second.yaw, second.i, second.j);
-      out.ambiguous = true;
-    } else {
-      out.found = true;
-    }
-  }
+  search.run(roots, bar, config.ambiguity_ratio);
   out.nodes = search.nodes;
   out.truncated = search.truncated;
+  // An unfinished search says nothing: neither the best nor the absence of a rival is known.
+  if (search.truncated || search.leaves().empty()) return out;
+
+  // The distinct hypotheses, best first: each farther than ambiguity_xy or turned more than
+  // ambiguity_yaw from every better one kept.
+  std::vector<Block> leaves = search.leaves();
+  std::sort(leaves.begin(), leaves.end(), [](const Block& x, const Block& y) {
+    return x.score != y.score
+               ? x.score > y.score
+               : (x.yaw != y.yaw ? x.yaw < y.yaw : (x.j != y.j ? x.j < y.j : x.i < y.i));
+  });
+  const int bar2 = std::max(bar, static_cast<int>(std::ceil(config.ambiguity_ratio *
+                                                            static_cast<double>(search.best()))));
+  for (const Block& b : leaves) {
+    if (b.score < bar2 || static_cast<int>(out.candidates.size()) >= config.max_candidates) break;
+    const Pose2 p = search.leafPose(b.yaw, b.i, b.j);
+    bool distinct = true;
+    for (const RelocalizationCandidate& c : out.candidates)
+      if (std::hypot(p.x - c.pose.x, p.y - c.pose.y) <= config.ambiguity_xy &&
+          std::abs(normalizeAngle(p.yaw - c.pose.yaw)) <= config.ambiguity_yaw) {
+        distinct = false;
+        break;
+      }
+    if (distinct) out.candidates.push_back({p, b.score / full});
+  }
+  out.pose = out.candidates.front().pose;
+  out.score = out.candidates.front().score;
+  if (out.candidates.size() > 1) {
+    out.ambiguous = true;
+    out.second_pose = out.candidates[1].pose;
+    out.second_score = out.candidates[1].score;
+  } else {
+    out.found = true;
+  }
   return out;
 }
 

@@ -29,6 +29,7 @@
 #include "sparse_nav/core/pose2.hpp"
 #include "sparse_nav/core/pose_graph.hpp"
 #include "sparse_nav/core/relocalizer.hpp"
+#include "sparse_nav/core/relocalizer_check.hpp"
 #include "sparse_nav/core/scan_points.hpp"
 #include "sparse_nav/core/sparse_point_map.hpp"
 
@@ -136,6 +137,13 @@ struct MapperConfig {
   /// this share of its points lands in observed free space, away from every map point: at a
   /// wrong place the scan's walls cross space the map saw empty; in unmapped space they do not.
   double relocalize_max_free_conflict = 0.1;
+  /// The same, the other way round (relocalizer_check.hpp): a relocalization, and every scan
+  /// that confirms it, is refused when its scan sees through more than this share of the map
+  /// points it has a say about (hit or passed by its beams). 1 = off, the default: at the right
+  /// place the five logs' final maps give median shares of 0.17 (intel) to 0.48 (fhw), up to
+  /// 0.74 (bench/RESULTS.md, kidnap), so no bar separates a wrong place from a right one.
+  double relocalize_max_see_through = 1.0;
+  ViewCheckConfig relocalize_view;
 
   /// Corridors: when the ICP degeneracy (smallest / largest eigenvalue of the translational
   /// normal matrix, 0 in a featureless corridor) is below this, the accepted pose takes its
@@ -221,6 +229,11 @@ struct ScanUpdate {
   /// (Mapper::poseCovariance after this scan): the motion model's dead reckoning when rejected.
   Eigen::Matrix3d dead_reckoning_covariance = Eigen::Matrix3d::Zero();
   double relocalization_ms = 0.0;
+  /// The last relocalization search of this scan (when relocalization_searched) and what the
+  /// verification made of it: "accepted", "not found", "truncated", "refused: ..." (a static
+  /// string, for logs and benchmarks).
+  RelocalizationResult relocalization;
+  const char* relocalization_verdict = "";
 };
 
 const char* toString(ScanUpdate::Status s);
@@ -370,9 +383,14 @@ class Mapper {
   /// The window of covariance `cov`, unclamped.
   SearchWindow windowOf(const Eigen::Matrix3d& cov) const;
   /// A relocalization search for the scan at `prior`; on a verified result sets `result`.
-  bool relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
+  bool relocalizeScan(const std::vector<Eigen::Vector2d>& points,
+                      const std::vector<ScanPoints>& parts, const Pose2& prior,
                       const SearchWindow& raw_window, ScanUpdate& up,
                       std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
+  /// The relocalizer's pyramids of the current map, built when missing (relocalizeScan).
+  void ensurePyramid();
+  /// Whether the scan, at `pose`, sees through at most relocalize_max_see_through of the map.
+  bool viewConsistent(const std::vector<ScanPoints>& parts, const Pose2& pose) const;
   /// Share of `points` (base frame) that land, at `pose`, in observed free space farther than
   /// the field's radius from every map point.
   double freeSpaceConflict(const std::vector<Eigen::Vector2d>& points, const Pose2& pose) const;
@@ -453,7 +471,9 @@ class Mapper {
   std::size_t first_rejected_scan_ = 0;
   double first_rejected_stamp_ = 0.0;
   std::vector<LostEpisode> episodes_;
-  ScorePyramid pyramid_;  ///< built once per lost episode (the map does not change while lost)
+  /// Built once per map: at the first search of a lost episode (the map does not change while
+  /// lost) when mapping, at loadSnapshot in localization mode (where the map never changes).
+  ScorePyramid pyramid_;
 };
 
 }  // namespace sparse_nav::core

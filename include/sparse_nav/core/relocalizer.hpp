@@ -9,13 +9,22 @@
 // starting there, so the sum of level-h values under a rotated scan bounds the score of every
 // translation of that 2^h x 2^h block. For every yaw of the window (a step that moves the
 // farthest points by about one cell) the blocks are explored best first; a block whose bound
-// cannot beat the best leaf found so far is cut. The result is the exact best leaf at the base
-// resolution (0.1 m, the yaw step); the caller refines and verifies it (Mapper: correlative
-// search, ICP, acceptance test, then confirmation by the following scans).
+// cannot reach the bar is cut. The caller refines and verifies the result (Mapper: correlative
+// search, ICP, acceptance test, the view checks of relocalizer_check.hpp, then confirmation by
+// the following scans).
 //
-// Ambiguity: a second search, excluding leaves near the best, looks for a distinct pose scoring
-// at least ambiguity_ratio of the best. A corridor or a symmetric room then gives no answer
-// rather than a wrong one.
+// Where the robot may stand: a robot stands where the map saw free space (its own laser clears
+// the space around it). The pyramid can carry a second, boolean pyramid of "within free_margin
+// of observed free space"; a block without one such cell is never scored. Besides the time this
+// saves (most of a building's bounding box is wall, outside or unobserved), it removes the
+// look-alike poses inside walls and outside the building.
+//
+// Ambiguity, in the same pass: the bar of the search is ambiguity_ratio times the best score
+// found so far (not the best itself), so every leaf that scores at least ambiguity_ratio of
+// the final best is visited. The distinct hypotheses among them (non-maximum suppression:
+// farther than ambiguity_xy or turned more than ambiguity_yaw from every better one) are
+// returned, best first. More than one: a corridor or a symmetric room, and the caller must
+// tell them apart (or give no answer rather than a wrong one).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -27,15 +36,29 @@
 
 namespace sparse_nav::core {
 
+class FreeSpaceGrid;
+
 struct RelocalizerConfig {
-  int levels = 6;                ///< pyramid heights 0..levels (top block 2^levels base cells)
+  int levels = 6;  ///< pyramid heights 0..levels (top block 2^levels base cells)
+  /// The search's answers are the blocks of this level (2^leaf_level base cells wide, scored
+  /// by their bound), not single base cells: the verification refines them anyway (a fine
+  /// correlative search over +-2 leaf cells, then ICP), and the yaw step follows the leaf
+  /// (one leaf cell at the points' 90 % range). 1: 0.2 m leaves on the 0.1 m base, about a
+  /// quarter of the work of 0 (single cells) for the same answers (bench/RESULTS.md, kidnap).
+  int leaf_level = 1;
   double max_points = 160;       ///< scan points used (evenly thinned to this many)
-  double min_yaw_step = 0.006;   ///< rad; the step is one base cell at the points' 90 % range
+  double min_yaw_step = 0.006;   ///< rad; the step is one leaf cell at the points' 90 % range
   double max_yaw_step = 0.03;    ///< rad
   double min_score = 0.45;       ///< mean per-point score (0..1) a result must reach
-  double ambiguity_ratio = 0.9;  ///< a distinct pose this close to the best: no answer
+  double ambiguity_ratio = 0.9;  ///< a distinct pose this close to the best: ambiguous
   double ambiguity_xy = 1.0;     ///< "distinct": farther than this (m) ...
   double ambiguity_yaw = 0.35;   ///< ... or turned more than this (rad)
+  int max_candidates = 4;        ///< distinct hypotheses returned at most (best first)
+  /// Only translations within this distance (m) of space the map observed free are searched
+  /// (the robot stands in free space; the margin covers cells its laser never crossed, such as
+  /// the ones behind a forward-mounted laser). < 0: everywhere (and for a map without free
+  /// space).
+  double free_margin = 0.5;
   /// Work bound: a search stops (nothing found) after this many blocks and leaves. A scan that
   /// matches nowhere (unmapped space) is the worst case of branch and bound: the coarse bounds
   /// stay above min_score almost everywhere. ~0.2 us per node at 160 points.
@@ -49,24 +72,42 @@ struct RelocalizationWindow {
   double yaw = M_PI;  ///< half-width of the yaw window (rad); >= pi: every heading
 };
 
-struct RelocalizationResult {
-  bool found = false;      ///< a pose reached min_score and passed the ambiguity test
-  bool ambiguous = false;  ///< a pose reached min_score, but a distinct one nearly matched it
+struct RelocalizationCandidate {
   Pose2 pose;
+  double score = 0.0;  ///< mean per-point score (0..1)
+  /// Set by the caller's verification (Mapper): the refined pose's fine match score (0..1),
+  /// or -1 when the candidate failed (or was not) verified.
+  double verified = -1.0;
+};
+
+struct RelocalizationResult {
+  bool found = false;         ///< a pose reached min_score and no distinct one nearly matched it
+  bool ambiguous = false;     ///< a pose reached min_score, but a distinct one nearly matched it
+  Pose2 pose;                 ///< the best leaf's centre
+  double leaf_size = 0.1;     ///< its edge (m): the translation uncertainty of every answer
   double score = 0.0;         ///< mean per-point score of the best pose (0..1)
   double second_score = 0.0;  ///< best distinct pose's score, 0 when none reached the bar
   Pose2 second_pose;          ///< that pose (when ambiguous and the search finished)
-  long nodes = 0;             ///< blocks and leaves scored
-  bool truncated = false;     ///< max_nodes was reached
+  /// The distinct hypotheses scoring at least ambiguity_ratio of the best, best first (the
+  /// best is the first; at most max_candidates). Empty when nothing reached min_score or the
+  /// search was truncated.
+  std::vector<RelocalizationCandidate> candidates;
+  long nodes = 0;          ///< blocks and leaves scored
+  bool truncated = false;  ///< max_nodes was reached
   int yaws = 0;
 };
 
-/// The score pyramid over a snapshot of a score grid (the map does not change while the
-/// mapper is lost, so one pyramid serves every search of a lost episode).
+/// The score pyramid over a snapshot of a score grid (built once per map: the map does not
+/// change while the mapper is lost, nor ever in localization mode), and optionally the pyramid
+/// of where the robot may stand.
 class ScorePyramid {
  public:
   ScorePyramid() = default;
   ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels);
+  /// With the allowed-translation pyramid: cells within `free_margin` (m) of a cell `free`
+  /// observed free (free_margin < 0 or an empty `free`: no such pyramid, everywhere allowed).
+  ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels, const FreeSpaceGrid& free,
+               double free_margin);
   bool empty() const { return levels_.empty(); }
   int levels() const { return static_cast<int>(levels_.size()) - 1; }
   double resolution() const { return resolution_; }
@@ -81,19 +122,33 @@ class ScorePyramid {
                ? 0
                : levels_[static_cast<std::size_t>(h)][static_cast<std::size_t>(y) * width_ + x];
   }
+  /// Whether some translation in the level-h block at local cell (x, y) is allowed.
+  bool allowed(int h, int x, int y) const {
+    if (allowed_.empty()) return true;
+    return x >= 0 && y >= 0 && x < width_ && y < height_ &&
+           allowed_[static_cast<std::size_t>(h)][static_cast<std::size_t>(y) * width_ + x] != 0;
+  }
+  bool hasAllowed() const { return !allowed_.empty(); }
+  /// Share of the base cells that are allowed (1 without the allowed pyramid).
+  double allowedShare() const;
   /// World box of the base grid's cells (the map's extent).
   Eigen::Vector2d lo() const { return lo_; }
   Eigen::Vector2d hi() const { return hi_; }
   std::size_t memoryBytes() const;
 
  private:
+  using Levels = std::vector<std::vector<std::uint8_t>>;
+  /// Levels 1..levels of `out` from its level 0: the max over 2^h x 2^h blocks.
+  void buildLevels(Levels& out, int levels) const;
+
   double resolution_ = 0.1;
   int min_x_ = 0, min_y_ = 0, width_ = 0, height_ = 0;
   Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
-  std::vector<std::vector<std::uint8_t>> levels_;
+  Levels levels_;
+  Levels allowed_;  ///< empty: every translation allowed
 };
 
-/// Best pose of `points` (base frame) within `window` on `pyramid`.
+/// Best pose of `points` (base frame) within `window` on `pyramid`, with its distinct rivals.
 RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& points,
                                 const ScorePyramid& pyramid, const RelocalizationWindow& window,
                                 const RelocalizerConfig& config);
