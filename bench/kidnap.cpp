@@ -6,16 +6,19 @@
 //   right:   tracking again by scan k+3 and within 0.2 m / 3 deg there;
 //   wrong:   tracking again but farther (a wrong relocalization accepted: must be 0);
 //   refused: not tracking by scan k+3 (no answer: ambiguous, or a search without result).
-// Also the search time per searched scan (median, p90, max), its branch-and-bound nodes, the
+// Also the search time per searched scan (median, p90, max; wall, and the thread's CPU time of
+// the whole scan that searched, which a loaded machine does not inflate), its nodes, the
 // map's size and the time to load the map into a localization mapper (loadSnapshot: the
 // relocalizer's pyramids are built there, once per map, not per request).
 // KIDNAP_DEBUG=1 prints every kidnap's searches (verdict, score, rival, nodes, ms) to stderr.
 //   build/bin/kidnap [--data ../shared/datasets] [--logs intel,aces,...] [--kidnaps 100]
 //                    [--seed 1] [--scans 3] [--max-see-through S] [--free-margin M]
+//                    [--ambiguity-ratio R] [--leaf-level L]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -49,9 +52,17 @@ Log readLog(const std::string& path) {
 
 struct Outcome {
   int right = 0, wrong = 0, refused = 0;
-  std::vector<double> search_ms, nodes, load_ms;
+  std::vector<double> search_ms, search_cpu_ms, nodes, load_ms;
   double worst_right_xy = 0.0;
 };
+
+/// This thread's CPU time (ms): on a shared, loaded machine the wall time includes waiting for
+/// a core, this does not.
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -103,6 +114,10 @@ int main(int argc, char** argv) {
       loc_config.relocalize_max_see_through = std::stod(v);
     else if (n == "--free-margin")  // RelocalizerConfig::free_margin (< 0: off)
       loc_config.relocalizer.free_margin = std::stod(v);
+    else if (n == "--ambiguity-ratio")  // RelocalizerConfig::ambiguity_ratio
+      loc_config.relocalizer.ambiguity_ratio = std::stod(v);
+    else if (n == "--leaf-level")  // RelocalizerConfig::leaf_level
+      loc_config.relocalizer.leaf_level = std::stoi(v);
     else
       return false;
     return true;
@@ -110,8 +125,8 @@ int main(int argc, char** argv) {
   const bool debug = std::getenv("KIDNAP_DEBUG") != nullptr;
   std::printf(
       "| log | scans | map points | kidnaps | right (<= 0.2 m, 3 deg) | wrong accepted | refused "
-      "| search ms median / p90 / max | nodes median | map load ms | worst right error m "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| search ms median / p90 / max | search CPU ms median / p90 | nodes median | map load ms "
+      "| worst right error m |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream names(logs);
   for (std::string name; std::getline(names, name, ',');) {
     const Log log = readLog(data + "/" + name + "-odom.log.gz");
@@ -144,9 +159,11 @@ int main(int argc, char** argv) {
       }
       core::ScanUpdate up;
       for (std::size_t j = k; j <= k + follow; ++j) {
+        const double cpu0 = threadCpuMs();
         up = loc.processScan(log.scans[j], log.odometry[j]);
         if (up.relocalization_searched) {
           o.search_ms.push_back(up.relocalization_ms);
+          o.search_cpu_ms.push_back(threadCpuMs() - cpu0);  // the whole scan, search included
           o.nodes.push_back(static_cast<double>(up.relocalization.nodes));
         }
         if (debug && up.relocalization_searched) {
@@ -187,10 +204,12 @@ int main(int argc, char** argv) {
       }
     }
     std::printf(
-        "| %s | %zu | %zu | %d | %d | %d | %d | %.1f / %.1f / %.1f | %.0f | %.1f | %.3f |\n",
+        "| %s | %zu | %zu | %d | %d | %d | %d | %.1f / %.1f / %.1f | %.1f / %.1f | %.0f | %.1f "
+        "| %.3f |\n",
         name.c_str(), log.scans.size(), snapshot.points.size(), kidnaps, o.right, o.wrong,
         o.refused, bench::quantile(o.search_ms, 0.5), bench::quantile(o.search_ms, 0.9),
-        bench::quantile(o.search_ms, 1.0), bench::quantile(o.nodes, 0.5),
+        bench::quantile(o.search_ms, 1.0), bench::quantile(o.search_cpu_ms, 0.5),
+        bench::quantile(o.search_cpu_ms, 0.9), bench::quantile(o.nodes, 0.5),
         bench::quantile(o.load_ms, 0.5), o.worst_right_xy);
     std::fflush(stdout);
   }
