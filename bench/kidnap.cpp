@@ -76,6 +76,25 @@ double seenThrough(const core::Mapper& mapper, const core::LaserScan& scan,
       .seenThroughShare();
 }
 
+struct FinalMap {
+  std::vector<core::Pose2> poses;  ///< the run's pose of every scan
+  core::MapSnapshot snapshot;
+};
+
+/// The log mapped as `sparse_nav_offline map` maps it: the front end, then the batch pass.
+FinalMap mapAsTheToolDoes(const Log& log) {
+  const core::MapperConfig config;
+  auto front = std::make_unique<core::Mapper>(config);
+  core::BatchPass record;
+  for (std::size_t k = 0; k < log.scans.size(); ++k)
+    record.record(log.scans[k], front->processScan(log.scans[k], log.odometry[k]), log.odometry[k],
+                  *front);
+  const core::OdometryNoiseAlphas noise =
+      front->odometryNoise().odometryOnly(config.info_floor_xy, config.info_floor_yaw);
+  const core::BatchPassResult run = record.run(config, &noise);
+  return {run.map->trajectory(), run.map->snapshot()};
+}
+
 /// The candidates' verified scores, best search score first ("-" when one failed).
 std::string verifiedScores(const core::RelocalizationResult& r) {
   std::string s;
@@ -130,17 +149,9 @@ int main(int argc, char** argv) {
   std::stringstream names(logs);
   for (std::string name; std::getline(names, name, ',');) {
     const Log log = readLog(data + "/" + name + "-odom.log.gz");
-    const core::MapperConfig config;
-    auto front = std::make_unique<core::Mapper>(config);
-    core::BatchPass record;
-    for (std::size_t k = 0; k < log.scans.size(); ++k)
-      record.record(log.scans[k], front->processScan(log.scans[k], log.odometry[k]),
-                    log.odometry[k], *front);
-    const core::OdometryNoiseAlphas noise =
-        front->odometryNoise().odometryOnly(config.info_floor_xy, config.info_floor_yaw);
-    const core::BatchPassResult run = record.run(config, &noise);
-    const std::vector<core::Pose2>& poses = run.map->trajectory();
-    const core::MapSnapshot snapshot = run.map->snapshot();
+    const FinalMap final_map = mapAsTheToolDoes(log);
+    const std::vector<core::Pose2>& poses = final_map.poses;
+    const core::MapSnapshot& snapshot = final_map.snapshot;
 
     std::mt19937 rng(static_cast<unsigned>(seed));
     std::uniform_int_distribution<std::size_t> pick(50, log.scans.size() - 1 - follow);

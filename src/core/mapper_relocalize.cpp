@@ -1,0 +1,135 @@
+// The Mapper's relocalization (issue 12, issue 14 item 4): the search of a lost or kidnapped
+// scan (relocalizer.hpp) and the verification of its hypotheses. See MapperConfig's "Lost and
+// relocalization".
+#include <algorithm>
+#include <chrono>
+#include <utility>
+#include <vector>
+
+#include "sparse_nav/core/mapper.hpp"
+#include "sparse_nav/core/relocalizer_check.hpp"
+#include "sparse_nav/core/scan_points.hpp"
+
+namespace sparse_nav::core {
+
+void Mapper::ensurePyramid() {
+  if (pyramid_.empty())
+    pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels, freeSpace(),
+                            config_.relocalizer.free_margin);
+}
+
+bool Mapper::viewConsistent(const std::vector<ScanPoints>& parts, const Pose2& pose) const {
+  return checkView(map_, pose, parts, config_.relocalize_view).seenThroughShare() <=
+         config_.relocalize_max_see_through;
+}
+
+bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
+                            const std::vector<ScanPoints>& parts, const Pose2& prior,
+                            const SearchWindow& raw, ScanUpdate& up,
+                            std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  ensurePyramid();
+  const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
+  // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
+  RelocalizationWindow local;
+  local.center = prior;
+  local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
+  local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
+  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, no
+  // scan points in space the map saw free, and no map points the scan sees through. Returns
+  // why it failed, or nullptr.
+  auto verify = [&](const Pose2& candidate, double leaf, ScanUpdate& u,
+                    std::vector<Eigen::Vector2d>& pts_out, Pose2& res) -> const char* {
+    SearchWindow fine;
+    fine.xy = 2.0 * leaf;
+    fine.yaw = 0.05;
+    if (!registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
+                    std::min(config_.relocalize_max_rms, config_.max_rms_residual)))
+      return "refused: ICP test";
+    if (freeSpaceConflict(pts_out, res) > config_.relocalize_max_free_conflict)
+      return "refused: scan points in free space";
+    if (!viewConsistent(parts, res)) return "refused: sees through map points";
+    return nullptr;
+  };
+  // Every distinct hypothesis the search returned (the best, and those nearly as good) is
+  // verified. The one with the best refined (fine-grid) score is the answer, unless another that
+  // passed scores at least ambiguity_ratio of it: two places the scan cannot tell apart give no
+  // answer rather than a wrong one. (The search's own scores are on 2^leaf_level-cell blocks;
+  // the refined ones on the fine grid at the refined poses tell look-alikes apart better.)
+  auto accept = [&](const RelocalizationResult& r) {
+    up.relocalization = r;
+    if (r.truncated) {
+      up.relocalization_verdict = "truncated";
+      return false;
+    }
+    if (r.candidates.empty()) {
+      up.relocalization_verdict = "not found";
+      return false;
+    }
+    const char* failure = "";
+    ScanUpdate kept = up;
+    double best = -1.0, rival = -1.0;
+    for (RelocalizationCandidate& c : up.relocalization.candidates) {
+      ScanUpdate u = up;
+      std::vector<Eigen::Vector2d> p;
+      Pose2 res;
+      if (const char* why = verify(c.pose, r.leaf_size, u, p, res)) {
+        if (!*failure) failure = why;
+        continue;
+      }
+      c.verified = u.search_score;
+      if (c.verified > best) {
+        rival = best;
+        best = c.verified;
+        kept = u;
+        icp_pts = std::move(p);
+        result = res;
+      } else {
+        rival = std::max(rival, c.verified);
+      }
+    }
+    if (best < 0.0) {
+      up.relocalization_verdict = failure;
+      return false;
+    }
+    if (rival >= config_.relocalizer.ambiguity_ratio * best) {
+      up.relocalization_verdict = "refused: several places verified";
+      return false;
+    }
+    up.icp = kept.icp;
+    up.search_score = kept.search_score;
+    up.relocalization_verdict = "accepted";
+    return true;
+  };
+  bool ok = false;
+  if (requested_ && requested_->window) {
+    ok = accept(relocalize(pts, pyramid_, *requested_->window, config_.relocalizer));
+  } else if (!requested_) {
+    ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
+  }
+  // Then the whole map at every heading (throttled: it is the expensive one; every scan of a
+  // requested search without a hint). A jump across the map needs a clearer match than one
+  // near the last good pose.
+  if (!ok && ((requested_ && !requested_->window) ||
+              (!requested_ && lost_scans_in_episode_ % config_.relocalize_global_every == 0))) {
+    RelocalizerConfig global = config_.relocalizer;
+    global.min_score = std::max(global.min_score, config_.relocalize_global_min_score);
+    if (requested_)
+      global.max_nodes = std::max(global.max_nodes, config_.relocalize_request_max_nodes);
+    ok = accept(relocalize(pts, pyramid_, wholeMapWindow(pyramid_), global));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  up.relocalization_searched = true;
+  up.relocalization_ms = ms;
+  ++counters_.relocalization_searches;
+  if (ok) {
+    ++counters_.relocalizations;
+    requested_.reset();  // answered; the confirmation is the usual one
+  }
+  counters_.relocalization_ms_total += ms;
+  counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
+  return ok;
+}
+
+}  // namespace sparse_nav::core
