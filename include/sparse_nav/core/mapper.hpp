@@ -140,7 +140,7 @@ struct MapperConfig {
   /// The same, the other way round (relocalizer_check.hpp): a relocalization, and every scan
   /// that confirms it, is refused when its scan sees through more than this share of the map
   /// points it has a say about (hit or passed by its beams). 1 = off, the default: at the right
-  /// place the five logs' final maps give median shares of 0.17 (intel) to 0.48 (fhw), up to
+  /// place four of the logs' final maps give median shares of 0.17 (intel) to 0.48 (fhw), up to
   /// 0.74 (bench/RESULTS.md, kidnap), so no bar separates a wrong place from a right one.
   double relocalize_max_see_through = 1.0;
   ViewCheckConfig relocalize_view;
