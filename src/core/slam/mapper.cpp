@@ -123,6 +123,9 @@ std::string MapperConfig::validate() const {
   if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
   if (!(relocalize_max_free_conflict >= 0.0 && relocalize_max_free_conflict <= 1.0))
     return "relocalize_max_free_conflict must be in [0, 1]";
+  if (!(relocalize_max_see_through >= 0.0 && relocalize_max_see_through <= 1.0))
+    return "relocalize_max_see_through must be in [0, 1]";
+  if (const std::string e = relocalize_view.validate(); !e.empty()) return e;
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
   if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
     return "max_correction_xy and max_correction_yaw must be > 0";
@@ -350,8 +353,11 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                       config_.max_rms_residual);
     // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
     // where the map has seen free space (a wrong place does; unmapped space does not).
+    // Nor may its beams pass through map points (a confirmation of a relocalization at a
+    // look-alike place fails here).
     if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
-        freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
+        (freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict ||
+         !viewConsistent(parts, result)))
       ok = false;
     // A registration around the prior passes the same test while lost as while tracking: it
     // re-anchors the pose and ends the episode at once (this is also how a robot that drove
@@ -367,7 +373,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
       declareLost();
     }
     if (state_ == TrackingState::kLost) {
-      if (!ok) ok = relocalized = relocalizeScan(points, up.prior, raw, up, icp_pts, result);
+      if (!ok) ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
       ++lost_scans_in_episode_;
     }
 
@@ -399,7 +405,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
           episodes_.back().recovered_at_scan = scan_index;
           episodes_.back().recovered_at_stamp = stamp;
         }
-        pyramid_ = ScorePyramid();  // the map grows again
+        if (!config_.localization_only) pyramid_ = ScorePyramid();  // the map grows again
       }
       // The map grows only while tracking: never from a lost or unconfirmed pose.
       insert = state_ == TrackingState::kTracking;
@@ -477,81 +483,6 @@ bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2&
           (up.icp.inlier_ratio >= min_inlier_ratio && up.icp.rms_residual <= max_rms &&
            std::hypot(result.x - start.x, result.y - start.y) <= config_.max_correction_xy &&
            std::abs(normalizeAngle(result.yaw - start.yaw)) <= config_.max_correction_yaw));
-}
-
-bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
-                            const SearchWindow& raw, ScanUpdate& up,
-                            std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  if (pyramid_.empty()) pyramid_ = ScorePyramid(field_.coarseScores(), config_.relocalizer.levels);
-  const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
-  // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
-  RelocalizationWindow local;
-  local.center = prior;
-  local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
-  local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
-  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, and no
-  // scan points in space the map saw free. Two candidates nearly equal in score (ambiguous)
-  // are both verified; the answer stands only when exactly one passes.
-  auto verify = [&](const Pose2& candidate, ScanUpdate& u, std::vector<Eigen::Vector2d>& pts_out,
-                    Pose2& res) {
-    SearchWindow fine;
-    fine.xy = 2.0 * pyramid_.resolution();
-    fine.yaw = 0.05;
-    return registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
-                      std::min(config_.relocalize_max_rms, config_.max_rms_residual)) &&
-           freeSpaceConflict(pts_out, res) <= config_.relocalize_max_free_conflict;
-  };
-  auto accept = [&](const RelocalizationResult& r) {
-    bool ok = false;
-    if (r.found) {
-      ok = verify(r.pose, up, icp_pts, result);
-    } else if (r.ambiguous && !r.truncated) {
-      ScanUpdate u2 = up;
-      std::vector<Eigen::Vector2d> pts2;
-      Pose2 res2;
-      const bool first = verify(r.pose, up, icp_pts, result);
-      const bool second = verify(r.second_pose, u2, pts2, res2);
-      if (first != second) {
-        ok = true;
-        if (second) {
-          up = u2;
-          icp_pts = std::move(pts2);
-          result = res2;
-        }
-      }
-    }
-    return ok;
-  };
-  bool ok = false;
-  if (requested_ && requested_->window) {
-    ok = accept(relocalize(pts, pyramid_, *requested_->window, config_.relocalizer));
-  } else if (!requested_) {
-    ok = accept(relocalize(pts, pyramid_, local, config_.relocalizer));
-  }
-  // Then the whole map at every heading (throttled: it is the expensive one; every scan of a
-  // requested search without a hint). A jump across the map needs a clearer match than one
-  // near the last good pose.
-  if (!ok && ((requested_ && !requested_->window) ||
-              (!requested_ && lost_scans_in_episode_ % config_.relocalize_global_every == 0))) {
-    RelocalizerConfig global = config_.relocalizer;
-    global.min_score = std::max(global.min_score, config_.relocalize_global_min_score);
-    if (requested_)
-      global.max_nodes = std::max(global.max_nodes, config_.relocalize_request_max_nodes);
-    ok = accept(relocalize(pts, pyramid_, wholeMapWindow(pyramid_), global));
-  }
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  up.relocalization_searched = true;
-  up.relocalization_ms = ms;
-  ++counters_.relocalization_searches;
-  if (ok) {
-    ++counters_.relocalizations;
-    requested_.reset();  // answered; the confirmation is the usual one
-  }
-  counters_.relocalization_ms_total += ms;
-  counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
-  return ok;
 }
 
 double Mapper::freeSpaceConflict(const std::vector<Eigen::Vector2d>& points,
@@ -695,10 +626,15 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   last_odometry_.reset();
   last_delta_ = Pose2();
   resetTracking();
+  // A localization map never changes: its relocalization pyramids are built now, once, not
+  // at the first request.
+  pyramid_ = ScorePyramid();
+  if (config_.localization_only && config_.relocalize) ensurePyramid();
 }
 
 void Mapper::reset() {
   map_.clear();
+  pyramid_ = ScorePyramid();
   see_through_.clear();
   field_.clear();
   free_.clear();
@@ -727,7 +663,7 @@ void Mapper::resetTracking() {
   consecutive_rejections_ = 0;
   confirmations_ = 0;
   lost_scans_in_episode_ = 0;
-  pyramid_ = ScorePyramid();
+  if (!config_.localization_only) pyramid_ = ScorePyramid();
   requested_.reset();
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
