@@ -83,6 +83,7 @@
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
+#include "sparse_nav/ros/sim_conversions.hpp"
 #include "sparse_nav/ros/simulator_params.hpp"
 
 namespace sparse_nav {
@@ -562,30 +563,8 @@ void SimulatorNodelet::publishCollisions() {
 }
 
 void SimulatorNodelet::publishPeople(const ros::Time& stamp) {
-  visualization_msgs::MarkerArray::Ptr markers(new visualization_msgs::MarkerArray);
-  int id = 0;
-  for (const core::sim::Person& p : people_->people()) {
-    visualization_msgs::Marker m;
-    m.header.stamp = stamp;
-    m.header.frame_id = params_.ground_truth_frame;
-    m.ns = "people";
-    m.id = id++;
-    m.type = visualization_msgs::Marker::CYLINDER;
-    m.action = visualization_msgs::Marker::ADD;
-    m.pose.position.x = p.position.x();
-    m.pose.position.y = p.position.y();
-    m.pose.position.z = 0.85;
-    m.pose.orientation.w = 1.0;
-    m.scale.x = m.scale.y = 2.0 * params_.people.radius;
-    m.scale.z = 1.7;
-    m.color.r = 0.9f;
-    m.color.g = 0.5f;
-    m.color.b = 0.1f;
-    m.color.a = 0.8f;
-    m.lifetime = ros::Duration(1.0);
-    markers->markers.push_back(m);
-  }
-  people_pub_.publish(markers);
+  people_pub_.publish(conv::peopleMarkers(people_->people(), params_.people.radius,
+                                          params_.ground_truth_frame, stamp));
 }
 
 void SimulatorNodelet::publishPeopleContacts() {

@@ -11,127 +11,6 @@
 
 namespace sparse_nav::core {
 
-const char* toString(ScanUpdate::Status s) {
-  switch (s) {
-    case ScanUpdate::Status::kFirst:
-      return "first";
-    case ScanUpdate::Status::kRegistered:
-      return "registered";
-    case ScanUpdate::Status::kRejected:
-      return "rejected";
-    case ScanUpdate::Status::kTooFewPoints:
-      return "too_few_points";
-  }
-  return "unknown";
-}
-
-const char* toString(TrackingState s) {
-  switch (s) {
-    case TrackingState::kTracking:
-      return "tracking";
-    case TrackingState::kLost:
-      return "lost";
-    case TrackingState::kRelocalizing:
-      return "relocalizing";
-  }
-  return "unknown";
-}
-
-std::string MapperConfig::validate() const {
-  for (const std::string& e : {map.validate(), field.validate(), free_space.validate(),
-                               scan.validate(), icp.validate(), search.validate()})
-    if (!e.empty()) return e;
-  if (field.radius < icp.max_correspondence_distance)
-    return "field radius (" + std::to_string(field.radius) +
-           ") must be >= icp max_correspondence_distance (" +
-           std::to_string(icp.max_correspondence_distance) + ")";
-  if (min_points < 3) return "min_points must be >= 3";
-  if (forget_after < 1 || forget_after > 255) return "forget_after must be in [1, 255]";
-  if (!(forget_margin >= 0.0) || !std::isfinite(forget_margin)) return "forget_margin must be >= 0";
-  if (!(forget_max_range > 0.0) || !std::isfinite(forget_max_range))
-    return "forget_max_range must be > 0";
-  if (!(forget_min_incidence >= 0.0 && forget_min_incidence <= 1.0))
-    return "forget_min_incidence must be in [0, 1]";
-  if (!(forget_view_spacing >= 0.0) || !std::isfinite(forget_view_spacing))
-    return "forget_view_spacing must be >= 0";
-  if (!(icp_subsample >= 0.0)) return "icp_subsample must be >= 0 (0: no subsampling)";
-  if (!(search_subsample > 0.0)) return "search_subsample must be > 0";
-  if (loop_min_gap < 1) return "loop_min_gap must be >= 1";
-  if (!(loop_min_old_fraction >= 0.0 && loop_min_old_fraction <= 1.0))
-    return "loop_min_old_fraction must be in [0, 1]";
-  if (loop_min_old_points < 3) return "loop_min_old_points must be >= 3";
-  if (!(loop_min_inlier_ratio >= 0.0 && loop_min_inlier_ratio <= 1.0))
-    return "loop_min_inlier_ratio must be in [0, 1]";
-  if (!(loop_max_rms > 0.0)) return "loop_max_rms must be > 0";
-  if (!(loop_trigger_xy >= 0.0)) return "loop_trigger_xy must be >= 0";
-  if (!(loop_trigger_yaw >= 0.0)) return "loop_trigger_yaw must be >= 0";
-  if (loop_min_scans_between_optimizations < 0)
-    return "loop_min_scans_between_optimizations must be >= 0";
-  if (!(loop_huber >= 0.0)) return "loop_huber must be >= 0";
-  if (loop_search_interval < 1) return "loop_search_interval must be >= 1";
-  const std::pair<const char*, double> loop_positive[] = {
-      {"loop_search_radius", loop_search_radius},
-      {"loop_points_radius", loop_points_radius},
-      {"loop_window_xy", loop_window_xy},
-      {"loop_window_yaw", loop_window_yaw}};
-  for (const auto& [name, v] : loop_positive)
-    if (!(v > 0.0) || !std::isfinite(v))
-      return std::string(name) + " must be a finite value > 0, got " + std::to_string(v);
-  if (!(loop_min_score >= 0.0 && loop_min_score <= 1.0)) return "loop_min_score must be in [0, 1]";
-  if (!(loop_wide_min_inlier_ratio >= 0.0 && loop_wide_min_inlier_ratio <= 1.0))
-    return "loop_wide_min_inlier_ratio must be in [0, 1]";
-  if (!(loop_min_degeneracy >= 0.0 && loop_min_degeneracy <= 1.0))
-    return "loop_min_degeneracy must be in [0, 1]";
-  if (!(info_effective_points > 0.0)) return "info_effective_points must be > 0";
-  if (!(info_sigma_min > 0.0)) return "info_sigma_min must be > 0";
-  if (!(info_floor_xy >= 0.0)) return "info_floor_xy must be >= 0";
-  if (!(info_floor_yaw >= 0.0)) return "info_floor_yaw must be >= 0";
-  if (!(normal_radius > 0.0)) return "normal_radius must be > 0";
-  if (!(degenerate_prior >= 0.0 && degenerate_prior <= 1.0))
-    return "degenerate_prior must be in [0, 1]";
-  const std::pair<const char*, double> windows[] = {
-      {"odom_alpha1", odom_alpha1},
-      {"odom_alpha2", odom_alpha2},
-      {"odom_alpha3", odom_alpha3},
-      {"odom_alpha4", odom_alpha4},
-      {"window_sigmas", window_sigmas},
-      {"window_xy_base", window_xy_base},
-      {"window_yaw_base", window_yaw_base},
-      {"window_xy_max", window_xy_max},
-      {"window_yaw_max", window_yaw_max},
-      {"window_xy_no_odometry", window_xy_no_odometry},
-      {"window_yaw_no_odometry", window_yaw_no_odometry}};
-  for (const auto& [name, v] : windows)
-    if (!(v >= 0.0) || !std::isfinite(v))
-      return std::string(name) + " must be a finite value >= 0, got " + std::to_string(v);
-  if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
-    return "min_inlier_ratio must be in [0, 1]";
-  if (const std::string e = odometry_noise.validate(); !e.empty()) return e;
-  if (const std::string e = relocalizer.validate(); !e.empty()) return e;
-  if (lost_after < 1) return "lost_after must be >= 1";
-  if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
-  if (!(relocalize_global_min_score >= 0.0 && relocalize_global_min_score <= 1.0))
-    return "relocalize_global_min_score must be in [0, 1]";
-  if (relocalize_request_max_nodes < 1000) return "relocalize_request_max_nodes must be >= 1000";
-  if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
-  if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
-      !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
-    return "relocalize_xy_min, relocalize_yaw_min must be > 0 and relocalize_xy_local_max >= "
-           "relocalize_xy_min";
-  if (!(relocalize_min_inlier_ratio >= 0.0 && relocalize_min_inlier_ratio <= 1.0))
-    return "relocalize_min_inlier_ratio must be in [0, 1]";
-  if (!(relocalize_max_rms > 0.0)) return "relocalize_max_rms must be > 0";
-  if (!(relocalize_max_free_conflict >= 0.0 && relocalize_max_free_conflict <= 1.0))
-    return "relocalize_max_free_conflict must be in [0, 1]";
-  if (!(relocalize_max_see_through >= 0.0 && relocalize_max_see_through <= 1.0))
-    return "relocalize_max_see_through must be in [0, 1]";
-  if (const std::string e = relocalize_view.validate(); !e.empty()) return e;
-  if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
-  if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
-    return "max_correction_xy and max_correction_yaw must be > 0";
-  return {};
-}
-
 Mapper::Mapper(const MapperConfig& config)
     : config_(config), map_(config.map), field_(config.field), free_(config.free_space) {
   const std::string error = config.validate();
@@ -140,64 +19,6 @@ Mapper::Mapper(const MapperConfig& config)
   nc.enabled = nc.enabled && config.adapt_odometry_noise;
   noise_ = OdometryNoiseEstimator(
       {config.odom_alpha1, config.odom_alpha2, config.odom_alpha3, config.odom_alpha4}, nc);
-}
-
-SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  propagateCovariance(cov, Pose2(), inc);
-  SearchWindow w = windowOf(cov);
-  w.xy = std::min(w.xy, config_.window_xy_max);
-  w.yaw = std::min(w.yaw, config_.window_yaw_max);
-  return w;
-}
-
-void Mapper::propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
-                                 const std::optional<Pose2>& inc) const {
-  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
-  double s_xy, s_yaw;
-  Pose2 step;
-  if (inc) {
-    // The motion model's sigmas of the increment: turn rot1, drive trans, turn rot2. The
-    // position's sigma is taken as s_trans + trans * s_rot1 in every direction and the yaw's as
-    // s_rot1 + s_rot2 (one step from a registered pose is the window of the plain model).
-    const OdometryMotionNoise m = noise_.noise(*inc);
-    s_xy = m.s_trans + m.trans * m.s_rot1;
-    s_yaw = m.s_rot1 + m.s_rot2;
-    step = *inc;
-  } else {
-    // The fixed window without odometry (base included).
-    s_xy = std::max(0.0, config_.window_xy_no_odometry - config_.window_xy_base) / k;
-    s_yaw = std::max(0.0, config_.window_yaw_no_odometry - config_.window_yaw_base) / k;
-    step = last_delta_;
-  }
-  // p' = p * step: the pose's own uncertainty moves along (its yaw error swings the position
-  // by the distance driven), then the step's noise is added.
-  const double c = std::cos(from.yaw), s = std::sin(from.yaw);
-  Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
-  J(0, 2) = -s * step.x - c * step.y;
-  J(1, 2) = c * step.x - s * step.y;
-  cov = J * cov * J.transpose();
-  cov(0, 0) += s_xy * s_xy;
-  cov(1, 1) += s_xy * s_xy;
-  cov(2, 2) += s_yaw * s_yaw;
-}
-
-SearchWindow Mapper::windowOf(const Eigen::Matrix3d& cov) const {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
-  const double k = config_.window_sigmas;
-  SearchWindow w;
-  w.xy = config_.window_xy_base + k * std::sqrt(std::max(0.0, es.eigenvalues()(1)));
-  w.yaw = config_.window_yaw_base + k * std::sqrt(std::max(0.0, cov(2, 2)));
-  return w;
-}
-
-Eigen::Matrix3d Mapper::poseCovariance() const {
-  const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;
-  Eigen::Matrix3d c = cov_;
-  c(0, 0) += std::pow(config_.window_xy_base / k, 2);
-  c(1, 1) += std::pow(config_.window_xy_base / k, 2);
-  c(2, 2) += std::pow(config_.window_yaw_base / k, 2);
-  return c;
 }
 
 ScanUpdate Mapper::processScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
@@ -266,6 +87,16 @@ ScanPoints Mapper::filterPoints(const SensorPoints& sensor) const {
   return sp;
 }
 
+Pose2 Mapper::priorFor(const std::optional<Pose2>& odom, std::optional<Pose2>& increment) const {
+  if (!initialized_) return odom ? *odom : Pose2();
+  if (odom && last_odometry_) {
+    increment = Pose2::between(*last_odometry_, *odom);
+    return pose_ * *increment;
+  }
+  // Constant velocity: the last scan-to-scan motion again (per scan, not per second).
+  return pose_ * last_delta_;
+}
+
 ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                                   const std::optional<Pose2>& odometry,
                                   const std::optional<Pose2>& known_pose, bool insert_known) {
@@ -276,15 +107,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
 
   // 1. The prior.
   std::optional<Pose2> increment;
-  if (!initialized_) {
-    up.prior = odom ? *odom : Pose2();
-  } else if (odom && last_odometry_) {
-    increment = Pose2::between(*last_odometry_, *odom);
-    up.prior = pose_ * *increment;
-  } else {
-    // Constant velocity: the last scan-to-scan motion again (per scan, not per second).
-    up.prior = pose_ * last_delta_;
-  }
+  up.prior = priorFor(odom, increment);
   up.pose = up.prior;
 
   // Registration uses the points of all parts (lasers) together; one part is used as it is.
@@ -317,118 +140,7 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
     up.status = ScanUpdate::Status::kFirst;
     insert = true;
   } else {
-    // The pose's uncertainty since the last registered scan, grown by this step.
-    propagateCovariance(cov_, pose_, increment);
-    const SearchWindow raw = windowOf(cov_);
-    up.window.xy = std::min(raw.xy, config_.window_xy_max);
-    up.window.yaw = std::min(raw.yaw, config_.window_yaw_max);
-    const bool past_bound = consecutive_rejections_ > 0 &&
-                            (raw.xy > config_.window_xy_max || raw.yaw > config_.window_yaw_max);
-    const bool can_relocalize = config_.relocalize && !plainLoop();
-    const std::size_t scan_index = counters_.scans - 1;
-    auto declareLost = [&]() {
-      state_ = TrackingState::kLost;
-      ++counters_.lost_episodes;
-      LostEpisode e;
-      e.first_rejected_scan = first_rejected_scan_;
-      e.first_rejected_stamp = first_rejected_stamp_;
-      e.lost_at_scan = scan_index;
-      e.lost_at_stamp = stamp;
-      episodes_.push_back(e);
-      lost_scans_in_episode_ = 0;
-      up.became_lost = true;
-    };
-
-    // 2-4. Correlative search, ICP, acceptance around the prior, in every state: while lost it
-    // is the first relocalization candidate (the dead-reckoned pose may still be close).
-    Pose2 result;
-    bool ok = false, relocalized = false;
-    // A requested episode starts at this scan: its stamp.
-    if (requested_ && !episodes_.empty() && episodes_.back().scans == 0)
-      episodes_.back().first_rejected_stamp = episodes_.back().lost_at_stamp = stamp;
-    // A requested relocalization does not trust the prior at all (the robot may have been
-    // carried away: a registration there could match a look-alike place).
-    if (!requested_)
-      ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
-                      config_.max_rms_residual);
-    // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
-    // where the map has seen free space (a wrong place does; unmapped space does not).
-    // Nor may its beams pass through map points (a confirmation of a relocalization at a
-    // look-alike place fails here).
-    if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
-        (freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict ||
-         !viewConsistent(parts, result)))
-      ok = false;
-    // A registration around the prior passes the same test while lost as while tracking: it
-    // re-anchors the pose and ends the episode at once (this is also how a robot that drove
-    // into unmapped space, where little of the scan matches, picks up again: the map must be
-    // able to grow there). Only a jump by the relocalization search waits for confirmation.
-    const bool reanchored_while_lost = ok && state_ == TrackingState::kLost;
-    if (!ok && state_ == TrackingState::kTracking && can_relocalize &&
-        (consecutive_rejections_ + 1 >= config_.lost_after || past_bound)) {
-      if (consecutive_rejections_ == 0) {
-        first_rejected_scan_ = scan_index;
-        first_rejected_stamp_ = stamp;
-      }
-      declareLost();
-    }
-    if (state_ == TrackingState::kLost) {
-      if (!ok) ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
-      ++lost_scans_in_episode_;
-    }
-
-    if (ok) {
-      up.status = ScanUpdate::Status::kRegistered;
-      up.pose = result;
-      // A registration after a gap re-anchors the pose: the drift accumulated since the last
-      // registered scan is dropped with the covariance. Only one-step residuals (no gap) feed
-      // the noise estimate, as the motion model is per step.
-      if (increment && !relocalized) up.pose = blendDegenerate(result, up.prior, up.icp);
-      if (increment && consecutive_rejections_ == 0 && state_ == TrackingState::kTracking)
-        noise_.addResidual(*increment, Pose2::between(up.prior, result));
-      ++counters_.registered;
-      cov_.setZero();
-      consecutive_rejections_ = 0;
-      if (relocalized) {
-        state_ = TrackingState::kRelocalizing;
-        confirmations_ = 0;
-        up.relocalized = true;
-      } else if (state_ == TrackingState::kRelocalizing) {
-        ++confirmations_;
-      }
-      if (reanchored_while_lost || (state_ == TrackingState::kRelocalizing &&
-                                    confirmations_ >= config_.relocalize_confirm)) {
-        state_ = TrackingState::kTracking;
-        ++counters_.recoveries;
-        up.recovered = true;
-        if (!episodes_.empty()) {
-          episodes_.back().recovered_at_scan = scan_index;
-          episodes_.back().recovered_at_stamp = stamp;
-        }
-        if (!config_.localization_only) pyramid_ = ScorePyramid();  // the map grows again
-      }
-      // The map grows only while tracking: never from a lost or unconfirmed pose.
-      insert = state_ == TrackingState::kTracking;
-    } else {
-      up.status = ScanUpdate::Status::kRejected;
-      ++counters_.rejected;
-      if (consecutive_rejections_ == 0 && state_ == TrackingState::kTracking) {
-        first_rejected_scan_ = scan_index;
-        first_rejected_stamp_ = stamp;
-      }
-      ++consecutive_rejections_;
-      // A relocalization the next scans do not confirm was wrong: lost again.
-      if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
-    }
-    // The episode's scans: from its first rejection up to this scan, or up to the one before
-    // when this scan recovered.
-    if (!episodes_.empty() && (!episodes_.back().recovered_at_scan ||
-                               *episodes_.back().recovered_at_scan == scan_index)) {
-      LostEpisode& e = episodes_.back();
-      const std::size_t n = (up.recovered ? scan_index : scan_index + 1) - e.first_rejected_scan;
-      counters_.lost_scans += n - e.scans;
-      e.scans = n;
-    }
+    insert = trackScan(points, parts, stamp, increment, up, icp_pts);
   }
   up.tracking = state_;
   up.dead_reckoning_covariance = poseCovariance();
@@ -451,6 +163,138 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   // (its motion was already extrapolated at constant velocity).
   last_odometry_ = odom;
   return up;
+}
+
+void Mapper::declareLost(std::size_t scan_index, double stamp, ScanUpdate& up) {
+  state_ = TrackingState::kLost;
+  ++counters_.lost_episodes;
+  LostEpisode e;
+  e.first_rejected_scan = first_rejected_scan_;
+  e.first_rejected_stamp = first_rejected_stamp_;
+  e.lost_at_scan = scan_index;
+  e.lost_at_stamp = stamp;
+  episodes_.push_back(e);
+  lost_scans_in_episode_ = 0;
+  up.became_lost = true;
+}
+
+bool Mapper::trackScan(const std::vector<Eigen::Vector2d>& points,
+                       const std::vector<ScanPoints>& parts, double stamp,
+                       const std::optional<Pose2>& increment, ScanUpdate& up,
+                       std::vector<Eigen::Vector2d>& icp_pts) {
+  // The pose's uncertainty since the last registered scan, grown by this step.
+  propagateCovariance(cov_, pose_, increment);
+  const SearchWindow raw = windowOf(cov_);
+  up.window.xy = std::min(raw.xy, config_.window_xy_max);
+  up.window.yaw = std::min(raw.yaw, config_.window_yaw_max);
+  const bool past_bound = consecutive_rejections_ > 0 &&
+                          (raw.xy > config_.window_xy_max || raw.yaw > config_.window_yaw_max);
+  const bool can_relocalize = config_.relocalize && !plainLoop();
+  const std::size_t scan_index = counters_.scans - 1;
+
+  // 2-4. Correlative search, ICP, acceptance around the prior, in every state: while lost it
+  // is the first relocalization candidate (the dead-reckoned pose may still be close).
+  Pose2 result;
+  bool ok = false, relocalized = false;
+  // A requested episode starts at this scan: its stamp.
+  if (requested_ && !episodes_.empty() && episodes_.back().scans == 0)
+    episodes_.back().first_rejected_stamp = episodes_.back().lost_at_stamp = stamp;
+  // A requested relocalization does not trust the prior at all (the robot may have been
+  // carried away: a registration there could match a look-alike place).
+  if (!requested_)
+    ok = registerAt(points, up.prior, up.window, up, icp_pts, result, config_.min_inlier_ratio,
+                    config_.max_rms_residual);
+  // While lost the dead-reckoned prior may be anywhere: a match must also not put scan points
+  // where the map has seen free space (a wrong place does; unmapped space does not).
+  // Nor may its beams pass through map points (a confirmation of a relocalization at a
+  // look-alike place fails here).
+  if (ok && state_ != TrackingState::kTracking && !plainLoop() &&
+      (freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict ||
+       !viewConsistent(parts, result)))
+    ok = false;
+  // A registration around the prior passes the same test while lost as while tracking: it
+  // re-anchors the pose and ends the episode at once (this is also how a robot that drove
+  // into unmapped space, where little of the scan matches, picks up again: the map must be
+  // able to grow there). Only a jump by the relocalization search waits for confirmation.
+  const bool reanchored_while_lost = ok && state_ == TrackingState::kLost;
+  if (!ok && state_ == TrackingState::kTracking && can_relocalize &&
+      (consecutive_rejections_ + 1 >= config_.lost_after || past_bound)) {
+    if (consecutive_rejections_ == 0) {
+      first_rejected_scan_ = scan_index;
+      first_rejected_stamp_ = stamp;
+    }
+    declareLost(scan_index, stamp, up);
+  }
+  if (state_ == TrackingState::kLost) {
+    if (!ok) ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
+    ++lost_scans_in_episode_;
+  }
+  bool insert = false;
+  if (ok)
+    insert = acceptRegistration(result, relocalized, reanchored_while_lost, increment, scan_index,
+                                stamp, up);
+  else
+    rejectScan(scan_index, stamp, up);
+  countEpisodeScans(scan_index, up);
+  return insert;
+}
+
+bool Mapper::acceptRegistration(const Pose2& result, bool relocalized, bool reanchored_while_lost,
+                                const std::optional<Pose2>& increment, std::size_t scan_index,
+                                double stamp, ScanUpdate& up) {
+  up.status = ScanUpdate::Status::kRegistered;
+  up.pose = result;
+  // A registration after a gap re-anchors the pose: the drift accumulated since the last
+  // registered scan is dropped with the covariance. Only one-step residuals (no gap) feed
+  // the noise estimate, as the motion model is per step.
+  if (increment && !relocalized) up.pose = blendDegenerate(result, up.prior, up.icp);
+  if (increment && consecutive_rejections_ == 0 && state_ == TrackingState::kTracking)
+    noise_.addResidual(*increment, Pose2::between(up.prior, result));
+  ++counters_.registered;
+  cov_.setZero();
+  consecutive_rejections_ = 0;
+  if (relocalized) {
+    state_ = TrackingState::kRelocalizing;
+    confirmations_ = 0;
+    up.relocalized = true;
+  } else if (state_ == TrackingState::kRelocalizing) {
+    ++confirmations_;
+  }
+  if (reanchored_while_lost ||
+      (state_ == TrackingState::kRelocalizing && confirmations_ >= config_.relocalize_confirm)) {
+    state_ = TrackingState::kTracking;
+    ++counters_.recoveries;
+    up.recovered = true;
+    if (!episodes_.empty()) {
+      episodes_.back().recovered_at_scan = scan_index;
+      episodes_.back().recovered_at_stamp = stamp;
+    }
+    if (!config_.localization_only) pyramid_ = ScorePyramid();  // the map grows again
+  }
+  // The map grows only while tracking: never from a lost or unconfirmed pose.
+  return state_ == TrackingState::kTracking;
+}
+
+void Mapper::rejectScan(std::size_t scan_index, double stamp, ScanUpdate& up) {
+  up.status = ScanUpdate::Status::kRejected;
+  ++counters_.rejected;
+  if (consecutive_rejections_ == 0 && state_ == TrackingState::kTracking) {
+    first_rejected_scan_ = scan_index;
+    first_rejected_stamp_ = stamp;
+  }
+  ++consecutive_rejections_;
+  // A relocalization the next scans do not confirm was wrong: lost again.
+  if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
+}
+
+void Mapper::countEpisodeScans(std::size_t scan_index, const ScanUpdate& up) {
+  if (episodes_.empty() ||
+      (episodes_.back().recovered_at_scan && *episodes_.back().recovered_at_scan != scan_index))
+    return;
+  LostEpisode& e = episodes_.back();
+  const std::size_t n = (up.recovered ? scan_index : scan_index + 1) - e.first_rejected_scan;
+  counters_.lost_scans += n - e.scans;
+  e.scans = n;
 }
 
 bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,

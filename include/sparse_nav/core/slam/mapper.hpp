@@ -374,6 +374,27 @@ class Mapper {
                             const std::optional<Pose2>& odometry,
                             const std::optional<Pose2>& known_pose = std::nullopt,
                             bool insert_known = true);
+  /// Step 1: the prior of this scan (the odometry increment, else constant velocity); sets
+  /// `increment` when the odometry gave one.
+  Pose2 priorFor(const std::optional<Pose2>& odom, std::optional<Pose2>& increment) const;
+  /// Steps 2-4 in every tracking state: registration around the prior, the lost rule, the
+  /// relocalization search while lost, and the state's bookkeeping. Returns whether the scan
+  /// may be inserted (only while tracking).
+  bool trackScan(const std::vector<Eigen::Vector2d>& points, const std::vector<ScanPoints>& parts,
+                 double stamp, const std::optional<Pose2>& increment, ScanUpdate& up,
+                 std::vector<Eigen::Vector2d>& icp_pts);
+  /// A registered scan at `result`: re-anchoring, the noise estimate, the relocalization's
+  /// confirmations and recovery. Returns whether the scan may be inserted.
+  bool acceptRegistration(const Pose2& result, bool relocalized, bool reanchored_while_lost,
+                          const std::optional<Pose2>& increment, std::size_t scan_index,
+                          double stamp, ScanUpdate& up);
+  /// A rejected scan: the rejection run and a relocalization that was not confirmed.
+  void rejectScan(std::size_t scan_index, double stamp, ScanUpdate& up);
+  /// Opens a lost episode at this scan.
+  void declareLost(std::size_t scan_index, double stamp, ScanUpdate& up);
+  /// The open episode's scans: from its first rejection up to this scan, or up to the one
+  /// before when this scan recovered.
+  void countEpisodeScans(std::size_t scan_index, const ScanUpdate& up);
   /// The window of one step from a registered pose (the back end's odometry information).
   SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   /// Adds the motion model's covariance of one step (odometry increment, or none) to `cov`
