@@ -9,6 +9,7 @@
 #include <new>
 #include <stdexcept>
 
+#include "sparse_nav/core/common/grid_line.hpp"
 #include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/atomic_file.hpp"
 
@@ -80,22 +81,7 @@ void RgbImage::line(int x0, int y0, int x1, int y1, Rgb c) {
     y1 = static_cast<int>(std::lround(fy1));
   }
   // Both ends are inside now, so no intermediate value overflows int.
-  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  for (;;) {
-    set(x0, y0, c);
-    if (x0 == x1 && y0 == y1) break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
-  }
+  core::forEachLineCell(x0, y0, x1, y1, true, [&](int x, int y) { set(x, y, c); });
 }
 
 void RgbImage::disc(int cx, int cy, int radius, Rgb c) {

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "sparse_nav/core/common/grid_line.hpp"
+
 namespace sparse_nav::core {
 
 std::string FreeSpaceGridConfig::validate() const {
@@ -51,24 +53,12 @@ void FreeSpaceGrid::addScan(const Eigen::Vector2d& origin,
   for (const auto& c : cells) rayCast(ox, oy, c.x(), c.y());
 }
 
-// Bresenham from (x0, y0) to (x1, y1) in global cells, excluding the end cell (the obstacle).
+// The cells from (x0, y0) to (x1, y1), global, without the end cell (the obstacle).
 void FreeSpaceGrid::rayCast(int x0, int y0, int x1, int y1) {
-  const int dx = std::abs(x1 - x0), sx = x0 < x1 ? 1 : -1;
-  const int dy = -std::abs(y1 - y0), sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  while (x0 != x1 || y0 != y1) {
-    std::uint8_t& c = grid_.refGlobalUnchecked(x0, y0);
+  forEachLineCell(x0, y0, x1, y1, false, [this](int x, int y) {
+    std::uint8_t& c = grid_.refGlobalUnchecked(x, y);
     if (c < 255) ++c;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
-  }
+  });
 }
 
 void FreeSpaceGrid::toSnapshot(MapSnapshot& s) const {
