@@ -8,6 +8,7 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -40,14 +41,15 @@ TEST(Cloud3Conversions, OrganisedFloat64WithNaNsAndExtraFields) {
   cloud.height = 2;  // organised 2 x 2
   cloud.width = 2;
   cloud.row_step = 2 * cloud.point_step;
-  sensor_msgs::PointCloud2Iterator<double> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+  // x, y, z at offsets 4, 12, 20: not 8-byte aligned, as a driver's packed cloud may be, so
+  // they are written (and read by the converter) with memcpy; PointCloud2Iterator<double>
+  // would bind a misaligned double reference (undefined behaviour, UBSan).
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double values[4][3] = {{1.0, 2.0, 3.0}, {nan, nan, nan}, {0.5, 0.25, 0.125}, {1, nan, 1}};
-  for (int i = 0; i < 4; ++i, ++x, ++y, ++z) {
-    *x = values[i][0];
-    *y = values[i][1];
-    *z = values[i][2];
-  }
+  for (int i = 0; i < 4; ++i)
+    for (int axis = 0; axis < 3; ++axis)
+      std::memcpy(&cloud.data[i * cloud.point_step + cloud.fields[1 + axis].offset],
+                  &values[i][axis], sizeof(double));
   std::vector<Eigen::Vector3d> out;
   std::size_t non_finite = 0;
   ASSERT_TRUE(fromPointCloud2Xyz(cloud, out, &non_finite));
