@@ -22,12 +22,10 @@
 #include <rosbag/exceptions.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_msgs/TFMessage.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <optional>
@@ -37,6 +35,7 @@
 #include "../sparse_nav_offline/args.hpp"
 #include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/log_reader.hpp"
+#include "sparse_nav/ros/atomic_bag.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/scan_messages.hpp"
 
@@ -241,19 +240,9 @@ int run(const std::vector<std::string>& argv) {
     std::cout << kUsage;
     return 0;
   }
-  const std::filesystem::path out(o.bag);
-  const std::filesystem::path partial =
-      out.parent_path() / (out.filename().string() + ".partial-" + std::to_string(getpid()));
   try {
-    rosbag::Bag bag;
-    try {
-      bag.open(partial.string(), rosbag::bagmode::Write);
-    } catch (const rosbag::BagException& e) {
-      throw core::InputError(o.bag + ": cannot write: " + e.what());
-    }
-    const Summary s = convert(o, bag);
-    bag.close();
-    std::filesystem::rename(partial, out);
+    Summary s;
+    ros_io::writeBagAtomically(o.bag, [&](rosbag::Bag& bag) { s = convert(o, bag); });
     if (!o.quiet)
       std::printf(
           "%s (%s): %zu scans (%zu with odometry), %.3f .. %.3f s; laser at (%.3f, %.3f, %.3f) "
@@ -263,12 +252,8 @@ int run(const std::vector<std::string>& argv) {
           s.mountings > 1 ? " (changes during the log)" : "", o.bag.c_str());
     return 0;
   } catch (const core::InputError& e) {
-    std::error_code ec;
-    std::filesystem::remove(partial, ec);
     return fail(2, e.what());
   } catch (const std::exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(partial, ec);
     return fail(1, std::string("failed: ") + e.what());
   }
 }

@@ -11,7 +11,6 @@
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +24,7 @@
 #include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/io/pcd.hpp"
 #include "sparse_nav/io/tum.hpp"
+#include "sparse_nav/ros/atomic_bag.hpp"
 #include "sparse_nav/ros/cloud3_conversions.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 
@@ -159,30 +159,16 @@ int run(const std::vector<std::string>& argv) {
     std::cout << kUsage;
     return 0;
   }
-  const fs::path out(o.bag);
-  const fs::path partial =
-      out.parent_path() / (out.filename().string() + ".partial-" + std::to_string(getpid()));
   try {
-    rosbag::Bag bag;
-    try {
-      bag.open(partial.string(), rosbag::bagmode::Write);
-    } catch (const rosbag::BagException& e) {
-      throw core::InputError(o.bag + ": cannot write: " + e.what());
-    }
-    const std::size_t scans = convert(o, bag);
-    bag.close();
-    fs::rename(partial, out);
+    std::size_t scans = 0;
+    ros_io::writeBagAtomically(o.bag, [&](rosbag::Bag& bag) { scans = convert(o, bag); });
     if (!o.quiet)
       std::printf("%s: %zu clouds on %s (frame %s) -> %s\n", o.dir.c_str(), scans, o.topic.c_str(),
                   o.frame.c_str(), o.bag.c_str());
     return 0;
   } catch (const core::InputError& e) {
-    std::error_code ec;
-    fs::remove(partial, ec);
     return fail(2, e.what());
   } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(partial, ec);
     return fail(1, std::string("failed: ") + e.what());
   }
 }
