@@ -18,7 +18,6 @@
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
 #include <move_base_msgs/MoveBaseAction.h>
-#include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
@@ -26,7 +25,6 @@
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
-#include <std_msgs/UInt32.h>
 #include <std_msgs/UInt64.h>
 #include <tf2/exceptions.h>
 #include <tf2_ros/buffer.h>
@@ -37,7 +35,6 @@
 #include <iostream>
 #include <iterator>
 #include <limits>
-#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -45,12 +42,14 @@
 #include "callback_exceptions.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/time_math.hpp"
+#include "stack_watch.hpp"
 #include "wait_for.hpp"
 
 namespace sparse_nav {
 namespace {
 
 namespace conv = ros_conversions;
+using test::StackWatch;
 using test::waitFor;
 
 enum class Fault { kNone, kDrop, kInconsistent, kAllNaN, kAllMaxRange };
@@ -74,14 +73,8 @@ class FaultInjection : public ::testing::Test {
     tf_buffer_ = new tf2_ros::Buffer;
     tf_listener_ = new tf2_ros::TransformListener(*tf_buffer_);
     subs_.push_back(nh.subscribe("plan", 100, &FaultInjection::onPlan));
-    subs_.push_back(
-        nh.subscribe<std_msgs::UInt32>("collisions", 1, [=](const std_msgs::UInt32::ConstPtr& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          collisions_ = m->data;
-        }));
     subs_.push_back(nh.subscribe("sim_scan", 10, &FaultInjection::onScan));
-    subs_.push_back(nh.subscribe("ground_truth", 100, &FaultInjection::onTruth));
-    subs_.push_back(nh.subscribe("pose", 100, &FaultInjection::onPose));
+    watch_.start(nh);
     subs_.push_back(nh.subscribe("/rosout", 1000, &FaultInjection::onLog));
     exception_watch_.watch(nh, {std::begin(kNodes), std::end(kNodes)});
     // Turn on the spot at the front door, 0.3 rad/s: 20 Hz wall is every 0.25 sim s at speedup
@@ -92,10 +85,11 @@ class FaultInjection : public ::testing::Test {
       cmd.angular.z = 0.3;
       cmd_pub_.publish(cmd);
     });
-    ASSERT_TRUE(waitFor([] { return poses() >= 20; }, 90.0)) << "the Slam never localized";
+    ASSERT_TRUE(waitFor([] { return watch_.poses() >= 20; }, 90.0)) << "the Slam never localized";
   }
   static void TearDownTestSuite() {
     drive_timer_.stop();
+    watch_.shutdown();
     delete tf_listener_;
     delete tf_buffer_;
     spinner_->stop();
@@ -118,18 +112,6 @@ class FaultInjection : public ::testing::Test {
       std::fill(out->ranges.begin(), out->ranges.end(), out->range_max);
     scan_pub_.publish(out);
   }
-  static void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    truth_[m->header.stamp] = conv::fromPoseMsg(m->pose.pose);
-    while (truth_.size() > 5000) truth_.erase(truth_.begin());
-  }
-  static void onPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++poses_;
-    last_pose_ = conv::fromPoseMsg(m->pose.pose);
-    last_pose_stamp_ = m->header.stamp;
-  }
-
   static void onPlan(const nav_msgs::Path::ConstPtr&) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++plans_;
@@ -141,16 +123,6 @@ class FaultInjection : public ::testing::Test {
   static std::size_t scansSeen() {
     std::lock_guard<std::mutex> lock(mutex_);
     return scans_seen_;
-  }
-  /// The newest Slam pose's stamp.
-  static ros::Time lastPoseStamp() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return last_pose_stamp_;
-  }
-  /// The ground truth nearest the newest stamp received.
-  static core::Pose2 latestTruth() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return truth_.empty() ? core::Pose2() : truth_.rbegin()->second;
   }
   /// tf map -> odom (the Slam's correction of the odometry), latest.
   static bool mapToOdom(core::Pose2& out) {
@@ -172,10 +144,6 @@ class FaultInjection : public ::testing::Test {
     std::lock_guard<std::mutex> lock(mutex_);
     return clock_jump_logs_;
   }
-  static std::size_t poses() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return poses_;
-  }
   static void setFault(Fault f) {
     std::lock_guard<std::mutex> lock(mutex_);
     fault_ = f;
@@ -184,24 +152,6 @@ class FaultInjection : public ::testing::Test {
   static bool sleepSim(double seconds, double wall = 30.0) {
     const ros::Time until = ros_time::addClamped(ros::Time::now(), seconds);
     return waitFor([&] { return ros::Time::now() >= until; }, wall);
-  }
-  /// The last Slam pose against the ground truth at (nearest to) its stamp: position and yaw
-  /// error; false when there is no truth near that stamp.
-  static bool poseError(double& dpos, double& dyaw) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (truth_.empty() || poses_ == 0) return false;
-    auto it = truth_.lower_bound(last_pose_stamp_);
-    if (it == truth_.end()) it = std::prev(it);
-    if (it != truth_.begin()) {
-      const auto before = std::prev(it);
-      if (std::abs(ros_time::secondsBetween(before->first, last_pose_stamp_)) <
-          std::abs(ros_time::secondsBetween(last_pose_stamp_, it->first)))
-        it = before;
-    }
-    if (std::abs(ros_time::secondsBetween(it->first, last_pose_stamp_)) > 0.05) return false;
-    dpos = std::hypot(last_pose_.x - it->second.x, last_pose_.y - it->second.y);
-    dyaw = std::abs(core::normalizeAngle(last_pose_.yaw - it->second.yaw));
-    return true;
   }
   /// The manager and the nodes still answer.
   static void expectAlive(const std::string& after) {
@@ -212,11 +162,11 @@ class FaultInjection : public ::testing::Test {
   /// After a fault: `n` new Slam poses within 30 s wall, the last within 0.2 m / 0.2 rad of the
   /// ground truth (the robot keeps turning).
   static void expectRecovered(const std::string& after, std::size_t n = 20) {
-    const std::size_t before = poses();
-    EXPECT_TRUE(waitFor([&] { return poses() >= before + n; }, 30.0))
-        << "no Slam poses after " << after << " (" << poses() - before << " of " << n << ")";
+    const std::size_t before = watch_.poses();
+    EXPECT_TRUE(waitFor([&] { return watch_.poses() >= before + n; }, 30.0))
+        << "no Slam poses after " << after << " (" << watch_.poses() - before << " of " << n << ")";
     double dpos = 0.0, dyaw = 0.0;
-    ASSERT_TRUE(waitFor([&] { return poseError(dpos, dyaw); }, 5.0)) << after;
+    ASSERT_TRUE(waitFor([&] { return watch_.poseError(dpos, dyaw); }, 5.0)) << after;
     EXPECT_LT(dpos, 0.2) << "position error after " << after;
     EXPECT_LT(dyaw, 0.2) << "yaw error after " << after;
     expectAlive(after);
@@ -229,15 +179,12 @@ class FaultInjection : public ::testing::Test {
   static tf2_ros::TransformListener* tf_listener_;
   static std::atomic<bool> driving_;
   static std::size_t plans_;
-  static std::uint32_t collisions_;
   static std::vector<ros::Subscriber> subs_;
   static ros::WallTimer drive_timer_;
   static std::mutex mutex_;
   static Fault fault_;
-  static std::size_t scans_seen_, poses_, clock_jump_logs_;
-  static core::Pose2 last_pose_;
-  static ros::Time last_pose_stamp_;
-  static std::map<ros::Time, core::Pose2> truth_;
+  static std::size_t scans_seen_, clock_jump_logs_;
+  static StackWatch watch_;
   static test::CallbackExceptionWatch exception_watch_;
 };
 
@@ -250,16 +197,12 @@ tf2_ros::Buffer* FaultInjection::tf_buffer_ = nullptr;
 tf2_ros::TransformListener* FaultInjection::tf_listener_ = nullptr;
 std::atomic<bool> FaultInjection::driving_{true};
 std::size_t FaultInjection::plans_ = 0;
-std::uint32_t FaultInjection::collisions_ = 0;
 std::vector<ros::Subscriber> FaultInjection::subs_;
 ros::WallTimer FaultInjection::drive_timer_;
 std::mutex FaultInjection::mutex_;
 Fault FaultInjection::fault_ = Fault::kNone;
-std::size_t FaultInjection::scans_seen_ = 0, FaultInjection::poses_ = 0,
-            FaultInjection::clock_jump_logs_ = 0;
-core::Pose2 FaultInjection::last_pose_;
-ros::Time FaultInjection::last_pose_stamp_;
-std::map<ros::Time, core::Pose2> FaultInjection::truth_;
+std::size_t FaultInjection::scans_seen_ = 0, FaultInjection::clock_jump_logs_ = 0;
+StackWatch FaultInjection::watch_;
 test::CallbackExceptionWatch FaultInjection::exception_watch_;
 
 TEST_F(FaultInjection, TracksBeforeAnyFault) { expectRecovered("start"); }
@@ -320,9 +263,9 @@ TEST_F(FaultInjection, ClockJumps) {
 TEST_F(FaultInjection, LaserSilentFor3s) {
   setFault(Fault::kDrop);
   ros::WallDuration(0.2).sleep();  // scans on their way
-  const std::size_t before = poses();
+  const std::size_t before = watch_.poses();
   EXPECT_TRUE(sleepSim(3.0));
-  EXPECT_LE(poses(), before + 1) << "the Slam kept publishing poses without scans";
+  EXPECT_LE(watch_.poses(), before + 1) << "the Slam kept publishing poses without scans";
   setFault(Fault::kNone);
   expectRecovered("3 s without scans");
 }
@@ -337,9 +280,9 @@ TEST_F(FaultInjection, OdomTfGap2s) {
   gap.data = 2.0;
   odom_gap_pub_.publish(gap);
   EXPECT_TRUE(sleepSim(0.3));  // clouds with odometry still on their way
-  const std::size_t at_start = poses();
+  const std::size_t at_start = watch_.poses();
   EXPECT_TRUE(sleepSim(1.4));
-  EXPECT_LE(poses(), at_start + 1) << "Slam poses during the odometry gap";
+  EXPECT_LE(watch_.poses(), at_start + 1) << "Slam poses during the odometry gap";
   EXPECT_TRUE(sleepSim(0.5));  // past the gap's end
   expectRecovered("a 2 s gap in the odometry (tf odom -> base_link)");
 }
@@ -365,12 +308,12 @@ TEST_F(FaultInjection, OdomJump50cm) {
 // falls behind: right after the burst its newest pose is recent, and tracking goes on.
 TEST_F(FaultInjection, ScansAt10xRateFor10s) {
   ASSERT_TRUE(waitFor([] { return scan_burst_pub_.getNumSubscribers() > 0; }, 10.0));
-  const std::size_t scans_before = scansSeen(), poses_before = poses();
+  const std::size_t scans_before = scansSeen(), poses_before = watch_.poses();
   std_msgs::Float64MultiArray burst;
   burst.data = {10.0, 10.0};
   scan_burst_pub_.publish(burst);
   EXPECT_TRUE(sleepSim(10.0, 120.0));
-  const std::size_t scans = scansSeen() - scans_before, registered = poses() - poses_before;
+  const std::size_t scans = scansSeen() - scans_before, registered = watch_.poses() - poses_before;
   std::cout << "10x burst: " << scans << " scans relayed, " << registered << " Slam poses\n";
   EXPECT_GT(scans, 500u) << "not 10x the rate (10 s at 100 Hz is 1000 scans)";
   EXPECT_GT(registered, 50u) << "the Slam stopped registering during the burst";
@@ -378,7 +321,7 @@ TEST_F(FaultInjection, ScansAt10xRateFor10s) {
   double lag = 1e9;
   EXPECT_TRUE(waitFor(
       [&] {
-        lag = ros_time::secondsBetween(lastPoseStamp(), ros::Time::now());
+        lag = ros_time::secondsBetween(watch_.lastPoseStamp(), ros::Time::now());
         return lag < 1.0;
       },
       5.0))
@@ -403,11 +346,7 @@ TEST_F(FaultInjection, GoalFloodThenAGoalIsReached) {
     g.pose = conv::toPoseMsg(p);
     return g;
   };
-  std::uint32_t collisions_before = 0;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    collisions_before = collisions_;
-  }
+  const std::uint32_t collisions_before = watch_.collisions();
   const core::Pose2 targets[] = {
       {5.0, 0.8, 0.0}, {3.5, 3.0, 1.57}, {1.5, 0.8, 3.14}, {2.5, 0.8, 0.0}};  // the flat's places
   const std::size_t plans_before = plans();
@@ -438,10 +377,9 @@ TEST_F(FaultInjection, GoalFloodThenAGoalIsReached) {
   EXPECT_EQ(client.getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
       << client.getState().toString() << ": " << client.getState().getText();
   ros::WallDuration(0.3).sleep();  // the newest ground truth
-  const core::Pose2 at = latestTruth();
+  const core::Pose2 at = watch_.truth();
   EXPECT_LT(std::hypot(at.x - target.x, at.y - target.y), 0.2) << "at " << at.x << ", " << at.y;
-  std::lock_guard<std::mutex> lock(mutex_);
-  EXPECT_EQ(collisions_, collisions_before) << "collisions during the goal flood";
+  EXPECT_EQ(watch_.collisions(), collisions_before) << "collisions during the goal flood";
 }
 
 TEST_F(FaultInjection, NoCallbackThrew) { EXPECT_EQ(exception_watch_.problems(), ""); }

@@ -2,27 +2,22 @@
 // flat's map) + Planner + Controller. Scored against the simulator's ground truth. Every wait is
 // on a condition with a deadline (wall time; the simulator runs at 5x).
 #include <actionlib/client/simple_action_client.h>
-#include <actionlib_msgs/GoalStatus.h>
 #include <geometry_msgs/PointStamped.h>
 #include <gtest/gtest.h>
 #include <move_base_msgs/MoveBaseAction.h>
 #include <nav_msgs/GetPlan.h>
-#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Log.h>
 #include <sparse_nav/GoToPlace.h>
-#include <std_msgs/UInt32.h>
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
-#include <functional>
-#include <limits>
-#include <mutex>
-#include <optional>
 #include <string>
 
 #include "sparse_nav/ros/conversions.hpp"
+#include "stack_watch.hpp"
 #include "wait_for.hpp"
 
 namespace sparse_nav {
@@ -31,10 +26,9 @@ namespace {
 namespace conv = ros_conversions;
 using Client = actionlib::SimpleActionClient<move_base_msgs::MoveBaseAction>;
 
-// config/places.yaml
-const core::Pose2 kFridge(6.25, 3.6, 1.57);
-const core::Pose2 kLivingRoom(3.5, 3.0, 1.57);
-
+using test::kFridge;
+using test::kLivingRoom;
+using test::StackWatch;
 using test::waitFor;
 
 class SimNavigation : public ::testing::Test {
@@ -43,58 +37,29 @@ class SimNavigation : public ::testing::Test {
     spinner_ = new ros::AsyncSpinner(2);
     spinner_->start();
     ros::NodeHandle nh;
-    truth_sub_ = nh.subscribe("ground_truth", 10, &SimNavigation::onTruth);
-    collisions_sub_ = nh.subscribe("collisions", 10, &SimNavigation::onCollisions);
-    status_sub_ = nh.subscribe("controller/status", 10, &SimNavigation::onStatus);
+    watch_ = new StackWatch;
+    watch_->start(nh);
     log_sub_ = nh.subscribe("/rosout", 100, &SimNavigation::onLog);
     client_ = new Client("move_base", true);
     ASSERT_TRUE(client_->waitForServer(ros::Duration(60.0)));
     ASSERT_TRUE(ros::service::waitForService("planner/go_to_place", ros::Duration(60.0)));
-    ASSERT_TRUE(waitFor(
-        [] {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return have_truth_;
-        },
-        60.0));
+    ASSERT_TRUE(waitFor([] { return watch_->haveTruth(); }, 60.0));
     // The planner builds its graph once Slam published the loaded map.
     ros::WallDuration(3.0).sleep();
   }
   static void TearDownTestSuite() {
     delete client_;
+    log_sub_.shutdown();
+    watch_->shutdown();
     spinner_->stop();
     delete spinner_;
-  }
-  static void onTruth(const nav_msgs::Odometry::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    truth_ = conv::fromPoseMsg(m->pose.pose);
-    have_truth_ = true;
-    if (obstacle_)
-      closest_to_obstacle_ = std::min(
-          closest_to_obstacle_, std::hypot(truth_.x - obstacle_->x(), truth_.y - obstacle_->y()));
+    delete watch_;
   }
   static void onLog(const rosgraph_msgs::Log::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
     if (m->msg.find("replanned while blocked") != std::string::npos) ++replans_;
   }
-  static void onCollisions(const std_msgs::UInt32::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    collisions_ = m->data;
-  }
-  static void onStatus(const actionlib_msgs::GoalStatus::ConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    status_ = *m;
-    ++statuses_;
-  }
-  static core::Pose2 truth() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return truth_;
-  }
-  static std::uint32_t collisions() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return collisions_;
-  }
   static void expectAt(const core::Pose2& goal) {
-    const core::Pose2 p = truth();
+    const core::Pose2 p = watch_->truth();
     EXPECT_LT(std::hypot(p.x - goal.x, p.y - goal.y), 0.10) << "at " << p.x << ", " << p.y;
     EXPECT_LT(std::abs(core::normalizeAngle(p.yaw - goal.yaw)), 5.0 * M_PI / 180.0)
         << "yaw " << p.yaw;
@@ -102,55 +67,28 @@ class SimNavigation : public ::testing::Test {
 
   static ros::AsyncSpinner* spinner_;
   static Client* client_;
-  static ros::Subscriber truth_sub_, collisions_sub_, status_sub_, log_sub_;
-  static std::mutex mutex_;
-  static core::Pose2 truth_;
-  static bool have_truth_;
-  static std::uint32_t collisions_;
-  static actionlib_msgs::GoalStatus status_;
-  static int statuses_;
-  static std::optional<Eigen::Vector2d> obstacle_;
-  static double closest_to_obstacle_;
-  static int replans_;
+  static StackWatch* watch_;
+  static ros::Subscriber log_sub_;
+  static std::atomic<int> replans_;
 };
 
 ros::AsyncSpinner* SimNavigation::spinner_ = nullptr;
 Client* SimNavigation::client_ = nullptr;
-ros::Subscriber SimNavigation::truth_sub_, SimNavigation::collisions_sub_,
-    SimNavigation::status_sub_, SimNavigation::log_sub_;
-std::mutex SimNavigation::mutex_;
-core::Pose2 SimNavigation::truth_;
-bool SimNavigation::have_truth_ = false;
-std::uint32_t SimNavigation::collisions_ = 0;
-actionlib_msgs::GoalStatus SimNavigation::status_;
-int SimNavigation::statuses_ = 0;
-std::optional<Eigen::Vector2d> SimNavigation::obstacle_;
-double SimNavigation::closest_to_obstacle_ = std::numeric_limits<double>::infinity();
-int SimNavigation::replans_ = 0;
+StackWatch* SimNavigation::watch_ = nullptr;
+ros::Subscriber SimNavigation::log_sub_;
+std::atomic<int> SimNavigation::replans_{0};
 
 TEST_F(SimNavigation, MoveToTheFridge) {
   GoToPlace srv;
   srv.request.place = "Fridge";
-  int before = 0;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    before = statuses_;
-  }
+  const int before = watch_->statuses();
   ASSERT_TRUE(ros::service::call("planner/go_to_place", srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;
-  ASSERT_TRUE(waitFor(
-      [&] {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return statuses_ > before && status_.status != actionlib_msgs::GoalStatus::ACTIVE;
-      },
-      120.0))
-      << "the controller did not finish";
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    EXPECT_EQ(status_.status, actionlib_msgs::GoalStatus::SUCCEEDED) << status_.text;
-  }
+  const auto status = watch_->waitForGoalEnd(before, 120.0);
+  ASSERT_TRUE(status) << "the controller did not finish";
+  EXPECT_EQ(status->status, actionlib_msgs::GoalStatus::SUCCEEDED) << status->text;
   expectAt(kFridge);
-  EXPECT_EQ(collisions(), 0u);
+  EXPECT_EQ(watch_->collisions(), 0u);
 }
 
 TEST_F(SimNavigation, MoveBaseGoalSucceeds) {
@@ -162,7 +100,7 @@ TEST_F(SimNavigation, MoveBaseGoalSucceeds) {
   EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
       << client_->getState().getText();
   expectAt(kLivingRoom);
-  EXPECT_EQ(collisions(), 0u);
+  EXPECT_EQ(watch_->collisions(), 0u);
 }
 
 TEST_F(SimNavigation, GoalInsideAWallIsAbortedWithTheReason) {
@@ -219,12 +157,8 @@ Eigen::Vector2d alongPlan(const core::Pose2& goal, double distance) {
 TEST_F(SimNavigation, BoxOnThePathIsPassedTheOtherWay) {
   const Eigen::Vector2d box = alongPlan(kFridge, 1.5);
   addBox(box);
-  const std::uint32_t collisions_before = collisions();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    obstacle_ = box;
-    closest_to_obstacle_ = std::numeric_limits<double>::infinity();
-  }
+  const std::uint32_t collisions_before = watch_->collisions();
+  watch_->watchClearance(box);
   move_base_msgs::MoveBaseGoal g;
   g.target_pose.header.frame_id = "map";
   g.target_pose.pose = conv::toPoseMsg(kFridge);
@@ -233,10 +167,9 @@ TEST_F(SimNavigation, BoxOnThePathIsPassedTheOtherWay) {
   EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::SUCCEEDED)
       << client_->getState().getText() << " (box at " << box.x() << ", " << box.y() << ")";
   expectAt(kFridge);
-  std::lock_guard<std::mutex> lock(mutex_);
-  EXPECT_EQ(collisions_, collisions_before);
+  EXPECT_EQ(watch_->collisions(), collisions_before);
   // The box (0.15 m) never came inside the simulated footprint (0.2 m).
-  EXPECT_GT(closest_to_obstacle_, 0.15 + 0.2) << "box at " << box.x() << ", " << box.y();
+  EXPECT_GT(watch_->closestApproach(), 0.15 + 0.2) << "box at " << box.x() << ", " << box.y();
 }
 
 // Then a box in the bathroom's only door (0.9 m wide: 0.3 m beside the box, too narrow for the
@@ -246,13 +179,9 @@ TEST_F(SimNavigation, NoWayRoundTheBoxAbortsBlocked) {
   const core::Pose2 bathroom(9.2, 0.8, 0.0);  // config/places.yaml
   const Eigen::Vector2d box(8.45, 0.8);       // the door in the wall x = 8.4..8.5, y 0.35..1.25
   addBox(box);
-  const std::uint32_t collisions_before = collisions();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    obstacle_ = box;
-    closest_to_obstacle_ = std::numeric_limits<double>::infinity();
-    replans_ = 0;
-  }
+  const std::uint32_t collisions_before = watch_->collisions();
+  watch_->watchClearance(box);
+  replans_ = 0;
   move_base_msgs::MoveBaseGoal g;
   g.target_pose.header.frame_id = "map";
   g.target_pose.pose = conv::toPoseMsg(bathroom);
@@ -261,10 +190,11 @@ TEST_F(SimNavigation, NoWayRoundTheBoxAbortsBlocked) {
   EXPECT_EQ(client_->getState(), actionlib::SimpleClientGoalState::ABORTED);
   EXPECT_NE(client_->getState().getText().find("blocked"), std::string::npos)
       << client_->getState().getText();
-  std::lock_guard<std::mutex> lock(mutex_);
-  EXPECT_EQ(collisions_, collisions_before);
-  EXPECT_GT(closest_to_obstacle_, 0.15 + 0.2);
-  EXPECT_GT(std::hypot(truth_.x - bathroom.x, truth_.y - bathroom.y), 0.5) << "it got past?";
+  EXPECT_EQ(watch_->collisions(), collisions_before);
+  EXPECT_GT(watch_->closestApproach(), 0.15 + 0.2);
+  const core::Pose2 at = watch_->truth();
+  EXPECT_GT(std::hypot(at.x - bathroom.x, at.y - bathroom.y), 0.5) << "it got past?";
+  EXPECT_GT(replans_.load(), 0) << "it never replanned while blocked";
 }
 
 }  // namespace
