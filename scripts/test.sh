@@ -4,7 +4,8 @@
 # run_tests, installs into a temporary prefix and builds a downstream package against it
 # (test/tools/install_test.sh), runs the gtests again under ASan + UBSan (scripts/sanitize.sh,
 # its own build in build-asan), then the libFuzzer targets for a bounded time (scripts/fuzz.sh, build-fuzz); checks that the core stays
-# ROS-free and that every C++ file is clang-format clean. Fails on any failure.
+# ROS-free, that every C++ file is clang-format clean and that src/ is clang-tidy clean
+# (scripts/tidy.sh, .clang-tidy). Fails on any failure.
 #   Environment: BUILD_DIR (default build), JOBS (default 2), FUZZ_SECONDS (default 30).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -36,6 +37,9 @@ if ! find include src test bench fuzz \( -name '*.cpp' -o -name '*.hpp' \) -prin
   exit 1
 fi
 
+echo "== clang-tidy (.clang-tidy) ($((SECONDS / 60)) min so far)"
+bash scripts/tidy.sh
+
 echo "== tests ($((SECONDS / 60)) min so far)"
 rm -rf "$build/test_results"
 # run_tests runs every test even when one fails; catkin_test_results then sums them up.
@@ -56,10 +60,6 @@ read -r total errors failures skipped < <(echo "$summary" | grep -oE '[0-9]+' | 
 
 echo "== sanitizers: ASan + UBSan on the gtests ($((SECONDS / 60)) min so far)"
 bash scripts/sanitize.sh
-
-# clang-tidy (scripts/tidy.sh) is not run here yet: the tree is not clean (32 findings, listed
-# in .clang-tidy), and on a shallow clone the changed-files mode falls back to the whole tree
-# (47 min on the development machine). README, Tests.
 
 echo "== fuzz (${FUZZ_SECONDS:-30} s per target) ($((SECONDS / 60)) min so far)"
 bash scripts/fuzz.sh

@@ -273,7 +273,7 @@ MapServerMap readMapServerMap(const std::string& yaml_path) {
       const int v = pixels[static_cast<std::size_t>(row) * map.width + x];
       int value;
       if (map.mode == "raw") {
-        value = static_cast<std::int8_t>(v);  // map_server stores the raw byte into int8 too
+        value = v > 127 ? v - 256 : v;  // map_server stores the raw byte into int8 too
       } else {
         const int c = map.negate ? 255 - v : v;
         const double occ = (255 - c) / 255.0;

@@ -1,6 +1,7 @@
 #include "sparse_nav/io/sim_world.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include "sparse_nav/core/common/input_error.hpp"
 
@@ -18,7 +19,7 @@ core::sim::OccupancyWorld toSimWorld(const MapServerMap& map, bool unknown_is_oc
   w.origin_y = map.origin_y;
   w.occupied.resize(map.occupancy.size());
   for (std::size_t i = 0; i < map.occupancy.size(); ++i) {
-    const int v = map.occupancy[i];
+    const std::int8_t v = map.occupancy[i];  // -1 unknown, 0..100
     w.occupied[i] = v < 0 ? (unknown_is_occupied ? 1 : 0) : (v >= 50 ? 1 : 0);
   }
   if (const std::string e = w.validate(); !e.empty())

@@ -99,7 +99,7 @@ std::string LaserBridgeNodelet::loadParameters() {
     return "parameter tf_timeout must be in [0, 10] s";
   if (const std::string error = config_.validate(); !error.empty()) {
     // Name the parameter as it is spelled: scan/min_range, scan/max_range, angle_min, ...
-    const bool range = error.rfind("m", 0) == 0;
+    const bool range = error.rfind('m', 0) == 0;
     return "parameter " + std::string(range ? "scan/" : "") + error;
   }
   return {};

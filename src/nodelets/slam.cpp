@@ -264,7 +264,8 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     }
   }
   if (params_.lasers == 1) {
-    std::vector<Cloud> one(1, std::move(cloud));
+    std::vector<Cloud> one;
+    one.push_back(std::move(cloud));  // not the fill constructor: it copies
     registerGroup(one);
     return;
   }
@@ -277,6 +278,7 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
   const auto callback_start = std::chrono::steady_clock::now();
   // The earliest cloud gives the stamp (lasers' clouds may arrive in any order).
   std::vector<const Cloud*> group;
+  group.reserve(clouds.size());
   for (const Cloud& c : clouds) group.push_back(&c);
   std::sort(group.begin(), group.end(),
             [](const Cloud* a, const Cloud* b) { return a->stamp < b->stamp; });

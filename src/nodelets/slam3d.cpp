@@ -327,7 +327,8 @@ bool Slam3dNodelet::saveMap(sparse_nav::SaveMap::Request& req, sparse_nav::SaveM
   {
     std::lock_guard<std::mutex> lock(mutex_);
     points.reserve(mapper_->map().size());
-    for (const auto& p : mapper_->map().map().points()) points.push_back(p.position.cast<float>());
+    for (const auto& p : mapper_->map().map().points())
+      points.emplace_back(p.position.cast<float>());
     poses = trajectory_;
   }
   try {

@@ -36,7 +36,7 @@ std::string loadMapper3d(const ros::NodeHandle& pnh, core::Mapper3dConfig& c) {
 
 std::string loadSlam3dParams(const ros::NodeHandle& pnh, Slam3dParams& params) {
   Slam3dParams p = params;
-  if (const std::string error = loadMapper3d(pnh, p.mapper); !error.empty()) return error;
+  if (std::string error = loadMapper3d(pnh, p.mapper); !error.empty()) return error;
   p.slice.eps_d = p.mapper.map.eps_d;
   for (const std::string& error : {
            get(pnh, "map_frame", p.map_frame),

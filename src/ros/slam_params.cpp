@@ -105,13 +105,13 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter max_correction_step_xy must be in (0, 100] m";
   if (!(p.max_correction_step_yaw > 0.0) || p.max_correction_step_yaw > 2.0 * M_PI)
     return "parameter max_correction_step_yaw must be in (0, 2 pi] rad";
-  if (const std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
+  if (std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
   if (p.mapper.localization_only && p.mode == SlamParams::Mode::kMapping && pnh.hasParam("mode"))
     return "parameter localization_only contradicts mode: mapping (use mode: localization)";
   if (p.mapper.localization_only) p.mode = SlamParams::Mode::kLocalization;
   p.mapper.localization_only = p.mode == SlamParams::Mode::kLocalization;
   p.back_end.reject_back_faces = p.mapper.reject_back_faces;  // matches as the front end does
-  if (const std::string error = p.back_end.validate(); !error.empty())
+  if (std::string error = p.back_end.validate(); !error.empty())
     return "parameter back_end/: " + error;
   if (p.loop_closure && p.mode == SlamParams::Mode::kMapping && !p.record_scans)
     return "parameter loop_closure needs record_scans: true (the back end works on the record)";

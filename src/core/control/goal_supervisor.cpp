@@ -91,7 +91,7 @@ bool obstacleOnPath(const std::vector<Eigen::Vector2d>& points, const Eigen::Vec
     for (std::size_t i = nearest + 1; i < path.size() && left > 0.0; ++i) {
       const double d = (path[i] - from).norm();
       if (d >= left) {
-        stretch.push_back(from + (path[i] - from) * (left / d));
+        stretch.emplace_back(from + (path[i] - from) * (left / d));
         break;
       }
       stretch.push_back(path[i]);

@@ -119,7 +119,7 @@ NavigationExecutor::NavigationExecutor(const NavigationExecutorConfig& config)
 
 std::string NavigationExecutor::followPath(const std::vector<PathPoint>& path, const Pose2& goal,
                                            double now) {
-  if (const std::string refused = controller_.reset(path, goal); !refused.empty()) {
+  if (std::string refused = controller_.reset(path, goal); !refused.empty()) {
     // reset() left the law idle; the previous goal, if any, goes on from its path.
     if (active() && state_ != NavigationState::kWaitingForPlan) controller_.reset(path_, goal_);
     return refused;

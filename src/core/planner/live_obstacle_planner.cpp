@@ -277,7 +277,7 @@ std::optional<VoronoiPlanner> LiveObstaclePlanner::windowPlanner(
     const Eigen::Vector2d& a = corners[k];
     const Eigen::Vector2d& b = corners[(k + 1) % 4];
     const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / config_.frame_step)));
-    for (int i = 0; i < n; ++i) sites.push_back(a + (b - a) * (static_cast<double>(i) / n));
+    for (int i = 0; i < n; ++i) sites.emplace_back(a + (b - a) * (static_cast<double>(i) / n));
   }
   return std::optional<VoronoiPlanner>(std::in_place, sites, map_->config(), std::move(mask));
 }

@@ -53,7 +53,7 @@ std::vector<Eigen::Vector2d> densifyPath(const std::vector<Eigen::Vector2d>& pat
     const Eigen::Vector2d d = path[i] - path[i - 1];
     const int pieces = static_cast<int>(std::ceil(d.norm() / max_step));
     for (int k = 1; k < pieces; ++k)
-      out.push_back(path[i - 1] + d * (static_cast<double>(k) / pieces));
+      out.emplace_back(path[i - 1] + d * (static_cast<double>(k) / pieces));
     out.push_back(path[i]);
   }
   return out;
@@ -66,7 +66,7 @@ std::vector<Eigen::Vector2d> pullTaut(std::vector<Eigen::Vector2d> path, const S
     // corners, e.g. around a round obstacle) gets a new point beside it that can.
     std::vector<Eigen::Vector2d> split{path.front()};
     for (std::size_t i = 1; i < path.size(); ++i) {
-      split.push_back(0.5 * (path[i - 1] + path[i]));
+      split.emplace_back(0.5 * (path[i - 1] + path[i]));
       split.push_back(path[i]);
     }
     path.swap(split);

@@ -7,7 +7,7 @@
 
 namespace sparse_nav::core {
 
-PlannerGraph::PlannerGraph(std::vector<Eigen::Vector2d> vertices, std::vector<Edge> edges)
+PlannerGraph::PlannerGraph(std::vector<Eigen::Vector2d> vertices, const std::vector<Edge>& edges)
     : vertices_(std::move(vertices)) {
   const int n = static_cast<int>(vertices_.size());
   edges_.reserve(edges.size());

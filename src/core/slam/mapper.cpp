@@ -406,7 +406,7 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
     stored.origin = parts.empty() ? Eigen::Vector2f(Eigen::Vector2f::Zero())
                                   : Eigen::Vector2f(parts[0].sensor_origin.cast<float>());
     for (int i : voxelSubsample(base_ends, 0.5 * config_.free_space.resolution))
-      stored.ends.push_back(base_ends[i].cast<float>());
+      stored.ends.emplace_back(base_ends[i].cast<float>());
     scan_store_.resize(keyframe + 1);
     scan_store_[keyframe] = std::move(stored);
   }

@@ -101,8 +101,8 @@ std::string MapperConfig::validate() const {
       return std::string(name) + " must be a finite value >= 0, got " + std::to_string(v);
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0))
     return "min_inlier_ratio must be in [0, 1]";
-  if (const std::string e = odometry_noise.validate(); !e.empty()) return e;
-  if (const std::string e = relocalizer.validate(); !e.empty()) return e;
+  if (std::string e = odometry_noise.validate(); !e.empty()) return e;
+  if (std::string e = relocalizer.validate(); !e.empty()) return e;
   if (lost_after < 1) return "lost_after must be >= 1";
   if (relocalize_global_every < 1) return "relocalize_global_every must be >= 1";
   if (!(relocalize_global_min_score >= 0.0 && relocalize_global_min_score <= 1.0))
@@ -120,7 +120,7 @@ std::string MapperConfig::validate() const {
     return "relocalize_max_free_conflict must be in [0, 1]";
   if (!(relocalize_max_see_through >= 0.0 && relocalize_max_see_through <= 1.0))
     return "relocalize_max_see_through must be in [0, 1]";
-  if (const std::string e = relocalize_view.validate(); !e.empty()) return e;
+  if (std::string e = relocalize_view.validate(); !e.empty()) return e;
   if (!(max_rms_residual > 0.0)) return "max_rms_residual must be > 0";
   if (!(max_correction_xy > 0.0) || !(max_correction_yaw > 0.0))
     return "max_correction_xy and max_correction_yaw must be > 0";

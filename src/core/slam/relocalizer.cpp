@@ -256,6 +256,7 @@ std::vector<Eigen::Vector2d> thinned(const std::vector<Eigen::Vector2d>& all, do
 std::vector<double> yawTable(const std::vector<Eigen::Vector2d>& points, double res,
                              const RelocalizationWindow& window, const RelocalizerConfig& config) {
   std::vector<double> ranges;
+  ranges.reserve(points.size());
   for (const auto& p : points) ranges.push_back(p.norm());
   const std::size_t k90 = ranges.size() * 9 / 10;
   std::nth_element(ranges.begin(), ranges.begin() + k90, ranges.end());

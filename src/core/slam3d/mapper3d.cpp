@@ -57,8 +57,8 @@ IcpConfig Mapper3dConfig::effectiveIcp() const {
 }
 
 std::string Mapper3dConfig::validate() const {
-  if (const std::string e = map.validate(); !e.empty()) return e;
-  if (const std::string e = icp.validate(); !e.empty()) return e;
+  if (std::string e = map.validate(); !e.empty()) return e;
+  if (std::string e = icp.validate(); !e.empty()) return e;
   if (!(voxel >= 0.0) || !std::isfinite(voxel) || voxel > 10.0)
     return "map3d voxel must be in [0, 10] m (0 = off), got " + std::to_string(voxel);
   if (!(min_range >= 0.0) || !std::isfinite(min_range))
@@ -69,8 +69,8 @@ std::string Mapper3dConfig::validate() const {
   if (!(good_inlier_ratio >= min_inlier_ratio && good_inlier_ratio <= 1.0))
     return "map3d good_inlier_ratio must be in [min_inlier_ratio, 1], got " +
            std::to_string(good_inlier_ratio);
-  if (const std::string e = coarse_icp.validate(); !e.empty()) return "coarse " + e;
-  if (const std::string e = search.validate(); !e.empty()) return e;
+  if (std::string e = coarse_icp.validate(); !e.empty()) return "coarse " + e;
+  if (std::string e = search.validate(); !e.empty()) return e;
   if (!(coarse_eps >= 0.0) || !std::isfinite(coarse_eps) || coarse_eps > 5.0)
     return "map3d coarse_eps must be in [0, 5] m (0 = no coarse stage), got " +
            std::to_string(coarse_eps);
@@ -86,7 +86,7 @@ std::string Mapper3dConfig::validate() const {
 namespace {
 
 const Mapper3dConfig& checked(const Mapper3dConfig& config) {
-  if (const std::string e = config.validate(); !e.empty()) throw std::invalid_argument(e);
+  if (std::string e = config.validate(); !e.empty()) throw std::invalid_argument(e);
   return config;
 }
 

@@ -299,13 +299,13 @@ class Replay {
     nav_msgs::Path::ConstPtr path =
         results_.waitForTrajectory(expected, dropped_ == 0, p_.result_timeout + 5.0);
     io::writeTum(out_ + "/published.tum", results_.published(scan_stamps_));
-    written_.push_back("published.tum");
+    written_.emplace_back("published.tum");
     if (path && !p_.optimize_service.empty()) {
       std::vector<io::StampedPose> online;
       for (const auto& ps : path->poses)
         online.push_back({conv::toSeconds(ps.header.stamp), conv::fromPoseMsg(ps.pose)});
       io::writeTum(out_ + "/online.tum", online);
-      written_.push_back("online.tum");
+      written_.emplace_back("online.tum");
     }
     if (path && !p_.optimize_service.empty() && !optimizeRun(nh_, p_, results_, report_, path)) {
       problems_.push_back(report_.optimize_problem);
@@ -319,7 +319,7 @@ class Replay {
     for (const std::string& problem : problems_)
       report_.reason += (report_.reason.empty() ? "" : "; ") + problem;
     writeReport(out_, p_, report_);
-    written_.push_back("replay.json");
+    written_.emplace_back("replay.json");
     printSummary(ok);
     return ok;
   }
@@ -329,7 +329,7 @@ class Replay {
   bool writeTrajectory(const nav_msgs::Path::ConstPtr& path) {
     if (!path) {
       ROS_ERROR("bag_player: no trajectory with the scans' stamps arrived");
-      problems_.push_back("no trajectory with the scans' stamps arrived");
+      problems_.emplace_back("no trajectory with the scans' stamps arrived");
       return false;
     }
     std::multimap<ros::Time, core::Pose2> by_stamp;
@@ -346,7 +346,7 @@ class Replay {
       by_stamp.erase(it);  // equal stamps: in order
     }
     io::writeTum(out_ + "/trajectory.tum", tum);
-    written_.push_back("trajectory.tum");
+    written_.emplace_back("trajectory.tum");
     return true;
   }
 
@@ -355,7 +355,7 @@ class Replay {
     const nav_msgs::OccupancyGrid::ConstPtr grid = results_.finalMap(p_.map_settle);
     if (!grid || grid->info.width == 0 || grid->info.height == 0) {
       ROS_ERROR("bag_player: no occupancy grid on 'map': map.pgm/map.yaml not written");
-      problems_.push_back("no occupancy grid on 'map'");
+      problems_.emplace_back("no occupancy grid on 'map'");
       return false;
     }
     const std::vector<std::int8_t> cells(grid->data.begin(), grid->data.end());
@@ -363,8 +363,8 @@ class Replay {
                           static_cast<int>(grid->info.width), static_cast<int>(grid->info.height),
                           shortestDecimal(grid->info.resolution), grid->info.origin.position.x,
                           grid->info.origin.position.y);
-    written_.push_back("map.pgm");
-    written_.push_back("map.yaml");
+    written_.emplace_back("map.pgm");
+    written_.emplace_back("map.yaml");
     return true;
   }
 
@@ -378,7 +378,7 @@ class Replay {
       problems_.push_back(p_.save_map_service + " failed: " + save.response.message);
       return false;
     }
-    written_.push_back("map");
+    written_.emplace_back("map");
     return true;
   }
 

@@ -270,7 +270,7 @@ class Benchmark {
                                             const core::Pose2& goal) {
     if (last_box_) publishBox(remove_box_pub_, *last_box_);
     last_box_.reset();
-    const std::optional<Eigen::Vector2d> box =
+    std::optional<Eigen::Vector2d> box =
         boxOnLine(clearance, start.translation(), goal.translation());
     if (box) {
       publishBox(add_box_pub_, *box);

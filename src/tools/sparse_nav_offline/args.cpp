@@ -72,7 +72,7 @@ double Args::number(const std::string& name, double fallback) const {
 }
 
 std::string Args::choice(const std::string& name, const std::vector<std::string>& choices) const {
-  const std::string v = value(name, choices.front());
+  std::string v = value(name, choices.front());
   if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;

@@ -7,7 +7,7 @@
 // per scan, stats.json has the thread's CPU time per scan (cpu_ms): on a shared machine the wall
 // time includes waiting for a core, the CPU time does not.
 
-#include <time.h>
+#include <ctime>
 
 #include <algorithm>
 #include <chrono>
@@ -271,7 +271,7 @@ int runMap3d(const std::vector<std::string>& argv) {
   io::writeTum3(o.out + "/trajectory.tum", trajectory);
   std::vector<Eigen::Vector3f> cloud;
   cloud.reserve(mapper.map().size());
-  for (const auto& p : mapper.map().map().points()) cloud.push_back(p.position.cast<float>());
+  for (const auto& p : mapper.map().map().points()) cloud.emplace_back(p.position.cast<float>());
   io::writePcd(o.out + "/map.pcd", cloud);
   writeTopView(o.out + "/map.png", mapper.map(), mapper.trajectory());
   io::writeJson(o.out + "/stats.json", statsJson(o, run, mapper));

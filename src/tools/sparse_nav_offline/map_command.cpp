@@ -233,7 +233,7 @@ RunResult runBagMapper(const MapOptions& o, core::Mapper& mapper) {
       if (o.batch == "on")
         r.batch.record({core::SensorPoints{scan.points, scan.sensor_origin, {}}}, scan.stamp, up,
                        scan.odometry, mapper);
-      r.mapper_index.push_back(mapper.trajectory().size() - 1);
+      r.mapper_index.emplace_back(mapper.trajectory().size() - 1);
       r.held_pose.emplace_back();
     } else {
       // The nodelets would skip this scan (no pose for it); it still gets its line.

@@ -52,7 +52,7 @@ class PcdFolder : public Scan3Source {
     out.points.reserve(cloud.points.size());
     for (const Eigen::Vector3f& p : cloud.points) {
       if (p.allFinite())
-        out.points.push_back(p.cast<double>());
+        out.points.emplace_back(p.cast<double>());
       else
         ++out.non_finite;
     }

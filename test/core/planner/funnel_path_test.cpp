@@ -84,7 +84,7 @@ TEST(TriangleMesh, LocateFindsTheContainingTriangleOrNone) {
   const TriangleMesh& mesh = d.mesh;
   ASSERT_FALSE(mesh.empty());
   EXPECT_EQ(mesh.corners.size(), mesh.neighbours.size());
-  for (const Eigen::Vector2d p :
+  for (const Eigen::Vector2d& p :
        {Eigen::Vector2d(2.3, 2.7), Eigen::Vector2d(0.4, 4.6), Eigen::Vector2d(4.9, 0.2)}) {
     const int t = mesh.locate(d.sites, p, static_cast<int>(mesh.corners.size()) - 1);
     ASSERT_GE(t, 0);

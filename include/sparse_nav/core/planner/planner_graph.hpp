@@ -24,7 +24,7 @@ class PlannerGraph {
 
   PlannerGraph() = default;
   /// `edges` index into `vertices`; self-loops are dropped, parallel edges kept.
-  PlannerGraph(std::vector<Eigen::Vector2d> vertices, std::vector<Edge> edges);
+  PlannerGraph(std::vector<Eigen::Vector2d> vertices, const std::vector<Edge>& edges);
 
   const std::vector<Eigen::Vector2d>& vertices() const { return vertices_; }
   const std::vector<Edge>& edges() const { return edges_; }

@@ -58,8 +58,8 @@ void LoopGraph::addKeyframe(BatchScan scan) {
     estimate_.push_back(estimate_.back() * Pose2::between(prev, scan.pose));
     front_.push_back(scan.pose);
   }
-  seq_measurement_.push_back(k == 0 ? Pose2() : Pose2::between(front_[k - 1], front_[k]));
-  seq_information_.push_back(Eigen::Matrix3d::Zero());
+  seq_measurement_.emplace_back(k == 0 ? Pose2() : Pose2::between(front_[k - 1], front_[k]));
+  seq_information_.emplace_back(Eigen::Matrix3d::Zero());
   scans_.push_back(std::move(scan));
 }
 
