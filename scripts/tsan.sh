@@ -27,10 +27,10 @@ libtsan=$(g++ -print-file-name=libtsan.so)
 start=$(date +%s)
 
 echo "== configure $build (TSan)"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Tsan -DSPARSE_NAV_BENCH=OFF \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Tsan -DSPARSE_NAV_BENCH=OFF -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
   -DCMAKE_CXX_FLAGS_TSAN="-O1 -g1 -fsanitize=thread -fno-omit-frame-pointer" \
   -DCMAKE_EXE_LINKER_FLAGS_TSAN="-fsanitize=thread" \
-  -DCMAKE_SHARED_LINKER_FLAGS_TSAN="-fsanitize=thread" \
+  -DCMAKE_SHARED_LINKER_FLAGS_TSAN="-fsanitize=thread -Wl,-Bsymbolic-functions" \
   > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
 targets=(sparse_nav_nodelets)
 for t in "${tests[@]}"; do targets+=("${t}_test"); done
@@ -38,15 +38,24 @@ echo "== build ${targets[*]}"
 cmake --build "$build" -j"$jobs" --target "${targets[@]}"
 built=$(date +%s)
 
+# -Bsymbolic-functions: the uninstrumented manager binary exports its own copies of inline
+# functions (boost::detail::sp_counted_base::release, ros::SerializedMessage::~SerializedMessage);
+# without it our libraries' calls bind to those, and the reference counts of our own shared_ptrs
+# turn invisible to TSan (hundreds of false reports of a free racing with a use).
+
 # A catkin workspace of one file, first on CMAKE_PREFIX_PATH: roslaunch resolves
 # pkg="nodelet" type="nodelet" to its lib/nodelet/nodelet, which starts the real manager with
 # libtsan preloaded (the nodelets' library is instrumented; the manager binary is not).
 wrap=$root/$build/tsan_wrap
 mkdir -p "$wrap/lib/nodelet"
 touch "$wrap/.catkin"
+# The nodelets' library is preloaded too: GCC's TSan symbolizes with libbacktrace, which knows only
+# the objects loaded at its first report (one comes before class_loader's dlopen), so the frames
+# of a library dlopen'ed later (ours, tf2_ros) would print as <null> and no suppression could
+# name them. class_loader accepts a plugin library loaded before it (an "ALERT" at debug level).
 cat > "$wrap/lib/nodelet/nodelet" << WRAPPER
 #!/bin/sh
-LD_PRELOAD=$libtsan exec /usr/lib/nodelet/nodelet "\$@"
+LD_PRELOAD="$libtsan $root/$build/devel/lib/libsparse_nav_nodelets.so" exec /usr/lib/nodelet/nodelet "\$@"
 WRAPPER
 chmod +x "$wrap/lib/nodelet/nodelet"
 
