@@ -190,7 +190,10 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   if (jumped) {
     // Outside mutex_: clear() waits for a running filter callback, which may want mutex_.
     if (tf_filter_) {
-      tf_filter_->clear();
+      {
+        std::lock_guard<std::mutex> lock(filter_add_mutex_);
+        tf_filter_->clear();
+      }
       filter_ledger_.clear();
     }
     std::lock_guard<std::mutex> lock(group_mutex_);
@@ -201,6 +204,7 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     return;
   }
   filter_ledger_.add(msg);
+  std::lock_guard<std::mutex> lock(filter_add_mutex_);
   tf_filter_->add(msg);
 }
 
@@ -217,6 +221,7 @@ void SlamNodelet::rescueStuckClouds(const ros::WallTimerEvent&) {
   if (stuck.readd.empty()) return;
   NODELET_WARN_THROTTLE(5.0, "Slam: re-adding a cloud stuck in the tf filter (%zu so far)",
                         stuck.rescued);
+  std::lock_guard<std::mutex> lock(filter_add_mutex_);
   for (const auto& msg : stuck.readd) tf_filter_->add(msg);  // transformable now: delivered at once
 }
 

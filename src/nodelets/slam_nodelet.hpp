@@ -68,10 +68,22 @@ class SlamNodelet : public nodelet::Nodelet {
   /// may already be gone when the manager destroys the nodelet from a worker thread: that
   /// aborted the manager with boost::lock_error), its thread stops first, and the listener
   /// (the only writer into the buffer) is gone before the filter.
+  ///
+  /// The online back end is stopped (its worker joined) before the save on shutdown: its worker
+  /// replaces mapper_ when it applies a correction, and it kept running until back_end_, the
+  /// last member, was destroyed after this body; the unlocked `if (mapper_)` here raced with
+  /// that assignment (ThreadSanitizer, slam_online_loops). mapper_ is read under mutex_ too, as
+  /// everywhere else (a service on the multi-threaded queue may still replace it).
   ~SlamNodelet() override {
     points_sub_.shutdown();
+    back_end_.reset();
     map_writer_.stopAutosave();
-    if (mapper_ && params_.mode == SlamParams::Mode::kMapping)
+    bool have_mapper = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      have_mapper = mapper_ != nullptr;
+    }
+    if (have_mapper && params_.mode == SlamParams::Mode::kMapping)
       map_writer_.saveOnShutdown(params_.map_file_out, [this] { return captureForSave(); });
     rescue_timer_.stop();
     if (filter_spinner_) filter_spinner_->stop();
@@ -169,6 +181,13 @@ class SlamNodelet : public nodelet::Nodelet {
   TfFilterLedger filter_ledger_;
   ros::WallTimer rescue_timer_;
   ros::CallbackQueue filter_queue_;  ///< the filter's callbacks (processCloud), own thread
+  /// Serialises the calls into tf_filter_ (add, clear) from cloudCallback (the nodelet's queue)
+  /// and rescueStuckClouds (the multi-threaded queue): tf2_ros::MessageFilter::add is not safe
+  /// to call from two threads at once (it bumps incoming_message_count_ and reads its flags
+  /// outside its own lock; ThreadSanitizer caught the two add()s racing, slam_online_loops).
+  /// Taken before the filter's and the tf buffer's locks; no callback of ours runs under it (the
+  /// filter delivers on filter_queue_).
+  std::mutex filter_add_mutex_;
   std::unique_ptr<CloudFilter> tf_filter_;
   std::unique_ptr<ros::AsyncSpinner> filter_spinner_;
   ros::Subscriber points_sub_, initial_pose_sub_;
