@@ -11,7 +11,8 @@
 # Usage: scripts/tsan.sh [rostest_name...]
 #   (default: slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner
 #    controller_node sim_navigation; the names of test/ros/NAME.test)
-# Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2).
+# Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2), TSAN_EXTRA_OPTIONS (added to
+#   TSAN_OPTIONS, e.g. print_suppressions=1: each log then ends with how often each line matched).
 # Exits 1 when a rostest fails or any (unsuppressed) ThreadSanitizer report was written.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -68,7 +69,7 @@ source "$build/devel/setup.bash"
 set -u
 export CMAKE_PREFIX_PATH=$wrap:$CMAKE_PREFIX_PATH
 export ROS_HOME=$root/$build/tsan_ros_home ROS_LOG_DIR=$root/$build/tsan_ros_home/log
-export TSAN_OPTIONS="suppressions=$root/scripts/tsan.supp log_path=$logs/tsan second_deadlock_stack=1 report_signal_unsafe=0 halt_on_error=0"
+export TSAN_OPTIONS="suppressions=$root/scripts/tsan.supp log_path=$logs/tsan second_deadlock_stack=1 report_signal_unsafe=0 halt_on_error=0 ${TSAN_EXTRA_OPTIONS:-}"
 
 failed=()
 for t in "${tests[@]}"; do
