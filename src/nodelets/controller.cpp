@@ -101,6 +101,8 @@ class ControllerNodelet : public nodelet::Nodelet {
   /// Logs a step's events and reports its outcome (outside mutex_).
   void report(const ctl::NavigationStep& step, Source source);
   void clearObstacles();
+  /// action_active_ (under mutex_); take: and clear it (the caller ends the goal).
+  bool actionActive(bool take = false);
 
   ros_params::ControllerNodeParams params_;  // written in onInit only
   /// Every callback runs through it (declared before the ROS handles, which it outlives).
@@ -111,6 +113,12 @@ class ControllerNodelet : public nodelet::Nodelet {
   std::unique_ptr<ctl::NavigationExecutor> executor_;
   Source source_ = Source::kNone;
   std::uint64_t goal_id_ = 0;  ///< changes with every new goal, preempt and end
+  /// Whether the action server has an active goal, kept here because
+  /// SimpleActionServer::isActive() reads the server's current goal without the server's lock:
+  /// called from planCallback or the timer it raced with acceptNewGoal in the server's goal
+  /// callback (ThreadSanitizer, fault_injection). isActive() is called only inside the server's
+  /// own callbacks now; set where this nodelet accepts, aborts, preempts or ends the goal.
+  bool action_active_ = false;
   std::size_t bad_scans_ = 0, bad_plans_ = 0, non_finite_odom_ = 0, bad_moving_ = 0;
   // --------------------------
 
@@ -152,7 +160,8 @@ void ControllerNodelet::onInit() {
   action_server_->registerGoalCallback([this] {
     if (!guard_.run("move_base goal", [this] { goalCallback(); }))
       guard_.run("move_base goal (abort)", [this] {
-        if (action_server_->isActive())
+        actionActive(true);
+        if (action_server_->isActive())  // in the server's callback: its lock is held
           action_server_->setAborted(move_base_msgs::MoveBaseResult(),
                                      "internal error in the goal callback (see the log)");
       });
@@ -240,11 +249,12 @@ void ControllerNodelet::planCallback(const nav_msgs::Path::ConstPtr& msg) {
       NODELET_WARN("Controller: plan refused (%zu refused): %s", bad_plans_, error.c_str());
       return;
     }
-    preempt_action = source_ == Source::kAction;
+    preempt_action = source_ == Source::kAction && action_active_;
+    if (preempt_action) action_active_ = false;
     source_ = Source::kTopic;
     ++goal_id_;
   }
-  if (preempt_action && action_server_->isActive()) {
+  if (preempt_action) {
     move_base_msgs::MoveBaseResult result;
     action_server_->setAborted(result, "preempted by a new plan on the plan topic");
   }
@@ -341,6 +351,7 @@ void ControllerNodelet::goalCallback() {
   }
   if (!error.empty()) {
     NODELET_WARN("Controller: move_base goal aborted: %s", error.c_str());
+    actionActive(true);
     action_server_->setAborted(move_base_msgs::MoveBaseResult(), error);
     publishStatus(actionlib_msgs::GoalStatus::ABORTED, error);
     return;
@@ -348,6 +359,7 @@ void ControllerNodelet::goalCallback() {
   std::lock_guard<std::mutex> lock(mutex_);
   executor_->startGoal(target, ros::Time::now().toSec());  // the timer asks for its plan
   source_ = Source::kAction;
+  action_active_ = true;
   ++goal_id_;
   NODELET_INFO("Controller: move_base goal (%.2f, %.2f, %.2f)", target.x, target.y, target.yaw);
 }
@@ -361,6 +373,7 @@ void ControllerNodelet::preemptCallback() {
       source_ = Source::kNone;
       ++goal_id_;
     }
+    action_active_ = false;
   }
   action_server_->setPreempted(move_base_msgs::MoveBaseResult(), "preempted: stopping");
   publishStatus(actionlib_msgs::GoalStatus::PREEMPTED, "preempted: stopping");
@@ -465,7 +478,7 @@ void ControllerNodelet::controlTimerCallback(const ros::TimerEvent&) {
     if (answer.outcome != ctl::NavigationOutcome::kNone) return;
   }
   if (source == Source::kAction && step.outcome == ctl::NavigationOutcome::kNone && pose &&
-      action_server_->isActive()) {
+      actionActive()) {
     move_base_msgs::MoveBaseFeedback feedback;
     feedback.base_position.header.frame_id = params_.map_frame;
     feedback.base_position.header.stamp = pose_stamp;
@@ -497,12 +510,19 @@ void ControllerNodelet::report(const ctl::NavigationStep& step, Source source) {
     NODELET_WARN("Controller: goal aborted: %s", step.outcome_text.c_str());
   publishStatus(ok ? actionlib_msgs::GoalStatus::SUCCEEDED : actionlib_msgs::GoalStatus::ABORTED,
                 step.outcome_text);
-  if (source == Source::kAction && action_server_->isActive()) {
+  if (source == Source::kAction && actionActive(true)) {
     if (ok)
       action_server_->setSucceeded(move_base_msgs::MoveBaseResult(), step.outcome_text);
     else
       action_server_->setAborted(move_base_msgs::MoveBaseResult(), step.outcome_text);
   }
+}
+
+bool ControllerNodelet::actionActive(bool take) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool active = action_active_;
+  if (take) action_active_ = false;
+  return active;
 }
 
 void ControllerNodelet::clearObstacles() {
