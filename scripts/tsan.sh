@@ -10,7 +10,8 @@
 # Run it before each release of a change to a nodelet's threads.
 # Usage: scripts/tsan.sh [rostest_name...]
 #   (default: slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner
-#    controller_node sim_navigation; the names of test/ros/NAME.test)
+#    controller_node sim_navigation fault_injection_io fault_injection; the names of
+#    test/ros/NAME.test)
 # Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2), TSAN_EXTRA_OPTIONS (added to
 #   TSAN_OPTIONS, e.g. print_suppressions=1: each log then ends with how often each line matched).
 # Exits 1 when a rostest fails or any (unsuppressed) ThreadSanitizer report was written.
@@ -22,7 +23,7 @@ build=${TSAN_BUILD_DIR:-build-tsan}
 jobs=${JOBS:-2}
 if [ $# -gt 0 ]; then tests=("$@"); else
   tests=(slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner controller_node
-    sim_navigation)
+    sim_navigation fault_injection_io fault_injection)
 fi
 libtsan=$(g++ -print-file-name=libtsan.so)
 start=$(date +%s)
