@@ -10,8 +10,10 @@
 # Run it before each release of a change to a nodelet's threads.
 # Usage: scripts/tsan.sh [rostest_name...]
 #   (default: slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner
-#    controller_node sim_navigation; the names of test/ros/NAME.test)
-# Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2).
+#    controller_node sim_navigation fault_injection_io fault_injection; the names of
+#    test/ros/NAME.test)
+# Environment: TSAN_BUILD_DIR (default build-tsan), JOBS (default 2), TSAN_EXTRA_OPTIONS (added to
+#   TSAN_OPTIONS, e.g. print_suppressions=1: each log then ends with how often each line matched).
 # Exits 1 when a rostest fails or any (unsuppressed) ThreadSanitizer report was written.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -21,16 +23,16 @@ build=${TSAN_BUILD_DIR:-build-tsan}
 jobs=${JOBS:-2}
 if [ $# -gt 0 ]; then tests=("$@"); else
   tests=(slam_pipeline slam_services slam_online_loops slam_localization slam_two_lasers planner controller_node
-    sim_navigation)
+    sim_navigation fault_injection_io fault_injection)
 fi
 libtsan=$(g++ -print-file-name=libtsan.so)
 start=$(date +%s)
 
 echo "== configure $build (TSan)"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Tsan -DSPARSE_NAV_BENCH=OFF \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Tsan -DSPARSE_NAV_BENCH=OFF -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
   -DCMAKE_CXX_FLAGS_TSAN="-O1 -g1 -fsanitize=thread -fno-omit-frame-pointer" \
   -DCMAKE_EXE_LINKER_FLAGS_TSAN="-fsanitize=thread" \
-  -DCMAKE_SHARED_LINKER_FLAGS_TSAN="-fsanitize=thread" \
+  -DCMAKE_SHARED_LINKER_FLAGS_TSAN="-fsanitize=thread -Wl,-Bsymbolic-functions" \
   > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
 targets=(sparse_nav_nodelets)
 for t in "${tests[@]}"; do targets+=("${t}_test"); done
@@ -38,15 +40,24 @@ echo "== build ${targets[*]}"
 cmake --build "$build" -j"$jobs" --target "${targets[@]}"
 built=$(date +%s)
 
+# -Bsymbolic-functions: the uninstrumented manager binary exports its own copies of inline
+# functions (boost::detail::sp_counted_base::release, ros::SerializedMessage::~SerializedMessage);
+# without it our libraries' calls bind to those, and the reference counts of our own shared_ptrs
+# turn invisible to TSan (hundreds of false reports of a free racing with a use).
+
 # A catkin workspace of one file, first on CMAKE_PREFIX_PATH: roslaunch resolves
 # pkg="nodelet" type="nodelet" to its lib/nodelet/nodelet, which starts the real manager with
 # libtsan preloaded (the nodelets' library is instrumented; the manager binary is not).
 wrap=$root/$build/tsan_wrap
 mkdir -p "$wrap/lib/nodelet"
 touch "$wrap/.catkin"
+# The nodelets' library is preloaded too: GCC's TSan symbolizes with libbacktrace, which knows only
+# the objects loaded at its first report (one comes before class_loader's dlopen), so the frames
+# of a library dlopen'ed later (ours, tf2_ros) would print as <null> and no suppression could
+# name them. class_loader accepts a plugin library loaded before it (an "ALERT" at debug level).
 cat > "$wrap/lib/nodelet/nodelet" << WRAPPER
 #!/bin/sh
-LD_PRELOAD=$libtsan exec /usr/lib/nodelet/nodelet "\$@"
+LD_PRELOAD="$libtsan $root/$build/devel/lib/libsparse_nav_nodelets.so" exec /usr/lib/nodelet/nodelet "\$@"
 WRAPPER
 chmod +x "$wrap/lib/nodelet/nodelet"
 
@@ -59,7 +70,7 @@ source "$build/devel/setup.bash"
 set -u
 export CMAKE_PREFIX_PATH=$wrap:$CMAKE_PREFIX_PATH
 export ROS_HOME=$root/$build/tsan_ros_home ROS_LOG_DIR=$root/$build/tsan_ros_home/log
-export TSAN_OPTIONS="suppressions=$root/scripts/tsan.supp log_path=$logs/tsan second_deadlock_stack=1 report_signal_unsafe=0 halt_on_error=0"
+export TSAN_OPTIONS="suppressions=$root/scripts/tsan.supp log_path=$logs/tsan second_deadlock_stack=1 report_signal_unsafe=0 halt_on_error=0 ${TSAN_EXTRA_OPTIONS:-}"
 
 failed=()
 for t in "${tests[@]}"; do
