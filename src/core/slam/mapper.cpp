@@ -297,17 +297,6 @@ void Mapper::countEpisodeScans(std::size_t scan_index, const ScanUpdate& up) {
   e.scans = n;
 }
 
-namespace {
-
-/// A registration's robust fit cost per scan point: the squared residual of each inlier, the
-/// squared final gate for each point without a correspondence (lower is better).
-double icpFitCost(const IcpResult<2>& r, const IcpConfig& c) {
-  const double g2 = c.min_correspondence_distance * c.min_correspondence_distance;
-  return r.inlier_ratio * r.rms_residual * r.rms_residual + (1.0 - r.inlier_ratio) * g2;
-}
-
-}  // namespace
-
 bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
                         const SearchWindow& window, ScanUpdate& up,
                         std::vector<Eigen::Vector2d>& icp_pts, Pose2& result,
@@ -327,18 +316,9 @@ bool Mapper::registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2&
                 ? pick(points, voxelSubsample(points, config_.icp_subsample))
                 : points;
   const Eigen::Vector2d viewpoint(start.x, start.y);
-  const FieldIcpTarget target{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr};
-  up.icp = alignIcp<2>(icp_pts, target, start.toIsometry(), config_.icp);
-  // Where the scan leaves a direction unconstrained (a corridor's long axis), the search's pick
-  // along it is arbitrary: its few distinctive points (an end wall) may score on the far face
-  // of a thin wall, both faces mapped, and ICP's displacement prior then holds the pick there
-  // (the maze: the pose jumped by a wall's thickness, 0.2 m, along a corridor, bench/RESULTS.md
-  // session 11). So ICP also starts from the prior when the search moved away from it, and the
-  // better fit wins.
-  if (start.x != prior.x || start.y != prior.y || start.yaw != prior.yaw) {
-    const IcpResult<2> from_prior = alignIcp<2>(icp_pts, target, prior.toIsometry(), config_.icp);
-    if (icpFitCost(from_prior, config_.icp) < icpFitCost(up.icp, config_.icp)) up.icp = from_prior;
-  }
+  up.icp = alignIcp<2>(
+      icp_pts, FieldIcpTarget{field_, map_, config_.reject_back_faces ? &viewpoint : nullptr},
+      start.toIsometry(), config_.icp);
   result = Pose2::fromIsometry(up.icp.transform);
   // 4. Accept or reject. The plain loop (init kNone) is the poster's: every ICP result is
   // taken as it is, so that the comparison shows what the robust front end adds.
