@@ -39,7 +39,10 @@ LiveObstacles::LiveObstacles(const LiveObstaclesConfig& config) : config_(config
 std::int64_t LiveObstacles::keyOf(const Eigen::Vector2d& p) const {
   const auto x = static_cast<std::int64_t>(std::floor(p.x() / config_.cell));
   const auto y = static_cast<std::int64_t>(std::floor(p.y() / config_.cell));
-  return (x << 32) ^ (y & 0xFFFFFFFF);
+  // Shifted as unsigned: a left shift of a negative value is undefined (UBSan found it on the
+  // fault suite, a robot at x < 0).
+  return static_cast<std::int64_t>((static_cast<std::uint64_t>(x) << 32) ^
+                                   (static_cast<std::uint64_t>(y) & 0xFFFFFFFFULL));
 }
 
 void LiveObstacles::clear() {

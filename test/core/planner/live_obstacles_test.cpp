@@ -56,6 +56,27 @@ TEST(LiveObstacles, ReturnsTheMapDoesNotExplainBecomeObstacles) {
   EXPECT_EQ(empty.size(), 0u);
 }
 
+// The same room and disc moved into negative coordinates (the map frame's origin is anywhere):
+// the same obstacle cells, one per point of the disc's surface, and none mixed up. (Under
+// UBSan, scripts/sanitize.sh, the cell key of a negative coordinate was a left shift of a
+// negative value.)
+TEST(LiveObstacles, NegativeCoordinatesGiveTheSameCells) {
+  const Eigen::Vector2d shift(-20.0, -30.0);
+  LiveObstacles here{LiveObstaclesConfig()}, there{LiveObstaclesConfig()};
+  const Eigen::Vector2d origin(2.0, 5.0), disc(4.0, 5.0);
+  here.update(origin, scan(origin, &disc), 0.0, mapDistance);
+  std::vector<Eigen::Vector2d> shifted = scan(origin, &disc);
+  for (auto& p : shifted) p += shift;
+  there.update(origin + shift, shifted, 0.0,
+               [&](const Eigen::Vector2d& p) { return mapDistance(p - shift); });
+  ASSERT_GT(here.size(), 3u);
+  EXPECT_EQ(there.size(), here.size());
+  for (const auto& p : there.points()) {
+    EXPECT_LT(p.x(), 0.0);
+    EXPECT_NEAR((p - (disc + shift)).norm(), 0.15, 1e-6);
+  }
+}
+
 TEST(LiveObstacles, OnlyWithinMaxRange) {
   LiveObstaclesConfig c;
   c.max_range = 1.5;
