@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# ASan + UBSan: builds the gtests (test/core, test/io and the roscore-free test/ros ones; not
-# the rostests, tools or benchmarks) and the libraries they link with
+# ASan + UBSan: builds the gtests (test/core, test/io and the roscore-free test/ros ones), the
+# nodelets and the fault-injection rostests (fault_injection, fault_injection_io: the whole stack
+# under faults), and the libraries they link, with
 #   -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g1
-# in their own build directory, then runs each gtest from the repository root. Fails on any
-# failed test and on any sanitizer report (a leak, an out-of-bounds access, a use after free,
-# undefined behaviour: UBSan halts on the first). Eigen's and the code's own asserts stay on
-# (no NDEBUG), so an out-of-range Eigen index fails here too.
-# Usage: scripts/sanitize.sh [gtest_name...]   (default: all; e.g. scripts/sanitize.sh icp_test)
+# in their own build directory, then runs each gtest from the repository root, then the fault
+# rostests with the (uninstrumented) nodelet manager started with libasan preloaded
+# (scripts/rostest_preloaded.sh). Fails on any failed test and on any sanitizer report (a leak,
+# an out-of-bounds access, a use after free, undefined behaviour: UBSan halts on the first).
+# Eigen's and the code's own asserts stay on (no NDEBUG), so an out-of-range Eigen index fails
+# here too. In the rostests LeakSanitizer is off: the manager's roscpp, pluginlib and class_loader
+# keep what they allocate until exit, which roslaunch's SIGINT cuts short.
+# Usage: scripts/sanitize.sh [gtest_name...]   (default: all gtests and the fault rostests; with
+#   names, only those gtests, e.g. scripts/sanitize.sh icp_test)
+#   SANITIZE_ROSTESTS="NAME..." chooses the rostests ("" for none).
 # Environment: SANITIZE_BUILD_DIR (default build-asan), JOBS (default 2). Logs of each test in
 # SANITIZE_BUILD_DIR/sanitize_logs/.
 set -euo pipefail
@@ -23,8 +29,14 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Sanitize -DSPARSE_NAV_BENCH=OFF \
   -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1 $flags" \
   -DCMAKE_EXE_LINKER_FLAGS_SANITIZE="$flags" -DCMAKE_SHARED_LINKER_FLAGS_SANITIZE="$flags" \
   > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
-echo "== build the gtests"
-cmake --build "$build" --target gtests -j"$jobs"
+if [ $# -gt 0 ]; then rostests=${SANITIZE_ROSTESTS:-}; else
+  rostests=${SANITIZE_ROSTESTS-fault_injection fault_injection_io}
+fi
+rostest_targets=()
+for t in $rostests; do rostest_targets+=("${t}_test"); done
+[ -z "$rostests" ] || rostest_targets+=(sparse_nav_nodelets)
+echo "== build the gtests ${rostest_targets[*]}"
+cmake --build "$build" --target gtests "${rostest_targets[@]}" -j"$jobs"
 built=$(date +%s)
 
 # detect_leaks=1: LeakSanitizer works in this environment (no ptrace restriction seen on the CI
@@ -62,7 +74,31 @@ export logs
 status=0
 printf '%s\n' "${tests[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one {}' || status=$?
 end=$(date +%s)
-echo "sanitize.sh: build $((built - start)) s, run $((end - built)) s"
+echo "sanitize.sh: build $((built - start)) s, gtests $((end - built)) s"
+
+rostest_failed=0
+rostest_reports=0
+if [ -n "$rostests" ]; then
+  echo "== rostests under ASan + UBSan: $rostests"
+  rlogs=$(cd "$build" && pwd)/sanitize_logs/rostests  # absolute: roslaunch runs nodes in ROS_HOME
+  # log_path: each process's reports in its own file (rostest_preloaded.sh labels them).
+  ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:abort_on_error=0:detect_stack_use_after_return=1:log_path=$rlogs/asan" \
+    UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$rlogs/asan" \
+    bash scripts/rostest_preloaded.sh "$build" "$(g++ -print-file-name=libasan.so)" "$rlogs" \
+    $rostests || rostest_failed=1
+  rostest_reports=$(cat "$rlogs"/* 2> /dev/null | grep -cE 'runtime error:|ERROR: AddressSanitizer' || true)
+  echo "sanitize.sh: rostests $(($(date +%s) - end)) s, $rostest_reports sanitizer report(s)"
+  if [ "$rostest_reports" -gt 0 ]; then
+    for f in "$rlogs"/*; do
+      grep -qE 'runtime error:|ERROR: AddressSanitizer' "$f" || continue
+      echo "---- $f"
+      grep -E -A 30 'runtime error:|ERROR: AddressSanitizer' "$f" | head -n 60
+    done
+  fi
+  if [ "$rostest_failed" != 0 ]; then
+    for t in $rostests; do tail -n 30 "$rlogs/$t.rostest.log"; done
+  fi
+fi
 if [ "$status" != 0 ]; then
   for log in "$logs"/*.log; do
     if grep -qE 'runtime error:|ERROR: (Address|Leak)Sanitizer|\[  FAILED  \]' "$log"; then
@@ -73,4 +109,8 @@ if [ "$status" != 0 ]; then
   echo "sanitize.sh: FAILED" >&2
   exit 1
 fi
-echo "sanitize.sh: all ${#tests[@]} gtests passed with no sanitizer report"
+if [ "$rostest_failed" != 0 ] || [ "$rostest_reports" -gt 0 ]; then
+  echo "sanitize.sh: FAILED: the rostests ($rostests) failed or wrote reports (above)" >&2
+  exit 1
+fi
+echo "sanitize.sh: all ${#tests[@]} gtests${rostests:+ and the rostests $rostests} passed with no sanitizer report"

@@ -2,7 +2,7 @@
 # ThreadSanitizer on the rostests of the threaded nodelets (Slam, Planner, Controller): builds
 # the nodelets library and those tests with -fsanitize=thread in their own build directory, then
 # runs each rostest with the nodelet managers (Debian's /usr/lib/nodelet/nodelet, which is not
-# instrumented) started with libtsan preloaded, so the nodelets' threads (timers, callbacks,
+# instrumented) started with libtsan preloaded (scripts/rostest_preloaded.sh), so the nodelets' threads (timers, callbacks,
 # service calls, the Slam's worker) are checked where they really run. Reports go to
 # TSAN_BUILD_DIR/tsan_logs/tsan.<pid>; scripts/tsan.supp silences what comes from Debian's
 # uninstrumented roscpp/boost (their atomics and locks are invisible to TSan).
@@ -45,49 +45,12 @@ built=$(date +%s)
 # without it our libraries' calls bind to those, and the reference counts of our own shared_ptrs
 # turn invisible to TSan (hundreds of false reports of a free racing with a use).
 
-# A catkin workspace of one file, first on CMAKE_PREFIX_PATH: roslaunch resolves
-# pkg="nodelet" type="nodelet" to its lib/nodelet/nodelet, which starts the real manager with
-# libtsan preloaded (the nodelets' library is instrumented; the manager binary is not).
-wrap=$root/$build/tsan_wrap
-mkdir -p "$wrap/lib/nodelet"
-touch "$wrap/.catkin"
-# The nodelets' library is preloaded too: GCC's TSan symbolizes with libbacktrace, which knows only
-# the objects loaded at its first report (one comes before class_loader's dlopen), so the frames
-# of a library dlopen'ed later (ours, tf2_ros) would print as <null> and no suppression could
-# name them. class_loader accepts a plugin library loaded before it (an "ALERT" at debug level).
-cat > "$wrap/lib/nodelet/nodelet" << WRAPPER
-#!/bin/sh
-LD_PRELOAD="$libtsan $root/$build/devel/lib/libsparse_nav_nodelets.so" exec /usr/lib/nodelet/nodelet "\$@"
-WRAPPER
-chmod +x "$wrap/lib/nodelet/nodelet"
-
 logs=$root/$build/tsan_logs
 rm -rf "$logs"
 mkdir -p "$logs"
-set +u
-# shellcheck source=/dev/null
-source "$build/devel/setup.bash"
-set -u
-export CMAKE_PREFIX_PATH=$wrap:$CMAKE_PREFIX_PATH
-export ROS_HOME=$root/$build/tsan_ros_home ROS_LOG_DIR=$root/$build/tsan_ros_home/log
 export TSAN_OPTIONS="suppressions=$root/scripts/tsan.supp log_path=$logs/tsan second_deadlock_stack=1 report_signal_unsafe=0 halt_on_error=0 ${TSAN_EXTRA_OPTIONS:-}"
-
-failed=()
-for t in "${tests[@]}"; do
-  echo "== rostest $t"
-  t0=$(date +%s)
-  if rostest --text "$root/test/ros/$t.test" > "$logs/$t.rostest.log" 2>&1; then
-    echo "   passed ($(($(date +%s) - t0)) s)"
-  else
-    echo "   FAILED ($(($(date +%s) - t0)) s): $logs/$t.rostest.log"
-    failed+=("$t")
-  fi
-  # Label this test's report files (one per process: the manager and the test node).
-  for f in "$logs"/tsan.*; do
-    [ -e "$f" ] || continue
-    case $f in *.txt) ;; *) mv "$f" "$logs/$t.$(basename "$f").txt" ;; esac
-  done
-done
+failed=0
+bash scripts/rostest_preloaded.sh "$build" "$libtsan" "$logs" "${tests[@]}" || failed=1
 end=$(date +%s)
 
 reports=$(cat "$logs"/*.tsan.*.txt 2> /dev/null | grep -c '^WARNING: ThreadSanitizer' || true)
@@ -100,8 +63,8 @@ if [ "$reports" -gt 0 ]; then
       want && /#[0-9]+ / && /sparse_nav/ { print file ": " kind " at " $3 " " $4; want = 0 }' "$f"
   done | sort | uniq -c | sort -rn | head -n 40
 fi
-if [ ${#failed[@]} -gt 0 ] || [ "$reports" -gt 0 ]; then
-  echo "tsan.sh: FAILED: ${failed[*]:-} ($reports report(s) in $logs)" >&2
+if [ "$failed" != 0 ] || [ "$reports" -gt 0 ]; then
+  echo "tsan.sh: FAILED: a rostest failed (above) or $reports report(s) in $logs" >&2
   exit 1
 fi
 echo "tsan.sh: ${#tests[@]} rostests passed with no ThreadSanitizer report"
