@@ -67,7 +67,7 @@ ChainGraph::ChainGraph(const PlannerGraph& full) {
     graph_edges.push_back({c.a, c.b, c.length(), clearance});
     graph_edge_chain_.push_back(static_cast<int>(k));
   }
-  graph_ = PlannerGraph(std::move(junction_positions), std::move(graph_edges));
+  graph_ = PlannerGraph(std::move(junction_positions), graph_edges);
 }
 
 }  // namespace sparse_nav::core

@@ -142,7 +142,7 @@ VoronoiPlanner::VoronoiPlanner(const std::vector<Eigen::Vector2d>& sites,
       }
     graph_edges.push_back({id[e.u], id[e.v], (m.edges[k].b - m.edges[k].a).norm(), e.clearance});
   }
-  m.graph = PlannerGraph(std::move(vertices), std::move(graph_edges));
+  m.graph = PlannerGraph(std::move(vertices), graph_edges);
   m.site_index = SiteIndex(m.sites, std::clamp(config.edgeClearance(), 0.1, 2.0));
   m.edge_index = EdgeIndex(m.graph);
   m.chains = ChainGraph(m.graph);
