@@ -92,6 +92,12 @@ class FaultInjectionIo : public ::testing::Test {
   static void TearDownTestSuite() {
     std::error_code ignored;
     fs::remove_all(dir_, ignored);
+    // The static ROS handles go while roscpp is alive (destroyed at exit they would unsubscribe
+    // from a freed TopicManager: see fault_injection_test).
+    exception_watch_.shutdown();
+    subs_.clear();
+    points_pub_ = ros::Publisher();
+    grid_pub_ = ros::Publisher();
     spinner_->stop();
     delete spinner_;
   }

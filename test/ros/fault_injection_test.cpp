@@ -88,8 +88,16 @@ class FaultInjection : public ::testing::Test {
     ASSERT_TRUE(waitFor([] { return watch_.poses() >= 20; }, 90.0)) << "the Slam never localized";
   }
   static void TearDownTestSuite() {
-    drive_timer_.stop();
+    // Every static ROS handle is released here, while roscpp is alive: destroyed at exit, after
+    // roscpp's own statics, they would unsubscribe from a freed TopicManager (a heap use after
+    // free that ASan reported, scripts/sanitize.sh).
+    drive_timer_ = ros::WallTimer();
     watch_.shutdown();
+    exception_watch_.shutdown();
+    subs_.clear();
+    for (ros::Publisher* p : {&scan_pub_, &cmd_pub_, &initial_pose_pub_, &clock_pub_,
+                              &odom_gap_pub_, &odom_jump_pub_, &scan_burst_pub_, &goal_pub_})
+      *p = ros::Publisher();
     delete tf_listener_;
     delete tf_buffer_;
     spinner_->stop();
