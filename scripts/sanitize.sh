@@ -22,6 +22,8 @@ export PATH=/usr/bin:$PATH  # catkin's configure needs Debian's python3
 build=${SANITIZE_BUILD_DIR:-build-asan}
 jobs=${JOBS:-2}
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+# The first line of any sanitizer report (UBSan, ASan, LeakSanitizer).
+export report_re='runtime error:|ERROR: (Address|Leak)Sanitizer'
 start=$(date +%s)
 
 echo "== configure $build (ASan + UBSan)"
@@ -63,7 +65,7 @@ run_one() {  # run_one BINARY: exit 0 when the test passed without any sanitizer
   name=$(basename "$binary")
   log=$logs/$name.log
   "$binary" --gtest_brief=1 > "$log" 2>&1 || status=$?
-  if [ "$status" != 0 ] || grep -qE 'runtime error:|ERROR: (Address|Leak)Sanitizer' "$log"; then
+  if [ "$status" != 0 ] || grep -qE "$report_re" "$log"; then
     echo "FAILED $name (exit $status): $log"
     return 1
   fi
@@ -86,13 +88,13 @@ if [ -n "$rostests" ]; then
     UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$rlogs/asan" \
     bash scripts/rostest_preloaded.sh "$build" "$(g++ -print-file-name=libasan.so)" "$rlogs" \
     $rostests || rostest_failed=1
-  rostest_reports=$(cat "$rlogs"/* 2> /dev/null | grep -cE 'runtime error:|ERROR: AddressSanitizer' || true)
+  rostest_reports=$(cat "$rlogs"/* 2> /dev/null | grep -cE "$report_re" || true)
   echo "sanitize.sh: rostests $(($(date +%s) - end)) s, $rostest_reports sanitizer report(s)"
   if [ "$rostest_reports" -gt 0 ]; then
     for f in "$rlogs"/*; do
-      grep -qE 'runtime error:|ERROR: AddressSanitizer' "$f" || continue
+      grep -qE "$report_re" "$f" || continue
       echo "---- $f"
-      grep -E -A 30 'runtime error:|ERROR: AddressSanitizer' "$f" | head -n 60
+      grep -E -A 30 "$report_re" "$f" | head -n 60
     done
   fi
   if [ "$rostest_failed" != 0 ]; then
@@ -101,9 +103,9 @@ if [ -n "$rostests" ]; then
 fi
 if [ "$status" != 0 ]; then
   for log in "$logs"/*.log; do
-    if grep -qE 'runtime error:|ERROR: (Address|Leak)Sanitizer|\[  FAILED  \]' "$log"; then
+    if grep -qE "$report_re|\\[  FAILED  \\]" "$log"; then
       echo "---- $log"
-      grep -E -A 30 'runtime error:|ERROR: (Address|Leak)Sanitizer|\[  FAILED  \]' "$log" | head -n 60
+      grep -E -A 30 "$report_re|\\[  FAILED  \\]" "$log" | head -n 60
     fi
   done
   echo "sanitize.sh: FAILED" >&2

@@ -4,7 +4,8 @@
 # Fails on any finding (WarningsAsErrors).
 # Usage: scripts/tidy.sh [--base REF] [FILE.cpp...]
 #   no argument: every src/**/*.cpp;  --base REF: only the sources changed since the merge base
-#   with REF, and the sources that include a changed header;  FILE...: those files.
+#   with REF, and the sources that include a changed header directly or through other headers
+#   (read from the build's compiler depfiles, CMakeFiles/*/src/**/*.cpp.o.d);  FILE...: those files.
 # Environment: BUILD_DIR (default build; must be configured and have generated the service
 #   headers, i.e. built once), JOBS (default 2), CLANG_TIDY (default clang-tidy).
 set -euo pipefail
@@ -23,9 +24,9 @@ if [ "${1:-}" = "--base" ]; then
   for f in "${changed[@]}"; do
     case $f in
       src/*.cpp) files+=("$f") ;;
-      *.hpp)  # the sources that include it (by its include path, or its name for src/ headers)
-        inc=${f#include/}
-        mapfile -t users < <(grep -rlE "#include \"(${inc}|$(basename "$f"))\"" src --include='*.cpp' || true)
+      *.hpp)  # every source whose object depends on it, by the compiler's depfile
+        mapfile -t users < <(grep -rlF "/$f" "$build"/CMakeFiles --include='*.cpp.o.d' |
+          sed -E 's#^.*/CMakeFiles/[^/]+\.dir/##; s#\.o\.d$##' | grep '^src/' || true)
         files+=("${users[@]}") ;;
     esac
   done

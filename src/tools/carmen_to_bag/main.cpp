@@ -19,7 +19,6 @@
 
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
-#include <rosbag/exceptions.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_msgs/TFMessage.h>
 

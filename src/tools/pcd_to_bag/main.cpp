@@ -9,7 +9,6 @@
 // usage or unreadable input (one line on stderr).
 
 #include <rosbag/bag.h>
-#include <rosbag/exceptions.h>
 #include <sensor_msgs/PointCloud2.h>
 
 #include <algorithm>
