@@ -16,7 +16,8 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # ROS layer (src/ros, src/nodelets): only these targets see ROS headers.
 set(SPARSE_NAV_CATKIN_COMPONENTS
   roscpp nodelet pluginlib tf2 tf2_ros sensor_msgs nav_msgs geometry_msgs std_msgs std_srvs
-  visualization_msgs actionlib actionlib_msgs move_base_msgs rosbag_storage rosgraph_msgs)
+  visualization_msgs actionlib actionlib_msgs move_base_msgs rosbag_storage rosgraph_msgs
+  diagnostic_updater diagnostic_msgs)
 find_package(catkin REQUIRED COMPONENTS
   ${SPARSE_NAV_CATKIN_COMPONENTS} message_generation rostest)
 

@@ -36,6 +36,8 @@
   <depend>move_base_msgs</depend>
   <depend>rosbag_storage</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
 

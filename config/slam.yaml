@@ -50,6 +50,11 @@ back_end:                   # the loop closure's rules (online and ~optimize; co
   loop_node_stride: 1.0     # m of travel between keyframes that search for loops
   loop_min_score: 0.55      # correlative score (0..1) a loop's match needs
   loop_agree_chi: 2.0       # loops all within this (Mahalanobis) of the poses: no correction; 0: always
+diagnostic_period: 1.0      # s (wall) between two /diagnostics statuses ("slam: SLAM state")
+diagnostic_window: 50       # scans the rejection rate and the scan rate are taken over
+diagnostic_rejection_warn: 0.1  # WARN above this fraction of the window not registered
+diagnostic_stale_after: 2.0 # s (ROS time) without a scan that WARNs
+diagnostic_recent: 10.0     # s a dropped cloud or a caught callback exception keeps the WARN
 trajectory_max_poses: 2000  # poses in the published `trajectory` Path, evenly decimated over
                             # the run (the newest always in); in localization also the poses
                             # kept in memory (the newest), so that memory stays bounded

@@ -17,7 +17,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   librostest-dev python3-rostest python3-roslaunch \
   python3-rostopic python3-rosservice python3-std-msgs python3-geometry-msgs python3-nav-msgs \
   python3-sensor-msgs python3-std-srvs python3-visualization-msgs python3-actionlib-msgs \
-  python3-move-base-msgs \
+  python3-move-base-msgs libdiagnostic-updater-dev libdiagnostic-msgs-dev python3-diagnostic-msgs \
   libcgal-dev libeigen3-dev libnanoflann-dev robin-map-dev libtbb-dev libgmp-dev libmpfr-dev \
   libgtest-dev googletest libbenchmark-dev libpng-dev zlib1g-dev \
   rviz xvfb x11-utils \

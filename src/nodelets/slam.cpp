@@ -132,6 +132,16 @@ void SlamNodelet::onInit() {
   if (params_.mode == SlamParams::Mode::kMapping)
     map_writer_.startAutosave(mt_nh, guard_, params_.autosave_period, params_.map_file_out,
                               [this] { return captureForSave(); });
+  // /diagnostics, named after the nodelet ("slam: SLAM state"), from a wall timer: it keeps
+  // publishing while sim time stands still. The verdict is on ROS time (the scans' rate in sim
+  // time, e.g. 10 Hz at any replay speed).
+  diagnostics_ =
+      std::make_unique<diagnostic_updater::Updater>(mt_nh, getMTPrivateNodeHandle(), getName());
+  diagnostics_->setHardwareID("none");
+  diagnostics_->add("SLAM state", this, &SlamNodelet::diagnose);
+  diagnostic_timer_ = mt_nh.createWallTimer(
+      ros::WallDuration(params_.diagnostic_period),
+      guard_.timer("diagnostic timer", &SlamNodelet::diagnosticTimerCallback, this));
   if (tf_filter_)
     rescue_timer_ =
         mt_nh.createWallTimer(ros::WallDuration(0.1),
@@ -149,18 +159,17 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->header.frame_id != params_.base_frame) {
-      ++bad_clouds_;
+      const std::size_t dropped = dropCloud(core::DroppedCloud::kBadCloud);
       NODELET_WARN_THROTTLE(5.0,
                             "Slam: dropping cloud: frame '%s' is not base_frame '%s' (%zu "
                             "dropped)",
-                            msg->header.frame_id.c_str(), params_.base_frame.c_str(), bad_clouds_);
+                            msg->header.frame_id.c_str(), params_.base_frame.c_str(), dropped);
       return;
     }
     // A zero stamp means "latest" to tf2 and "no time" to the time-jump rule: never mapped.
     if (stamp.isZero()) {
-      ++bad_clouds_;
       NODELET_WARN_THROTTLE(5.0, "Slam: dropping cloud: its stamp is 0 (unset) (%zu dropped)",
-                            bad_clouds_);
+                            dropCloud(core::DroppedCloud::kBadCloud));
       return;
     }
     // Detected here, before the tf filter: after a jump the odometry of the new timeline may
@@ -180,6 +189,7 @@ void SlamNodelet::cloudCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
         NODELET_WARN("Slam: time jumped back from %.3f to %.3f s: odometry chain restarted",
                      last_stamp_.toSec(), stamp.toSec());
         mapper_->setPose(mapper_->pose());
+        health_.restart();  // the scan window belongs to the old timeline
       }
       tf_buffer_->clear();
       jumped = true;
@@ -229,14 +239,14 @@ void SlamNodelet::cloudDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
                                tf2_ros::FilterFailureReason reason) {
   if (!filter_ledger_.leave(msg)) return;  // a stale copy of a rescued cloud
   std::lock_guard<std::mutex> lock(mutex_);
-  ++no_odometry_;
+  const std::size_t skipped = dropCloud(core::DroppedCloud::kNoOdometry);
   const char* why = reason == tf2_ros::filter_failure_reasons::OutTheBack
                         ? "older than the tf buffer"
                         : "pushed out of the queue while waiting";
   NODELET_WARN_THROTTLE(5.0,
                         "Slam: no tf %s <- %s at cloud stamp %.3f (%s), skipping (%zu skipped)",
                         params_.odom_frame.c_str(), params_.base_frame.c_str(),
-                        msg->header.stamp.toSec(), why, no_odometry_);
+                        msg->header.stamp.toSec(), why, skipped);
 }
 
 void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
@@ -246,9 +256,8 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   std::string error;
   if (!conv::fromPointCloud2(*msg, cloud.sensor.points, &error)) {
     std::lock_guard<std::mutex> lock(mutex_);
-    ++bad_clouds_;
     NODELET_WARN_THROTTLE(5.0, "Slam: dropping cloud: %s (%zu dropped)", error.c_str(),
-                          bad_clouds_);
+                          dropCloud(core::DroppedCloud::kBadCloud));
     return;
   }
   // Clouds without a viewpoint (not from LaserBridge) are taken as seen from the base origin.
@@ -261,9 +270,9 @@ void SlamNodelet::processCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
               .transform);
     } catch (const tf2::TransformException& e) {  // e.g. the buffer was cleared since
       std::lock_guard<std::mutex> lock(mutex_);
-      ++no_odometry_;
+      const std::size_t skipped = dropCloud(core::DroppedCloud::kNoOdometry);
       NODELET_WARN_THROTTLE(5.0, "Slam: no tf %s <- %s at the cloud stamp, skipping (%zu): %s",
-                            params_.odom_frame.c_str(), params_.base_frame.c_str(), no_odometry_,
+                            params_.odom_frame.c_str(), params_.base_frame.c_str(), skipped,
                             e.what());
       return;
     }
@@ -313,18 +322,17 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (params_.mode == SlamParams::Mode::kLocalization && !have_map_) {
-      ++no_map_;
       NODELET_WARN_THROTTLE(10.0,
                             "Slam: localization mode without a map: call ~load_map or set "
                             "~map_file (%zu clouds skipped)",
-                            no_map_);
+                            dropCloud(core::DroppedCloud::kNoMap));
       return;
     }
-    clouds_ += group.size();
     const auto t0 = std::chrono::steady_clock::now();
     update = mapper_->processPoints(sensors, conv::toSeconds(stamp), first.odometry);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    health_.recordScan(ros::Time::now().toSec(), update.status, update.tracking, ms);
     ++timed_scans_;
     scan_ms_sum_ += ms;
     scan_ms_max_ = std::max(scan_ms_max_, ms);

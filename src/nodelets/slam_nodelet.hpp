@@ -4,6 +4,7 @@
 // (reset, save, load, optimize, relocalize, the online back end). The interface and threads are
 // described in slam.cpp.
 
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -46,6 +47,7 @@
 #include "sparse_nav/core/slam/backend/correction_smoother.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/core/slam/occupancy_render.hpp"
+#include "sparse_nav/core/slam/slam_health.hpp"
 #include "sparse_nav/io/map_file.hpp"
 #include "sparse_nav/ros/callback_guard.hpp"
 #include "sparse_nav/ros/conversions.hpp"
@@ -142,7 +144,13 @@ class SlamNodelet : public nodelet::Nodelet {
   std::uint64_t trajectory_version_ = 0, published_trajectory_version_ = 0;
   ros::Time last_stamp_;   ///< newest cloud stamp seen since the last reset
   bool have_map_ = false;  ///< localization: a map was loaded (clouds wait for one)
-  std::size_t clouds_ = 0, bad_clouds_ = 0, no_odometry_ = 0, time_jumps_ = 0, no_map_ = 0;
+  std::size_t time_jumps_ = 0;
+  /// The recent scans' outcomes and the dropped clouds (counted there), for /diagnostics.
+  core::SlamHealth health_;
+  /// Counts a cloud that never reaches the Mapper; the count so far of that kind (mutex_ held).
+  std::size_t dropCloud(core::DroppedCloud why) {
+    return health_.recordDropped(ros::Time::now().toSec(), why);
+  }
   /// Mapping with record_scans: every scan since the map started, for ~optimize. It covers the
   /// map only when the map was built from these scans alone (not after ~load_map).
   core::BatchPass record_;
@@ -194,6 +202,13 @@ class SlamNodelet : public nodelet::Nodelet {
   ros::Publisher pose_pub_, trajectory_pub_, map_points_pub_, map_pub_, stats_pub_;
   ros::ServiceServer reset_srv_, save_srv_, load_srv_, optimize_srv_, relocalize_srv_;
   ros::WallTimer map_timer_;
+  /// /diagnostics: the health verdict every diagnostic_period s of wall time (so that it is
+  /// published while a replay is paused); the health rules run on ROS time, the scans' clock.
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::WallTimer diagnostic_timer_;
+  void diagnosticTimerCallback(const ros::WallTimerEvent& event);
+  /// The health verdict (core::SlamHealth) into one DiagnosticStatus.
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   /// loop_closure: the worker (its thread reaches mutex_ and mapper_ through its hooks), so it
   /// is declared last and stopped first.
   std::unique_ptr<SlamBackEnd> back_end_;

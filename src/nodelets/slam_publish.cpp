@@ -131,4 +131,26 @@ void SlamNodelet::mapTimerCallback(const ros::WallTimerEvent&) {
   }
 }
 
+void SlamNodelet::diagnosticTimerCallback(const ros::WallTimerEvent&) {
+  diagnostics_->force_update();
+}
+
+void SlamNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  core::HealthReport report;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    core::SlamHealthContext c;
+    c.mapping = params_.mode == SlamParams::Mode::kMapping;
+    c.waiting_for_map = !c.mapping && !have_map_;
+    c.tracking = mapper_->trackingState();
+    c.counters = mapper_->counters();
+    c.time_jumps = time_jumps_;
+    c.map_points = mapper_->map().size();
+    c.callback_exceptions = guard_.caught();
+    report = health_.assess(ros::Time::now().toSec(), c);
+  }
+  status.summary(static_cast<unsigned char>(report.level), report.summary);
+  for (const auto& [key, value] : report.values) status.add(key, value);
+}
+
 }  // namespace sparse_nav

@@ -64,6 +64,7 @@ std::string SlamNodelet::loadMapFile(const std::string& path) {
   record_loaded_ = record_.size();
   last_loops_ = file.loops;
   have_map_ = true;
+  health_.restart();
   ++map_version_;
   ++trajectory_version_;
   if (!loaded.empty()) NODELET_INFO("Slam: %s", loaded.c_str());
@@ -99,6 +100,7 @@ void SlamNodelet::resetMap() {
   stamps_.clear();
   callback_ms_.clear();
   restartRecord(true);
+  health_.restart();
   ++map_version_;
   ++trajectory_version_;
 }

@@ -64,6 +64,11 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "back_end/loop_node_stride", p.back_end.loop_node_stride),
            get(pnh, "back_end/loop_min_score", p.back_end.loop_min_score),
            get(pnh, "back_end/loop_agree_chi", p.back_end.loop_agree_chi),
+           get(pnh, "diagnostic_period", p.diagnostic_period),
+           get(pnh, "diagnostic_window", p.health.window),
+           get(pnh, "diagnostic_rejection_warn", p.health.rejection_warn),
+           get(pnh, "diagnostic_stale_after", p.health.stale_after),
+           get(pnh, "diagnostic_recent", p.health.recent),
        })
     if (!error.empty()) return error;
   if (mode == "mapping") {
@@ -105,6 +110,9 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
     return "parameter max_correction_step_xy must be in (0, 100] m";
   if (!(p.max_correction_step_yaw > 0.0) || p.max_correction_step_yaw > 2.0 * M_PI)
     return "parameter max_correction_step_yaw must be in (0, 2 pi] rad";
+  if (!(p.diagnostic_period >= 0.05) || p.diagnostic_period > 3600.0)
+    return "parameter diagnostic_period must be in [0.05, 3600] s";
+  if (std::string error = p.health.validate(); !error.empty()) return "parameter " + error;
   if (std::string error = loadMapperConfig(pnh, p.mapper); !error.empty()) return error;
   if (p.mapper.localization_only && p.mode == SlamParams::Mode::kMapping && pnh.hasParam("mode"))
     return "parameter localization_only contradicts mode: mapping (use mode: localization)";
@@ -136,7 +144,10 @@ std::string describe(const SlamParams& p) {
       << " s, time_jump_tolerance " << p.time_jump_tolerance << " s, record_scans "
       << (p.record_scans ? "true" : "false") << ", trajectory_max_poses " << p.trajectory_max_poses
       << ", loop_closure " << (p.loop_closure ? "true" : "false") << ", max_correction_step "
-      << p.max_correction_step_xy << " m / " << p.max_correction_step_yaw << " rad";
+      << p.max_correction_step_xy << " m / " << p.max_correction_step_yaw
+      << " rad, diagnostic_period " << p.diagnostic_period << " s (window " << p.health.window
+      << " scans, rejection_warn " << p.health.rejection_warn << ", stale_after "
+      << p.health.stale_after << " s, recent " << p.health.recent << " s)";
   return out.str();
 }
 

@@ -12,6 +12,7 @@
 // fault_injection_io.test.)
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib_msgs/GoalStatus.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/Point.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
@@ -37,6 +38,7 @@
 #include <limits>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "callback_exceptions.hpp"
@@ -76,6 +78,7 @@ class FaultInjection : public ::testing::Test {
     subs_.push_back(nh.subscribe("sim_scan", 10, &FaultInjection::onScan));
     watch_.start(nh);
     subs_.push_back(nh.subscribe("/rosout", 1000, &FaultInjection::onLog));
+    subs_.push_back(nh.subscribe("/diagnostics", 100, &FaultInjection::onDiagnostics));
     exception_watch_.watch(nh, {std::begin(kNodes), std::end(kNodes)});
     // Turn on the spot at the front door, 0.3 rad/s: 20 Hz wall is every 0.25 sim s at speedup
     // 5, inside the Simulator's 0.5 sim s cmd_timeout.
@@ -169,6 +172,33 @@ class FaultInjection : public ::testing::Test {
   }
   /// After a fault: `n` new Slam poses within 30 s wall, the last within 0.2 m / 0.2 rad of the
   /// ground truth (the robot keeps turning).
+  /// The Slam's /diagnostics status ("slam: SLAM state"), every one since the last take.
+  static void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& status : msg->status)
+      if (status.name == "slam: SLAM state")
+        slam_status_.emplace_back(status.level, status.message);
+  }
+  static std::vector<std::pair<int, std::string>> takeSlamStatus() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::pair<int, std::string>> out;
+    out.swap(slam_status_);
+    return out;
+  }
+  /// Waits for a Slam status of `level` whose message contains `text`; false after timeout s.
+  static bool waitForSlamStatus(int level, const std::string& text, double timeout,
+                                std::string* seen = nullptr) {
+    return waitFor(
+        [&] {
+          for (const auto& [l, m] : takeSlamStatus()) {
+            if (seen) *seen += std::to_string(l) + " '" + m + "'; ";
+            if (l == level && m.find(text) != std::string::npos) return true;
+          }
+          return false;
+        },
+        timeout);
+  }
+
   static void expectRecovered(const std::string& after, std::size_t n = 20) {
     const std::size_t before = watch_.poses();
     EXPECT_TRUE(waitFor([&] { return watch_.poses() >= before + n; }, 30.0))
@@ -192,6 +222,7 @@ class FaultInjection : public ::testing::Test {
   static std::mutex mutex_;
   static Fault fault_;
   static std::size_t scans_seen_, clock_jump_logs_;
+  static std::vector<std::pair<int, std::string>> slam_status_;
   static StackWatch watch_;
   static test::CallbackExceptionWatch exception_watch_;
 };
@@ -209,6 +240,7 @@ std::vector<ros::Subscriber> FaultInjection::subs_;
 ros::WallTimer FaultInjection::drive_timer_;
 std::mutex FaultInjection::mutex_;
 Fault FaultInjection::fault_ = Fault::kNone;
+std::vector<std::pair<int, std::string>> FaultInjection::slam_status_;
 std::size_t FaultInjection::scans_seen_ = 0, FaultInjection::clock_jump_logs_ = 0;
 StackWatch FaultInjection::watch_;
 test::CallbackExceptionWatch FaultInjection::exception_watch_;
@@ -267,15 +299,26 @@ TEST_F(FaultInjection, ClockJumps) {
 }
 
 // No scan for 3 s (sim): no Slam pose meanwhile (the fault is real), the robot turns on
-// odometry alone (~0.9 rad), and tracking comes back with the scans.
+// odometry alone (~0.9 rad), and tracking comes back with the scans. /diagnostics says so: a
+// warning "no scan for N s" during the silence (diagnostic_stale_after 2 s), OK after.
 TEST_F(FaultInjection, LaserSilentFor3s) {
+  std::string seen;
+  ASSERT_TRUE(waitForSlamStatus(0, "tracking, localizing", 10.0, &seen))
+      << "the Slam's /diagnostics is not OK before the fault: " << seen;
   setFault(Fault::kDrop);
   ros::WallDuration(0.2).sleep();  // scans on their way
   const std::size_t before = watch_.poses();
+  takeSlamStatus();
   EXPECT_TRUE(sleepSim(3.0));
+  seen.clear();
+  EXPECT_TRUE(waitForSlamStatus(1, "no scan for", 0.1, &seen))
+      << "no /diagnostics warning during 3 s without scans: " << seen;
   EXPECT_LE(watch_.poses(), before + 1) << "the Slam kept publishing poses without scans";
   setFault(Fault::kNone);
   expectRecovered("3 s without scans");
+  seen.clear();
+  EXPECT_TRUE(waitForSlamStatus(0, "tracking, localizing", 10.0, &seen))
+      << "/diagnostics not OK again after the scans came back: " << seen;
 }
 
 // No odometry for 2 s (sim): the Simulator publishes neither odom nor tf odom -> base_link.

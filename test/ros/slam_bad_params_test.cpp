@@ -71,6 +71,12 @@ TEST(SlamBadParams, NodeletsRefuseToStartAndTheManagerSurvives) {
          n.setParam("map_file_out", "/tmp/sparse_nav_never_written.snavmap");
        },
        "Slam not started: parameter autosave_period must be in [0, 86400] s"},
+      {"/bad_diagnostic_window/slam", "sparse_nav/Slam",
+       [](ros::NodeHandle& n) { n.setParam("diagnostic_window", 1); },
+       "Slam not started: parameter diagnostic_window must be in [2, 100000] scans"},
+      {"/bad_diagnostic_period/slam", "sparse_nav/Slam",
+       [](ros::NodeHandle& n) { n.setParam("diagnostic_period", 0.0); },
+       "Slam not started: parameter diagnostic_period must be in [0.05, 3600] s"},
       {"/bad_continued_map/slam", "sparse_nav/Slam",
        [](ros::NodeHandle& n) {
          n.setParam("mode", "mapping");

@@ -12,6 +12,7 @@
 #include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
+#include "sparse_nav/core/slam/slam_health.hpp"
 
 namespace sparse_nav::ros_params {
 
@@ -63,6 +64,11 @@ struct SlamParams {
   /// (back_end/* parameters: a few of core::BatchLoopClosureConfig's fields, the rest default;
   /// reject_back_faces follows the mapper's).
   core::BatchLoopClosureConfig back_end;
+  /// /diagnostics: published every this many s (wall; diagnostic_updater's own parameter name).
+  double diagnostic_period = 1.0;
+  /// The health rules' thresholds (diagnostic_window, diagnostic_rejection_warn,
+  /// diagnostic_stale_after, diagnostic_recent; core/slam/slam_health.hpp).
+  core::SlamHealthConfig health;
   core::MapperConfig mapper;
 
   /// True when clouds wait for (and are registered with) tf odom_frame <- base_frame.
