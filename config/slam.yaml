@@ -50,6 +50,8 @@ back_end:                   # the loop closure's rules (online and ~optimize; co
   loop_node_stride: 1.0     # m of travel between keyframes that search for loops
   loop_min_score: 0.55      # correlative score (0..1) a loop's match needs
   loop_agree_chi: 2.0       # loops all within this (Mahalanobis) of the poses: no correction; 0: always
+  online_corroboration: 3   # online: a correction waits for disagreeing loops from this many keyframes' searches
+  online_research_moved: 0.15  # m, online: keyframes a correction moved this much search for loops again
 diagnostic_period: 1.0      # s (wall) between two /diagnostics statuses ("slam: SLAM state")
 diagnostic_window: 50       # scans the rejection rate and the scan rate are taken over
 diagnostic_rejection_warn: 0.1  # WARN above this fraction of the window not registered

@@ -84,14 +84,14 @@ void SlamBackEnd::rebase(const std::vector<core::Pose2>& poses, std::uint64_t ge
 std::string SlamBackEnd::summary() const {
   const core::OnlineBackEndStats& st = back_->stats();
   auto mean = [](double sum, std::size_t n) { return n > 0 ? sum / static_cast<double>(n) : 0.0; };
-  char text[400];
+  char text[480];
   std::snprintf(text, sizeof(text),
                 "%zu scans, %zu keyframes, %zu corrections; %zu loop searches %.2f ms mean %.1f "
-                "max, %zu solves %.1f ms mean %.0f max, rebuild %.1f ms mean %.0f max; busy "
-                "%.1f s in %zu iterations",
+                "max (%zu again after corrections), %zu solves %.1f ms mean %.0f max, rebuild "
+                "%.1f ms mean %.0f max; busy %.1f s in %zu iterations",
                 st.scans, st.keyframes, st.corrections, st.loop_searches,
-                mean(st.loop_search_ms, st.loop_searches), st.loop_search_ms_max, st.solves,
-                mean(st.solve_ms, st.solves), st.solve_ms_max,
+                mean(st.loop_search_ms, st.loop_searches), st.loop_search_ms_max,
+                st.loop_researches, st.solves, mean(st.solve_ms, st.solves), st.solve_ms_max,
                 mean(rebuild_ms_sum_, st.corrections), rebuild_ms_max_, busy_ms_ / 1000.0,
                 iterations_);
   return text;
@@ -138,6 +138,11 @@ void SlamBackEnd::iterate() {
   for (std::size_t k = back_->scans(); k < snap.record.size(); ++k)
     back_->addScan(snap.record.scan(k));
   const core::OnlineSolve solve = back_->solve();
+  if (solve.awaiting_corroboration)
+    ROS_INFO_THROTTLE(5.0,
+                      "Slam: online back end: loops disagree with the map (largest %.1f sigma), "
+                      "from %d keyframes' searches of the %d a correction needs: waiting",
+                      solve.chi, solve.corroborating, config_.online_corroboration);
   if (solve.correct) {
     const std::vector<core::Pose2> poses = back_->correctedPoses(snap.record.poses());
     core::BatchPassResult rebuilt = snap.record.rebuild(mapper_config_, poses);

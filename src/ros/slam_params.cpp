@@ -64,6 +64,8 @@ std::string loadSlamParams(const ros::NodeHandle& pnh, SlamParams& params) {
            get(pnh, "back_end/loop_node_stride", p.back_end.loop_node_stride),
            get(pnh, "back_end/loop_min_score", p.back_end.loop_min_score),
            get(pnh, "back_end/loop_agree_chi", p.back_end.loop_agree_chi),
+           get(pnh, "back_end/online_corroboration", p.back_end.online_corroboration),
+           get(pnh, "back_end/online_research_moved", p.back_end.online_research_moved),
            get(pnh, "diagnostic_period", p.diagnostic_period),
            get(pnh, "diagnostic_window", p.health.window),
            get(pnh, "diagnostic_rejection_warn", p.health.rejection_warn),

@@ -31,6 +31,9 @@ std::string BatchLoopClosureConfig::validate() const {
     return "batch loop_window_xy_min must be > 0 and <= loop_window_xy_max";
   if (!(loop_window_yaw > 0.0)) return "batch loop_window_yaw must be > 0";
   if (!(loop_node_stride >= 0.0)) return "batch loop_node_stride must be >= 0";
+  if (online_corroboration < 1 || online_corroboration > 1000)
+    return "batch online_corroboration must be in [1, 1000]";
+  if (!(online_research_moved > 0.0)) return "batch online_research_moved must be > 0 m";
   if (loop_candidates_per_scan < 1) return "batch loop_candidates_per_scan must be >= 1";
   if (!(loop_min_score >= 0.0 && loop_min_score <= 1.0))
     return "batch loop_min_score must be in [0, 1]";

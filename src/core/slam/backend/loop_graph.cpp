@@ -243,16 +243,23 @@ Eigen::Matrix3d LoopGraph::loopInformation() const {
   return diagonalInformation(config_.loop_sigma_xy, config_.loop_sigma_yaw);
 }
 
-double LoopGraph::largestLoopChi(const std::vector<Pose2>& poses) const {
+std::vector<double> LoopGraph::loopChi(const std::vector<Pose2>& poses) const {
   const Eigen::Matrix3d info = loopInformation();
-  double worst = 0.0;
+  std::vector<double> chi;
+  chi.reserve(loops_.size());
   for (const BatchLoop& l : loops_) {
     const Pose2 d =
         l.measurement.inverse() * Pose2::between(poses[static_cast<std::size_t>(l.from)],
                                                  poses[static_cast<std::size_t>(l.to)]);
     const Eigen::Vector3d r(d.x, d.y, d.yaw);
-    worst = std::max(worst, std::sqrt(r.dot(info * r)));
+    chi.push_back(std::sqrt(r.dot(info * r)));
   }
+  return chi;
+}
+
+double LoopGraph::largestLoopChi(const std::vector<Pose2>& poses) const {
+  double worst = 0.0;
+  for (const double c : loopChi(poses)) worst = std::max(worst, c);
   return worst;
 }
 

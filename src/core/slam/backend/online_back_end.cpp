@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 namespace sparse_nav::core {
@@ -50,6 +51,7 @@ void OnlineBackEnd::addScan(const BatchScan& scan) {
   const double due = next_query_;
   graph_.findLoops(k, k + 1, next_query_, stats_.counts);
   if (next_query_ != due) {  // this keyframe searched
+    searched_at_.emplace_back(k, graph_.estimate()[k]);
     const double ms = msSince(t0);
     ++stats_.loop_searches;
     stats_.loop_search_ms += ms;
@@ -77,8 +79,23 @@ OnlineSolve OnlineBackEnd::solve() {
   }
   loops_at_solve_ = graph_.loops().size();
   s.loops = static_cast<int>(loops_at_solve_);
-  s.chi = graph_.largestLoopChi(applied_);
+  // The agreement test, and corroboration: the loops that disagree with the applied poses
+  // must come from online_corroboration keyframes' searches. They survived the outlier
+  // rejection together, so they agree with each other; one search's loops alone may all be
+  // one look-alike place (a corridor's next niche), several searches along the way rarely are.
+  const std::vector<double> chi = graph_.loopChi(applied_);
+  std::vector<int> queries;
+  for (std::size_t l = 0; l < chi.size(); ++l) {
+    s.chi = std::max(s.chi, chi[l]);
+    if (chi[l] > config_.loop_agree_chi) queries.push_back(graph_.loops()[l].to);
+  }
+  std::sort(queries.begin(), queries.end());
+  s.corroborating = static_cast<int>(std::unique(queries.begin(), queries.end()) - queries.begin());
   s.correct = !graph_.loops().empty() && s.chi > config_.loop_agree_chi;
+  if (s.correct && s.corroborating < config_.online_corroboration) {
+    s.correct = false;
+    s.awaiting_corroboration = true;
+  }
   if (!s.correct) {
     // The applied poses stay (as the batch pass keeps the front end's when every loop agrees);
     // the estimate goes back to them so that the next keyframes continue from what the front
@@ -110,6 +127,17 @@ std::vector<Pose2> OnlineBackEnd::correctedPoses(const std::vector<Pose2>& curre
 void OnlineBackEnd::markApplied() {
   applied_ = graph_.estimate();
   ++stats_.corrections;
+  // As the batch pass's next round, for the keyframes the correction moved: a keyframe that
+  // searched for loops where drift had put it searches again where it is now (pairs drift had
+  // pushed apart come into reach; pairs already matched are not tried again).
+  const std::vector<Pose2>& now = graph_.estimate();
+  for (auto& [k, at] : searched_at_) {
+    if (std::hypot(now[k].x - at.x, now[k].y - at.y) < config_.online_research_moved) continue;
+    double due = graph_.travel()[k];
+    graph_.findLoops(k, k + 1, due, stats_.counts);
+    at = now[k];
+    ++stats_.loop_researches;
+  }
 }
 
 void OnlineBackEnd::rebase(const std::vector<Pose2>& poses) {

@@ -66,9 +66,8 @@ TEST(OnlineBackEnd, ClosesTheLoopsOfADriftedRunAsTheBatchPassDoes) {
   const double published = computeAte(r.published, truth).rmse_m;
   EXPECT_GT(before, 0.3);  // the run is broken without loops
   EXPECT_GT(r.corrections, 0);
-  // The final trajectory approaches the batch pass's, not as close as hoped: measured 0.059 m
-  // against the batch pass's 0.014 m (the front end 0.51 m); the goal (within 0.03 m of the
-  // batch pass) is not met, see DISABLED_MatchesTheBatchPass below.
+  // The final trajectory approaches the batch pass's (MatchesTheBatchPass below: measured
+  // 0.032 m against 0.014 m, the front end 0.51 m).
   EXPECT_LT(online, 0.25 * before) << "batch " << batch;
   // What was published during the run is better than the front end alone.
   EXPECT_LT(published, before) << "online " << online;
@@ -94,9 +93,11 @@ TEST(OnlineBackEnd, ClosesTheLoopsOfADriftedRunAsTheBatchPassDoes) {
       st.loop_searches ? st.loop_search_ms / static_cast<double>(st.loop_searches) : 0.0);
 }
 
-// The goal: the incremental result as good as the batch pass's (within 0.03 m). FAILS today
-// (disabled): 0.059 m against 0.014 m.
-TEST(OnlineBackEnd, DISABLED_MatchesTheBatchPass) {
+// The incremental result as good as the batch pass's (within 0.03 m). It failed (0.059 m against
+// 0.014 m) until a correction made the keyframes it moved search for loops again
+// (online_research_moved, as the batch pass's next round): 0.032 m. Without that search
+// 0.077 m, with online_research_moved 0.5 m 0.074 m: this test fails.
+TEST(OnlineBackEnd, MatchesTheBatchPass) {
   const std::vector<Pose2> truth = twoLaps();
   const std::vector<BatchScan> scans = runOf(truth, drifted(truth, 0.0015));
   OnlineBackEnd back{BatchLoopClosureConfig()};
@@ -134,12 +135,18 @@ std::vector<testing::Segment> niceCorridor() {
 }
 
 // Down the corridor and back twice with a 4 % scale error (the odometry's along a featureless
-// corridor): the back end must not accept a loop one niche off. FAILS today (disabled, run with
-// --gtest_also_run_disabled_tests): the online back end keeps 3 wrong loops of 13 and ends at
-// 1.84 m ATE (front end 0.45 m), while the batch pass on the same run keeps 59 loops, none wrong
-// (0.62 m). One keyframe at a time, the first loops are decided before the later ones could
-// outvote them; the batch pass sees them all at once.
-TEST(OnlineBackEnd, DISABLED_NoWrongLoopsInASelfSimilarCorridor) {
+// corridor): the back end must not accept a loop one niche off. Without corroboration
+// (online_corroboration 1) it kept 3 wrong loops of 13 and ended at 1.84 m ATE (front end
+// 0.45 m): one keyframe at a time, the first loops were decided before the later ones could
+// outvote them (the batch pass on the same run keeps 59 loops, none wrong, 0.62 m). With a
+// correction waiting for loops from 3 keyframes' searches: 0 wrong of 17, ATE 0.448 m.
+struct CorridorOutcome {
+  int wrong = 0;  ///< loops kept more than 0.2 m from the truth
+  std::size_t kept = 0;
+  double ate_front = 0.0, ate_online = 0.0;
+};
+
+CorridorOutcome runCorridor(const BatchLoopClosureConfig& config, bool with_batch) {
   const std::vector<testing::Segment> world = niceCorridor();
   std::vector<Pose2> truth;
   for (int leg = 0; leg < 4; ++leg) {
@@ -163,33 +170,53 @@ TEST(OnlineBackEnd, DISABLED_NoWrongLoopsInASelfSimilarCorridor) {
     s.odometry = front[k];
     scans.push_back(std::move(s));
   }
-  OnlineBackEnd back{BatchLoopClosureConfig()};
+  OnlineBackEnd back{config};
   const OnlineReplay r = replay(scans, back);
+  CorridorOutcome out;
   const auto& kf = back.keyframeScans();
-  int wrong = 0;
   for (const BatchLoop& l : back.graph().loops()) {
     const Pose2 t = Pose2::between(truth[kf[static_cast<std::size_t>(l.from)]],
                                    truth[kf[static_cast<std::size_t>(l.to)]]);
-    if (std::hypot(l.measurement.x - t.x, l.measurement.y - t.y) > 0.2) ++wrong;
+    if (std::hypot(l.measurement.x - t.x, l.measurement.y - t.y) > 0.2) ++out.wrong;
   }
-  // The batch pass on the same run, for comparison (the same rules at once).
-  const BatchLoopClosureResult batch = closeLoopsBatch(scans, BatchLoopClosureConfig());
-  int batch_wrong = 0;
-  for (const BatchLoop& l : batch.loops) {
-    const Pose2 t = Pose2::between(truth[static_cast<std::size_t>(l.from)],
-                                   truth[static_cast<std::size_t>(l.to)]);
-    if (std::hypot(l.measurement.x - t.x, l.measurement.y - t.y) > 0.2) ++batch_wrong;
-  }
-  std::printf("[ measured ] corridor, batch pass: %d loops kept, %d wrong, ATE %.3f m\n",
-              batch.kept, batch_wrong, computeAte(batch.poses, truth).rmse_m);
-  EXPECT_EQ(wrong, 0) << back.graph().loops().size() << " loops kept";
-  // Whatever it kept, the run is no worse for it.
-  EXPECT_LE(computeAte(r.current, truth).rmse_m, computeAte(front, truth).rmse_m + 0.02);
+  out.kept = back.graph().loops().size();
+  out.ate_front = computeAte(front, truth).rmse_m;
+  out.ate_online = computeAte(r.current, truth).rmse_m;
   std::printf(
-      "[ measured ] corridor: %zu loops kept of %d matched, %d candidates; ATE front "
-      "%.3f m, online %.3f m\n",
-      back.graph().loops().size(), back.stats().counts.matched, back.stats().counts.candidates,
-      computeAte(front, truth).rmse_m, computeAte(r.current, truth).rmse_m);
+      "[ measured ] corridor (online_corroboration %d): %zu loops kept of %d matched, %d "
+      "wrong, %d candidates; ATE front %.3f m, online %.3f m\n",
+      config.online_corroboration, out.kept, back.stats().counts.matched, out.wrong,
+      back.stats().counts.candidates, out.ate_front, out.ate_online);
+  if (with_batch) {  // the batch pass on the same run, for comparison (the same rules at once)
+    const BatchLoopClosureResult batch = closeLoopsBatch(scans, config);
+    int batch_wrong = 0;
+    for (const BatchLoop& l : batch.loops) {
+      const Pose2 t = Pose2::between(truth[static_cast<std::size_t>(l.from)],
+                                     truth[static_cast<std::size_t>(l.to)]);
+      if (std::hypot(l.measurement.x - t.x, l.measurement.y - t.y) > 0.2) ++batch_wrong;
+    }
+    std::printf("[ measured ] corridor, batch pass: %d loops kept, %d wrong, ATE %.3f m\n",
+                batch.kept, batch_wrong, computeAte(batch.poses, truth).rmse_m);
+  }
+  return out;
+}
+
+TEST(OnlineBackEnd, NoWrongLoopsInASelfSimilarCorridor) {
+  const CorridorOutcome c = runCorridor(BatchLoopClosureConfig(), true);
+  EXPECT_EQ(c.wrong, 0) << c.kept << " loops kept";
+  // Whatever it kept, the run is no worse for it.
+  EXPECT_LE(c.ate_online, c.ate_front + 0.02);
+}
+
+// The same corridor with the first disagreeing loop correcting at once: wrong loops kept and a
+// run worse than the front end (why the corroboration exists; if this passes without it, the
+// corridor test above no longer tests it).
+TEST(OnlineBackEnd, WithoutCorroborationTheCorridorMisleadsIt) {
+  BatchLoopClosureConfig config;
+  config.online_corroboration = 1;
+  const CorridorOutcome c = runCorridor(config, false);
+  EXPECT_GT(c.wrong, 0);
+  EXPECT_GT(c.ate_online, c.ate_front + 0.2);
 }
 
 TEST(OnlineBackEnd, ScansBetweenKeyframesRideOnTheirKeyframe) {

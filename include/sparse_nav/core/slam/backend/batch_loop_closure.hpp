@@ -116,6 +116,16 @@ struct BatchLoopClosureConfig {
   /// RMSE for the front end, 0.024 / 0.030 m after an unneeded correction). 0: always correct.
   double loop_agree_chi = 2.0;
   int rounds = 3;
+  /// Online back end only (online_back_end.hpp): a correction waits until the loops that call
+  /// for it (those that disagree with the applied poses) come from at least this many keyframes'
+  /// loop searches (each loop_node_stride of travel apart), so that one look-alike place cannot
+  /// move the map alone; the batch pass sees every loop at once and needs no such wait. 1: the
+  /// first disagreeing loop corrects.
+  int online_corroboration = 3;
+  /// Online back end only: after a correction, a keyframe that searched for loops and was moved
+  /// at least this much (m) by it searches again from where it is now (the batch pass's next
+  /// round, for the keyframes it would change).
+  double online_research_moved = 0.15;
   /// As MapperConfig::reject_back_faces: ICP skips submap points facing away from the scan
   /// (the far faces of walls thinner than the map's spacing, as in the simulated worlds).
   bool reject_back_faces = false;

@@ -60,6 +60,8 @@ class LoopGraph {
   void optimizeWithoutOutliers(BatchLoopClosureResult& stats);
   /// The largest Mahalanobis distance of a loop's measurement from `poses` (one per keyframe).
   double largestLoopChi(const std::vector<Pose2>& poses) const;
+  /// Each loop's (loops() order) Mahalanobis distance from `poses`.
+  std::vector<double> loopChi(const std::vector<Pose2>& poses) const;
 
   /// The odometry edges' motion model from now on (the front end's estimate of it).
   void setOdometryAlphas(const OdometryNoiseAlphas& a) {

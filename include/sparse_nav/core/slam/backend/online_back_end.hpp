@@ -23,6 +23,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "sparse_nav/core/slam/backend/batch_loop_closure.hpp"
@@ -33,7 +34,11 @@ namespace sparse_nav::core {
 struct OnlineSolve {
   bool solved = false;   ///< loops were added since the last solve: the graph was solved
   bool correct = false;  ///< the loops disagree with the applied poses: a correction is due
-  int loops = 0;         ///< loops in the graph after the solve
+  /// They disagree, but from fewer than online_corroboration keyframes' searches: no correction
+  /// yet (the loops stay in the graph and count again at the next solve).
+  bool awaiting_corroboration = false;
+  int corroborating = 0;  ///< distinct searching keyframes among the disagreeing loops
+  int loops = 0;          ///< loops in the graph after the solve
   int keyframes = 0;
   double chi = 0.0;  ///< the largest loop's Mahalanobis distance from the applied poses
   double ms = 0.0;   ///< the solve (with the sequential re-registrations)
@@ -42,8 +47,9 @@ struct OnlineSolve {
 /// Worker timing, wall ms.
 struct OnlineBackEndStats {
   std::size_t scans = 0, keyframes = 0;
-  std::size_t loop_searches = 0;  ///< keyframes that searched for loops
-  double loop_search_ms = 0.0;    ///< total over those searches (sequential edge included)
+  std::size_t loop_searches = 0;    ///< keyframes that searched for loops
+  std::size_t loop_researches = 0;  ///< searches again after a correction moved the keyframe
+  double loop_search_ms = 0.0;      ///< total over those searches (sequential edge included)
   double loop_search_ms_max = 0.0;
   std::size_t solves = 0;
   double solve_ms = 0.0, solve_ms_max = 0.0;
@@ -93,8 +99,10 @@ class OnlineBackEnd {
   std::vector<std::size_t> keyframe_scan_;  ///< per keyframe: its scan index
   std::vector<std::uint32_t> keyframe_of_;  ///< per scan: the keyframe it rides on
   double next_query_ = 0.0;                 ///< travel at which the next loop search is due
-  std::size_t loops_at_solve_ = 0;          ///< loops in the graph after the last solve
-  std::size_t matched_at_solve_ = 0;        ///< loops matched before the last solve
+  /// The keyframes that searched for loops, each with its estimate at its last search.
+  std::vector<std::pair<std::size_t, Pose2>> searched_at_;
+  std::size_t loops_at_solve_ = 0;    ///< loops in the graph after the last solve
+  std::size_t matched_at_solve_ = 0;  ///< loops matched before the last solve
   OnlineBackEndStats stats_;
 };
 
