@@ -19,6 +19,7 @@
 #include "bag_scans.hpp"
 #include "cloud_registration.hpp"
 #include "commands.hpp"
+#include "laser_mount.hpp"
 #include "map_picture.hpp"
 #include "output_dir.hpp"
 #include "peak_rss.hpp"
@@ -51,6 +52,8 @@ struct MapOptions {
   core::BatchLoopClosureConfig batch_config;
   bool bag = false;  ///< the input is a rosbag
   BagScanOptions bag_options;
+  std::string mount_mode = "log";  ///< --laser-mount as given
+  LaserMountOption mount;
 };
 
 MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
@@ -68,6 +71,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--adapt-odometry-noise", true},
                    {"--relocalize", true},
                    {"--forget", true},
+                   {"--laser-mount", true},
                    {"--scan-topic", true},
                    {"--base-frame", true},
                    {"--odom-frame", true},
@@ -114,6 +118,12 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   if (const std::string problem = o.config.validate(); !problem.empty()) throw UsageError(problem);
 
   o.bag = looksLikeRosbag(o.log);
+  o.mount_mode = args.value("--laser-mount", "log");
+  o.mount = parseLaserMount(o.mount_mode);
+  if (o.bag && o.mount.mode != LaserMountOption::Mode::kLog)
+    throw UsageError("--laser-mount is for logs: a bag's mounting is its tf base -> laser");
+  if (o.mount.mode == LaserMountOption::Mode::kEstimate && o.odometry != "log")
+    throw UsageError("--laser-mount estimate needs the odometry (--odometry log)");
   // Batch loop closure: on by default, for logs and bags alike (on a bag the Slam nodelet's
   // ~optimize at the replay's end gives the same result); off beside the online back end
   // (--loop-closure on).
@@ -167,7 +177,11 @@ struct RunResult {
   double wall_s = 0.0;
 };
 
-RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
+/// `mount`: the laser mounting every scan gets instead of the log's; `evidence`: filled with
+/// what the mounting fit needs; `record_batch` false for a calibration pass.
+RunResult runMapper(const MapOptions& o, core::Mapper& mapper,
+                    const std::optional<core::Pose2>& mount, MountEvidence* evidence,
+                    bool record_batch) {
   RunResult r;
   r.batch = core::BatchPass(o.batch_config);
   // The counting pass stays outside the wall time, so wall_s does not depend on the terminal.
@@ -185,12 +199,20 @@ RunResult runMapper(const MapOptions& o, core::Mapper& mapper) {
       odometry = record.odometry;
       ++r.odometry_scans;
     }
+    if (mount) record.scan.laser_in_base = *mount;
     // record.logged_pose is the reference: deliberately not used here.
     const auto t0 = Clock::now();
     const core::ScanUpdate up = mapper.processScan(record.scan, odometry);
     const auto t1 = Clock::now();
     r.scan_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    if (o.batch == "on") r.batch.record(record.scan, up, odometry, mapper);
+    if (o.batch == "on" && record_batch) r.batch.record(record.scan, up, odometry, mapper);
+    if (evidence && odometry) {
+      if (!evidence->mount) evidence->mount = record.scan.laser_in_base;
+      evidence->odometry.push_back(*odometry);
+      evidence->poses.push_back(up.pose);
+      evidence->registered.push_back(up.status == core::ScanUpdate::Status::kFirst ||
+                                     up.status == core::ScanUpdate::Status::kRegistered);
+    }
     r.stamps.push_back(record.scan.stamp);
     r.beams = std::max(r.beams, record.scan.ranges.size());
     progress.update(r.stamps.size());
@@ -421,6 +443,38 @@ void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCou
               o.out.c_str());
 }
 
+/// The mounting the run uses instead of the log's (none: the log's), and the fit behind it.
+struct MountChoice {
+  std::optional<core::Pose2> mount;
+  std::optional<core::LaserMountFit> fit;
+};
+
+/// --laser-mount estimate: a first front-end pass with the log's mounting, the fit over its
+/// registrations; its mounting when the fit is possible (enough registered turning), else the
+/// log's (with a note).
+MountChoice chooseMount(const MapOptions& o) {
+  MountChoice c;
+  if (o.mount.mode == LaserMountOption::Mode::kGiven) c.mount = o.mount.given;
+  if (o.mount.mode != LaserMountOption::Mode::kEstimate) return c;
+  core::Mapper calibration(o.config);
+  MountEvidence evidence;
+  runMapper(o, calibration, std::nullopt, &evidence, false);
+  c.fit = evidence.fit();
+  if (c.fit->ok) {
+    c.mount = c.fit->mount;
+    if (!o.quiet)
+      std::printf(
+          "laser mount estimated: (%.3f, %.3f) m, %.3f rad (step residual %.4f m, %.4f m "
+          "with the log's)\n",
+          c.fit->mount.x, c.fit->mount.y, c.fit->mount.yaw, c.fit->residual_m,
+          c.fit->residual_assumed_m);
+  } else {
+    std::cerr << kProgram << ": note: --laser-mount estimate: " << c.fit->reason
+              << "; the log's mounting is kept" << std::endl;
+  }
+  return c;
+}
+
 }  // namespace
 
 int runMap(const std::vector<std::string>& argv) {
@@ -432,8 +486,25 @@ int runMap(const std::vector<std::string>& argv) {
   }
   // Before the run: a bad --out should not cost a whole SLAM run first.
   makeOutputDirectory(o.out);
+  const MountChoice mount = chooseMount(o);
   auto front = std::make_unique<core::Mapper>(o.config);
-  const RunResult r = o.bag ? runBagMapper(o, *front) : runMapper(o, *front);
+  MountEvidence evidence;
+  const RunResult r =
+      o.bag ? runBagMapper(o, *front) : runMapper(o, *front, mount.mount, &evidence, true);
+  std::optional<core::LaserMountFit> fit = mount.fit;
+  if (!o.bag && o.mount.mode == LaserMountOption::Mode::kLog && o.odometry == "log") {
+    // The log's mounting is checked against this run's registrations: a clearly better fit is
+    // worth a note (the user decides; the run itself is not changed).
+    fit = evidence.fit();
+    if (evidence.mount && mountLooksWrong(*fit, *evidence.mount))
+      std::cerr << kProgram << ": note: the registrations put the laser at (" << fit->mount.x
+                << ", " << fit->mount.y << ") m, " << fit->mount.yaw << " rad on the odometry's "
+                << "reference point, not where the log says (" << evidence.mount->x << ", "
+                << evidence.mount->y << ", " << evidence.mount->yaw << "); its odometry is a "
+                << "poor prior in turns: try --laser-mount estimate" << std::endl;
+  }
+  const io::Json mount_json =
+      laserMountJson(o.mount_mode, mount.mount ? mount.mount : evidence.mount, fit);
   const core::MapperCounters counters = front->counters();  // the front end's registrations
   TrackingReport tracking;
   tracking.state = front->trackingState();
@@ -474,7 +545,9 @@ int runMap(const std::vector<std::string>& argv) {
     io::saveMapFile(dir + "/map", file);
   }
   // stats.json last: its presence says the other files are complete.
-  io::writeJson(dir + "/stats.json", statsJson(o, r, counters, mapper, batch, tracking));
+  io::Json stats = statsJson(o, r, counters, mapper, batch, tracking);
+  if (!o.bag) stats["laser_mount"] = mount_json;
+  io::writeJson(dir + "/stats.json", stats);
   if (!o.quiet) printSummary(o, r, counters, mapper, batch);
   return 0;
 }
