@@ -22,8 +22,14 @@ FreeMask freeMaskFromGrid(const FreeSpaceGrid& grid) {
   mask.origin_y = g.originY();
   mask.width = g.width();
   mask.height = g.height();
-  mask.free.resize(static_cast<std::size_t>(g.width()) * g.height());
-  for (std::size_t i = 0; i < mask.free.size(); ++i) mask.free[i] = g.data()[i] > 0 ? 1 : 0;
+  // The grid's bounding-box view, dense (the planner's mask is a dense window).
+  const std::size_t w = static_cast<std::size_t>(g.width());
+  mask.free.resize(w * static_cast<std::size_t>(g.height()));
+  for (int y = 0; y < g.height(); ++y) {
+    std::uint8_t* row = mask.free.data() + static_cast<std::size_t>(y) * w;
+    g.readRow(g.minX(), g.minY() + y, g.width(), row);
+    for (std::size_t x = 0; x < w; ++x) row[x] = row[x] > 0 ? 1 : 0;
+  }
   return mask;
 }
 

@@ -13,17 +13,17 @@ struct Candidate {
 };
 
 /// Scores every (yaw, cell shift) in the window on `grid`; keeps the `keep` best by value.
-void scoreWindow(const std::vector<Eigen::Vector2d>& points, const GrowingGrid<std::uint8_t>& grid,
+void scoreWindow(const std::vector<Eigen::Vector2d>& points, const TiledGrid<std::uint8_t>& grid,
                  const Pose2& center, int n, int n_yaw, double yaw_step, const Pose2& prior,
                  const CorrelativeConfig& config, std::size_t keep, std::vector<Candidate>& best,
                  long& evaluated) {
+  using Grid = TiledGrid<std::uint8_t>;
   const double res = grid.resolution();
   const double inv_res = 1.0 / res;
   const int side = 2 * n + 1;
-  const int w = grid.width(), h = grid.height();
-  const std::uint8_t* data = grid.data();
   const double norm = 1.0 / (255.0 * static_cast<double>(points.size()));
   std::vector<std::uint32_t> acc(static_cast<std::size_t>(side) * side);
+  std::vector<std::uint8_t> row_buffer(static_cast<std::size_t>(side));
   for (int k = -n_yaw; k <= n_yaw; ++k) {
     const double yaw = center.yaw + k * yaw_step;
     const double c = std::cos(yaw), s = std::sin(yaw);
@@ -31,25 +31,23 @@ void scoreWindow(const std::vector<Eigen::Vector2d>& points, const GrowingGrid<s
     for (const auto& p : points) {
       const double wx = c * p.x() - s * p.y() + center.x;
       const double wy = s * p.x() + c * p.y() + center.y;
-      const int ix = static_cast<int>(std::floor(wx * inv_res)) - grid.minX();
-      const int iy = static_cast<int>(std::floor(wy * inv_res)) - grid.minY();
-      if (ix - n >= 0 && iy - n >= 0 && ix + n < w && iy + n < h) {
-        // The whole window is inside the grid: contiguous rows, no bounds checks.
+      const int gx = static_cast<int>(std::floor(wx * inv_res)) - n;  // the window's corner
+      const int gy = static_cast<int>(std::floor(wy * inv_res)) - n;
+      const int tx = Grid::tileOf(gx), ty = Grid::tileOf(gy);
+      if (tx == Grid::tileOf(gx + side - 1) && ty == Grid::tileOf(gy + side - 1)) {
+        // The whole window is inside one tile: contiguous rows, no bounds checks.
+        const std::uint8_t* tile = grid.tile(tx, ty);
+        if (!tile) continue;  // nothing there: adds 0
         for (int sy = 0; sy < side; ++sy) {
-          const std::uint8_t* row = data + static_cast<std::size_t>(iy - n + sy) * w + (ix - n);
+          const std::uint8_t* row = tile + Grid::offsetOf(gx, gy + sy);
           std::uint32_t* a = acc.data() + static_cast<std::size_t>(sy) * side;
           for (int sx = 0; sx < side; ++sx) a[sx] += row[sx];
         }
       } else {
         for (int sy = 0; sy < side; ++sy) {
-          const int y = iy - n + sy;
-          if (y < 0 || y >= h) continue;
-          for (int sx = 0; sx < side; ++sx) {
-            const int x = ix - n + sx;
-            if (x < 0 || x >= w) continue;
-            acc[static_cast<std::size_t>(sy) * side + sx] +=
-                data[static_cast<std::size_t>(y) * w + x];
-          }
+          grid.readRow(gx, gy + sy, side, row_buffer.data());
+          std::uint32_t* a = acc.data() + static_cast<std::size_t>(sy) * side;
+          for (int sx = 0; sx < side; ++sx) a[sx] += row_buffer[sx];
         }
       }
     }
@@ -100,7 +98,7 @@ CorrelativeResult correlativeSearch(const std::vector<Eigen::Vector2d>& coarse_p
   if (coarse_points.empty() || fine_points.empty() || field.scores().empty()) return result;
 
   // Coarse level.
-  const GrowingGrid<std::uint8_t>& coarse = field.coarseScores();
+  const TiledGrid<std::uint8_t>& coarse = field.coarseScores();
   const double coarse_res = coarse.resolution();
   std::vector<Candidate> coarse_best;
   const int n_coarse = static_cast<int>(std::ceil(window.xy / coarse_res));
@@ -112,7 +110,7 @@ CorrelativeResult correlativeSearch(const std::vector<Eigen::Vector2d>& coarse_p
               result.candidates);
 
   // Fine level around each coarse maximum: +-1 coarse cell, +-1 coarse yaw step.
-  const GrowingGrid<std::uint8_t>& fine = field.scores();
+  const TiledGrid<std::uint8_t>& fine = field.scores();
   const int n_fine = static_cast<int>(std::ceil(coarse_res / fine.resolution()));
   const int n_yaw_fine = static_cast<int>(std::ceil(config.coarse_yaw_step / config.fine_yaw_step));
   std::vector<Candidate> fine_best;

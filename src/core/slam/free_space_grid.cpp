@@ -21,15 +21,15 @@ FreeSpaceGrid::FreeSpaceGrid(const Config& config)
     : config_(config), inv_res_(1.0 / config.resolution), grid_(config.resolution, 0, 64) {}
 
 std::uint8_t FreeSpaceGrid::freeCount(const Eigen::Vector2d& p) const {
-  return grid_.atGlobal(GrowingGrid<std::uint8_t>::globalCell(p.x(), inv_res_),
-                        GrowingGrid<std::uint8_t>::globalCell(p.y(), inv_res_));
+  return grid_.atGlobal(TiledGrid<std::uint8_t>::globalCell(p.x(), inv_res_),
+                        TiledGrid<std::uint8_t>::globalCell(p.y(), inv_res_));
 }
 
 void FreeSpaceGrid::addScan(const Eigen::Vector2d& origin,
                             const std::vector<Eigen::Vector2d>& ends) {
   if (ends.empty()) return;
-  const int ox = GrowingGrid<std::uint8_t>::globalCell(origin.x(), inv_res_);
-  const int oy = GrowingGrid<std::uint8_t>::globalCell(origin.y(), inv_res_);
+  const int ox = TiledGrid<std::uint8_t>::globalCell(origin.x(), inv_res_);
+  const int oy = TiledGrid<std::uint8_t>::globalCell(origin.y(), inv_res_);
   // Grow once for the whole scan, not per ray.
   int x0 = ox, y0 = oy, x1 = ox, y1 = oy;
   std::vector<Eigen::Vector2i> cells;
@@ -41,22 +41,23 @@ void FreeSpaceGrid::addScan(const Eigen::Vector2d& origin,
     if (!std::isfinite(len)) continue;
     if (len > max_len) d *= max_len / len;
     const Eigen::Vector2d end = origin + d;
-    const int ex = GrowingGrid<std::uint8_t>::globalCell(end.x(), inv_res_);
-    const int ey = GrowingGrid<std::uint8_t>::globalCell(end.y(), inv_res_);
+    const int ex = TiledGrid<std::uint8_t>::globalCell(end.x(), inv_res_);
+    const int ey = TiledGrid<std::uint8_t>::globalCell(end.y(), inv_res_);
     cells.emplace_back(ex, ey);
     x0 = std::min(x0, ex);
     y0 = std::min(y0, ey);
     x1 = std::max(x1, ex);
     y1 = std::max(y1, ey);
   }
-  grid_.ensureGlobal(x0, y0, x1, y1);
-  for (const auto& c : cells) rayCast(ox, oy, c.x(), c.y());
+  grid_.ensureGlobal(x0, y0, x1, y1);  // the bounding-box view only
+  TileWriter<std::uint8_t> writer(grid_);
+  for (const auto& c : cells) rayCast(writer, ox, oy, c.x(), c.y());
 }
 
 // The cells from (x0, y0) to (x1, y1), global, without the end cell (the obstacle).
-void FreeSpaceGrid::rayCast(int x0, int y0, int x1, int y1) {
-  forEachLineCell(x0, y0, x1, y1, false, [this](int x, int y) {
-    std::uint8_t& c = grid_.refGlobalUnchecked(x, y);
+void FreeSpaceGrid::rayCast(TileWriter<std::uint8_t>& writer, int x0, int y0, int x1, int y1) {
+  forEachLineCell(x0, y0, x1, y1, false, [&writer](int x, int y) {
+    std::uint8_t& c = writer.ref(x, y);
     if (c < 255) ++c;
   });
 }
@@ -67,8 +68,11 @@ void FreeSpaceGrid::toSnapshot(MapSnapshot& s) const {
   s.free_origin_y = grid_.originY();
   s.free_width = static_cast<std::uint32_t>(grid_.width());
   s.free_height = static_cast<std::uint32_t>(grid_.height());
-  s.free_cells.assign(grid_.data(), grid_.data() + static_cast<std::size_t>(grid_.width()) *
-                                                       static_cast<std::size_t>(grid_.height()));
+  const std::size_t w = static_cast<std::size_t>(grid_.width());
+  s.free_cells.assign(w * static_cast<std::size_t>(grid_.height()), 0);
+  for (int y = 0; y < grid_.height(); ++y)
+    grid_.readRow(grid_.minX(), grid_.minY() + y, grid_.width(),
+                  s.free_cells.data() + static_cast<std::size_t>(y) * w);
 }
 
 void FreeSpaceGrid::fromSnapshot(const MapSnapshot& s) {
@@ -82,11 +86,20 @@ void FreeSpaceGrid::fromSnapshot(const MapSnapshot& s) {
     throw std::invalid_argument("free-space cell count does not match width * height");
   config_.resolution = s.free_resolution;
   inv_res_ = 1.0 / s.free_resolution;
-  grid_ = GrowingGrid<std::uint8_t>(s.free_resolution, 0, 64);
-  const int min_x = static_cast<int>(std::lround(s.free_origin_x * inv_res_));
-  const int min_y = static_cast<int>(std::lround(s.free_origin_y * inv_res_));
-  grid_.assign(min_x, min_y, static_cast<int>(s.free_width), static_cast<int>(s.free_height),
-               s.free_cells);
+  grid_ = TiledGrid<std::uint8_t>(s.free_resolution, 0, 64);
+  GridWindow w;
+  w.min_x = static_cast<int>(std::lround(s.free_origin_x * inv_res_));
+  w.min_y = static_cast<int>(std::lround(s.free_origin_y * inv_res_));
+  w.width = static_cast<int>(s.free_width);
+  w.height = static_cast<int>(s.free_height);
+  grid_.setWindow(w);
+  // Tiles only where the file says observed (its never-observed cells read 0 anyway).
+  TileWriter<std::uint8_t> writer(grid_);
+  for (int y = 0; y < w.height; ++y) {
+    const std::uint8_t* row = s.free_cells.data() + static_cast<std::size_t>(y) * s.free_width;
+    for (int x = 0; x < w.width; ++x)
+      if (row[x] != 0) writer.ref(w.min_x + x, w.min_y + y) = row[x];
+  }
 }
 
 }  // namespace sparse_nav::core

@@ -558,7 +558,8 @@ std::string Mapper::requestRelocalization(const std::optional<Pose2>& hint, doub
 
 std::size_t Mapper::memoryBytes() const {
   return map_.size() * sizeof(SparsePointMap2::Point) + field_.memoryBytes() +
-         free_.grid().memoryBytes() + keyframes_.size() * sizeof(MapSnapshot::Keyframe);
+         free_.grid().memoryBytes() + keyframes_.size() * sizeof(MapSnapshot::Keyframe) +
+         pyramid_.memoryBytes();
 }
 
 }  // namespace sparse_nav::core

@@ -26,53 +26,35 @@ NearestPointField::NearestPointField(const Config& config)
       scores_(config.resolution, 0, 0),
       coarse_scores_(config.resolution * kCoarseFactor, 0, 64) {}
 
-void NearestPointField::reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
-  if (!lo.allFinite() || !hi.allFinite() || (hi - lo).minCoeff() < 0.0 ||
-      (hi - lo).maxCoeff() * inv_res_ > 1e5)
-    return;
-  const int r = radius_cells_;
-  const int x0 = GrowingGrid<std::int32_t>::globalCell(lo.x(), inv_res_) - r;
-  const int y0 = GrowingGrid<std::int32_t>::globalCell(lo.y(), inv_res_) - r;
-  const int x1 = GrowingGrid<std::int32_t>::globalCell(hi.x(), inv_res_) + r;
-  const int y1 = GrowingGrid<std::int32_t>::globalCell(hi.y(), inv_res_) + r;
-  nearest_.ensureGlobal(x0, y0, x1, y1);
-  if (!config_.with_scores) return;
-  scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
-                       nearest_.minY() + nearest_.height() - 1);
-  coarse_scores_.ensureGlobal(floorDiv(x0), floorDiv(y0), floorDiv(x1), floorDiv(y1));
+bool NearestPointField::cellOfPoint(const Eigen::Vector2d& p, int& gx, int& gy) const {
+  // The points addPoint refuses (never stamped) have nothing to change.
+  if (!p.allFinite() || std::abs(p.x()) * inv_res_ > 1e8 || std::abs(p.y()) * inv_res_ > 1e8)
+    return false;
+  gx = TiledGrid<std::int32_t>::globalCell(p.x(), inv_res_);
+  gy = TiledGrid<std::int32_t>::globalCell(p.y(), inv_res_);
+  return true;
 }
 
-bool NearestPointField::discInGrid(const Eigen::Vector2d& p, int& gx, int& gy) const {
-  if (!p.allFinite() || nearest_.width() == 0) return false;
-  gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
-  gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
-  const int r = radius_cells_;
-  // addPoint grew the grids over a point's disc when the point came; a disc outside them (never
-  // added) has nothing to change.
-  return gx - r >= nearest_.minX() && gy - r >= nearest_.minY() &&
-         gx + r < nearest_.minX() + nearest_.width() &&
-         gy + r < nearest_.minY() + nearest_.height();
-}
-
+// Cells in no tile hold the empty values already: only existing tiles change.
 void NearestPointField::clearDisc(const Eigen::Vector2d& p, std::int32_t index) {
   int gx = 0, gy = 0;
-  if (!discInGrid(p, gx, gy)) return;
+  if (!cellOfPoint(p, gx, gy)) return;
   forEachCellInDisc(p, gx, gy, [&](int x, int y, double, double, double, double, double) {
-    std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
-    if (n == index) n = -1;
+    std::int32_t* n = nearest_.findGlobal(x, y);
+    if (n && *n == index) *n = -1;
     if (config_.with_scores) {
-      scores_.refGlobalUnchecked(x, y) = 0;
-      coarse_scores_.refGlobalUnchecked(floorDiv(x), floorDiv(y)) = 0;
+      if (std::uint8_t* s = scores_.findGlobal(x, y)) *s = 0;
+      if (std::uint8_t* c = coarse_scores_.findGlobal(floorDiv(x), floorDiv(y))) *c = 0;
     }
   });
 }
 
 void NearestPointField::renameIndex(const Eigen::Vector2d& p, std::int32_t from, std::int32_t to) {
   int gx = 0, gy = 0;
-  if (!discInGrid(p, gx, gy)) return;
+  if (!cellOfPoint(p, gx, gy)) return;
   forEachCellInDisc(p, gx, gy, [&](int x, int y, double, double, double, double, double) {
-    std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
-    if (n == from) n = to;
+    std::int32_t* n = nearest_.findGlobal(x, y);
+    if (n && *n == from) *n = to;
   });
 }
 

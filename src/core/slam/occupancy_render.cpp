@@ -27,28 +27,27 @@ long long cellOf(double v, double resolution) {
   return static_cast<long long>(std::floor(v / resolution));
 }
 
-/// Bounding box of the observed free cells in output cells (the free grid's window is padded
-/// with never-observed cells when it grows; those would only add unknown margin).
+/// Bounding box of the observed free cells in output cells (tiles hold unobserved cells too;
+/// those would only add unknown margin).
 void addObservedFree(const FreeSpaceGrid& free, double resolution, CellBox& box) {
   const auto& grid = free.grid();
-  int lx0 = INT_MAX, ly0 = INT_MAX, lx1 = INT_MIN, ly1 = INT_MIN;
-  for (int y = 0; y < grid.height(); ++y) {
-    const std::uint8_t* row = grid.data() + grid.index(0, y);
-    for (int x = 0; x < grid.width(); ++x) {
-      if (row[x] == 0) continue;
-      lx0 = std::min(lx0, x);
-      lx1 = std::max(lx1, x);
-      ly0 = std::min(ly0, y);
-      ly1 = std::max(ly1, y);
-    }
-  }
-  if (lx0 > lx1) return;
+  using Grid = TiledGrid<std::uint8_t>;
+  CellBox cells;  // in free-grid cells
+  grid.forEachTile([&](int tx, int ty, const std::uint8_t* tile) {
+    for (int y = 0; y < Grid::kTileSize; ++y)
+      for (int x = 0; x < Grid::kTileSize; ++x)
+        if (tile[static_cast<std::size_t>(y) * Grid::kTileSize + x] != 0)
+          cells.add(static_cast<long long>(tx) * Grid::kTileSize + x,
+                    static_cast<long long>(ty) * Grid::kTileSize + y);
+  });
+  if (cells.empty()) return;
   const double r = grid.resolution();
   // Lower corners are inclusive, upper corners exclusive; a cell of rounding slack either way
   // only widens the unknown border.
-  box.add(cellOf((grid.minX() + lx0) * r, resolution), cellOf((grid.minY() + ly0) * r, resolution));
-  box.add(static_cast<long long>(std::ceil((grid.minX() + lx1 + 1) * r / resolution)) - 1,
-          static_cast<long long>(std::ceil((grid.minY() + ly1 + 1) * r / resolution)) - 1);
+  box.add(cellOf(static_cast<double>(cells.x0) * r, resolution),
+          cellOf(static_cast<double>(cells.y0) * r, resolution));
+  box.add(static_cast<long long>(std::ceil(static_cast<double>(cells.x1 + 1) * r / resolution)) - 1,
+          static_cast<long long>(std::ceil(static_cast<double>(cells.y1 + 1) * r / resolution)) - 1);
 }
 
 }  // namespace

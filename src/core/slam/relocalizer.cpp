@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sparse_nav/core/slam/free_space_grid.hpp"
 
 namespace sparse_nav::core {
 
@@ -23,107 +22,6 @@ std::string RelocalizerConfig::validate() const {
   if (!std::isfinite(free_margin) || free_margin > 5.0)
     return "relocalizer free_margin must be finite and <= 5 m (< 0: off)";
   return {};
-}
-
-ScorePyramid::ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels)
-    : resolution_(base.resolution()) {
-  if (base.empty()) return;
-  const int pad = 1 << levels;
-  min_x_ = base.minX() - pad;
-  min_y_ = base.minY() - pad;
-  width_ = base.width() + pad;
-  height_ = base.height() + pad;
-  lo_ = Eigen::Vector2d(base.originX(), base.originY());
-  hi_ = lo_ + resolution_ * Eigen::Vector2d(base.width(), base.height());
-  const std::size_t n = static_cast<std::size_t>(width_) * height_;
-  levels_.assign(static_cast<std::size_t>(levels) + 1, {});
-  std::vector<std::uint8_t>& l0 = levels_[0];
-  l0.assign(n, 0);
-  for (int y = 0; y < base.height(); ++y)
-    std::copy(base.data() + static_cast<std::size_t>(y) * base.width(),
-              base.data() + static_cast<std::size_t>(y + 1) * base.width(),
-              l0.begin() + static_cast<std::size_t>(y + pad) * width_ + pad);
-  buildLevels(levels_, levels);
-}
-
-ScorePyramid::ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels,
-                           const FreeSpaceGrid& free, double free_margin)
-    : ScorePyramid(base, levels) {
-  if (empty() || free_margin < 0.0 || free.grid().empty()) return;
-  // Level 0: the cells observed free, at this pyramid's resolution (a cell is free when the
-  // free-space grid saw its centre free), then grown by free_margin (a square: cheaper, and
-  // the margin is a tolerance, not a measurement).
-  const std::size_t n = static_cast<std::size_t>(width_) * height_;
-  std::vector<std::uint8_t> mask(n, 0);
-  std::size_t any = 0;
-  for (int y = 0; y < height_; ++y)
-    for (int x = 0; x < width_; ++x) {
-      const Eigen::Vector2d c((min_x_ + x + 0.5) * resolution_, (min_y_ + y + 0.5) * resolution_);
-      if (free.freeCount(c) > 0) {
-        mask[static_cast<std::size_t>(y) * width_ + x] = 1;
-        ++any;
-      }
-    }
-  if (any == 0) return;  // a map without free space: everywhere allowed
-  const int r = static_cast<int>(std::ceil(free_margin / resolution_));
-  std::vector<std::uint8_t> grown(n, 0);
-  for (int y = 0; y < height_; ++y)  // along x
-    for (int x = 0; x < width_; ++x) {
-      if (!mask[static_cast<std::size_t>(y) * width_ + x]) continue;
-      for (int u = std::max(0, x - r); u <= std::min(width_ - 1, x + r); ++u)
-        grown[static_cast<std::size_t>(y) * width_ + u] = 1;
-    }
-  std::fill(mask.begin(), mask.end(), 0);
-  for (int y = 0; y < height_; ++y)  // along y
-    for (int x = 0; x < width_; ++x) {
-      if (!grown[static_cast<std::size_t>(y) * width_ + x]) continue;
-      for (int v = std::max(0, y - r); v <= std::min(height_ - 1, y + r); ++v)
-        mask[static_cast<std::size_t>(v) * width_ + x] = 1;
-    }
-  allowed_.assign(levels_.size(), {});
-  allowed_[0] = std::move(mask);
-  buildLevels(allowed_, static_cast<int>(levels_.size()) - 1);
-}
-
-void ScorePyramid::buildLevels(Levels& out, int levels) const {
-  const std::size_t n = static_cast<std::size_t>(width_) * height_;
-  std::vector<std::uint8_t> tmp(n);
-  for (int h = 1; h <= levels; ++h) {
-    const int s = 1 << (h - 1);
-    const std::vector<std::uint8_t>& prev = out[static_cast<std::size_t>(h) - 1];
-    // Max over [x, x + 2^h) from two blocks of 2^(h-1): first along x, then along y.
-    for (int y = 0; y < height_; ++y) {
-      const std::uint8_t* p = prev.data() + static_cast<std::size_t>(y) * width_;
-      std::uint8_t* t = tmp.data() + static_cast<std::size_t>(y) * width_;
-      for (int x = 0; x < width_; ++x) t[x] = x + s < width_ ? std::max(p[x], p[x + s]) : p[x];
-    }
-    std::vector<std::uint8_t>& cur = out[static_cast<std::size_t>(h)];
-    cur.assign(n, 0);
-    for (int y = 0; y < height_; ++y) {
-      const std::uint8_t* a = tmp.data() + static_cast<std::size_t>(y) * width_;
-      std::uint8_t* c = cur.data() + static_cast<std::size_t>(y) * width_;
-      if (y + s < height_) {
-        const std::uint8_t* b = tmp.data() + static_cast<std::size_t>(y + s) * width_;
-        for (int x = 0; x < width_; ++x) c[x] = std::max(a[x], b[x]);
-      } else {
-        std::copy(a, a + width_, c);
-      }
-    }
-  }
-}
-
-double ScorePyramid::allowedShare() const {
-  if (allowed_.empty()) return 1.0;
-  const auto& l0 = allowed_[0];
-  if (l0.empty()) return 0.0;
-  return static_cast<double>(std::count(l0.begin(), l0.end(), 1)) / static_cast<double>(l0.size());
-}
-
-std::size_t ScorePyramid::memoryBytes() const {
-  std::size_t b = 0;
-  for (const auto& l : levels_) b += l.size();
-  for (const auto& l : allowed_) b += l.size();
-  return b;
 }
 
 RelocalizationWindow wholeMapWindow(const ScorePyramid& pyramid) {

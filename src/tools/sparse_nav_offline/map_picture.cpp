@@ -16,18 +16,19 @@ constexpr io::Rgb kStart{0, 170, 0};
 constexpr io::Rgb kEnd{220, 0, 0};
 constexpr int kMargin = 20;  ///< pixels around the content
 
-/// The observed cells only: the free grid's window carries unobserved padding.
+/// The observed cells only: tiles hold unobserved cells too.
 void addObservedFree(const core::FreeSpaceGrid& free, WorldBounds& b) {
-  const auto& g = free.grid();
-  const double r = g.resolution();
-  for (int y = 0; y < g.height(); ++y) {
-    const std::uint8_t* row = g.data() + g.index(0, y);
-    for (int x = 0; x < g.width(); ++x) {
-      if (row[x] == 0) continue;
-      b.add((g.minX() + x) * r, (g.minY() + y) * r);
-      b.add((g.minX() + x + 1) * r, (g.minY() + y + 1) * r);
-    }
-  }
+  using Grid = core::TiledGrid<std::uint8_t>;
+  const double r = free.grid().resolution();
+  free.grid().forEachTile([&](int tx, int ty, const std::uint8_t* tile) {
+    for (int y = 0; y < Grid::kTileSize; ++y)
+      for (int x = 0; x < Grid::kTileSize; ++x) {
+        if (tile[static_cast<std::size_t>(y) * Grid::kTileSize + x] == 0) continue;
+        const int gx = tx * Grid::kTileSize + x, gy = ty * Grid::kTileSize + y;
+        b.add(gx * r, gy * r);
+        b.add((gx + 1) * r, (gy + 1) * r);
+      }
+  });
 }
 
 }  // namespace

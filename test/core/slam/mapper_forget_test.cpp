@@ -125,8 +125,8 @@ TEST(MapPointRemoval, TheFieldIsAsIfThePointsHadNeverBeenAdded) {
         EXPECT_NEAR((position(i) - q).norm(), (position(j) - q).norm(), 1e-12);
         ++compared;
       }
-      const int gx = GrowingGrid<std::int32_t>::globalCell(q.x(), 1.0 / fc.resolution);
-      const int gy = GrowingGrid<std::int32_t>::globalCell(q.y(), 1.0 / fc.resolution);
+      const int gx = TiledGrid<std::int32_t>::globalCell(q.x(), 1.0 / fc.resolution);
+      const int gy = TiledGrid<std::int32_t>::globalCell(q.y(), 1.0 / fc.resolution);
       ASSERT_EQ(field.scores().atGlobal(gx, gy), fresh.scores().atGlobal(gx, gy)) << q.transpose();
       // The coarse grid pools kCoarseFactor x kCoarseFactor fine cells (floor division).
       const int k = NearestPointField::kCoarseFactor;

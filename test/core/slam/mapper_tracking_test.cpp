@@ -294,7 +294,7 @@ TEST(MapperTracking, SymmetricMapGivesNoRelocalizationRatherThanAWrongOne) {
 TEST(Relocalizer, FindsTheTruePoseOverTheWholeMapAndReportsAmbiguity) {
   std::mt19937 rng(4);
   const auto world = roomWithBoxes();
-  EXPECT_TRUE(ScorePyramid(GrowingGrid<std::uint8_t>(0.1, 0), 6).empty());
+  EXPECT_TRUE(ScorePyramid(TiledGrid<std::uint8_t>(0.1, 0), 6).empty());
   NearestPointField field;
   SparsePointMap2 map;
   for (const Segment& s : world)

@@ -33,7 +33,7 @@ double bruteNearest(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vector
   return best;
 }
 
-Eigen::Vector2d cellCenter(const GrowingGrid<std::uint8_t>& g, int lx, int ly) {
+Eigen::Vector2d cellCenter(const TiledGrid<std::uint8_t>& g, int lx, int ly) {
   return {(g.minX() + lx + 0.5) * g.resolution(), (g.minY() + ly + 0.5) * g.resolution()};
 }
 
@@ -96,8 +96,8 @@ TEST(NearestPointField, PointWithNormalScoresAsAWallSegment) {
   plain.addPoint(p, 0, [&p](std::int32_t) { return p; });
   const double inv = 1.0 / config.resolution;
   const auto score = [inv](const NearestPointField& f, double x, double y) {
-    return f.scores().atGlobal(GrowingGrid<std::uint8_t>::globalCell(x, inv),
-                               GrowingGrid<std::uint8_t>::globalCell(y, inv));
+    return f.scores().atGlobal(TiledGrid<std::uint8_t>::globalCell(x, inv),
+                               TiledGrid<std::uint8_t>::globalCell(y, inv));
   };
   // 0.1 m along the wall: as good as the point itself with a normal, lower without.
   EXPECT_EQ(score(field, p.x() + 0.1, p.y()), score(field, p.x(), p.y()));
@@ -141,8 +141,8 @@ TEST(NearestPointField, ScoresDecreaseWithDistance) {
     }
   }
   EXPECT_GT(by_distance.front().second,
-            s.atGlobal(GrowingGrid<std::uint8_t>::globalCell(p.x() + 0.2, 1.0 / s.resolution()),
-                       GrowingGrid<std::uint8_t>::globalCell(p.y(), 1.0 / s.resolution())));
+            s.atGlobal(TiledGrid<std::uint8_t>::globalCell(p.x() + 0.2, 1.0 / s.resolution()),
+                       TiledGrid<std::uint8_t>::globalCell(p.y(), 1.0 / s.resolution())));
 
   // Many points: the score follows the distance to the nearest point (ties aside).
   const Filled f = fill(8, 200, 2.0);
@@ -226,23 +226,6 @@ TEST(NearestPointField, WithoutScoresTheLookupIsTheSameAndScoresStayEmpty) {
   for (int i = 0; i < 2000; ++i) {
     const Eigen::Vector2d q(u(rng), u(rng));
     EXPECT_EQ(a.field.nearestIndex(q), b.field.nearestIndex(q));
-  }
-}
-
-TEST(NearestPointField, ReserveKeepsTheLookupUnchanged) {
-  const Filled a = fill(5, 200, 3.0);
-  NearestPointField reserved{NearestPointField::Config()};
-  reserved.reserve({-3.0, -3.0}, {3.0, 3.0});
-  const int width = reserved.nearest().width();
-  for (std::size_t i = 0; i < a.points.size(); ++i)
-    reserved.addPoint(a.points[i], static_cast<std::int32_t>(i),
-                      [&a](std::int32_t j) { return a.points[static_cast<std::size_t>(j)]; });
-  EXPECT_EQ(reserved.nearest().width(), width);  // sized once: no regrowth
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(-3.5, 3.5);
-  for (int i = 0; i < 2000; ++i) {
-    const Eigen::Vector2d q(u(rng), u(rng));
-    EXPECT_EQ(a.field.nearestIndex(q), reserved.nearestIndex(q));
   }
 }
 

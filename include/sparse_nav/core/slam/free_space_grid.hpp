@@ -2,13 +2,15 @@
 // The coarse observed-free-space grid beside the sparse point map: every registered scan is
 // ray-cast into it, so the planner can refuse never-seen space and the map can be rendered as an
 // occupancy grid (occupied = map points, free = observed free, unknown = everything else).
+// Tiled: a tile exists only where a ray crossed it. The grid's bounding-box view (the window a
+// dense grid would have had) is what the map file and the planner's free mask hold.
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/common/growing_grid.hpp"
+#include "sparse_nav/core/common/tiled_grid.hpp"
 #include "sparse_nav/core/slam/map_snapshot.hpp"
 
 namespace sparse_nav::core {
@@ -33,7 +35,7 @@ class FreeSpaceGrid {
   std::uint8_t freeCount(const Eigen::Vector2d& p) const;
   bool isObservedFree(const Eigen::Vector2d& p) const { return freeCount(p) > 0; }
 
-  const GrowingGrid<std::uint8_t>& grid() const { return grid_; }
+  const TiledGrid<std::uint8_t>& grid() const { return grid_; }
   void clear() { grid_.clear(); }
 
   /// Copies the grid into / out of a snapshot.
@@ -42,11 +44,11 @@ class FreeSpaceGrid {
   void fromSnapshot(const MapSnapshot& s);
 
  private:
-  void rayCast(int x0, int y0, int x1, int y1);
+  void rayCast(TileWriter<std::uint8_t>& writer, int x0, int y0, int x1, int y1);
 
   Config config_;
   double inv_res_;
-  GrowingGrid<std::uint8_t> grid_;
+  TiledGrid<std::uint8_t> grid_;
 };
 
 }  // namespace sparse_nav::core

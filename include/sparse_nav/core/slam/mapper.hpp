@@ -302,13 +302,6 @@ class Mapper {
   /// and counted (the points the front end registers, e.g. for the batch pass's record).
   ScanPoints filterPoints(const SensorPoints& sensor) const;
 
-  /// Sizes the map's lookup for points inside [lo, hi] (map frame) at once, e.g. before
-  /// rebuilding a map whose extent is known: it then never regrows, and never holds its old and
-  /// new copy at the same time (the peak memory of a growing lookup).
-  void reserveExtent(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
-    field_.reserve(lo, hi);
-  }
-
   const MapperConfig& config() const { return config_; }
   const SparsePointMap2& map() const { return map_; }
   /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).

@@ -5,6 +5,10 @@
 // It is updated incrementally when a point is inserted (a disc of cells is stamped), so a scan
 // matcher's correspondence query is one array read instead of a hash-grid search. This is the
 // 2D fast path; SparsePointMap's own nearest() stays the exact, dimension-generic query.
+//
+// The grids are tiled (tiled_grid.hpp): a tile exists only where some point's disc reaches, so
+// the field's memory follows the map's points, not its bounding box. The coarse grid keeps the
+// bounding-box view of a dense grid (the relocalizer's search extent).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -12,7 +16,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sparse_nav/core/common/growing_grid.hpp"
+#include "sparse_nav/core/common/tiled_grid.hpp"
 
 namespace sparse_nav::core {
 
@@ -51,29 +55,26 @@ class NearestPointField {
   /// Cells within radius of p whose nearest point is `from` now name `to` (the map moved the
   /// point at p from index `from` to `to`).
   void renameIndex(const Eigen::Vector2d& p, std::int32_t from, std::int32_t to);
-  /// Sizes the lookup for points within the box [lo, hi] at once (a lookup built in one go then
-  /// does not regrow and copy itself point after point).
-  void reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
 
   /// Nearest map point index for the cell containing p, or -1.
   std::int32_t nearestIndex(const Eigen::Vector2d& p) const {
-    return nearest_.atGlobal(GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_),
-                             GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_));
+    return nearest_.atGlobal(TiledGrid<std::int32_t>::globalCell(p.x(), inv_res_),
+                             TiledGrid<std::int32_t>::globalCell(p.y(), inv_res_));
   }
 
-  const GrowingGrid<std::int32_t>& nearest() const { return nearest_; }
+  const TiledGrid<std::int32_t>& nearest() const { return nearest_; }
   /// Match score per cell (0..255) for the fine correlative search.
-  const GrowingGrid<std::uint8_t>& scores() const { return scores_; }
+  const TiledGrid<std::uint8_t>& scores() const { return scores_; }
   /// Scores max-pooled over `kCoarseFactor` x `kCoarseFactor` fine cells, for the coarse search.
-  const GrowingGrid<std::uint8_t>& coarseScores() const { return coarse_scores_; }
+  const TiledGrid<std::uint8_t>& coarseScores() const { return coarse_scores_; }
   static constexpr int kCoarseFactor = 2;
   std::size_t memoryBytes() const {
     return nearest_.memoryBytes() + scores_.memoryBytes() + coarse_scores_.memoryBytes();
   }
 
  private:
-  /// p's cell (gx, gy); false when p's disc is not wholly inside the grid (nothing to change).
-  bool discInGrid(const Eigen::Vector2d& p, int& gx, int& gy) const;
+  /// p's cell (gx, gy); false when addPoint would have refused p (nothing to change).
+  bool cellOfPoint(const Eigen::Vector2d& p, int& gx, int& gy) const;
   static int floorDiv(int v) {
     return v >= 0 ? v / kCoarseFactor : -((-v + kCoarseFactor - 1) / kCoarseFactor);
   }
@@ -98,9 +99,8 @@ class NearestPointField {
   /// Cell (x, y) at centre (cx, cy) takes point `index` (d2 from the centre) unless its current
   /// nearest point is at least as close.
   template <typename PositionOf>
-  void claimCell(int x, int y, double cx, double cy, double d2, std::int32_t index,
-                 PositionOf& position_of) {
-    std::int32_t& n = nearest_.refGlobalUnchecked(x, y);
+  static void claimCell(std::int32_t& n, double cx, double cy, double d2, std::int32_t index,
+                        PositionOf& position_of) {
     if (n >= 0) {
       const Eigen::Vector2d q = position_of(n);
       if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) return;
@@ -116,10 +116,9 @@ class NearestPointField {
   double inv_res_;
   int radius_cells_;
   double inv_two_sigma2_;
-  // nearest_ and scores_ share one window (scores_ is grown to match nearest_ exactly).
-  GrowingGrid<std::int32_t> nearest_;  ///< nearest map point per cell, -1 when none
-  GrowingGrid<std::uint8_t> scores_;
-  GrowingGrid<std::uint8_t> coarse_scores_;
+  TiledGrid<std::int32_t> nearest_;  ///< nearest map point per cell, -1 when none
+  TiledGrid<std::uint8_t> scores_;
+  TiledGrid<std::uint8_t> coarse_scores_;
 };
 
 template <typename PositionOf>
@@ -127,21 +126,22 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
                                  PositionOf&& position_of, const Eigen::Vector2d& normal) {
   if (!p.allFinite() || std::abs(p.x()) * inv_res_ > 1e8 || std::abs(p.y()) * inv_res_ > 1e8)
     return;
-  const int gx = GrowingGrid<std::int32_t>::globalCell(p.x(), inv_res_);
-  const int gy = GrowingGrid<std::int32_t>::globalCell(p.y(), inv_res_);
+  const int gx = TiledGrid<std::int32_t>::globalCell(p.x(), inv_res_);
+  const int gy = TiledGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;
-  nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);
+  nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);  // the bounding-box views only
+  TileWriter<std::int32_t> nearest(nearest_);
   if (!config_.with_scores) {  // the nearest-point lookup alone
     forEachCellInDisc(p, gx, gy,
                       [&](int x, int y, double cx, double cy, double, double, double d2) {
-                        claimCell(x, y, cx, cy, d2, index, position_of);
+                        claimCell(nearest.ref(x, y), cx, cy, d2, index, position_of);
                       });
     return;
   }
-  scores_.ensureGlobal(nearest_.minX(), nearest_.minY(), nearest_.minX() + nearest_.width() - 1,
-                       nearest_.minY() + nearest_.height() - 1);
+  scores_.setWindow(nearest_.window());
   coarse_scores_.ensureGlobal(floorDiv(gx - r), floorDiv(gy - r), floorDiv(gx + r),
                               floorDiv(gy + r));
+  TileWriter<std::uint8_t> fine_scores(scores_), coarse_scores(coarse_scores_);
   const double half_length = config_.segment_half_length;
   const bool segment = half_length > 0.0 && normal.allFinite() && normal.squaredNorm() > 0.5;
   // The front end's hot path: the loop written out (as a lambda it measured ~5 % slower).
@@ -163,11 +163,11 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
         score_d2 = across * across + beyond * beyond;
       }
       const std::uint8_t score = scoreOf(score_d2);
-      std::uint8_t& fine = scores_.refGlobalUnchecked(x, y);
+      std::uint8_t& fine = fine_scores.ref(x, y);
       if (score > fine) fine = score;
-      std::uint8_t& coarse = coarse_scores_.refGlobalUnchecked(floorDiv(x), floorDiv(y));
+      std::uint8_t& coarse = coarse_scores.ref(floorDiv(x), floorDiv(y));
       if (score > coarse) coarse = score;
-      claimCell(x, y, cx, cy, d2, index, position_of);
+      claimCell(nearest.ref(x, y), cx, cy, d2, index, position_of);
     }
   }
 }

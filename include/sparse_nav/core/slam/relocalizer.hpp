@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/common/growing_grid.hpp"
+#include "sparse_nav/core/common/tiled_grid.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
 
 namespace sparse_nav::core {
@@ -99,14 +99,15 @@ struct RelocalizationResult {
 
 /// The score pyramid over a snapshot of a score grid (built once per map: the map does not
 /// change while the mapper is lost, nor ever in localization mode), and optionally the pyramid
-/// of where the robot may stand.
+/// of where the robot may stand. Its extent is the base grid's bounding-box view (padded below);
+/// its levels are tiled like the base (score_pyramid.cpp): tiles only near the base's tiles.
 class ScorePyramid {
  public:
   ScorePyramid() = default;
-  ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels);
+  ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels);
   /// With the allowed-translation pyramid: cells within `free_margin` (m) of a cell `free`
   /// observed free (free_margin < 0 or an empty `free`: no such pyramid, everywhere allowed).
-  ScorePyramid(const GrowingGrid<std::uint8_t>& base, int levels, const FreeSpaceGrid& free,
+  ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels, const FreeSpaceGrid& free,
                double free_margin);
   bool empty() const { return levels_.empty(); }
   int levels() const { return static_cast<int>(levels_.size()) - 1; }
@@ -120,13 +121,13 @@ class ScorePyramid {
   std::uint8_t at(int h, int x, int y) const {
     return (x < 0 || y < 0 || x >= width_ || y >= height_)
                ? 0
-               : levels_[static_cast<std::size_t>(h)][static_cast<std::size_t>(y) * width_ + x];
+               : levels_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_);
   }
   /// Whether some translation in the level-h block at local cell (x, y) is allowed.
   bool allowed(int h, int x, int y) const {
     if (allowed_.empty()) return true;
     return x >= 0 && y >= 0 && x < width_ && y < height_ &&
-           allowed_[static_cast<std::size_t>(h)][static_cast<std::size_t>(y) * width_ + x] != 0;
+           allowed_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_) != 0;
   }
   bool hasAllowed() const { return !allowed_.empty(); }
   /// Share of the base cells that are allowed (1 without the allowed pyramid).
@@ -137,9 +138,14 @@ class ScorePyramid {
   std::size_t memoryBytes() const;
 
  private:
-  using Levels = std::vector<std::vector<std::uint8_t>>;
+  using Levels = std::vector<TiledGrid<std::uint8_t>>;
   /// Levels 1..levels of `out` from its level 0: the max over 2^h x 2^h blocks.
   void buildLevels(Levels& out, int levels) const;
+  /// Level 0 of the allowed pyramid: the cells whose centre `free` saw free, grown by r cells.
+  TiledGrid<std::uint8_t> allowedBase(const FreeSpaceGrid& free, int r) const;
+  bool inWindow(int gx, int gy) const {
+    return gx >= min_x_ && gy >= min_y_ && gx < min_x_ + width_ && gy < min_y_ + height_;
+  }
 
   double resolution_ = 0.1;
   int min_x_ = 0, min_y_ = 0, width_ = 0, height_ = 0;

@@ -1,7 +1,6 @@
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
 
 #include <chrono>
-#include <limits>
 #include <utility>
 
 #include "sparse_nav/core/common/scan_points.hpp"
@@ -141,18 +140,6 @@ BatchPassResult BatchPass::rebuild(const MapperConfig& config, std::vector<Pose2
   b.scans = n;
   b.result.poses = std::move(poses);
   b.map = std::make_unique<Mapper>(config);
-  // The extent is known: size the lookup once (no regrowth, no old and new copy at once).
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d hi = -lo;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!entries_[k]->batch.registered) continue;
-    for (const Eigen::Vector2d& p : entries_[k]->batch.points) {
-      const Eigen::Vector2d w = b.result.poses[k].transform(p);
-      lo = lo.cwiseMin(w);
-      hi = hi.cwiseMax(w);
-    }
-  }
-  if (lo.allFinite()) b.map->reserveExtent(lo, hi);
   for (std::size_t k = 0; k < n; ++k) insert(*entries_[k], b.result.poses[k], *b.map);
   b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return b;

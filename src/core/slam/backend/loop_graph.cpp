@@ -136,12 +136,6 @@ std::unique_ptr<LoopGraph::Submap> LoopGraph::buildSubmap(int i, const std::vect
   fc.radius = config_.icp.max_correspondence_distance + fc.resolution;
   auto sm = std::make_unique<Submap>(config_.submap_voxel, fc);
   if (pts.empty()) return sm;
-  Eigen::Vector2d lo = pts[0], hi = pts[0];
-  for (const auto& p : pts) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  sm->field.reserve(lo, hi);
   const SparsePointMap2& m = sm->map;
   for (std::size_t p = 0; p < pts.size(); ++p) {
     const auto index = sm->map.insert(pts[p], pts[p], nrm[p], from[p]);

@@ -1,0 +1,249 @@
+#pragma once
+// A sparse 2D grid of the plane: square tiles of kTileSize x kTileSize cells, allocated only
+// where a cell is written. Reads outside every tile return the default value. Memory follows the
+// cells written (the area a laser observed, the discs around map points), not their bounding box.
+//
+// Index: a dense directory of tile pointers over the tiles' bounding box (in tiles, grown with
+// padding like a dense grid). A read is then two dependent loads (directory, cell) with no
+// hashing; the directory costs one pointer per 64 x 64 cells of the box, 1/512 of a dense uint8
+// grid's cells, and is counted in memoryBytes().
+//
+// The bounding-box view (minX, minY, width, height): the window a dense grid would have had,
+// grown by ensureGlobal() with the same amortised padding. It allocates nothing; writers that
+// need a dense window (the map file's free grid, the planner's free mask, the relocalizer's
+// search extent) read it so that their output does not change with the storage.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace sparse_nav::core {
+
+/// An axis-aligned window of global cells that grows (with amortised padding) to cover boxes.
+struct GridWindow {
+  int min_x = 0, min_y = 0, width = 0, height = 0;
+  bool empty() const { return width == 0 || height == 0; }
+  bool contains(int gx0, int gy0, int gx1, int gy1) const {
+    return !empty() && gx0 >= min_x && gy0 >= min_y && gx1 < min_x + width &&
+           gy1 < min_y + height;
+  }
+  /// Makes [gx0, gx1] x [gy0, gy1] inside: extends only the violated sides, by
+  /// max(margin, a quarter of the current size) (margin 0: exactly to the box).
+  void grow(int gx0, int gy0, int gx1, int gy1, int margin) {
+    if (contains(gx0, gy0, gx1, gy1)) return;
+    const int mx = margin > 0 ? std::max(margin, width / 4) : 0;
+    const int my = margin > 0 ? std::max(margin, height / 4) : 0;
+    int nx0 = gx0 - mx, ny0 = gy0 - my, nx1 = gx1 + mx, ny1 = gy1 + my;
+    if (!empty()) {
+      nx0 = gx0 < min_x ? nx0 : min_x;
+      ny0 = gy0 < min_y ? ny0 : min_y;
+      nx1 = gx1 >= min_x + width ? nx1 : min_x + width - 1;
+      ny1 = gy1 >= min_y + height ? ny1 : min_y + height - 1;
+    }
+    min_x = nx0;
+    min_y = ny0;
+    width = nx1 - nx0 + 1;
+    height = ny1 - ny0 + 1;
+  }
+};
+
+template <typename T>
+class TiledGrid {
+ public:
+  static constexpr int kTileBits = 6;
+  static constexpr int kTileSize = 1 << kTileBits;
+  static constexpr int kTileMask = kTileSize - 1;
+  static constexpr std::size_t kTileCells = std::size_t{kTileSize} * kTileSize;
+
+  /// `grow_margin_cells`: the bounding-box view's padding (see GridWindow::grow).
+  TiledGrid(double resolution, T empty_value, int grow_margin_cells = 64)
+      : resolution_(resolution),
+        inv_resolution_(1.0 / resolution),
+        empty_(empty_value),
+        margin_(grow_margin_cells) {}
+  TiledGrid(const TiledGrid& o) { *this = o; }
+  TiledGrid& operator=(const TiledGrid& o) {
+    if (this == &o) return *this;
+    resolution_ = o.resolution_;
+    inv_resolution_ = o.inv_resolution_;
+    empty_ = o.empty_;
+    margin_ = o.margin_;
+    window_ = o.window_;
+    clear();
+    for (std::size_t k = 0; k < o.tiles_.size(); ++k)
+      std::copy(o.tiles_[k].get(), o.tiles_[k].get() + kTileCells,
+                tileForWrite(o.coords_[k].x(), o.coords_[k].y()));
+    return *this;
+  }
+  TiledGrid(TiledGrid&&) noexcept = default;
+  TiledGrid& operator=(TiledGrid&&) noexcept = default;
+  ~TiledGrid() = default;
+
+  double resolution() const { return resolution_; }
+  T emptyValue() const { return empty_; }
+  /// Global (origin-independent) cell coordinate of world coordinate v (floor division).
+  static int globalCell(double v, double inv_res) {
+    return static_cast<int>(std::floor(v * inv_res));
+  }
+  static int tileOf(int g) { return g >> kTileBits; }  // arithmetic shift: floor division
+  static std::size_t offsetOf(int gx, int gy) {
+    return (static_cast<std::size_t>(gy & kTileMask) << kTileBits) |
+           static_cast<std::size_t>(gx & kTileMask);
+  }
+
+  /// No tile allocated (nothing written).
+  bool empty() const { return tiles_.empty(); }
+  std::size_t tileCount() const { return tiles_.size(); }
+  /// Tiles, their directory and the tile list.
+  std::size_t memoryBytes() const {
+    return tiles_.size() * (kTileCells * sizeof(T) + sizeof(std::unique_ptr<T[]>)) +
+           coords_.capacity() * sizeof(Eigen::Vector2i) + dir_.capacity() * sizeof(T*);
+  }
+
+  /// The tile (tx, ty)'s cells (row-major, kTileSize per row), or null when not allocated.
+  const T* tile(int tx, int ty) const {
+    const unsigned ux = static_cast<unsigned>(tx - dir_x0_);
+    const unsigned uy = static_cast<unsigned>(ty - dir_y0_);
+    if (ux >= static_cast<unsigned>(dir_w_) || uy >= static_cast<unsigned>(dir_h_)) return nullptr;
+    return dir_[static_cast<std::size_t>(uy) * static_cast<std::size_t>(dir_w_) + ux];
+  }
+  T* tile(int tx, int ty) { return const_cast<T*>(static_cast<const TiledGrid&>(*this).tile(tx, ty)); }
+  /// The tile (tx, ty), allocated (filled with the empty value) when absent.
+  T* tileForWrite(int tx, int ty) {
+    if (T* t = tile(tx, ty)) return t;
+    return allocate(tx, ty);
+  }
+
+  /// Read by global cell coordinates; the empty value outside every tile.
+  T atGlobal(int gx, int gy) const {
+    const T* t = tile(tileOf(gx), tileOf(gy));
+    return t ? t[offsetOf(gx, gy)] : empty_;
+  }
+  /// Reference to a global cell, its tile allocated when absent.
+  T& refGlobal(int gx, int gy) { return tileForWrite(tileOf(gx), tileOf(gy))[offsetOf(gx, gy)]; }
+  /// Pointer to a global cell when its tile exists, else null (changes that would leave an
+  /// absent cell at the empty value need no tile).
+  T* findGlobal(int gx, int gy) {
+    T* t = tile(tileOf(gx), tileOf(gy));
+    return t ? t + offsetOf(gx, gy) : nullptr;
+  }
+
+  /// Copies the n cells (gx0 .. gx0 + n - 1, gy) into out (the empty value where no tile).
+  void readRow(int gx0, int gy, int n, T* out) const {
+    const int ty = tileOf(gy);
+    const std::size_t row = static_cast<std::size_t>(gy & kTileMask) << kTileBits;
+    int x = gx0;
+    const int end = gx0 + n;
+    while (x < end) {
+      const int tx = tileOf(x);
+      const int stop = std::min(end, (tx + 1) << kTileBits);
+      const T* t = tile(tx, ty);
+      if (t)
+        std::copy(t + row + (x & kTileMask), t + row + (x & kTileMask) + (stop - x), out);
+      else
+        std::fill(out, out + (stop - x), empty_);
+      out += stop - x;
+      x = stop;
+    }
+  }
+
+  /// Calls f(tx, ty, cells) for every allocated tile, in allocation order.
+  template <typename F>
+  void forEachTile(F&& f) const {
+    for (std::size_t k = 0; k < tiles_.size(); ++k)
+      f(coords_[k].x(), coords_[k].y(), static_cast<const T*>(tiles_[k].get()));
+  }
+
+  /// The bounding-box view (see the file comment); allocates nothing.
+  void ensureGlobal(int gx0, int gy0, int gx1, int gy1) {
+    window_.grow(gx0, gy0, gx1, gy1, margin_);
+  }
+  const GridWindow& window() const { return window_; }
+  void setWindow(const GridWindow& w) { window_ = w; }
+  int width() const { return window_.width; }
+  int height() const { return window_.height; }
+  int minX() const { return window_.min_x; }
+  int minY() const { return window_.min_y; }
+  double originX() const { return window_.min_x * resolution_; }
+  double originY() const { return window_.min_y * resolution_; }
+  /// Cell of world coordinate x / y, local to the view (its (0, 0) is (minX, minY)).
+  int cellX(double x) const { return globalCell(x, inv_resolution_) - window_.min_x; }
+  int cellY(double y) const { return globalCell(y, inv_resolution_) - window_.min_y; }
+  /// Read by cell local to the view.
+  T at(int lx, int ly) const { return atGlobal(lx + window_.min_x, ly + window_.min_y); }
+
+  void clear() {
+    tiles_.clear();
+    coords_.clear();
+    dir_.clear();
+    dir_x0_ = dir_y0_ = dir_w_ = dir_h_ = 0;
+    window_ = GridWindow();
+  }
+
+ private:
+  T* allocate(int tx, int ty) {
+    growDirectory(tx, ty);
+    std::unique_ptr<T[]> cells(new T[kTileCells]);
+    std::fill(cells.get(), cells.get() + kTileCells, empty_);
+    T* raw = cells.get();
+    tiles_.push_back(std::move(cells));
+    coords_.emplace_back(tx, ty);
+    dir_[static_cast<std::size_t>(ty - dir_y0_) * static_cast<std::size_t>(dir_w_) +
+         static_cast<std::size_t>(tx - dir_x0_)] = raw;
+    return raw;
+  }
+  /// Makes tile (tx, ty) a directory slot, padding the grown sides by a quarter (amortised).
+  void growDirectory(int tx, int ty) {
+    if (tx >= dir_x0_ && ty >= dir_y0_ && tx < dir_x0_ + dir_w_ && ty < dir_y0_ + dir_h_) return;
+    GridWindow w{dir_x0_, dir_y0_, dir_w_, dir_h_};
+    w.grow(tx, ty, tx, ty, 4);
+    std::vector<T*> grown(static_cast<std::size_t>(w.width) * static_cast<std::size_t>(w.height),
+                          nullptr);
+    for (int y = 0; y < dir_h_; ++y)
+      std::copy(dir_.begin() + static_cast<std::ptrdiff_t>(y) * dir_w_,
+                dir_.begin() + static_cast<std::ptrdiff_t>(y + 1) * dir_w_,
+                grown.begin() + static_cast<std::ptrdiff_t>(y + dir_y0_ - w.min_y) * w.width +
+                    (dir_x0_ - w.min_x));
+    dir_.swap(grown);
+    dir_x0_ = w.min_x;
+    dir_y0_ = w.min_y;
+    dir_w_ = w.width;
+    dir_h_ = w.height;
+  }
+
+  double resolution_ = 1.0, inv_resolution_ = 1.0;
+  T empty_{};
+  int margin_ = 0;
+  GridWindow window_;
+  std::vector<std::unique_ptr<T[]>> tiles_;
+  std::vector<Eigen::Vector2i> coords_;  ///< tile coordinates, by allocation
+  std::vector<T*> dir_;                  ///< dir_w_ x dir_h_ tile pointers (null: none)
+  int dir_x0_ = 0, dir_y0_ = 0, dir_w_ = 0, dir_h_ = 0;
+};
+
+/// A write cursor: remembers the last tile, so that runs of nearby writes (a ray, a disc) look
+/// the directory up once per tile, not per cell.
+template <typename T>
+class TileWriter {
+ public:
+  explicit TileWriter(TiledGrid<T>& grid) : grid_(grid) {}
+  T& ref(int gx, int gy) {
+    const int tx = TiledGrid<T>::tileOf(gx), ty = TiledGrid<T>::tileOf(gy);
+    if (tx != tx_ || ty != ty_ || !tile_) {
+      tile_ = grid_.tileForWrite(tx, ty);
+      tx_ = tx;
+      ty_ = ty;
+    }
+    return tile_[TiledGrid<T>::offsetOf(gx, gy)];
+  }
+
+ private:
+  TiledGrid<T>& grid_;
+  T* tile_ = nullptr;
+  int tx_ = 0, ty_ = 0;
+};
+
+}  // namespace sparse_nav::core
