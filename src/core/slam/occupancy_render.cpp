@@ -46,8 +46,9 @@ void addObservedFree(const FreeSpaceGrid& free, double resolution, CellBox& box)
   // only widens the unknown border.
   box.add(cellOf(static_cast<double>(cells.x0) * r, resolution),
           cellOf(static_cast<double>(cells.y0) * r, resolution));
-  box.add(static_cast<long long>(std::ceil(static_cast<double>(cells.x1 + 1) * r / resolution)) - 1,
-          static_cast<long long>(std::ceil(static_cast<double>(cells.y1 + 1) * r / resolution)) - 1);
+  box.add(
+      static_cast<long long>(std::ceil(static_cast<double>(cells.x1 + 1) * r / resolution)) - 1,
+      static_cast<long long>(std::ceil(static_cast<double>(cells.y1 + 1) * r / resolution)) - 1);
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-
 namespace sparse_nav::core {
 
 std::string RelocalizerConfig::validate() const {

@@ -40,6 +40,10 @@ std::vector<Eigen::Vector2i> tilesNear(const Grid& g, int cells_x, int cells_y, 
   return out;
 }
 
+std::size_t cellIndex(int xx, int yy) {
+  return static_cast<std::size_t>(yy) * kTile + static_cast<std::size_t>(xx);
+}
+
 /// Stores a computed tile when it holds anything (an all-zero tile reads the same as none).
 void keep(Grid& out, int tx, int ty, const std::uint8_t* cells) {
   if (std::any_of(cells, cells + Grid::kTileCells, [](std::uint8_t v) { return v != 0; }))
@@ -91,8 +95,7 @@ TiledGrid<std::uint8_t> ScorePyramid::allowedBase(const FreeSpaceGrid& free, int
       const int y1 = static_cast<int>(std::floor((ty + 1) * fr / resolution_)) + 1;
       for (int y = std::max(y0, min_y_); y <= std::min(y1, min_y_ + height_ - 1); ++y)
         for (int x = std::max(x0, min_x_); x <= std::min(x1, min_x_ + width_ - 1); ++x)
-          if (free.freeCount(Eigen::Vector2d((x + 0.5) * resolution_, (y + 0.5) * resolution_)) >
-              0)
+          if (free.freeCount(Eigen::Vector2d((x + 0.5) * resolution_, (y + 0.5) * resolution_)) > 0)
             w.ref(x, y) = 1;
     });
   }
@@ -107,9 +110,8 @@ TiledGrid<std::uint8_t> ScorePyramid::allowedBase(const FreeSpaceGrid& free, int
       int count = 0;  // set cells in row[x .. x + 2r], sliding
       for (int k = 0; k < 2 * r; ++k) count += row[static_cast<std::size_t>(k)];
       for (int xx = 0; xx < kTile; ++xx) {
-        count += row[static_cast<std::size_t>(xx + 2 * r)];
-        cells[static_cast<std::size_t>(yy * kTile + xx)] =
-            count > 0 && inWindow(gx0 + xx, gy) ? 1 : 0;
+        count += row[static_cast<std::size_t>(xx) + static_cast<std::size_t>(2 * r)];
+        cells[cellIndex(xx, yy)] = count > 0 && inWindow(gx0 + xx, gy) ? 1 : 0;
         count -= row[static_cast<std::size_t>(xx)];
       }
     }
@@ -124,7 +126,7 @@ TiledGrid<std::uint8_t> ScorePyramid::allowedBase(const FreeSpaceGrid& free, int
       for (int yy = std::max(0, v - r); yy <= std::min(kTile - 1, v + r); ++yy)
         for (int xx = 0; xx < kTile; ++xx)
           if (row[static_cast<std::size_t>(xx)] && inWindow(t.x() * kTile + xx, t.y() * kTile + yy))
-            cells[static_cast<std::size_t>(yy * kTile + xx)] = 1;
+            cells[cellIndex(xx, yy)] = 1;
     }
     keep(out, t.x(), t.y(), cells.data());
   }

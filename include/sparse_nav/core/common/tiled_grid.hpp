@@ -27,8 +27,7 @@ struct GridWindow {
   int min_x = 0, min_y = 0, width = 0, height = 0;
   bool empty() const { return width == 0 || height == 0; }
   bool contains(int gx0, int gy0, int gx1, int gy1) const {
-    return !empty() && gx0 >= min_x && gy0 >= min_y && gx1 < min_x + width &&
-           gy1 < min_y + height;
+    return !empty() && gx0 >= min_x && gy0 >= min_y && gx1 < min_x + width && gy1 < min_y + height;
   }
   /// Makes [gx0, gx1] x [gy0, gy1] inside: extends only the violated sides, by
   /// max(margin, a quarter of the current size) (margin 0: exactly to the box).
@@ -110,7 +109,9 @@ class TiledGrid {
     if (ux >= static_cast<unsigned>(dir_w_) || uy >= static_cast<unsigned>(dir_h_)) return nullptr;
     return dir_[static_cast<std::size_t>(uy) * static_cast<std::size_t>(dir_w_) + ux];
   }
-  T* tile(int tx, int ty) { return const_cast<T*>(static_cast<const TiledGrid&>(*this).tile(tx, ty)); }
+  T* tile(int tx, int ty) {
+    return const_cast<T*>(static_cast<const TiledGrid&>(*this).tile(tx, ty));
+  }
   /// The tile (tx, ty), allocated (filled with the empty value) when absent.
   T* tileForWrite(int tx, int ty) {
     if (T* t = tile(tx, ty)) return t;
@@ -175,10 +176,11 @@ class TiledGrid {
   /// Read by cell local to the view.
   T at(int lx, int ly) const { return atGlobal(lx + window_.min_x, ly + window_.min_y); }
 
+  /// Drops every tile and the view, and releases their memory.
   void clear() {
-    tiles_.clear();
-    coords_.clear();
-    dir_.clear();
+    tiles_ = {};
+    coords_ = {};
+    dir_ = {};
     dir_x0_ = dir_y0_ = dir_w_ = dir_h_ = 0;
     window_ = GridWindow();
   }

@@ -304,6 +304,8 @@ class Mapper {
 
   const MapperConfig& config() const { return config_; }
   const SparsePointMap2& map() const { return map_; }
+  /// The map's nearest-point field (its grids' tiles and bounding-box views, e.g. for memory).
+  const NearestPointField& field() const { return field_; }
   /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).
   const FreeSpaceGrid& freeSpace() const;
   const MapperCounters& counters() const { return counters_; }

@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "sparse_nav/core/common/tiled_grid.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/common/tiled_grid.hpp"
 
 namespace sparse_nav::core {
 
