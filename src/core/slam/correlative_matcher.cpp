@@ -23,7 +23,6 @@ void scoreWindow(const std::vector<Eigen::Vector2d>& points, const TiledGrid<std
   const int side = 2 * n + 1;
   const double norm = 1.0 / (255.0 * static_cast<double>(points.size()));
   std::vector<std::uint32_t> acc(static_cast<std::size_t>(side) * side);
-  std::vector<std::uint8_t> row_buffer(static_cast<std::size_t>(side));
   for (int k = -n_yaw; k <= n_yaw; ++k) {
     const double yaw = center.yaw + k * yaw_step;
     const double c = std::cos(yaw), s = std::sin(yaw);
@@ -33,21 +32,32 @@ void scoreWindow(const std::vector<Eigen::Vector2d>& points, const TiledGrid<std
       const double wy = s * p.x() + c * p.y() + center.y;
       const int gx = static_cast<int>(std::floor(wx * inv_res)) - n;  // the window's corner
       const int gy = static_cast<int>(std::floor(wy * inv_res)) - n;
-      const int tx = Grid::tileOf(gx), ty = Grid::tileOf(gy);
-      if (tx == Grid::tileOf(gx + side - 1) && ty == Grid::tileOf(gy + side - 1)) {
-        // The whole window is inside one tile: contiguous rows, no bounds checks.
-        const std::uint8_t* tile = grid.tile(tx, ty);
-        if (!tile) continue;  // nothing there: adds 0
-        for (int sy = 0; sy < side; ++sy) {
-          const std::uint8_t* row = tile + Grid::offsetOf(gx, gy + sy);
-          std::uint32_t* a = acc.data() + static_cast<std::size_t>(sy) * side;
+      const int tx0 = Grid::tileOf(gx), ty0 = Grid::tileOf(gy);
+      if (tx0 == Grid::tileOf(gx + side - 1) && ty0 == Grid::tileOf(gy + side - 1)) {
+        // The whole window in one tile (mostly): contiguous rows of a fixed length.
+        const std::uint8_t* tile = grid.tile(tx0, ty0);
+        if (!tile) continue;  // no tile: adds 0
+        const std::uint8_t* row = tile + Grid::offsetOf(gx, gy);
+        std::uint32_t* a = acc.data();
+        for (int sy = 0; sy < side; ++sy, row += Grid::kTileSize, a += side)
           for (int sx = 0; sx < side; ++sx) a[sx] += row[sx];
-        }
-      } else {
-        for (int sy = 0; sy < side; ++sy) {
-          grid.readRow(gx, gy + sy, side, row_buffer.data());
-          std::uint32_t* a = acc.data() + static_cast<std::size_t>(sy) * side;
-          for (int sx = 0; sx < side; ++sx) a[sx] += row_buffer[sx];
+        continue;
+      }
+      // The window's part in each tile it spans: contiguous rows, no bounds checks; a part in
+      // no tile adds 0.
+      for (int ty = Grid::tileOf(gy); ty <= Grid::tileOf(gy + side - 1); ++ty) {
+        const int y0 = std::max(gy, ty * Grid::kTileSize);
+        const int y1 = std::min(gy + side, (ty + 1) * Grid::kTileSize);
+        for (int tx = Grid::tileOf(gx); tx <= Grid::tileOf(gx + side - 1); ++tx) {
+          const std::uint8_t* tile = grid.tile(tx, ty);
+          if (!tile) continue;
+          const int x0 = std::max(gx, tx * Grid::kTileSize);
+          const int cols = std::min(gx + side, (tx + 1) * Grid::kTileSize) - x0;
+          for (int y = y0; y < y1; ++y) {
+            const std::uint8_t* row = tile + Grid::offsetOf(x0, y);
+            std::uint32_t* a = acc.data() + static_cast<std::size_t>(y - gy) * side + (x0 - gx);
+            for (int sx = 0; sx < cols; ++sx) a[sx] += row[sx];
+          }
         }
       }
     }

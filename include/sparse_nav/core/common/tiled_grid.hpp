@@ -178,9 +178,9 @@ class TiledGrid {
 
   /// Drops every tile and the view, and releases their memory.
   void clear() {
-    tiles_ = {};
-    coords_ = {};
-    dir_ = {};
+    tiles_ = decltype(tiles_)();
+    coords_ = decltype(coords_)();
+    dir_ = decltype(dir_)();
     dir_x0_ = dir_y0_ = dir_w_ = dir_h_ = 0;
     window_ = GridWindow();
   }

@@ -130,6 +130,8 @@ class ScorePyramid {
            allowed_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_) != 0;
   }
   bool hasAllowed() const { return !allowed_.empty(); }
+  /// Level h's tiles (global cells; at() is this inside the window, 0 outside).
+  const TiledGrid<std::uint8_t>& level(int h) const { return levels_[static_cast<std::size_t>(h)]; }
   /// Share of the base cells that are allowed (1 without the allowed pyramid).
   double allowedShare() const;
   /// World box of the base grid's cells (the map's extent).
