@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -232,20 +233,26 @@ template <typename T>
 class TileWriter {
  public:
   explicit TileWriter(TiledGrid<T>& grid) : grid_(grid) {}
+  /// The fast path is small enough to inline into a ray's or a disc's loop; a new tile is the
+  /// out-of-line case.
   T& ref(int gx, int gy) {
     const int tx = TiledGrid<T>::tileOf(gx), ty = TiledGrid<T>::tileOf(gy);
-    if (tx != tx_ || ty != ty_ || !tile_) {
-      tile_ = grid_.tileForWrite(tx, ty);
-      tx_ = tx;
-      ty_ = ty;
-    }
+    if (tx != tx_ || ty != ty_) [[unlikely]]
+      load(tx, ty);
     return tile_[TiledGrid<T>::offsetOf(gx, gy)];
   }
 
  private:
+  [[gnu::noinline]] void load(int tx, int ty) {
+    tile_ = grid_.tileForWrite(tx, ty);
+    tx_ = tx;
+    ty_ = ty;
+  }
+
   TiledGrid<T>& grid_;
   T* tile_ = nullptr;
-  int tx_ = 0, ty_ = 0;
+  // No tile yet: a tile coordinate no cell has (cells are ints, tiles are cells >> kTileBits).
+  int tx_ = std::numeric_limits<int>::max(), ty_ = std::numeric_limits<int>::max();
 };
 
 }  // namespace sparse_nav::core
