@@ -13,15 +13,14 @@ struct Candidate {
 };
 
 /// Scores every (yaw, cell shift) in the window on `grid`; keeps the `keep` best by value.
-void scoreWindow(const std::vector<Eigen::Vector2d>& points, const GrowingGrid<std::uint8_t>& grid,
+void scoreWindow(const std::vector<Eigen::Vector2d>& points, const TiledGrid<std::uint8_t>& grid,
                  const Pose2& center, int n, int n_yaw, double yaw_step, const Pose2& prior,
                  const CorrelativeConfig& config, std::size_t keep, std::vector<Candidate>& best,
                  long& evaluated) {
+  using Grid = TiledGrid<std::uint8_t>;
   const double res = grid.resolution();
   const double inv_res = 1.0 / res;
   const int side = 2 * n + 1;
-  const int w = grid.width(), h = grid.height();
-  const std::uint8_t* data = grid.data();
   const double norm = 1.0 / (255.0 * static_cast<double>(points.size()));
   std::vector<std::uint32_t> acc(static_cast<std::size_t>(side) * side);
   for (int k = -n_yaw; k <= n_yaw; ++k) {
@@ -31,24 +30,33 @@ void scoreWindow(const std::vector<Eigen::Vector2d>& points, const GrowingGrid<s
     for (const auto& p : points) {
       const double wx = c * p.x() - s * p.y() + center.x;
       const double wy = s * p.x() + c * p.y() + center.y;
-      const int ix = static_cast<int>(std::floor(wx * inv_res)) - grid.minX();
-      const int iy = static_cast<int>(std::floor(wy * inv_res)) - grid.minY();
-      if (ix - n >= 0 && iy - n >= 0 && ix + n < w && iy + n < h) {
-        // The whole window is inside the grid: contiguous rows, no bounds checks.
-        for (int sy = 0; sy < side; ++sy) {
-          const std::uint8_t* row = data + static_cast<std::size_t>(iy - n + sy) * w + (ix - n);
-          std::uint32_t* a = acc.data() + static_cast<std::size_t>(sy) * side;
+      const int gx = static_cast<int>(std::floor(wx * inv_res)) - n;  // the window's corner
+      const int gy = static_cast<int>(std::floor(wy * inv_res)) - n;
+      const int tx0 = Grid::tileOf(gx), ty0 = Grid::tileOf(gy);
+      if (tx0 == Grid::tileOf(gx + side - 1) && ty0 == Grid::tileOf(gy + side - 1)) {
+        // The whole window in one tile (mostly): contiguous rows of a fixed length.
+        const std::uint8_t* tile = grid.tile(tx0, ty0);
+        if (!tile) continue;  // no tile: adds 0
+        const std::uint8_t* row = tile + Grid::offsetOf(gx, gy);
+        std::uint32_t* a = acc.data();
+        for (int sy = 0; sy < side; ++sy, row += Grid::kTileSize, a += side)
           for (int sx = 0; sx < side; ++sx) a[sx] += row[sx];
-        }
-      } else {
-        for (int sy = 0; sy < side; ++sy) {
-          const int y = iy - n + sy;
-          if (y < 0 || y >= h) continue;
-          for (int sx = 0; sx < side; ++sx) {
-            const int x = ix - n + sx;
-            if (x < 0 || x >= w) continue;
-            acc[static_cast<std::size_t>(sy) * side + sx] +=
-                data[static_cast<std::size_t>(y) * w + x];
+        continue;
+      }
+      // The window's part in each tile it spans: contiguous rows, no bounds checks; a part in
+      // no tile adds 0.
+      for (int ty = Grid::tileOf(gy); ty <= Grid::tileOf(gy + side - 1); ++ty) {
+        const int y0 = std::max(gy, ty * Grid::kTileSize);
+        const int y1 = std::min(gy + side, (ty + 1) * Grid::kTileSize);
+        for (int tx = Grid::tileOf(gx); tx <= Grid::tileOf(gx + side - 1); ++tx) {
+          const std::uint8_t* tile = grid.tile(tx, ty);
+          if (!tile) continue;
+          const int x0 = std::max(gx, tx * Grid::kTileSize);
+          const int cols = std::min(gx + side, (tx + 1) * Grid::kTileSize) - x0;
+          for (int y = y0; y < y1; ++y) {
+            const std::uint8_t* row = tile + Grid::offsetOf(x0, y);
+            std::uint32_t* a = acc.data() + static_cast<std::size_t>(y - gy) * side + (x0 - gx);
+            for (int sx = 0; sx < cols; ++sx) a[sx] += row[sx];
           }
         }
       }
@@ -100,7 +108,7 @@ CorrelativeResult correlativeSearch(const std::vector<Eigen::Vector2d>& coarse_p
   if (coarse_points.empty() || fine_points.empty() || field.scores().empty()) return result;
 
   // Coarse level.
-  const GrowingGrid<std::uint8_t>& coarse = field.coarseScores();
+  const TiledGrid<std::uint8_t>& coarse = field.coarseScores();
   const double coarse_res = coarse.resolution();
   std::vector<Candidate> coarse_best;
   const int n_coarse = static_cast<int>(std::ceil(window.xy / coarse_res));
@@ -112,7 +120,7 @@ CorrelativeResult correlativeSearch(const std::vector<Eigen::Vector2d>& coarse_p
               result.candidates);
 
   // Fine level around each coarse maximum: +-1 coarse cell, +-1 coarse yaw step.
-  const GrowingGrid<std::uint8_t>& fine = field.scores();
+  const TiledGrid<std::uint8_t>& fine = field.scores();
   const int n_fine = static_cast<int>(std::ceil(coarse_res / fine.resolution()));
   const int n_yaw_fine = static_cast<int>(std::ceil(config.coarse_yaw_step / config.fine_yaw_step));
   std::vector<Candidate> fine_best;
