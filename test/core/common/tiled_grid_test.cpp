@@ -75,6 +75,18 @@ TEST(TiledGrid, ReadRowCrossesTilesAndGaps) {
   EXPECT_EQ(row.back(), 3);
 }
 
+// Negative coordinates: the tile ends are computed without shifting negative values (undefined
+// behaviour in C++17, which UBSan reported from the relocalizer's pyramid).
+TEST(TiledGrid, ReadRowAtNegativeCoordinates) {
+  Grid g(0.05, -1);
+  for (int x = -2 * kT - 3; x < kT; x += 7) g.refGlobal(x, -5) = x;
+  std::vector<std::int32_t> row(static_cast<std::size_t>(3 * kT + 10));
+  const int x0 = -2 * kT - 6;
+  g.readRow(x0, -5, static_cast<int>(row.size()), row.data());
+  for (std::size_t k = 0; k < row.size(); ++k)
+    ASSERT_EQ(row[k], g.atGlobal(x0 + static_cast<int>(k), -5)) << k;
+}
+
 TEST(TiledGrid, MemoryCountsOnlyAllocatedTiles) {
   Grid g(0.05, -1);
   EXPECT_EQ(g.memoryBytes(), 0u);

@@ -141,7 +141,7 @@ class TiledGrid {
     const int end = gx0 + n;
     while (x < end) {
       const int tx = tileOf(x);
-      const int stop = std::min(end, (tx + 1) << kTileBits);
+      const int stop = std::min(end, (tx + 1) * kTileSize);
       const T* t = tile(tx, ty);
       if (t)
         std::copy(t + row + (x & kTileMask), t + row + (x & kTileMask) + (stop - x), out);
