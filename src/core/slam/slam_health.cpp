@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace sparse_nav::core {
 
@@ -71,12 +72,10 @@ void SlamHealth::restart() {
 
 HealthReport SlamHealth::assess(double now, const SlamHealthContext& c) {
   HealthReport r;
-  std::vector<std::string> problems;  // worst first once sorted by level
-  std::vector<HealthLevel> levels;
+  std::vector<std::pair<HealthLevel, std::string>> problems;  // in rule order
   auto raise = [&](HealthLevel level, std::string what) {
     r.level = std::max(r.level, level);
-    levels.push_back(level);
-    problems.push_back(std::move(what));
+    problems.emplace_back(level, std::move(what));
   };
 
   // Tracking state: the front end's own rule (Mapper: lost_after rejections in a row).
@@ -131,11 +130,9 @@ HealthReport SlamHealth::assess(double now, const SlamHealthContext& c) {
           std::to_string(exceptions_seen_) + " callback exceptions caught (see the log)");
 
   // Summary: the problems, worst first; "tracking" (mapping / localizing) when there are none.
-  std::vector<std::size_t> order(problems.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return levels[a] > levels[b]; });
-  for (const std::size_t i : order) r.summary += (r.summary.empty() ? "" : "; ") + problems[i];
+  std::stable_sort(problems.begin(), problems.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [level, what] : problems) r.summary += (r.summary.empty() ? "" : "; ") + what;
   if (r.summary.empty()) r.summary = c.mapping ? "tracking, mapping" : "tracking, localizing";
 
   r.values = {
