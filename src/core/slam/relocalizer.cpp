@@ -59,29 +59,16 @@ class Search {
     cy_ = static_cast<int>(std::floor(center.y / r)) - pyr.minY();
   }
 
-  /// Sum of pyr_.at(h, ...) under the points, read through the last tile (consecutive points
-  /// are neighbours: one directory look-up per tile run, not per point).
+  /// Sum of pyr_.at(h, ...) under the points: the hot loop (~170 reads per node, each at
+  /// another place), read through the level's flat view (no branch per read; a cache of the
+  /// last tile mispredicted its tile changes and cost ~2.8x a dense grid's reads).
   int score(int h, int yaw, int i, int j) {
-    using Grid = TiledGrid<std::uint8_t>;
     ++nodes;
-    const Grid& level = pyr_.level(h);
-    const int w = pyr_.width(), ht = pyr_.height();
-    int s = 0, last_tx = 0, last_ty = 0;
-    const std::uint8_t* tile = nullptr;
-    bool have = false;
-    for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)]) {
-      const int x = c.x() + i, y = c.y() + j;
-      if (x < 0 || y < 0 || x >= w || y >= ht) continue;  // outside the window: 0
-      const int gx = x + pyr_.minX(), gy = y + pyr_.minY();
-      const int tx = Grid::tileOf(gx), ty = Grid::tileOf(gy);
-      if (!have || tx != last_tx || ty != last_ty) {
-        tile = level.tile(tx, ty);
-        last_tx = tx;
-        last_ty = ty;
-        have = true;
-      }
-      if (tile) s += tile[Grid::offsetOf(gx, gy)];
-    }
+    const ScorePyramid::View& level = pyr_.view(h);
+    const int gi = i + pyr_.minX(), gj = j + pyr_.minY();
+    int s = 0;
+    for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)])
+      s += level.atGlobal(c.x() + gi, c.y() + gj);
     return s;
   }
   /// Translation offset (i, j) of a level-h block: may the robot stand somewhere in it?

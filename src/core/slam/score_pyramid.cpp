@@ -65,6 +65,8 @@ ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels)
   levels_.assign(static_cast<std::size_t>(levels) + 1, Grid(resolution_, 0, 0));
   levels_[0] = base;
   buildLevels(levels_, levels);
+  clipToWindow(levels_);
+  views_ = index(levels_);
 }
 
 ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels,
@@ -80,6 +82,53 @@ ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels,
   allowed_.assign(levels_.size(), Grid(resolution_, 0, 0));
   allowed_[0] = std::move(mask);
   buildLevels(allowed_, static_cast<int>(levels_.size()) - 1);
+  clipToWindow(allowed_);
+  allowed_views_ = index(allowed_);
+}
+
+ScorePyramid::ScorePyramid(const ScorePyramid& o)
+    : resolution_(o.resolution_),
+      min_x_(o.min_x_),
+      min_y_(o.min_y_),
+      width_(o.width_),
+      height_(o.height_),
+      lo_(o.lo_),
+      hi_(o.hi_),
+      levels_(o.levels_),
+      allowed_(o.allowed_),
+      views_(index(levels_)),
+      allowed_views_(index(allowed_)) {}
+
+ScorePyramid& ScorePyramid::operator=(const ScorePyramid& o) {
+  if (this != &o) *this = ScorePyramid(o);
+  return *this;
+}
+
+void ScorePyramid::clipToWindow(Levels& levels) const {
+  std::vector<Eigen::Vector2i>
+      edge;  // the tiles not wholly inside the window (a box: two corners tell)
+  for (Grid& g : levels) {
+    edge.clear();
+    g.forEachTile([&](int tx, int ty, const std::uint8_t*) {
+      if (!inWindow(tx * kTile, ty * kTile) ||
+          !inWindow(tx * kTile + kTile - 1, ty * kTile + kTile - 1))
+        edge.emplace_back(tx, ty);
+    });
+    for (const Eigen::Vector2i& t : edge) {
+      std::uint8_t* cells = g.tile(t.x(), t.y());
+      for (int yy = 0; yy < kTile; ++yy)
+        for (int xx = 0; xx < kTile; ++xx)
+          if (!inWindow(t.x() * kTile + xx, t.y() * kTile + yy)) cells[cellIndex(xx, yy)] = 0;
+    }
+  }
+}
+
+std::vector<ScorePyramid::View> ScorePyramid::index(const Levels& levels) const {
+  std::vector<View> out;
+  out.reserve(levels.size());
+  const GridWindow window{min_x_, min_y_, width_, height_};
+  for (const Grid& g : levels) out.emplace_back(g, window);
+  return out;
 }
 
 TiledGrid<std::uint8_t> ScorePyramid::allowedBase(const FreeSpaceGrid& free, int r) const {

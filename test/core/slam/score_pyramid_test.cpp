@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -91,6 +92,101 @@ TEST(ScorePyramid, AllowedIsTheSquareGrowthOfTheObservedFreeCells) {
   EXPECT_FALSE(p.allowed(0, -1, 0));  // outside the window
   EXPECT_GT(p.allowedShare(), 0.0);
   EXPECT_LT(p.allowedShare(), 0.2);
+}
+
+/// Every level and allowed level reads 0 on the ring of cells just outside the window (the
+/// tiles that cross its edge are cleared there: the flat views read them without a bound check).
+TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
+  const Scene s;
+  // And free space across every side of the window: scans from the middle of each side.
+  const ScorePyramid plain(s.field.coarseScores(), 6);
+  const double res = plain.resolution();
+  const Vec lo = res * Vec(plain.minX(), plain.minY());
+  const Vec hi = lo + res * Vec(plain.width(), plain.height());
+  FreeSpaceGrid free = s.free;
+  for (const Vec& o :
+       {Vec(lo.x(), 0.5 * (lo.y() + hi.y())), Vec(hi.x(), 0.5 * (lo.y() + hi.y())),
+        Vec(0.5 * (lo.x() + hi.x()), lo.y()), Vec(0.5 * (lo.x() + hi.x()), hi.y())}) {
+    std::vector<Vec> ends;
+    for (int k = 0; k < 720; ++k)
+      ends.push_back(o + 5.0 * Vec(std::cos(k * 0.0087), std::sin(k * 0.0087)));
+    free.addScan(o, ends);
+  }
+  const ScorePyramid p(s.field.coarseScores(), 6, free, 0.5);
+  ASSERT_TRUE(p.hasAllowed());
+  int checked = 0;
+  for (int h = 0; h <= p.levels(); ++h)
+    for (int d = 1; d <= 3; ++d) {
+      for (int x = -d; x < p.width() + d; ++x)
+        for (const int y : {-d, p.height() - 1 + d}) {
+          ASSERT_EQ(p.at(h, x, y), 0) << h << " " << x << " " << y;
+          ASSERT_FALSE(p.allowed(h, x, y)) << h << " " << x << " " << y;
+          ++checked;
+        }
+      for (int y = -d; y < p.height() + d; ++y)
+        for (const int x : {-d, p.width() - 1 + d}) {
+          ASSERT_EQ(p.at(h, x, y), 0) << h << " " << x << " " << y;
+          ASSERT_FALSE(p.allowed(h, x, y)) << h << " " << x << " " << y;
+          ++checked;
+        }
+    }
+  EXPECT_GT(checked, 1000);
+  // Inside, next to the edge, the allowed pyramid does have cells (the ring test is not empty).
+  int inside = 0;
+  for (int h = 0; h <= p.levels(); ++h)
+    for (int y = 0; y < p.height(); ++y)
+      for (int x = 0; x < p.width(); ++x) inside += p.allowed(h, x, y) ? 1 : 0;
+  EXPECT_GT(inside, 100);
+  // The free space reaches past every side: level 0 is allowed on the window's edge cells.
+  EXPECT_TRUE(p.allowed(0, 0, p.height() / 2));
+  EXPECT_TRUE(p.allowed(0, p.width() - 1, p.height() / 2));
+  EXPECT_TRUE(p.allowed(0, p.width() / 2, 0));
+  EXPECT_TRUE(p.allowed(0, p.width() / 2, p.height() - 1));
+}
+
+/// A copy reads its own tiles (the views point into the tiles): it outlives its original, and
+/// the relocalizer gives the same answer on the copy, a moved pyramid and the original.
+TEST(ScorePyramid, ACopyAndAMoveReadTheSameValuesAndAnswers) {
+  const Scene s;
+  auto original = std::make_unique<ScorePyramid>(s.field.coarseScores(), 6, s.free, 0.5);
+  const ScorePyramid copy(*original);
+  ScorePyramid assigned_to;
+  assigned_to = *original;
+  const ScorePyramid& assigned = assigned_to;
+  std::vector<Vec> scan;  // the first cluster's points seen from its centre, base frame
+  for (std::size_t k = 0; k < 150; k += 2) scan.push_back(s.points[k] - Vec(-3.0, -2.0));
+  RelocalizationWindow window;
+  window.center = Pose2(-3.2, -1.9, 0.0);
+  window.xy = 2.0;
+  const RelocalizationResult want = relocalize(scan, *original, window, RelocalizerConfig());
+  std::vector<std::uint8_t> values;
+  for (int h = 0; h <= original->levels(); ++h)
+    for (int y = 0; y < original->height(); y += 3)
+      for (int x = 0; x < original->width(); x += 3) {
+        values.push_back(original->at(h, x, y));
+        values.push_back(original->allowed(h, x, y) ? 1 : 0);
+      }
+  const ScorePyramid moved(std::move(*original));
+  original.reset();  // the copies must not read its (now freed) tiles
+  std::vector<std::unique_ptr<std::uint8_t[]>> reuse;  // reuse the freed memory
+  for (int k = 0; k < 200; ++k) reuse.emplace_back(new std::uint8_t[4096]()).get()[7] = 99;
+  for (const ScorePyramid* p : {&copy, &assigned, &moved}) {
+    std::size_t k = 0;
+    for (int h = 0; h <= p->levels(); ++h)
+      for (int y = 0; y < p->height(); y += 3)
+        for (int x = 0; x < p->width(); x += 3) {
+          ASSERT_EQ(p->at(h, x, y), values[k++]);
+          ASSERT_EQ(p->allowed(h, x, y) ? 1 : 0, values[k++]);
+        }
+    const RelocalizationResult got = relocalize(scan, *p, window, RelocalizerConfig());
+    EXPECT_EQ(got.nodes, want.nodes);
+    EXPECT_EQ(got.score, want.score);
+    EXPECT_EQ(got.pose.x, want.pose.x);
+    EXPECT_EQ(got.pose.y, want.pose.y);
+    EXPECT_EQ(got.pose.yaw, want.pose.yaw);
+  }
+  EXPECT_GT(want.nodes, 10);
+  EXPECT_GT(want.score, 0.3);  // the scan matched something (the search did real work)
 }
 
 }  // namespace

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/common/tile_view.hpp"
 #include "sparse_nav/core/common/tiled_grid.hpp"
 
 namespace sparse_nav::core {
@@ -101,14 +102,24 @@ struct RelocalizationResult {
 /// change while the mapper is lost, nor ever in localization mode), and optionally the pyramid
 /// of where the robot may stand. Its extent is the base grid's bounding-box view (padded below);
 /// its levels are tiled like the base (score_pyramid.cpp): tiles only near the base's tiles.
+/// The search reads them through flat tile views (tile_view.hpp: no branch per read); their
+/// tiles are cleared outside the window, so that a view's read is at()'s everywhere.
 class ScorePyramid {
  public:
+  using View = FlatTileView<std::uint8_t>;
   ScorePyramid() = default;
   ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels);
   /// With the allowed-translation pyramid: cells within `free_margin` (m) of a cell `free`
   /// observed free (free_margin < 0 or an empty `free`: no such pyramid, everywhere allowed).
   ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels, const FreeSpaceGrid& free,
                double free_margin);
+  /// A copy indexes its own tiles (the views point into the tiles).
+  ScorePyramid(const ScorePyramid& o);
+  ScorePyramid& operator=(const ScorePyramid& o);
+  ScorePyramid(ScorePyramid&&) noexcept = default;
+  ScorePyramid& operator=(ScorePyramid&&) noexcept = default;
+  ~ScorePyramid() = default;
+
   bool empty() const { return levels_.empty(); }
   int levels() const { return static_cast<int>(levels_.size()) - 1; }
   double resolution() const { return resolution_; }
@@ -119,19 +130,20 @@ class ScorePyramid {
   int height() const { return height_; }
   /// Level-h value at local cell (x, y); 0 outside.
   std::uint8_t at(int h, int x, int y) const {
-    return (x < 0 || y < 0 || x >= width_ || y >= height_)
-               ? 0
-               : levels_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_);
+    return empty() ? 0 : view(h).atGlobal(x + min_x_, y + min_y_);
   }
   /// Whether some translation in the level-h block at local cell (x, y) is allowed.
   bool allowed(int h, int x, int y) const {
-    if (allowed_.empty()) return true;
-    return x >= 0 && y >= 0 && x < width_ && y < height_ &&
-           allowed_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_) != 0;
+    return allowed_.empty() || allowedView(h).atGlobal(x + min_x_, y + min_y_) != 0;
   }
   bool hasAllowed() const { return !allowed_.empty(); }
   /// Level h's tiles (global cells; at() is this inside the window, 0 outside).
   const TiledGrid<std::uint8_t>& level(int h) const { return levels_[static_cast<std::size_t>(h)]; }
+  /// Level h by global cell, for hot loops: view(h).atGlobal(x + minX(), y + minY()) is
+  /// at(h, x, y) for every x, y.
+  const View& view(int h) const { return views_[static_cast<std::size_t>(h)]; }
+  /// The same for the allowed pyramid (only when hasAllowed()).
+  const View& allowedView(int h) const { return allowed_views_[static_cast<std::size_t>(h)]; }
   /// Share of the base cells that are allowed (1 without the allowed pyramid).
   double allowedShare() const;
   /// World box of the base grid's cells (the map's extent).
@@ -145,6 +157,10 @@ class ScorePyramid {
   void buildLevels(Levels& out, int levels) const;
   /// Level 0 of the allowed pyramid: the cells whose centre `free` saw free, grown by r cells.
   TiledGrid<std::uint8_t> allowedBase(const FreeSpaceGrid& free, int r) const;
+  /// Clears the cells of `levels`' tiles outside the window (no read may see them).
+  void clipToWindow(Levels& levels) const;
+  /// The views of `levels` over the window.
+  std::vector<View> index(const Levels& levels) const;
   bool inWindow(int gx, int gy) const {
     return gx >= min_x_ && gy >= min_y_ && gx < min_x_ + width_ && gy < min_y_ + height_;
   }
@@ -153,7 +169,8 @@ class ScorePyramid {
   int min_x_ = 0, min_y_ = 0, width_ = 0, height_ = 0;
   Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
   Levels levels_;
-  Levels allowed_;  ///< empty: every translation allowed
+  Levels allowed_;                           ///< empty: every translation allowed
+  std::vector<View> views_, allowed_views_;  ///< of levels_ and allowed_
 };
 
 /// Best pose of `points` (base frame) within `window` on `pyramid`, with its distinct rivals.
