@@ -71,6 +71,18 @@ class Search {
       s += level.atGlobal(c.x() + gi, c.y() + gj);
     return s;
   }
+  /// The scores of the four level-h blocks at (i, j), (i + d, j), (i, j + d), (i + d, j + d)
+  /// in one pass over the points (their reads share tile rows and columns); `count` of them
+  /// are nodes (the others' sums are not used).
+  void score4(int h, int yaw, int i, int j, int d, int count, int* out) {
+    nodes += count;
+    const ScorePyramid::View& level = pyr_.view(h);
+    const int gi = i + pyr_.minX(), gj = j + pyr_.minY();
+    int s[4] = {0, 0, 0, 0};
+    for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)])
+      level.add4(c.x() + gi, c.y() + gj, d, s);
+    std::copy(s, s + 4, out);
+  }
   /// Translation offset (i, j) of a level-h block: may the robot stand somewhere in it?
   bool allowed(int h, int i, int j) const { return pyr_.allowed(h, cx_ + i, cy_ + j); }
   /// The centre of the leaf block at offset (i, j) (a single cell's corner at leaf level 0,
@@ -116,14 +128,21 @@ class Search {
     int k = 0;
     for (int dj = 0; dj < 2; ++dj)
       for (int di = 0; di < 2; ++di) {
-        Block c;
+        Block& c = kids[k];
         c.yaw = b.yaw;
         c.i = b.i + di * s;
         c.j = b.j + dj * s;
         if (c.i > n_ || c.j > n_ || !allowed(h - 1, c.i, c.j)) continue;
-        c.score = score(h - 1, c.yaw, c.i, c.j);
-        kids[k++] = c;
+        c.score = 2 * dj + di;  // its place in score4's order, until scored
+        ++k;
       }
+    if (k >= 3) {  // the four in one pass (the others' sums unused)
+      int sums[4];
+      score4(h - 1, b.yaw, b.i, b.j, s, k, sums);
+      for (int q = 0; q < k; ++q) kids[q].score = sums[kids[q].score];
+    } else {
+      for (int q = 0; q < k; ++q) kids[q].score = score(h - 1, b.yaw, kids[q].i, kids[q].j);
+    }
     for (int a = 1; a < k; ++a)  // best first (insertion sort of at most 4)
       for (int q = a; q > 0 && kids[q].score > kids[q - 1].score; --q)
         std::swap(kids[q], kids[q - 1]);
@@ -176,6 +195,59 @@ std::vector<double> yawTable(const std::vector<Eigen::Vector2d>& points, double 
   return yaws;
 }
 
+/// The top-level blocks (every allowed one, at every yaw) scored, in the order (j, i, yaw)
+/// (the sort of the roots is not stable: for equal scores this order decides). Two rows of
+/// blocks at a time: a 2 x 2 group of blocks with at least three allowed is scored in one pass.
+std::vector<Block> rootsOf(Search& search, int top, int n, int yaws) {
+  const int block = 1 << top;
+  const int m = (2 * n) / block + 1;  // blocks per side: -n, -n + block, ... <= n
+  const auto at = [&](int q) { return -n + q * block; };
+  std::vector<char> ok(static_cast<std::size_t>(m) * m);
+  std::size_t count = 0;
+  for (int r = 0; r < m; ++r)
+    for (int q = 0; q < m; ++q) {  // no free space anywhere in the block: not a root
+      ok[static_cast<std::size_t>(r) * m + q] = search.allowed(top, at(q), at(r)) ? 1 : 0;
+      count += ok[static_cast<std::size_t>(r) * m + q];
+    }
+  std::vector<Block> roots;
+  roots.reserve(count * static_cast<std::size_t>(yaws));
+  // Scores of rows r and r + 1: [row - r][q][yaw].
+  std::vector<int> sc(2 * static_cast<std::size_t>(m) * yaws);
+  const auto cell = [&](int dr, int q, int a) -> int& {
+    return sc[(static_cast<std::size_t>(dr) * m + q) * yaws + a];
+  };
+  const auto isOk = [&](int q, int r) {
+    return q < m && r < m && ok[static_cast<std::size_t>(r) * m + q] != 0;
+  };
+  for (int r = 0; r < m; r += 2) {
+    for (int q = 0; q < m; q += 2) {
+      const int k = isOk(q, r) + isOk(q + 1, r) + isOk(q, r + 1) + isOk(q + 1, r + 1);
+      for (int a = 0; a < yaws && k >= 3; ++a) {
+        int sums[4];
+        search.score4(top, a, at(q), at(r), block, k, sums);
+        for (int g = 0; g < 4; ++g)
+          if (isOk(q + g % 2, r + g / 2)) cell(g / 2, q + g % 2, a) = sums[g];
+      }
+      for (int g = 0; g < 4 && k < 3; ++g)
+        if (isOk(q + g % 2, r + g / 2))
+          for (int a = 0; a < yaws; ++a)
+            cell(g / 2, q + g % 2, a) = search.score(top, a, at(q + g % 2), at(r + g / 2));
+    }
+    for (int dr = 0; dr < 2 && r + dr < m; ++dr)
+      for (int q = 0; q < m; ++q)
+        if (isOk(q, r + dr))
+          for (int a = 0; a < yaws; ++a) {
+            Block b;
+            b.yaw = a;
+            b.i = at(q);
+            b.j = at(r + dr);
+            b.score = cell(dr, q, a);
+            roots.push_back(b);
+          }
+  }
+  return roots;
+}
+
 }  // namespace
 
 RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
@@ -206,21 +278,7 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
     }
   }
   Search search(pyr, cells, yaws, window.center, n, config.max_nodes, leaf_level);
-  const int top = pyr.levels();
-  const int block = 1 << top;
-  std::vector<Block> roots;
-  for (int j = -n; j <= n; j += block)
-    for (int i = -n; i <= n; i += block) {
-      if (!search.allowed(top, i, j)) continue;  // no free space anywhere in the block
-      for (std::size_t a = 0; a < yaws.size(); ++a) {
-        Block b;
-        b.yaw = static_cast<int>(a);
-        b.i = i;
-        b.j = j;
-        b.score = search.score(top, b.yaw, i, j);
-        roots.push_back(b);
-      }
-    }
+  std::vector<Block> roots = rootsOf(search, pyr.levels(), n, static_cast<int>(yaws.size()));
   std::sort(roots.begin(), roots.end(),
             [](const Block& x, const Block& y) { return x.score > y.score; });
 

@@ -92,5 +92,29 @@ TEST(FlatTileView, MovingKeepsTheViewValid) {
   EXPECT_GT(moved.memoryBytes(), 0u);
 }
 
+TEST(FlatTileView, Add4IsFourReads) {
+  const Grid g = scattered();
+  const View v(g, GridWindow{-3 * kT + 5, -4 * kT - 9, 6 * kT + 3, 7 * kT + 30});
+  std::mt19937 rng(4);
+  std::uniform_int_distribution<int> u(-7 * kT, 7 * kT), ud(0, 2 * kT);
+  long nonempty = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const int x = u(rng), y = u(rng), d = k % 3 == 0 ? ud(rng) : 1 << (k % 7);
+    long sums[4] = {1, 2, 3, 4};
+    v.add4(x, y, d, sums);
+    const std::int32_t want[4] = {v.atGlobal(x, y), v.atGlobal(x + d, y), v.atGlobal(x, y + d),
+                                  v.atGlobal(x + d, y + d)};
+    for (int q = 0; q < 4; ++q) {
+      ASSERT_EQ(sums[q], q + 1 + want[q]) << x << " " << y << " " << d << " " << q;
+      nonempty += want[q] != -7;
+    }
+  }
+  EXPECT_GT(nonempty, 50);
+  constexpr int hi = std::numeric_limits<int>::max();
+  long sums[4] = {0, 0, 0, 0};
+  v.add4(hi, hi, 64, sums);  // wraps to the far negative side: empty, no overflow
+  for (const long s : sums) EXPECT_EQ(s, -7);
+}
+
 }  // namespace
 }  // namespace sparse_nav::core

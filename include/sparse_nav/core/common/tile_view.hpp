@@ -52,10 +52,23 @@ class FlatTileView {
 
   /// The cell at global (gx, gy); any int (an index left of or below the directory wraps to a
   /// large unsigned and is clamped to the empty column or row like one beyond it).
-  T atGlobal(int gx, int gy) const {
-    const unsigned ux = std::min(static_cast<unsigned>(Grid::tileOf(gx) - tx0_), w_);
-    const unsigned uy = std::min(static_cast<unsigned>(Grid::tileOf(gy) - ty0_), h_);
-    return dir_[static_cast<std::size_t>(uy) * (w_ + 1) + ux][Grid::offsetOf(gx, gy)];
+  T atGlobal(int gx, int gy) const { return dir_[row(gy) + column(gx)][Grid::offsetOf(gx, gy)]; }
+  /// Adds the cells (gx, gy), (gx + d, gy), (gx, gy + d) and (gx + d, gy + d) to sums[0..3]:
+  /// four reads for the price of about two (the four share their tile rows and columns; the
+  /// relocalizer scores a block's four children at once). gx + d wraps rather than overflows.
+  template <typename S>
+  void add4(int gx, int gy, int d, S* sums) const {
+    const int gx1 = static_cast<int>(static_cast<unsigned>(gx) + static_cast<unsigned>(d));
+    const int gy1 = static_cast<int>(static_cast<unsigned>(gy) + static_cast<unsigned>(d));
+    const std::size_t c0 = column(gx), c1 = column(gx1), r0 = row(gy), r1 = row(gy1);
+    const std::size_t x0 = static_cast<std::size_t>(gx & Grid::kTileMask);
+    const std::size_t x1 = static_cast<std::size_t>(gx1 & Grid::kTileMask);
+    const std::size_t y0 = static_cast<std::size_t>(gy & Grid::kTileMask) << Grid::kTileBits;
+    const std::size_t y1 = static_cast<std::size_t>(gy1 & Grid::kTileMask) << Grid::kTileBits;
+    sums[0] += dir_[r0 + c0][y0 | x0];
+    sums[1] += dir_[r0 + c1][y0 | x1];
+    sums[2] += dir_[r1 + c0][y1 | x0];
+    sums[3] += dir_[r1 + c1][y1 | x1];
   }
   /// The directory and the empty tile (the tiles are the grid's).
   std::size_t memoryBytes() const {
@@ -63,6 +76,15 @@ class FlatTileView {
   }
 
  private:
+  /// The directory column of cell column gx, and the directory index of cell row gy's row.
+  std::size_t column(int gx) const {
+    return std::min(static_cast<unsigned>(Grid::tileOf(gx) - tx0_), w_);
+  }
+  std::size_t row(int gy) const {
+    return static_cast<std::size_t>(std::min(static_cast<unsigned>(Grid::tileOf(gy) - ty0_), h_)) *
+           (w_ + 1);
+  }
+
   std::vector<T> empty_tile_;
   std::vector<const T*> dir_;  ///< (w_ + 1) x (h_ + 1); the last column and row: empty
   int tx0_ = 0, ty0_ = 0;
