@@ -53,7 +53,9 @@ class Search {
         center_(center),
         n_(n),
         max_nodes_(max_nodes),
-        leaf_level_(leaf_level) {
+        leaf_level_(leaf_level),
+        views_(pyr.views()),
+        allowed_views_(pyr.allowedViews()) {
     const double r = pyr.resolution();
     cx_ = static_cast<int>(std::floor(center.x / r)) - pyr.minX();
     cy_ = static_cast<int>(std::floor(center.y / r)) - pyr.minY();
@@ -64,7 +66,7 @@ class Search {
   /// last tile mispredicted its tile changes and cost ~2.8x a dense grid's reads).
   int score(int h, int yaw, int i, int j) {
     ++nodes;
-    const ScorePyramid::View& level = pyr_.view(h);
+    const ScorePyramid::View& level = views_[static_cast<std::size_t>(h)];
     const int gi = i + pyr_.minX(), gj = j + pyr_.minY();
     int s = 0;
     for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)])
@@ -76,7 +78,7 @@ class Search {
   /// are nodes (the others' sums are not used).
   void score4(int h, int yaw, int i, int j, int d, int count, int* out) {
     nodes += count;
-    const ScorePyramid::View& level = pyr_.view(h);
+    const ScorePyramid::View& level = views_[static_cast<std::size_t>(h)];
     const int gi = i + pyr_.minX(), gj = j + pyr_.minY();
     int s[4] = {0, 0, 0, 0};
     for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)])
@@ -84,7 +86,10 @@ class Search {
     std::copy(s, s + 4, out);
   }
   /// Translation offset (i, j) of a level-h block: may the robot stand somewhere in it?
-  bool allowed(int h, int i, int j) const { return pyr_.allowed(h, cx_ + i, cy_ + j); }
+  bool allowed(int h, int i, int j) const {
+    return allowed_views_.empty() || allowed_views_[static_cast<std::size_t>(h)].atGlobal(
+                                         cx_ + i + pyr_.minX(), cy_ + j + pyr_.minY()) != 0;
+  }
   /// The centre of the leaf block at offset (i, j) (a single cell's corner at leaf level 0,
   /// as the cells are offsets from the window's centre).
   Pose2 leafPose(int yaw, int i, int j) const {
@@ -156,6 +161,7 @@ class Search {
   int n_;
   long max_nodes_;
   int leaf_level_;
+  std::vector<ScorePyramid::View> views_, allowed_views_;  ///< the pyramid's, for this search
   int cx_ = 0, cy_ = 0;  ///< the window centre's local pyramid cell
   int bar_ = 0;
   double ratio_ = 1.0;
@@ -209,8 +215,13 @@ std::vector<Block> rootsOf(Search& search, int top, int n, int yaws) {
       ok[static_cast<std::size_t>(r) * m + q] = search.allowed(top, at(q), at(r)) ? 1 : 0;
       count += ok[static_cast<std::size_t>(r) * m + q];
     }
+  // Reserved (no regrowth: page faults and copies of up to ~10 MB), at the capacity push_back's
+  // doubling reaches: an exact capacity, freed, moved glibc's mmap threshold differently and
+  // left the campus run's peak RSS 3.4 MiB higher (the heap's peak was the same).
   std::vector<Block> roots;
-  roots.reserve(count * static_cast<std::size_t>(yaws));
+  std::size_t cap = 1;
+  while (cap < count * static_cast<std::size_t>(yaws)) cap *= 2;
+  roots.reserve(cap);
   // Scores of rows r and r + 1: [row - r][q][yaw].
   std::vector<int> sc(2 * static_cast<std::size_t>(m) * yaws);
   const auto cell = [&](int dr, int q, int a) -> int& {

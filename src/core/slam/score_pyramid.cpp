@@ -66,7 +66,6 @@ ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels)
   levels_[0] = base;
   buildLevels(levels_, levels);
   clipToWindow(levels_);
-  views_ = index(levels_);
 }
 
 ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels,
@@ -83,25 +82,6 @@ ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels,
   allowed_[0] = std::move(mask);
   buildLevels(allowed_, static_cast<int>(levels_.size()) - 1);
   clipToWindow(allowed_);
-  allowed_views_ = index(allowed_);
-}
-
-ScorePyramid::ScorePyramid(const ScorePyramid& o)
-    : resolution_(o.resolution_),
-      min_x_(o.min_x_),
-      min_y_(o.min_y_),
-      width_(o.width_),
-      height_(o.height_),
-      lo_(o.lo_),
-      hi_(o.hi_),
-      levels_(o.levels_),
-      allowed_(o.allowed_),
-      views_(index(levels_)),
-      allowed_views_(index(allowed_)) {}
-
-ScorePyramid& ScorePyramid::operator=(const ScorePyramid& o) {
-  if (this != &o) *this = ScorePyramid(o);
-  return *this;
 }
 
 void ScorePyramid::clipToWindow(Levels& levels) const {

@@ -94,8 +94,9 @@ TEST(ScorePyramid, AllowedIsTheSquareGrowthOfTheObservedFreeCells) {
   EXPECT_LT(p.allowedShare(), 0.2);
 }
 
-/// Every level and allowed level reads 0 on the ring of cells just outside the window (the
-/// tiles that cross its edge are cleared there: the flat views read them without a bound check).
+/// Through the views, every level and allowed level reads 0 on the ring of cells just outside
+/// the window (the tiles that cross its edge are cleared there: the views have no bound check)
+/// and at() inside it.
 TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
   const Scene s;
   // And free space across every side of the window: scans from the middle of each side.
@@ -114,19 +115,27 @@ TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
   }
   const ScorePyramid p(s.field.coarseScores(), 6, free, 0.5);
   ASSERT_TRUE(p.hasAllowed());
+  const std::vector<ScorePyramid::View> views = p.views(), allowed = p.allowedViews();
+  // What the search reads: the views, without a bound check (at() and allowed() check it).
+  const auto at = [&](int h, int x, int y) {
+    return views[static_cast<std::size_t>(h)].atGlobal(x + p.minX(), y + p.minY());
+  };
+  const auto ok = [&](int h, int x, int y) {
+    return allowed[static_cast<std::size_t>(h)].atGlobal(x + p.minX(), y + p.minY()) != 0;
+  };
   int checked = 0;
   for (int h = 0; h <= p.levels(); ++h)
     for (int d = 1; d <= 3; ++d) {
       for (int x = -d; x < p.width() + d; ++x)
         for (const int y : {-d, p.height() - 1 + d}) {
-          ASSERT_EQ(p.at(h, x, y), 0) << h << " " << x << " " << y;
-          ASSERT_FALSE(p.allowed(h, x, y)) << h << " " << x << " " << y;
+          ASSERT_EQ(at(h, x, y), 0) << h << " " << x << " " << y;
+          ASSERT_FALSE(ok(h, x, y)) << h << " " << x << " " << y;
           ++checked;
         }
       for (int y = -d; y < p.height() + d; ++y)
         for (const int x : {-d, p.width() - 1 + d}) {
-          ASSERT_EQ(p.at(h, x, y), 0) << h << " " << x << " " << y;
-          ASSERT_FALSE(p.allowed(h, x, y)) << h << " " << x << " " << y;
+          ASSERT_EQ(at(h, x, y), 0) << h << " " << x << " " << y;
+          ASSERT_FALSE(ok(h, x, y)) << h << " " << x << " " << y;
           ++checked;
         }
     }
@@ -135,7 +144,11 @@ TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
   int inside = 0;
   for (int h = 0; h <= p.levels(); ++h)
     for (int y = 0; y < p.height(); ++y)
-      for (int x = 0; x < p.width(); ++x) inside += p.allowed(h, x, y) ? 1 : 0;
+      for (int x = 0; x < p.width(); ++x) {
+        ASSERT_EQ(at(h, x, y), p.at(h, x, y));
+        ASSERT_EQ(ok(h, x, y), p.allowed(h, x, y));
+        inside += ok(h, x, y) ? 1 : 0;
+      }
   EXPECT_GT(inside, 100);
   // The free space reaches past every side: level 0 is allowed on the window's edge cells.
   EXPECT_TRUE(p.allowed(0, 0, p.height() / 2));
@@ -144,8 +157,9 @@ TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
   EXPECT_TRUE(p.allowed(0, p.width() / 2, p.height() - 1));
 }
 
-/// A copy reads its own tiles (the views point into the tiles): it outlives its original, and
-/// the relocalizer gives the same answer on the copy, a moved pyramid and the original.
+/// A copy reads its own tiles (a search's views point into the tiles): it outlives its
+/// original, and the relocalizer gives the same answer on the copy, a moved pyramid and the
+/// original.
 TEST(ScorePyramid, ACopyAndAMoveReadTheSameValuesAndAnswers) {
   const Scene s;
   auto original = std::make_unique<ScorePyramid>(s.field.coarseScores(), 6, s.free, 0.5);

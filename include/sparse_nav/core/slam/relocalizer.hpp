@@ -102,8 +102,9 @@ struct RelocalizationResult {
 /// change while the mapper is lost, nor ever in localization mode), and optionally the pyramid
 /// of where the robot may stand. Its extent is the base grid's bounding-box view (padded below);
 /// its levels are tiled like the base (score_pyramid.cpp): tiles only near the base's tiles.
-/// The search reads them through flat tile views (tile_view.hpp: no branch per read); their
-/// tiles are cleared outside the window, so that a view's read is at()'s everywhere.
+/// The search reads them through flat tile views (tile_view.hpp: no branch per read), built per
+/// search (small: a pointer per tile of the window); the levels' tiles are cleared outside the
+/// window, so that a view's read is at()'s everywhere.
 class ScorePyramid {
  public:
   using View = FlatTileView<std::uint8_t>;
@@ -113,13 +114,6 @@ class ScorePyramid {
   /// observed free (free_margin < 0 or an empty `free`: no such pyramid, everywhere allowed).
   ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels, const FreeSpaceGrid& free,
                double free_margin);
-  /// A copy indexes its own tiles (the views point into the tiles).
-  ScorePyramid(const ScorePyramid& o);
-  ScorePyramid& operator=(const ScorePyramid& o);
-  ScorePyramid(ScorePyramid&&) noexcept = default;
-  ScorePyramid& operator=(ScorePyramid&&) noexcept = default;
-  ~ScorePyramid() = default;
-
   bool empty() const { return levels_.empty(); }
   int levels() const { return static_cast<int>(levels_.size()) - 1; }
   double resolution() const { return resolution_; }
@@ -130,20 +124,24 @@ class ScorePyramid {
   int height() const { return height_; }
   /// Level-h value at local cell (x, y); 0 outside.
   std::uint8_t at(int h, int x, int y) const {
-    return empty() ? 0 : view(h).atGlobal(x + min_x_, y + min_y_);
+    return (x < 0 || y < 0 || x >= width_ || y >= height_)
+               ? 0
+               : levels_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_);
   }
   /// Whether some translation in the level-h block at local cell (x, y) is allowed.
   bool allowed(int h, int x, int y) const {
-    return allowed_.empty() || allowedView(h).atGlobal(x + min_x_, y + min_y_) != 0;
+    if (allowed_.empty()) return true;
+    return x >= 0 && y >= 0 && x < width_ && y < height_ &&
+           allowed_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_) != 0;
   }
   bool hasAllowed() const { return !allowed_.empty(); }
   /// Level h's tiles (global cells; at() is this inside the window, 0 outside).
   const TiledGrid<std::uint8_t>& level(int h) const { return levels_[static_cast<std::size_t>(h)]; }
-  /// Level h by global cell, for hot loops: view(h).atGlobal(x + minX(), y + minY()) is
-  /// at(h, x, y) for every x, y.
-  const View& view(int h) const { return views_[static_cast<std::size_t>(h)]; }
-  /// The same for the allowed pyramid (only when hasAllowed()).
-  const View& allowedView(int h) const { return allowed_views_[static_cast<std::size_t>(h)]; }
+  /// Every level by global cell, for hot loops: views()[h].atGlobal(x + minX(), y + minY())
+  /// is at(h, x, y) for every x, y. They point into this pyramid's tiles (valid while it lives
+  /// unchanged). Of the allowed pyramid (allowedViews): only when hasAllowed().
+  std::vector<View> views() const { return index(levels_); }
+  std::vector<View> allowedViews() const { return index(allowed_); }
   /// Share of the base cells that are allowed (1 without the allowed pyramid).
   double allowedShare() const;
   /// World box of the base grid's cells (the map's extent).
@@ -169,8 +167,7 @@ class ScorePyramid {
   int min_x_ = 0, min_y_ = 0, width_ = 0, height_ = 0;
   Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
   Levels levels_;
-  Levels allowed_;                           ///< empty: every translation allowed
-  std::vector<View> views_, allowed_views_;  ///< of levels_ and allowed_
+  Levels allowed_;  ///< empty: every translation allowed
 };
 
 /// Best pose of `points` (base frame) within `window` on `pyramid`, with its distinct rivals.
