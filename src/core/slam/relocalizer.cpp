@@ -53,39 +53,43 @@ class Search {
         center_(center),
         n_(n),
         max_nodes_(max_nodes),
-        leaf_level_(leaf_level) {
+        leaf_level_(leaf_level),
+        views_(pyr.views()),
+        allowed_views_(pyr.allowedViews()) {
     const double r = pyr.resolution();
     cx_ = static_cast<int>(std::floor(center.x / r)) - pyr.minX();
     cy_ = static_cast<int>(std::floor(center.y / r)) - pyr.minY();
   }
 
-  /// Sum of pyr_.at(h, ...) under the points, read through the last tile (consecutive points
-  /// are neighbours: one directory look-up per tile run, not per point).
+  /// Sum of pyr_.at(h, ...) under the points: the hot loop (~170 reads per node, each at
+  /// another place), read through the level's flat view (no branch per read; a cache of the
+  /// last tile mispredicted its tile changes and cost ~2.8x a dense grid's reads).
   int score(int h, int yaw, int i, int j) {
-    using Grid = TiledGrid<std::uint8_t>;
     ++nodes;
-    const Grid& level = pyr_.level(h);
-    const int w = pyr_.width(), ht = pyr_.height();
-    int s = 0, last_tx = 0, last_ty = 0;
-    const std::uint8_t* tile = nullptr;
-    bool have = false;
-    for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)]) {
-      const int x = c.x() + i, y = c.y() + j;
-      if (x < 0 || y < 0 || x >= w || y >= ht) continue;  // outside the window: 0
-      const int gx = x + pyr_.minX(), gy = y + pyr_.minY();
-      const int tx = Grid::tileOf(gx), ty = Grid::tileOf(gy);
-      if (!have || tx != last_tx || ty != last_ty) {
-        tile = level.tile(tx, ty);
-        last_tx = tx;
-        last_ty = ty;
-        have = true;
-      }
-      if (tile) s += tile[Grid::offsetOf(gx, gy)];
-    }
+    const ScorePyramid::View& level = views_[static_cast<std::size_t>(h)];
+    const int gi = i + pyr_.minX(), gj = j + pyr_.minY();
+    int s = 0;
+    for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)])
+      s += level.atGlobal(c.x() + gi, c.y() + gj);
     return s;
   }
+  /// The scores of the four level-h blocks at (i, j), (i + d, j), (i, j + d), (i + d, j + d)
+  /// in one pass over the points (their reads share tile rows and columns); `count` of them
+  /// are nodes (the others' sums are not used).
+  void score4(int h, int yaw, int i, int j, int d, int count, int* out) {
+    nodes += count;
+    const ScorePyramid::View& level = views_[static_cast<std::size_t>(h)];
+    const int gi = i + pyr_.minX(), gj = j + pyr_.minY();
+    int s[4] = {0, 0, 0, 0};
+    for (const Eigen::Vector2i& c : cells_[static_cast<std::size_t>(yaw)])
+      level.add4(c.x() + gi, c.y() + gj, d, s);
+    std::copy(s, s + 4, out);
+  }
   /// Translation offset (i, j) of a level-h block: may the robot stand somewhere in it?
-  bool allowed(int h, int i, int j) const { return pyr_.allowed(h, cx_ + i, cy_ + j); }
+  bool allowed(int h, int i, int j) const {
+    return allowed_views_.empty() || allowed_views_[static_cast<std::size_t>(h)].atGlobal(
+                                         cx_ + i + pyr_.minX(), cy_ + j + pyr_.minY()) != 0;
+  }
   /// The centre of the leaf block at offset (i, j) (a single cell's corner at leaf level 0,
   /// as the cells are offsets from the window's centre).
   Pose2 leafPose(int yaw, int i, int j) const {
@@ -129,14 +133,21 @@ class Search {
     int k = 0;
     for (int dj = 0; dj < 2; ++dj)
       for (int di = 0; di < 2; ++di) {
-        Block c;
+        Block& c = kids[k];
         c.yaw = b.yaw;
         c.i = b.i + di * s;
         c.j = b.j + dj * s;
         if (c.i > n_ || c.j > n_ || !allowed(h - 1, c.i, c.j)) continue;
-        c.score = score(h - 1, c.yaw, c.i, c.j);
-        kids[k++] = c;
+        c.score = 2 * dj + di;  // its place in score4's order, until scored
+        ++k;
       }
+    if (k >= 3) {  // the four in one pass (the others' sums unused)
+      int sums[4];
+      score4(h - 1, b.yaw, b.i, b.j, s, k, sums);
+      for (int q = 0; q < k; ++q) kids[q].score = sums[kids[q].score];
+    } else {
+      for (int q = 0; q < k; ++q) kids[q].score = score(h - 1, b.yaw, kids[q].i, kids[q].j);
+    }
     for (int a = 1; a < k; ++a)  // best first (insertion sort of at most 4)
       for (int q = a; q > 0 && kids[q].score > kids[q - 1].score; --q)
         std::swap(kids[q], kids[q - 1]);
@@ -150,6 +161,7 @@ class Search {
   int n_;
   long max_nodes_;
   int leaf_level_;
+  std::vector<ScorePyramid::View> views_, allowed_views_;  ///< the pyramid's, for this search
   int cx_ = 0, cy_ = 0;  ///< the window centre's local pyramid cell
   int bar_ = 0;
   double ratio_ = 1.0;
@@ -189,6 +201,64 @@ std::vector<double> yawTable(const std::vector<Eigen::Vector2d>& points, double 
   return yaws;
 }
 
+/// The top-level blocks (every allowed one, at every yaw) scored, in the order (j, i, yaw)
+/// (the sort of the roots is not stable: for equal scores this order decides). Two rows of
+/// blocks at a time: a 2 x 2 group of blocks with at least three allowed is scored in one pass.
+std::vector<Block> rootsOf(Search& search, int top, int n, int yaws) {
+  const int block = 1 << top;
+  const int m = (2 * n) / block + 1;  // blocks per side: -n, -n + block, ... <= n
+  const auto at = [&](int q) { return -n + q * block; };
+  std::vector<char> ok(static_cast<std::size_t>(m) * m);
+  std::size_t count = 0;
+  for (int r = 0; r < m; ++r)
+    for (int q = 0; q < m; ++q) {  // no free space anywhere in the block: not a root
+      ok[static_cast<std::size_t>(r) * m + q] = search.allowed(top, at(q), at(r)) ? 1 : 0;
+      count += ok[static_cast<std::size_t>(r) * m + q];
+    }
+  // Reserved (no regrowth: page faults and copies of up to ~10 MB), at the capacity push_back's
+  // doubling reaches: an exact capacity, freed, moved glibc's mmap threshold differently and
+  // left the campus run's peak RSS 3.4 MiB higher (the heap's peak was the same).
+  std::vector<Block> roots;
+  std::size_t cap = 1;
+  while (cap < count * static_cast<std::size_t>(yaws)) cap *= 2;
+  roots.reserve(cap);
+  // Scores of rows r and r + 1: [row - r][q][yaw].
+  std::vector<int> sc(2 * static_cast<std::size_t>(m) * yaws);
+  const auto cell = [&](int dr, int q, int a) -> int& {
+    return sc[(static_cast<std::size_t>(dr) * m + q) * yaws + a];
+  };
+  const auto isOk = [&](int q, int r) {
+    return q < m && r < m && ok[static_cast<std::size_t>(r) * m + q] != 0;
+  };
+  for (int r = 0; r < m; r += 2) {
+    for (int q = 0; q < m; q += 2) {
+      const int k = isOk(q, r) + isOk(q + 1, r) + isOk(q, r + 1) + isOk(q + 1, r + 1);
+      for (int a = 0; a < yaws && k >= 3; ++a) {
+        int sums[4];
+        search.score4(top, a, at(q), at(r), block, k, sums);
+        for (int g = 0; g < 4; ++g)
+          if (isOk(q + g % 2, r + g / 2)) cell(g / 2, q + g % 2, a) = sums[g];
+      }
+      for (int g = 0; g < 4 && k < 3; ++g)
+        if (isOk(q + g % 2, r + g / 2))
+          for (int a = 0; a < yaws; ++a)
+            cell(g / 2, q + g % 2, a) = search.score(top, a, at(q + g % 2), at(r + g / 2));
+    }
+    for (int dr = 0; dr < 2 && r + dr < m; ++dr)
+      for (int q = 0; q < m; ++q)
+        if (isOk(q, r + dr))
+          for (int a = 0; a < yaws; ++a) {
+            Block b;
+            b.yaw = a;
+            b.i = at(q);
+            b.j = at(r + dr);
+            b.score = cell(dr, q, a);
+            roots.push_back(b);
+          }
+  }
+  return roots;
+}
+
 }  // namespace
 
 RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
@@ -219,21 +289,7 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
     }
   }
   Search search(pyr, cells, yaws, window.center, n, config.max_nodes, leaf_level);
-  const int top = pyr.levels();
-  const int block = 1 << top;
-  std::vector<Block> roots;
-  for (int j = -n; j <= n; j += block)
-    for (int i = -n; i <= n; i += block) {
-      if (!search.allowed(top, i, j)) continue;  // no free space anywhere in the block
-      for (std::size_t a = 0; a < yaws.size(); ++a) {
-        Block b;
-        b.yaw = static_cast<int>(a);
-        b.i = i;
-        b.j = j;
-        b.score = search.score(top, b.yaw, i, j);
-        roots.push_back(b);
-      }
-    }
+  std::vector<Block> roots = rootsOf(search, pyr.levels(), n, static_cast<int>(yaws.size()));
   std::sort(roots.begin(), roots.end(),
             [](const Block& x, const Block& y) { return x.score > y.score; });
 

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "sparse_nav/core/common/pose2.hpp"
+#include "sparse_nav/core/common/tile_view.hpp"
 #include "sparse_nav/core/common/tiled_grid.hpp"
 
 namespace sparse_nav::core {
@@ -101,8 +102,12 @@ struct RelocalizationResult {
 /// change while the mapper is lost, nor ever in localization mode), and optionally the pyramid
 /// of where the robot may stand. Its extent is the base grid's bounding-box view (padded below);
 /// its levels are tiled like the base (score_pyramid.cpp): tiles only near the base's tiles.
+/// The search reads them through flat tile views (tile_view.hpp: no branch per read), built per
+/// search (small: a pointer per tile of the window); the levels' tiles are cleared outside the
+/// window, so that a view's read is at()'s everywhere.
 class ScorePyramid {
  public:
+  using View = FlatTileView<std::uint8_t>;
   ScorePyramid() = default;
   ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels);
   /// With the allowed-translation pyramid: cells within `free_margin` (m) of a cell `free`
@@ -132,6 +137,11 @@ class ScorePyramid {
   bool hasAllowed() const { return !allowed_.empty(); }
   /// Level h's tiles (global cells; at() is this inside the window, 0 outside).
   const TiledGrid<std::uint8_t>& level(int h) const { return levels_[static_cast<std::size_t>(h)]; }
+  /// Every level by global cell, for hot loops: views()[h].atGlobal(x + minX(), y + minY())
+  /// is at(h, x, y) for every x, y. They point into this pyramid's tiles (valid while it lives
+  /// unchanged). Of the allowed pyramid (allowedViews): only when hasAllowed().
+  std::vector<View> views() const { return index(levels_); }
+  std::vector<View> allowedViews() const { return index(allowed_); }
   /// Share of the base cells that are allowed (1 without the allowed pyramid).
   double allowedShare() const;
   /// World box of the base grid's cells (the map's extent).
@@ -145,6 +155,10 @@ class ScorePyramid {
   void buildLevels(Levels& out, int levels) const;
   /// Level 0 of the allowed pyramid: the cells whose centre `free` saw free, grown by r cells.
   TiledGrid<std::uint8_t> allowedBase(const FreeSpaceGrid& free, int r) const;
+  /// Clears the cells of `levels`' tiles outside the window (no read may see them).
+  void clipToWindow(Levels& levels) const;
+  /// The views of `levels` over the window.
+  std::vector<View> index(const Levels& levels) const;
   bool inWindow(int gx, int gy) const {
     return gx >= min_x_ && gy >= min_y_ && gx < min_x_ + width_ && gy < min_y_ + height_;
   }
