@@ -78,7 +78,7 @@ window_sigmas: 3.0          # search window = base + sigmas * odometry-model sig
 window_xy_base: 0.1         # m
 window_yaw_base: 0.035      # rad (2 deg)
 window_xy_max: 0.8          # m
-window_yaw_max: 0.6         # rad
+window_yaw_max: 3.14159     # rad (a full turn: the heading is searched as wide as the model says)
 window_xy_no_odometry: 0.3  # m, fixed window without odometry
 window_yaw_no_odometry: 0.25  # rad
 lost_after: 3               # rejections in a row that make the pose lost (nothing inserted while lost)

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "sparse_nav/core/slam/mapper.hpp"
@@ -61,7 +62,8 @@ std::vector<Pose2> loopPath() {
   std::vector<Pose2> path;
   const std::vector<Vec> corners = {{1.2, 0.8}, {7.0, 0.8}, {7.0, 5.2}, {1.2, 5.2}};
   for (std::size_t k = 0; k < corners.size(); ++k) {
-    const Vec a = corners[k], b = corners[(k + 1) % corners.size()];
+    const Vec& a = corners[k];
+    const Vec& b = corners[(k + 1) % corners.size()];
     const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
     if (!path.empty()) {
       const double from = path.back().yaw;
@@ -135,6 +137,36 @@ TEST(MapperTracking, WindowGrowsWhileScansAreRejected) {
   // The uncertainty is reported too.
   EXPECT_GT(mapper.poseCovariance()(2, 2), 0.0);
   EXPECT_EQ(mapper.consecutiveRejections(), 6);
+}
+
+// An in-place turn whose odometry is 0.75 rad off: the motion model's heading sigma for a turn
+// on the spot is wide (rot2 noise), and the window covers it, so the scan registers at the
+// true heading. With the heading window capped at 0.6 rad (the former default) the right
+// answer lies beyond the search and the scan is rejected.
+TEST(MapperTracking, AWideHeadingUncertaintyIsSearchedInFull) {
+  auto turnOnTheSpot = [](MapperConfig cfg) {
+    cfg.adapt_odometry_noise = false;
+    cfg.odom_alpha1 = 1.2;  // rotation noise per radian of rotation: 3 sigma of a 0.25 rad turn
+    Mapper mapper(cfg);     // is 0.9 rad
+    std::mt19937 rng(4);
+    double t = 0.0;
+    const auto world = roomWithBoxes();
+    Odometry odom = mapTheRoom(mapper, world, rng, t);
+    const Pose2 truth = loopPath().back() * Pose2(0.0, 0.0, 1.0);
+    const Pose2 reading = odom.pose * Pose2(0.0, 0.0, 0.25);
+    return std::make_pair(mapper.processScan(scanAt(world, truth, t, rng), reading), truth);
+  };
+  const auto [wide, truth] = turnOnTheSpot(MapperConfig());
+  std::printf("window %.3f m %.3f rad, error %.4f m %.2f deg\n", wide.window.xy, wide.window.yaw,
+              xyError(wide.pose, truth), yawError(wide.pose, truth) * 180 / M_PI);
+  EXPECT_GT(wide.window.yaw, 0.75);
+  EXPECT_EQ(wide.status, ScanUpdate::Status::kRegistered);
+  EXPECT_LT(xyError(wide.pose, truth), 0.05);
+  EXPECT_LT(yawError(wide.pose, truth), 1.5 * M_PI / 180.0);
+  MapperConfig capped;
+  capped.window_yaw_max = 0.6;
+  const auto [cut, truth_again] = turnOnTheSpot(capped);
+  EXPECT_EQ(cut.status, ScanUpdate::Status::kRejected) << "the test would mean nothing";
 }
 
 TEST(MapperTracking, RegistrationAfterAGapReanchorsThePose) {

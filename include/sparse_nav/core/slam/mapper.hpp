@@ -14,6 +14,7 @@
 // With init = kNone (the poster's plain loop) every finite ICP result is accepted.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -105,7 +106,11 @@ struct MapperConfig {
   /// The largest window of a normal registration. A window that would be wider (the pose has
   /// been unregistered for long) means the pose is lost: the relocalization search takes over.
   double window_xy_max = 0.8;
-  double window_yaw_max = 0.6;
+  /// The heading is searched as wide as the model says, up to a full turn: in-place turns with
+  /// a tiny translation have a wide heading uncertainty in the model (its rot1 and rot2 are then
+  /// large) while the position stays well known. A tighter cap cut off the right answer there
+  /// and the next scan registered at a wrong place (bench/RESULTS.md, session 13).
+  double window_yaw_max = M_PI;
   double window_xy_no_odometry = 0.3;
   double window_yaw_no_odometry = 0.25;
 
