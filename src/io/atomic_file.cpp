@@ -13,6 +13,7 @@
 #include <cstring>
 #include <mutex>
 #include <random>
+#include <stdexcept>
 
 #include "sparse_nav/core/common/input_error.hpp"
 
@@ -40,32 +41,6 @@ std::string temporaryNameFor(const std::string& path) {
                 counter.fetch_add(1), static_cast<unsigned long long>(rng() & 0xffffffffULL));
   return path + suffix;
 }
-
-/// Closes and unlinks the temporary file unless released; keeps every error path below short.
-class TempFile {
- public:
-  TempFile(std::string name, int fd) : name_(std::move(name)), fd_(fd) {}
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!released_) ::unlink(name_.c_str());
-  }
-  int fd() const { return fd_; }
-  const std::string& name() const { return name_; }
-  /// Closes the descriptor, reporting close errors (on NFS they can be the first write error).
-  int close() {
-    const int rc = ::close(fd_);
-    fd_ = -1;
-    return rc;
-  }
-  void release() { released_ = true; }
-
- private:
-  std::string name_;
-  int fd_;
-  bool released_ = false;
-};
 
 /// setFullDiskForTesting's state; the environment is read once, at the first write.
 struct FullDisk {
@@ -105,44 +80,83 @@ std::size_t fullDiskLimit(const std::string& directory) {
 }  // namespace
 
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
-  if (path.empty()) throw InputError("cannot write a file with an empty path");
-  int fd = -1;
-  std::string temp_name;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp_name = temporaryNameFor(path);
-    fd = ::open(temp_name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) fail("cannot create temporary file", path, errno);
-  }
-  if (fd < 0) fail("cannot create a unique temporary file", path, EEXIST);
-  TempFile temp(temp_name, fd);
+  AtomicFileWriter writer(path);
+  writer.write(bytes);
+  writer.commit();
+}
 
-  const char* data = bytes.data();
-  std::size_t left = bytes.size();
-  std::size_t room = fullDiskLimit(directoryOf(path));  // SIZE_MAX unless a test fills the disk
+namespace {
+constexpr std::size_t kWriteBuffer = std::size_t{1} << 20;
+}  // namespace
+
+AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path) {
+  if (path.empty()) throw InputError("cannot write a file with an empty path");
+  for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
+    temp_name_ = temporaryNameFor(path);
+    fd_ = ::open(temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd_ < 0 && errno != EEXIST) fail("cannot create temporary file", path, errno);
+  }
+  if (fd_ < 0) fail("cannot create a unique temporary file", path, EEXIST);
+  room_ = fullDiskLimit(directoryOf(path));  // SIZE_MAX unless a test fills the disk
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_) ::unlink(temp_name_.c_str());
+}
+
+void AtomicFileWriter::write(const char* data, std::size_t size) {
+  if (committed_) throw std::logic_error("AtomicFileWriter::write after commit");
+  if (buffer_.empty() && size >= kWriteBuffer) {  // a whole file at once: no copy
+    writeAll(data, size);
+    return;
+  }
+  while (size > 0) {
+    const std::size_t n = std::min(size, kWriteBuffer - buffer_.size());
+    buffer_.insert(buffer_.end(), data, data + n);
+    data += n;
+    size -= n;
+    if (buffer_.size() == kWriteBuffer) flush();
+  }
+}
+
+void AtomicFileWriter::flush() {
+  writeAll(buffer_.data(), buffer_.size());
+  buffer_.clear();
+}
+
+void AtomicFileWriter::writeAll(const char* data, std::size_t left) {
   while (left > 0) {
-    if (room == 0) {
+    if (room_ == 0) {
       errno = ENOSPC;
-      fail("write failed", path, errno);
+      fail("write failed", path_, errno);
     }
-    const ssize_t n = ::write(temp.fd(), data, std::min(left, room));
-    if (n > 0 && room != SIZE_MAX) room -= static_cast<std::size_t>(n);
+    const ssize_t n = ::write(fd_, data, std::min(left, room_));
+    if (n > 0 && room_ != SIZE_MAX) room_ -= static_cast<std::size_t>(n);
     if (n < 0) {
       if (errno == EINTR) continue;
-      fail("write failed", path, errno);
+      fail("write failed", path_, errno);
     }
     data += n;
     left -= static_cast<std::size_t>(n);
   }
+}
+
+void AtomicFileWriter::commit() {
+  if (committed_) throw std::logic_error("AtomicFileWriter::commit twice");
+  flush();
   // Data must be on disk before the rename makes it visible, or a crash could leave an empty
   // file under the final name (the classic ext4 delayed-allocation surprise).
-  if (::fsync(temp.fd()) != 0) fail("fsync failed", path, errno);
-  if (temp.close() != 0) fail("close failed", path, errno);
-  if (::rename(temp.name().c_str(), path.c_str()) != 0) fail("rename failed", path, errno);
-  temp.release();
+  if (::fsync(fd_) != 0) fail("fsync failed", path_, errno);
+  const int rc = ::close(fd_);  // close errors too (on NFS they can be the first write error)
+  fd_ = -1;
+  if (rc != 0) fail("close failed", path_, errno);
+  if (::rename(temp_name_.c_str(), path_.c_str()) != 0) fail("rename failed", path_, errno);
+  committed_ = true;
 
   // Persist the directory entry too. Best effort: some file systems refuse fsync on directories,
   // and the file's content is already safe.
-  const int dir_fd = ::open(directoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const int dir_fd = ::open(directoryOf(path_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir_fd >= 0) {
     ::fsync(dir_fd);
     ::close(dir_fd);

@@ -86,18 +86,13 @@ std::string problemWith(const MapSnapshot& map) {
   return "";
 }
 
-}  // namespace
-
-std::string serializeMapFile(const MapFile& file) {
-  const MapSnapshot& map = file.map;
-  std::string problem = problemWith(map);
-  if (problem.empty()) problem = graphProblem(file);
-  if (!problem.empty()) throw std::invalid_argument("serializeMap: invalid map: " + problem);
-
-  const std::size_t size = kHeaderSize + kKeyframeSize * map.keyframes.size() +
-                           kPointSize * map.points.size() + map.free_cells.size() +
-                           graphBytes(file) + kCrcSize;
-  ByteWriter out(size);
+/// The whole file's bytes into `out`, the map checked first (std::invalid_argument), the
+/// graph section's content as it is reached (writeGraph).
+void encode(ByteWriter& out, const MapFileView& view) {
+  if (!view.map) throw std::invalid_argument("serializeMap: no map");
+  const MapSnapshot& map = *view.map;
+  if (const std::string problem = problemWith(map); !problem.empty())
+    throw std::invalid_argument("serializeMap: invalid map: " + problem);
   out.bytes(kMapFileMagic, sizeof(kMapFileMagic));
   out.u32(kMapFileVersion);
   out.f64(map.eps_d);
@@ -115,6 +110,7 @@ std::string serializeMapFile(const MapFile& file) {
     out.f64(kf.pose.x);
     out.f64(kf.pose.y);
     out.f64(kf.pose.yaw);
+    out.flushIfFull();
   }
   for (const auto& p : map.points) {
     out.f64(p.x);
@@ -124,10 +120,38 @@ std::string serializeMapFile(const MapFile& file) {
     out.f32(p.normal_x);
     out.f32(p.normal_y);
     out.u32(p.keyframe);
+    out.flushIfFull();
   }
   out.bytes(reinterpret_cast<const char*>(map.free_cells.data()), map.free_cells.size());
-  writeGraph(out, file);
-  out.u32(crc32(out.str().data(), out.str().size()));
+  writeGraph(out, view);
+  out.finishWithCrc();
+}
+
+}  // namespace
+
+MapFileView viewOf(const MapFile& file) {
+  MapFileView view;
+  view.map = &file.map;
+  view.robot_pose = file.robot_pose;
+  view.scan_count = file.scans.size();
+  view.scan_of = [&file](std::size_t k) -> const core::RecordedScan& { return file.scans[k]; };
+  view.pose_of = [&file](std::size_t k) { return file.scans[k].batch.pose; };
+  view.loops = file.loops;
+  return view;
+}
+
+std::string serializeMapFile(const MapFile& file) {
+  const MapSnapshot& map = file.map;
+  std::string problem = problemWith(map);
+  if (problem.empty()) problem = graphProblem(file);
+  if (!problem.empty()) throw std::invalid_argument("serializeMap: invalid map: " + problem);
+
+  const MapFileView view = viewOf(file);
+  const std::size_t size = kHeaderSize + kKeyframeSize * map.keyframes.size() +
+                           kPointSize * map.points.size() + map.free_cells.size() +
+                           graphBytes(view) + kCrcSize;
+  ByteWriter out(size);
+  encode(out, view);
   return std::move(out.str());
 }
 
@@ -228,6 +252,13 @@ MapSnapshot deserializeMap(const std::string& bytes, const std::string& name_for
 
 void saveMapFile(const std::string& path, const MapFile& file) {
   writeFileAtomically(path, serializeMapFile(file));
+}
+
+void saveMapFile(const std::string& path, const MapFileView& view) {
+  AtomicFileWriter file(path);
+  ByteWriter out([&file](const char* data, std::size_t size) { file.write(data, size); });
+  encode(out, view);
+  file.commit();
 }
 
 MapFile loadMapFile(const std::string& path) {

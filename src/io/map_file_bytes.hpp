@@ -5,19 +5,38 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
+#include <functional>
 #include <string>
+#include <utility>
 
 #include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/io/crc32.hpp"
 
 namespace sparse_nav::io::map_file_detail {
 
 // --- encoding: explicit little-endian bytes, independent of the host's layout and endianness ---
 
+/// Into one string (the constructor's expected size reserved), or, with a sink, in chunks of
+/// about kChunk bytes handed to the sink as they fill, so that a large file is never whole in
+/// memory. The CRC covers every byte either way (finishWithCrc).
 class ByteWriter {
  public:
+  using Sink = std::function<void(const char*, std::size_t)>;
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
+
   explicit ByteWriter(std::size_t expected_size) { out_.reserve(expected_size); }
-  void bytes(const char* p, std::size_t n) { out_.append(p, n); }
+  explicit ByteWriter(Sink sink) : sink_(std::move(sink)) { out_.reserve(kChunk + 4096); }
+  void bytes(const char* p, std::size_t n) {
+    while (n > 0) {
+      const std::size_t piece = sink_ ? std::min(n, kChunk) : n;
+      out_.append(p, piece);
+      p += piece;
+      n -= piece;
+      flushIfFull();
+    }
+  }
   void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
   void u32(std::uint32_t v) {
     for (int i = 0; i < 4; ++i) u8(static_cast<std::uint8_t>(v >> (8 * i)));
@@ -35,10 +54,29 @@ class ByteWriter {
     std::memcpy(&bits, &v, sizeof(bits));
     u64(bits);
   }
+  /// With a sink: hands the bytes so far to it once they fill a chunk (callers call it between
+  /// records; a record may overshoot the chunk).
+  void flushIfFull() {
+    if (sink_ && out_.size() >= kChunk) flush();
+  }
+  /// Appends the CRC-32 of every byte written before it, and flushes to the sink if any.
+  void finishWithCrc() {
+    u32(crc32(out_.data(), out_.size(), crc_));
+    if (sink_) flush();
+  }
+  /// The bytes (string mode: all of them; with a sink: those not yet flushed).
   std::string& str() { return out_; }
 
  private:
+  void flush() {
+    crc_ = crc32(out_.data(), out_.size(), crc_);
+    sink_(out_.data(), out_.size());
+    out_.clear();
+  }
+
   std::string out_;
+  Sink sink_;
+  std::uint32_t crc_ = 0;  ///< of the bytes flushed
 };
 
 /// Bounds-checked reader: every read past the end is a "truncated" error naming what was being

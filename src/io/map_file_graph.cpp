@@ -3,6 +3,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace sparse_nav::io {
@@ -69,7 +72,8 @@ std::size_t scanBytes(const RecordedScan& s) {
   return n;
 }
 
-void writeScan(ByteWriter& out, const RecordedScan& s) {
+/// Scan s at `pose` (its batch.pose is not read).
+void writeScan(ByteWriter& out, const RecordedScan& s, const Pose2& pose) {
   const core::BatchScan& b = s.batch;
   out.f64(s.stamp);
   std::uint8_t flags = 0;
@@ -78,7 +82,7 @@ void writeScan(ByteWriter& out, const RecordedScan& s) {
   if (b.odometry_restart) flags |= kOdometryRestart;
   if (s.scan) flags |= kLaserScan;
   out.u8(flags);
-  writePose(out, b.pose);
+  writePose(out, pose);
   writePose(out, b.odometry.value_or(Pose2(0.0, 0.0, 0.0)));
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) out.f64(b.information(r, c));
@@ -170,9 +174,10 @@ bool finite(const std::vector<Eigen::Vector2d>& v) {
   return true;
 }
 
-std::string scanProblem(const RecordedScan& s) {
+/// Scan s at `pose`.
+std::string scanProblem(const RecordedScan& s, const Pose2& pose) {
   const core::BatchScan& b = s.batch;
-  if (!std::isfinite(s.stamp) || !finite(b.pose)) return "a non-finite stamp or pose";
+  if (!std::isfinite(s.stamp) || !finite(pose)) return "a non-finite stamp or pose";
   if (b.odometry && !finite(*b.odometry)) return "a non-finite odometry reading";
   if (!b.information.allFinite()) return "a non-finite registration information";
   if (b.points.size() != b.normals.size()) return "points and normals of different counts";
@@ -193,21 +198,60 @@ std::string scanProblem(const RecordedScan& s) {
   return "";
 }
 
+/// Recorded scan k's problem (its content at `pose`, its size), or "".
+std::string recordedScanProblem(std::size_t k, const RecordedScan& s, const Pose2& pose) {
+  if (const std::string p = scanProblem(s, pose); !p.empty())
+    return "recorded scan " + std::to_string(k) + " has " + p;
+  if (s.batch.points.size() > 0xffffffffu || (s.scan && s.scan->ranges.size() > 0xffffffffu) ||
+      s.sensors.size() > 0xffffffffu)
+    return "recorded scan " + std::to_string(k) + " is too large";
+  return "";
+}
+
+std::string robotPoseProblem(const std::optional<Pose2>& pose) {
+  return pose && !finite(*pose) ? "the robot pose is not finite" : "";
+}
+std::string scanCountProblem(std::size_t count) {
+  return count > 0x7fffffffu ? "more than 2^31 recorded scans" : "";
+}
+std::string loopsProblem(const std::vector<core::BatchLoop>& loops, std::size_t scan_count) {
+  for (const core::BatchLoop& l : loops) {
+    if (l.from < 0 || l.from >= l.to || static_cast<std::size_t>(l.to) >= scan_count)
+      return "loop " + std::to_string(l.from) + " -> " + std::to_string(l.to) +
+             " is not between two recorded scans (from < to)";
+    if (!finite(l.measurement)) return "a loop measurement is not finite";
+  }
+  return "";
+}
+
+[[noreturn]] void refuse(const std::string& problem) {
+  throw std::invalid_argument("serializeMap: invalid map: " + problem);
+}
+
 }  // namespace
 
-std::size_t graphBytes(const MapFile& file) {
-  std::size_t n = 1 + 3 * 8 + 8 + 8 + kLoopSize * file.loops.size();
-  for (const RecordedScan& s : file.scans) n += scanBytes(s);
+std::size_t graphBytes(const MapFileView& view) {
+  std::size_t n = 1 + 3 * 8 + 8 + 8 + kLoopSize * view.loops.size();
+  for (std::size_t k = 0; k < view.scan_count; ++k) n += scanBytes(view.scan_of(k));
   return n;
 }
 
-void writeGraph(ByteWriter& out, const MapFile& file) {
-  out.u8(file.robot_pose ? 1 : 0);
-  writePose(out, file.robot_pose.value_or(Pose2(0.0, 0.0, 0.0)));
-  out.u64(file.scans.size());
-  for (const RecordedScan& s : file.scans) writeScan(out, s);
-  out.u64(file.loops.size());
-  for (const core::BatchLoop& l : file.loops) {
+void writeGraph(ByteWriter& out, const MapFileView& view) {
+  for (const std::string& p : {robotPoseProblem(view.robot_pose), scanCountProblem(view.scan_count),
+                               loopsProblem(view.loops, view.scan_count)})
+    if (!p.empty()) refuse(p);
+  out.u8(view.robot_pose ? 1 : 0);
+  writePose(out, view.robot_pose.value_or(Pose2(0.0, 0.0, 0.0)));
+  out.u64(view.scan_count);
+  for (std::size_t k = 0; k < view.scan_count; ++k) {
+    const RecordedScan& s = view.scan_of(k);
+    const Pose2 pose = view.pose_of(k);
+    if (const std::string p = recordedScanProblem(k, s, pose); !p.empty()) refuse(p);
+    writeScan(out, s, pose);
+    out.flushIfFull();
+  }
+  out.u64(view.loops.size());
+  for (const core::BatchLoop& l : view.loops) {
     out.u32(static_cast<std::uint32_t>(l.from));
     out.u32(static_cast<std::uint32_t>(l.to));
     writePose(out, l.measurement);
@@ -244,23 +288,13 @@ void readGraph(ByteReader& in, MapFile& file) {
 }
 
 std::string graphProblem(const MapFile& file) {
-  if (file.robot_pose && !finite(*file.robot_pose)) return "the robot pose is not finite";
-  if (file.scans.size() > 0x7fffffffu) return "more than 2^31 recorded scans";
-  for (std::size_t k = 0; k < file.scans.size(); ++k) {
-    const RecordedScan& s = file.scans[k];
-    if (const std::string p = scanProblem(s); !p.empty())
-      return "recorded scan " + std::to_string(k) + " has " + p;
-    if (s.batch.points.size() > 0xffffffffu || (s.scan && s.scan->ranges.size() > 0xffffffffu) ||
-        s.sensors.size() > 0xffffffffu)
-      return "recorded scan " + std::to_string(k) + " is too large";
-  }
-  for (const core::BatchLoop& l : file.loops) {
-    if (l.from < 0 || l.from >= l.to || static_cast<std::size_t>(l.to) >= file.scans.size())
-      return "loop " + std::to_string(l.from) + " -> " + std::to_string(l.to) +
-             " is not between two recorded scans (from < to)";
-    if (!finite(l.measurement)) return "a loop measurement is not finite";
-  }
-  return "";
+  if (std::string p = robotPoseProblem(file.robot_pose); !p.empty()) return p;
+  if (std::string p = scanCountProblem(file.scans.size()); !p.empty()) return p;
+  for (std::size_t k = 0; k < file.scans.size(); ++k)
+    if (std::string p = recordedScanProblem(k, file.scans[k], file.scans[k].batch.pose);
+        !p.empty())
+      return p;
+  return loopsProblem(file.loops, file.scans.size());
 }
 
 }  // namespace sparse_nav::io

@@ -11,8 +11,10 @@
 namespace sparse_nav::io {
 
 /// Encoded size of the section, for the writer's reservation.
-std::size_t graphBytes(const MapFile& file);
-void writeGraph(map_file_detail::ByteWriter& out, const MapFile& file);
+std::size_t graphBytes(const MapFileView& view);
+/// Writes the section; checks each scan (std::invalid_argument) before writing it, and the
+/// robot pose, the scan count and the loops before anything.
+void writeGraph(map_file_detail::ByteWriter& out, const MapFileView& view);
 /// Reads the section into `file` (counts checked against the bytes left before allocating).
 void readGraph(map_file_detail::ByteReader& in, MapFile& file);
 /// The first reason the section's content is invalid (non-finite values, mismatched sizes,

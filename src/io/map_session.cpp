@@ -23,6 +23,25 @@ MapFile mapFileOf(core::MapSnapshot map, const core::Pose2& pose, const core::Ba
   return file;
 }
 
+MapFileView mapFileViewOf(const core::MapSnapshot& map, const core::Pose2& pose,
+                          const core::BatchPass* record,
+                          const std::vector<core::BatchLoop>& loops) {
+  MapFileView view;
+  view.map = &map;
+  view.robot_pose = pose;
+  if (record) {
+    view.scan_count = record->size();
+    view.scan_of = [record](std::size_t k) -> const core::RecordedScan& {
+      return record->recordedScan(k);
+    };
+    view.pose_of = [record](std::size_t k) { return record->poses()[k]; };
+    for (const core::BatchLoop& l : loops)  // as mapFileOf keeps them
+      if (l.from >= 0 && l.from < l.to && static_cast<std::size_t>(l.to) < view.scan_count)
+        view.loops.push_back(l);
+  }
+  return view;
+}
+
 SessionStart sessionStart(const MapFile& file, const std::optional<core::Pose2>& initial_pose) {
   if (initial_pose) return {initial_pose, "initial_pose"};
   if (file.robot_pose) return {file.robot_pose, "saved pose"};

@@ -44,6 +44,7 @@
 // refuse versions they do not know rather than guess.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,6 +78,21 @@ struct MapFile {
   std::uint32_t version = kMapFileVersion;  ///< as read (writing always writes the newest)
 };
 
+/// A map file's content by reference, to save a large map without copying it into a MapFile:
+/// the map, and the recorded scans read one at a time from wherever they live (a
+/// core::BatchPass's record) with their poses.
+struct MapFileView {
+  const core::MapSnapshot* map = nullptr;  ///< required
+  std::optional<core::Pose2> robot_pose;
+  std::size_t scan_count = 0;
+  /// Recorded scan k (k < scan_count); its batch.pose is not read: pose_of(k) is its pose.
+  std::function<const core::RecordedScan&(std::size_t)> scan_of;
+  std::function<core::Pose2(std::size_t)> pose_of;
+  std::vector<core::BatchLoop> loops;  ///< indices into the scans
+};
+/// The view of `file` (valid while `file` is).
+MapFileView viewOf(const MapFile& file);
+
 /// Encodes `file` in the newest version. Throws std::invalid_argument if it is one that
 /// deserializeMapFile would refuse, so nothing is ever written that cannot be read back.
 std::string serializeMapFile(const MapFile& file);
@@ -86,6 +102,11 @@ std::string serializeMapFile(const MapFile& file);
 MapFile deserializeMapFile(const std::string& bytes, const std::string& name_for_errors);
 /// serializeMapFile + atomic write (io/atomic_file.hpp).
 void saveMapFile(const std::string& path, const MapFile& file);
+/// Writes the bytes serializeMapFile gives for the MapFile `view` stands for, atomically, encoded
+/// as they are written (about 1 MiB in memory at a time, not the whole file). Throws
+/// std::invalid_argument as serializeMapFile does (a recorded scan's problem is found when it
+/// is reached: the old file at `path` then stays), core::InputError if the file can't be written.
+void saveMapFile(const std::string& path, const MapFileView& view);
 /// Reads and deserializes `path`; throws core::InputError.
 MapFile loadMapFile(const std::string& path);
 

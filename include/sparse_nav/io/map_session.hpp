@@ -32,6 +32,12 @@ MapFile mapFileOf(core::MapSnapshot map, const core::Pose2& pose, const core::Ba
 MapFile mapFileOf(const core::Mapper& mapper, const core::BatchPass* record,
                   const std::vector<core::BatchLoop>& loops = {});
 
+/// mapFileOf's content as a view (io/map_file.hpp), for saveMapFile without a copy of the map's
+/// record: `map` and `record` must outlive it.
+MapFileView mapFileViewOf(const core::MapSnapshot& map, const core::Pose2& pose,
+                          const core::BatchPass* record,
+                          const std::vector<core::BatchLoop>& loops = {});
+
 struct SessionStart {
   std::optional<core::Pose2> pose;  ///< none: search the whole map
   std::string source;               ///< "initial_pose", "saved pose", "global search"

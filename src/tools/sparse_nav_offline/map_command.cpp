@@ -538,10 +538,17 @@ int runMap(const std::vector<std::string>& argv) {
   {
     // With the batch pass, the map file holds its record at the corrected poses, so that a
     // later session (the Slam's map_file in mapping mode) continues map and graph.
-    io::MapFile file =
-        io::mapFileOf(mapper, o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
-    for (std::size_t k = 0; k < file.scans.size() && k < batch.result.poses.size(); ++k)
-      file.scans[k].batch.pose = batch.result.poses[k];
+    // Written as it is encoded, the record read in place: neither a copy of the record nor the
+    // file's bytes are held whole (the campus log's were 18 + 30 MB).
+    const core::MapSnapshot snapshot = mapper.snapshot();
+    io::MapFileView file = io::mapFileViewOf(snapshot, mapper.pose(),
+                                             o.batch == "on" ? &r.batch : nullptr,
+                                             batch.result.loops);
+    const core::BatchPass& record = r.batch;
+    const std::vector<core::Pose2>& corrected = batch.result.poses;
+    file.pose_of = [&record, &corrected](std::size_t k) {
+      return k < corrected.size() ? corrected[k] : record.poses()[k];
+    };
     io::saveMapFile(dir + "/map", file);
   }
   // stats.json last: its presence says the other files are complete.

@@ -63,6 +63,9 @@ class BatchPass {
   /// The record as plain data, each scan with its current pose (a deep copy: call it outside
   /// any lock that scans wait for; copy the BatchPass under the lock instead, which is cheap).
   std::vector<RecordedScan> recordedScans() const;
+  /// Recorded scan k (k < size()) without a copy; its batch.pose is the one recorded, not its
+  /// pose now (that is poses()[k]).
+  const RecordedScan& recordedScan(std::size_t k) const { return *entries_[k]; }
   /// Appends scans recorded elsewhere (a saved map's, in run order) to the record. Their
   /// batch.pose is their pose; a later run() corrects them together with the scans recorded
   /// after them.
