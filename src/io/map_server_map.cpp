@@ -1,6 +1,7 @@
 #include "sparse_nav/io/map_server_map.hpp"
 
 #include <cctype>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -176,26 +177,20 @@ void writeMapServerMap(const std::string& pgm_path, const std::string& yaml_path
                                 std::to_string(occupancy.size()) + " cells, expected " +
                                 std::to_string(n));
   }
+  writeMapServerMapRows(pgm_path, yaml_path, width, height, resolution, origin_x, origin_y,
+                        [&](int y, std::int8_t* out) {
+                          const auto row = occupancy.begin() + static_cast<std::ptrdiff_t>(y) * width;
+                          std::copy(row, row + width, out);
+                        });
+}
+
+void writeMapServerMapRows(const std::string& pgm_path, const std::string& yaml_path, int width,
+                           int height, double resolution, double origin_x, double origin_y,
+                           const std::function<void(int, std::int8_t*)>& row_of) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("writeMapServerMap: empty grid");
   if (!std::isfinite(resolution) || !(resolution > 0.0) || !std::isfinite(origin_x) ||
       !std::isfinite(origin_y)) {
     throw std::invalid_argument("writeMapServerMap: resolution must be > 0, origin finite");
-  }
-
-  const std::string header = "P5\n# CREATOR: sparse_nav " + formatDouble(resolution) + " m/pix\n" +
-                             std::to_string(width) + " " + std::to_string(height) + "\n255\n";
-  std::string pgm = header;
-  pgm.resize(header.size() + n);
-  for (int row = 0; row < height; ++row) {
-    const int y = height - 1 - row;  // image top = highest y
-    for (int x = 0; x < width; ++x) {
-      const std::int8_t v = occupancy[static_cast<std::size_t>(y) * width + x];
-      if (v < -1 || v > 100) {
-        throw std::invalid_argument("writeMapServerMap: occupancy value " + std::to_string(v) +
-                                    " outside -1..100");
-      }
-      pgm[header.size() + static_cast<std::size_t>(row) * width + x] =
-          static_cast<char>(pixelFor(v));
-    }
   }
 
   namespace fs = std::filesystem;
@@ -209,8 +204,26 @@ void writeMapServerMap(const std::string& pgm_path, const std::string& yaml_path
                            "\norigin: [" + formatDouble(origin_x) + ", " + formatDouble(origin_y) +
                            ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
                            "mode: trinary\n";
+
   // Image first: a YAML that exists always points at a complete image.
-  writeFileAtomically(pgm_path, pgm);
+  AtomicFileWriter pgm(pgm_path);
+  pgm.write("P5\n# CREATOR: sparse_nav " + formatDouble(resolution) + " m/pix\n" +
+            std::to_string(width) + " " + std::to_string(height) + "\n255\n");
+  std::vector<std::int8_t> cells(static_cast<std::size_t>(width));
+  std::string pixels(static_cast<std::size_t>(width), '\0');
+  for (int row = 0; row < height; ++row) {
+    row_of(height - 1 - row, cells.data());  // image top = highest y
+    for (int x = 0; x < width; ++x) {
+      const std::int8_t v = cells[static_cast<std::size_t>(x)];
+      if (v < -1 || v > 100) {
+        throw std::invalid_argument("writeMapServerMap: occupancy value " + std::to_string(v) +
+                                    " outside -1..100");
+      }
+      pixels[static_cast<std::size_t>(x)] = static_cast<char>(pixelFor(v));
+    }
+    pgm.write(pixels);
+  }
+  pgm.commit();
   writeFileAtomically(yaml_path, yaml);
 }
 

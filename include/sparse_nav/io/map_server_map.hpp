@@ -4,6 +4,7 @@
 // map_server reads them, so maps move freely between sparse_nav and the ROS tools.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,13 @@ inline bool isOccupiedOccupancy(std::int8_t v) { return v >= kMapSaverOccupiedMi
 void writeMapServerMap(const std::string& pgm_path, const std::string& yaml_path,
                        const std::vector<std::int8_t>& occupancy, int width, int height,
                        double resolution, double origin_x, double origin_y);
+
+/// writeMapServerMap with the occupancy given a row at a time: row_of(y, out) fills out[0 ..
+/// width) with row y (0 = lowest y) of the grid. The same files, byte for byte, without the
+/// grid or the image whole in memory (the PGM is written as its rows are made).
+void writeMapServerMapRows(const std::string& pgm_path, const std::string& yaml_path, int width,
+                           int height, double resolution, double origin_x, double origin_y,
+                           const std::function<void(int, std::int8_t*)>& row_of);
 
 /// Reads a map_server YAML and its PGM (P5 or P2, maxval up to 65535), converting pixels as
 /// map_server does: p = (maxval - v) / maxval (v inverted first if negate), p > occupied_thresh

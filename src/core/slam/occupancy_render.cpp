@@ -53,8 +53,9 @@ void addObservedFree(const FreeSpaceGrid& free, double resolution, CellBox& box)
 
 }  // namespace
 
-OccupancyGridData renderOccupancy(const SparsePointMap2& map, const FreeSpaceGrid& free,
-                                  double resolution) {
+OccupancyRowRenderer::OccupancyRowRenderer(const SparsePointMap2& map, const FreeSpaceGrid& free,
+                                           double resolution)
+    : free_(free), resolution_(resolution) {
   if (!(resolution > 0.0) || !(resolution <= 10.0))
     throw std::invalid_argument("occupancy resolution must be in (0, 10] m, got " +
                                 std::to_string(resolution));
@@ -64,10 +65,7 @@ OccupancyGridData renderOccupancy(const SparsePointMap2& map, const FreeSpaceGri
     if (!p.position.allFinite()) continue;
     box.add(cellOf(p.position.x(), resolution), cellOf(p.position.y(), resolution));
   }
-
-  OccupancyGridData out;
-  out.resolution = resolution;
-  if (box.empty()) return out;
+  if (box.empty()) return;
   box.x0 -= 1;
   box.y0 -= 1;
   box.x1 += 1;
@@ -76,29 +74,51 @@ OccupancyGridData renderOccupancy(const SparsePointMap2& map, const FreeSpaceGri
   if (w > kMaxCells / h)
     throw std::invalid_argument("occupancy grid of " + std::to_string(w) + " x " +
                                 std::to_string(h) + " cells is too large");
-  out.width = static_cast<int>(w);
-  out.height = static_cast<int>(h);
-  out.origin_x = static_cast<double>(box.x0) * resolution;
-  out.origin_y = static_cast<double>(box.y0) * resolution;
-  out.cells.assign(static_cast<std::size_t>(w * h), kOccupancyUnknown);
+  width_ = static_cast<int>(w);
+  height_ = static_cast<int>(h);
+  x0_ = box.x0;
+  y0_ = box.y0;
+  // The occupied cells by row (a counting sort): each row's cells are then a short list.
+  row_start_.assign(static_cast<std::size_t>(height_) + 1, 0);
+  for (const auto& p : map.points())
+    if (p.position.allFinite()) ++row_start_[cellOf(p.position.y(), resolution) - y0_ + 1];
+  for (std::size_t y = 1; y < row_start_.size(); ++y) row_start_[y] += row_start_[y - 1];
+  occupied_x_.resize(row_start_.back());
+  std::vector<std::uint32_t> next(row_start_.begin(), row_start_.end() - 1);
+  for (const auto& p : map.points()) {
+    if (!p.position.allFinite()) continue;
+    const long long y = cellOf(p.position.y(), resolution) - y0_;
+    occupied_x_[next[y]++] = static_cast<std::uint32_t>(cellOf(p.position.x(), resolution) - x0_);
+  }
+}
 
-  if (!free.grid().empty()) {
-    for (int y = 0; y < out.height; ++y) {
-      const double cy = (static_cast<double>(box.y0 + y) + 0.5) * resolution;
-      std::int8_t* row = out.cells.data() + static_cast<std::size_t>(y) * out.width;
-      for (int x = 0; x < out.width; ++x) {
-        const double cx = (static_cast<double>(box.x0 + x) + 0.5) * resolution;
-        if (free.freeCount(Eigen::Vector2d(cx, cy)) > 0) row[x] = kOccupancyFree;
-      }
+void OccupancyRowRenderer::renderRow(int y, std::int8_t* out) const {
+  std::fill(out, out + width_, kOccupancyUnknown);
+  if (!free_.grid().empty()) {
+    const double cy = (static_cast<double>(y0_ + y) + 0.5) * resolution_;
+    for (int x = 0; x < width_; ++x) {
+      const double cx = (static_cast<double>(x0_ + x) + 0.5) * resolution_;
+      if (free_.freeCount(Eigen::Vector2d(cx, cy)) > 0) out[x] = kOccupancyFree;
     }
   }
   // After the free pass: a cell holding a map point is occupied even if rays also crossed it.
-  for (const auto& p : map.points()) {
-    if (!p.position.allFinite()) continue;
-    const long long x = cellOf(p.position.x(), resolution) - box.x0;
-    const long long y = cellOf(p.position.y(), resolution) - box.y0;
-    out.cells[static_cast<std::size_t>(y * w + x)] = kOccupancyOccupied;
-  }
+  for (std::uint32_t k = row_start_[y]; k < row_start_[y + 1]; ++k)
+    out[occupied_x_[k]] = kOccupancyOccupied;
+}
+
+OccupancyGridData renderOccupancy(const SparsePointMap2& map, const FreeSpaceGrid& free,
+                                  double resolution) {
+  const OccupancyRowRenderer rows(map, free, resolution);
+  OccupancyGridData out;
+  out.resolution = resolution;
+  if (rows.width() == 0) return out;
+  out.width = rows.width();
+  out.height = rows.height();
+  out.origin_x = rows.originX();
+  out.origin_y = rows.originY();
+  out.cells.resize(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height));
+  for (int y = 0; y < out.height; ++y)
+    rows.renderRow(y, out.cells.data() + static_cast<std::size_t>(y) * out.width);
   return out;
 }
 

@@ -298,15 +298,18 @@ void writeTrajectory(const std::string& path, const RunResult& r,
   io::writeTum(path, poses);
 }
 
+/// map.pgm / map.yaml rendered and written a row at a time (the campus log's dense grid and
+/// image at 0.05 m were 27 MB each).
 void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
-  core::OccupancyGridData grid =
-      core::renderOccupancy(mapper.map(), mapper.freeSpace(), kOccupancyResolution);
-  if (grid.width == 0) {  // nothing observed at all: still a valid (unknown) map_server map
-    grid.width = grid.height = 1;
-    grid.cells.assign(1, core::kOccupancyUnknown);
+  const core::OccupancyRowRenderer rows(mapper.map(), mapper.freeSpace(), kOccupancyResolution);
+  if (rows.width() == 0) {  // nothing observed at all: still a valid (unknown) map_server map
+    io::writeMapServerMap(dir + "/map.pgm", dir + "/map.yaml", {core::kOccupancyUnknown}, 1, 1,
+                          kOccupancyResolution, 0.0, 0.0);
+    return;
   }
-  io::writeMapServerMap(dir + "/map.pgm", dir + "/map.yaml", grid.cells, grid.width, grid.height,
-                        grid.resolution, grid.origin_x, grid.origin_y);
+  io::writeMapServerMapRows(dir + "/map.pgm", dir + "/map.yaml", rows.width(), rows.height(),
+                            rows.resolution(), rows.originX(), rows.originY(),
+                            [&rows](int y, std::int8_t* out) { rows.renderRow(y, out); });
 }
 
 /// The front end's tracking record, kept past the front end's lifetime (the batch pass frees it).

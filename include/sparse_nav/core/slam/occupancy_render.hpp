@@ -39,4 +39,28 @@ struct OccupancyGridData {
 OccupancyGridData renderOccupancy(const SparsePointMap2& map, const FreeSpaceGrid& free,
                                   double resolution);
 
+/// renderOccupancy's grid one row at a time, without the dense grid (a large map's at 0.05 m is
+/// tens of MB): renderRow(y) gives exactly row y of renderOccupancy's cells. Keeps references
+/// to `free` (which must outlive it) and a list of the occupied cells (4 bytes per map point).
+class OccupancyRowRenderer {
+ public:
+  /// Throws as renderOccupancy does.
+  OccupancyRowRenderer(const SparsePointMap2& map, const FreeSpaceGrid& free, double resolution);
+  int width() const { return width_; }
+  int height() const { return height_; }
+  double resolution() const { return resolution_; }
+  double originX() const { return static_cast<double>(x0_) * resolution_; }
+  double originY() const { return static_cast<double>(y0_) * resolution_; }
+  /// Row y (0 = lowest y, y < height()) into out[0 .. width()).
+  void renderRow(int y, std::int8_t* out) const;
+
+ private:
+  const FreeSpaceGrid& free_;
+  double resolution_;
+  long long x0_ = 0, y0_ = 0;  ///< global cell of (0, 0)
+  int width_ = 0, height_ = 0;
+  std::vector<std::uint32_t> row_start_;  ///< occupied_x_ of row y: [row_start_[y], [y + 1])
+  std::vector<std::uint32_t> occupied_x_;
+};
+
 }  // namespace sparse_nav::core
