@@ -22,7 +22,7 @@ NearestPointField::NearestPointField(const Config& config)
       inv_res_(1.0 / config.resolution),
       radius_cells_(static_cast<int>(std::ceil(config.radius / config.resolution))),
       inv_two_sigma2_(1.0 / (2.0 * config.score_sigma * config.score_sigma)),
-      nearest_(config.resolution, -1, 128),
+      nearest_(config.resolution, 128),
       scores_(config.resolution, 0, 0),
       coarse_scores_(config.resolution * kCoarseFactor, 0, 64) {}
 
@@ -40,8 +40,7 @@ void NearestPointField::clearDisc(const Eigen::Vector2d& p, std::int32_t index) 
   int gx = 0, gy = 0;
   if (!cellOfPoint(p, gx, gy)) return;
   forEachCellInDisc(p, gx, gy, [&](int x, int y, double, double, double, double, double) {
-    std::int32_t* n = nearest_.findGlobal(x, y);
-    if (n && *n == index) *n = -1;
+    nearest_.replaceIfHolds(x, y, index, -1);
     if (config_.with_scores) {
       if (std::uint8_t* s = scores_.findGlobal(x, y)) *s = 0;
       if (std::uint8_t* c = coarse_scores_.findGlobal(floorDiv(x), floorDiv(y))) *c = 0;
@@ -53,8 +52,7 @@ void NearestPointField::renameIndex(const Eigen::Vector2d& p, std::int32_t from,
   int gx = 0, gy = 0;
   if (!cellOfPoint(p, gx, gy)) return;
   forEachCellInDisc(p, gx, gy, [&](int x, int y, double, double, double, double, double) {
-    std::int32_t* n = nearest_.findGlobal(x, y);
-    if (n && *n == from) *n = to;
+    nearest_.replaceIfHolds(x, y, from, to);
   });
 }
 

@@ -523,7 +523,12 @@ int runMap(const std::vector<std::string>& argv) {
   core::BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
-    batch = r.batch.run(o.config, &tracking.batch_noise);  // the front end's noise estimate
+    // The rebuilt map is only written out (its points and free space), never matched against:
+    // its field needs the nearest points (the insertion rule) but not the correlative search's
+    // score grids (18 MB on the campus log). The same points, free space and files.
+    core::MapperConfig rebuild = o.config;
+    rebuild.field.with_scores = false;
+    batch = r.batch.run(rebuild, &tracking.batch_noise);  // the front end's noise estimate
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "sparse_nav/core/common/tiled_grid.hpp"
+#include "sparse_nav/core/slam/nearest_index_grid.hpp"
 
 namespace sparse_nav::core {
 
@@ -62,7 +63,8 @@ class NearestPointField {
                              TiledGrid<std::int32_t>::globalCell(p.y(), inv_res_));
   }
 
-  const TiledGrid<std::int32_t>& nearest() const { return nearest_; }
+  /// The nearest point index per cell (2 bytes a cell: nearest_index_grid.hpp).
+  const NearestIndexGrid& nearest() const { return nearest_; }
   /// Match score per cell (0..255) for the fine correlative search.
   const TiledGrid<std::uint8_t>& scores() const { return scores_; }
   /// Scores max-pooled over `kCoarseFactor` x `kCoarseFactor` fine cells, for the coarse search.
@@ -99,13 +101,14 @@ class NearestPointField {
   /// Cell (x, y) at centre (cx, cy) takes point `index` (d2 from the centre) unless its current
   /// nearest point is at least as close.
   template <typename PositionOf>
-  static void claimCell(std::int32_t& n, double cx, double cy, double d2, std::int32_t index,
-                        PositionOf& position_of) {
+  static void claimCell(NearestIndexGrid::Cursor& nearest, int x, int y, double cx, double cy,
+                        double d2, std::int32_t index, PositionOf& position_of) {
+    const std::int32_t n = nearest.get(x, y);
     if (n >= 0) {
       const Eigen::Vector2d q = position_of(n);
       if ((q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) <= d2) return;
     }
-    n = index;
+    nearest.set(x, y, index);
   }
   std::uint8_t scoreOf(double squared_distance) const {
     return static_cast<std::uint8_t>(
@@ -116,7 +119,7 @@ class NearestPointField {
   double inv_res_;
   int radius_cells_;
   double inv_two_sigma2_;
-  TiledGrid<std::int32_t> nearest_;  ///< nearest map point per cell, -1 when none
+  NearestIndexGrid nearest_;  ///< nearest map point per cell, -1 when none
   TiledGrid<std::uint8_t> scores_;
   TiledGrid<std::uint8_t> coarse_scores_;
 };
@@ -130,11 +133,11 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
   const int gy = TiledGrid<std::int32_t>::globalCell(p.y(), inv_res_);
   const int r = radius_cells_;
   nearest_.ensureGlobal(gx - r, gy - r, gx + r, gy + r);  // the bounding-box views only
-  TileWriter<std::int32_t> nearest(nearest_);
+  NearestIndexGrid::Cursor nearest(nearest_);
   if (!config_.with_scores) {  // the nearest-point lookup alone
     forEachCellInDisc(p, gx, gy,
                       [&](int x, int y, double cx, double cy, double, double, double d2) {
-                        claimCell(nearest.ref(x, y), cx, cy, d2, index, position_of);
+                        claimCell(nearest, x, y, cx, cy, d2, index, position_of);
                       });
     return;
   }
@@ -167,7 +170,7 @@ void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
       if (score > fine) fine = score;
       std::uint8_t& coarse = coarse_scores.ref(floorDiv(x), floorDiv(y));
       if (score > coarse) coarse = score;
-      claimCell(nearest.ref(x, y), cx, cy, d2, index, position_of);
+      claimCell(nearest, x, y, cx, cy, d2, index, position_of);
     }
   }
 }
