@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 namespace sparse_nav::core {
@@ -125,6 +126,65 @@ TEST(OccupancyRender, RefusesAbsurdExtent) {
   addPoint(map, 0.0, 0.0);
   addPoint(map, 1e4, 1e4);  // 10 km square at 1 mm
   EXPECT_THROW(renderOccupancy(map, FreeSpaceGrid(), 0.001), std::invalid_argument);
+}
+
+/// The dense render as renderOccupancy did it before the row renderer, cell for cell: the free
+/// pass over the whole grid, then every map point's cell occupied.
+std::vector<std::int8_t> denseReference(const SparsePointMap2& map, const FreeSpaceGrid& free,
+                                        const OccupancyGridData& g) {
+  std::vector<std::int8_t> cells(static_cast<std::size_t>(g.width) * g.height, kOccupancyUnknown);
+  const long long x0 = std::llround(g.origin_x / g.resolution);
+  const long long y0 = std::llround(g.origin_y / g.resolution);
+  if (!free.grid().empty())
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const Eigen::Vector2d c((static_cast<double>(x0 + x) + 0.5) * g.resolution,
+                                (static_cast<double>(y0 + y) + 0.5) * g.resolution);
+        if (free.freeCount(c) > 0) cells[static_cast<std::size_t>(y) * g.width + x] = kOccupancyFree;
+      }
+  for (const auto& p : map.points()) {
+    if (!p.position.allFinite()) continue;
+    const long long x = static_cast<long long>(std::floor(p.position.x() / g.resolution)) - x0;
+    const long long y = static_cast<long long>(std::floor(p.position.y() / g.resolution)) - y0;
+    cells[static_cast<std::size_t>(y * g.width + x)] = kOccupancyOccupied;
+  }
+  return cells;
+}
+
+TEST(OccupancyRender, RowsEqualTheDenseRender) {
+  // Random rays and points (several in one cell, one non-finite), at two resolutions.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  SparsePointMap2 map;
+  FreeSpaceGrid free;
+  for (int k = 0; k < 40; ++k) {
+    const Eigen::Vector2d origin(u(rng), u(rng));
+    std::vector<Eigen::Vector2d> ends;
+    for (int i = 0; i < 30; ++i) {
+      ends.emplace_back(u(rng) * 1.5, u(rng) * 1.5);
+      addPoint(map, ends.back().x(), ends.back().y());
+    }
+    free.addScan(origin, ends);
+  }
+  addPoint(map, 0.501, 0.502);
+  addPoint(map, 0.502, 0.501);
+  addPoint(map, std::nan(""), 1.0);
+  for (const double res : {0.05, 0.13}) {
+    const OccupancyGridData g = renderOccupancy(map, free, res);
+    ASSERT_GT(g.width, 100 * 0.05 / res);
+    EXPECT_EQ(g.cells, denseReference(map, free, g)) << res;
+    const OccupancyRowRenderer rows(map, free, res);
+    ASSERT_EQ(rows.width(), g.width);
+    ASSERT_EQ(rows.height(), g.height);
+    EXPECT_EQ(rows.originX(), g.origin_x);
+    EXPECT_EQ(rows.originY(), g.origin_y);
+    std::vector<std::int8_t> row(static_cast<std::size_t>(g.width));
+    for (int y = 0; y < g.height; y += 7) {
+      rows.renderRow(y, row.data());
+      ASSERT_TRUE(std::equal(row.begin(), row.end(), g.cells.begin() + static_cast<long>(y) * g.width))
+          << y;
+    }
+  }
 }
 
 }  // namespace

@@ -8,8 +8,9 @@
 // and a read is palette[cell] without a branch. A point index gets a slot when it is first
 // written into the tile (the slot of the last index written is remembered: a disc writes one
 // index many times). Slots of indices no cell holds any more (a cell taken by a nearer point, a
-// cleared disc) are dropped when the palette reaches kCompactAt entries: a tile has 4,096 cells,
-// so at most 4,097 slots are in use and the 16-bit slot never overflows.
+// cleared disc) are dropped when the palette has doubled since the last compaction: a tile has
+// 4,096 cells, so at most 4,097 slots are in use, a palette never exceeds 8,194 entries and the
+// 16-bit slot never overflows.
 //
 // Reads give exactly what an int32 grid written the same way would hold
 // (nearest_index_grid_test compares the two under random writes).
@@ -37,12 +38,14 @@ class NearestIndexGrid {
     std::vector<std::int32_t> palette{-1};  ///< slot -> point index; slot 0 = -1
     std::int32_t last_index = -1;           ///< the last index given a slot, and that slot
     Slot last_slot = 0;
+    Slot compact_at = kMinCompactAt;  ///< <= 2 * (kTileCells + 1): slots fit 16 bits
     Slot cells[kTileCells] = {};
   };
 
  public:
-  /// Palette size at which unused slots are dropped (amortised: at least half are unused then).
-  static constexpr std::size_t kCompactAt = 2 * kTileCells + 2;
+  /// A palette is compacted when it reaches twice the slots kept by its last compaction, and
+  /// at least this many (amortised: a compaction's scan of the cells per many new slots).
+  static constexpr std::size_t kMinCompactAt = 256;
 
   /// `grow_margin_cells`: the bounding-box view's padding (see GridWindow::grow).
   NearestIndexGrid(double resolution, int grow_margin_cells)
@@ -150,7 +153,7 @@ class NearestIndexGrid {
   static Slot slotFor(Tile& t, std::int32_t index) {
     if (index < 0) return 0;
     if (index == t.last_index) return t.last_slot;
-    if (t.palette.size() >= kCompactAt) compact(t);
+    if (t.palette.size() >= t.compact_at) compact(t);
     t.last_index = index;
     t.last_slot = static_cast<Slot>(t.palette.size());
     t.palette.push_back(index);
@@ -168,6 +171,7 @@ class NearestIndexGrid {
       }
       c = renamed[c];
     }
+    t.compact_at = static_cast<Slot>(std::max(kMinCompactAt, 2 * kept.size()));
     t.palette = std::move(kept);
     t.last_index = -1;
     t.last_slot = 0;
