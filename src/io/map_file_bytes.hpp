@@ -3,9 +3,9 @@
 // writers (map_file.cpp: header, keyframes, points, free space; map_file_graph.cpp: the record
 // of scans and the loop edges). Internal to the io library.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <algorithm>
 #include <cstring>
 #include <functional>
 #include <string>

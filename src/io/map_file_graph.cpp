@@ -291,8 +291,7 @@ std::string graphProblem(const MapFile& file) {
   if (std::string p = robotPoseProblem(file.robot_pose); !p.empty()) return p;
   if (std::string p = scanCountProblem(file.scans.size()); !p.empty()) return p;
   for (std::size_t k = 0; k < file.scans.size(); ++k)
-    if (std::string p = recordedScanProblem(k, file.scans[k], file.scans[k].batch.pose);
-        !p.empty())
+    if (std::string p = recordedScanProblem(k, file.scans[k], file.scans[k].batch.pose); !p.empty())
       return p;
   return loopsProblem(file.loops, file.scans.size());
 }

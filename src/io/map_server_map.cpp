@@ -1,7 +1,7 @@
 #include "sparse_nav/io/map_server_map.hpp"
 
-#include <cctype>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -179,7 +179,8 @@ void writeMapServerMap(const std::string& pgm_path, const std::string& yaml_path
   }
   writeMapServerMapRows(pgm_path, yaml_path, width, height, resolution, origin_x, origin_y,
                         [&](int y, std::int8_t* out) {
-                          const auto row = occupancy.begin() + static_cast<std::ptrdiff_t>(y) * width;
+                          const auto row =
+                              occupancy.begin() + static_cast<std::ptrdiff_t>(y) * width;
                           std::copy(row, row + width, out);
                         });
 }

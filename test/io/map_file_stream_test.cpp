@@ -137,7 +137,8 @@ struct TempDir {
 TEST(MapFileStream, Crc32ContinuesAcrossPieces) {
   const std::string s = "the map file is checksummed in chunks";
   for (std::size_t cut = 0; cut <= s.size(); ++cut)
-    EXPECT_EQ(crc32(s.data() + cut, s.size() - cut, crc32(s.data(), cut)), crc32(s.data(), s.size()));
+    EXPECT_EQ(crc32(s.data() + cut, s.size() - cut, crc32(s.data(), cut)),
+              crc32(s.data(), s.size()));
 }
 
 TEST(MapFileStream, StreamedFileEqualsTheSerializedBytes) {
@@ -176,7 +177,8 @@ TEST(MapFileStream, ARefusedScanMidFileLeavesTheOldFile) {
     saveMapFile(path, viewOf(bad));
     ADD_FAILURE() << "a non-finite pose was written";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("non-finite stamp or pose"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("non-finite stamp or pose"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(readFileBytes(path), serializeMapFile(good));
   EXPECT_EQ(dir.entries(), 1);  // no temporary file left
@@ -194,7 +196,8 @@ TEST(AtomicFileWriter, WritesPiecesOrNothing) {
   {
     AtomicFileWriter w(path);
     for (int k = 0; k < 300; ++k) {
-      const std::string piece(static_cast<std::size_t>(k * 97 + 1), static_cast<char>('a' + k % 26));
+      const std::string piece(static_cast<std::size_t>(k * 97 + 1),
+                              static_cast<char>('a' + k % 26));
       w.write(piece);
       expected += piece;
     }
@@ -221,7 +224,12 @@ TEST(AtomicFileWriter, AFullDiskFailsAndKeepsTheOldFile) {
   {
     AtomicFileWriter w(path);
     w.write(std::string(999, 'a'));
-    EXPECT_THROW({ w.write(std::string(2u << 20, 'b')); w.commit(); }, core::InputError);
+    EXPECT_THROW(
+        {
+          w.write(std::string(2u << 20, 'b'));
+          w.commit();
+        },
+        core::InputError);
   }
   setFullDiskForTesting("");
   EXPECT_EQ(readFileBytes(path), "old");

@@ -549,9 +549,8 @@ int runMap(const std::vector<std::string>& argv) {
     // Written as it is encoded, the record read in place: neither a copy of the record nor the
     // file's bytes are held whole (the campus log's were 18 + 30 MB).
     const core::MapSnapshot snapshot = mapper.snapshot();
-    io::MapFileView file = io::mapFileViewOf(snapshot, mapper.pose(),
-                                             o.batch == "on" ? &r.batch : nullptr,
-                                             batch.result.loops);
+    io::MapFileView file = io::mapFileViewOf(
+        snapshot, mapper.pose(), o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
     const core::BatchPass& record = r.batch;
     const std::vector<core::Pose2>& corrected = batch.result.poses;
     file.pose_of = [&record, &corrected](std::size_t k) {

@@ -140,7 +140,8 @@ std::vector<std::int8_t> denseReference(const SparsePointMap2& map, const FreeSp
       for (int x = 0; x < g.width; ++x) {
         const Eigen::Vector2d c((static_cast<double>(x0 + x) + 0.5) * g.resolution,
                                 (static_cast<double>(y0 + y) + 0.5) * g.resolution);
-        if (free.freeCount(c) > 0) cells[static_cast<std::size_t>(y) * g.width + x] = kOccupancyFree;
+        if (free.freeCount(c) > 0)
+          cells[static_cast<std::size_t>(y) * g.width + x] = kOccupancyFree;
       }
   for (const auto& p : map.points()) {
     if (!p.position.allFinite()) continue;
@@ -181,7 +182,8 @@ TEST(OccupancyRender, RowsEqualTheDenseRender) {
     std::vector<std::int8_t> row(static_cast<std::size_t>(g.width));
     for (int y = 0; y < g.height; y += 7) {
       rows.renderRow(y, row.data());
-      ASSERT_TRUE(std::equal(row.begin(), row.end(), g.cells.begin() + static_cast<long>(y) * g.width))
+      ASSERT_TRUE(
+          std::equal(row.begin(), row.end(), g.cells.begin() + static_cast<long>(y) * g.width))
           << y;
     }
   }

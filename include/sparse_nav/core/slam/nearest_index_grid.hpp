@@ -70,9 +70,7 @@ class NearestIndexGrid {
 
   double resolution() const { return resolution_; }
   static int tileOf(int g) { return g >> kTileBits; }
-  static std::size_t offsetOf(int gx, int gy) {
-    return TiledGrid<std::int32_t>::offsetOf(gx, gy);
-  }
+  static std::size_t offsetOf(int gx, int gy) { return TiledGrid<std::int32_t>::offsetOf(gx, gy); }
 
   /// The point index of global cell (gx, gy), -1 when none (or outside every tile).
   std::int32_t atGlobal(int gx, int gy) const {
@@ -201,8 +199,8 @@ class NearestIndexGrid {
     if (tx >= dir_x0_ && ty >= dir_y0_ && tx < dir_x0_ + dir_w_ && ty < dir_y0_ + dir_h_) return;
     GridWindow w{dir_x0_, dir_y0_, dir_w_, dir_h_};
     w.grow(tx, ty, tx, ty, 4);
-    std::vector<Tile*> grown(
-        static_cast<std::size_t>(w.width) * static_cast<std::size_t>(w.height), nullptr);
+    std::vector<Tile*> grown(static_cast<std::size_t>(w.width) * static_cast<std::size_t>(w.height),
+                             nullptr);
     for (int y = 0; y < dir_h_; ++y)
       std::copy(dir_.begin() + static_cast<std::ptrdiff_t>(y) * dir_w_,
                 dir_.begin() + static_cast<std::ptrdiff_t>(y + 1) * dir_w_,
