@@ -82,8 +82,9 @@ class NearestIndexGrid {
   std::size_t tileCount() const { return tiles_.size(); }
   /// Tiles (cells and palettes), their directory and the tile list.
   std::size_t memoryBytes() const {
+    // The directory's entries are pointers: their size is the one meant.
     std::size_t n = coords_.capacity() * sizeof(Eigen::Vector2i) +
-                    dir_.capacity() * sizeof(decltype(dir_)::value_type);
+                    dir_.capacity() * sizeof(Tile*);  // NOLINT(bugprone-sizeof-expression)
     for (const auto& t : tiles_)
       n += sizeof(Tile) + sizeof(std::unique_ptr<Tile>) + t->palette.capacity() * sizeof(int);
     return n;
