@@ -298,15 +298,18 @@ void writeTrajectory(const std::string& path, const RunResult& r,
   io::writeTum(path, poses);
 }
 
+/// map.pgm / map.yaml rendered and written a row at a time (the campus log's dense grid and
+/// image at 0.05 m were 27 MB each).
 void writeOccupancy(const std::string& dir, const core::Mapper& mapper) {
-  core::OccupancyGridData grid =
-      core::renderOccupancy(mapper.map(), mapper.freeSpace(), kOccupancyResolution);
-  if (grid.width == 0) {  // nothing observed at all: still a valid (unknown) map_server map
-    grid.width = grid.height = 1;
-    grid.cells.assign(1, core::kOccupancyUnknown);
+  const core::OccupancyRowRenderer rows(mapper.map(), mapper.freeSpace(), kOccupancyResolution);
+  if (rows.width() == 0) {  // nothing observed at all: still a valid (unknown) map_server map
+    io::writeMapServerMap(dir + "/map.pgm", dir + "/map.yaml", {core::kOccupancyUnknown}, 1, 1,
+                          kOccupancyResolution, 0.0, 0.0);
+    return;
   }
-  io::writeMapServerMap(dir + "/map.pgm", dir + "/map.yaml", grid.cells, grid.width, grid.height,
-                        grid.resolution, grid.origin_x, grid.origin_y);
+  io::writeMapServerMapRows(dir + "/map.pgm", dir + "/map.yaml", rows.width(), rows.height(),
+                            rows.resolution(), rows.originX(), rows.originY(),
+                            [&rows](int y, std::int8_t* out) { rows.renderRow(y, out); });
 }
 
 /// The front end's tracking record, kept past the front end's lifetime (the batch pass frees it).
@@ -520,7 +523,12 @@ int runMap(const std::vector<std::string>& argv) {
   core::BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
-    batch = r.batch.run(o.config, &tracking.batch_noise);  // the front end's noise estimate
+    // The rebuilt map is only written out (its points and free space), never matched against:
+    // its field needs the nearest points (the insertion rule) but not the correlative search's
+    // score grids (18 MB on the campus log). The same points, free space and files.
+    core::MapperConfig rebuild = o.config;
+    rebuild.field.with_scores = false;
+    batch = r.batch.run(rebuild, &tracking.batch_noise);  // the front end's noise estimate
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);
@@ -538,10 +546,16 @@ int runMap(const std::vector<std::string>& argv) {
   {
     // With the batch pass, the map file holds its record at the corrected poses, so that a
     // later session (the Slam's map_file in mapping mode) continues map and graph.
-    io::MapFile file =
-        io::mapFileOf(mapper, o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
-    for (std::size_t k = 0; k < file.scans.size() && k < batch.result.poses.size(); ++k)
-      file.scans[k].batch.pose = batch.result.poses[k];
+    // Written as it is encoded, the record read in place: neither a copy of the record nor the
+    // file's bytes are held whole (the campus log's were 18 + 30 MB).
+    const core::MapSnapshot snapshot = mapper.snapshot();
+    io::MapFileView file = io::mapFileViewOf(
+        snapshot, mapper.pose(), o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
+    const core::BatchPass& record = r.batch;
+    const std::vector<core::Pose2>& corrected = batch.result.poses;
+    file.pose_of = [&record, &corrected](std::size_t k) {
+      return k < corrected.size() ? corrected[k] : record.poses()[k];
+    };
     io::saveMapFile(dir + "/map", file);
   }
   // stats.json last: its presence says the other files are complete.
