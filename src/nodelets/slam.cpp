@@ -343,14 +343,13 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
     }
     // Bounded memory in long runs: in localization the trajectory is only a record, so the
     // newest trajectory_max_poses are kept (trimmed a quarter at a time: amortised O(1) per
-    // scan). Mapping keeps it all (32 bytes a scan: the whole run's Path, decimated; with loop
-    // closure the back end's pose graph indexes it).
+    // scan). Mapping keeps it all (32 bytes a scan: the whole run's Path, decimated).
     const auto keep = static_cast<std::size_t>(params_.trajectory_max_poses);
     if (params_.mode == SlamParams::Mode::kLocalization && stamps_.size() > keep + keep / 4) {
       const std::size_t dropped = std::min(mapper_->trimTrajectory(keep), stamps_.size());
       stamps_.erase(stamps_.begin(), stamps_.begin() + static_cast<std::ptrdiff_t>(dropped));
     }
-    if (update.inserted > 0 || update.optimized) ++map_version_;
+    if (update.inserted > 0) ++map_version_;
     ++trajectory_version_;
     // What map -> base_link shows: the estimate, or on the way to it after a correction.
     shown = smoother_->publish(update.pose);

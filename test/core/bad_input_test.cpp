@@ -77,22 +77,16 @@ TEST(BadInput, FreeSpaceSnapshotWithNonFiniteOriginIsRefused) {
   EXPECT_THROW(grid.fromSnapshot(s), std::invalid_argument);
 }
 
-TEST(BadInput, LoopClosureParametersAreValidated) {
+TEST(BadInput, RegistrationInformationParametersAreValidated) {
   MapperConfig config;
   config.info_sigma_min = 0.0;
   EXPECT_NE(config.validate().find("info_sigma_min"), std::string::npos);
   config = MapperConfig();
-  config.loop_min_gap = -3;
-  EXPECT_NE(config.validate().find("loop_min_gap"), std::string::npos);
+  config.info_effective_points = -1.0;
+  EXPECT_NE(config.validate().find("info_effective_points"), std::string::npos);
   config = MapperConfig();
-  config.loop_window_xy = std::nan("");
-  EXPECT_NE(config.validate().find("loop_window_xy"), std::string::npos);
-  config = MapperConfig();
-  config.loop_min_degeneracy = 1.5;
-  EXPECT_NE(config.validate().find("loop_min_degeneracy"), std::string::npos);
-  config = MapperConfig();
-  config.loop_search_interval = 0;
-  EXPECT_NE(config.validate().find("loop_search_interval"), std::string::npos);
+  config.info_floor_yaw = std::nan("");
+  EXPECT_NE(config.validate().find("info_floor_yaw"), std::string::npos);
 }
 
 // A scan without odometry between two with odometry: the motion over the gap is extrapolated

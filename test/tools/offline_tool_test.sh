@@ -155,8 +155,10 @@ expect_exit2 "map: --eps out of range" "$bin" map "$log" --out "$tmp/o6" --eps -
 expect_exit2 "map: bad --odometry" "$bin" map "$log" --out "$tmp/o6" --odometry maybe
 expect_exit2 "map: two logs" "$bin" map "$log" "$log" --out "$tmp/o6"
 expect_exit2 "map: bad --batch-loops" "$bin" map "$log" --out "$tmp/o6" --batch-loops maybe
-expect_exit2 "map: --batch-loops on with --loop-closure on" "$bin" map "$log" --out "$tmp/o6" \
-  --batch-loops on --loop-closure on
+expect_exit2 "map: the removed --loop-closure" "$bin" map "$log" --out "$tmp/o6" --loop-closure on
+if grep -q -- '--loop-closure was removed' "$tmp/stderr" && grep -q -- '--batch-loops' "$tmp/stderr"; then
+  ok "map: --loop-closure names what to use instead"
+else not_ok "map: --loop-closure names what to use instead" "$(head -c 300 "$tmp/stderr")"; fi
 expect_exit2 "eval: one argument" "$bin" eval "$log"
 
 # --- eval with mismatched input ---
@@ -265,7 +267,7 @@ ate=$("$bin" eval "$tmp/sim/ground_truth.tum" "$tmp/sim/trajectory.tum" --json "
   /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['ate_rmse_m'])" "$tmp/sim/eval.json")
 if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a < 0.06) }'; then ok "simmap: the flat's trajectory within 0.06 m ATE ($ate)"
 else not_ok "simmap: the flat's trajectory within 0.06 m ATE" "ate '$ate'"; fi
-expect_exit2 "simmap: bad --loop-closure" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --loop-closure maybe
+expect_exit2 "simmap: the removed --loop-closure" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --loop-closure off
 expect_exit2 "simmap: bad --tour-mode" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --tour-mode maybe
 expect_exit2 "simmap: --degenerate-prior outside [0, 1]" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --degenerate-prior 2
 expect_exit2 "map: --degenerate-prior outside [0, 1]" "$bin" map "$root/data/intel-odom.log.gz" --out "$tmp/dp" --degenerate-prior -1

@@ -43,11 +43,11 @@ std::string describeTable(const std::vector<ParamEntry>& table);
 ///   window_yaw_no_odometry, adapt_odometry_noise, lost_after, relocalize,
 ///   relocalize_global_every, relocalize_confirm, min_inlier_ratio, max_rms_residual,
 ///   max_correction_xy,
-///   max_correction_yaw, reject_back_faces, loop_closure, loop/{min_gap, min_old_fraction,
-///   min_old_points, min_inlier_ratio, max_rms, trigger_xy, trigger_yaw,
-///   min_scans_between_optimizations, huber, wide_search, search_interval, search_radius,
-///   points_radius, window_xy, window_yaw, min_score, wide_min_inlier_ratio, min_degeneracy,
-///   info_effective_points, info_sigma_min, info_floor_xy, info_floor_yaw},
+///   max_correction_yaw, reject_back_faces, degenerate_prior, forget_seen_through,
+///   forget_after, forget_margin, forget_max_range, forget_min_incidence, forget_view_spacing,
+///   loop/{info_effective_points, info_sigma_min, info_floor_xy, info_floor_yaw} (the
+///   registration information; "loop/" for the names' sake only: the Slam's loop closure is its
+///   back end's, slam_params.hpp),
 ///   field/{resolution, radius, score_sigma, segment_half_length}, free_space/{resolution,
 ///   max_ray_length}, scan/{min_range, max_range}, icp/{metric (point_to_line|point_to_point),
 ///   rejection (cauchy|trimmed), max_iterations, max_correspondence_distance,

@@ -121,7 +121,6 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   up.valid_points = static_cast<int>(points.size());
   const std::uint32_t keyframe = next_keyframe_++;
 
-  const int node = static_cast<int>(trajectory_.size());
   bool insert = false;
   std::vector<Eigen::Vector2d> icp_pts;
   if (known_pose) up.prior = up.pose = *known_pose;
@@ -144,12 +143,6 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   }
   up.tracking = state_;
   up.dead_reckoning_covariance = poseCovariance();
-
-  // Back-end: pose graph node and edges; a loop correction may move this pose and the map.
-  if (graph_enabled_ && config_.loop_closure && !config_.localization_only && !known_pose) {
-    graph_.addNode(up.pose);
-    if (node > 0) updateGraph(node, icp_pts, increment, up);
-  }
 
   // 5. Insert.
   if (insert && !config_.localization_only) insertScan(up.pose, parts, stamp, keyframe, up);
@@ -384,31 +377,13 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
     counters_.forgotten += static_cast<std::size_t>(up.forgotten);
   }
 
-  StoredScan stored;
-  std::vector<Eigen::Vector2d> base_ends;
   for (const ScanPoints& sp : parts) {
     std::vector<Eigen::Vector2d> ends;
     ends.reserve(sp.points.size() + sp.no_return_ends.size());
     for (const auto& p : sp.points) ends.push_back(pose.transform(p));
     // No-return beams clear free space up to the configured ray length, but are no obstacles.
     for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
-    // While stale (after a loop correction) the grid is rebuilt from scan_store_ when next read.
-    if (!free_stale_) free_.addScan(pose.transform(sp.sensor_origin), ends);
-    if (graph_enabled_ && config_.loop_closure) {
-      base_ends.insert(base_ends.end(), sp.points.begin(), sp.points.end());
-      base_ends.insert(base_ends.end(), sp.no_return_ends.begin(), sp.no_return_ends.end());
-    }
-  }
-  if (graph_enabled_ && config_.loop_closure) {
-    // Keep the rays in the base frame (decimated) to re-ray-cast after a loop correction. With
-    // several lasers they are stored from the first one's origin (an approximation of the
-    // experimental back end: free space behind the robot is cleared from the front laser).
-    stored.origin = parts.empty() ? Eigen::Vector2f(Eigen::Vector2f::Zero())
-                                  : Eigen::Vector2f(parts[0].sensor_origin.cast<float>());
-    for (int i : voxelSubsample(base_ends, 0.5 * config_.free_space.resolution))
-      stored.ends.emplace_back(base_ends[i].cast<float>());
-    scan_store_.resize(keyframe + 1);
-    scan_store_[keyframe] = std::move(stored);
+    free_.addScan(pose.transform(sp.sensor_origin), ends);
   }
 }
 
@@ -460,11 +435,6 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   free_ = std::move(free);
   keyframes_ = s.keyframes;
   next_keyframe_ = max_kf;
-  // Loaded keyframes have no pose-graph nodes: loop closure stays off until reset().
-  graph_.clear();
-  graph_enabled_ = false;
-  scan_store_.clear();
-  free_stale_ = false;
   trajectory_.clear();
   initialized_ = false;
   last_odometry_.reset();
@@ -484,12 +454,6 @@ void Mapper::reset() {
   free_.clear();
   keyframes_.clear();
   trajectory_.clear();
-  graph_.clear();
-  graph_enabled_ = true;
-  scan_store_.clear();
-  free_stale_ = false;
-  last_optimization_ = -1000000;
-  last_wide_search_ = -1000000;
   counters_ = MapperCounters();
   initialized_ = false;
   pose_ = Pose2();
@@ -513,11 +477,7 @@ void Mapper::resetTracking() {
 }
 
 std::size_t Mapper::trimTrajectory(std::size_t keep) {
-  // The graph's node k is trajectory_[k] (processScan adds both, loop corrections rewrite the
-  // trajectory from the nodes): dropping entries would misalign them.
-  const bool graph_in_use = graph_.numNodes() > 0 ||
-                            (graph_enabled_ && config_.loop_closure && !config_.localization_only);
-  if (graph_in_use || trajectory_.size() <= keep) return 0;
+  if (trajectory_.size() <= keep) return 0;
   const std::size_t drop = trajectory_.size() - keep;
   trajectory_.erase(trajectory_.begin(), trajectory_.begin() + static_cast<std::ptrdiff_t>(drop));
   return drop;

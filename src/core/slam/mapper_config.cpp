@@ -51,32 +51,6 @@ std::string MapperConfig::validate() const {
     return "forget_view_spacing must be >= 0";
   if (!(icp_subsample >= 0.0)) return "icp_subsample must be >= 0 (0: no subsampling)";
   if (!(search_subsample > 0.0)) return "search_subsample must be > 0";
-  if (loop_min_gap < 1) return "loop_min_gap must be >= 1";
-  if (!(loop_min_old_fraction >= 0.0 && loop_min_old_fraction <= 1.0))
-    return "loop_min_old_fraction must be in [0, 1]";
-  if (loop_min_old_points < 3) return "loop_min_old_points must be >= 3";
-  if (!(loop_min_inlier_ratio >= 0.0 && loop_min_inlier_ratio <= 1.0))
-    return "loop_min_inlier_ratio must be in [0, 1]";
-  if (!(loop_max_rms > 0.0)) return "loop_max_rms must be > 0";
-  if (!(loop_trigger_xy >= 0.0)) return "loop_trigger_xy must be >= 0";
-  if (!(loop_trigger_yaw >= 0.0)) return "loop_trigger_yaw must be >= 0";
-  if (loop_min_scans_between_optimizations < 0)
-    return "loop_min_scans_between_optimizations must be >= 0";
-  if (!(loop_huber >= 0.0)) return "loop_huber must be >= 0";
-  if (loop_search_interval < 1) return "loop_search_interval must be >= 1";
-  const std::pair<const char*, double> loop_positive[] = {
-      {"loop_search_radius", loop_search_radius},
-      {"loop_points_radius", loop_points_radius},
-      {"loop_window_xy", loop_window_xy},
-      {"loop_window_yaw", loop_window_yaw}};
-  for (const auto& [name, v] : loop_positive)
-    if (!(v > 0.0) || !std::isfinite(v))
-      return std::string(name) + " must be a finite value > 0, got " + std::to_string(v);
-  if (!(loop_min_score >= 0.0 && loop_min_score <= 1.0)) return "loop_min_score must be in [0, 1]";
-  if (!(loop_wide_min_inlier_ratio >= 0.0 && loop_wide_min_inlier_ratio <= 1.0))
-    return "loop_wide_min_inlier_ratio must be in [0, 1]";
-  if (!(loop_min_degeneracy >= 0.0 && loop_min_degeneracy <= 1.0))
-    return "loop_min_degeneracy must be in [0, 1]";
   if (!(info_effective_points > 0.0)) return "info_effective_points must be > 0";
   if (!(info_sigma_min > 0.0)) return "info_sigma_min must be > 0";
   if (!(info_floor_xy >= 0.0)) return "info_floor_xy must be >= 0";

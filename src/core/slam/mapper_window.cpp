@@ -9,15 +9,6 @@
 
 namespace sparse_nav::core {
 
-SearchWindow Mapper::windowFor(const std::optional<Pose2>& inc) const {
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  propagateCovariance(cov, Pose2(), inc);
-  SearchWindow w = windowOf(cov);
-  w.xy = std::min(w.xy, config_.window_xy_max);
-  w.yaw = std::min(w.yaw, config_.window_yaw_max);
-  return w;
-}
-
 void Mapper::propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
                                  const std::optional<Pose2>& inc) const {
   const double k = config_.window_sigmas > 0.0 ? config_.window_sigmas : 3.0;

@@ -79,4 +79,8 @@ std::string Args::choice(const std::string& name, const std::vector<std::string>
   throw UsageError(name + ": '" + v + "' is not one of " + list);
 }
 
+void rejectRemovedOption(const Args& args, const std::string& name, const std::string& instead) {
+  if (args.has(name)) throw UsageError(name + " was removed: " + instead);
+}
+
 }  // namespace sparse_nav::offline

@@ -48,4 +48,17 @@ class Args {
   std::map<std::string, std::string> values_;  ///< flags map to ""
 };
 
+/// An option that no longer exists but was given (it must be in the Args' option list so that
+/// the parser lets it through): UsageError "NAME was removed: INSTEAD", clearer than the parser's
+/// "unknown option" for a user of an older command line.
+void rejectRemovedOption(const Args& args, const std::string& name, const std::string& instead);
+
+/// --loop-closure (the Mapper's experimental pose graph, removed in session 13), for map and
+/// simmap: the batch pass and the Slam nodelet's back end are the loop closures.
+inline void rejectLoopClosureOption(const Args& args) {
+  rejectRemovedOption(args, "--loop-closure",
+                      "the loop closure is the batch pass (--batch-loops on|off, on by default); "
+                      "online, the Slam nodelet's loop_closure: true");
+}
+
 }  // namespace sparse_nav::offline

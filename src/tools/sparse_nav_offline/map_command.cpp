@@ -46,7 +46,7 @@ using Clock = std::chrono::steady_clock;
 
 struct MapOptions {
   std::string log, out;
-  std::string odometry, init, icp, loop_closure, batch;
+  std::string odometry, init, icp, batch;
   bool quiet = false;
   core::MapperConfig config;
   core::BatchLoopClosureConfig batch_config;
@@ -86,9 +86,8 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   o.odometry = args.choice("--odometry", {"log", "none"});
   o.init = args.choice("--init", {"correlative", "none"});
   o.icp = args.choice("--icp", {"point-to-line", "point-to-point"});
-  o.loop_closure = args.choice("--loop-closure", {"off", "on"});
+  rejectLoopClosureOption(args);
   o.quiet = args.has("--quiet");
-  o.config.loop_closure = o.loop_closure == "on";
   o.config.reject_back_faces = args.choice("--reject-back-faces", {"off", "on"}) == "on";
   // The batch pass matches as the front end does (as simmap and the Slam nodelet's ~optimize).
   o.batch_config.reject_back_faces = o.config.reject_back_faces;
@@ -125,13 +124,8 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   if (o.mount.mode == LaserMountOption::Mode::kEstimate && o.odometry != "log")
     throw UsageError("--laser-mount estimate needs the odometry (--odometry log)");
   // Batch loop closure: on by default, for logs and bags alike (on a bag the Slam nodelet's
-  // ~optimize at the replay's end gives the same result); off beside the online back end
-  // (--loop-closure on).
-  const bool batch_default = !o.config.loop_closure;
-  o.batch = args.has("--batch-loops") ? args.choice("--batch-loops", {"off", "on"})
-                                      : (batch_default ? "on" : "off");
-  if (o.batch == "on" && o.config.loop_closure)
-    throw UsageError("--batch-loops on and --loop-closure on exclude each other");
+  // ~optimize at the replay's end gives the same result).
+  o.batch = args.choice("--batch-loops", {"on", "off"});
   for (const char* name : {"--scan-topic", "--base-frame", "--odom-frame", "--odom-topic"}) {
     if (!args.has(name)) continue;
     if (!o.bag) throw UsageError(std::string(name) + " is for rosbag input only");
@@ -388,10 +382,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
   s["config"]["odometry"] = o.odometry;
   s["config"]["init"] = o.init;
   s["config"]["icp"] = o.icp;
-  s["config"]["loop_closure"] = o.loop_closure;
   s["tracking"] = trackingJson(c, tracking);
-  s["loop_edges"] = c.loop_edges;
-  s["optimizations"] = c.optimizations;
   s["config"]["batch_loops"] = o.batch;
   if (batch.map) {
     s["batch"]["candidates"] = batch.result.candidates;

@@ -247,7 +247,7 @@ TourConfig tourConfig(const Args& args, double radius, std::uint64_t seed) {
     throw UsageError(e.rfind("count", 0) == 0 ? "--people" + e.substr(5) : "--people: " + e);
   core::MapperConfig& m = c.mapper;
   m.map.eps_d = args.number("--eps", m.map.eps_d);
-  m.loop_closure = args.choice("--loop-closure", {"off", "on"}) == "on";
+  rejectLoopClosureOption(args);
   // The simulated worlds' walls are thinner than eps_d, as in sim.launch.
   m.reject_back_faces = args.choice("--reject-back-faces", {"on", "off"}) == "on";
   m.degenerate_prior = args.number("--degenerate-prior", 0.4);
@@ -255,11 +255,8 @@ TourConfig tourConfig(const Args& args, double radius, std::uint64_t seed) {
   // maze's tour (bench/RESULTS.md).
   m.forget_seen_through = args.choice("--forget", {"off", "on"}) == "on";
   if (const std::string problem = m.validate(); !problem.empty()) throw UsageError(problem);
-  // Batch loop closure after the tour, as `map` does (on unless the online back end is).
-  c.batch = args.has("--batch-loops") ? args.choice("--batch-loops", {"on", "off"}) == "on"
-                                      : !m.loop_closure;
-  if (c.batch && m.loop_closure)
-    throw UsageError("--batch-loops on and --loop-closure on exclude each other");
+  // Batch loop closure after the tour, as `map` does.
+  c.batch = args.choice("--batch-loops", {"on", "off"}) == "on";
   c.batch_config.reject_back_faces = m.reject_back_faces;
   return c;
 }

@@ -1,4 +1,4 @@
-// Back-face rejection of FieldIcpTarget and AgeFilteredIcpTarget: a wall thinner than eps_D keeps
+// Back-face rejection of FieldIcpTarget: a wall thinner than eps_D keeps
 // only the face seen first in the sparse map; a scan of the other face must not be pulled onto it.
 #include "sparse_nav/core/slam/icp_targets.hpp"
 
@@ -64,27 +64,6 @@ TEST(FieldIcpTarget, ScanOfTheFarFaceIsNotPulledOntoTheStoredFace) {
   EXPECT_NEAR(without.transform.translation().y(), robot.y() - 0.1, 0.03);
   EXPECT_NEAR(with.transform.translation().y(), robot.y(), 0.03);
   EXPECT_NEAR(with.transform.translation().x(), robot.x(), 0.03);
-}
-
-TEST(AgeFilteredIcpTarget, BackFacesAreSkippedForTheNearestFrontFace) {
-  // The loop back end's re-registrations: old keyframe 0 holds the south face of the thin wall
-  // (normals -y); keyframe 5 a point on its north face (normal +y) a little farther from the
-  // query. Seen from the north, the south face is skipped and the north one is the answer.
-  SparsePointMap2 map;
-  ASSERT_TRUE(map.insert({3.0, 0.0}, {3.0, 0.0}, {0.0, -1.0}, 0));
-  ASSERT_TRUE(map.insert({3.2, 0.1}, {3.2, 0.1}, {0.0, 1.0}, 5));
-  Eigen::Vector2d point, normal;
-  const Eigen::Vector2d north(3.0, 2.0), south(3.0, -2.0);
-  const Eigen::Vector2d q(3.0, 0.04);
-  ASSERT_TRUE((AgeFilteredIcpTarget{map, 10, true}.nearest(q, 0.5, point, normal)));
-  EXPECT_NEAR((point - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 1e-12);  // every face counts
-  ASSERT_TRUE((AgeFilteredIcpTarget{map, 10, true, &north}.nearest(q, 0.5, point, normal)));
-  EXPECT_NEAR((point - Eigen::Vector2d(3.2, 0.1)).norm(), 0.0, 1e-12);
-  ASSERT_TRUE((AgeFilteredIcpTarget{map, 10, true, &south}.nearest(q, 0.5, point, normal)));
-  EXPECT_NEAR((point - Eigen::Vector2d(3.0, 0.0)).norm(), 0.0, 1e-12);
-  // The age filter still applies: only keyframes >= 3 ("recent"), seen from the south, leaves
-  // the north face, which faces away: nothing.
-  EXPECT_FALSE((AgeFilteredIcpTarget{map, 3, false, &south}.nearest(q, 0.5, point, normal)));
 }
 
 }  // namespace

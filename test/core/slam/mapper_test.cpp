@@ -1,5 +1,4 @@
-// The Mapper's registration and insertion (core/slam/mapper). Its experimental online loop
-// closure (mapper_graph, loop_closure: true) is exercised by mapper_trim_test.
+// The Mapper's registration and insertion (core/slam/mapper).
 #include "sparse_nav/core/slam/mapper.hpp"
 
 #include <gtest/gtest.h>
@@ -498,7 +497,6 @@ TEST(Mapper, ResetEmptiesEverything) {
   EXPECT_EQ(mapper.counters().registered, 0u);
   EXPECT_EQ(mapper.counters().filter.valid, 0u);
   EXPECT_TRUE(mapper.freeSpace().grid().empty());
-  EXPECT_TRUE(mapper.graph().nodes().empty());
   EXPECT_TRUE(mapper.snapshot().points.empty());
   EXPECT_TRUE(mapper.snapshot().keyframes.empty());
   EXPECT_EQ(mapper.pose().x, 0.0);

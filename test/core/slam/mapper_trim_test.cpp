@@ -1,5 +1,5 @@
 // Mapper::trimTrajectory (issue 17: bounded memory in long localization runs): drops the oldest
-// entries only when the back end does not index them.
+// entries (the map keeps every point; nothing else indexes the trajectory).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -30,14 +30,16 @@ void drive(Mapper& mapper, int n, int first = 0) {
   }
 }
 
-TEST(MapperTrim, MappingWithLoopClosureKeepsEverything) {
-  MapperConfig config;
-  config.loop_closure = true;
-  Mapper mapper{config};
+TEST(MapperTrim, MappingTrimsOnlyTheRecordNotTheMap) {
+  // Nothing indexes the trajectory any more (the online back end keeps its own record): a trim
+  // drops the oldest entries and leaves the map as it was.
+  Mapper mapper{MapperConfig()};
   drive(mapper, 30);
   ASSERT_EQ(mapper.trajectory().size(), 30u);
-  EXPECT_EQ(mapper.trimTrajectory(10), 0u) << "the pose graph indexes the trajectory";
-  EXPECT_EQ(mapper.trajectory().size(), 30u);
+  const std::size_t points = mapper.map().size();
+  EXPECT_EQ(mapper.trimTrajectory(10), 20u);
+  EXPECT_EQ(mapper.trajectory().size(), 10u);
+  EXPECT_EQ(mapper.map().size(), points);
 }
 
 TEST(MapperTrim, LocalizationKeepsTheNewestAndTracksOn) {

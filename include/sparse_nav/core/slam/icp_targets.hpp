@@ -40,29 +40,4 @@ struct FieldIcpTarget {
   }
 };
 
-/// Only the map points of old keyframes (keyframe < split, `old` true) or of recent ones
-/// (`old` false), through the exact hash-grid query: used to tell a loop from the recent drift.
-/// With a viewpoint, points facing away from it are skipped as in FieldIcpTarget (the nearest
-/// point that faces the robot is taken instead).
-struct AgeFilteredIcpTarget {
-  const SparsePointMap2& map;
-  std::uint32_t split;
-  bool old;
-  const Eigen::Vector2d* viewpoint = nullptr;  ///< null: every face counts
-  bool nearest(const Eigen::Vector2d& q, double max_distance, Eigen::Vector2d& point,
-               Eigen::Vector2d& normal) const {
-    const auto nb = map.nearestIf(q, max_distance, [this](std::uint32_t i) {
-      const auto& p = map.point(i);
-      if ((p.keyframe < split) != old) return false;
-      if (!viewpoint || p.normal.squaredNorm() <= 0.5) return true;
-      const Eigen::Vector2d to_view = *viewpoint - p.position;
-      return p.normal.dot(to_view) >= FieldIcpTarget::kMinFacing * to_view.norm();
-    });
-    if (!nb) return false;
-    point = map.point(nb->index).position;
-    normal = map.point(nb->index).normal;
-    return true;
-  }
-};
-
 }  // namespace sparse_nav::core

@@ -22,7 +22,6 @@
 #include "sparse_nav/core/common/laser_scan.hpp"
 #include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/core/common/scan_points.hpp"
-#include "sparse_nav/core/slam/backend/pose_graph.hpp"
 #include "sparse_nav/core/slam/correlative_matcher.hpp"
 #include "sparse_nav/core/slam/free_space_grid.hpp"
 #include "sparse_nav/core/slam/icp.hpp"
@@ -158,36 +157,9 @@ struct MapperConfig {
   double max_correction_xy = 0.3;
   double max_correction_yaw = 0.1;
 
-  // Loop closure: a pose graph over all scans. When a registered scan matches points of "old"
-  // keyframes (older than loop_min_gap scans), it is registered again against the old points
-  // only (a loop edge to the old keyframe it matches most) and against the recent points only
-  // (the sequential edge), so the drift accumulated in between shows up as disagreement; when a
-  // loop edge disagrees with the current estimate by more than loop_trigger_*, the graph is
-  // optimised and the map re-anchored (points move with their keyframes, then the eps_D rule is
-  // applied again).
-  bool loop_closure = false;  ///< experimental: not yet better than without (bench/RESULTS.md)
-  int loop_min_gap = 50;      ///< scans
-  double loop_min_old_fraction = 0.2;  ///< of the scan's inliers
-  int loop_min_old_points = 20;
-  double loop_min_inlier_ratio = 0.4;  ///< old-only ICP inliers / scan points
-  double loop_max_rms = 0.06;          ///< m
-  double loop_trigger_xy = 0.03;       ///< m
-  double loop_trigger_yaw = 0.01;      ///< rad
-  int loop_min_scans_between_optimizations = 10;
-  double loop_huber = 3.0;  ///< Huber kernel on loop edges (Mahalanobis distance)
-  // Wide loop search: when the scan does not already match old points (drift has put the robot
-  // beside the old walls, not on them) but old keyframes lie within loop_search_radius, the scan
-  // is matched against the old points alone with a correlative search of +-loop_window_*, then
-  // ICP. Strict acceptance, because a wrong loop is worse than none.
-  bool loop_wide_search = true;
-  int loop_search_interval = 5;             ///< scans between wide searches
-  double loop_search_radius = 3.0;          ///< old keyframe this close to the estimate (m)
-  double loop_points_radius = 12.0;         ///< old points this close to the estimate are used (m)
-  double loop_window_xy = 1.0;              ///< m
-  double loop_window_yaw = 0.2;             ///< rad
-  double loop_min_score = 0.5;              ///< correlative score of the wide search (0..1)
-  double loop_wide_min_inlier_ratio = 0.6;  ///< old-only ICP inliers / scan points
-  double loop_min_degeneracy = 0.05;        ///< ICP degeneracy (0 = a corridor) of a wide loop
+  // Registration information: the pose covariance the Slam publishes, the odometry noise
+  // estimate's floor and the pose graphs' registration edges (the online back end and the batch
+  // pass, backend/registration_information.hpp) share this one model.
   /// Information of a registration = ICP J^T J / sigma^2 scaled to this many independent points
   /// (neighbouring scan points are correlated; without it the graph trusts ICP far too much).
   double info_effective_points = 30.0;
@@ -213,10 +185,8 @@ struct ScanUpdate {
   Pose2 pose;  ///< estimated robot base pose in the map frame
   double search_score = 0.0;
   IcpResult<2> icp;
-  int inserted = 0;          ///< points added to the map
-  int forgotten = 0;         ///< map points removed: the laser saw through them
-  bool loop_closed = false;  ///< a loop edge was added for this scan
-  bool optimized = false;    ///< the pose graph was optimised and the map re-anchored
+  int inserted = 0;   ///< points added to the map
+  int forgotten = 0;  ///< map points removed: the laser saw through them
   int valid_points = 0;
   ScanFilterStats filter;
   SearchWindow window;  ///< the search window used (or that would have been used)
@@ -240,7 +210,6 @@ const char* toString(ScanUpdate::Status s);
 
 struct MapperCounters {
   std::size_t scans = 0, registered = 0, rejected = 0, too_few_points = 0;
-  std::size_t loop_edges = 0, optimizations = 0;
   ScanFilterStats filter;
   std::size_t lost_episodes = 0;  ///< times the pose was declared lost
   std::size_t lost_scans = 0;     ///< scans processed while not tracking
@@ -306,8 +275,8 @@ class Mapper {
   const SparsePointMap2& map() const { return map_; }
   /// The map's nearest-point field (its grids' tiles and bounding-box views, e.g. for memory).
   const NearestPointField& field() const { return field_; }
-  /// The observed-free-space grid (rebuilt from the stored scans after a loop correction).
-  const FreeSpaceGrid& freeSpace() const;
+  /// The observed-free-space grid.
+  const FreeSpaceGrid& freeSpace() const { return free_; }
   const MapperCounters& counters() const { return counters_; }
   const Pose2& pose() const { return pose_; }
   TrackingState trackingState() const { return state_; }
@@ -325,12 +294,9 @@ class Mapper {
   /// rejected and too-few-points scans, at their prior). Loop closures may revise past entries.
   const std::vector<Pose2>& trajectory() const { return trajectory_; }
   /// Forgets all but the newest `keep` trajectory entries, for long runs whose trajectory is only
-  /// a record (localization: a loaded map, or localization_only). While the back end holds a
-  /// pose-graph node per entry (mapping with loop closure) the entries are its node indices and
-  /// nothing is dropped. Returns how many entries were dropped.
+  /// a record (localization: a loaded map, or localization_only). Returns how many entries were
+  /// dropped.
   std::size_t trimTrajectory(std::size_t keep);
-  /// The back-end's pose graph (one node per scan while loop closure is on).
-  const PoseGraph2& graph() const { return graph_; }
   void setLocalizationOnly(bool on) { config_.localization_only = on; }
 
   /// The whole map state (points, keyframes, free space, parameters) as plain data.
@@ -359,7 +325,8 @@ class Mapper {
 
   /// Information (robot frame x, y, yaw) of a registration: ICP's J^T J scaled by
   /// info_effective_points and the residual, with the info_floor_* model-error floor. Weak along
-  /// a corridor. Used for the pose graphs (the online back end and batch_loop_closure.hpp).
+  /// a corridor. Used for the pose graphs (the online back end and batch_loop_closure.hpp;
+  /// mapper_information.cpp).
   Eigen::Matrix3d registrationInformation(const IcpResult<2>& icp) const;
 
  private:
@@ -390,8 +357,6 @@ class Mapper {
   /// The open episode's scans: from its first rejection up to this scan, or up to the one
   /// before when this scan recovered.
   void countEpisodeScans(std::size_t scan_index, const ScanUpdate& up);
-  /// The window of one step from a registered pose (the back end's odometry information).
-  SearchWindow windowFor(const std::optional<Pose2>& odometry_increment) const;
   /// Adds the motion model's covariance of one step (odometry increment, or none) to `cov`
   /// (map frame), moved along from `from`.
   void propagateCovariance(Eigen::Matrix3d& cov, const Pose2& from,
@@ -418,21 +383,9 @@ class Mapper {
   bool registerAt(const std::vector<Eigen::Vector2d>& points, const Pose2& prior,
                   const SearchWindow& window, ScanUpdate& up, std::vector<Eigen::Vector2d>& icp_pts,
                   Pose2& result, double min_inlier_ratio, double max_rms);
-  Eigen::Matrix3d odometryInformation(const SearchWindow& window) const;
   /// `result` with its translation along the match's weakest direction blended towards
   /// `reference` (config_.degenerate_prior); `result` itself when the match is not degenerate.
   Pose2 blendDegenerate(const Pose2& result, const Pose2& reference, const IcpResult<2>& icp) const;
-  /// Back-end step for scan `node` after a registration: edges, loop detection, optimisation.
-  void updateGraph(int node, const std::vector<Eigen::Vector2d>& icp_points,
-                   const std::optional<Pose2>& increment, ScanUpdate& update);
-  /// Wide loop search of the registered scan `node` against old points only; adds the loop edge
-  /// and returns true when one is accepted.
-  bool searchWideLoop(int node, const std::vector<Eigen::Vector2d>& icp_points, ScanUpdate& up);
-  /// Adds a loop edge to `from` measured by `result` and optimises when it disagrees.
-  void addLoopEdge(int from, int node, const IcpResult<2>& result, ScanUpdate& up);
-  /// Moves every map point with its keyframe's node pose and rebuilds the lookups.
-  void reanchorMap(const std::vector<Pose2>& poses_before);
-  void rebuildFreeSpace() const;
   void insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
                   std::uint32_t keyframe, ScanUpdate& update);
   /// Counts the map points this scan sees through and removes those seen through
@@ -450,17 +403,7 @@ class Mapper {
   };
   std::vector<SeeThrough> see_through_;
   NearestPointField field_;
-  mutable FreeSpaceGrid free_;  // rebuilt lazily (free_stale_) from scan_store_
-  mutable bool free_stale_ = false;
-  PoseGraph2 graph_;
-  bool graph_enabled_ = true;  ///< off after loadSnapshot (loaded keyframes have no nodes)
-  int last_optimization_ = -1000000;
-  int last_wide_search_ = -1000000;
-  struct StoredScan {
-    Eigen::Vector2f origin;             ///< sensor origin, base frame
-    std::vector<Eigen::Vector2f> ends;  ///< ray ends, base frame (decimated)
-  };
-  std::vector<StoredScan> scan_store_;  ///< per node, for re-ray-casting; empty ends: none
+  FreeSpaceGrid free_;
   std::vector<MapSnapshot::Keyframe> keyframes_;
   std::vector<Pose2> trajectory_;
   MapperCounters counters_;
