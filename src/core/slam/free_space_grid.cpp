@@ -27,6 +27,16 @@ std::uint8_t FreeSpaceGrid::freeCount(const Eigen::Vector2d& p) const {
 
 void FreeSpaceGrid::addScan(const Eigen::Vector2d& origin,
                             const std::vector<Eigen::Vector2d>& ends) {
+  castScan(origin, ends, 1);
+}
+
+void FreeSpaceGrid::removeScan(const Eigen::Vector2d& origin,
+                               const std::vector<Eigen::Vector2d>& ends) {
+  castScan(origin, ends, -1);
+}
+
+void FreeSpaceGrid::castScan(const Eigen::Vector2d& origin,
+                             const std::vector<Eigen::Vector2d>& ends, int step) {
   if (ends.empty()) return;
   const int ox = TiledGrid<std::uint8_t>::globalCell(origin.x(), inv_res_);
   const int oy = TiledGrid<std::uint8_t>::globalCell(origin.y(), inv_res_);
@@ -49,17 +59,25 @@ void FreeSpaceGrid::addScan(const Eigen::Vector2d& origin,
     x1 = std::max(x1, ex);
     y1 = std::max(y1, ey);
   }
-  grid_.ensureGlobal(x0, y0, x1, y1);  // the bounding-box view only
+  if (step > 0) grid_.ensureGlobal(x0, y0, x1, y1);  // the bounding-box view only
   TileWriter<std::uint8_t> writer(grid_);
-  for (const auto& c : cells) rayCast(writer, ox, oy, c.x(), c.y());
+  for (const auto& c : cells) rayCast(writer, ox, oy, c.x(), c.y(), step);
 }
 
 // The cells from (x0, y0) to (x1, y1), global, without the end cell (the obstacle).
-void FreeSpaceGrid::rayCast(TileWriter<std::uint8_t>& writer, int x0, int y0, int x1, int y1) {
-  forEachLineCell(x0, y0, x1, y1, false, [&writer](int x, int y) {
-    std::uint8_t& c = writer.ref(x, y);
-    if (c < 255) ++c;
-  });
+void FreeSpaceGrid::rayCast(TileWriter<std::uint8_t>& writer, int x0, int y0, int x1, int y1,
+                            int step) {
+  if (step > 0) {
+    forEachLineCell(x0, y0, x1, y1, false, [&writer](int x, int y) {
+      std::uint8_t& c = writer.ref(x, y);
+      if (c < 255) ++c;
+    });
+  } else {
+    forEachLineCell(x0, y0, x1, y1, false, [&writer](int x, int y) {
+      std::uint8_t& c = writer.ref(x, y);
+      if (c > 0 && c < 255) --c;
+    });
+  }
 }
 
 void FreeSpaceGrid::toSnapshot(MapSnapshot& s) const {

@@ -145,12 +145,14 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
   up.dead_reckoning_covariance = poseCovariance();
 
   // 5. Insert.
-  if (insert && !config_.localization_only) insertScan(up.pose, parts, stamp, keyframe, up);
+  const bool cast = insert && !config_.localization_only;
+  if (cast) insertScan(up.pose, parts, stamp, keyframe, up);
 
   // After a relocalization the jump is a correction, not a motion.
   if (initialized_) last_delta_ = Pose2::between(pose_, up.relocalized ? up.prior : up.pose);
   pose_ = up.pose;
   trajectory_.push_back(up.pose);
+  cast_.push_back(cast);
   initialized_ = true;
   // A scan without odometry breaks the odometry chain: the next increment must not span it
   // (its motion was already extrapolated at constant velocity).
@@ -436,6 +438,8 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   keyframes_ = s.keyframes;
   next_keyframe_ = max_kf;
   trajectory_.clear();
+  cast_.clear();
+  trimmed_ = false;
   initialized_ = false;
   last_odometry_.reset();
   last_delta_ = Pose2();
@@ -454,6 +458,8 @@ void Mapper::reset() {
   free_.clear();
   keyframes_.clear();
   trajectory_.clear();
+  cast_.clear();
+  trimmed_ = false;
   counters_ = MapperCounters();
   initialized_ = false;
   pose_ = Pose2();
@@ -480,6 +486,8 @@ std::size_t Mapper::trimTrajectory(std::size_t keep) {
   if (trajectory_.size() <= keep) return 0;
   const std::size_t drop = trajectory_.size() - keep;
   trajectory_.erase(trajectory_.begin(), trajectory_.begin() + static_cast<std::ptrdiff_t>(drop));
+  cast_.erase(cast_.begin(), cast_.begin() + static_cast<std::ptrdiff_t>(drop));
+  trimmed_ = true;
   return drop;
 }
 

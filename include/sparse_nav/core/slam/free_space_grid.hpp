@@ -30,6 +30,11 @@ class FreeSpaceGrid {
   const Config& config() const { return config_; }
   /// Marks the cells from `origin` up to (not including) the cell of each end point as free.
   void addScan(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& ends);
+  /// Takes back what addScan(origin, ends) added: each cell on the rays counts one observation
+  /// less. Exact below the 255 cap; a capped cell stays capped (its true count is unknown), so
+  /// it never turns unobserved while other scans may still see it. The grid's window does not
+  /// shrink.
+  void removeScan(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& ends);
 
   /// Number of free observations of the cell containing p (0 = never observed free).
   std::uint8_t freeCount(const Eigen::Vector2d& p) const;
@@ -44,7 +49,9 @@ class FreeSpaceGrid {
   void fromSnapshot(const MapSnapshot& s);
 
  private:
-  void rayCast(TileWriter<std::uint8_t>& writer, int x0, int y0, int x1, int y1);
+  /// addScan (step +1) and removeScan (step -1).
+  void castScan(const Eigen::Vector2d& origin, const std::vector<Eigen::Vector2d>& ends, int step);
+  void rayCast(TileWriter<std::uint8_t>& writer, int x0, int y0, int x1, int y1, int step);
 
   Config config_;
   double inv_res_;

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -297,6 +298,19 @@ class Mapper {
   /// a record (localization: a loaded map, or localization_only). Returns how many entries were
   /// dropped.
   std::size_t trimTrajectory(std::size_t keep);
+  /// Scan k's points as they were inserted (one ScanPoints per laser): rewindTo's source.
+  using ScanPartsOf = std::function<std::vector<ScanPoints>(std::size_t)>;
+  /// Takes the scans from trajectory entry `first` on back out, as if they had never been
+  /// processed (mapper_rewind.cpp): their map points, keyframes, trajectory entries and their
+  /// rays in the free-space grid (cast again backwards from `parts_of(k)` at the pose they were
+  /// inserted at; asked only for the scans that were inserted). The caller then processes them
+  /// again, e.g. processScanAt at corrected poses, and the map holds what inserting every scan
+  /// in order would give: no scan before `first` lost a point to a later one (the eps_D rule
+  /// keeps the older point). The free-space counts are exact below their 255 cap; a capped cell
+  /// stays capped. Refused (false, nothing changes) with forget_seen_through (a forgotten point
+  /// cannot come back) and after trimTrajectory (entries no longer match keyframes). Counters
+  /// keep counting: they count processing calls. The tracking state is the caller's (setPose).
+  bool rewindTo(std::size_t first, const ScanPartsOf& parts_of);
   void setLocalizationOnly(bool on) { config_.localization_only = on; }
 
   /// The whole map state (points, keyframes, free space, parameters) as plain data.
@@ -388,6 +402,8 @@ class Mapper {
   Pose2 blendDegenerate(const Pose2& result, const Pose2& reference, const IcpResult<2>& icp) const;
   void insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts, double stamp,
                   std::uint32_t keyframe, ScanUpdate& update);
+  /// The rays insertScan cast for `parts` at `pose`, the other way (mapper_rewind.cpp).
+  void uncastScan(const Pose2& pose, const std::vector<ScanPoints>& parts);
   /// Counts the map points this scan sees through and removes those seen through
   /// forget_after times (mapper_forget.cpp); returns how many went.
   int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
@@ -406,6 +422,8 @@ class Mapper {
   FreeSpaceGrid free_;
   std::vector<MapSnapshot::Keyframe> keyframes_;
   std::vector<Pose2> trajectory_;
+  std::vector<bool> cast_;  ///< per trajectory entry: it was inserted (its rays cast)
+  bool trimmed_ = false;    ///< trimTrajectory dropped entries since the last reset / load
   MapperCounters counters_;
 
   bool initialized_ = false;  ///< a first pose exists (tracking state, not two-phase init)

@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "sparse_nav/core/common/laser_scan.hpp"
@@ -45,6 +46,26 @@ struct BatchPassResult {
   double rebuild_ms = 0.0;  ///< the map rebuilt at the corrected poses
   std::unique_ptr<Mapper> map;
   std::size_t scans = 0;  ///< the recorded scans the pass corrected (the first ones)
+};
+
+/// When a scan counts as moved for BatchPass::updateMap: its corrected pose differs from the
+/// pose its points were inserted at by more than this. Far below eps_D, and 1 mrad moves a point
+/// 12 m away (the free-space rays' length) by 1.2 cm.
+struct MapUpdateTolerance {
+  double xy = 0.01;    ///< m
+  double yaw = 0.001;  ///< rad
+  std::string validate() const;
+};
+
+/// What BatchPass::updateMap did.
+struct MapUpdateStats {
+  bool updated = false;        ///< false: refused (Mapper::rewindTo), nothing changed
+  std::size_t first = 0;       ///< the first scan taken out (== the map's scans: none moved)
+  std::size_t scans = 0;       ///< the map's scans after the update
+  std::size_t reinserted = 0;  ///< scans taken out and inserted again at their new pose
+  std::size_t appended = 0;    ///< scans the map did not have yet, inserted
+  std::size_t points_removed = 0, points_before = 0, points_after = 0;
+  double ms = 0.0;
 };
 
 class BatchPass {
@@ -84,6 +105,25 @@ class BatchPass {
   /// at the batch pass's), e.g. at the online back end's correction; result.result.poses =
   /// `poses`, so adopt() takes it as it takes run()'s.
   BatchPassResult rebuild(const MapperConfig& config, std::vector<Pose2> poses) const;
+  /// The map `map` of this record's first map.trajectory().size() scans (map scan k = recorded
+  /// scan k: a rebuild(), or a front end that recorded every scan since its reset) brought to
+  /// `poses` (one per scan, at least as many as the map has) without rebuilding the world: the
+  /// scans from the first whose pose in the map differs from `poses` by more than `tolerance`
+  /// are taken out (Mapper::rewindTo) and inserted again at `poses` with the eps_D rule, in
+  /// order, then the scans the map did not have yet are added. The result is rebuild(config,
+  /// poses)'s map but for the unmoved scans before the first moved one, which keep their points
+  /// where they are (within the tolerance). A correction moves every scan after its loop's
+  /// older end, so that is where the work starts. Refused (stats.updated false) when rewindTo
+  /// refuses or the poses do not cover the map: rebuild() is then the tool.
+  MapUpdateStats updateMap(Mapper& map, const std::vector<Pose2>& poses,
+                           const MapUpdateTolerance& tolerance = {}) const;
+  /// updateMap(map, poses for the first poses.size() scans, the rest moved by the last one's
+  /// correction as adopt() moves them), then as adopt(): the record's poses become those, and
+  /// `map` tracks on from its pose moved likewise. In place: the front end's own map, under the
+  /// lock that guards it. Returns the correction, or nothing when updateMap refused.
+  std::optional<Pose2> adoptInPlace(Mapper& map, const std::vector<Pose2>& poses,
+                                    const MapUpdateTolerance& tolerance = {},
+                                    MapUpdateStats* stats = nullptr);
   /// Recorded scan k as the loop closure takes it, at its pose now (front end's, or adopted).
   BatchScan scan(std::size_t k) const;
   /// Per recorded scan: the front end's pose, or the adopted correction.
@@ -113,6 +153,8 @@ class BatchPass {
            const Mapper& mapper, const std::vector<ScanPoints>& parts);
   /// Inserts entry k into `mapper` at `pose` (only recorded when the front end rejected it).
   static void insert(const Entry& e, const Pose2& pose, Mapper& mapper);
+  /// Entry k's points as `mapper` filters them on insertion (Mapper::rewindTo's source).
+  static std::vector<ScanPoints> parts(const Entry& e, const Mapper& mapper);
 
   BatchLoopClosureConfig config_;
   std::vector<std::shared_ptr<const Entry>> entries_;

@@ -1,0 +1,56 @@
+// Mapper::rewindTo: the scans from one on taken back out of the map, so that a correction can
+// insert them again at their corrected poses (BatchPass::updateMap) instead of rebuilding the
+// whole map: the cost follows the scans that moved, not the run.
+#include <algorithm>
+
+#include "sparse_nav/core/slam/map_point_removal.hpp"
+#include "sparse_nav/core/slam/mapper.hpp"
+
+namespace sparse_nav::core {
+
+bool Mapper::rewindTo(std::size_t first, const ScanPartsOf& parts_of) {
+  if (config_.forget_seen_through || trimmed_) return false;
+  if (first >= trajectory_.size()) return true;
+  // Keyframe ids count every processed scan since the reset (or from the loaded map's last).
+  const auto base = static_cast<std::uint32_t>(next_keyframe_ - trajectory_.size());
+  const auto first_keyframe = static_cast<std::uint32_t>(base + first);
+
+  for (std::size_t k = first; k < trajectory_.size(); ++k)
+    if (cast_[k]) uncastScan(trajectory_[k], parts_of(k));
+
+  std::vector<bool> remove(map_.size(), false);
+  bool any = false;
+  for (std::uint32_t i = 0; i < map_.size(); ++i)
+    if (map_.point(i).keyframe >= first_keyframe) any = remove[i] = true;
+  if (any) {
+    // Forgetting is off (see_through_ is unused); the relocalizer's view of the map changed.
+    removeMapPoints(map_, field_, remove, nullptr);
+    pyramid_ = ScorePyramid();
+  }
+
+  keyframes_.erase(std::find_if(keyframes_.begin(), keyframes_.end(),
+                                [first_keyframe](const MapSnapshot::Keyframe& kf) {
+                                  return kf.id >= first_keyframe;
+                                }),
+                   keyframes_.end());
+  trajectory_.resize(first);
+  cast_.resize(first);
+  next_keyframe_ = first_keyframe;
+  initialized_ = !trajectory_.empty();
+  if (initialized_) pose_ = trajectory_.back();
+  last_delta_ = Pose2();
+  return true;
+}
+
+void Mapper::uncastScan(const Pose2& pose, const std::vector<ScanPoints>& parts) {
+  // The same rays as insertScan: every point, then the no-return ends, from each laser.
+  for (const ScanPoints& sp : parts) {
+    std::vector<Eigen::Vector2d> ends;
+    ends.reserve(sp.points.size() + sp.no_return_ends.size());
+    for (const auto& p : sp.points) ends.push_back(pose.transform(p));
+    for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
+    free_.removeScan(pose.transform(sp.sensor_origin), ends);
+  }
+}
+
+}  // namespace sparse_nav::core
