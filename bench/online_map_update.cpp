@@ -165,6 +165,29 @@ void runLog(const Options& o, const std::string& name) {
       corrections, corrections ? full_ms / corrections : 0.0, full_max,
       corrections ? inc_ms / corrections : 0.0, inc_max,
       scanned ? 100.0 * reinserted / scanned : 0.0, front->map().size());
+  // The same update for a correction that moves only the newest scans (a loop whose older end
+  // is recent): the scans from share f of the run on moved by 0.1 m, 0.05 m, 0.01 rad.
+  std::printf("  synthetic corrections on the final record (%zu scans):\n", record.size());
+  std::printf("  %8s %6s %9s %9s %8s %8s\n", "moved_from", "moved", "full_ms", "incr_ms", "differ",
+              "free_obs");
+  for (const double f : {0.95, 0.9, 0.75, 0.5, 0.3}) {
+    const std::vector<core::Pose2>& now = record.poses();
+    const auto from = static_cast<std::size_t>(f * static_cast<double>(now.size()));
+    std::vector<core::Pose2> poses = now;
+    for (std::size_t k = from; k < poses.size(); ++k)
+      poses[k] = now[from] * core::Pose2(0.1, 0.05, 0.01) * core::Pose2::between(now[from], now[k]);
+    core::BatchPassResult side = record.rebuild(config, now);
+    const auto t0 = Clock::now();
+    core::BatchPassResult full = record.rebuild(config, poses);
+    const double f_ms = bench::msSince(t0);
+    const auto t1 = Clock::now();
+    const core::MapUpdateStats st = record.updateMap(*side.map, poses, o.tol);
+    const double i_ms = bench::msSince(t1);
+    const auto a = rows(*full.map), b = rows(*side.map);
+    std::printf("  %8zu %6zu %9.1f %9.1f %8zu %8zu%s\n", from, st.reinserted, f_ms, i_ms,
+                unmatched(a, b) + unmatched(b, a), freeDiff(*full.map, *side.map).second,
+                st.from_scratch ? " (from scratch)" : "");
+  }
   std::vector<io::StampedPose> final_poses;
   for (std::size_t k = 0; k < record.size(); ++k)
     final_poses.push_back({stamps[k], record.poses()[k]});

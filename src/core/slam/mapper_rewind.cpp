@@ -15,17 +15,26 @@ bool Mapper::rewindTo(std::size_t first, const ScanPartsOf& parts_of) {
   const auto base = static_cast<std::uint32_t>(next_keyframe_ - trajectory_.size());
   const auto first_keyframe = static_cast<std::uint32_t>(base + first);
 
-  for (std::size_t k = first; k < trajectory_.size(); ++k)
-    if (cast_[k]) uncastScan(trajectory_[k], parts_of(k));
-
-  std::vector<bool> remove(map_.size(), false);
-  bool any = false;
-  for (std::uint32_t i = 0; i < map_.size(); ++i)
-    if (map_.point(i).keyframe >= first_keyframe) any = remove[i] = true;
-  if (any) {
-    // Forgetting is off (see_through_ is unused); the relocalizer's view of the map changed.
-    removeMapPoints(map_, field_, remove, nullptr);
+  if (first_keyframe == 0) {
+    // Everything goes: clearing is cheaper than taking it out piece by piece, and the grid's
+    // window starts afresh as a rebuild's would.
+    map_.clear();
+    field_.clear();
+    free_.clear();
+    see_through_.clear();
     pyramid_ = ScorePyramid();
+  } else {
+    for (std::size_t k = first; k < trajectory_.size(); ++k)
+      if (cast_[k]) uncastScan(trajectory_[k], parts_of(k));
+    std::vector<bool> remove(map_.size(), false);
+    bool any = false;
+    for (std::uint32_t i = 0; i < map_.size(); ++i)
+      if (map_.point(i).keyframe >= first_keyframe) any = remove[i] = true;
+    if (any) {
+      // Forgetting is off (see_through_ is unused); the relocalizer's view of the map changed.
+      removeMapPoints(map_, field_, remove, nullptr);
+      pyramid_ = ScorePyramid();
+    }
   }
 
   keyframes_.erase(std::find_if(keyframes_.begin(), keyframes_.end(),

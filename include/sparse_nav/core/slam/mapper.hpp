@@ -310,6 +310,7 @@ class Mapper {
   /// stays capped. Refused (false, nothing changes) with forget_seen_through (a forgotten point
   /// cannot come back) and after trimTrajectory (entries no longer match keyframes). Counters
   /// keep counting: they count processing calls. The tracking state is the caller's (setPose).
+  /// From 0 on a map of this run alone (no loaded map under it) the map is simply cleared.
   bool rewindTo(std::size_t first, const ScanPartsOf& parts_of);
   void setLocalizationOnly(bool on) { config_.localization_only = on; }
 

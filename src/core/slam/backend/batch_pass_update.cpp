@@ -45,11 +45,16 @@ MapUpdateStats BatchPass::updateMap(Mapper& map, const std::vector<Pose2>& poses
       break;
     }
   }
+  // Point-by-point removal costs about a quarter of an insertion (bench/RESULTS.md, session 13):
+  // past three quarters of the scans, starting over is cheaper.
+  constexpr double kFromScratchShare = 0.75;
+  if (static_cast<double>(have - first) > kFromScratchShare * static_cast<double>(have)) first = 0;
   if (!map.rewindTo(first, [this, &map](std::size_t k) { return parts(*entries_[k], map); }))
     return st;
   st.points_removed = st.points_before - map.map().size();
   for (std::size_t k = first; k < n; ++k) insert(*entries_[k], poses[k], map);
   st.updated = true;
+  st.from_scratch = first == 0 && have > 0;
   st.first = first;
   st.scans = n;
   st.reinserted = have - first;

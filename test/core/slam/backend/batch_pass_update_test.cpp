@@ -166,6 +166,20 @@ TEST(BatchPassUpdate, MovedScansEqualTheFullRebuild) {
   EXPECT_EQ(r.map->trajectory()[120].x, poses[120].x);
 }
 
+TEST(BatchPassUpdate, MostScansMovedStartsOver) {
+  const LapRun run = mappedLap();
+  BatchPassResult r = run.record.rebuild(run.config, run.record.poses());
+  const std::vector<Pose2> poses = corrected(run.record.poses(), 10, Pose2(0.2, 0.1, 0.02));
+  const MapUpdateStats st = run.record.updateMap(*r.map, poses);
+  ASSERT_TRUE(st.updated);
+  EXPECT_TRUE(st.from_scratch);
+  EXPECT_EQ(st.first, 0u);
+  const BatchPassResult full = run.record.rebuild(run.config, poses);
+  expectSameMap(*r.map, *full.map);
+  // From scratch the free space is the rebuild's exactly, its window included.
+  EXPECT_EQ(r.map->snapshot().free_cells, full.map->snapshot().free_cells);
+}
+
 TEST(BatchPassUpdate, NoTwoPointsWithinEpsD) {
   const LapRun run = mappedLap();
   BatchPassResult r = run.record.rebuild(run.config, run.record.poses());

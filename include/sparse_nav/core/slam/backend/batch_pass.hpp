@@ -60,6 +60,7 @@ struct MapUpdateTolerance {
 /// What BatchPass::updateMap did.
 struct MapUpdateStats {
   bool updated = false;        ///< false: refused (Mapper::rewindTo), nothing changed
+  bool from_scratch = false;   ///< most scans moved: rebuilt from the first scan (first == 0)
   std::size_t first = 0;       ///< the first scan taken out (== the map's scans: none moved)
   std::size_t scans = 0;       ///< the map's scans after the update
   std::size_t reinserted = 0;  ///< scans taken out and inserted again at their new pose
@@ -113,8 +114,11 @@ class BatchPass {
   /// order, then the scans the map did not have yet are added. The result is rebuild(config,
   /// poses)'s map but for the unmoved scans before the first moved one, which keep their points
   /// where they are (within the tolerance). A correction moves every scan after its loop's
-  /// older end, so that is where the work starts. Refused (stats.updated false) when rewindTo
-  /// refuses or the poses do not cover the map: rebuild() is then the tool.
+  /// older end, so that is where the work starts; when that leaves fewer than a quarter of the
+  /// map's scans in place, taking the rest out point by point costs more than starting over, and
+  /// the map is rebuilt from scratch at `poses` (stats.from_scratch; the result is rebuild()'s).
+  /// Refused (stats.updated false) when rewindTo refuses or the poses do not cover the map:
+  /// rebuild() is then the tool.
   MapUpdateStats updateMap(Mapper& map, const std::vector<Pose2>& poses,
                            const MapUpdateTolerance& tolerance = {}) const;
   /// updateMap(map, poses for the first poses.size() scans, the rest moved by the last one's
