@@ -2,7 +2,8 @@
 // The odometry motion model of Thrun, Burgard & Fox, "Probabilistic Robotics" (5.4): an
 // odometry increment is a turn rot1, a drive trans and a turn rot2, each with a noise sigma
 // proportional to the motion (alpha1..alpha4). The front end sizes its search window with it
-// (Mapper::propagateCovariance, mapper_window.cpp); the batch back end weights its odometry edges with it.
+// (Mapper::propagateCovariance, mapper_window.cpp); the batch back end weights its odometry
+// edges with it.
 //
 // A robot's odometry is whatever it is, so the alphas are not a constant of the package:
 // OdometryNoiseEstimator starts from a generic prior (OdometryNoiseAlphas' defaults, those of
