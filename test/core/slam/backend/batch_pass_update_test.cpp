@@ -9,6 +9,7 @@
 #include <tuple>
 #include <vector>
 
+#include "room_lap.hpp"
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "synthetic_world.hpp"
 
@@ -17,14 +18,9 @@ namespace {
 
 using testing::Segment;
 
-std::vector<Segment> roomWorld() {
-  std::vector<Segment> w;
-  testing::addBox(w, {-6.0, -4.0}, {6.0, 4.0});
-  testing::addBox(w, {-3.0, -1.0}, {-2.0, 0.5});
-  testing::addBox(w, {2.0, 1.0}, {3.5, 1.6});
-  testing::addBox(w, {0.5, -3.0}, {1.0, -2.2});
-  return w;
-}
+using testing::lap;
+using testing::odometryOf;
+using testing::roomWorld;
 
 /// A lap round the room's middle (160 scans, 0.1 m apart), mapped by the front end with a
 /// drifting odometry and recorded.
@@ -36,27 +32,16 @@ struct LapRun {
 
 LapRun mappedLap(const MapperConfig& config = MapperConfig()) {
   const std::vector<Segment> world = roomWorld();
+  const std::vector<Pose2> truth = lap();
+  const std::vector<Pose2> odometry = odometryOf(truth);
   LapRun r;
   r.config = config;
   r.front = std::make_unique<Mapper>(config);
   std::mt19937 rng(3);
-  Pose2 odom;
-  Pose2 prev;
-  for (int i = 0; i < 160; ++i) {
-    const double t = 2.0 * M_PI * i / 160.0;
-    const Pose2 truth(4.0 * std::cos(t), 2.3 * std::sin(t), t + M_PI / 2.0);
-    if (i > 0) {
-      Pose2 inc = Pose2::between(prev, truth);
-      inc.x *= 1.03;
-      inc.yaw += 0.01;
-      odom = odom * inc;
-    } else {
-      odom = truth;
-    }
-    prev = truth;
-    const LaserScan scan = testing::scanAt(world, truth, 0.1 * i, rng);
-    const ScanUpdate up = r.front->processScan(scan, odom);
-    r.record.record(scan, up, odom, *r.front);
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const LaserScan scan = testing::scanAt(world, truth[i], 0.1 * static_cast<double>(i), rng);
+    const ScanUpdate up = r.front->processScan(scan, odometry[i]);
+    r.record.record(scan, up, odometry[i], *r.front);
   }
   return r;
 }
