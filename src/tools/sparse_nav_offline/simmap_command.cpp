@@ -18,12 +18,12 @@
 
 #include "args.hpp"
 #include "commands.hpp"
-#include "map_truth.hpp"
 #include "output_dir.hpp"
 #include "simmap_tour.hpp"
 #include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/core/common/scan_points.hpp"
 #include "sparse_nav/core/control/navigation_executor.hpp"
+#include "sparse_nav/core/eval/map_vs_world.hpp"
 #include "sparse_nav/core/planner/voronoi_planner.hpp"
 #include "sparse_nav/core/sim/diff_drive_base.hpp"
 #include "sparse_nav/core/sim/laser_simulator.hpp"
@@ -345,7 +345,7 @@ int writeSimMapOutputs(const std::string& out, const std::string& world_path,
   std::vector<Eigen::Vector2d> map_points;
   map_points.reserve(final_map.map().size());
   for (const auto& p : final_map.map().points()) map_points.push_back(p.position);
-  const MapVsWorld vs_world = compareMapToWorld(map_points, world);
+  const core::MapVsWorld vs_world = core::compareMapToWorld(map_points, world);
   j["map_vs_world_rmse_m"] = vs_world.rmse_m;
   j["map_points_where_no_wall_is"] = static_cast<long>(vs_world.phantom);
   const core::sim::PeopleContactCounts& contacts = robot.contacts().counts();

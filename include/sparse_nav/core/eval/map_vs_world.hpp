@@ -7,7 +7,7 @@
 
 #include "sparse_nav/core/sim/occupancy_world.hpp"
 
-namespace sparse_nav::offline {
+namespace sparse_nav::core {
 
 struct MapVsWorld {
   double rmse_m = 0.0;      ///< distance to the nearest true obstacle cell, over the others
@@ -15,9 +15,10 @@ struct MapVsWorld {
   std::size_t points = 0;
 };
 
-/// Each point's distance to the centre of the nearest obstacle cell of `world`; a point farther
+/// Each point's distance to the centre of the nearest obstacle cell of `world` (outside the grid
+/// is an obstacle, as in the simulator); a point farther
 /// than `phantom_distance` stands where no wall is (a person who walked by, a door since opened).
 MapVsWorld compareMapToWorld(const std::vector<Eigen::Vector2d>& points,
-                             const core::sim::OccupancyWorld& world, double phantom_distance = 0.3);
+                             const sim::OccupancyWorld& world, double phantom_distance = 0.3);
 
-}  // namespace sparse_nav::offline
+}  // namespace sparse_nav::core

@@ -1,13 +1,13 @@
-#include "map_truth.hpp"
+#include "sparse_nav/core/eval/map_vs_world.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace sparse_nav::offline {
+namespace sparse_nav::core {
 
 MapVsWorld compareMapToWorld(const std::vector<Eigen::Vector2d>& points,
-                             const core::sim::OccupancyWorld& world, double phantom_distance) {
+                             const sim::OccupancyWorld& world, double phantom_distance) {
   MapVsWorld out;
   out.points = points.size();
   const int reach = static_cast<int>(std::ceil(phantom_distance / world.resolution)) + 1;
@@ -19,8 +19,9 @@ MapVsWorld compareMapToWorld(const std::vector<Eigen::Vector2d>& points,
     double best = std::numeric_limits<double>::infinity();
     for (int y = cy - reach; y <= cy + reach; ++y)
       for (int x = cx - reach; x <= cx + reach; ++x) {
-        if (x < 0 || y < 0 || x >= world.width || y >= world.height) continue;
-        if (!world.occupied[static_cast<std::size_t>(y) * world.width + x]) continue;
+        // Outside the grid counts as occupied, as in the simulator (its border is a wall the
+        // laser sees through the world's openings).
+        if (!world.cellOccupied(x, y)) continue;
         const double dx = world.origin_x + (x + 0.5) * world.resolution - p.x();
         const double dy = world.origin_y + (y + 0.5) * world.resolution - p.y();
         best = std::min(best, std::hypot(dx, dy));
@@ -36,4 +37,4 @@ MapVsWorld compareMapToWorld(const std::vector<Eigen::Vector2d>& points,
   return out;
 }
 
-}  // namespace sparse_nav::offline
+}  // namespace sparse_nav::core
