@@ -95,6 +95,9 @@ degenerate_prior: 0.0       # ICP degeneracy below which the corridor axis comes
 # forget_view_spacing apart leaves the map (people, opened doors). Mixed on the real logs and in
 # the simulator (bench/RESULTS.md), hence off (sim.launch forget_seen_through:=true turns it on).
 forget_seen_through: false
+# New points where the map has seen free space wait until the laser returned from there as
+# often as it saw through (people walking by leave no wall; a box that stays joins).
+hold_in_free_space: false
 forget_after: 3
 forget_margin: 0.2           # m a beam passes beyond the point
 forget_max_range: 6.0        # m

@@ -28,6 +28,7 @@
        odometry (bench/RESULTS.md) -->
   <arg name="degenerate_prior" default="0.0"/>
   <arg name="forget_seen_through" default="false"/>
+  <arg name="hold_in_free_space" default="false"/>
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen">
@@ -51,6 +52,7 @@
     <param name="reject_back_faces" value="$(arg reject_back_faces)"/>
     <param name="degenerate_prior" value="$(arg degenerate_prior)"/>
     <param name="forget_seen_through" value="$(arg forget_seen_through)"/>
+    <param name="hold_in_free_space" value="$(arg hold_in_free_space)"/>
     <rosparam param="initial_pose" subst_value="true">$(arg initial_pose)</rosparam>
   </node>
 

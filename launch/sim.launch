@@ -24,6 +24,10 @@
   <!-- true: in mapping mode the map forgets what the laser sees through (a person who stood
        still); off by default: it costs the maze's mapping tour (bench/RESULTS.md) -->
   <arg name="forget_seen_through" default="false"/>
+  <!-- true: in mapping mode a new point where the map has seen free space waits until the laser
+       returned from there as often (people walking by leave no wall); with forget_seen_through
+       the mapping with three people leaves 0-10 points where no wall is (bench/RESULTS.md) -->
+  <arg name="hold_in_free_space" default="false"/>
   <arg name="manager" default="sparse_nav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -54,6 +58,7 @@
     <arg name="reject_back_faces" value="$(arg reject_back_faces)"/>
     <arg name="degenerate_prior" value="$(arg degenerate_prior)"/>
     <arg name="forget_seen_through" value="$(arg forget_seen_through)"/>
+    <arg name="hold_in_free_space" value="$(arg hold_in_free_space)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"

@@ -42,6 +42,7 @@ std::vector<Entry> table(core::MapperConfig& c) {
       d("search_subsample", c.search_subsample),
       d("normal_radius", c.normal_radius),
       b("forget_seen_through", c.forget_seen_through),
+      b("hold_in_free_space", c.hold_in_free_space),
       i("forget_after", c.forget_after),
       d("forget_margin", c.forget_margin),
       d("forget_max_range", c.forget_max_range),

@@ -12,7 +12,11 @@
 namespace sparse_nav::core {
 
 Mapper::Mapper(const MapperConfig& config)
-    : config_(config), map_(config.map), field_(config.field), free_(config.free_space) {
+    : config_(config),
+      map_(config.map),
+      field_(config.field),
+      free_(config.free_space),
+      returns_(config.free_space.resolution, 0, 0) {
   const std::string error = config.validate();
   if (!error.empty()) throw std::invalid_argument(error);
   OdometryNoiseEstimatorConfig nc = config.odometry_noise;
@@ -356,6 +360,7 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
                         std::uint32_t keyframe, ScanUpdate& up) {
   const Eigen::Matrix2d rot = pose.rotation();
   int inserted = 0;
+  if (config_.hold_in_free_space) countReturns(pose, parts);
   for (const ScanPoints& sp : parts) {
     // Normals from each laser's own beam neighbours, facing that laser.
     std::vector<Eigen::Vector2d> normals;
@@ -363,6 +368,11 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
     for (std::size_t i = 0; i < sp.points.size(); ++i) {
       const Eigen::Vector2d w = pose.transform(sp.points[i]);
       const Eigen::Vector2d normal = rot * normals[i];
+      // Only a point the eps_D rule would take can be held (the test is cheap, the rule not).
+      if (config_.hold_in_free_space && heldBack(w) && !map_.hasPointWithin(w, config_.map.eps_d)) {
+        ++up.held;
+        continue;
+      }
       const auto index = map_.insert(w, sp.points[i], normal, keyframe);
       if (!index) continue;
       field_.addPoint(
@@ -374,6 +384,7 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
   }
   if (inserted > 0) keyframes_.push_back({keyframe, stamp, pose});
   up.inserted = inserted;
+  counters_.held += static_cast<std::size_t>(up.held);
   if (config_.forget_seen_through) {
     up.forgotten = forgetSeenThrough(pose, parts);
     counters_.forgotten += static_cast<std::size_t>(up.forgotten);
@@ -433,6 +444,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   config_.map = map_config;
   map_ = std::move(map);
   see_through_.clear();
+  returns_.clear();
   field_ = std::move(field);
   free_ = std::move(free);
   keyframes_ = s.keyframes;
@@ -456,6 +468,7 @@ void Mapper::reset() {
   see_through_.clear();
   field_.clear();
   free_.clear();
+  returns_.clear();
   keyframes_.clear();
   trajectory_.clear();
   cast_.clear();

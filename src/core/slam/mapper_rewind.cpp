@@ -9,7 +9,7 @@
 namespace sparse_nav::core {
 
 bool Mapper::rewindTo(std::size_t first, const ScanPartsOf& parts_of) {
-  if (config_.forget_seen_through || trimmed_) return false;
+  if (config_.forget_seen_through || config_.hold_in_free_space || trimmed_) return false;
   if (first >= trajectory_.size()) return true;
   // Keyframe ids count every processed scan since the reset (or from the loaded map's last).
   const auto base = static_cast<std::uint32_t>(next_keyframe_ - trajectory_.size());

@@ -41,6 +41,8 @@ const std::vector<Command> kCommands = {
      "    --relocalize M     on or off: search the map for the pose when lost (default on)\n"
      "    --forget M         off or on: map points the laser sees through from forget_after\n"
      "                       places leave the map (people, opened doors; default off)\n"
+     "    --hold M           off or on: a new point where the map saw free space waits\n"
+     "                       until seen there as often (people walking by; default off)\n"
      "    --laser-mount M    log: the log's laser mounting (default); X,Y,YAW: this one\n"
      "                       (m, m, rad, laser on the odometry's reference point);\n"
      "                       estimate: fit it from a first pass's registrations against\n"
@@ -128,6 +130,8 @@ const std::vector<Command> kCommands = {
      "    --people N         N people walk in the world meanwhile (default 0)\n"
      "    --forget M         off or on: the map forgets what the laser sees through\n"
      "                       (default off)\n"
+     "    --hold M           off or on: a new point where the map saw free space waits\n"
+     "                       until seen there as often (people walking by; default off)\n"
      "    --people-seed N    their places and speeds (default 1)\n"
      "    --quiet            no summary on stdout\n"
      "    --out DIR          output directory, created if missing\n",

@@ -71,6 +71,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
                    {"--adapt-odometry-noise", true},
                    {"--relocalize", true},
                    {"--forget", true},
+                   {"--hold", true},
                    {"--laser-mount", true},
                    {"--scan-topic", true},
                    {"--base-frame", true},
@@ -106,6 +107,7 @@ MapOptions parseMapOptions(const std::vector<std::string>& argv, bool& help) {
   o.config.adapt_odometry_noise = args.choice("--adapt-odometry-noise", {"on", "off"}) == "on";
   o.config.relocalize = args.choice("--relocalize", {"on", "off"}) == "on";
   o.config.forget_seen_through = args.choice("--forget", {"off", "on"}) == "on";
+  o.config.hold_in_free_space = args.choice("--hold", {"off", "on"}) == "on";
   o.config.map.eps_d = args.number("--eps", o.config.map.eps_d);
   o.config.init =
       o.init == "none" ? core::MapperConfig::Init::kNone : core::MapperConfig::Init::kCorrelative;

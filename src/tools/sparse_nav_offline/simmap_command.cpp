@@ -254,6 +254,7 @@ TourConfig tourConfig(const Args& args, double radius, std::uint64_t seed) {
   // The map forgetting what the laser sees through (people): off by default, as it costs the
   // maze's tour (bench/RESULTS.md).
   m.forget_seen_through = args.choice("--forget", {"off", "on"}) == "on";
+  m.hold_in_free_space = args.choice("--hold", {"off", "on"}) == "on";
   if (const std::string problem = m.validate(); !problem.empty()) throw UsageError(problem);
   // Batch loop closure after the tour, as `map` does.
   c.batch = args.choice("--batch-loops", {"on", "off"}) == "on";
@@ -320,6 +321,7 @@ int writeSimMapOutputs(const std::string& out, const std::string& world_path,
   j["scans"] = static_cast<long>(robot.errors().size());
   j["registered"] = static_cast<long>(counters.registered);
   j["rejected"] = static_cast<long>(counters.rejected);
+  j["points_held"] = static_cast<long>(counters.held);  // hold_in_free_space, the live front end
   j["map_points"] = static_cast<long>(final_map.map().size());
   j["pose_error_rmse_m"] = online.rmse;
   j["pose_error_max_m"] = online.worst;
@@ -385,6 +387,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--degenerate-prior", true},
                    {"--people"},
                    {"--forget", true},
+                   {"--hold", true},
                    {"--people-seed"},
                    {"--quiet", false}},
                   {});

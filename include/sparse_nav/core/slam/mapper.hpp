@@ -85,6 +85,14 @@ struct MapperConfig {
   /// same gap between a chair's legs in every scan, which is one view, not forget_after.
   double forget_view_spacing = 0.3;
 
+  // New things in known free space wait (mapping mode; mapper_hold.cpp): a new point whose cell
+  // the free-space grid has seen free is held back until the laser has returned from that cell
+  // at least as often as rays passed through it. A person walking through a room the robot has
+  // seen leaves no wall; a box that stays, or a door that closed, joins once it has been seen
+  // longer than its place was seen open. Points in space never seen free (exploring) join at
+  // once. Off by default (bench/RESULTS.md, Session 14).
+  bool hold_in_free_space = false;
+
   // Search window: the n-sigma envelope of the pose's uncertainty since the last registered
   // scan, under the odometry motion model of Thrun, Burgard & Fox, "Probabilistic Robotics" 5.4
   // (rot1, trans, rot2 with noise alphas; odometry_motion_model.hpp), plus a base for the error
@@ -193,6 +201,7 @@ struct ScanUpdate {
   IcpResult<2> icp;
   int inserted = 0;   ///< points added to the map
   int forgotten = 0;  ///< map points removed: the laser saw through them
+  int held = 0;       ///< new points held back: their place was seen free (hold_in_free_space)
   int valid_points = 0;
   ScanFilterStats filter;
   SearchWindow window;  ///< the search window used (or that would have been used)
@@ -222,6 +231,7 @@ struct MapperCounters {
   std::size_t recoveries = 0;     ///< lost episodes that ended tracking again
   std::size_t relocalization_searches = 0, relocalizations = 0;  ///< searches, verified results
   std::size_t forgotten = 0;  ///< map points removed because the laser saw through them
+  std::size_t held = 0;       ///< new points held back in known free space (per scan, summed)
   double relocalization_ms_total = 0.0, relocalization_ms_max = 0.0;
 };
 
@@ -313,7 +323,8 @@ class Mapper {
   /// in order would give: no scan before `first` lost a point to a later one (the eps_D rule
   /// keeps the older point). The free-space counts are exact below their 255 cap; a capped cell
   /// stays capped. Refused (false, nothing changes) with forget_seen_through (a forgotten point
-  /// cannot come back) and after trimTrajectory (entries no longer match keyframes). Counters
+  /// cannot come back), with hold_in_free_space (a held point's fate depends on the scans after
+  /// it) and after trimTrajectory (entries no longer match keyframes). Counters
   /// keep counting: they count processing calls. The tracking state is the caller's (setPose).
   /// From 0 on a map of this run alone (no loaded map under it) the map is simply cleared.
   bool rewindTo(std::size_t first, const ScanPartsOf& parts_of);
@@ -413,6 +424,10 @@ class Mapper {
   /// Counts the map points this scan sees through and removes those seen through
   /// forget_after times (mapper_forget.cpp); returns how many went.
   int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
+  /// Counts this scan's returns per free-space cell (hold_in_free_space; mapper_hold.cpp).
+  void countReturns(const Pose2& pose, const std::vector<ScanPoints>& parts);
+  /// A new point at `w` waits: its cell was seen free more often than returned from.
+  bool heldBack(const Eigen::Vector2d& w) const;
   /// Rebuilds the map and its lookups without the points marked in `remove`.
   void removePoints(const std::vector<bool>& remove);
 
@@ -426,6 +441,8 @@ class Mapper {
   std::vector<SeeThrough> see_through_;
   NearestPointField field_;
   FreeSpaceGrid free_;
+  /// Returns per free-space cell, capped at 255 (only with hold_in_free_space).
+  TiledGrid<std::uint8_t> returns_;
   std::vector<MapSnapshot::Keyframe> keyframes_;
   std::vector<Pose2> trajectory_;
   std::vector<bool> cast_;  ///< per trajectory entry: it was inserted (its rays cast)

@@ -1,0 +1,93 @@
+// New things in known free space wait (MapperConfig::hold_in_free_space, mapper_hold.cpp): a
+// person walking through a place the robot has seen free leaves no map points, a box that stays
+// joins the map, and exploring is not slowed: the walls are mapped as without the rule.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sparse_nav/core/slam/mapper.hpp"
+#include "synthetic_world.hpp"
+
+namespace sparse_nav::core {
+namespace {
+
+using Vec = Eigen::Vector2d;
+using testing::Segment;
+
+std::vector<Segment> room() {
+  std::vector<Segment> s;
+  testing::addBox(s, {0.0, 0.0}, {8.0, 6.0});
+  testing::addBox(s, {2.0, 1.5}, {2.6, 2.1});
+  testing::addBox(s, {5.5, 3.5}, {6.3, 4.0});
+  return s;
+}
+
+struct MapCount {
+  std::size_t near_thing = 0, near_walls = 0, held = 0;
+};
+
+/// Drives east along y = 1 and back along y = 4.7 (0.1 m steps, known poses as odometry); a
+/// 0.4 m square stands at (4, 3) during scans [from, to).
+MapCount drive(bool hold, int from, int to) {
+  MapperConfig c;
+  c.hold_in_free_space = hold;
+  Mapper mapper(c);
+  std::mt19937 rng(5);
+  const std::vector<Segment> still = room();
+  std::vector<Segment> with_thing = still;
+  testing::addBox(with_thing, {3.8, 2.8}, {4.2, 3.2});
+  std::vector<Pose2> path;
+  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
+  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  int k = 0;
+  for (const Pose2& p : path) {
+    const auto& world = k >= from && k < to ? with_thing : still;
+    mapper.processScan(testing::scanAt(world, p, 0.1 * k, rng), p);
+    ++k;
+  }
+  MapCount r;
+  r.held = mapper.counters().held;
+  for (const auto& p : mapper.map().points()) {
+    const Vec q = p.position;
+    if (std::abs(q.x() - 4.0) < 0.35 && std::abs(q.y() - 3.0) < 0.35) ++r.near_thing;
+    bool on_wall = false;
+    for (const auto& s : still) {
+      const Vec e = s.b - s.a;
+      const double t = std::clamp((q - s.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+      on_wall = on_wall || (s.a + t * e - q).norm() < 0.1;
+    }
+    r.near_walls += on_wall;
+  }
+  return r;
+}
+
+TEST(MapperHold, APersonWalkingByLeavesNoPointsWhereTheRobotHadSeenFree) {
+  // The place (4, 3) was seen free from the first 20 scans; then something is there for 3.
+  const MapCount kept = drive(false, 20, 23);
+  const MapCount held = drive(true, 20, 23);
+  ASSERT_GT(kept.near_thing, 1u) << "without the rule the passer-by joins the map";
+  EXPECT_EQ(held.near_thing, 0u);
+  EXPECT_GT(held.held, 0u);
+}
+
+TEST(MapperHold, SomethingThatStaysJoinsTheMap) {
+  // From scan 20 to the end: seen there longer than its place had been seen free.
+  const MapCount held = drive(true, 20, 1000);
+  EXPECT_GT(held.near_thing, 1u);
+}
+
+TEST(MapperHold, ExploringIsNotHeldBack) {
+  // A box there from the start lies in space never seen free: it joins as without the rule, and
+  // so do the walls.
+  const MapCount kept = drive(false, 0, 1000);
+  const MapCount held = drive(true, 0, 1000);
+  EXPECT_NEAR(static_cast<double>(held.near_thing), static_cast<double>(kept.near_thing), 1.0);
+  EXPECT_NEAR(static_cast<double>(held.near_walls), static_cast<double>(kept.near_walls),
+              0.05 * static_cast<double>(kept.near_walls));
+}
+
+}  // namespace
+}  // namespace sparse_nav::core
