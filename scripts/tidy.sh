@@ -27,7 +27,8 @@ if [ "${1:-}" = "--base" ]; then
       *.hpp)  # every source whose object depends on it, by the compiler's depfile
         mapfile -t users < <(grep -rlF "/$f" "$build"/CMakeFiles --include='*.cpp.o.d' |
           sed -E 's#^.*/CMakeFiles/[^/]+\.dir/##; s#\.o\.d$##' | grep '^src/' || true)
-        files+=("${users[@]}") ;;
+        # A build dir that outlived a deleted source keeps its depfile: only existing sources.
+        for u in "${users[@]}"; do if [ -f "$u" ]; then files+=("$u"); fi; done ;;
     esac
   done
   if [ ${#files[@]} -eq 0 ]; then echo "tidy.sh: no source changed since $base"; exit 0; fi

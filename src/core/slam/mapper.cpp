@@ -390,14 +390,17 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
     counters_.forgotten += static_cast<std::size_t>(up.forgotten);
   }
 
-  for (const ScanPoints& sp : parts) {
-    std::vector<Eigen::Vector2d> ends;
-    ends.reserve(sp.points.size() + sp.no_return_ends.size());
-    for (const auto& p : sp.points) ends.push_back(pose.transform(p));
-    // No-return beams clear free space up to the configured ray length, but are no obstacles.
-    for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
-    free_.addScan(pose.transform(sp.sensor_origin), ends);
-  }
+  for (const ScanPoints& sp : parts)
+    free_.addScan(pose.transform(sp.sensor_origin), rayEnds(pose, sp));
+}
+
+std::vector<Eigen::Vector2d> Mapper::rayEnds(const Pose2& pose, const ScanPoints& sp) {
+  std::vector<Eigen::Vector2d> ends;
+  ends.reserve(sp.points.size() + sp.no_return_ends.size());
+  for (const auto& p : sp.points) ends.push_back(pose.transform(p));
+  // No-return beams clear free space up to the configured ray length, but are no obstacles.
+  for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
+  return ends;
 }
 
 MapSnapshot Mapper::snapshot() const {

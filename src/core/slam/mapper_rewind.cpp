@@ -52,14 +52,8 @@ bool Mapper::rewindTo(std::size_t first, const ScanPartsOf& parts_of) {
 }
 
 void Mapper::uncastScan(const Pose2& pose, const std::vector<ScanPoints>& parts) {
-  // The same rays as insertScan: every point, then the no-return ends, from each laser.
-  for (const ScanPoints& sp : parts) {
-    std::vector<Eigen::Vector2d> ends;
-    ends.reserve(sp.points.size() + sp.no_return_ends.size());
-    for (const auto& p : sp.points) ends.push_back(pose.transform(p));
-    for (const auto& p : sp.no_return_ends) ends.push_back(pose.transform(p));
-    free_.removeScan(pose.transform(sp.sensor_origin), ends);
-  }
+  for (const ScanPoints& sp : parts)
+    free_.removeScan(pose.transform(sp.sensor_origin), rayEnds(pose, sp));
 }
 
 }  // namespace sparse_nav::core

@@ -421,6 +421,9 @@ class Mapper {
                   std::uint32_t keyframe, ScanUpdate& update);
   /// The rays insertScan cast for `parts` at `pose`, the other way (mapper_rewind.cpp).
   void uncastScan(const Pose2& pose, const std::vector<ScanPoints>& parts);
+  /// The free-space rays' ends of one laser's points at `pose` (map frame): every point, then
+  /// the no-return ends; insertScan casts them, uncastScan takes them back.
+  static std::vector<Eigen::Vector2d> rayEnds(const Pose2& pose, const ScanPoints& sp);
   /// Counts the map points this scan sees through and removes those seen through
   /// forget_after times (mapper_forget.cpp); returns how many went.
   int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
