@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace sparse_nav::core {
 
@@ -40,6 +42,30 @@ struct Block {
   int i = 0, j = 0;
 };
 
+/// A top-level block as the sorted list of roots holds it (8 bytes, not a Block's 16: the list
+/// has a root per allowed top block and yaw, ~800 k on the campus log's whole-map searches):
+/// key = (number of its block among the allowed ones, row-major) * yaws + yaw.
+struct Root {
+  int score = 0;
+  std::uint32_t key = 0;
+};
+
+/// The allowed top blocks' offsets (i, j), row-major, and the roots' scores.
+struct Roots {
+  std::vector<Eigen::Vector2i> blocks;
+  std::vector<Root> roots;
+  int yaws = 0;
+  Block block(const Root& r) const {
+    Block b;
+    b.score = r.score;
+    b.yaw = static_cast<int>(r.key % static_cast<std::uint32_t>(yaws));
+    const Eigen::Vector2i& ij = blocks[r.key / static_cast<std::uint32_t>(yaws)];
+    b.i = ij.x();
+    b.j = ij.y();
+    return b;
+  }
+};
+
 /// One branch-and-bound pass that visits every leaf scoring at least
 /// max(bar, ceil(ratio * best so far)), and keeps them (they are few: the bar follows the best).
 class Search {
@@ -55,10 +81,12 @@ class Search {
         max_nodes_(max_nodes),
         leaf_level_(leaf_level),
         views_(pyr.views()),
-        allowed_views_(pyr.allowedViews()) {
+        allowed_view_(pyr.allowedView()) {
     const double r = pyr.resolution();
     cx_ = static_cast<int>(std::floor(center.x / r)) - pyr.minX();
     cy_ = static_cast<int>(std::floor(center.y / r)) - pyr.minY();
+    // Every block's offsets are -n + multiples of its size: one lattice from (cx - n, cy - n).
+    allowed_blocks_ = pyr.allowedBlocks(cx_ - n, cy_ - n, 2 * n);
   }
 
   /// Sum of pyr_.at(h, ...) under the points: the hot loop (~170 reads per node, each at
@@ -87,8 +115,11 @@ class Search {
   }
   /// Translation offset (i, j) of a level-h block: may the robot stand somewhere in it?
   bool allowed(int h, int i, int j) const {
-    return allowed_views_.empty() || allowed_views_[static_cast<std::size_t>(h)].atGlobal(
-                                         cx_ + i + pyr_.minX(), cy_ + j + pyr_.minY()) != 0;
+    if (!pyr_.hasAllowed()) return true;
+    const int x = cx_ + i, y = cy_ + j;  // the block's corner, a local pyramid cell
+    if (x < 0 || y < 0 || x >= pyr_.width() || y >= pyr_.height()) return false;
+    if (h == 0) return allowed_view_.atGlobal(x + pyr_.minX(), y + pyr_.minY()) != 0;
+    return allowed_blocks_.at(h, (i + n_) >> h, (j + n_) >> h);
   }
   /// The centre of the leaf block at offset (i, j) (a single cell's corner at leaf level 0,
   /// as the cells are offsets from the window's centre).
@@ -98,12 +129,12 @@ class Search {
     return Pose2(center_.x + (i + half) * r, center_.y + (j + half) * r,
                  normalizeAngle(yaws_[yaw]));
   }
-  void run(const std::vector<Block>& roots, int bar, double ratio) {
+  void run(const Roots& roots, int bar, double ratio) {
     bar_ = bar;
     ratio_ = ratio;
-    for (const Block& r : roots) {
+    for (const Root& r : roots.roots) {
       if (r.score < currentBar() || truncated) break;  // sorted: no later root can reach it
-      descend(r, pyr_.levels());
+      descend(roots.block(r), pyr_.levels());
     }
   }
   /// The leaves visited that reached the bar at their time, any order.
@@ -161,8 +192,10 @@ class Search {
   int n_;
   long max_nodes_;
   int leaf_level_;
-  std::vector<ScorePyramid::View> views_, allowed_views_;  ///< the pyramid's, for this search
-  int cx_ = 0, cy_ = 0;  ///< the window centre's local pyramid cell
+  std::vector<ScorePyramid::View> views_;  ///< the pyramid's, for this search
+  ScorePyramid::View allowed_view_;        ///< its allowed base (level 0)
+  AllowedBlocks allowed_blocks_;           ///< its allowed levels >= 1, on this search's lattice
+  int cx_ = 0, cy_ = 0;                    ///< the window centre's local pyramid cell
   int bar_ = 0;
   double ratio_ = 1.0;
   int best_ = 0;
@@ -204,7 +237,7 @@ std::vector<double> yawTable(const std::vector<Eigen::Vector2d>& points, double 
 /// The top-level blocks (every allowed one, at every yaw) scored, in the order (j, i, yaw)
 /// (the sort of the roots is not stable: for equal scores this order decides). Two rows of
 /// blocks at a time: a 2 x 2 group of blocks with at least three allowed is scored in one pass.
-std::vector<Block> rootsOf(Search& search, int top, int n, int yaws) {
+Roots rootsOf(Search& search, int top, int n, int yaws) {
   const int block = 1 << top;
   const int m = (2 * n) / block + 1;  // blocks per side: -n, -n + block, ... <= n
   const auto at = [&](int q) { return -n + q * block; };
@@ -218,10 +251,17 @@ std::vector<Block> rootsOf(Search& search, int top, int n, int yaws) {
   // Reserved (no regrowth: page faults and copies of up to ~10 MB), at the capacity push_back's
   // doubling reaches: an exact capacity, freed, moved glibc's mmap threshold differently and
   // left the campus run's peak RSS 3.4 MiB higher (the heap's peak was the same).
-  std::vector<Block> roots;
+  Roots out;
+  out.yaws = yaws;
+  if (count * static_cast<std::size_t>(yaws) > std::numeric_limits<std::uint32_t>::max()) {
+    search.truncated = true;  // beyond any memory (2^32 roots): no answer rather than a crash
+    return out;
+  }
+  std::vector<Root>& roots = out.roots;
   std::size_t cap = 1;
   while (cap < count * static_cast<std::size_t>(yaws)) cap *= 2;
   roots.reserve(cap);
+  out.blocks.reserve(count);
   // Scores of rows r and r + 1: [row - r][q][yaw].
   std::vector<int> sc(2 * static_cast<std::size_t>(m) * yaws);
   const auto cell = [&](int dr, int q, int a) -> int& {
@@ -246,17 +286,15 @@ std::vector<Block> rootsOf(Search& search, int top, int n, int yaws) {
     }
     for (int dr = 0; dr < 2 && r + dr < m; ++dr)
       for (int q = 0; q < m; ++q)
-        if (isOk(q, r + dr))
-          for (int a = 0; a < yaws; ++a) {
-            Block b;
-            b.yaw = a;
-            b.i = at(q);
-            b.j = at(r + dr);
-            b.score = cell(dr, q, a);
-            roots.push_back(b);
-          }
+        if (isOk(q, r + dr)) {
+          const auto number = static_cast<std::uint32_t>(out.blocks.size());
+          out.blocks.emplace_back(at(q), at(r + dr));
+          for (int a = 0; a < yaws; ++a)
+            roots.push_back({cell(dr, q, a), number * static_cast<std::uint32_t>(yaws) +
+                                                 static_cast<std::uint32_t>(a)});
+        }
   }
-  return roots;
+  return out;
 }
 
 }  // namespace
@@ -289,9 +327,11 @@ RelocalizationResult relocalize(const std::vector<Eigen::Vector2d>& all_points,
     }
   }
   Search search(pyr, cells, yaws, window.center, n, config.max_nodes, leaf_level);
-  std::vector<Block> roots = rootsOf(search, pyr.levels(), n, static_cast<int>(yaws.size()));
-  std::sort(roots.begin(), roots.end(),
-            [](const Block& x, const Block& y) { return x.score > y.score; });
+  // The same comparisons as on the former Block list, so the same order (std::sort's moves
+  // follow its comparisons only), ties included.
+  Roots roots = rootsOf(search, pyr.levels(), n, static_cast<int>(yaws.size()));
+  std::sort(roots.roots.begin(), roots.roots.end(),
+            [](const Root& x, const Root& y) { return x.score > y.score; });
 
   const double full = 255.0 * static_cast<double>(points.size());
   const int bar = static_cast<int>(std::ceil(config.min_score * full));

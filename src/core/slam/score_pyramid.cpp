@@ -78,10 +78,80 @@ ScorePyramid::ScorePyramid(const TiledGrid<std::uint8_t>& base, int levels,
   const int r = static_cast<int>(std::ceil(free_margin / resolution_));
   Grid mask = allowedBase(free, r);
   if (mask.empty()) return;  // a map without free space: everywhere allowed
-  allowed_.assign(levels_.size(), Grid(resolution_, 0, 0));
-  allowed_[0] = std::move(mask);
-  buildLevels(allowed_, static_cast<int>(levels_.size()) - 1);
-  clipToWindow(allowed_);
+  // Level 0 only: the search's higher levels are built per search over its window (a
+  // whole-map pyramid of them held ~26 MB on the campus log, allowedBlocks ~1/3 of a level).
+  allowed_.push_back(std::move(mask));
+}
+
+bool ScorePyramid::allowed(int h, int x, int y) const {
+  if (allowed_.empty()) return true;
+  if (!inWindow(x + min_x_, y + min_y_)) return false;
+  const int size = 1 << h;
+  for (int v = y; v < std::min(y + size, height_); ++v)
+    for (int u = x; u < std::min(x + size, width_); ++u)
+      if (allowed_[0].atGlobal(u + min_x_, v + min_y_) != 0) return true;
+  return false;
+}
+
+ScorePyramid::View ScorePyramid::allowedView() const {
+  if (allowed_.empty()) return View();
+  return View(allowed_[0], GridWindow{min_x_, min_y_, width_, height_});
+}
+
+AllowedBlocks ScorePyramid::allowedBlocks(int ox, int oy, int extent) const {
+  AllowedBlocks out;
+  if (allowed_.empty() || empty()) return out;
+  out.levels_.resize(levels_.size());
+  // The cells [0, span) from the lattice's corner hold the top level's blocks u in
+  // [0, extent / 2^top], so every lower level's blocks beneath them (not only u <= extent / 2^h).
+  const int top = levels();
+  const long span = (static_cast<long>(extent >> top) + 1) << top;
+  for (std::size_t h = 1; h < out.levels_.size(); ++h) {
+    // The lattice blocks [ox + u 2^h, ox + (u + 1) 2^h) meeting [0, width) (and in y), u in
+    // [0, span / 2^h): the others hold no allowed cell.
+    AllowedBlocks::Level& l = out.levels_[h];
+    const int size = 1 << h;
+    const auto range = [&](int o, int w, int& u0, int& nu) {
+      u0 = std::max(0, o >= 0 ? 0 : (-o) / size);  // the first block ending after cell 0
+      if (o + (u0 + 1) * size <= 0) ++u0;
+      const int u1 = static_cast<int>(
+          std::min<long>(span / size - 1, w - 1 - o < 0 ? -1 : (w - 1 - o) / size));
+      nu = std::max(0, u1 - u0 + 1);
+    };
+    range(ox, width_, l.u0, l.nu);
+    range(oy, height_, l.v0, l.nv);
+    if (l.nu == 0 || l.nv == 0) {
+      l.nu = l.nv = 0;
+      continue;
+    }
+    l.cells.assign(static_cast<std::size_t>(l.nu) * static_cast<std::size_t>(l.nv), 0);
+    const auto set = [&l](int u, int v) {
+      u -= l.u0;
+      v -= l.v0;
+      if (u >= 0 && v >= 0 && u < l.nu && v < l.nv)
+        l.cells[static_cast<std::size_t>(v) * static_cast<std::size_t>(l.nu) +
+                static_cast<std::size_t>(u)] = 1;
+    };
+    if (h == 1) {  // from the allowed base's cells inside level 1's blocks
+      const int x0 = ox + 2 * l.u0, x1 = ox + 2 * (l.u0 + l.nu);  // local cells [x0, x1)
+      const int y0 = oy + 2 * l.v0, y1 = oy + 2 * (l.v0 + l.nv);
+      allowed_[0].forEachTile([&](int tx, int ty, const std::uint8_t* cells) {
+        const int lx = tx * kTile - min_x_, ly = ty * kTile - min_y_;  // the tile's local corner
+        if (lx >= x1 || ly >= y1 || lx + kTile <= x0 || ly + kTile <= y0) return;
+        for (int yy = std::max(0, y0 - ly); yy < std::min(kTile, y1 - ly); ++yy)
+          for (int xx = std::max(0, x0 - lx); xx < std::min(kTile, x1 - lx); ++xx)
+            if (cells[cellIndex(xx, yy)] != 0) set((lx + xx - ox) >> 1, (ly + yy - oy) >> 1);
+      });
+    } else {  // the OR of the four blocks of the level below
+      const AllowedBlocks::Level& p = out.levels_[h - 1];
+      for (int v = 0; v < p.nv; ++v)
+        for (int u = 0; u < p.nu; ++u)
+          if (p.cells[static_cast<std::size_t>(v) * static_cast<std::size_t>(p.nu) +
+                      static_cast<std::size_t>(u)] != 0)
+            set((u + p.u0) >> 1, (v + p.v0) >> 1);
+    }
+  }
+  return out;
 }
 
 void ScorePyramid::clipToWindow(Levels& levels) const {

@@ -115,13 +115,14 @@ TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
   }
   const ScorePyramid p(s.field.coarseScores(), 6, free, 0.5);
   ASSERT_TRUE(p.hasAllowed());
-  const std::vector<ScorePyramid::View> views = p.views(), allowed = p.allowedViews();
+  const std::vector<ScorePyramid::View> views = p.views();
+  const ScorePyramid::View allowed = p.allowedView();  // level 0; above, AllowedBlocks (below)
   // What the search reads: the views, without a bound check (at() and allowed() check it).
   const auto at = [&](int h, int x, int y) {
     return views[static_cast<std::size_t>(h)].atGlobal(x + p.minX(), y + p.minY());
   };
   const auto ok = [&](int h, int x, int y) {
-    return allowed[static_cast<std::size_t>(h)].atGlobal(x + p.minX(), y + p.minY()) != 0;
+    return h == 0 && allowed.atGlobal(x + p.minX(), y + p.minY()) != 0;
   };
   int checked = 0;
   for (int h = 0; h <= p.levels(); ++h)
@@ -146,7 +147,7 @@ TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
     for (int y = 0; y < p.height(); ++y)
       for (int x = 0; x < p.width(); ++x) {
         ASSERT_EQ(at(h, x, y), p.at(h, x, y));
-        ASSERT_EQ(ok(h, x, y), p.allowed(h, x, y));
+        if (h == 0) ASSERT_EQ(ok(h, x, y), p.allowed(h, x, y));
         inside += ok(h, x, y) ? 1 : 0;
       }
   EXPECT_GT(inside, 100);
@@ -201,6 +202,50 @@ TEST(ScorePyramid, ACopyAndAMoveReadTheSameValuesAndAnswers) {
   }
   EXPECT_GT(want.nodes, 10);
   EXPECT_GT(want.score, 0.3);  // the scan matched something (the search did real work)
+}
+
+/// A search's allowed blocks (AllowedBlocks, built over its window on its lattice) are, block
+/// for block, the OR of the allowed base over the block (allowed(h, ...)), at every level, for
+/// lattices starting inside, left of and below the window, small and larger than the window.
+TEST(ScorePyramid, AllowedBlocksAreTheBlocksOrOfTheAllowedBase) {
+  const Scene s;
+  const ScorePyramid p(s.field.coarseScores(), 6, s.free, 0.5);
+  ASSERT_TRUE(p.hasAllowed());
+  const auto brute = [&](int h, int x, int y) {  // the base's cells in the block, in the window
+    for (int v = std::max(y, 0); v < std::min(y + (1 << h), p.height()); ++v)
+      for (int u = std::max(x, 0); u < std::min(x + (1 << h), p.width()); ++u)
+        if (p.allowed(0, u, v)) return true;
+    return false;
+  };
+  int set = 0, clear = 0;
+  struct Lattice {
+    int ox, oy, extent;
+  };
+  for (const Lattice& l : {Lattice{10, 12, 60}, Lattice{-37, -5, 150}, Lattice{3, -70, 90},
+                           Lattice{-100, -90, 2 * p.width() + 200}, Lattice{40, 30, 7}}) {
+    const AllowedBlocks b = p.allowedBlocks(l.ox, l.oy, l.extent);
+    for (int h = 1; h <= p.levels(); ++h) {
+      const int n = l.extent >> h;
+      for (int v = 0; v <= n; ++v)
+        for (int u = 0; u <= n; ++u) {
+          const int x = l.ox + (u << h), y = l.oy + (v << h);
+          const bool want = brute(h, x, y);
+          ASSERT_EQ(b.at(h, u, v), want) << l.ox << " " << l.oy << " " << h << " " << u << " " << v;
+          // Where the corner is in the window, also the former pyramid's value.
+          if (x >= 0 && y >= 0 && x < p.width() && y < p.height())
+            ASSERT_EQ(p.allowed(h, x, y), want);
+          (want ? set : clear) += 1;
+        }
+    }
+  }
+  EXPECT_GT(set, 200);  // the test saw both answers
+  EXPECT_GT(clear, 200);
+  // Far smaller than the former whole-map levels 1..6 (~6 x a base level over the window).
+  const AllowedBlocks whole = p.allowedBlocks(-64, -64, 2 * std::max(p.width(), p.height()) + 64);
+  EXPECT_LT(whole.memoryBytes(), static_cast<std::size_t>(p.width()) * p.height() / 2);
+  // Without the allowed pyramid: every block allowed, through ScorePyramid::allowed().
+  const ScorePyramid plain(s.field.coarseScores(), 6);
+  EXPECT_TRUE(plain.allowed(3, 5, 5));
 }
 
 }  // namespace

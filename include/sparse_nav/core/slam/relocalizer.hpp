@@ -98,10 +98,44 @@ struct RelocalizationResult {
   int yaws = 0;
 };
 
+/// Of one search (relocalizer.cpp), whether the robot may stand somewhere in each of its
+/// level-h blocks, h >= 1: the search's blocks all sit on one lattice (the window's lower
+/// corner plus multiples of 2^h), so per level one value per lattice block answers, built for
+/// that search from the allowed base over the window only (ScorePyramid::allowedBlocks). Its
+/// values are those a pyramid of block maxima over the whole map gives at the lattice's places,
+/// at about a third of one base level over the window instead of `levels` whole-map levels.
+class AllowedBlocks {
+ public:
+  /// Whether the level-h block number (u, v) of the lattice holds an allowed cell (h >= 1).
+  bool at(int h, int u, int v) const {
+    const Level& l = levels_[static_cast<std::size_t>(h)];
+    u -= l.u0;
+    v -= l.v0;
+    return u >= 0 && v >= 0 && u < l.nu && v < l.nv &&
+           l.cells[static_cast<std::size_t>(v) * static_cast<std::size_t>(l.nu) +
+                   static_cast<std::size_t>(u)] != 0;
+  }
+  std::size_t memoryBytes() const {
+    std::size_t b = 0;
+    for (const Level& l : levels_) b += l.cells.capacity();
+    return b;
+  }
+
+ private:
+  friend class ScorePyramid;
+  /// The lattice blocks u0 .. u0 + nu - 1 (and v) that meet the pyramid's window, dense.
+  struct Level {
+    int u0 = 0, v0 = 0, nu = 0, nv = 0;
+    std::vector<std::uint8_t> cells;
+  };
+  std::vector<Level> levels_;  ///< [0] unused (level 0 is the allowed base itself)
+};
+
 /// The score pyramid over a snapshot of a score grid (built once per map: the map does not
 /// change while the mapper is lost, nor ever in localization mode), and optionally the pyramid
 /// of where the robot may stand. Its extent is the base grid's bounding-box view (padded below);
 /// its levels are tiled like the base (score_pyramid.cpp): tiles only near the base's tiles.
+/// Of the allowed pyramid only level 0 is kept (the search's higher levels: AllowedBlocks).
 /// The search reads them through flat tile views (tile_view.hpp: no branch per read), built per
 /// search (small: a pointer per tile of the window); the levels' tiles are cleared outside the
 /// window, so that a view's read is at()'s everywhere.
@@ -128,20 +162,23 @@ class ScorePyramid {
                ? 0
                : levels_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_);
   }
-  /// Whether some translation in the level-h block at local cell (x, y) is allowed.
-  bool allowed(int h, int x, int y) const {
-    if (allowed_.empty()) return true;
-    return x >= 0 && y >= 0 && x < width_ && y < height_ &&
-           allowed_[static_cast<std::size_t>(h)].atGlobal(x + min_x_, y + min_y_) != 0;
-  }
+  /// Whether some translation in the level-h block at local cell (x, y) is allowed (a block
+  /// whose corner is outside the window is not). Level h > 0 scans the block: for tests and
+  /// single queries; the search reads allowedBlocks().
+  bool allowed(int h, int x, int y) const;
   bool hasAllowed() const { return !allowed_.empty(); }
   /// Level h's tiles (global cells; at() is this inside the window, 0 outside).
   const TiledGrid<std::uint8_t>& level(int h) const { return levels_[static_cast<std::size_t>(h)]; }
   /// Every level by global cell, for hot loops: views()[h].atGlobal(x + minX(), y + minY())
   /// is at(h, x, y) for every x, y. They point into this pyramid's tiles (valid while it lives
-  /// unchanged). Of the allowed pyramid (allowedViews): only when hasAllowed().
+  /// unchanged). Of the allowed base (allowedView, level 0): only when hasAllowed().
   std::vector<View> views() const { return index(levels_); }
-  std::vector<View> allowedViews() const { return index(allowed_); }
+  View allowedView() const;
+  /// For a search whose level-h blocks start at local cells (ox + u 2^h, oy + v 2^h), u, v in
+  /// [0, extent / 2^h]: per level 1..levels(), whether each block holds an allowed cell
+  /// (AllowedBlocks::at(h, u, v) == allowed(h, ox + u 2^h, oy + v 2^h) for every block whose
+  /// corner is inside the window; the caller checks the corner). Empty without hasAllowed().
+  AllowedBlocks allowedBlocks(int ox, int oy, int extent) const;
   /// Share of the base cells that are allowed (1 without the allowed pyramid).
   double allowedShare() const;
   /// World box of the base grid's cells (the map's extent).
@@ -167,7 +204,7 @@ class ScorePyramid {
   int min_x_ = 0, min_y_ = 0, width_ = 0, height_ = 0;
   Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
   Levels levels_;
-  Levels allowed_;  ///< empty: every translation allowed
+  Levels allowed_;  ///< level 0 only; empty: every translation allowed
 };
 
 /// Best pose of `points` (base frame) within `window` on `pyramid`, with its distinct rivals.
