@@ -40,10 +40,22 @@ void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2
   b.odometry_restart = restart_odometry_;
   restart_odometry_ = false;
   // Each laser's normals from its own points and origin, as the front end estimates them.
-  std::vector<Eigen::Vector2d> normals;
+  // The kept points are counted first: the record holds them to the end of the run, and
+  // push_back's doubling left a third of the campus log's 22 MB of them unused capacity.
+  std::vector<std::vector<int>> kept;
+  kept.reserve(parts.size());
+  std::size_t count = 0;
   for (const ScanPoints& sp : parts) {
+    kept.push_back(voxelSubsample(sp.points, config.icp_subsample));
+    count += kept.back().size();
+  }
+  b.points.reserve(count);
+  b.normals.reserve(count);
+  std::vector<Eigen::Vector2d> normals;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const ScanPoints& sp = parts[k];
     estimateScanNormals(sp.points, sp.sensor_origin, config.normal_radius, 6, normals);
-    for (const int i : voxelSubsample(sp.points, config.icp_subsample)) {
+    for (const int i : kept[k]) {
       b.points.push_back(sp.points[static_cast<std::size_t>(i)]);
       b.normals.push_back(normals[static_cast<std::size_t>(i)]);
     }
