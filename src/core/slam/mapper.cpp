@@ -100,6 +100,7 @@ Pose2 Mapper::priorFor(const std::optional<Pose2>& odom, std::optional<Pose2>& i
 ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                                   const std::optional<Pose2>& odometry,
                                   const std::optional<Pose2>& known_pose, bool insert_known) {
+  if (field_released_) throw std::logic_error("Mapper: a scan after releaseField()");
   ScanUpdate up;
   ++counters_.scans;
   const std::optional<Pose2> odom =
@@ -434,6 +435,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   map_ = std::move(map);
   see_through_.clear();
   field_ = std::move(field);
+  field_released_ = false;
   free_ = std::move(free);
   keyframes_ = s.keyframes;
   next_keyframe_ = max_kf;
@@ -450,7 +452,14 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   if (config_.localization_only && config_.relocalize) ensurePyramid();
 }
 
+void Mapper::releaseField() {
+  field_.clear();
+  pyramid_ = ScorePyramid();
+  field_released_ = true;
+}
+
 void Mapper::reset() {
+  field_released_ = false;
   map_.clear();
   pyramid_ = ScorePyramid();
   see_through_.clear();

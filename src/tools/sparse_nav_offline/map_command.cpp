@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "args.hpp"
 #include "bag_scans.hpp"
 #include "cloud_registration.hpp"
@@ -355,8 +359,25 @@ io::Json trackingJson(const core::MapperCounters& c, const TrackingReport& t) {
   return j;
 }
 
+/// Gives the pages of freed heap memory back to the system (glibc keeps them otherwise: the
+/// front end's map, freed before the batch pass, stayed resident under the rebuilt map; the
+/// campus log's peak RSS 105 -> 96 MiB with the two calls in runMap). Elsewhere: nothing.
+void returnFreedMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+/// What stats.json and the summary say of the written map, taken before the map is freed (the
+/// map file is written from its snapshot, without the map: see runMap).
+struct WrittenMap {
+  std::size_t points = 0;
+  std::size_t memory_bytes = 0;  ///< the map's memory (Mapper::memoryBytes)
+  bool batched = false;          ///< the batch pass rebuilt it
+};
+
 io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                   const core::Mapper& mapper, const core::BatchPassResult& batch,
+                   const WrittenMap& mapper, const core::BatchPassResult& batch,
                    const TrackingReport& tracking) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   io::Json s = io::Json::object();
@@ -367,7 +388,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
   s["rejected"] = c.rejected;
   s["too_few_points"] = c.too_few_points;
   s["odometry_scans"] = r.odometry_scans;
-  s["map_points"] = mapper.map().size();
+  s["map_points"] = mapper.points;
   s["per_scan_ms"]["median"] = t.median;
   s["per_scan_ms"]["p90"] = t.p90;
   s["per_scan_ms"]["p99"] = t.p99;
@@ -375,7 +396,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
   s["per_scan_ms"]["mean"] = t.mean;
   s["wall_s"] = r.wall_s + (batch.ms + batch.rebuild_ms) / 1000.0;
   s["peak_rss_mib"] = peakRssMib();
-  s["map_memory_mib"] = static_cast<double>(mapper.memoryBytes()) / (1024.0 * 1024.0);
+  s["map_memory_mib"] = static_cast<double>(mapper.memory_bytes) / (1024.0 * 1024.0);
   s["beams"] = r.beams;
   s["filtered"]["valid"] = c.filter.valid;
   s["filtered"]["nan_or_inf"] = c.filter.nan_or_inf;
@@ -387,7 +408,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
   s["config"]["icp"] = o.icp;
   s["tracking"] = trackingJson(c, tracking);
   s["config"]["batch_loops"] = o.batch;
-  if (batch.map) {
+  if (mapper.batched) {
     s["batch"]["candidates"] = batch.result.candidates;
     s["batch"]["matched"] = batch.result.matched;
     s["batch"]["loops"] = batch.result.kept;
@@ -415,7 +436,7 @@ io::Json statsJson(const MapOptions& o, const RunResult& r, const core::MapperCo
 }
 
 void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCounters& c,
-                  const core::Mapper& mapper, const core::BatchPassResult& batch) {
+                  const WrittenMap& mapper, const core::BatchPassResult& batch) {
   const TimingSummary t = summarizeTimes(r.scan_ms);
   std::printf("%s (%s): %zu scans, %zu registered, %zu rejected, %zu too few points\n",
               o.log.c_str(), r.format.c_str(), r.stamps.size(), c.registered, c.rejected,
@@ -427,9 +448,9 @@ void printSummary(const MapOptions& o, const RunResult& r, const core::MapperCou
         c.lost_episodes, c.lost_scans, c.recoveries, c.relocalization_searches,
         c.relocalization_ms_max);
   std::printf("map: %zu points; per scan median %.2f ms, p99 %.2f ms (%zu beams); wall %.2f s\n",
-              mapper.map().size(), t.median, t.p99, r.beams,
+              mapper.points, t.median, t.p99, r.beams,
               r.wall_s + (batch.ms + batch.rebuild_ms) / 1000.0);
-  if (batch.map)
+  if (mapper.batched)
     std::printf("batch loop closure: %d loops over %d keyframes, %.0f ms + %.0f ms map rebuild%s\n",
                 batch.result.kept, batch.result.keyframes, batch.ms, batch.rebuild_ms,
                 batch.result.applied ? "" : " (no loop, or all agree: front-end poses kept)");
@@ -514,6 +535,7 @@ int runMap(const std::vector<std::string>& argv) {
   core::BatchPassResult batch;
   if (o.batch == "on") {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
+    returnFreedMemory();
     // The rebuilt map is only written out (its points and free space), never matched against:
     // its field needs the nearest points (the insertion rule) but not the correlative search's
     // score grids (18 MB on the campus log). The same points, free space and files.
@@ -534,14 +556,23 @@ int runMap(const std::vector<std::string>& argv) {
   io::writePcd(dir + "/map.pcd", cloud);
   io::writePng(dir + "/map.png", renderMapPicture(mapper.map(), mapper.freeSpace(), trajectory));
   writeOccupancy(dir, mapper);
+  const WrittenMap written{mapper.map().size(), mapper.memoryBytes(), batch.map != nullptr};
   {
     // With the batch pass, the map file holds its record at the corrected poses, so that a
     // later session (the Slam's map_file in mapping mode) continues map and graph.
     // Written as it is encoded, the record read in place: neither a copy of the record nor the
     // file's bytes are held whole (the campus log's were 18 + 30 MB).
+    // The file needs the snapshot only: the map's field goes before it is taken, the map
+    // (`mapper`, not used from here on) after (the campus log's peak: the rebuilt map's field
+    // 27 MB and points 19 MB besides the snapshot's 12 MB).
+    (batch.map ? *batch.map : *front).releaseField();
+    returnFreedMemory();
     const core::MapSnapshot snapshot = mapper.snapshot();
-    io::MapFileView file = io::mapFileViewOf(
-        snapshot, mapper.pose(), o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
+    const core::Pose2 pose = mapper.pose();
+    batch.map.reset();
+    front.reset();
+    io::MapFileView file =
+        io::mapFileViewOf(snapshot, pose, o.batch == "on" ? &r.batch : nullptr, batch.result.loops);
     const core::BatchPass& record = r.batch;
     const std::vector<core::Pose2>& corrected = batch.result.poses;
     file.pose_of = [&record, &corrected](std::size_t k) {
@@ -550,10 +581,10 @@ int runMap(const std::vector<std::string>& argv) {
     io::saveMapFile(dir + "/map", file);
   }
   // stats.json last: its presence says the other files are complete.
-  io::Json stats = statsJson(o, r, counters, mapper, batch, tracking);
+  io::Json stats = statsJson(o, r, counters, written, batch, tracking);
   if (!o.bag) stats["laser_mount"] = mount_json;
   io::writeJson(dir + "/stats.json", stats);
-  if (!o.quiet) printSummary(o, r, counters, mapper, batch);
+  if (!o.quiet) printSummary(o, r, counters, written, batch);
   return 0;
 }
 

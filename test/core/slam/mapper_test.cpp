@@ -332,6 +332,38 @@ TEST(Mapper, SetPoseWithOdometryKeepsTheMotionBeforeTheFirstScan) {
   EXPECT_NEAR(c.pose.x, start.x, 1e-9);
 }
 
+/// releaseField frees the field (the memory the offline tool gives back before the map file's
+/// snapshot) and changes nothing the snapshot holds; a scan afterwards is refused loudly, and
+/// after reset() the map takes scans again.
+TEST(Mapper, ReleaseFieldKeepsTheSnapshotAndRefusesScans) {
+  const auto truth = lap(kLoop, true);
+  const auto odom = noisyOdometry(truth, 11);
+  Scanner scanner(12);
+  Mapper mapper{MapperConfig()};
+  drive(mapper, truth, odom, scanner);
+  const MapSnapshot before = mapper.snapshot();
+  const std::size_t bytes = mapper.memoryBytes();
+  ASSERT_GT(mapper.field().memoryBytes(), 0u);
+  mapper.releaseField();
+  EXPECT_EQ(mapper.field().memoryBytes(), 0u);
+  EXPECT_LT(mapper.memoryBytes() + mapper.field().memoryBytes(), bytes);
+  const MapSnapshot after = mapper.snapshot();
+  ASSERT_EQ(after.points.size(), before.points.size());
+  for (std::size_t i = 0; i < before.points.size(); ++i)
+    ASSERT_TRUE(after.points[i].x == before.points[i].x &&
+                after.points[i].y == before.points[i].y &&
+                after.points[i].normal_x == before.points[i].normal_x &&
+                after.points[i].keyframe == before.points[i].keyframe)
+        << i;
+  EXPECT_EQ(after.free_cells, before.free_cells);
+  EXPECT_EQ(after.keyframes.size(), before.keyframes.size());
+  EXPECT_THROW(mapper.processScan(scanner.scan(truth[3], 99.0), std::nullopt), std::logic_error);
+  mapper.reset();
+  const ScanUpdate up = mapper.processScan(scanner.scan(truth[3], 100.0), std::nullopt);
+  EXPECT_NE(up.status, ScanUpdate::Status::kRejected);
+  EXPECT_GT(mapper.field().memoryBytes(), 0u);
+}
+
 TEST(Mapper, SnapshotRoundTrip) {
   const auto truth = lap(kLoop, true);
   const auto odom = noisyOdometry(truth, 11);

@@ -342,6 +342,13 @@ class Mapper {
                                     double radius = 3.0, double yaw = M_PI);
 
   std::size_t memoryBytes() const;
+  /// For a map from now on only read (map(), freeSpace(), keyframes, snapshot()): frees the
+  /// nearest-point field and the relocalizer's pyramid, which only the matching and the
+  /// insertion rule read (27 MB on the campus log's rebuilt map: the offline tool frees them
+  /// before it takes the map file's snapshot). A scan processed afterwards throws
+  /// std::logic_error (it would be matched against nothing); reset() and loadSnapshot() make
+  /// the map take scans again.
+  void releaseField();
 
   /// Information (robot frame x, y, yaw) of a registration: ICP's J^T J scaled by
   /// info_effective_points and the residual, with the info_floor_* model-error floor. Weak along
@@ -425,6 +432,7 @@ class Mapper {
   };
   std::vector<SeeThrough> see_through_;
   NearestPointField field_;
+  bool field_released_ = false;  ///< releaseField() was called: no scan until reset()
   FreeSpaceGrid free_;
   std::vector<MapSnapshot::Keyframe> keyframes_;
   std::vector<Pose2> trajectory_;
