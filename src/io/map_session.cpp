@@ -1,5 +1,6 @@
 #include "sparse_nav/io/map_session.hpp"
 
+#include <memory>
 #include <utility>
 
 namespace sparse_nav::io {
@@ -31,8 +32,12 @@ MapFileView mapFileViewOf(const core::MapSnapshot& map, const core::Pose2& pose,
   view.robot_pose = pose;
   if (record) {
     view.scan_count = record->size();
-    view.scan_of = [record](std::size_t k) -> const core::RecordedScan& {
-      return record->recordedScan(k);
+    // Scan k made when asked (its points are derived): held until the next one is asked for
+    // (the encoder reads one scan at a time).
+    view.scan_of = [record, held = std::make_shared<core::RecordedScan>()](
+                       std::size_t k) -> const core::RecordedScan& {
+      *held = record->recordedScan(k);
+      return *held;
     };
     view.pose_of = [record](std::size_t k) { return record->poses()[k]; };
     for (const core::BatchLoop& l : loops)  // as mapFileOf keeps them

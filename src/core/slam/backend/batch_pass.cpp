@@ -1,6 +1,7 @@
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
 
 #include <chrono>
+#include <stdexcept>
 #include <utility>
 
 #include "sparse_nav/core/common/scan_points.hpp"
@@ -9,11 +10,15 @@ namespace sparse_nav::core {
 
 void BatchPass::record(const LaserScan& scan, const ScanUpdate& update,
                        const std::optional<Pose2>& odometry, const Mapper& mapper) {
-  // The points as the front end's ICP uses them (subsampled), normals from the full scan.
+  // The points as the front end's ICP uses them (subsampled), normals from the full scan: not
+  // stored but derived from the scan when read (scanOf), with the settings of now. They were
+  // most of the record (the campus log's: 14.7 of 18 MB), and the record is held all run.
   Entry e;
   e.scan = scan;
   e.stamp = scan.stamp;
-  add(std::move(e), update, odometry, mapper, {scanToPoints(scan, mapper.config().scan)});
+  const MapperConfig& c = mapper.config();
+  add(std::move(e), update, odometry, mapper, {});
+  derive_.back() = Derivation{c.scan, c.normal_radius, c.icp_subsample};
 }
 
 void BatchPass::record(const std::vector<SensorPoints>& sensors, double stamp,
@@ -39,6 +44,14 @@ void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2
   b.odometry = odometry;
   b.odometry_restart = restart_odometry_;
   restart_odometry_ = false;
+  keptPoints(parts, config.normal_radius, config.icp_subsample, b);
+  entries_.push_back(std::make_shared<const Entry>(std::move(e)));
+  poses_.push_back(update.pose);
+  derive_.emplace_back();
+}
+
+void BatchPass::keptPoints(const std::vector<ScanPoints>& parts, double normal_radius,
+                           double icp_subsample, BatchScan& b) {
   // Each laser's normals from its own points and origin, as the front end estimates them.
   // The kept points are counted first: the record holds them to the end of the run, and
   // push_back's doubling left a third of the campus log's 22 MB of them unused capacity.
@@ -46,7 +59,7 @@ void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2
   kept.reserve(parts.size());
   std::size_t count = 0;
   for (const ScanPoints& sp : parts) {
-    kept.push_back(voxelSubsample(sp.points, config.icp_subsample));
+    kept.push_back(voxelSubsample(sp.points, icp_subsample));
     count += kept.back().size();
   }
   b.points.reserve(count);
@@ -54,19 +67,27 @@ void BatchPass::add(Entry e, const ScanUpdate& update, const std::optional<Pose2
   std::vector<Eigen::Vector2d> normals;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const ScanPoints& sp = parts[k];
-    estimateScanNormals(sp.points, sp.sensor_origin, config.normal_radius, 6, normals);
+    estimateScanNormals(sp.points, sp.sensor_origin, normal_radius, 6, normals);
     for (const int i : kept[k]) {
       b.points.push_back(sp.points[static_cast<std::size_t>(i)]);
       b.normals.push_back(normals[static_cast<std::size_t>(i)]);
     }
   }
-  entries_.push_back(std::make_shared<const Entry>(std::move(e)));
-  poses_.push_back(update.pose);
 }
+
+RecordedScan BatchPass::scanOf(std::size_t k) const {
+  RecordedScan out = *entries_[k];
+  if (const std::optional<Derivation>& d = derive_[k]; d && out.scan)
+    keptPoints({scanToPoints(*out.scan, d->scan)}, d->normal_radius, d->icp_subsample, out.batch);
+  return out;
+}
+
+RecordedScan BatchPass::recordedScan(std::size_t k) const { return scanOf(k); }
 
 void BatchPass::clear() {
   entries_.clear();
   poses_.clear();
+  derive_.clear();
   restart_odometry_ = false;
 }
 
@@ -74,7 +95,7 @@ std::vector<RecordedScan> BatchPass::recordedScans() const {
   std::vector<RecordedScan> out;
   out.reserve(entries_.size());
   for (std::size_t k = 0; k < entries_.size(); ++k) {
-    out.push_back(*entries_[k]);
+    out.push_back(scanOf(k));
     out.back().batch.pose = poses_[k];
   }
   return out;
@@ -86,12 +107,14 @@ void BatchPass::restore(std::vector<RecordedScan> scans) {
   for (RecordedScan& s : scans) {
     poses_.push_back(s.batch.pose);
     entries_.push_back(std::make_shared<const Entry>(std::move(s)));
+    derive_.emplace_back();  // a saved map's scans keep the points the file holds
   }
 }
 
 std::size_t BatchPass::memoryBytes() const {
   std::size_t bytes = poses_.capacity() * sizeof(Pose2) +
-                      entries_.capacity() * sizeof(std::shared_ptr<const Entry>);
+                      entries_.capacity() * sizeof(std::shared_ptr<const Entry>) +
+                      derive_.capacity() * sizeof(std::optional<Derivation>);
   for (const auto& e : entries_) {
     bytes += sizeof(Entry) +
              (e->batch.points.capacity() + e->batch.normals.capacity()) * sizeof(Eigen::Vector2d);
@@ -129,7 +152,7 @@ BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAl
     std::vector<BatchScan> scans;
     scans.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
-      scans.push_back(entries_[k]->batch);
+      scans.push_back(scanOf(k).batch);
       scans.back().pose = poses_[k];
     }
     b.result = closeLoopsBatch(scans, batch_config);
@@ -158,7 +181,8 @@ BatchPassResult BatchPass::rebuild(const MapperConfig& config, std::vector<Pose2
 }
 
 BatchScan BatchPass::scan(std::size_t k) const {
-  BatchScan s = entries_.at(k)->batch;
+  if (k >= entries_.size()) throw std::out_of_range("BatchPass::scan: no such scan");
+  BatchScan s = scanOf(k).batch;
   s.pose = poses_[k];
   return s;
 }

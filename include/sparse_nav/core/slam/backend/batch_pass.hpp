@@ -85,9 +85,9 @@ class BatchPass {
   /// The record as plain data, each scan with its current pose (a deep copy: call it outside
   /// any lock that scans wait for; copy the BatchPass under the lock instead, which is cheap).
   std::vector<RecordedScan> recordedScans() const;
-  /// Recorded scan k (k < size()) without a copy; its batch.pose is the one recorded, not its
-  /// pose now (that is poses()[k]).
-  const RecordedScan& recordedScan(std::size_t k) const { return *entries_[k]; }
+  /// Recorded scan k (k < size()), its points and normals derived from its scan (see
+  /// record()); its batch.pose is the one recorded, not its pose now (that is poses()[k]).
+  RecordedScan recordedScan(std::size_t k) const;
   /// Appends scans recorded elsewhere (a saved map's, in run order) to the record. Their
   /// batch.pose is their pose; a later run() corrects them together with the scans recorded
   /// after them.
@@ -158,6 +158,11 @@ class BatchPass {
   using Entry = RecordedScan;
   void add(Entry entry, const ScanUpdate& update, const std::optional<Pose2>& odometry,
            const Mapper& mapper, const std::vector<ScanPoints>& parts);
+  /// The kept (ICP-subsampled) points of `parts` and their normals, appended to b.
+  static void keptPoints(const std::vector<ScanPoints>& parts, double normal_radius,
+                         double icp_subsample, BatchScan& b);
+  /// Entry k with its batch points and normals (derived when they are not stored).
+  RecordedScan scanOf(std::size_t k) const;
   /// Inserts entry k into `mapper` at `pose` (only recorded when the front end rejected it).
   static void insert(const Entry& e, const Pose2& pose, Mapper& mapper);
   /// Entry k's points as `mapper` filters them on insertion (Mapper::rewindTo's source).
@@ -166,6 +171,14 @@ class BatchPass {
   BatchLoopClosureConfig config_;
   std::vector<std::shared_ptr<const Entry>> entries_;
   std::vector<Pose2> poses_;  ///< per entry: the front end's estimate (or an adopted correction)
+  /// How a recorded LaserScan's batch points are made (the recording mapper's settings).
+  struct Derivation {
+    ScanPointsConfig scan;
+    double normal_radius = 0.0;
+    double icp_subsample = 0.0;
+  };
+  /// Per entry: set when its batch points and normals are derived from its scan, not stored.
+  std::vector<std::optional<Derivation>> derive_;
   bool restart_odometry_ = false;  ///< the next recorded scan gets odometry_restart
 };
 
