@@ -544,6 +544,12 @@ int runMap(const std::vector<std::string>& argv) {
     batch = r.batch.run(rebuild, &tracking.batch_noise);  // the front end's noise estimate
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
+  const WrittenMap written{mapper.map().size(), mapper.memoryBytes(), batch.map != nullptr};
+  // From here on the map is only written out (trajectory, point cloud, pictures, map file):
+  // its nearest-point field goes first (the campus log's rebuilt map: 27 MB, the peak of the
+  // run with the map's picture and the file's snapshot on top).
+  (batch.map ? *batch.map : *front).releaseField();
+  returnFreedMemory();
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);
 
   const std::string& dir = o.out;
@@ -556,17 +562,14 @@ int runMap(const std::vector<std::string>& argv) {
   io::writePcd(dir + "/map.pcd", cloud);
   io::writePng(dir + "/map.png", renderMapPicture(mapper.map(), mapper.freeSpace(), trajectory));
   writeOccupancy(dir, mapper);
-  const WrittenMap written{mapper.map().size(), mapper.memoryBytes(), batch.map != nullptr};
   {
     // With the batch pass, the map file holds its record at the corrected poses, so that a
     // later session (the Slam's map_file in mapping mode) continues map and graph.
     // Written as it is encoded, the record read in place: neither a copy of the record nor the
     // file's bytes are held whole (the campus log's were 18 + 30 MB).
-    // The file needs the snapshot only: the map's field goes before it is taken, the map
-    // (`mapper`, not used from here on) after (the campus log's peak: the rebuilt map's field
-    // 27 MB and points 19 MB besides the snapshot's 12 MB).
-    (batch.map ? *batch.map : *front).releaseField();
-    returnFreedMemory();
+    // The file needs the snapshot only: the map (`mapper`, not used from here on) is freed
+    // before the file is written (the campus log's rebuilt map: points 19 MB besides the
+    // snapshot's 12 MB).
     const core::MapSnapshot snapshot = mapper.snapshot();
     const core::Pose2 pose = mapper.pose();
     batch.map.reset();

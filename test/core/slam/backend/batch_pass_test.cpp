@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "room_lap.hpp"
@@ -68,6 +69,55 @@ TEST(BatchPass, ScanAndPointsRecordsGiveTheSameResult) {
   }
   EXPECT_EQ(a.map->map().size(), b.map->map().size());
   EXPECT_EQ(a.map->trajectory().size(), lap.scans.size());
+}
+
+/// A recorded LaserScan's batch points and normals are made when read (not stored): exactly
+/// the ICP-subsampled points of the scan and their normals from the full scan, with the settings
+/// of the mapper that recorded it, through every accessor; a record restored from those (a saved
+/// map's, stored) reads the same, and holds the points the derived record does not.
+TEST(BatchPass, ARecordedScansPointsAreDerivedExactly) {
+  const Recorded lap = recordedLap();
+  MapperConfig config;
+  config.icp_subsample = 0.11;  // not the defaults: the recording mapper's settings count
+  config.normal_radius = 0.4;
+  Mapper mapper(config);
+  BatchPass record;
+  for (std::size_t k = 0; k < lap.scans.size(); ++k)
+    record.record(lap.scans[k], mapper.processScan(lap.scans[k], lap.odometry[k]), lap.odometry[k],
+                  mapper);
+  const std::vector<RecordedScan> all = record.recordedScans();
+  BatchPass restored;
+  restored.restore(all);
+  std::size_t points = 0;
+  for (std::size_t k = 0; k < lap.scans.size(); ++k) {
+    const ScanPoints sp = scanToPoints(lap.scans[k], config.scan);
+    std::vector<Eigen::Vector2d> normals, want_points, want_normals;
+    estimateScanNormals(sp.points, sp.sensor_origin, config.normal_radius, 6, normals);
+    for (const int i : voxelSubsample(sp.points, config.icp_subsample)) {
+      want_points.push_back(sp.points[static_cast<std::size_t>(i)]);
+      want_normals.push_back(normals[static_cast<std::size_t>(i)]);
+    }
+    ASSERT_GT(want_points.size(), 20u);
+    ASSERT_LT(want_points.size(), sp.points.size());  // subsampled
+    for (const BatchScan& b :
+         {record.scan(k), record.recordedScan(k).batch, all[k].batch, restored.scan(k)}) {
+      ASSERT_EQ(b.points, want_points) << k;
+      ASSERT_EQ(b.normals, want_normals) << k;
+    }
+    EXPECT_EQ(record.scan(k).pose.x, record.poses()[k].x);
+    points += want_points.size();
+  }
+  // The derived record holds no points: the restored one holds 32 bytes a point more (less a
+  // few kB: its vectors were reserved, the record's grew).
+  EXPECT_GT(restored.memoryBytes(), record.memoryBytes() + 30 * points);
+  EXPECT_THROW(record.scan(lap.scans.size()), std::out_of_range);
+  // The same loop closure and rebuild from either.
+  const BatchPassResult a = record.run(config), b = restored.run(config);
+  ASSERT_EQ(a.result.poses.size(), b.result.poses.size());
+  for (std::size_t k = 0; k < a.result.poses.size(); ++k) {
+    EXPECT_EQ(a.result.poses[k].x, b.result.poses[k].x) << k;
+    EXPECT_EQ(a.result.poses[k].yaw, b.result.poses[k].yaw) << k;
+  }
 }
 
 TEST(BatchPass, RunOnAPrefixThenAdoptTheScansOfTheMeantime) {
