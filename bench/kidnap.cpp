@@ -109,6 +109,59 @@ std::string verifiedScores(const core::RelocalizationResult& r) {
   return s;
 }
 
+/// Diagnostics (KIDNAP_DEBUG): the same scans k..k+follow tracked by a localization mapper
+/// that starts at the run's own pose of scan k (no kidnap): how far from the run's poses the
+/// map's registration of these scans lies, for comparison with the kidnap's error.
+/// `a` against the reference pose `r` moved onto the run's frame at scan k-1 by `align`:
+/// "dxy m / dyaw deg" (signed yaw).
+std::string againstReference(const core::Pose2& a, const core::Pose2& align, const core::Pose2& r) {
+  const core::Pose2 e = core::Pose2::between(align * r, a);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3f m / %+.2f deg", std::hypot(e.x, e.y),
+                core::normalizeAngle(e.yaw) * 180.0 / M_PI);
+  return buf;
+}
+
+void traceFromTheRunsPose(const core::MapperConfig& config, const core::MapSnapshot& snapshot,
+                          const Log& log, const std::vector<core::Pose2>& poses,
+                          const std::vector<core::Pose2>& reference, std::size_t k, int follow,
+                          const std::string& name) {
+  core::Mapper m(config);
+  m.loadSnapshot(snapshot);
+  m.setPose(poses[k - 1], log.odometry[k - 1]);
+  const bool with_reference = reference.size() == poses.size();
+  const core::Pose2 align =
+      with_reference ? poses[k - 1] * reference[k - 1].inverse() : core::Pose2();
+  for (std::size_t j = k; j <= k + static_cast<std::size_t>(follow); ++j) {
+    const core::ScanUpdate up = m.processScan(log.scans[j], log.odometry[j]);
+    std::string steps;
+    if (with_reference)
+      steps = "; against the reference (aligned at scan k-1): the run's " +
+              againstReference(poses[j], align, reference[j]) + ", this tracking's " +
+              againstReference(up.pose, align, reference[j]);
+    std::fprintf(stderr,
+                 "kidnap: %s scan %zu+%zu: from the run's pose: %s, %.3f m / %.2f deg from the "
+                 "run's (inliers %.2f, rms %.3f, search score %.3f)%s\n",
+                 name.c_str(), k, j - k, core::toString(up.tracking),
+                 std::hypot(up.pose.x - poses[j].x, up.pose.y - poses[j].y),
+                 std::abs(core::normalizeAngle(up.pose.yaw - poses[j].yaw)) * 180.0 / M_PI,
+                 up.icp.inlier_ratio, up.icp.rms_residual, up.search_score, steps.c_str());
+  }
+}
+
+/// The reference log's poses (diagnostics; empty when it cannot be read).
+std::vector<core::Pose2> readReference(const std::string& path) {
+  std::vector<core::Pose2> out;
+  try {
+    auto reader = io::openLog(path);
+    io::LogRecord r;
+    while (reader->next(r)) out.push_back(r.logged_pose);
+  } catch (const std::exception&) {
+    out.clear();
+  }
+  return out;
+}
+
 }  // namespace
 }  // namespace sparse_nav
 
@@ -152,6 +205,8 @@ int main(int argc, char** argv) {
     const FinalMap final_map = mapAsTheToolDoes(log);
     const std::vector<core::Pose2>& poses = final_map.poses;
     const core::MapSnapshot& snapshot = final_map.snapshot;
+    const std::vector<core::Pose2> reference =
+        debug ? readReference(data + "/" + name + "-corrected.log.gz") : std::vector<core::Pose2>();
 
     std::mt19937 rng(static_cast<unsigned>(seed));
     std::uniform_int_distribution<std::size_t> pick(50, log.scans.size() - 1 - follow);
@@ -177,6 +232,26 @@ int main(int argc, char** argv) {
           o.search_cpu_ms.push_back(threadCpuMs() - cpu0);  // the whole scan, search included
           o.nodes.push_back(static_cast<double>(up.relocalization.nodes));
         }
+        if (debug)
+          std::fprintf(
+              stderr, "kidnap: %s scan %zu+%zu: %s, %s, pose %.3f m / %.2f deg from the run's\n",
+              name.c_str(), k, j - k, core::toString(up.tracking),
+              up.status == core::ScanUpdate::Status::kRegistered ? "registered" : "not registered",
+              std::hypot(up.pose.x - poses[j].x, up.pose.y - poses[j].y),
+              std::abs(core::normalizeAngle(up.pose.yaw - poses[j].yaw)) * 180.0 / M_PI);
+        if (debug && *up.hypotheses_verdict) {
+          std::string h;
+          for (const core::RelocalizationCandidate& c : up.tracked_hypotheses) {
+            char buf[96];
+            std::snprintf(buf, sizeof buf, " [%.2f m / %.1f deg: %.3f, product %.3f]",
+                          std::hypot(c.pose.x - poses[j].x, c.pose.y - poses[j].y),
+                          std::abs(core::normalizeAngle(c.pose.yaw - poses[j].yaw)) * 180.0 / M_PI,
+                          c.verified, c.score);
+            h += buf;
+          }
+          std::fprintf(stderr, "kidnap: %s scan %zu+%zu: hypotheses: %s, %d left;%s\n",
+                       name.c_str(), k, j - k, up.hypotheses_verdict, up.hypotheses, h.c_str());
+        }
         if (debug && up.relocalization_searched) {
           const core::RelocalizationResult& r = up.relocalization;
           const core::Pose2& t = poses[j];
@@ -192,6 +267,7 @@ int main(int argc, char** argv) {
                        up.relocalization_ms, seenThrough(loc, log.scans[j], t));
         }
       }
+      if (debug) traceFromTheRunsPose(loc_config, snapshot, log, poses, reference, k, follow, name);
       const core::Pose2& truth = poses[k + follow];
       const double xy = std::hypot(up.pose.x - truth.x, up.pose.y - truth.y);
       const double yaw = std::abs(core::normalizeAngle(up.pose.yaw - truth.yaw));

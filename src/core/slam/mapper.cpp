@@ -220,8 +220,15 @@ bool Mapper::trackScan(const std::vector<Eigen::Vector2d>& points,
     }
     declareLost(scan_index, stamp, up);
   }
+  if (ok) hypotheses_.clear();  // re-anchored around the prior
   if (state_ == TrackingState::kLost) {
-    if (!ok) ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
+    // Look-alike places kept by an earlier search: this scan may tell them apart. When it
+    // drops or gives up on them, the search runs again.
+    if (!ok && !hypotheses_.empty())
+      ok = relocalized = trackHypotheses(points, parts, increment, up, icp_pts, result);
+    if (!ok && hypotheses_.empty())
+      ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
+    up.hypotheses = static_cast<int>(hypotheses_.size());
     ++lost_scans_in_episode_;
   }
   bool insert = false;
@@ -250,7 +257,9 @@ bool Mapper::acceptRegistration(const Pose2& result, bool relocalized, bool rean
   consecutive_rejections_ = 0;
   if (relocalized) {
     state_ = TrackingState::kRelocalizing;
-    confirmations_ = 0;
+    // Tracked look-alike hypotheses: the decided one's scans after the search confirmed it.
+    confirmations_ = pending_confirmations_;
+    pending_confirmations_ = 0;
     up.relocalized = true;
   } else if (state_ == TrackingState::kRelocalizing) {
     ++confirmations_;
@@ -477,6 +486,8 @@ void Mapper::resetTracking() {
   consecutive_rejections_ = 0;
   confirmations_ = 0;
   lost_scans_in_episode_ = 0;
+  hypotheses_.clear();
+  pending_confirmations_ = 0;
   if (!config_.localization_only) pyramid_ = ScorePyramid();
   requested_.reset();
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();

@@ -83,6 +83,8 @@ std::string MapperConfig::validate() const {
     return "relocalize_global_min_score must be in [0, 1]";
   if (relocalize_request_max_nodes < 1000) return "relocalize_request_max_nodes must be >= 1000";
   if (relocalize_confirm < 0) return "relocalize_confirm must be >= 0";
+  if (relocalize_hypothesis_scans < 0 || relocalize_hypothesis_scans > 20)
+    return "relocalize_hypothesis_scans must be in [0, 20]";
   if (!(relocalize_xy_min > 0.0) || !(relocalize_yaw_min > 0.0) ||
       !(relocalize_xy_local_max >= relocalize_xy_min) || !std::isfinite(relocalize_xy_local_max))
     return "relocalize_xy_min, relocalize_yaw_min must be > 0 and relocalize_xy_local_max >= "

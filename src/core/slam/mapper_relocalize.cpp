@@ -3,6 +3,7 @@
 // relocalization".
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,22 @@ bool Mapper::viewConsistent(const std::vector<ScanPoints>& parts, const Pose2& p
          config_.relocalize_max_see_through;
 }
 
+const char* Mapper::verifyAt(const std::vector<Eigen::Vector2d>& points,
+                             const std::vector<ScanPoints>& parts, const Pose2& candidate,
+                             const SearchWindow& window, ScanUpdate& up,
+                             std::vector<Eigen::Vector2d>& icp_pts, Pose2& result) {
+  // A fine correlative search and ICP from the candidate, with a stricter test, no scan
+  // points in space the map saw free, and no map points the scan sees through.
+  if (!registerAt(points, candidate, window, up, icp_pts, result,
+                  config_.relocalize_min_inlier_ratio,
+                  std::min(config_.relocalize_max_rms, config_.max_rms_residual)))
+    return "refused: ICP test";
+  if (freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
+    return "refused: scan points in free space";
+  if (!viewConsistent(parts, result)) return "refused: sees through map points";
+  return nullptr;
+}
+
 bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
                             const std::vector<ScanPoints>& parts, const Pose2& prior,
                             const SearchWindow& raw, ScanUpdate& up,
@@ -30,28 +47,13 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   ensurePyramid();
+  hypotheses_.clear();
   const auto pts = pick(points, voxelSubsample(points, config_.search_subsample));
   // Near the dead-reckoned pose first: a window of its uncertainty, within bounds.
   RelocalizationWindow local;
   local.center = prior;
   local.xy = std::clamp(raw.xy, config_.relocalize_xy_min, config_.relocalize_xy_local_max);
   local.yaw = std::max(raw.yaw, config_.relocalize_yaw_min);
-  // Verify: a fine correlative search and ICP from the candidate, with a stricter test, no
-  // scan points in space the map saw free, and no map points the scan sees through. Returns
-  // why it failed, or nullptr.
-  auto verify = [&](const Pose2& candidate, double leaf, ScanUpdate& u,
-                    std::vector<Eigen::Vector2d>& pts_out, Pose2& res) -> const char* {
-    SearchWindow fine;
-    fine.xy = 2.0 * leaf;
-    fine.yaw = 0.05;
-    if (!registerAt(points, candidate, fine, u, pts_out, res, config_.relocalize_min_inlier_ratio,
-                    std::min(config_.relocalize_max_rms, config_.max_rms_residual)))
-      return "refused: ICP test";
-    if (freeSpaceConflict(pts_out, res) > config_.relocalize_max_free_conflict)
-      return "refused: scan points in free space";
-    if (!viewConsistent(parts, res)) return "refused: sees through map points";
-    return nullptr;
-  };
   // Every distinct hypothesis the search returned (the best, and those nearly as good) is
   // verified. The one with the best refined (fine-grid) score is the answer, unless another that
   // passed scores at least ambiguity_ratio of it: two places the scan cannot tell apart give no
@@ -70,15 +72,20 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
     const char* failure = "";
     ScanUpdate kept = up;
     double best = -1.0, rival = -1.0;
+    SearchWindow fine;
+    fine.xy = 2.0 * r.leaf_size;
+    fine.yaw = 0.05;
+    std::vector<Hypothesis> verified;
     for (RelocalizationCandidate& c : up.relocalization.candidates) {
       ScanUpdate u = up;
       std::vector<Eigen::Vector2d> p;
       Pose2 res;
-      if (const char* why = verify(c.pose, r.leaf_size, u, p, res)) {
+      if (const char* why = verifyAt(points, parts, c.pose, fine, u, p, res)) {
         if (!*failure) failure = why;
         continue;
       }
       c.verified = u.search_score;
+      verified.push_back({res, std::log(std::max(c.verified, 1e-6)), 0});
       if (c.verified > best) {
         rival = best;
         best = c.verified;
@@ -94,7 +101,16 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
       return false;
     }
     if (rival >= config_.relocalizer.ambiguity_ratio * best) {
-      up.relocalization_verdict = "refused: several places verified";
+      if (config_.relocalize_hypothesis_scans == 0) {
+        up.relocalization_verdict = "refused: several places verified";
+        return false;
+      }
+      // Look-alikes: the next scans decide (trackHypotheses). Only those close to the best.
+      hypotheses_.clear();
+      for (const Hypothesis& h : verified)
+        if (std::exp(h.log_score) >= config_.relocalizer.ambiguity_ratio * best)
+          hypotheses_.push_back(h);
+      up.relocalization_verdict = "ambiguous: several places verified, kept as hypotheses";
       return false;
     }
     up.icp = kept.icp;

@@ -135,7 +135,16 @@ struct MapperConfig {
   /// place of relocalizer.max_nodes: the robot is known to be lost, so one search may take
   /// longer (about 1 s on the Intel map) rather than give no answer (bench/kidnap.cpp).
   long relocalize_request_max_nodes = 8000000;
-  int relocalize_confirm = 2;                ///< normal registrations that confirm a relocalization
+  int relocalize_confirm = 2;  ///< normal registrations that confirm a relocalization
+  /// Look-alike places (a corridor, a row of similar rooms): when several verified hypotheses
+  /// score within relocalizer.ambiguity_ratio of the best, they are kept instead of refused and
+  /// each is tracked through up to this many following scans (moved by the odometry, then
+  /// registered and checked as the verification does). A hypothesis whose registration fails
+  /// is dropped; the answer is the one left, or the one whose product of refined scores over
+  /// the scans leads every other's by the ambiguity ratio (mapper_hypotheses.cpp), and its
+  /// tracked scans count as its confirmations. Still
+  /// alike after these scans: no answer (searched again). 0: refused at once (sessions 9-13).
+  int relocalize_hypothesis_scans = 3;
   double relocalize_min_inlier_ratio = 0.5;  ///< ICP inliers / points of the verified result
   double relocalize_max_rms = 0.08;          ///< m
   /// A registration while not tracking (and every relocalization) is refused when more than
@@ -210,6 +219,13 @@ struct ScanUpdate {
   /// string, for logs and benchmarks).
   RelocalizationResult relocalization;
   const char* relocalization_verdict = "";
+  /// Look-alike hypotheses still tracked after this scan (relocalize_hypothesis_scans), and
+  /// what became of them this scan ("" when none was tracked).
+  int hypotheses = 0;
+  const char* hypotheses_verdict = "";
+  /// The hypotheses that passed this scan's verification: pose = registered here, score = the
+  /// product of its refined scores so far, verified = this scan's refined score.
+  std::vector<RelocalizationCandidate> tracked_hypotheses;
 };
 
 const char* toString(ScanUpdate::Status s);
@@ -388,6 +404,19 @@ class Mapper {
                       const std::vector<ScanPoints>& parts, const Pose2& prior,
                       const SearchWindow& raw_window, ScanUpdate& up,
                       std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
+  /// The verification of a relocalization hypothesis at `candidate`: registration in `window`
+  /// with the stricter test, the free-space and view checks. nullptr when it passed, else why
+  /// not.
+  const char* verifyAt(const std::vector<Eigen::Vector2d>& points,
+                       const std::vector<ScanPoints>& parts, const Pose2& candidate,
+                       const SearchWindow& window, ScanUpdate& up,
+                       std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
+  /// The look-alike hypotheses kept by a search, each moved by `increment` and verified on
+  /// this scan (mapper_hypotheses.cpp). True when one is the answer (`result`, `icp_pts`, the
+  /// registration in `up`); its tracked scans are then its confirmations.
+  bool trackHypotheses(const std::vector<Eigen::Vector2d>& points,
+                       const std::vector<ScanPoints>& parts, const std::optional<Pose2>& increment,
+                       ScanUpdate& up, std::vector<Eigen::Vector2d>& icp_pts, Pose2& result);
   /// The relocalizer's pyramids of the current map, built when missing (relocalizeScan).
   void ensurePyramid();
   /// Whether the scan, at `pose`, sees through at most relocalize_max_see_through of the map.
@@ -451,6 +480,15 @@ class Mapper {
   };
   std::optional<RequestedSearch> requested_;
   int lost_scans_in_episode_ = 0;
+  /// Look-alike places a search verified alike, tracked over the next scans (trackHypotheses).
+  struct Hypothesis {
+    Pose2 pose;              ///< its registered pose at the last scan
+    double log_score = 0.0;  ///< log of the product of its refined scores over the scans so far
+    int scans = 0;           ///< scans tracked after the search's
+  };
+  std::vector<Hypothesis> hypotheses_;
+  /// The decided hypothesis' tracked scans: the confirmations its relocalization starts with.
+  int pending_confirmations_ = 0;
   std::size_t first_rejected_scan_ = 0;
   double first_rejected_stamp_ = 0.0;
   std::vector<LostEpisode> episodes_;
