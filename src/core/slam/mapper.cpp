@@ -267,6 +267,7 @@ bool Mapper::acceptRegistration(const Pose2& result, bool relocalized, bool rean
   if (reanchored_while_lost ||
       (state_ == TrackingState::kRelocalizing && confirmations_ >= config_.relocalize_confirm)) {
     state_ = TrackingState::kTracking;
+    unconfirmed_request_.reset();
     ++counters_.recoveries;
     up.recovered = true;
     if (!episodes_.empty()) {
@@ -287,8 +288,12 @@ void Mapper::rejectScan(std::size_t scan_index, double stamp, ScanUpdate& up) {
     first_rejected_stamp_ = stamp;
   }
   ++consecutive_rejections_;
-  // A relocalization the next scans do not confirm was wrong: lost again.
-  if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
+  // A relocalization the next scans do not confirm was wrong: lost again, and a request it
+  // answered holds again.
+  if (state_ == TrackingState::kRelocalizing) {
+    state_ = TrackingState::kLost;
+    if (unconfirmed_request_) requested_ = std::exchange(unconfirmed_request_, std::nullopt);
+  }
 }
 
 void Mapper::countEpisodeScans(std::size_t scan_index, const ScanUpdate& up) {
@@ -490,6 +495,7 @@ void Mapper::resetTracking() {
   pending_confirmations_ = 0;
   if (!config_.localization_only) pyramid_ = ScorePyramid();
   requested_.reset();
+  unconfirmed_request_.reset();
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
 

@@ -77,7 +77,7 @@ bool Mapper::trackHypotheses(const std::vector<Eigen::Vector2d>& points,
   result = alive[best].pose;
   pending_confirmations_ = alive[best].scans;
   ++counters_.relocalizations;
-  requested_.reset();  // answered
+  unconfirmed_request_ = std::exchange(requested_, std::nullopt);  // answered, unconfirmed
   return true;
 }
 

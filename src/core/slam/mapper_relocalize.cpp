@@ -24,6 +24,12 @@ bool Mapper::viewConsistent(const std::vector<ScanPoints>& parts, const Pose2& p
          config_.relocalize_max_see_through;
 }
 
+namespace {
+/// The verification's ICP test failed: the match was not good enough to accept, which is no
+/// evidence against the place (unlike scan points in free space or map points seen through).
+const char* const kIcpTestFailed = "refused: ICP test";
+}  // namespace
+
 const char* Mapper::verifyAt(const std::vector<Eigen::Vector2d>& points,
                              const std::vector<ScanPoints>& parts, const Pose2& candidate,
                              const SearchWindow& window, ScanUpdate& up,
@@ -33,7 +39,7 @@ const char* Mapper::verifyAt(const std::vector<Eigen::Vector2d>& points,
   if (!registerAt(points, candidate, window, up, icp_pts, result,
                   config_.relocalize_min_inlier_ratio,
                   std::min(config_.relocalize_max_rms, config_.max_rms_residual)))
-    return "refused: ICP test";
+    return kIcpTestFailed;
   if (freeSpaceConflict(icp_pts, result) > config_.relocalize_max_free_conflict)
     return "refused: scan points in free space";
   if (!viewConsistent(parts, result)) return "refused: sees through map points";
@@ -75,13 +81,18 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
     SearchWindow fine;
     fine.xy = 2.0 * r.leaf_size;
     fine.yaw = 0.05;
-    std::vector<Hypothesis> verified;
+    std::vector<Hypothesis> verified, inconclusive;
     for (RelocalizationCandidate& c : up.relocalization.candidates) {
       ScanUpdate u = up;
       std::vector<Eigen::Vector2d> p;
       Pose2 res;
       if (const char* why = verifyAt(points, parts, c.pose, fine, u, p, res)) {
         if (!*failure) failure = why;
+        // Failed on the ICP test alone (on aces the right place once missed the RMS bar by
+        // 2 mm while a half-turned look-alike passed): still a rival, by its refined score.
+        if (why == kIcpTestFailed && u.search_score > 0.0)
+          inconclusive.push_back(
+              {res.isFinite() ? res : c.pose, std::log(std::max(u.search_score, 1e-6)), 0});
         continue;
       }
       c.verified = u.search_score;
@@ -100,16 +111,20 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
       up.relocalization_verdict = failure;
       return false;
     }
-    if (rival >= config_.relocalizer.ambiguity_ratio * best) {
-      if (config_.relocalize_hypothesis_scans == 0) {
+    const double bar = config_.relocalizer.ambiguity_ratio * best;
+    const bool tracks = config_.relocalize_hypothesis_scans > 0;
+    bool inconclusive_rival = false;
+    for (const Hypothesis& h : inconclusive) inconclusive_rival |= std::exp(h.log_score) >= bar;
+    if (rival >= bar || (tracks && inconclusive_rival)) {
+      if (!tracks) {
         up.relocalization_verdict = "refused: several places verified";
         return false;
       }
       // Look-alikes: the next scans decide (trackHypotheses). Only those close to the best.
       hypotheses_.clear();
-      for (const Hypothesis& h : verified)
-        if (std::exp(h.log_score) >= config_.relocalizer.ambiguity_ratio * best)
-          hypotheses_.push_back(h);
+      for (const std::vector<Hypothesis>* set : {&verified, &inconclusive})
+        for (const Hypothesis& h : *set)
+          if (std::exp(h.log_score) >= bar) hypotheses_.push_back(h);
       up.relocalization_verdict = "ambiguous: several places verified, kept as hypotheses";
       return false;
     }

@@ -479,6 +479,10 @@ class Mapper {
     std::optional<RelocalizationWindow> window;
   };
   std::optional<RequestedSearch> requested_;
+  /// A request answered by a relocalization not yet confirmed: when the next scans do not
+  /// confirm it, the request holds again (the robot may still be anywhere, so the next search
+  /// is the requested one, not a local one around the refuted answer).
+  std::optional<RequestedSearch> unconfirmed_request_;
   int lost_scans_in_episode_ = 0;
   /// Look-alike places a search verified alike, tracked over the next scans (trackHypotheses).
   struct Hypothesis {
