@@ -156,7 +156,8 @@ bool Mapper::relocalizeScan(const std::vector<Eigen::Vector2d>& points,
   ++counters_.relocalization_searches;
   if (ok) {
     ++counters_.relocalizations;
-    requested_.reset();  // answered; the confirmation is the usual one
+    // Answered; the confirmation is the usual one (the request holds again if it fails).
+    unconfirmed_request_ = std::exchange(requested_, std::nullopt);
   }
   counters_.relocalization_ms_total += ms;
   counters_.relocalization_ms_max = std::max(counters_.relocalization_ms_max, ms);
