@@ -10,7 +10,9 @@
 // the whole scan that searched, which a loaded machine does not inflate), its nodes, the
 // map's size and the time to load the map into a localization mapper (loadSnapshot: the
 // relocalizer's pyramids are built there, once per map, not per request).
-// KIDNAP_DEBUG=1 prints every kidnap's searches (verdict, score, rival, nodes, ms) to stderr.
+// KIDNAP_DEBUG=1 prints every kidnap's searches (verdict, score, rival, nodes, ms), every scan's
+// state and error, the look-alike hypotheses tracked, and the same scans tracked from the run's own
+// pose (no kidnap) against the reference log (*-corrected.log.gz), to stderr.
 //   build/bin/kidnap [--data ../shared/datasets] [--logs intel,aces,...] [--kidnaps 100]
 //                    [--seed 1] [--scans 3] [--max-see-through S] [--free-margin M]
 //                    [--ambiguity-ratio R] [--leaf-level L]

@@ -85,6 +85,7 @@ lost_after: 3               # rejections in a row that make the pose lost (nothi
 relocalize: true            # when lost, search the map for the pose (branch and bound)
 relocalize_global_every: 5  # lost scans between whole-map searches
 relocalize_confirm: 2       # registrations that confirm a relocalization before mapping resumes
+relocalize_hypothesis_scans: 3  # scans that may tell look-alike places apart (0: refuse at once)
 min_inlier_ratio: 0.3       # acceptance: ICP inliers / points
 max_rms_residual: 0.1       # m, acceptance: ICP RMS residual
 max_correction_xy: 0.3      # m, acceptance: ICP result vs search result

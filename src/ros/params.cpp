@@ -63,6 +63,7 @@ std::vector<Entry> table(core::MapperConfig& c) {
       b("relocalize", c.relocalize),
       i("relocalize_global_every", c.relocalize_global_every),
       i("relocalize_confirm", c.relocalize_confirm),
+      i("relocalize_hypothesis_scans", c.relocalize_hypothesis_scans),
       d("min_inlier_ratio", c.min_inlier_ratio),
       d("max_rms_residual", c.max_rms_residual),
       d("max_correction_xy", c.max_correction_xy),

@@ -41,8 +41,8 @@ std::string describeTable(const std::vector<ParamEntry>& table);
 ///   search_subsample, normal_radius, odom_alpha1..4, window_sigmas, window_xy_base,
 ///   window_yaw_base, window_xy_max, window_yaw_max, window_xy_no_odometry,
 ///   window_yaw_no_odometry, adapt_odometry_noise, lost_after, relocalize,
-///   relocalize_global_every, relocalize_confirm, min_inlier_ratio, max_rms_residual,
-///   max_correction_xy,
+///   relocalize_global_every, relocalize_confirm, relocalize_hypothesis_scans,
+///   min_inlier_ratio, max_rms_residual, max_correction_xy,
 ///   max_correction_yaw, reject_back_faces, degenerate_prior, forget_seen_through,
 ///   forget_after, forget_margin, forget_max_range, forget_min_incidence, forget_view_spacing,
 ///   loop/{info_effective_points, info_sigma_min, info_floor_xy, info_floor_yaw} (the
