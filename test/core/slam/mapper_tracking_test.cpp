@@ -297,6 +297,11 @@ TEST(MapperTracking, DoesNotInsertWhileLostAndStaysLostWithoutRelocalization) {
   MapperConfig cfg;
   cfg.relocalize_global_every = 1000000;  // the local search only: 5 m is beyond it
   cfg.relocalize_xy_local_max = 2.0;
+  // The episode's first lost scan still searches the whole map (0 % every == 0); in this room
+  // that search verifies the right place and a look-alike within the ambiguity ratio. Told
+  // apart by the next scans (the hypotheses), the robot would recover at the right place
+  // (session 14, checked); this test is about a mapper that finds nothing, so without them.
+  cfg.relocalize_hypothesis_scans = 0;
   Mapper* mapper = nullptr;
   const KidnapRun run = kidnap(roomWithBoxes(), cfg, 25, mapper);
   EXPECT_FALSE(run.recovered);
