@@ -164,6 +164,44 @@ std::vector<core::Pose2> readReference(const std::string& path) {
   return out;
 }
 
+/// Diagnostics (KIDNAP_DEBUG): scan k+(j-k) of a kidnap: its state and error against the run's
+/// pose `run`, the hypotheses tracked, the search.
+void printScan(const std::string& name, std::size_t k, std::size_t j, const core::ScanUpdate& up,
+               const core::Pose2& run, const core::Mapper& loc, const core::LaserScan& scan) {
+  std::fprintf(stderr, "kidnap: %s scan %zu+%zu: %s, %s, pose %.3f m / %.2f deg from the run's\n",
+               name.c_str(), k, j - k, core::toString(up.tracking),
+               up.status == core::ScanUpdate::Status::kRegistered ? "registered" : "not registered",
+               std::hypot(up.pose.x - run.x, up.pose.y - run.y),
+               std::abs(core::normalizeAngle(up.pose.yaw - run.yaw)) * 180.0 / M_PI);
+  if (*up.hypotheses_verdict) {
+    std::string h;
+    for (const core::RelocalizationCandidate& c : up.tracked_hypotheses) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, " [%.2f m / %.1f deg: %.3f, product %.3f]",
+                    std::hypot(c.pose.x - run.x, c.pose.y - run.y),
+                    std::abs(core::normalizeAngle(c.pose.yaw - run.yaw)) * 180.0 / M_PI, c.verified,
+                    c.score);
+      h += buf;
+    }
+    std::fprintf(stderr, "kidnap: %s scan %zu+%zu: hypotheses: %s, %d left;%s\n", name.c_str(), k,
+                 j - k, up.hypotheses_verdict, up.hypotheses, h.c_str());
+  }
+  if (up.relocalization_searched) {
+    const core::RelocalizationResult& r = up.relocalization;
+    const core::Pose2& t = run;
+    std::fprintf(stderr,
+                 "kidnap: %s scan %zu+%zu: %s; score %.3f, %zu candidates (2nd %.3f; "
+                 "verified %s), "
+                 "best %.2f m / %.1f deg from the run's pose, %ld nodes, %.1f ms; seen "
+                 "through at the run's pose %.3f\n",
+                 name.c_str(), k, j - k, up.relocalization_verdict, r.score, r.candidates.size(),
+                 r.second_score, verifiedScores(r).c_str(),
+                 std::hypot(r.pose.x - t.x, r.pose.y - t.y),
+                 std::abs(core::normalizeAngle(r.pose.yaw - t.yaw)) * 180.0 / M_PI, r.nodes,
+                 up.relocalization_ms, seenThrough(loc, scan, t));
+  }
+}
+
 }  // namespace
 }  // namespace sparse_nav
 
@@ -234,40 +272,7 @@ int main(int argc, char** argv) {
           o.search_cpu_ms.push_back(threadCpuMs() - cpu0);  // the whole scan, search included
           o.nodes.push_back(static_cast<double>(up.relocalization.nodes));
         }
-        if (debug)
-          std::fprintf(
-              stderr, "kidnap: %s scan %zu+%zu: %s, %s, pose %.3f m / %.2f deg from the run's\n",
-              name.c_str(), k, j - k, core::toString(up.tracking),
-              up.status == core::ScanUpdate::Status::kRegistered ? "registered" : "not registered",
-              std::hypot(up.pose.x - poses[j].x, up.pose.y - poses[j].y),
-              std::abs(core::normalizeAngle(up.pose.yaw - poses[j].yaw)) * 180.0 / M_PI);
-        if (debug && *up.hypotheses_verdict) {
-          std::string h;
-          for (const core::RelocalizationCandidate& c : up.tracked_hypotheses) {
-            char buf[96];
-            std::snprintf(buf, sizeof buf, " [%.2f m / %.1f deg: %.3f, product %.3f]",
-                          std::hypot(c.pose.x - poses[j].x, c.pose.y - poses[j].y),
-                          std::abs(core::normalizeAngle(c.pose.yaw - poses[j].yaw)) * 180.0 / M_PI,
-                          c.verified, c.score);
-            h += buf;
-          }
-          std::fprintf(stderr, "kidnap: %s scan %zu+%zu: hypotheses: %s, %d left;%s\n",
-                       name.c_str(), k, j - k, up.hypotheses_verdict, up.hypotheses, h.c_str());
-        }
-        if (debug && up.relocalization_searched) {
-          const core::RelocalizationResult& r = up.relocalization;
-          const core::Pose2& t = poses[j];
-          std::fprintf(stderr,
-                       "kidnap: %s scan %zu+%zu: %s; score %.3f, %zu candidates (2nd %.3f; "
-                       "verified %s), "
-                       "best %.2f m / %.1f deg from the run's pose, %ld nodes, %.1f ms; seen "
-                       "through at the run's pose %.3f\n",
-                       name.c_str(), k, j - k, up.relocalization_verdict, r.score,
-                       r.candidates.size(), r.second_score, verifiedScores(r).c_str(),
-                       std::hypot(r.pose.x - t.x, r.pose.y - t.y),
-                       std::abs(core::normalizeAngle(r.pose.yaw - t.yaw)) * 180.0 / M_PI, r.nodes,
-                       up.relocalization_ms, seenThrough(loc, log.scans[j], t));
-        }
+        if (debug) printScan(name, k, j, up, poses[j], loc, log.scans[j]);
       }
       if (debug) traceFromTheRunsPose(loc_config, snapshot, log, poses, reference, k, follow, name);
       const core::Pose2& truth = poses[k + follow];
