@@ -225,8 +225,15 @@ bool Mapper::trackScan(const std::vector<Eigen::Vector2d>& points,
     }
     declareLost(scan_index, stamp, up);
   }
+  if (ok) hypotheses_.clear();  // re-anchored around the prior
   if (state_ == TrackingState::kLost) {
-    if (!ok) ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
+    // Look-alike places kept by an earlier search: this scan may tell them apart. When it
+    // drops or gives up on them, the search runs again.
+    if (!ok && !hypotheses_.empty())
+      ok = relocalized = trackHypotheses(points, parts, increment, up, icp_pts, result);
+    if (!ok && hypotheses_.empty())
+      ok = relocalized = relocalizeScan(points, parts, up.prior, raw, up, icp_pts, result);
+    up.hypotheses = static_cast<int>(hypotheses_.size());
     ++lost_scans_in_episode_;
   }
   bool insert = false;
@@ -255,7 +262,9 @@ bool Mapper::acceptRegistration(const Pose2& result, bool relocalized, bool rean
   consecutive_rejections_ = 0;
   if (relocalized) {
     state_ = TrackingState::kRelocalizing;
-    confirmations_ = 0;
+    // Tracked look-alike hypotheses: the decided one's scans after the search confirmed it.
+    confirmations_ = pending_confirmations_;
+    pending_confirmations_ = 0;
     up.relocalized = true;
   } else if (state_ == TrackingState::kRelocalizing) {
     ++confirmations_;
@@ -263,6 +272,7 @@ bool Mapper::acceptRegistration(const Pose2& result, bool relocalized, bool rean
   if (reanchored_while_lost ||
       (state_ == TrackingState::kRelocalizing && confirmations_ >= config_.relocalize_confirm)) {
     state_ = TrackingState::kTracking;
+    unconfirmed_request_.reset();
     ++counters_.recoveries;
     up.recovered = true;
     if (!episodes_.empty()) {
@@ -283,8 +293,12 @@ void Mapper::rejectScan(std::size_t scan_index, double stamp, ScanUpdate& up) {
     first_rejected_stamp_ = stamp;
   }
   ++consecutive_rejections_;
-  // A relocalization the next scans do not confirm was wrong: lost again.
-  if (state_ == TrackingState::kRelocalizing) state_ = TrackingState::kLost;
+  // A relocalization the next scans do not confirm was wrong: lost again, and a request it
+  // answered holds again.
+  if (state_ == TrackingState::kRelocalizing) {
+    state_ = TrackingState::kLost;
+    if (unconfirmed_request_) requested_ = std::exchange(unconfirmed_request_, std::nullopt);
+  }
 }
 
 void Mapper::countEpisodeScans(std::size_t scan_index, const ScanUpdate& up) {
@@ -502,8 +516,11 @@ void Mapper::resetTracking() {
   consecutive_rejections_ = 0;
   confirmations_ = 0;
   lost_scans_in_episode_ = 0;
+  hypotheses_.clear();
+  pending_confirmations_ = 0;
   if (!config_.localization_only) pyramid_ = ScorePyramid();
   requested_.reset();
+  unconfirmed_request_.reset();
   if (!episodes_.empty() && !episodes_.back().recovered_at_scan) episodes_.pop_back();
 }
 
