@@ -25,6 +25,27 @@ inline void addBox(std::vector<Segment>& s, const Eigen::Vector2d& lo, const Eig
   s.push_back({{lo.x(), hi.y()}, {lo.x(), lo.y()}});
 }
 
+/// An 8 x 6 m room with two boxes in it, (2, 1.5)-(2.6, 2.1) and (5.5, 3.5)-(6.3, 4.0): the
+/// world of the map-keeps-up tests (forgetting, holding back).
+inline std::vector<Segment> roomWithTwoBoxes() {
+  std::vector<Segment> s;
+  addBox(s, {0.0, 0.0}, {8.0, 6.0});
+  addBox(s, {2.0, 1.5}, {2.6, 2.1});
+  addBox(s, {5.5, 3.5}, {6.3, 4.0});
+  return s;
+}
+
+/// Distance from q to the nearest of `segs` (infinity when there are none).
+inline double distanceToSegments(const std::vector<Segment>& segs, const Eigen::Vector2d& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& s : segs) {
+    const Eigen::Vector2d e = s.b - s.a;
+    const double t = std::clamp((q - s.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (s.a + t * e - q).norm());
+  }
+  return best;
+}
+
 /// Range from o along the unit direction dir to the nearest segment; infinity when none.
 inline double castRay(const std::vector<Segment>& segs, const Eigen::Vector2d& o,
                       const Eigen::Vector2d& dir) {
@@ -58,6 +79,20 @@ inline LaserScan scanAt(const std::vector<Segment>& world, const Pose2& base, do
     s.ranges.push_back(std::isfinite(r) ? static_cast<float>(r + noise(rng))
                                         : static_cast<float>(s.range_max));
   }
+  return s;
+}
+
+/// A scan that matches nothing in a room: returns at 25 m all around (a window onto the
+/// outside, say), far beyond every wall, 360 beams as scanAt's. Enough points: rejected, not
+/// "too few points".
+inline LaserScan garbageScan(double stamp) {
+  LaserScan s;
+  s.stamp = stamp;
+  s.angle_min = -M_PI;
+  s.angle_increment = M_PI / 180.0;
+  s.range_min = 0.02;
+  s.range_max = 30.0;
+  s.ranges.assign(360, 25.0f);
   return s;
 }
 

@@ -375,13 +375,19 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
                         std::uint32_t keyframe, ScanUpdate& up) {
   const Eigen::Matrix2d rot = pose.rotation();
   int inserted = 0;
-  if (config_.hold_in_free_space) countReturns(pose, parts);
-  for (const ScanPoints& sp : parts) {
+  // Each laser's rays' ends in the map frame, its points first: the points to insert, the
+  // returns to count and the free-space rays, transformed once.
+  std::vector<std::vector<Eigen::Vector2d>> ends;
+  ends.reserve(parts.size());
+  for (const ScanPoints& sp : parts) ends.push_back(rayEnds(pose, sp));
+  if (config_.hold_in_free_space) countReturns(parts, ends);
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const ScanPoints& sp = parts[k];
     // Normals from each laser's own beam neighbours, facing that laser.
     std::vector<Eigen::Vector2d> normals;
     estimateScanNormals(sp.points, sp.sensor_origin, config_.normal_radius, 6, normals);
     for (std::size_t i = 0; i < sp.points.size(); ++i) {
-      const Eigen::Vector2d w = pose.transform(sp.points[i]);
+      const Eigen::Vector2d& w = ends[k][i];
       const Eigen::Vector2d normal = rot * normals[i];
       // Only a point the eps_D rule would take can be held (the test is cheap, the rule not).
       if (config_.hold_in_free_space && heldBack(w) && !map_.hasPointWithin(w, config_.map.eps_d)) {
@@ -405,8 +411,8 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
     counters_.forgotten += static_cast<std::size_t>(up.forgotten);
   }
 
-  for (const ScanPoints& sp : parts)
-    free_.addScan(pose.transform(sp.sensor_origin), rayEnds(pose, sp));
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    free_.addScan(pose.transform(parts[k].sensor_origin), ends[k]);
 }
 
 std::vector<Eigen::Vector2d> Mapper::rayEnds(const Pose2& pose, const ScanPoints& sp) {

@@ -9,13 +9,14 @@
 
 namespace sparse_nav::core {
 
-void Mapper::countReturns(const Pose2& pose, const std::vector<ScanPoints>& parts) {
+void Mapper::countReturns(const std::vector<ScanPoints>& parts,
+                          const std::vector<std::vector<Eigen::Vector2d>>& ends) {
   using Grid = TiledGrid<std::uint8_t>;
   const double inv_res = 1.0 / config_.free_space.resolution;
   TileWriter<std::uint8_t> writer(returns_);
-  for (const ScanPoints& sp : parts)
-    for (const Eigen::Vector2d& p : sp.points) {
-      const Eigen::Vector2d w = pose.transform(p);
+  for (std::size_t k = 0; k < parts.size(); ++k)
+    for (std::size_t i = 0; i < parts[k].points.size(); ++i) {  // the returns, not no-return ends
+      const Eigen::Vector2d& w = ends[k][i];
       std::uint8_t& c =
           writer.ref(Grid::globalCell(w.x(), inv_res), Grid::globalCell(w.y(), inv_res));
       c = static_cast<std::uint8_t>(std::min(255, c + 1));

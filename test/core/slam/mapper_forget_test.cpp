@@ -17,14 +17,6 @@ namespace {
 using Vec = Eigen::Vector2d;
 using testing::Segment;
 
-std::vector<Segment> room() {
-  std::vector<Segment> s;
-  testing::addBox(s, {0.0, 0.0}, {8.0, 6.0});
-  testing::addBox(s, {2.0, 1.5}, {2.6, 2.1});
-  testing::addBox(s, {5.5, 3.5}, {6.3, 4.0});
-  return s;
-}
-
 using testing::scanAt;
 
 /// Drives east along y = 1 and back along y = 4.7, 0.1 m steps; with `person`, a 0.4 m square
@@ -37,7 +29,7 @@ MapCount drive(bool forget, int person_scans) {
   c.forget_seen_through = forget;
   Mapper mapper(c);
   std::mt19937 rng(3);
-  const std::vector<Segment> still = room();
+  const std::vector<Segment> still = testing::roomWithTwoBoxes();
   std::vector<Segment> with_person = still;
   testing::addBox(with_person, {3.8, 2.8}, {4.2, 3.2});
   std::vector<Pose2> path;
@@ -55,13 +47,7 @@ MapCount drive(bool forget, int person_scans) {
   for (const auto& p : mapper.map().points()) {
     const Vec q = p.position;
     if (std::abs(q.x() - 4.0) < 0.35 && std::abs(q.y() - 3.0) < 0.35) ++r.near_person;
-    bool on_wall = false;
-    for (const auto& s : still) {
-      const Vec e = s.b - s.a;
-      const double t = std::clamp((q - s.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
-      on_wall = on_wall || (s.a + t * e - q).norm() < 0.1;
-    }
-    r.near_walls += on_wall;
+    r.near_walls += testing::distanceToSegments(still, q) < 0.1;
   }
   return r;
 }

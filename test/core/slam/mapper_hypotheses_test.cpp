@@ -42,17 +42,7 @@ void mapRoom(Mapper& m, const std::vector<Segment>& world, std::mt19937& rng) {
     }
 }
 
-/// Returns at 25 m all around: matches nothing in the room (rejected, enough points).
-LaserScan garbageScan(double stamp) {
-  LaserScan s;
-  s.stamp = stamp;
-  s.angle_min = -M_PI;
-  s.angle_increment = M_PI / 180.0;
-  s.range_min = 0.02;
-  s.range_max = 30.0;
-  s.ranges.assign(360, 25.0f);
-  return s;
-}
+using testing::garbageScan;
 
 struct KidnapRun {
   std::vector<ScanUpdate> updates;

@@ -44,18 +44,7 @@ std::vector<Segment> emptyRoom() {
 
 using testing::scanAt;
 
-/// A scan that matches nothing in the room: returns at 25 m all around (a window onto the
-/// outside, say), far beyond every wall. Enough points: rejected, not "too few points".
-LaserScan garbageScan(double stamp) {
-  LaserScan s;
-  s.stamp = stamp;
-  s.angle_min = -M_PI;
-  s.angle_increment = M_PI / 180.0;
-  s.range_min = 0.02;
-  s.range_max = 30.0;
-  for (int i = 0; i < 360; ++i) s.ranges.push_back(25.0f);
-  return s;
-}
+using testing::garbageScan;
 
 /// A loop inside the room, 0.15 m / 6 deg steps.
 std::vector<Pose2> loopPath() {

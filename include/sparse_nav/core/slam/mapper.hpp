@@ -463,8 +463,10 @@ class Mapper {
   /// Counts the map points this scan sees through and removes those seen through
   /// forget_after times (mapper_forget.cpp); returns how many went.
   int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
-  /// Counts this scan's returns per free-space cell (hold_in_free_space; mapper_hold.cpp).
-  void countReturns(const Pose2& pose, const std::vector<ScanPoints>& parts);
+  /// Counts this scan's returns per free-space cell (hold_in_free_space; mapper_hold.cpp):
+  /// `ends` are rayEnds of each of `parts`, whose first points.size() are the returns.
+  void countReturns(const std::vector<ScanPoints>& parts,
+                    const std::vector<std::vector<Eigen::Vector2d>>& ends);
   /// A new point at `w` waits: its cell was seen free more often than returned from.
   bool heldBack(const Eigen::Vector2d& w) const;
   /// Rebuilds the map and its lookups without the points marked in `remove`.

@@ -11,7 +11,7 @@ namespace sparse_nav::core {
 void BatchPass::record(const LaserScan& scan, const ScanUpdate& update,
                        const std::optional<Pose2>& odometry, const Mapper& mapper) {
   // The points as the front end's ICP uses them (subsampled), normals from the full scan: not
-  // stored but derived from the scan when read (scanOf), with the settings of now. They were
+  // stored but derived from the scan when read (recordedScan), with the settings of now. They were
   // most of the record (the campus log's: 14.7 of 18 MB), and the record is held all run.
   Entry e;
   e.scan = scan;
@@ -75,14 +75,12 @@ void BatchPass::keptPoints(const std::vector<ScanPoints>& parts, double normal_r
   }
 }
 
-RecordedScan BatchPass::scanOf(std::size_t k) const {
+RecordedScan BatchPass::recordedScan(std::size_t k) const {
   RecordedScan out = *entries_[k];
   if (const std::optional<Derivation>& d = derive_[k]; d && out.scan)
     keptPoints({scanToPoints(*out.scan, d->scan)}, d->normal_radius, d->icp_subsample, out.batch);
   return out;
 }
-
-RecordedScan BatchPass::recordedScan(std::size_t k) const { return scanOf(k); }
 
 void BatchPass::clear() {
   entries_.clear();
@@ -95,7 +93,7 @@ std::vector<RecordedScan> BatchPass::recordedScans() const {
   std::vector<RecordedScan> out;
   out.reserve(entries_.size());
   for (std::size_t k = 0; k < entries_.size(); ++k) {
-    out.push_back(scanOf(k));
+    out.push_back(recordedScan(k));
     out.back().batch.pose = poses_[k];
   }
   return out;
@@ -152,7 +150,7 @@ BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAl
     std::vector<BatchScan> scans;
     scans.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
-      scans.push_back(scanOf(k).batch);
+      scans.push_back(recordedScan(k).batch);
       scans.back().pose = poses_[k];
     }
     b.result = closeLoopsBatch(scans, batch_config);
@@ -182,7 +180,7 @@ BatchPassResult BatchPass::rebuild(const MapperConfig& config, std::vector<Pose2
 
 BatchScan BatchPass::scan(std::size_t k) const {
   if (k >= entries_.size()) throw std::out_of_range("BatchPass::scan: no such scan");
-  BatchScan s = scanOf(k).batch;
+  BatchScan s = recordedScan(k).batch;
   s.pose = poses_[k];
   return s;
 }

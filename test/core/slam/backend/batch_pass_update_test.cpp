@@ -253,10 +253,12 @@ TEST(BatchPassUpdate, AdoptInPlaceMovesTheFrontEndsMapAndPose) {
   EXPECT_NEAR(run.front->pose().yaw, moved.yaw, 1e-9);
   // The front end's map is now the record's rebuilt at the new poses (from the first moved
   // scan on; the front end's own placement before it).
-  for (const auto& p : run.front->map().points())
-    if (p.keyframe >= st.first)
+  for (const auto& p : run.front->map().points()) {
+    if (p.keyframe >= st.first) {
       ASSERT_NEAR((run.record.poses()[p.keyframe].transform(p.local) - p.position).norm(), 0.0,
                   1e-9);
+    }
+  }
 }
 
 }  // namespace

@@ -161,8 +161,6 @@ class BatchPass {
   /// The kept (ICP-subsampled) points of `parts` and their normals, appended to b.
   static void keptPoints(const std::vector<ScanPoints>& parts, double normal_radius,
                          double icp_subsample, BatchScan& b);
-  /// Entry k with its batch points and normals (derived when they are not stored).
-  RecordedScan scanOf(std::size_t k) const;
   /// Inserts entry k into `mapper` at `pose` (only recorded when the front end rejected it).
   static void insert(const Entry& e, const Pose2& pose, Mapper& mapper);
   /// Entry k's points as `mapper` filters them on insertion (Mapper::rewindTo's source).
