@@ -89,7 +89,9 @@ TEST(MapFileStream, StreamedFileEqualsTheSerializedBytes) {
     const std::string bytes = serializeMapFile(f);
     EXPECT_EQ(readFileBytes(path), bytes);
     EXPECT_EQ(loadMapFile(path).scans.size(), f.scans.size());
-    if (f.map.points.size() > 1000) EXPECT_GT(bytes.size(), 3u << 20);  // several chunks
+    if (f.map.points.size() > 1000) {
+      EXPECT_GT(bytes.size(), 3u << 20);  // several chunks
+    }
   }
 }
 

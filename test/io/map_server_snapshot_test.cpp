@@ -53,8 +53,12 @@ TEST(MapServerSnapshot, WallSurfaceThinnedWithInwardNormalsAndFreeSpace) {
     ASSERT_NEAR(std::hypot(p.normal_x, p.normal_y), 1.0, 1e-5) << i;
     const bool corner = (p.x < 0.5 || p.x > 7.5) && (p.y < 0.5 || p.y > 5.5);
     if (corner) continue;  // 45 degrees there
-    if (!on_pillar && p.x < 0.0) EXPECT_GT(p.normal_x, 0.9) << "west wall faces east";
-    if (!on_pillar && p.y > 6.0) EXPECT_LT(p.normal_y, -0.9) << "north wall faces south";
+    if (!on_pillar && p.x < 0.0) {
+      EXPECT_GT(p.normal_x, 0.9) << "west wall faces east";
+    }
+    if (!on_pillar && p.y > 6.0) {
+      EXPECT_LT(p.normal_y, -0.9) << "north wall faces south";
+    }
   }
   ASSERT_EQ(s.keyframes.size(), 1u);
   // Free space: the room's cells, not the unknown outside nor the pillar.

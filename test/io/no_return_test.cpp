@@ -33,7 +33,9 @@ TEST(NoReturn, Exp1ZeroReadingsAreNoReturns) {
   for (const Eigen::Vector2d& p : sp.points) EXPECT_LT((p - sp.sensor_origin).norm(), 2.01);
   // As a LaserScan would hold them: float32 range_max, and the reading still >= it.
   for (const float r : record.scan.ranges)
-    if (r > 3.0f) EXPECT_GE(r, static_cast<float>(record.scan.range_max));
+    if (r > 3.0f) {
+      EXPECT_GE(r, static_cast<float>(record.scan.range_max));
+    }
 }
 
 TEST(NoReturn, CarmenMaximumRangeThatIsNotAFloat) {

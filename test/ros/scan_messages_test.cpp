@@ -51,8 +51,12 @@ TEST(ScanMessages, BeamAnglesAreTheReadersWithinFloat32) {
         static_cast<double>(msg.angle_min) + (n - 1) * static_cast<double>(msg.angle_increment);
     EXPECT_NEAR(msg.angle_max, last, 1e-6) << "angle_max is the last beam's angle";
     // CARMEN's conventions survive: 180 beams cover [-90, +89] deg, 181 beams [-90, +90] deg.
-    if (n == 180) EXPECT_NEAR(msg.angle_max, M_PI / 2 - M_PI / 180, 1e-6);
-    if (n == 181) EXPECT_NEAR(msg.angle_max, M_PI / 2, 1e-6);
+    if (n == 180) {
+      EXPECT_NEAR(msg.angle_max, M_PI / 2 - M_PI / 180, 1e-6);
+    }
+    if (n == 181) {
+      EXPECT_NEAR(msg.angle_max, M_PI / 2, 1e-6);
+    }
   }
 }
 

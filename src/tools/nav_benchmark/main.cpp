@@ -12,8 +12,12 @@
 // on the straight line to it, at the point nearest the line's middle (between 1 m from either
 // end) where a way to the goal keeps ~box_clearance (robot radius + the planner's safety margin)
 // from the walls and the box (a grid search on the true world); a goal with no such point gets
-// none. The way may be beside the box or another way round. Writes ~out (JSON) and exits 0 (the
-// launch file marks it required, so roslaunch then ends).
+// none. The way may be beside the box or another way round. Per goal it also measures the
+// stack's own localization against the truth (tf ~map_frame -> ~base_frame at its latest stamp,
+// against the ground truth of that stamp): the largest error while the goal ran and the error
+// at its end, so that a goal "reached" off the truth says whether the estimate or the control
+// was off. Writes ~out (JSON) and exits 0 (the launch file marks it required, so roslaunch then
+// ends).
 
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PointStamped.h>
@@ -23,11 +27,14 @@
 #include <ros/ros.h>
 #include <std_msgs/UInt32.h>
 #include <std_msgs/UInt32MultiArray.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -182,6 +189,8 @@ class Benchmark {
              // robot_radius + the planner's safety_margin (config/planner.yaml): a way round the
              // box that the planner may use.
              ros_params::get(pnh_, "box_clearance", box_clearance_),
+             ros_params::get(pnh_, "map_frame", map_frame_),
+             ros_params::get(pnh_, "base_frame", base_frame_),
          })
       if (!error.empty()) throw std::runtime_error(error);
     if (world_.empty()) throw std::runtime_error("parameter world must name a map_server YAML");
@@ -304,12 +313,16 @@ class Benchmark {
     const ros::Time t0 = ros::Time::now();
     client.sendGoal(g);
     bool done = false;
+    LocalizationError loc;
     while (ros::ok() && !(done = client.getState().isDone()) &&
-           (ros::Time::now() - t0).toSec() < goal_timeout_)
+           (ros::Time::now() - t0).toSec() < goal_timeout_) {
+      sampleLocalization(loc);
       ros::WallDuration(0.01).sleep();
+    }
     if (!done) client.cancelGoal();
     const double elapsed = (ros::Time::now() - t0).toSec();
     ros::WallDuration(0.3).sleep();  // the last ground truth and collision messages
+    sampleLocalization(loc);
     const core::Pose2 end = truth();
     double length, min_clear;
     int osc, coll;
@@ -352,6 +365,12 @@ class Benchmark {
     r["people_contacts_person_fault"] = people[2];
     r["stage2_w_sign_changes"] = osc;
     r["grid_reachable"] = grid_ok;
+    if (loc.samples > 0) {
+      r["localization_error_max_m"] = loc.max_xy;
+      r["localization_yaw_error_max_deg"] = loc.max_yaw * 180.0 / M_PI;
+      r["localization_error_end_m"] = loc.end_xy;
+      r["localization_yaw_error_end_deg"] = loc.end_yaw * 180.0 / M_PI;
+    }
     if (box) {
       r["box"] = io::Json::array();
       r["box"].push_back(box->x());
@@ -360,10 +379,11 @@ class Benchmark {
     }
     ROS_INFO(
         "nav_benchmark: goal %d/%d (%.2f, %.2f, %.0f deg): %s%s, error %.3f m %.1f deg, "
-        "%.1f s, %.2f m, clearance %.3f m, %d collisions, %d w sign changes",
+        "%.1f s, %.2f m, clearance %.3f m, %d collisions, %d w sign changes, localization "
+        "error at the end %.3f m %.1f deg (max %.3f m %.1f deg)",
         i + 1, goals_, goal.x, goal.y, goal.yaw * 180 / M_PI, state.c_str(),
         ok ? "" : " (not reached)", xy_err, yaw_err * 180 / M_PI, elapsed, length, min_clear, coll,
-        osc);
+        osc, loc.end_xy, loc.end_yaw * 180 / M_PI, loc.max_xy, loc.max_yaw * 180 / M_PI);
     return r;
   }
 
@@ -466,7 +486,44 @@ class Benchmark {
     }
     truth_ = p;
     have_truth_ = true;
+    truth_history_.emplace_back(m->header.stamp, p);
+    while (truth_history_.size() > 2 &&
+           (truth_history_.back().first - truth_history_.front().first).toSec() > 5.0)
+      truth_history_.pop_front();
   }
+
+  struct LocalizationError {
+    int samples = 0;
+    double max_xy = 0.0, max_yaw = 0.0, end_xy = 0.0, end_yaw = 0.0;
+    ros::Time last_stamp;
+  };
+  /// The stack's latest map -> base estimate against the truth at its stamp (the nearest truth
+  /// message, at most half a truth period away); nothing when there is no new estimate.
+  void sampleLocalization(LocalizationError& e) {
+    geometry_msgs::TransformStamped t;
+    try {
+      t = tf_buffer_.lookupTransform(map_frame_, base_frame_, ros::Time(0));
+    } catch (const tf2::TransformException&) {
+      return;  // no estimate yet (or lost): nothing to compare
+    }
+    if (t.header.stamp <= e.last_stamp) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::pair<ros::Time, core::Pose2>* nearest = nullptr;
+    double best = 0.05;  // s: the truth comes at odom_rate (50 Hz)
+    for (const auto& h : truth_history_) {
+      const double dt = std::abs((h.first - t.header.stamp).toSec());
+      if (dt < best) best = dt, nearest = &h;
+    }
+    if (!nearest) return;
+    e.last_stamp = t.header.stamp;
+    const core::Pose2 est = conv::fromTransformMsg(t.transform);
+    e.end_xy = (est.translation() - nearest->second.translation()).norm();
+    e.end_yaw = std::abs(core::normalizeAngle(est.yaw - nearest->second.yaw));
+    e.max_xy = std::max(e.max_xy, e.end_xy);
+    e.max_yaw = std::max(e.max_yaw, e.end_yaw);
+    ++e.samples;
+  }
+
   void onCollisions(const std_msgs::UInt32::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     collisions_ = m->data;
@@ -490,6 +547,9 @@ class Benchmark {
   }
 
   ros::NodeHandle nh_, pnh_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_{tf_buffer_};
+  std::string map_frame_ = "map", base_frame_ = "base_link";
   ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_, people_sub_;
   ros::Publisher add_box_pub_, remove_box_pub_;
   bool box_on_line_ = false;
@@ -504,6 +564,7 @@ class Benchmark {
 
   std::mutex mutex_;  // guards the members below (subscriber threads vs run())
   core::Pose2 truth_, goal_;
+  std::deque<std::pair<ros::Time, core::Pose2>> truth_history_;  ///< the last 5 s (sim)
   bool have_truth_ = false, tracking_ = false;
   double length_ = 0.0, min_clearance_ = 0.0;
   int sign_changes_ = 0, last_w_sign_ = 0;

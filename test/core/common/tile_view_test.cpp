@@ -50,7 +50,9 @@ TEST(FlatTileView, ReadsTheGridInTheWindowsTilesAndTheEmptyValueElsewhere) {
   g.forEachTile([&](int tx, int ty, const std::int32_t* cells) {
     for (int c = 0; c < static_cast<int>(Grid::kTileCells); ++c) {
       const int x = tx * kT + c % kT, y = ty * kT + c / kT;
-      if (tileMeets(w, x, y)) ASSERT_EQ(v.atGlobal(x, y), cells[c]);
+      if (tileMeets(w, x, y)) {
+        ASSERT_EQ(v.atGlobal(x, y), cells[c]);
+      }
     }
   });
 }

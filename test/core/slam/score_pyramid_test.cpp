@@ -147,7 +147,9 @@ TEST(ScorePyramid, TheRingOutsideTheWindowReadsZero) {
     for (int y = 0; y < p.height(); ++y)
       for (int x = 0; x < p.width(); ++x) {
         ASSERT_EQ(at(h, x, y), p.at(h, x, y));
-        if (h == 0) ASSERT_EQ(ok(h, x, y), p.allowed(h, x, y));
+        if (h == 0) {
+          ASSERT_EQ(ok(h, x, y), p.allowed(h, x, y));
+        }
         inside += ok(h, x, y) ? 1 : 0;
       }
   EXPECT_GT(inside, 100);
