@@ -102,7 +102,7 @@ target_link_libraries(pcd_to_bag PRIVATE sparse_nav_io sparse_nav_ros ${catkin_L
 set_target_properties(pcd_to_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # nav_benchmark: the closed-loop benchmark's driver (bench/closed_loop.launch), in libexec.
-add_executable(nav_benchmark src/tools/nav_benchmark/main.cpp)
+add_executable(nav_benchmark src/tools/nav_benchmark/main.cpp src/tools/nav_benchmark/world_clearance.cpp)
 target_link_libraries(nav_benchmark PRIVATE sparse_nav_io sparse_nav_ros ${catkin_LIBRARIES})
 set_target_properties(nav_benchmark PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -31,6 +31,13 @@
   <arg name="manager" default="sparse_nav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
+  <!-- Each nodelet's loader process and the manager exchange bond heartbeats with a 4 s wall-clock
+       timeout; every process also takes /clock at speedup x 100 Hz. On a loaded machine (load 19
+       on 2 cores) at 20x a bond broke and the Slam was unloaded from the running stack: every
+       later goal failed (bench/RESULTS.md, session 15). In the simulator the heartbeat timeout is off (bond
+       then logs "Heartbeat timeout is disabled" where it would have broken): a loader that exits
+       still unloads its nodelet, one killed leaves it running in the manager. -->
+  <param name="/bond_disable_heartbeat_timeout" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
     <param name="num_worker_threads" value="4"/>
   </node>

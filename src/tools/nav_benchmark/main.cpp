@@ -29,6 +29,7 @@
 #include <std_msgs/UInt32MultiArray.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
 #include <array>
@@ -49,121 +50,12 @@
 #include "sparse_nav/io/map_server_map.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
+#include "world_clearance.hpp"
 
 namespace sparse_nav {
 namespace {
 
 namespace conv = ros_conversions;
-
-/// Exact squared Euclidean distance transform, 1D pass (Felzenszwalb & Huttenlocher 2012).
-void edt1d(const std::vector<double>& f, std::vector<double>& d, int n) {
-  std::vector<int> v(n);
-  std::vector<double> z(n + 1);
-  int k = 0;
-  v[0] = 0;
-  z[0] = -std::numeric_limits<double>::infinity();
-  z[1] = std::numeric_limits<double>::infinity();
-  for (int q = 1; q < n; ++q) {
-    auto meet = [&](int a) { return ((f[q] + q * q) - (f[a] + a * a)) / (2.0 * q - 2.0 * a); };
-    double s = meet(v[k]);
-    while (s <= z[k]) {  // z[0] = -inf ends the loop
-      --k;
-      s = meet(v[k]);
-    }
-    ++k;
-    v[k] = q;
-    z[k] = s;
-    z[k + 1] = std::numeric_limits<double>::infinity();
-  }
-  k = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
-    d[q] = (q - v[k]) * (q - v[k]) + f[v[k]];
-  }
-}
-
-/// Distance (m) from every cell centre to the nearest obstacle cell centre (occupied, unknown or
-/// outside the image).
-struct Clearance {
-  int w = 0, h = 0;
-  double res = 0.0, ox = 0.0, oy = 0.0;
-  std::vector<double> dist;
-  std::vector<std::uint8_t> free;
-
-  explicit Clearance(const io::MapServerMap& m)
-      : w(m.width), h(m.height), res(m.resolution), ox(m.origin_x), oy(m.origin_y) {
-    const double inf = 1e20;
-    std::vector<double> grid(static_cast<std::size_t>(w) * h);
-    free.resize(grid.size());
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      free[i] = m.occupancy[i] >= 0 && m.occupancy[i] <= 25;
-      grid[i] = free[i] ? inf : 0.0;
-    }
-    std::vector<double> f(std::max(w, h)), d(std::max(w, h));
-    for (int x = 0; x < w; ++x) {
-      for (int y = 0; y < h; ++y) f[y] = grid[static_cast<std::size_t>(y) * w + x];
-      edt1d(f, d, h);
-      for (int y = 0; y < h; ++y) grid[static_cast<std::size_t>(y) * w + x] = d[y];
-    }
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) f[x] = grid[static_cast<std::size_t>(y) * w + x];
-      edt1d(f, d, w);
-      for (int x = 0; x < w; ++x) grid[static_cast<std::size_t>(y) * w + x] = d[x];
-    }
-    // Outside the image is an obstacle (the simulator's world ends in a wall there): the nearest
-    // outside cell centre bounds the clearance too.
-    dist.resize(grid.size());
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        const int border = std::min(std::min(x + 1, w - x), std::min(y + 1, h - y));
-        dist[i] = std::min(std::sqrt(grid[i]), static_cast<double>(border)) * res;
-      }
-  }
-  bool cell(double x, double y, int& cx, int& cy) const {
-    cx = static_cast<int>(std::floor((x - ox) / res));
-    cy = static_cast<int>(std::floor((y - oy) / res));
-    return cx >= 0 && cy >= 0 && cx < w && cy < h;
-  }
-  double at(double x, double y) const {
-    int cx, cy;
-    return cell(x, y, cx, cy) ? dist[static_cast<std::size_t>(cy) * w + cx] : 0.0;
-  }
-  /// 8-connected search over cells with clearance >= radius (from the walls and, when given,
-  /// from a disc of disc_radius at disc).
-  bool reachable(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius,
-                 const Eigen::Vector2d* disc = nullptr, double disc_radius = 0.0) const {
-    int ax, ay, bx, by;
-    if (!cell(a.x(), a.y(), ax, ay) || !cell(b.x(), b.y(), bx, by)) return false;
-    auto ok = [&](int x, int y) {
-      if (!(x >= 0 && y >= 0 && x < w && y < h &&
-            dist[static_cast<std::size_t>(y) * w + x] >= radius))
-        return false;
-      if (!disc) return true;
-      const Eigen::Vector2d c(ox + (x + 0.5) * res, oy + (y + 0.5) * res);
-      return (c - *disc).norm() - disc_radius >= radius;
-    };
-    if (!ok(ax, ay) || !ok(bx, by)) return false;
-    std::vector<std::uint8_t> seen(dist.size(), 0);
-    std::queue<std::pair<int, int>> q;
-    q.push({ax, ay});
-    seen[static_cast<std::size_t>(ay) * w + ax] = 1;
-    while (!q.empty()) {
-      const auto [x, y] = q.front();
-      q.pop();
-      if (x == bx && y == by) return true;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if ((dx || dy) && ok(nx, ny) && !seen[static_cast<std::size_t>(ny) * w + nx]) {
-            seen[static_cast<std::size_t>(ny) * w + nx] = 1;
-            q.push({nx, ny});
-          }
-        }
-    }
-    return false;
-  }
-};
 
 class Benchmark {
  public:
@@ -201,8 +93,20 @@ class Benchmark {
     collisions_sub_ = nh_.subscribe("collisions", 10, &Benchmark::onCollisions, this);
     // Only when the simulator has walking people (~people > 0).
     people_sub_ = nh_.subscribe("simulator/people_contacts", 10, &Benchmark::onPeople, this);
+    // Where they are, for the goals that fail (a person on the goal, or in a door).
+    people_pos_sub_ = nh_.subscribe("simulator/people", 2, &Benchmark::onPeoplePositions, this);
     cmd_sub_ = nh_.subscribe("cmd_vel", 100, &Benchmark::onCmd, this);
   }
+
+  /// The subscribers' callbacks run on the AsyncSpinner's threads: each subscription is shut
+  /// down (which waits for a callback in flight) before the members they write are destroyed.
+  ~Benchmark() {
+    for (ros::Subscriber* s :
+         {&gt_sub_, &collisions_sub_, &people_sub_, &people_pos_sub_, &cmd_sub_})
+      s->shutdown();
+  }
+  Benchmark(const Benchmark&) = delete;
+  Benchmark& operator=(const Benchmark&) = delete;
 
   int run() {
     const io::MapServerMap world = io::readMapServerMap(world_);
@@ -365,6 +269,10 @@ class Benchmark {
     r["people_contacts_person_fault"] = people[2];
     r["stage2_w_sign_changes"] = osc;
     r["grid_reachable"] = grid_ok;
+    if (const auto near = nearestPeople(end, goal)) {
+      r["nearest_person_to_robot_m"] = near->first;  // at the end, centre to centre
+      r["nearest_person_to_goal_m"] = near->second;
+    }
     if (loc.samples > 0) {
       r["localization_error_max_m"] = loc.max_xy;
       r["localization_yaw_error_max_deg"] = loc.max_yaw * 180.0 / M_PI;
@@ -528,6 +436,25 @@ class Benchmark {
     std::lock_guard<std::mutex> lock(mutex_);
     collisions_ = m->data;
   }
+  void onPeoplePositions(const visualization_msgs::MarkerArray::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    people_positions_.clear();
+    for (const auto& marker : m->markers)
+      if (marker.action == visualization_msgs::Marker::ADD)
+        people_positions_.emplace_back(marker.pose.position.x, marker.pose.position.y);
+  }
+  /// The distances from `robot` and from `goal` to the nearest walking person; none without.
+  std::optional<std::pair<double, double>> nearestPeople(const core::Pose2& robot,
+                                                         const core::Pose2& goal) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (people_positions_.empty()) return std::nullopt;
+    double to_robot = std::numeric_limits<double>::infinity(), to_goal = to_robot;
+    for (const Eigen::Vector2d& p : people_positions_) {
+      to_robot = std::min(to_robot, (p - robot.translation()).norm());
+      to_goal = std::min(to_goal, (p - goal.translation()).norm());
+    }
+    return std::make_pair(to_robot, to_goal);
+  }
   void onPeople(const std_msgs::UInt32MultiArray::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (m->data.size() != 3) return;
@@ -550,7 +477,7 @@ class Benchmark {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_{tf_buffer_};
   std::string map_frame_ = "map", base_frame_ = "base_link";
-  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_, people_sub_;
+  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_, people_sub_, people_pos_sub_;
   ros::Publisher add_box_pub_, remove_box_pub_;
   bool box_on_line_ = false;
   double box_radius_ = 0.15, box_clearance_ = 0.4;
@@ -572,6 +499,7 @@ class Benchmark {
   /// The simulator's people contacts: robot's fault, of which with a standing person, person's.
   std::array<std::uint32_t, 3> people_{}, people_at_start_{};
   bool have_people_ = false;
+  std::vector<Eigen::Vector2d> people_positions_;  ///< the walking people now (simulator/people)
   const Clearance* clearance_ = nullptr;
 };
 
