@@ -373,10 +373,7 @@ void SlamNodelet::registerGroup(const std::vector<Cloud>& clouds) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - callback_start)
           .count();
   std::lock_guard<std::mutex> lock(mutex_);
-  // Bounded in long runs (localization never resets): the newest half is kept past 1 M scans.
-  if (callback_ms_.size() >= (1u << 20))
-    callback_ms_.erase(callback_ms_.begin(), callback_ms_.begin() + (1 << 19));
-  callback_ms_.push_back(static_cast<float>(ms));
+  callback_ms_.add(ms);  // fixed memory however long the run (localization never resets)
 }
 
 void SlamNodelet::initialPoseCallback(

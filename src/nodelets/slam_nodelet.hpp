@@ -43,6 +43,7 @@
 #include "slam_map_storage.hpp"
 #include "sparse_nav/core/common/decimate.hpp"
 #include "sparse_nav/core/common/input_error.hpp"
+#include "sparse_nav/core/common/latency_histogram.hpp"
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "sparse_nav/core/slam/backend/correction_smoother.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
@@ -169,7 +170,7 @@ class SlamNodelet : public nodelet::Nodelet {
   std::optional<core::CorrectionSmoother> smoother_;
   /// Per-scan time of registerGroup (the scan callback's work, ms wall), for the latency
   /// percentiles in the ~optimize answer (4 bytes a scan, at most 1 M; cleared with the map).
-  std::vector<float> callback_ms_;
+  core::LatencyHistogram callback_ms_;  ///< the scan callback's time, every scan
   /// Registration times since the last ~stats (ms, wall).
   std::size_t timed_scans_ = 0;
   double scan_ms_sum_ = 0.0, scan_ms_max_ = 0.0;

@@ -262,16 +262,11 @@ void SlamNodelet::startBackEnd() {
 }
 
 std::string SlamNodelet::callbackLatency() const {
-  if (callback_ms_.empty()) return "latency: no scans";
-  std::vector<float> ms = callback_ms_;
-  auto at = [&ms](double q) {
-    const auto k = static_cast<std::size_t>(q * static_cast<double>(ms.size() - 1));
-    std::nth_element(ms.begin(), ms.begin() + static_cast<std::ptrdiff_t>(k), ms.end());
-    return static_cast<double>(ms[k]);
-  };
+  if (callback_ms_.count() == 0) return "latency: no scans";
   char text[160];
-  std::snprintf(text, sizeof(text), "latency p50 %.3f ms, p99 %.3f ms, max %.3f ms over %zu scans",
-                at(0.5), at(0.99), at(1.0), ms.size());
+  std::snprintf(text, sizeof(text), "latency p50 %.3f ms, p99 %.3f ms, max %.3f ms over %llu scans",
+                callback_ms_.quantile(0.5), callback_ms_.quantile(0.99), callback_ms_.max(),
+                static_cast<unsigned long long>(callback_ms_.count()));
   return text;
 }
 
