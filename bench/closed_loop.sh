@@ -10,13 +10,16 @@
 # SIMMAP_OPTS (extra simmap options, e.g. "--seed 2" or "--tour-mode random"), GOAL_SEED (1: the
 # goals' seed), BOXES (1: a box the map does not know on the straight line to each goal, where
 # a way to the goal keeps 0.4 m from it and the walls; issue 13), PEOPLE (N walking people in the
-# simulator, seeded by GOAL_SEED; their contacts are reported apart from collisions).
+# simulator, seeded by GOAL_SEED; their contacts are reported apart from collisions),
+# CLOSED_LOOP_PORT (the run's own ROS master; by default a free port picked at start: a fixed
+# port collides with other users' launches, whose nodes of the same names replace ours).
 set -eo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 out=${2:-$here/bench_out/closed_loop}
 goals=${GOALS:-50}
 speedup=${SPEEDUP:-20}
+port=${CLOSED_LOOP_PORT:-$(python3 -c 'import socket; s=socket.socket(); s.bind(("", 0)); print(s.getsockname()[1])')}
 export PATH=/usr/bin:$PATH
 # shellcheck disable=SC1091
 source "$build/devel/setup.bash"
@@ -40,7 +43,7 @@ for world in $worlds; do
     ${SIMMAP_OPTS:-} --out "$out/$name-map"
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   echo "== $name: $goals goals from $start"
-  ROS_MASTER_URI=http://localhost:11400 roslaunch -p 11400 "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
+  ROS_MASTER_URI=http://localhost:$port roslaunch -p "$port" "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
     start:="$start" out:="$out/$name.json" goals:="$goals" seed:="${GOAL_SEED:-1}" speedup:="$speedup" \
     box_on_line:="$([[ ${BOXES:-0} == 1 ]] && echo true || echo false)" people:="${PEOPLE:-0}" \
     > "$out/$name.log" 2>&1 || true
