@@ -79,13 +79,12 @@ TourLegs TourRobot::run(const std::vector<core::Pose2>& waypoints) {
   for (const core::Pose2& waypoint : waypoints) {
     core::PlanResult plan = planner_.plan(base_.pose().translation(), waypoint.translation());
     if (!plan.ok() && planner_.clearanceAt(base_.pose().translation()) < radius + 0.05) {
-      // A leg that ended against a wall (the estimate was off) leaves the robot closer to it
-      // than the planner accepts a start: back off to where it has room, then plan again.
+      // A leg that ended against a wall leaves the robot closer to it than the planner accepts
+      // a start: back off to where it has room, then plan again.
       const Eigen::Vector2d here = base_.pose().translation();
       const Eigen::Vector2d best = roomiestPointAround(planner_, free_, here, 0.3);
       ++legs.escapes;
-      drive({{here.x(), here.y()}, {best.x(), best.y()}},
-            core::Pose2(best.x(), best.y(), base_.pose().yaw), t_ + 20.0);
+      drive({here, best}, core::Pose2(best.x(), best.y(), base_.pose().yaw), t_ + 20.0);
       plan = planner_.plan(base_.pose().translation(), waypoint.translation());
     }
     if (!plan.ok()) {
@@ -95,8 +94,6 @@ TourLegs TourRobot::run(const std::vector<core::Pose2>& waypoints) {
                      plan.reason.c_str());
       continue;
     }
-    std::vector<ctl::PathPoint> path;
-    for (const auto& p : plan.path) path.push_back({p.x(), p.y()});
     // A mapping tour needs no heading at its waypoints (the laser sees all round): arrive in
     // the direction of travel instead of turning on the spot, where scan matching drifts most.
     core::Pose2 goal = waypoint;
@@ -104,7 +101,7 @@ TourLegs TourRobot::run(const std::vector<core::Pose2>& waypoints) {
       const Eigen::Vector2d d = plan.path.back() - plan.path[plan.path.size() - 2];
       goal.yaw = std::atan2(d.y(), d.x());
     }
-    const bool reached = drive(path, goal, t_ + 60.0 + 4.0 * plan.length / max_speed);
+    const bool reached = drive(plan.path, goal, t_ + 60.0 + 4.0 * plan.length / max_speed);
     reached ? ++legs.reached : ++legs.failed;
     if (!config_.quiet)
       std::fprintf(
@@ -116,9 +113,33 @@ TourLegs TourRobot::run(const std::vector<core::Pose2>& waypoints) {
   return legs;
 }
 
-bool TourRobot::drive(const std::vector<ctl::PathPoint>& path, const core::Pose2& goal,
+core::Pose2 TourRobot::estimate() const {
+  return live_->pose() * core::Pose2::between(odom_at_scan_, odom_);
+}
+
+std::vector<ctl::PathPoint> TourRobot::inEstimateFrame(const std::vector<Eigen::Vector2d>& path,
+                                                       const core::Pose2& correction) {
+  std::vector<ctl::PathPoint> out;
+  out.reserve(path.size());
+  for (const Eigen::Vector2d& p : path) {
+    const Eigen::Vector2d q = correction.transform(p);
+    out.push_back({q.x(), q.y()});
+  }
+  return out;
+}
+
+bool TourRobot::drive(const std::vector<Eigen::Vector2d>& path, const core::Pose2& goal,
                       double deadline) {
-  if (const std::string refused = executor_.followPath(path, goal, t_); !refused.empty()) {
+  // The driver (the tour's planner) knows where the robot truly is, as a user who maps a
+  // building sees it; the robot drives on its estimate. A path planned in the world frame would
+  // sit off the walls the robot sees by its estimate's error (0.2 m after a corridor slip: the
+  // braking corridor then finds the wall at a corner and the leg ends blocked). Planned from
+  // the true pose and handed over in the estimate's frame, it is where a map of the robot's
+  // own (locally consistent with its estimate, as in the nodelets) would put it.
+  const core::Pose2 correction = estimate() * base_.pose().inverse();
+  if (const std::string refused =
+          executor_.followPath(inEstimateFrame(path, correction), correction * goal, t_);
+      !refused.empty()) {
     if (!config_.quiet) std::fprintf(stderr, "simmap: path refused: %s\n", refused.c_str());
     return false;
   }
@@ -137,15 +158,17 @@ bool TourRobot::drive(const std::vector<ctl::PathPoint>& path, const core::Pose2
 void TourRobot::control() {
   // The robot drives on the mapper's estimate plus the odometry since its last scan, as the
   // nodelets do through tf map -> odom -> base_link.
-  const core::Pose2 estimate = live_->pose() * core::Pose2::between(odom_at_scan_, odom_);
+  const core::Pose2 here = estimate();
   executor_.updateVelocity(base_.velocity(), t_);
-  ctl::NavigationStep s = executor_.step(t_, estimate, t_);
+  ctl::NavigationStep s = executor_.step(t_, here, t_);
   if (s.request_plan && s.outcome == ctl::NavigationOutcome::kNone) {
-    const core::PlanResult replan =
-        planner_.plan(estimate.translation(), executor_.goal().translation());
-    std::vector<ctl::PathPoint> points;
-    for (const auto& p : replan.path) points.push_back({p.x(), p.y()});
-    const ctl::NavigationStep answer = executor_.planResult(points, replan.reason, t_);
+    // Replanned as drive() plans: from the true pose, handed over in the estimate's frame. The
+    // goal stays where the executor has it (moving it would restart the leg's supervision).
+    const core::Pose2 correction = here * base_.pose().inverse();
+    const core::PlanResult replan = planner_.plan(
+        base_.pose().translation(), correction.inverse().transform(executor_.goal().translation()));
+    const ctl::NavigationStep answer =
+        executor_.planResult(inEstimateFrame(replan.path, correction), replan.reason, t_);
     if (answer.outcome != ctl::NavigationOutcome::kNone) s = answer;
   }
   if (!config_.quiet)

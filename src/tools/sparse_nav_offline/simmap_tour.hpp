@@ -63,10 +63,15 @@ class TourRobot {
   const std::vector<io::StampedPose>& onlinePoses() const { return online_poses_; }
 
  private:
-  /// Drives `path` to `goal` on the mapper's estimate, mapping every scan; true when the
-  /// executor reports success before `deadline` (simulated s).
-  bool drive(const std::vector<core::control::PathPoint>& path, const core::Pose2& goal,
-             double deadline);
+  /// Drives `path` to `goal` (world frame, planned from the true pose) on the mapper's
+  /// estimate, mapping every scan; true when the executor reports success before `deadline`
+  /// (simulated s).
+  bool drive(const std::vector<Eigen::Vector2d>& path, const core::Pose2& goal, double deadline);
+  /// The pose the robot drives on: the mapper's last pose plus the odometry since that scan.
+  core::Pose2 estimate() const;
+  /// World-frame points in the estimate's frame (`correction` = estimate * truth^-1).
+  static std::vector<core::control::PathPoint> inEstimateFrame(
+      const std::vector<Eigen::Vector2d>& path, const core::Pose2& correction);
   /// One control period: the executor's step (and its replan on the true world's planner).
   void control();
   /// One physics step, then odometry and the scan when due.
