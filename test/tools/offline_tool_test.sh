@@ -269,6 +269,7 @@ if [[ -n $ate ]] && awk -v a="$ate" 'BEGIN { exit !(a < 0.06) }'; then ok "simma
 else not_ok "simmap: the flat's trajectory within 0.06 m ATE" "ate '$ate'"; fi
 expect_exit2 "simmap: the removed --loop-closure" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --loop-closure off
 expect_exit2 "simmap: bad --tour-mode" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --tour-mode maybe
+expect_exit2 "simmap: --coverage-cell below 0.1 m" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --coverage-cell 0
 expect_exit2 "simmap: --degenerate-prior outside [0, 1]" "$bin" simmap --world "$root/data/worlds/flat.yaml" --start 0.7,0.8,3.14 --out "$tmp/sim2" --degenerate-prior 2
 expect_exit2 "map: --degenerate-prior outside [0, 1]" "$bin" map "$root/data/intel-odom.log.gz" --out "$tmp/dp" --degenerate-prior -1
 # Coverage tour: every leg reached.

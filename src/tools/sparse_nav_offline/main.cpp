@@ -104,7 +104,8 @@ const std::vector<Command> kCommands = {
      runPlan},
     {"simmap", "--world MAP.yaml --start x,y,yaw --out DIR [options]",
      "Maps a simulated world without ROS: the simulator core's robot (noisy 360-beam laser,\n"
-     "    drifting odometry) drives a tour planned on the true world, with the robot's own\n"
+     "    drifting odometry) drives a tour planned on the true world from its true pose (as a\n"
+     "    user who sees the building), handed over in the robot's estimate frame, with its own\n"
      "    navigation behaviour (safety stop, replanning, recoveries: the Controller's);\n"
      "    every scan goes through the Mapper, reading only the odometry.\n"
      "    The map frame is the world frame. Writes DIR/map (sparse map file), DIR/map.pgm +\n"
@@ -119,6 +120,8 @@ const std::vector<Command> kCommands = {
      "                       free cell within 6 m, in order along planned paths; default) or\n"
      "                       random (--waypoints seeded random ones)\n"
      "    --coverage-reach R how far a coverage waypoint sees (default 6 m)\n"
+     "    --coverage-cell C  the grid of free cells to be seen (default 1 m; 0.5 sees the\n"
+     "                       corners behind doorways too but drives longer, bench/RESULTS.md)\n"
      "    --waypoints N      random free waypoints to visit (default 25)\n"
      "    --seed N           waypoints, laser and odometry noise (default 1)\n"
      "    --eps METRES       minimum distance between map points (default 0.2)\n"

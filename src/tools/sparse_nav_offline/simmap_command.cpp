@@ -116,24 +116,27 @@ std::vector<core::Pose2> randomWaypoints(const core::VoronoiPlanner& planner,
   return out;
 }
 
-/// Waypoints that together see all of the world's free space: the free cells of a 1 m grid
-/// (at least 0.4 m from the walls, where goals are drawn) are to be covered, a cell counts as seen
-/// from a waypoint when it is within `reach` (m) and the straight line to it keeps 5 cm from
-/// every wall point; candidates are the cells the robot may stop at (clearance >= `clearance`),
-/// picked greedily by how many unseen cells each adds (set cover), until nothing is left to add.
+/// Waypoints that together see all of the world's free space: the free cells of a
+/// `target_cell` grid (at least 0.4 m from the walls, where goals are drawn) are to be covered,
+/// a cell counts as seen from a waypoint when it is within `reach` (m) and the straight line to
+/// it keeps 5 cm from every wall point; candidates are the 1 m grid's cells the robot may stop
+/// at (clearance >= `clearance`), picked greedily by how many unseen cells each adds (set
+/// cover), until nothing is left to add.
 std::vector<core::Pose2> coverageWaypoints(const core::VoronoiPlanner& planner,
                                            const core::FreeMask& free, double clearance,
-                                           double reach) {
+                                           double reach, double target_cell) {
   constexpr double kCell = 1.0;
   const auto [x0, y0, x1, y1] = siteBounds(planner);
   std::vector<Eigen::Vector2d> targets, candidates;
+  for (double y = y0 + 0.5 * target_cell; y < y1; y += target_cell)
+    for (double x = x0 + 0.5 * target_cell; x < x1; x += target_cell) {
+      const Eigen::Vector2d p(x, y);
+      if (free.isFree(p) && planner.clearanceAt(p) >= 0.4) targets.push_back(p);
+    }
   for (double y = y0 + 0.5 * kCell; y < y1; y += kCell)
     for (double x = x0 + 0.5 * kCell; x < x1; x += kCell) {
       const Eigen::Vector2d p(x, y);
-      if (!free.isFree(p)) continue;
-      const double c = planner.clearanceAt(p);
-      if (c >= 0.4) targets.push_back(p);
-      if (c >= clearance) candidates.push_back(p);
+      if (free.isFree(p) && planner.clearanceAt(p) >= clearance) candidates.push_back(p);
     }
   std::vector<std::vector<int>> sees(candidates.size());
   for (std::size_t i = 0; i < candidates.size(); ++i)
@@ -217,6 +220,8 @@ std::vector<core::Pose2> tourWaypoints(const Args& args, const core::VoronoiPlan
   const int waypoint_count = static_cast<int>(args.number("--waypoints", 25.0));
   const std::string tour_mode = args.choice("--tour-mode", {"coverage", "random"});
   const double reach = args.number("--coverage-reach", kCoverageReach);
+  const double target_cell = args.number("--coverage-cell", 1.0);
+  if (!(target_cell >= 0.1)) throw UsageError("--coverage-cell must be >= 0.1");
   if (!(reach > 0.0)) throw UsageError("--coverage-reach must be > 0");
   if (waypoint_count < 1 && !args.has("--tour")) throw UsageError("--waypoints must be >= 1");
   std::vector<core::Pose2> waypoints;
@@ -225,7 +230,8 @@ std::vector<core::Pose2> tourWaypoints(const Args& args, const core::VoronoiPlan
       waypoints.push_back(pose);
     waypoints = orderGreedily(waypoints, start);
   } else if (tour_mode == "coverage") {
-    waypoints = orderByPath(coverageWaypoints(planner, free, radius + 0.2, reach), start, planner);
+    waypoints = orderByPath(coverageWaypoints(planner, free, radius + 0.2, reach, target_cell),
+                            start, planner);
   } else {
     waypoints =
         orderGreedily(randomWaypoints(planner, free, waypoint_count, radius + 0.2, seed), start);
@@ -378,6 +384,7 @@ int runSimMap(const std::vector<std::string>& argv) {
                    {"--waypoints"},
                    {"--tour-mode", true},
                    {"--coverage-reach", true},
+                   {"--coverage-cell", true},
                    {"--seed"},
                    {"--eps"},
                    {"--robot-radius"},
