@@ -46,6 +46,8 @@ std::string BatchLoopClosureConfig::validate() const {
       !(sequential_sigma_xy_per_metre >= 0.0) || !(sequential_sigma_yaw_per_metre >= 0.0))
     return "batch sequential sigmas must be > 0 (per-metre terms >= 0)";
   if (!(sequential_travel > 0.0)) return "batch sequential_travel must be > 0";
+  if (!(sequential_retry_travel >= 0.0))
+    return "batch sequential_retry_travel must be >= 0 (<= sequential_travel: no retry)";
   if (!(sequential_min_inlier_ratio >= 0.0 && sequential_min_inlier_ratio <= 1.0))
     return "batch sequential_min_inlier_ratio must be in [0, 1]";
   if (!(sequential_max_rms > 0.0)) return "batch sequential_max_rms must be > 0";

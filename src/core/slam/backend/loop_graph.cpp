@@ -263,7 +263,8 @@ void LoopGraph::sequentialEdges(const std::vector<Pose2>& placed, BatchLoopClosu
 
 /// Scan k registered against the scans just before it (a local submap of sequential_travel
 /// metres in the frame of k - 1, placed by `placed`), so that the edge holds no pull of older,
-/// drifted map points. Where that fails, the front end's relative pose with a weak sigma.
+/// drifted map points; where that fails, against sequential_retry_travel metres of them; where
+/// that fails too, the front end's relative pose with a weak sigma.
 void LoopGraph::sequentialEdge(std::size_t k, const std::vector<Pose2>& placed,
                                BatchLoopClosureResult& stats) {
   if (k == 0 || k >= scans_.size()) return;
@@ -281,21 +282,31 @@ void LoopGraph::sequentialEdge(std::size_t k, const std::vector<Pose2>& placed,
   seq_information_[k] = s.information.isZero() ? diagonalInformation(sxy, syaw) : s.information;
   if (!config_.rematch_sequential || static_cast<int>(s.points.size()) < kMinPoints) return;
   const int prev = static_cast<int>(k) - 1;
-  std::vector<int> order;
-  for (int j = prev; j >= 0 && travel_[prev] - travel_[j] <= config_.sequential_travel; --j)
-    order.push_back(j);
-  const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed, false);
   const Pose2 start = Pose2::between(placed[k - 1], placed[k]);
   const Eigen::Vector2d viewpoint = start.translation();
-  const IcpResult<2> icp = alignIcp<2>(
-      s.points,
-      FieldIcpTarget{sm->field, sm->map, config_.reject_back_faces ? &viewpoint : nullptr},
-      start.toIsometry(), config_.icp);
+  const auto match = [&](double travel) {
+    std::vector<int> order;
+    for (int j = prev; j >= 0 && travel_[prev] - travel_[j] <= travel; --j) order.push_back(j);
+    const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed, false);
+    return alignIcp<2>(
+        s.points,
+        FieldIcpTarget{sm->field, sm->map, config_.reject_back_faces ? &viewpoint : nullptr},
+        start.toIsometry(), config_.icp);
+  };
+  const auto fails = [&](const IcpResult<2>& r) {
+    const Pose2 o = Pose2::fromIsometry(r.transform);
+    return !o.isFinite() || r.inlier_ratio < config_.sequential_min_inlier_ratio ||
+           r.rms_residual > config_.sequential_max_rms ||
+           std::hypot(o.x - start.x, o.y - start.y) > kMaxIcpCorrectionXy ||
+           std::abs(normalizeAngle(o.yaw - start.yaw)) > kMaxIcpCorrectionYaw;
+  };
+  IcpResult<2> icp = match(config_.sequential_travel);
+  // Too little overlap with the scans just before (scans far apart, a turn): a longer stretch
+  // of the run before falling back to the front end's relative pose.
+  if (fails(icp) && config_.sequential_retry_travel > config_.sequential_travel)
+    icp = match(config_.sequential_retry_travel);
   const Pose2 out = Pose2::fromIsometry(icp.transform);
-  if (!out.isFinite() || icp.inlier_ratio < config_.sequential_min_inlier_ratio ||
-      icp.rms_residual > config_.sequential_max_rms ||
-      std::hypot(out.x - start.x, out.y - start.y) > kMaxIcpCorrectionXy ||
-      std::abs(normalizeAngle(out.yaw - start.yaw)) > kMaxIcpCorrectionYaw) {
+  if (fails(icp)) {
     ++stats.sequential_fallbacks;
     seq_information_[k] = weak;
     return;

@@ -105,6 +105,24 @@ TEST(BatchLoopClosure, ScansBetweenKeyframesRideOnTheirKeyframe) {
   EXPECT_LT(computeAte(r.poses, truth).rmse_m, 0.08);
 }
 
+// Scans far apart (every fourth of the laps, 1.6 m and up to 1.6 rad between scans): the
+// sequential submap of the scans within sequential_travel often holds one scan of little
+// overlap, and the retry against a longer stretch of the run registers more of them.
+TEST(BatchLoopClosure, SparseScansRetryAgainstALongerStretch) {
+  const std::vector<Pose2> dense = twoLaps();
+  std::vector<Pose2> truth;
+  for (std::size_t k = 0; k < dense.size(); k += 4) truth.push_back(dense[k]);
+  const std::vector<Pose2> front = drifted(truth, 0.006);
+  const std::vector<BatchScan> scans = runOf(truth, front);
+  BatchLoopClosureConfig without;
+  without.sequential_retry_travel = 0.0;
+  const BatchLoopClosureResult a = closeLoopsBatch(scans, without);
+  const BatchLoopClosureResult b = closeLoopsBatch(scans, BatchLoopClosureConfig());
+  EXPECT_GT(a.sequential_fallbacks, 0);  // the case exists
+  EXPECT_LT(b.sequential_fallbacks, a.sequential_fallbacks);
+  EXPECT_LE(computeAte(b.poses, truth).rmse_m, computeAte(a.poses, truth).rmse_m + 0.01);
+}
+
 TEST(BatchLoopClosure, ShortRunsComeBackUnchanged) {
   EXPECT_TRUE(closeLoopsBatch({}, BatchLoopClosureConfig()).poses.empty());
   BatchScan one;
@@ -130,6 +148,8 @@ TEST(BatchLoopClosure, ValidationNamesTheField) {
       {[](BatchLoopClosureConfig& c) { c.loop_min_score = 1.5; }, "loop_min_score"},
       {[](BatchLoopClosureConfig& c) { c.loop_min_degeneracy = -0.1; }, "loop_min_degeneracy"},
       {[](BatchLoopClosureConfig& c) { c.sequential_max_rms = 0.0; }, "sequential_max_rms"},
+      {[](BatchLoopClosureConfig& c) { c.sequential_retry_travel = -1.0; },
+       "sequential_retry_travel"},
       {[](BatchLoopClosureConfig& c) { c.loop_sigma_xy = 0.0; }, "loop sigmas"},
       {[](BatchLoopClosureConfig& c) { c.rounds = 0; }, "rounds"},
       {[](BatchLoopClosureConfig& c) { c.odom_alpha3 = -1.0; }, "odom_alpha"},

@@ -82,6 +82,11 @@ struct BatchLoopClosureConfig {
   /// pose, which the front end got against the whole (drifted) map.
   bool rematch_sequential = true;
   double sequential_travel = 2.0;  ///< m (longer submaps inherit more of the placement error)
+  /// Where the sequential_travel submap fails the checks below (too little overlap: scans a
+  /// metre or more apart, a turn), the scan is registered again against this much travel
+  /// before the front end's relative pose is taken, weakly (m; <= sequential_travel: no
+  /// retry). Orebro (scans ~1 m apart) fell back on 72 of 236 edges, 51 with the retry.
+  double sequential_retry_travel = 6.0;
   double sequential_min_inlier_ratio = 0.5;  ///< else the front end's relative pose, weakly
   double sequential_max_rms = 0.1;           ///< m
   RegistrationInformationConfig sequential_information = [] {
