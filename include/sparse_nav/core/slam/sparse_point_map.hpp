@@ -6,6 +6,12 @@
 // test, nearest-neighbour and radius queries touch a fixed number of cells whatever the map
 // size. D is the dimension: 2 for the laser mapper, 3 for the 3D mapper (surface_map3.hpp);
 // nothing here is 2D-specific.
+//
+// A cell's points are a list threaded through the points (next_, 4 bytes a point), in insertion
+// order; the hash grid holds each cell's first and last point (16 bytes). A vector per cell
+// cost ~140 bytes a point (a 32-byte entry, half-empty buckets, a heap block per cell; the
+// campus log's 75 k points: 10.5 MB); the list visits the same points in the same order
+// (insertion order, kept through removeSwap), so every query answers the same, ties included.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -82,7 +88,12 @@ class SparsePointMap {
                                 std::uint32_t keyframe) {
     const auto index = static_cast<std::uint32_t>(points_.size());
     points_.push_back(Point{p, local, normal, keyframe});
-    cells_[key(p)].push_back(index);
+    next_.push_back(kEnd);
+    const auto [cell, added] = cells_.try_emplace(key(p), CellList{index, index});
+    if (!added) {
+      next_[cell->second.last] = index;
+      cell.value().last = index;
+    }
     return index;
   }
 
@@ -135,23 +146,38 @@ class SparsePointMap {
   std::optional<std::uint32_t> removeSwap(std::uint32_t i) {
     const auto last = static_cast<std::uint32_t>(points_.size() - 1);
     const auto cell = cells_.find(key(points_[i].position));
-    auto& in_cell = cell.value();
-    in_cell.erase(std::find(in_cell.begin(), in_cell.end(), i));
-    if (in_cell.empty()) cells_.erase(cell);
+    CellList& in_cell = cell.value();
+    const std::uint32_t before_i = predecessor(in_cell, i);
+    (before_i == kEnd ? in_cell.first : next_[before_i]) = next_[i];
+    if (in_cell.last == i) in_cell.last = before_i;
+    if (in_cell.first == kEnd) cells_.erase(cell);
     std::optional<std::uint32_t> moved;
     if (i != last) {
-      auto& of_last = cells_.find(key(points_[last].position)).value();
-      std::replace(of_last.begin(), of_last.end(), last, i);
+      // `last` becomes i where it stands in its cell's list (the order stays).
+      CellList& of_last = cells_.find(key(points_[last].position)).value();
+      const std::uint32_t before_last = predecessor(of_last, last);
+      (before_last == kEnd ? of_last.first : next_[before_last]) = i;
+      next_[i] = next_[last];
+      if (of_last.last == last) of_last.last = i;
       points_[i] = points_[last];
       moved = last;
     }
     points_.pop_back();
+    next_.pop_back();
     return moved;
   }
 
   void clear() {
     points_.clear();
+    next_.clear();
     cells_.clear();
+  }
+
+  /// The hash grid's buckets (their entries; tsl's few bytes of bookkeeping a bucket not
+  /// counted) and the cell lists' links; the points' own memory is size() * sizeof(Point).
+  std::size_t indexMemoryBytes() const {
+    return next_.capacity() * sizeof(std::uint32_t) +
+           cells_.bucket_count() * sizeof(typename Cells::value_type);
   }
 
  private:
@@ -164,6 +190,21 @@ class SparsePointMap {
       return static_cast<std::size_t>(h);
     }
   };
+
+  static constexpr std::uint32_t kEnd = std::numeric_limits<std::uint32_t>::max();
+  /// A cell's points: first and last of the list threaded through next_ (kEnd: none).
+  struct CellList {
+    std::uint32_t first = kEnd;
+    std::uint32_t last = kEnd;
+  };
+  using Cells = tsl::robin_map<CellKey, CellList, KeyHash>;
+
+  /// The point before i in its cell's list (kEnd when i is the first); i is in the list.
+  std::uint32_t predecessor(const CellList& cell, std::uint32_t i) const {
+    std::uint32_t before = kEnd;
+    for (std::uint32_t j = cell.first; j != i; j = next_[j]) before = j;
+    return before;
+  }
 
   CellKey key(const Vector& p) const {
     CellKey k;
@@ -189,7 +230,7 @@ class SparsePointMap {
     while (true) {
       const auto it = cells_.find(k);
       if (it != cells_.end()) {
-        for (const std::uint32_t i : it->second)
+        for (std::uint32_t i = it->second.first; i != kEnd; i = next_[i])
           if (!f(i)) return;
       }
       int d = 0;
@@ -204,7 +245,8 @@ class SparsePointMap {
   Config config_;
   double inv_cell_;
   std::vector<Point> points_;
-  tsl::robin_map<CellKey, std::vector<std::uint32_t>, KeyHash> cells_;
+  std::vector<std::uint32_t> next_;  ///< the next point in the same cell, kEnd after the last
+  Cells cells_;
 };
 
 using SparsePointMap2 = SparsePointMap<2>;
