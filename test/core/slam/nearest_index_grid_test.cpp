@@ -41,13 +41,19 @@ TEST(NearestIndexGrid, ReadsWhatAnInt32GridHolds) {
     } else {  // clearDisc / renameIndex: only where the cell holds `from`
       const std::int32_t from = ref.atGlobal(x, y) >= 0 && step % 2 ? ref.atGlobal(x, y) : few(rng);
       const std::int32_t to = op == 5 ? -1 : index;
-      g.replaceIfHolds(x, y, from, to);
-      if (std::int32_t* r = ref.findGlobal(x, y); r && *r == from) *r = to;
+      // A point's index, as the field renames and clears them (never from -1: whether an empty
+      // cell would change depends on which tiles exist, and the tiles here are 32 cells, the
+      // reference's 64).
+      if (from >= 0) {
+        g.replaceIfHolds(x, y, from, to);
+        if (std::int32_t* r = ref.findGlobal(x, y); r && *r == from) *r = to;
+      }
     }
     if (step % 50'000 == 0) expectSame(g, ref, -80, 80);
   }
   expectSame(g, ref, -80, 80);
-  EXPECT_EQ(g.tileCount(), ref.tileCount());
+  // [-80, 80)^2 in 32-cell tiles: -3 .. 2 both ways, every one written by 400 k random writes.
+  EXPECT_EQ(g.tileCount(), 36u);
   // Far outside every tile: none.
   EXPECT_EQ(g.atGlobal(100'000, -100'000), -1);
 
@@ -68,8 +74,11 @@ TEST(NearestIndexGrid, ACellsSlotSurvivesCompaction) {
   EXPECT_EQ(g.atGlobal(3, 3), 424242);
   EXPECT_EQ(g.atGlobal(10 + 99'999 % 40, 20), 99'999);
   EXPECT_EQ(g.atGlobal(60, 60), -1);
-  // The palette stays bounded: 41 cells in use, so a few hundred entries at most.
-  EXPECT_LT(g.memoryBytes(), 8192u + 4 * 2 * NearestIndexGrid::kMinCompactAt + 4096u);
+  // The palettes stay bounded: 41 cells in use in two tiles (x 3 .. 49), so each palette is
+  // compacted at kMinCompactAt entries (its capacity at most twice that).
+  constexpr std::size_t kTileBytes = sizeof(NearestIndexGrid::Slot) * NearestIndexGrid::kTileCells;
+  EXPECT_EQ(g.tileCount(), 2u);
+  EXPECT_LT(g.memoryBytes(), 2 * (kTileBytes + 4 * 2 * NearestIndexGrid::kMinCompactAt) + 1024u);
 }
 
 }  // namespace

@@ -3,10 +3,10 @@
 // where a cell is written. Reads outside every tile return the default value. Memory follows the
 // cells written (the area a laser observed, the discs around map points), not their bounding box.
 //
-// Index: a dense directory of tile pointers over the tiles' bounding box (in tiles, grown with
-// padding like a dense grid). A read is then two dependent loads (directory, cell) with no
-// hashing; the directory costs one pointer per 64 x 64 cells of the box, 1/512 of a dense uint8
-// grid's cells, and is counted in memoryBytes().
+// Index: a dense directory of tile pointers over the tiles' bounding box (tile_directory.hpp, in
+// tiles, grown with padding like a dense grid). A read is then two dependent loads (directory,
+// cell) with no hashing; the directory costs one pointer per 64 x 64 cells of the box, 1/512 of a
+// dense uint8 grid's cells, and is counted in memoryBytes().
 //
 // The bounding-box view (minX, minY, width, height): the window a dense grid would have had,
 // grown by ensureGlobal() with the same amortised padding. It allocates nothing; writers that
@@ -21,34 +21,9 @@
 #include <memory>
 #include <vector>
 
-namespace sparse_nav::core {
+#include "sparse_nav/core/common/tile_directory.hpp"
 
-/// An axis-aligned window of global cells that grows (with amortised padding) to cover boxes.
-struct GridWindow {
-  int min_x = 0, min_y = 0, width = 0, height = 0;
-  bool empty() const { return width == 0 || height == 0; }
-  bool contains(int gx0, int gy0, int gx1, int gy1) const {
-    return !empty() && gx0 >= min_x && gy0 >= min_y && gx1 < min_x + width && gy1 < min_y + height;
-  }
-  /// Makes [gx0, gx1] x [gy0, gy1] inside: extends only the violated sides, by
-  /// max(margin, a quarter of the current size) (margin 0: exactly to the box).
-  void grow(int gx0, int gy0, int gx1, int gy1, int margin) {
-    if (contains(gx0, gy0, gx1, gy1)) return;
-    const int mx = margin > 0 ? std::max(margin, width / 4) : 0;
-    const int my = margin > 0 ? std::max(margin, height / 4) : 0;
-    int nx0 = gx0 - mx, ny0 = gy0 - my, nx1 = gx1 + mx, ny1 = gy1 + my;
-    if (!empty()) {
-      nx0 = gx0 < min_x ? nx0 : min_x;
-      ny0 = gy0 < min_y ? ny0 : min_y;
-      nx1 = gx1 >= min_x + width ? nx1 : min_x + width - 1;
-      ny1 = gy1 >= min_y + height ? ny1 : min_y + height - 1;
-    }
-    min_x = nx0;
-    min_y = ny0;
-    width = nx1 - nx0 + 1;
-    height = ny1 - ny0 + 1;
-  }
-};
+namespace sparse_nav::core {
 
 template <typename T>
 class TiledGrid {
@@ -100,19 +75,12 @@ class TiledGrid {
   /// Tiles, their directory and the tile list.
   std::size_t memoryBytes() const {
     return tiles_.size() * (kTileCells * sizeof(T) + sizeof(std::unique_ptr<T[]>)) +
-           coords_.capacity() * sizeof(Eigen::Vector2i) + dir_.capacity() * sizeof(T*);
+           coords_.capacity() * sizeof(Eigen::Vector2i) + dir_.memoryBytes();
   }
 
   /// The tile (tx, ty)'s cells (row-major, kTileSize per row), or null when not allocated.
-  const T* tile(int tx, int ty) const {
-    const unsigned ux = static_cast<unsigned>(tx - dir_x0_);
-    const unsigned uy = static_cast<unsigned>(ty - dir_y0_);
-    if (ux >= static_cast<unsigned>(dir_w_) || uy >= static_cast<unsigned>(dir_h_)) return nullptr;
-    return dir_[static_cast<std::size_t>(uy) * static_cast<std::size_t>(dir_w_) + ux];
-  }
-  T* tile(int tx, int ty) {
-    return const_cast<T*>(static_cast<const TiledGrid&>(*this).tile(tx, ty));
-  }
+  const T* tile(int tx, int ty) const { return dir_.find(tx, ty); }
+  T* tile(int tx, int ty) { return dir_.find(tx, ty); }
   /// The tile (tx, ty), allocated (filled with the empty value) when absent.
   T* tileForWrite(int tx, int ty) {
     if (T* t = tile(tx, ty)) return t;
@@ -181,40 +149,19 @@ class TiledGrid {
   void clear() {
     tiles_ = decltype(tiles_)();
     coords_ = decltype(coords_)();
-    dir_ = decltype(dir_)();
-    dir_x0_ = dir_y0_ = dir_w_ = dir_h_ = 0;
+    dir_.clear();
     window_ = GridWindow();
   }
 
  private:
   T* allocate(int tx, int ty) {
-    growDirectory(tx, ty);
     std::unique_ptr<T[]> cells(new T[kTileCells]);
     std::fill(cells.get(), cells.get() + kTileCells, empty_);
     T* raw = cells.get();
     tiles_.push_back(std::move(cells));
     coords_.emplace_back(tx, ty);
-    dir_[static_cast<std::size_t>(ty - dir_y0_) * static_cast<std::size_t>(dir_w_) +
-         static_cast<std::size_t>(tx - dir_x0_)] = raw;
+    dir_.set(tx, ty, raw);
     return raw;
-  }
-  /// Makes tile (tx, ty) a directory slot, padding the grown sides by a quarter (amortised).
-  void growDirectory(int tx, int ty) {
-    if (tx >= dir_x0_ && ty >= dir_y0_ && tx < dir_x0_ + dir_w_ && ty < dir_y0_ + dir_h_) return;
-    GridWindow w{dir_x0_, dir_y0_, dir_w_, dir_h_};
-    w.grow(tx, ty, tx, ty, 4);
-    std::vector<T*> grown(static_cast<std::size_t>(w.width) * static_cast<std::size_t>(w.height),
-                          nullptr);
-    for (int y = 0; y < dir_h_; ++y)
-      std::copy(dir_.begin() + static_cast<std::ptrdiff_t>(y) * dir_w_,
-                dir_.begin() + static_cast<std::ptrdiff_t>(y + 1) * dir_w_,
-                grown.begin() + static_cast<std::ptrdiff_t>(y + dir_y0_ - w.min_y) * w.width +
-                    (dir_x0_ - w.min_x));
-    dir_.swap(grown);
-    dir_x0_ = w.min_x;
-    dir_y0_ = w.min_y;
-    dir_w_ = w.width;
-    dir_h_ = w.height;
   }
 
   double resolution_ = 1.0, inv_resolution_ = 1.0;
@@ -223,8 +170,7 @@ class TiledGrid {
   GridWindow window_;
   std::vector<std::unique_ptr<T[]>> tiles_;
   std::vector<Eigen::Vector2i> coords_;  ///< tile coordinates, by allocation
-  std::vector<T*> dir_;                  ///< dir_w_ x dir_h_ tile pointers (null: none)
-  int dir_x0_ = 0, dir_y0_ = 0, dir_w_ = 0, dir_h_ = 0;
+  TileDirectory<T> dir_;
 };
 
 /// A write cursor: remembers the last tile, so that runs of nearby writes (a ray, a disc) look

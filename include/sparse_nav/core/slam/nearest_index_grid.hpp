@@ -2,14 +2,16 @@
 // The nearest-point field's index (nearest_point_field.hpp): per cell, the index of the map point
 // nearest to it (int32, -1 for none), in 2 bytes a cell instead of 4.
 //
-// Tiles of 64 x 64 cells as in TiledGrid (allocated only where a cell is written, a dense
-// directory of tile pointers over the tiles' box). A tile's cells hold 16-bit slots into the
-// tile's own palette of point indices; slot 0 is -1 (no point), so a fresh tile is all zeros
-// and a read is palette[cell] without a branch. A point index gets a slot when it is first
-// written into the tile (the slot of the last index written is remembered: a disc writes one
+// Tiles of 32 x 32 cells (allocated only where a cell is written, a dense directory of tile
+// pointers over the tiles' box: tile_directory.hpp). Smaller than TiledGrid's 64 x 64: the cells
+// within the field's radius of a point fill 61 % of the 32-cell tiles that hold any of them, 49 %
+// of the 64-cell ones (the campus log's map: 21.6 instead of 27.0 MB). A tile's cells hold 16-bit
+// slots into the tile's own palette of point indices; slot 0 is -1 (no point), so a fresh tile is
+// all zeros and a read is palette[cell] without a branch. A point index gets a slot when it is
+// first written into the tile (the slot of the last index written is remembered: a disc writes one
 // index many times). Slots of indices no cell holds any more (a cell taken by a nearer point, a
 // cleared disc) are dropped when the palette has doubled since the last compaction: a tile has
-// 4,096 cells, so at most 4,097 slots are in use, a palette never exceeds 8,194 entries and the
+// 1,024 cells, so at most 1,025 slots are in use, a palette never exceeds 2,050 entries and the
 // 16-bit slot never overflows.
 //
 // Reads give exactly what an int32 grid written the same way would hold
@@ -22,14 +24,15 @@
 #include <memory>
 #include <vector>
 
-#include "sparse_nav/core/common/tiled_grid.hpp"
+#include "sparse_nav/core/common/tile_directory.hpp"
 
 namespace sparse_nav::core {
 
 class NearestIndexGrid {
  public:
-  static constexpr int kTileBits = TiledGrid<std::int32_t>::kTileBits;
+  static constexpr int kTileBits = 5;
   static constexpr int kTileSize = 1 << kTileBits;
+  static constexpr int kTileMask = kTileSize - 1;
   static constexpr std::size_t kTileCells = std::size_t{kTileSize} * kTileSize;
   using Slot = std::uint16_t;
 
@@ -45,7 +48,7 @@ class NearestIndexGrid {
  public:
   /// A palette is compacted when it reaches twice the slots kept by its last compaction, and
   /// at least this many (amortised: a compaction's scan of the cells per many new slots).
-  static constexpr std::size_t kMinCompactAt = 256;
+  static constexpr std::size_t kMinCompactAt = 64;
 
   /// `grow_margin_cells`: the bounding-box view's padding (see GridWindow::grow).
   NearestIndexGrid(double resolution, int grow_margin_cells)
@@ -69,8 +72,11 @@ class NearestIndexGrid {
   ~NearestIndexGrid() = default;
 
   double resolution() const { return resolution_; }
-  static int tileOf(int g) { return g >> kTileBits; }
-  static std::size_t offsetOf(int gx, int gy) { return TiledGrid<std::int32_t>::offsetOf(gx, gy); }
+  static int tileOf(int g) { return g >> kTileBits; }  // arithmetic shift: floor division
+  static std::size_t offsetOf(int gx, int gy) {
+    return (static_cast<std::size_t>(gy & kTileMask) << kTileBits) |
+           static_cast<std::size_t>(gx & kTileMask);
+  }
 
   /// The point index of global cell (gx, gy), -1 when none (or outside every tile).
   std::int32_t atGlobal(int gx, int gy) const {
@@ -82,9 +88,7 @@ class NearestIndexGrid {
   std::size_t tileCount() const { return tiles_.size(); }
   /// Tiles (cells and palettes), their directory and the tile list.
   std::size_t memoryBytes() const {
-    // The directory's entries are pointers: their size is the one meant.
-    std::size_t n = coords_.capacity() * sizeof(Eigen::Vector2i) +
-                    dir_.capacity() * sizeof(Tile*);  // NOLINT(bugprone-sizeof-expression)
+    std::size_t n = coords_.capacity() * sizeof(Eigen::Vector2i) + dir_.memoryBytes();
     for (const auto& t : tiles_)
       n += sizeof(Tile) + sizeof(std::unique_ptr<Tile>) + t->palette.capacity() * sizeof(int);
     return n;
@@ -144,8 +148,7 @@ class NearestIndexGrid {
   void clear() {
     tiles_ = decltype(tiles_)();
     coords_ = decltype(coords_)();
-    dir_ = decltype(dir_)();
-    dir_x0_ = dir_y0_ = dir_w_ = dir_h_ = 0;
+    dir_.clear();
     window_ = GridWindow();
   }
 
@@ -177,42 +180,15 @@ class NearestIndexGrid {
     t.last_slot = 0;
   }
 
-  const Tile* tile(int tx, int ty) const {
-    const unsigned ux = static_cast<unsigned>(tx - dir_x0_);
-    const unsigned uy = static_cast<unsigned>(ty - dir_y0_);
-    if (ux >= static_cast<unsigned>(dir_w_) || uy >= static_cast<unsigned>(dir_h_)) return nullptr;
-    return dir_[static_cast<std::size_t>(uy) * static_cast<std::size_t>(dir_w_) + ux];
-  }
-  Tile* tile(int tx, int ty) {
-    return const_cast<Tile*>(static_cast<const NearestIndexGrid&>(*this).tile(tx, ty));
-  }
+  const Tile* tile(int tx, int ty) const { return dir_.find(tx, ty); }
+  Tile* tile(int tx, int ty) { return dir_.find(tx, ty); }
   Tile& tileForWrite(int tx, int ty) {
     if (Tile* t = tile(tx, ty)) return *t;
-    growDirectory(tx, ty);
     tiles_.push_back(std::make_unique<Tile>());
     coords_.emplace_back(tx, ty);
     Tile* raw = tiles_.back().get();
-    dir_[static_cast<std::size_t>(ty - dir_y0_) * static_cast<std::size_t>(dir_w_) +
-         static_cast<std::size_t>(tx - dir_x0_)] = raw;
+    dir_.set(tx, ty, raw);
     return *raw;
-  }
-  /// As TiledGrid's: tile (tx, ty) made a directory slot, the grown sides padded by a quarter.
-  void growDirectory(int tx, int ty) {
-    if (tx >= dir_x0_ && ty >= dir_y0_ && tx < dir_x0_ + dir_w_ && ty < dir_y0_ + dir_h_) return;
-    GridWindow w{dir_x0_, dir_y0_, dir_w_, dir_h_};
-    w.grow(tx, ty, tx, ty, 4);
-    std::vector<Tile*> grown(static_cast<std::size_t>(w.width) * static_cast<std::size_t>(w.height),
-                             nullptr);
-    for (int y = 0; y < dir_h_; ++y)
-      std::copy(dir_.begin() + static_cast<std::ptrdiff_t>(y) * dir_w_,
-                dir_.begin() + static_cast<std::ptrdiff_t>(y + 1) * dir_w_,
-                grown.begin() + static_cast<std::ptrdiff_t>(y + dir_y0_ - w.min_y) * w.width +
-                    (dir_x0_ - w.min_x));
-    dir_.swap(grown);
-    dir_x0_ = w.min_x;
-    dir_y0_ = w.min_y;
-    dir_w_ = w.width;
-    dir_h_ = w.height;
   }
 
   double resolution_ = 1.0;
@@ -220,8 +196,7 @@ class NearestIndexGrid {
   GridWindow window_;
   std::vector<std::unique_ptr<Tile>> tiles_;
   std::vector<Eigen::Vector2i> coords_;  ///< tile coordinates, by allocation
-  std::vector<Tile*> dir_;               ///< dir_w_ x dir_h_ tile pointers (null: none)
-  int dir_x0_ = 0, dir_y0_ = 0, dir_w_ = 0, dir_h_ = 0;
+  TileDirectory<Tile> dir_;
 };
 
 }  // namespace sparse_nav::core
