@@ -105,6 +105,9 @@ ScanUpdate Mapper::registerPoints(std::vector<ScanPoints> parts, double stamp,
                                   const std::optional<Pose2>& odometry,
                                   const std::optional<Pose2>& known_pose, bool insert_known) {
   if (field_released_) throw std::logic_error("Mapper: a scan after releaseField()");
+  // Without a field a scan can only be placed at a known pose (field.with_nearest).
+  if (!known_pose && !config_.field.with_nearest)
+    throw std::logic_error("Mapper: a scan to register without a nearest-point field");
   ScanUpdate up;
   ++counters_.scans;
   const std::optional<Pose2> odom =

@@ -14,6 +14,7 @@ std::string NearestPointFieldConfig::validate() const {
   if (!(segment_half_length >= 0.0) || segment_half_length > radius)
     return "segment_half_length must be in [0, radius] m, got " +
            std::to_string(segment_half_length);
+  if (with_scores && !with_nearest) return "field with_scores needs with_nearest";
   return {};
 }
 

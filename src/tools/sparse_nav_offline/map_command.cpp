@@ -539,17 +539,26 @@ int runMap(const std::vector<std::string>& argv) {
     front.reset();  // its map is rebuilt anyway: peak memory is one map, not two
     returnFreedMemory();
     // The rebuilt map is only written out (its points and free space), never matched against:
-    // its field needs the nearest points (the insertion rule) but not the correlative search's
-    // score grids (18 MB on the campus log). The same points, free space and files.
+    // it needs no nearest-point field (the eps_D insertion rule is the point map's hash grid;
+    // the campus log's field: 27 MB of nearest indices, 18 MB of score grids). The same points,
+    // free space and files.
     core::MapperConfig rebuild = o.config;
     rebuild.field.with_scores = false;
-    batch = r.batch.run(rebuild, &tracking.batch_noise);  // the front end's noise estimate
+    rebuild.field.with_nearest = false;
+    batch = r.batch.closeLoops(&tracking.batch_noise);  // the front end's noise estimate
+    // The loop closure's heap (its submaps and scans, ~35 MB on the campus log) is free now but
+    // resident; the rebuilt map would otherwise sit on top of it.
+    returnFreedMemory();
+    core::BatchPassResult rebuilt = r.batch.rebuild(rebuild, std::move(batch.result.poses));
+    batch.result.poses = std::move(rebuilt.result.poses);
+    batch.map = std::move(rebuilt.map);
+    batch.rebuild_ms = rebuilt.rebuild_ms;
   }
   const core::Mapper& mapper = batch.map ? *batch.map : *front;
   const WrittenMap written{mapper.map().size(), mapper.memoryBytes(), batch.map != nullptr};
   // From here on the map is only written out (trajectory, point cloud, pictures, map file):
-  // its nearest-point field goes first (the campus log's rebuilt map: 27 MB, the peak of the
-  // run with the map's picture and the file's snapshot on top).
+  // its nearest-point field goes first (the front end's, without the batch pass; the rebuilt
+  // map has none).
   (batch.map ? *batch.map : *front).releaseField();
   returnFreedMemory();
   const std::vector<core::Pose2> trajectory = scanTrajectory(r, mapper);

@@ -370,10 +370,10 @@ class Mapper {
 
   std::size_t memoryBytes() const;
   /// For a map from now on only read (map(), freeSpace(), keyframes, snapshot()): frees the
-  /// nearest-point field and the relocalizer's pyramid, which only the matching and the
-  /// insertion rule read (27 MB on the campus log's rebuilt map: the offline tool frees them
-  /// before it takes the map file's snapshot). A scan processed afterwards throws
-  /// std::logic_error (it would be matched against nothing); reset() and loadSnapshot() make
+  /// nearest-point field and the relocalizer's pyramid, which only the matching reads (the
+  /// offline tool frees them, when its map has them, before it takes the map file's snapshot;
+  /// its rebuilt map has none: NearestPointFieldConfig::with_nearest). A scan processed afterwards
+  /// throws std::logic_error (it would be matched against nothing); reset() and loadSnapshot() make
   /// the map take scans again.
   void releaseField();
 

@@ -32,6 +32,12 @@ struct NearestPointFieldConfig {
   /// false: the nearest-point lookup only (for ICP), without the score grids of the
   /// correlative search, which are most of the cost of adding a point.
   bool with_scores = true;
+  /// false: no field at all (addPoint changes nothing; needs with_scores false). For a map
+  /// built at known poses and only written out (the offline tool's rebuilt map): the eps_D
+  /// insertion rule is the point map's own hash grid, nothing there reads the field (the
+  /// campus log's rebuilt map: 27 MB of nearest indices). The Mapper then refuses scans to
+  /// register (Mapper::registerPoints).
+  bool with_nearest = true;
   std::string validate() const;
 };
 
@@ -127,7 +133,8 @@ class NearestPointField {
 template <typename PositionOf>
 void NearestPointField::addPoint(const Eigen::Vector2d& p, std::int32_t index,
                                  PositionOf&& position_of, const Eigen::Vector2d& normal) {
-  if (!p.allFinite() || std::abs(p.x()) * inv_res_ > 1e8 || std::abs(p.y()) * inv_res_ > 1e8)
+  if (!config_.with_nearest || !p.allFinite() || std::abs(p.x()) * inv_res_ > 1e8 ||
+      std::abs(p.y()) * inv_res_ > 1e8)
     return;
   const int gx = TiledGrid<std::int32_t>::globalCell(p.x(), inv_res_);
   const int gy = TiledGrid<std::int32_t>::globalCell(p.y(), inv_res_);

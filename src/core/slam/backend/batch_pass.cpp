@@ -132,8 +132,8 @@ void BatchPass::insert(const Entry& e, const Pose2& pose, Mapper& mapper) {
     mapper.processPointsAt(e.sensors, e.stamp, pose, e.batch.registered);
 }
 
-BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAlphas* noise,
-                               std::optional<std::size_t> count) const {
+BatchPassResult BatchPass::closeLoops(const OdometryNoiseAlphas* noise,
+                                      std::optional<std::size_t> count) const {
   using Clock = std::chrono::steady_clock;
   const std::size_t n = std::min(count.value_or(entries_.size()), entries_.size());
   BatchPassResult b;
@@ -146,21 +146,24 @@ BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAl
     batch_config.odom_alpha4 = noise->alpha4;
   }
   const auto t0 = Clock::now();
-  {
-    std::vector<BatchScan> scans;
-    scans.reserve(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      scans.push_back(recordedScan(k).batch);
-      scans.back().pose = poses_[k];
-    }
-    b.result = closeLoopsBatch(scans, batch_config);
+  std::vector<BatchScan> scans;
+  scans.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    scans.push_back(recordedScan(k).batch);
+    scans.back().pose = poses_[k];
   }
-  const auto t1 = Clock::now();
+  b.result = closeLoopsBatch(scans, batch_config);
+  b.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return b;
+}
+
+BatchPassResult BatchPass::run(const MapperConfig& config, const OdometryNoiseAlphas* noise,
+                               std::optional<std::size_t> count) const {
+  BatchPassResult b = closeLoops(noise, count);
   BatchPassResult rebuilt = rebuild(config, std::move(b.result.poses));
   b.result.poses = std::move(rebuilt.result.poses);
   b.map = std::move(rebuilt.map);
-  b.ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  b.rebuild_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  b.rebuild_ms = rebuilt.rebuild_ms;
   return b;
 }
 

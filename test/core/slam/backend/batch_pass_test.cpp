@@ -173,6 +173,59 @@ TEST(BatchPass, RunOnAPrefixThenAdoptTheScansOfTheMeantime) {
   EXPECT_EQ(again.scans, m);
 }
 
+/// The offline tool's rebuild: a map without a nearest-point field (field.with_nearest false)
+/// is the same map (points, normals, keyframes, free space) as with one, also when points are
+/// forgotten (removeMapPoints changes the field), holds no field, and refuses a scan to
+/// register; a field with scores but no nearest lookup is refused.
+TEST(BatchPass, ARebuildWithoutAFieldIsTheSameMap) {
+  const Recorded lap = recordedLap();
+  for (const bool forget : {false, true}) {
+    MapperConfig config;
+    config.forget_seen_through = forget;
+    config.forget_after = 1;  // forgets as much as it can in one lap
+    Mapper front(config);
+    BatchPass record;
+    for (std::size_t k = 0; k < lap.scans.size(); ++k)
+      record.record(lap.scans[k], front.processScan(lap.scans[k], lap.odometry[k]), lap.odometry[k],
+                    front);
+    MapperConfig bare = config;
+    bare.field.with_scores = false;
+    bare.field.with_nearest = false;
+    const BatchPassResult a = record.run(config);
+    const BatchPassResult b = record.run(bare);
+    ASSERT_TRUE(a.map && b.map);
+    EXPECT_GT(a.map->field().memoryBytes(), 0u);
+    EXPECT_EQ(b.map->field().memoryBytes(), 0u);
+    EXPECT_TRUE(b.map->field().nearest().empty());
+    EXPECT_LT(b.map->memoryBytes(), a.map->memoryBytes());
+    ASSERT_EQ(a.result.poses.size(), b.result.poses.size());
+    for (std::size_t k = 0; k < a.result.poses.size(); ++k)
+      ASSERT_TRUE(a.result.poses[k].x == b.result.poses[k].x &&
+                  a.result.poses[k].y == b.result.poses[k].y &&
+                  a.result.poses[k].yaw == b.result.poses[k].yaw)
+          << k;
+    const MapSnapshot sa = a.map->snapshot(), sb = b.map->snapshot();
+    ASSERT_GT(sa.points.size(), 100u);
+    ASSERT_EQ(sa.points.size(), sb.points.size());
+    for (std::size_t i = 0; i < sa.points.size(); ++i)
+      ASSERT_TRUE(sa.points[i].x == sb.points[i].x && sa.points[i].y == sb.points[i].y &&
+                  sa.points[i].local_x == sb.points[i].local_x &&
+                  sa.points[i].normal_x == sb.points[i].normal_x &&
+                  sa.points[i].normal_y == sb.points[i].normal_y &&
+                  sa.points[i].keyframe == sb.points[i].keyframe)
+          << i;
+    EXPECT_EQ(sa.free_cells, sb.free_cells);
+    EXPECT_EQ(sa.keyframes.size(), sb.keyframes.size());
+    if (forget) EXPECT_GT(a.map->counters().forgotten, 0u);
+    EXPECT_EQ(a.map->counters().forgotten, b.map->counters().forgotten);
+    EXPECT_THROW(b.map->processScan(lap.scans[0], lap.odometry[0]), std::logic_error);
+  }
+  MapperConfig scores_only;
+  scores_only.field.with_nearest = false;  // with_scores stays true
+  EXPECT_NE(scores_only.validate().find("with_nearest"), std::string::npos);
+  EXPECT_THROW(Mapper{scores_only}, std::invalid_argument);
+}
+
 TEST(BatchPass, EmptyAndClear) {
   BatchPass b;
   EXPECT_TRUE(b.empty());

@@ -104,6 +104,12 @@ class BatchPass {
   /// odometry edges (else the batch config's).
   BatchPassResult run(const MapperConfig& config, const OdometryNoiseAlphas* noise = nullptr,
                       std::optional<std::size_t> count = std::nullopt) const;
+  /// run()'s first half: the loop closure's corrected poses (result), no map (map null,
+  /// rebuild_ms 0). run() is closeLoops() and then rebuild() at its poses; a caller may free
+  /// memory in between (the offline tool returns the loop closure's freed heap to the system
+  /// before the rebuild, so that the rebuilt map does not sit on top of it).
+  BatchPassResult closeLoops(const OdometryNoiseAlphas* noise = nullptr,
+                             std::optional<std::size_t> count = std::nullopt) const;
 
   /// The map of the first poses.size() recorded scans rebuilt at `poses` (as run() rebuilds it
   /// at the batch pass's), e.g. at the online back end's correction; result.result.poses =
