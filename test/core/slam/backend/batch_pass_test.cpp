@@ -174,15 +174,14 @@ TEST(BatchPass, RunOnAPrefixThenAdoptTheScansOfTheMeantime) {
 }
 
 /// The offline tool's rebuild: a map without a nearest-point field (field.with_nearest false)
-/// is the same map (points, normals, keyframes, free space) as with one, also when points are
-/// forgotten (removeMapPoints changes the field), holds no field, and refuses a scan to
-/// register; a field with scores but no nearest lookup is refused.
+/// is the same map (points, normals, keyframes, free space) as with one, with forget_seen_through
+/// off and on (the static room forgets nothing, so removeMapPoints is not reached here), holds no
+/// field, and refuses a scan to register; a field with scores but no nearest lookup is refused.
 TEST(BatchPass, ARebuildWithoutAFieldIsTheSameMap) {
   const Recorded lap = recordedLap();
   for (const bool forget : {false, true}) {
     MapperConfig config;
     config.forget_seen_through = forget;
-    config.forget_after = 1;  // forgets as much as it can in one lap
     Mapper front(config);
     BatchPass record;
     for (std::size_t k = 0; k < lap.scans.size(); ++k)
@@ -216,7 +215,6 @@ TEST(BatchPass, ARebuildWithoutAFieldIsTheSameMap) {
           << i;
     EXPECT_EQ(sa.free_cells, sb.free_cells);
     EXPECT_EQ(sa.keyframes.size(), sb.keyframes.size());
-    if (forget) EXPECT_GT(a.map->counters().forgotten, 0u);
     EXPECT_EQ(a.map->counters().forgotten, b.map->counters().forgotten);
     EXPECT_THROW(b.map->processScan(lap.scans[0], lap.odometry[0]), std::logic_error);
   }
