@@ -62,16 +62,23 @@ inline double castRay(const std::vector<Segment>& segs, const Eigen::Vector2d& o
   return best;
 }
 
-/// A 360-beam scanner at `base` (1 degree apart from -pi, range 0.02..30 m, N(0, 1 cm) noise;
-/// no return = range_max): every place of a room is seen at once.
-inline LaserScan scanAt(const std::vector<Segment>& world, const Pose2& base, double stamp,
-                        std::mt19937& rng) {
+/// The fixtures' 360-beam scanner without its ranges: 1 degree apart from -pi, ranges
+/// 0.02..range_max m.
+inline LaserScan scanner360(double stamp, double range_max) {
   LaserScan s;
   s.stamp = stamp;
   s.angle_min = -M_PI;
   s.angle_increment = M_PI / 180.0;
   s.range_min = 0.02;
-  s.range_max = 30.0;
+  s.range_max = range_max;
+  return s;
+}
+
+/// A 360-beam scanner at `base` (1 degree apart from -pi, range 0.02..30 m, N(0, 1 cm) noise;
+/// no return = range_max): every place of a room is seen at once.
+inline LaserScan scanAt(const std::vector<Segment>& world, const Pose2& base, double stamp,
+                        std::mt19937& rng) {
+  LaserScan s = scanner360(stamp, 30.0);
   std::normal_distribution<double> noise(0.0, 0.01);
   for (int i = 0; i < 360; ++i) {
     const double a = base.yaw + s.angle_min + i * s.angle_increment;
@@ -86,12 +93,7 @@ inline LaserScan scanAt(const std::vector<Segment>& world, const Pose2& base, do
 /// outside, say), far beyond every wall, 360 beams as scanAt's. Enough points: rejected, not
 /// "too few points".
 inline LaserScan garbageScan(double stamp) {
-  LaserScan s;
-  s.stamp = stamp;
-  s.angle_min = -M_PI;
-  s.angle_increment = M_PI / 180.0;
-  s.range_min = 0.02;
-  s.range_max = 30.0;
+  LaserScan s = scanner360(stamp, 30.0);
   s.ranges.assign(360, 25.0f);
   return s;
 }

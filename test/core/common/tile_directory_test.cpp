@@ -26,8 +26,11 @@ TEST(TileDirectory, FindsWhatWasSetThroughGrowth) {
     values[k] = k;
     dir.set(tx, ty, &values[k]);
     want[{tx, ty}] = k;
-    if (k % 100 == 0)
-      for (const auto& [t, v] : want) ASSERT_EQ(dir.find(t.first, t.second), &values[v]);
+    if (k % 100 == 0) {
+      for (const auto& [t, v] : want) {
+        ASSERT_EQ(dir.find(t.first, t.second), &values[v]);
+      }
+    }
   }
   int absent = 0;
   for (int ty = -45; ty <= 45; ++ty)

@@ -233,12 +233,7 @@ TEST(Mapper, DegeneratePriorTakesTheCorridorAxisFromOdometry) {
   // corrected by the match.
   std::vector<Segment> walls = {{{-100.0, 0.0}, {100.0, 0.0}}, {{-100.0, 2.0}, {100.0, 2.0}}};
   const auto scan = [&walls](const Pose2& base, double stamp) {
-    LaserScan s;
-    s.stamp = stamp;
-    s.angle_min = -M_PI;
-    s.angle_increment = M_PI / 180.0;
-    s.range_min = 0.02;
-    s.range_max = 8.0;
+    LaserScan s = testing::scanner360(stamp, 8.0);
     for (int i = 0; i < 360; ++i) {
       const double a = base.yaw + s.angle_min + i * s.angle_increment;
       const double r = castRay(walls, base.translation(), Vec(std::cos(a), std::sin(a)));

@@ -234,8 +234,9 @@ TEST(ScorePyramid, AllowedBlocksAreTheBlocksOrOfTheAllowedBase) {
           const bool want = brute(h, x, y);
           ASSERT_EQ(b.at(h, u, v), want) << l.ox << " " << l.oy << " " << h << " " << u << " " << v;
           // Where the corner is in the window, also the former pyramid's value.
-          if (x >= 0 && y >= 0 && x < p.width() && y < p.height())
+          if (x >= 0 && y >= 0 && x < p.width() && y < p.height()) {
             ASSERT_EQ(p.allowed(h, x, y), want);
+          }
           (want ? set : clear) += 1;
         }
     }
