@@ -9,6 +9,8 @@
   <arg name="goals" default="50"/>
   <arg name="seed" default="1"/>
   <arg name="speedup" default="20.0"/>
+  <!-- the clock waits for the Slam's pose of each scan: results that do not depend on the load -->
+  <arg name="lockstep" default="true"/>
   <arg name="robot_radius" default="0.25"/>
   <!-- true: a box the map does not know on the straight line to each goal (nav_benchmark) -->
   <arg name="box_on_line" default="false"/>
@@ -19,6 +21,7 @@
     <arg name="map" value="$(arg map)"/>
     <arg name="start" value="$(arg start)"/>
     <arg name="speedup" value="$(arg speedup)"/>
+    <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="rviz" value="false"/>
     <arg name="robot_radius" value="$(arg robot_radius)"/>
     <arg name="people" value="$(arg people)"/>

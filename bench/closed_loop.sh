@@ -11,6 +11,8 @@
 # goals' seed), BOXES (1: a box the map does not know on the straight line to each goal, where
 # a way to the goal keeps 0.4 m from it and the walls; issue 13), PEOPLE (N walking people in the
 # simulator, seeded by GOAL_SEED; their contacts are reported apart from collisions),
+# LOCKSTEP (1: the simulated clock waits at each scan for the Slam's pose of it, so the result
+# does not depend on the machine's load; 0: the clock runs at SPEEDUP whatever the stack does),
 # CLOSED_LOOP_PORT (the run's own ROS master; by default a free port picked at start: a fixed
 # port collides with other users' launches, whose nodes of the same names replace ours).
 set -eo pipefail
@@ -46,6 +48,6 @@ for world in $worlds; do
   ROS_MASTER_URI=http://localhost:$port roslaunch -p "$port" "$here/bench/closed_loop.launch" world:="$world" map:="$out/$name-map/map" \
     start:="$start" out:="$out/$name.json" goals:="$goals" seed:="${GOAL_SEED:-1}" speedup:="$speedup" \
     box_on_line:="$([[ ${BOXES:-0} == 1 ]] && echo true || echo false)" people:="${PEOPLE:-0}" \
-    > "$out/$name.log" 2>&1 || true
+    lockstep:="$([[ ${LOCKSTEP:-1} == 1 ]] && echo true || echo false)" > "$out/$name.log" 2>&1 || true
   grep -E "nav_benchmark: .*(reached \(|boxes on the line)" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
 done

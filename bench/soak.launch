@@ -8,6 +8,8 @@
   <arg name="out"/>
   <arg name="seed" default="1"/>
   <arg name="speedup" default="20.0"/>
+  <!-- the clock waits for the Slam's pose of each scan: results that do not depend on the load -->
+  <arg name="lockstep" default="true"/>
   <arg name="sim_duration"/>
   <!-- goals at most this far from the robot (m, 0: anywhere): mapping explores step by step -->
   <arg name="max_goal_distance" default="0.0"/>
@@ -19,6 +21,7 @@
     <arg name="map" value="$(arg map)"/>
     <arg name="start" value="$(arg start)"/>
     <arg name="speedup" value="$(arg speedup)"/>
+    <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="rviz" value="false"/>
     <arg name="people" value="$(arg people)"/>
     <arg name="people_seed" value="$(arg seed)"/>

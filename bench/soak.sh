@@ -9,6 +9,9 @@
 # samples the manager's RSS and CPU, the Slam's ~stats and every ~callback_exceptions every
 # SAMPLE (10) wall s. soak_report.py prints the table (first vs last hour: RSS, Slam ms per
 # scan, manager CPU ms per scan; goals, collisions, aborts by reason, exceptions).
+# LOCKSTEP (1): the simulated clock waits at each scan for the Slam's pose of it, so goals and
+# aborts do not depend on the machine's load; where the stack cannot keep up with SPEEDUP the
+# run takes longer than 25 min (each phase prints its wall time).
 # Usage: bench/soak.sh [BUILD_DIR] [OUT_DIR]  (needs sparse_nav_nodelets, nav_benchmark and
 # sparse_nav_offline built). Its own ROS master on SOAK_PORT, by default a free port picked at
 # start (a fixed port once collided with another user's launch: nodes of the same name replace
@@ -36,15 +39,18 @@ echo "soak: $hours sim h at ${speedup}x: per world $mapping_s s mapping + $local
 run_phase() {  # NAME WORLD START MAP(or "") SIM_S MAX_GOAL_DISTANCE
   local name=$1 world=$2 start=$3 map=$4 sim_s=$5 dist=$6
   echo "== $name ($(date +%H:%M:%S)): $sim_s sim s"
+  local t0=$SECONDS
   roslaunch -p "$port" "$here/bench/soak.launch" world:="$world" map:="$map" start:="$start" \
     out:="$out/$name.json" seed:="${GOAL_SEED:-1}" speedup:="$speedup" sim_duration:="$sim_s" \
     max_goal_distance:="$dist" box_on_line:="$box" people:="${PEOPLE:-3}" \
+    lockstep:="$([[ ${LOCKSTEP:-1} == 1 ]] && echo true || echo false)" \
     > "$out/$name.log" 2>&1 &
   local launch=$!
   python3 "$here/bench/soak_monitor.py" --out "$out/$name.csv" --period "${SAMPLE:-10}" \
     > "$out/$name.monitor.log" 2>&1 &
   local monitor=$!
   wait "$launch" || true
+  echo "$name: $((SECONDS - t0)) s wall for $sim_s sim s"
   kill "$monitor" 2>/dev/null || true
   wait "$monitor" 2>/dev/null || true
   grep -E "nav_benchmark: .*reached \(" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"

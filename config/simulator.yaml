@@ -19,6 +19,13 @@ step: 0.01                   # physics step (s of sim time), also the /clock res
 start_time: 1.0              # sim time at start (> 0: time 0 means "no clock" to roscpp)
 max_steps_per_tick: 1000     # steps one timer tick may run to catch up; beyond: lag is counted and dropped
 cmd_timeout: 0.5             # sim s: a cmd_vel older than this commands a stop (ramped by the base's limits)
+# Lockstep (benchmarks): the clock stops at each scan until the estimate stamped with it arrives
+# on `pose` (geometry_msgs/PoseWithCovarianceStamped, the Slam's), so the stack never acts on a
+# pose older than a scan however loaded the machine is; the run then takes longer than speedup
+# says. After lockstep_timeout wall s without an answer the clock runs free (counted, logged)
+# until the next answer.
+lockstep: false
+lockstep_timeout: 1.0        # wall s
 # Doors: segments open for open_s, then closed for closed_s, repeating (shifted by phase_s);
 # closed, a wall for the laser, the base and the people; a door waits while someone is in it.
 doors: []                    # [x1, y1, x2, y2, open_s, closed_s, phase_s, ...] (7 numbers each)

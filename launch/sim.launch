@@ -12,6 +12,9 @@
   <arg name="start" default="0.7,0.8,0.0"/>
   <arg name="map" default=""/>
   <arg name="speedup" default="10.0"/>
+  <!-- true: the simulated clock waits at each scan for the Slam's pose of it (benchmarks: the
+       results then do not depend on the machine's load; the run takes longer when it is loaded) -->
+  <arg name="lockstep" default="false"/>
   <arg name="rviz" default="true"/>
   <!-- people walking in the world (not in any map), shown in rviz as orange cylinders -->
   <arg name="people" default="0"/>
@@ -47,6 +50,7 @@
     <rosparam file="$(find sparse_nav)/config/simulator.yaml" command="load"/>
     <param name="world" value="$(arg world)"/>
     <param name="speedup" value="$(arg speedup)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
     <param name="people" value="$(arg people)"/>
     <param name="people_seed" value="$(arg people_seed)"/>
     <param name="start_x" value="$(eval float(arg('start').split(',')[0]))"/>

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <utility>
 
 #include "sparse_nav/ros/params.hpp"
@@ -37,6 +38,8 @@ std::string loadSimulatorParams(const ros::NodeHandle& pnh, SimulatorParams& par
            get(pnh, "unknown_is_occupied", params.unknown_is_occupied),
            get(pnh, "seed", params.seed),
            get(pnh, "fault_injection", params.fault_injection),
+           get(pnh, "lockstep", params.lockstep),
+           get(pnh, "lockstep_timeout", params.lockstep_timeout),
            get(pnh, "robot_radius", params.base.robot_radius),
            get(pnh, "max_linear_velocity", l.max_linear_velocity),
            get(pnh, "max_reverse_velocity", l.max_reverse_velocity),
@@ -94,6 +97,8 @@ std::string loadSimulatorParams(const ros::NodeHandle& pnh, SimulatorParams& par
         params.odom_rate <= 1.0 / params.step))
     return "parameter odom_rate must be in (0, 1 / step]";
   if (params.seed < 0) return "parameter seed must be >= 0";
+  if (!(std::isfinite(params.lockstep_timeout) && params.lockstep_timeout > 0.0))
+    return "parameter lockstep_timeout must be > 0 s (wall time)";
   if (no_return == "range_max") {
     params.laser.no_return = core::sim::NoReturnReport::kRangeMax;
   } else if (no_return == "inf") {
@@ -118,6 +123,27 @@ std::string loadSimulatorParams(const ros::NodeHandle& pnh, SimulatorParams& par
     return "parameter " +
            std::string(e.rfind("count", 0) == 0 ? "people" + e.substr(5) : "person/" + e);
   return "";
+}
+
+std::string describeSimulator(const SimulatorParams& p, int world_width, int world_height,
+                              double world_resolution, double scan_hz, double odom_hz) {
+  char line[1024];
+  std::snprintf(
+      line, sizeof line,
+      "world %s (%d x %d cells, %.3f m), start (%.2f, %.2f, %.2f), speedup %.1f%s%s, step %.4f s, "
+      "scan %.2f Hz (%d beams, fov %.3f rad, %.2f..%.2f m, sigma %.3f m, no return %s), odom "
+      "%.2f Hz (alphas %g %g %g %g), robot_radius %.2f m, v %.2f/-%.2f m/s, w %.2f rad/s, a %.2f "
+      "m/s^2, alpha %.2f rad/s^2, cmd_timeout %.2f s, seed %d",
+      p.world_path.c_str(), world_width, world_height, world_resolution, p.start.x, p.start.y,
+      p.start.yaw, p.speedup, p.speedup == 0.0 ? " (as fast as possible)" : "",
+      p.lockstep ? ", lockstep with the pose topic" : "", p.step, scan_hz, p.laser.beams,
+      p.laser.field_of_view, p.laser.range_min, p.laser.range_max, p.laser.noise_sigma,
+      p.laser.no_return == core::sim::NoReturnReport::kRangeMax ? "range_max" : "inf", odom_hz,
+      p.odom_noise.alpha1, p.odom_noise.alpha2, p.odom_noise.alpha3, p.odom_noise.alpha4,
+      p.base.robot_radius, p.base.limits.max_linear_velocity, p.base.limits.max_reverse_velocity,
+      p.base.limits.max_angular_velocity, p.base.limits.max_linear_acceleration,
+      p.base.limits.max_angular_acceleration, p.cmd_timeout, p.seed);
+  return line;
 }
 
 }  // namespace sparse_nav::ros_params

@@ -33,6 +33,10 @@ struct SimulatorParams {
   double odom_rate = 50.0;        ///< Hz (sim)
   bool unknown_is_occupied = true;
   bool fault_injection = false;  ///< the ~fault/* topics (tests only)
+  /// The clock waits at each scan for the estimate stamped with it (topic `pose`), for at most
+  /// lockstep_timeout wall s: benchmarks whose result must not depend on the machine's load.
+  bool lockstep = false;
+  double lockstep_timeout = 1.0;
   int seed = 1;
   core::sim::DiffDriveConfig base;
   core::sim::LaserSimConfig laser;
@@ -43,11 +47,16 @@ struct SimulatorParams {
 
 /// Fills `params` from the private node handle: world, the frames, start_x/start_y/start_yaw,
 /// speedup, step, start_time, max_steps_per_tick, cmd_timeout, obstacle_radius, scan_rate,
-/// odom_rate, unknown_is_occupied, seed, fault_injection, robot_radius and the velocity limits
-/// (flat: max_linear_velocity, ...), laser/{beams, field_of_view, range_min, range_max,
-/// noise_sigma, no_return, x, y, yaw}, odom/alpha1..4, doors, people, people_seed and
-/// person/{radius, min_speed, max_speed, max_pause, personal_space, give_up_after}. Then
-/// validates. Returns "" or a message starting with "parameter <name>".
+/// odom_rate, unknown_is_occupied, seed, fault_injection, lockstep, lockstep_timeout, robot_radius
+/// and the velocity limits (flat: max_linear_velocity, ...), laser/{beams, field_of_view,
+/// range_min, range_max, noise_sigma, no_return, x, y, yaw}, odom/alpha1..4, doors, people,
+/// people_seed and person/{radius, min_speed, max_speed, max_pause, personal_space, give_up_after}.
+/// Then validates. Returns "" or a message starting with "parameter <name>".
 std::string loadSimulatorParams(const ros::NodeHandle& pnh, SimulatorParams& params);
+
+/// One line for the start-up log: the world (its grid size), the start, the clock, the laser, the
+/// odometry and the base, with the rates as rounded to whole steps.
+std::string describeSimulator(const SimulatorParams& params, int world_width, int world_height,
+                              double world_resolution, double scan_hz, double odom_hz);
 
 }  // namespace sparse_nav::ros_params
