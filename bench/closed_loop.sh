@@ -37,11 +37,12 @@ mkdir -p "$out"
 for world in $worlds; do
   name=$(basename "$world" .yaml)
   start=auto
-  tour=()
-  [[ $name == flat ]] && start=0.7,0.8,3.14 && tour=(--tour "$here/config/places.yaml")
+  # Every world's map from the coverage tour (the default): the goals are drawn anywhere in the
+  # free space, and the flat's places tour leaves a corner unseen (bench/RESULTS.md, session 16).
+  [[ $name == flat ]] && start=0.7,0.8,3.14
   echo "== $name: mapping ($start)"
   # shellcheck disable=SC2086
-  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" "${tour[@]}" \
+  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" \
     ${SIMMAP_OPTS:-} --out "$out/$name-map"
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   echo "== $name: $goals goals from $start"

@@ -60,10 +60,11 @@ phases=()
 for world in "$here/data/worlds/flat.yaml" "$world2"; do
   name=$(basename "$world" .yaml)
   start=auto
-  tour=()
-  [[ $name == flat ]] && start=0.7,0.8,3.14 && tour=(--tour "$here/config/places.yaml")
+  # Every world's map from the coverage tour (the default): the goals are drawn anywhere in the
+  # free space, and the flat's places tour leaves a corner unseen (bench/RESULTS.md, session 16).
+  [[ $name == flat ]] && start=0.7,0.8,3.14
   # The localization map first (offline, seconds): its start pose is the phases' start.
-  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" "${tour[@]}" \
+  "$build/bin/sparse_nav_offline" simmap --world "$world" --start "$start" \
     --out "$out/$name-map" > "$out/$name-simmap.log" 2>&1
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   run_phase "$name-mapping" "$world" "$start" "" "$mapping_s" 3.0
