@@ -6,6 +6,8 @@
        places_file:=FILE  where ~save_place writes them -->
 <launch>
   <arg name="manager" default="sparse_nav_manager"/>
+  <!-- the manager's worker threads (test/ros/sim_one_worker.test runs the stack on one) -->
+  <arg name="manager_threads" default="4"/>
   <arg name="start_manager" default="true"/>
   <arg name="scan_topic" default="scan"/>
   <arg name="base_frame" default="base_link"/>
@@ -32,7 +34,7 @@
 
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)"
         args="manager" output="screen">
-    <param name="num_worker_threads" value="4"/>
+    <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="laser_bridge"

@@ -32,6 +32,8 @@
        the mapping with three people leaves 0-10 points where no wall is (bench/RESULTS.md) -->
   <arg name="hold_in_free_space" default="false"/>
   <arg name="manager" default="sparse_nav_manager"/>
+  <!-- the manager's worker threads (test/ros/sim_one_worker.test runs the stack on one) -->
+  <arg name="manager_threads" default="4"/>
 
   <param name="/use_sim_time" value="true"/>
   <!-- Each nodelet's loader process and the manager exchange bond heartbeats with a 4 s wall-clock
@@ -42,7 +44,7 @@
        still unloads its nodelet, one killed leaves it running in the manager. -->
   <param name="/bond_disable_heartbeat_timeout" value="true"/>
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
-    <param name="num_worker_threads" value="4"/>
+    <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="simulator"

@@ -31,7 +31,13 @@
 // without sites (an empty map) is refused with a warning and the last good graph kept; a map of
 // more than kLargeMapSites sites is announced (its build takes seconds; plans use the previous
 // graph meanwhile) and its build time logged (issue 17's fault injection).
-// Everything runs on the multi-threaded callback queue. mutex_ guards the members marked so.
+// Everything runs on the multi-threaded callback queue, but the services on their own queue and
+// thread (service_spinner_): the Controller calls make_plan and ~clear_obstacles from its own
+// callbacks in the same manager, and the manager gives a queue's callbacks to the worker threads
+// in turn; a service callback handed to the worker that is blocked in the call waits for that
+// call to end, which then never ends (seen in the soak: the Controller's timer and every queue
+// behind it on that worker stopped for good, the Simulator's clock with them). mutex_ guards the
+// members marked so.
 // tf: the robot pose and goals in other frames are looked up at the latest common time
 // (ros::Time(0)): goals are fixed places, and a plan starts where the robot is now.
 
@@ -41,7 +47,9 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
 #include <nodelet/nodelet.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <ros/spinner.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/GoToPlace.h>
 #include <sparse_nav/SavePlace.h>
@@ -140,6 +148,8 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   /// Every callback runs through it (declared before the ROS handles, which it outlives).
   ros_guard::CallbackGuard guard_{"Planner"};
+  /// The services' queue (see the top comment); it outlives the servers that use it.
+  ros::CallbackQueue service_queue_;
 
   // ROS handles last: destroyed first, so no callback runs against destroyed members.
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
@@ -148,6 +158,9 @@ class PlannerNodelet : public nodelet::Nodelet {
   ros::Publisher plan_pub_, graph_pub_, obstacles_pub_, moving_pub_;
   ros::ServiceServer make_plan_srv_, go_to_place_srv_, clear_obstacles_srv_, save_place_srv_;
   ros::WallTimer rebuild_timer_;
+  /// The services' thread (see the top comment), declared last: it stops (joining its thread)
+  /// before anything a service uses is destroyed.
+  std::unique_ptr<ros::AsyncSpinner> service_spinner_;
 };
 
 void PlannerNodelet::onInit() {
@@ -180,11 +193,14 @@ void PlannerNodelet::onInit() {
   guard_.advertise(mt_pnh);
   plan_pub_ = nh.advertise<nav_msgs::Path>("plan", 1);
   graph_pub_ = mt_pnh.advertise<visualization_msgs::MarkerArray>("graph", 1, true);
-  make_plan_srv_ = nh.advertiseService(
+  ros::NodeHandle service_nh(nh), service_pnh(mt_pnh);
+  service_nh.setCallbackQueue(&service_queue_);
+  service_pnh.setCallbackQueue(&service_queue_);
+  make_plan_srv_ = service_nh.advertiseService(
       "make_plan", guard_.service("make_plan", &PlannerNodelet::makePlanService, this));
-  go_to_place_srv_ = mt_pnh.advertiseService(
+  go_to_place_srv_ = service_pnh.advertiseService(
       "go_to_place", guard_.service("~go_to_place", &PlannerNodelet::goToPlaceService, this));
-  save_place_srv_ = mt_pnh.advertiseService(
+  save_place_srv_ = service_pnh.advertiseService(
       "save_place", guard_.service("~save_place", &PlannerNodelet::savePlaceService, this));
   rebuild_timer_ = nh.createWallTimer(
       ros::WallDuration(params_.rebuild_period),
@@ -200,7 +216,7 @@ void PlannerNodelet::onInit() {
     live_.emplace(params_.live);
     obstacles_pub_ = mt_pnh.advertise<sensor_msgs::PointCloud2>("obstacles", 1);
     moving_pub_ = mt_pnh.advertise<sensor_msgs::PointCloud2>("moving_obstacles", 1);
-    clear_obstacles_srv_ = mt_pnh.advertiseService(
+    clear_obstacles_srv_ = service_pnh.advertiseService(
         "clear_obstacles",
         guard_.service("~clear_obstacles", &PlannerNodelet::clearObstaclesService, this));
     points_sub_ =
@@ -211,6 +227,8 @@ void PlannerNodelet::onInit() {
         params_.live.unexplained_margin, params_.live.max_range, params_.live.persistence,
         params_.live_planner.window_margin);
   }
+  service_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &service_queue_);
+  service_spinner_->start();
 }
 
 void PlannerNodelet::pointsCallback(const sensor_msgs::PointCloud2::ConstPtr& msg) {
