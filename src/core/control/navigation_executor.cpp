@@ -371,8 +371,11 @@ void NavigationExecutor::followOrBlock(const Pose2& pose, double now, double dt,
   if (state_ != NavigationState::kBlocked) return;
   if (verdict == SupervisorVerdict::kReplan) out.request_plan = true;
   const bool timed_out = verdict == SupervisorVerdict::kAbortBlocked;
-  if (!timed_out && now - rung_since_ < config_.recovery.wait_time) return;
   if (rung_ != Rung::kExhausted) {
+    // Each behaviour, and the replan that follows it, gets wait_time to act, also once
+    // blocked_timeout has passed: rushing the rest of the ladder in three control cycles
+    // aborted goals 0.1 s after a replan had found a way (the soak, bench/RESULTS.md session 16).
+    if (now - rung_since_ < config_.recovery.wait_time) return;
     nextRung(pose, now, out);
     return;
   }

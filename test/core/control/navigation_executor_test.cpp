@@ -218,6 +218,34 @@ TEST(NavigationExecutor, AWaitingPersonWhoWalksOnNeedsNoRecovery) {
   EXPECT_FALSE(contains(run.statuses, "recovery:"));
 }
 
+TEST(NavigationExecutor, PastBlockedTimeoutEachRecoveryStillGetsItsWaitTime) {
+  // blocked_timeout runs out during the rotation; the person in the way leaves 1 s after the
+  // live obstacles were cleared. The rest of the ladder (replan) must not be rushed through:
+  // the robot goes on and reaches the goal.
+  NavigationExecutorConfig c;
+  c.supervisor.blocked_timeout = 3.0;
+  NavigationExecutor ex{c};
+  World w;
+  w.obstacles = {{1.5, 0.0}};
+  ASSERT_EQ(ex.followPath(straight(0.0, 3.0), Pose2(3.0, 0.0, 0.0), w.t), "");
+  DriveLog run;
+  double cleared_at = -1.0;
+  const double end = w.t + 90.0;
+  while (w.t < end && run.outcome == NavigationOutcome::kNone) {
+    if (cleared_at >= 0.0 && w.t > cleared_at + 1.0) w.obstacles.clear();
+    ex.updateScan(w.scan(), w.t);
+    const NavigationStep s = ex.step(w.t, w.pose, w.t);
+    if (s.status_changed) run.statuses.push_back(ex.status());
+    if (s.clear_obstacles && cleared_at < 0.0) cleared_at = w.t;
+    if (s.request_plan) ex.planResult({}, "no path", w.t);
+    if (s.publish) w.move(s.command);
+    run.outcome = s.outcome;
+  }
+  ASSERT_GE(cleared_at, 0.0) << "the ladder never reached clear_obstacles";
+  EXPECT_EQ(run.outcome, NavigationOutcome::kSucceeded);
+  EXPECT_TRUE(contains(run.statuses, "recovery: rotating"));
+}
+
 TEST(NavigationExecutor, SlowerNearAMovingObstacleFullSpeedWithout) {
   NavigationExecutor ex{NavigationExecutorConfig{}};
   World w;
