@@ -16,7 +16,7 @@ Mapper::Mapper(const MapperConfig& config)
       map_(config.map),
       field_(config.field),
       free_(config.free_space),
-      returns_(config.free_space.resolution, 0, 0) {
+      hold_balance_(config.free_space.resolution, 0, 64) {
   const std::string error = config.validate();
   if (!error.empty()) throw std::invalid_argument(error);
   OdometryNoiseEstimatorConfig nc = config.odometry_noise;
@@ -383,7 +383,7 @@ void Mapper::insertScan(const Pose2& pose, const std::vector<ScanPoints>& parts,
   std::vector<std::vector<Eigen::Vector2d>> ends;
   ends.reserve(parts.size());
   for (const ScanPoints& sp : parts) ends.push_back(rayEnds(pose, sp));
-  if (config_.hold_in_free_space) countReturns(parts, ends);
+  if (config_.hold_in_free_space) countReturns(pose, parts, ends);
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const ScanPoints& sp = parts[k];
     // Normals from each laser's own beam neighbours, facing that laser.
@@ -471,7 +471,7 @@ void Mapper::loadSnapshot(const MapSnapshot& s) {
   config_.map = map_config;
   map_ = std::move(map);
   see_through_.clear();
-  returns_.clear();
+  hold_balance_.clear();
   field_ = std::move(field);
   field_released_ = false;
   free_ = std::move(free);
@@ -503,7 +503,7 @@ void Mapper::reset() {
   see_through_.clear();
   field_.clear();
   free_.clear();
-  returns_.clear();
+  hold_balance_.clear();
   keyframes_.clear();
   trajectory_.clear();
   cast_.clear();

@@ -19,6 +19,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "output_dir.hpp"
+#include "simmap_phantoms.hpp"
 #include "simmap_tour.hpp"
 #include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/core/common/scan_points.hpp"
@@ -356,6 +357,10 @@ int writeSimMapOutputs(const std::string& out, const std::string& world_path,
   const core::MapVsWorld vs_world = core::compareMapToWorld(map_points, world);
   j["map_vs_world_rmse_m"] = vs_world.rmse_m;
   j["map_points_where_no_wall_is"] = static_cast<long>(vs_world.phantom);
+  // Why each of them stayed: OUT/phantoms.csv.
+  const PhantomSummary phantoms =
+      writePhantomReport(out + "/phantoms.csv", final_map, world, truth_poses, robot.peopleTrack());
+  j["map_points_where_no_wall_is_near_people"] = phantoms.near_person;
   const core::sim::PeopleContactCounts& contacts = robot.contacts().counts();
   j["people"] = config.people.count;
   j["people_contacts_robot_fault"] = static_cast<long>(contacts.robot_fault);

@@ -206,6 +206,11 @@ void TourRobot::stepWorld() {
   errors_.push_back((up.pose.translation() - base_.pose().translation()).norm());
   truth_poses_.push_back({t_, base_.pose()});
   online_poses_.push_back({t_, up.pose});
+  if (people_) {
+    std::vector<Eigen::Vector2d> centres;
+    for (const core::sim::Disc& d : people_->discs()) centres.push_back(d.centre);
+    people_track_.push_back(std::move(centres));
+  }
 }
 
 core::BatchPassResult TourRobot::finish() {

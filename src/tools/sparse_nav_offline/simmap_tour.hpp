@@ -61,6 +61,8 @@ class TourRobot {
   const std::vector<double>& errors() const { return errors_; }
   const std::vector<io::StampedPose>& truthPoses() const { return truth_poses_; }
   const std::vector<io::StampedPose>& onlinePoses() const { return online_poses_; }
+  /// Per scan: the walking people's centres (empty without people).
+  const std::vector<std::vector<Eigen::Vector2d>>& peopleTrack() const { return people_track_; }
 
  private:
   /// Drives `path` to `goal` (world frame, planned from the true pose) on the mapper's
@@ -98,6 +100,7 @@ class TourRobot {
   bool reached_ = false;  ///< of the leg being driven
   std::vector<double> errors_;
   std::vector<io::StampedPose> truth_poses_, online_poses_;
+  std::vector<std::vector<Eigen::Vector2d>> people_track_;
 };
 
 }  // namespace sparse_nav::offline

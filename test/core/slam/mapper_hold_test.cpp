@@ -75,5 +75,45 @@ TEST(MapperHold, ExploringIsNotHeldBack) {
               0.05 * static_cast<double>(kept.near_walls));
 }
 
+/// A person who stands beside the robot in a place it has watched for a long time: the robot
+/// shuttles between x = 3.0 and 3.4 on y = 3 for `watch` scans, then a 0.4 m square stands at
+/// (4.2, 3) (0.6-1 m away) for `stay` scans while it goes on, then leaves and the robot stays.
+MapCount standBeside(int watch, int stay) {
+  MapperConfig c;
+  c.hold_in_free_space = true;
+  Mapper mapper(c);
+  std::mt19937 rng(7);
+  const std::vector<Segment> still = testing::roomWithTwoBoxes();
+  std::vector<Segment> with_person = still;
+  testing::addBox(with_person, {4.0, 2.8}, {4.4, 3.2});
+  const int total = watch + stay + 20;
+  for (int k = 0; k < total; ++k) {
+    const int phase = k % 8;  // 0.1 m steps, there and back
+    const Pose2 p(3.0 + 0.1 * (phase <= 4 ? phase : 8 - phase), 3.0, 0.0);
+    const bool there = k >= watch && k < watch + stay;
+    mapper.processScan(testing::scanAt(there ? with_person : still, p, 0.1 * k, rng), p);
+  }
+  MapCount r;
+  r.held = mapper.counters().held;
+  for (const auto& p : mapper.map().points()) {
+    const Vec q = p.position;
+    if (std::abs(q.x() - 4.2) < 0.35 && std::abs(q.y() - 3.0) < 0.35) ++r.near_thing;
+    r.near_walls += testing::distanceToSegments(still, q) < 0.1;
+  }
+  return r;
+}
+
+TEST(MapperHold, APersonStandingBesideTheRobotInAPlaceLongWatchedStaysOut) {
+  // Near the robot a cell is crossed by several rays per scan: an 8-bit count of rays through
+  // it and one of returns from it would both sit at 255 after a few seconds, and the person
+  // (seen for 100 scans, after the place was seen open for 200) joined the map.
+  const MapCount held = standBeside(200, 100);
+  EXPECT_EQ(held.near_thing, 0u) << "seen there for half as long as its place was seen open";
+  EXPECT_GT(held.held, 0u);
+  // Seen there for longer than its place was open: it joins.
+  const MapCount stays = standBeside(100, 300);
+  EXPECT_GE(stays.near_thing, 1u);
+}
+
 }  // namespace
 }  // namespace sparse_nav::core

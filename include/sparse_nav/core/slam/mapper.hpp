@@ -310,6 +310,16 @@ class Mapper {
   /// The observed-free-space grid.
   const FreeSpaceGrid& freeSpace() const { return free_; }
   const MapperCounters& counters() const { return counters_; }
+  /// The keyframes that added points (id, stamp, pose), in order.
+  const std::vector<MapSnapshot::Keyframe>& keyframes() const { return keyframes_; }
+  /// Map point i's views that saw through it since its last return (forget_seen_through; 0
+  /// without it): what a diagnostic asks of a point that stayed.
+  int seeThroughCount(std::uint32_t i) const {
+    return i < see_through_.size() ? see_through_[i].count : 0;
+  }
+  /// Returns from the free-space cell of `w` minus rays through it (hold_in_free_space; 0
+  /// without it; mapper_hold.cpp).
+  int holdBalance(const Eigen::Vector2d& w) const;
   const Pose2& pose() const { return pose_; }
   TrackingState trackingState() const { return state_; }
   int consecutiveRejections() const { return consecutive_rejections_; }
@@ -463,11 +473,13 @@ class Mapper {
   /// Counts the map points this scan sees through and removes those seen through
   /// forget_after times (mapper_forget.cpp); returns how many went.
   int forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& parts);
-  /// Counts this scan's returns per free-space cell (hold_in_free_space; mapper_hold.cpp):
-  /// `ends` are rayEnds of each of `parts`, whose first points.size() are the returns.
-  void countReturns(const std::vector<ScanPoints>& parts,
+  /// Counts this scan's rays per free-space cell (hold_in_free_space; mapper_hold.cpp): +1 for
+  /// a return from it, -1 for each ray through it. `ends` are rayEnds of each of `parts` at
+  /// `pose`, whose first points.size() are the returns.
+  void countReturns(const Pose2& pose, const std::vector<ScanPoints>& parts,
                     const std::vector<std::vector<Eigen::Vector2d>>& ends);
-  /// A new point at `w` waits: its cell was seen free more often than returned from.
+  /// A new point at `w` waits: its cell was seen free, and more rays passed through it than
+  /// returned from it.
   bool heldBack(const Eigen::Vector2d& w) const;
   /// Rebuilds the map and its lookups without the points marked in `remove`.
   void removePoints(const std::vector<bool>& remove);
@@ -483,8 +495,8 @@ class Mapper {
   NearestPointField field_;
   bool field_released_ = false;  ///< releaseField() was called: no scan until reset()
   FreeSpaceGrid free_;
-  /// Returns per free-space cell, capped at 255 (only with hold_in_free_space).
-  TiledGrid<std::uint8_t> returns_;
+  /// Per free-space cell: returns minus rays through, bounded (only with hold_in_free_space).
+  TiledGrid<std::int16_t> hold_balance_;
   std::vector<MapSnapshot::Keyframe> keyframes_;
   std::vector<Pose2> trajectory_;
   std::vector<bool> cast_;  ///< per trajectory entry: it was inserted (its rays cast)
