@@ -14,6 +14,11 @@ namespace sparse_nav::core {
 
 namespace {
 
+/// Rays through a point's cell beyond its returns (the hold's balance) for the point to leave
+/// at a view that sees through it: more than two scans' rays through a cell 0.4 m from the
+/// laser (about 14 each), a dozen scans' at 3 m.
+constexpr int kLeaveMargin = 32;
+
 struct Beam {
   double bearing;
   double range;
@@ -68,6 +73,17 @@ int Mapper::forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& 
       if (point.normal.squaredNorm() > 0.5 &&
           std::abs(point.normal.dot(d / range)) < config_.forget_min_incidence)
         continue;
+      // With the hold, a point seen through now whose cell has been seen through by
+      // kLeaveMargin more rays than it returned goes at once: the hold would not let it in now
+      // (it joins at a balance >= 0 and leaves below -kLeaveMargin: hysteresis on many rays,
+      // never one beam). A person who stood beside the robot long enough to join, and was then
+      // seen through from afar, leaves no wall even when the robot never comes back near.
+      if (config_.hold_in_free_space && holdBalance(point.position) < -kLeaveMargin) {
+        if (remove.empty()) remove.assign(map_.size(), false);
+        if (!remove[i]) ++removing;
+        remove[i] = true;
+        continue;
+      }
       SeeThrough& st = see_through_[i];
       const Eigen::Vector2f here = origin.cast<float>();
       if (st.count > 0 && (here - st.from).norm() < config_.forget_view_spacing) continue;

@@ -77,16 +77,19 @@ TEST(MapperHold, ExploringIsNotHeldBack) {
 
 /// A person who stands beside the robot in a place it has watched for a long time: the robot
 /// shuttles between x = 3.0 and 3.4 on y = 3 for `watch` scans, then a 0.4 m square stands at
-/// (4.2, 3) (0.6-1 m away) for `stay` scans while it goes on, then leaves and the robot stays.
-MapCount standBeside(int watch, int stay) {
+/// (4.2, 3) (0.6-1 m away) for `stay` scans while it goes on, then leaves and the robot stays
+/// for `after` scans. `forget_after` > 0: forgetting on, with that many views.
+MapCount standBeside(int watch, int stay, int after = 20, int forget_after = 0) {
   MapperConfig c;
   c.hold_in_free_space = true;
+  c.forget_seen_through = forget_after > 0;
+  if (forget_after > 0) c.forget_after = forget_after;
   Mapper mapper(c);
   std::mt19937 rng(7);
   const std::vector<Segment> still = testing::roomWithTwoBoxes();
   std::vector<Segment> with_person = still;
   testing::addBox(with_person, {4.0, 2.8}, {4.4, 3.2});
-  const int total = watch + stay + 20;
+  const int total = watch + stay + after;
   for (int k = 0; k < total; ++k) {
     const int phase = k % 8;  // 0.1 m steps, there and back
     const Pose2 p(3.0 + 0.1 * (phase <= 4 ? phase : 8 - phase), 3.0, 0.0);
@@ -113,6 +116,18 @@ TEST(MapperHold, APersonStandingBesideTheRobotInAPlaceLongWatchedStaysOut) {
   // Seen there for longer than its place was open: it joins.
   const MapCount stays = standBeside(100, 300);
   EXPECT_GE(stays.near_thing, 1u);
+}
+
+TEST(MapperHold, WhatJoinedLeavesOnceItsCellIsSeenThroughByManyMoreRaysThanItReturned) {
+  // The person stood there longer than the place had been open, so it joined; then it left and
+  // the robot saw through its place for 200 scans. Views alone (forget_after 255: never reached
+  // here) would keep it; the hold's balance, far below zero by then, lets it go.
+  const MapCount joined = standBeside(100, 300, 0, 255);
+  ASSERT_GE(joined.near_thing, 1u);
+  const MapCount left = standBeside(100, 300, 200, 255);
+  EXPECT_EQ(left.near_thing, 0u);
+  // The room's walls stay: as many points as while the person was there (within a few).
+  EXPECT_NEAR(static_cast<double>(left.near_walls), static_cast<double>(joined.near_walls), 3.0);
 }
 
 }  // namespace
