@@ -112,7 +112,9 @@ const std::vector<Command> kCommands = {
      "    map.yaml, DIR/trajectory.tum (the final estimate per scan), DIR/ground_truth.tum and\n"
      "    DIR/online.tum (the front end's estimate when each scan came) and DIR/simmap.json\n"
      "    (legs, scans, pose error against the truth, collisions, batch loops checked against\n"
-     "    the truth, the map against the true world: rmse and points where no wall is).",
+     "    the truth, the map against the true world: rmse and points where no wall is)\n"
+     "    and DIR/phantoms.csv (per point where no wall is: when it joined, how close the\n"
+     "    walking people came, what forgetting and the hold knew of it at the end).",
      "    --world MAP.yaml   map_server world (as the Simulator nodelet reads it)\n"
      "    --start x,y,yaw    start pose in the world (m, rad), or auto (a random free pose)\n"
      "    --tour FILE        visit these places (places file), in nearest-first order\n"

@@ -90,7 +90,10 @@ struct MapperConfig {
   // at least as often as rays passed through it. A person walking through a room the robot has
   // seen leaves no wall; a box that stays, or a door that closed, joins once it has been seen
   // longer than its place was seen open. Points in space never seen free (exploring) join at
-  // once. Off by default (bench/RESULTS.md, Session 14).
+  // once. The counts are one bounded balance per cell (returns minus rays through). With
+  // forget_seen_through as well, a point seen through at a view whose cell's balance is below
+  // -32 leaves at once (mapper_forget.cpp): join at >= 0, leave below -32. Off by default
+  // (bench/RESULTS.md, Sessions 14 and 16).
   bool hold_in_free_space = false;
 
   // Search window: the n-sigma envelope of the pose's uncertainty since the last registered
