@@ -15,7 +15,7 @@
 // pose (no kidnap) against the reference log (*-corrected.log.gz), to stderr.
 //   build/bin/kidnap [--data ../shared/datasets] [--logs intel,aces,...] [--kidnaps 100]
 //                    [--seed 1] [--scans 3] [--max-see-through S] [--free-margin M]
-//                    [--ambiguity-ratio R] [--leaf-level L]
+//                    [--ambiguity-ratio R] [--leaf-level L] [--segment-half-length H]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -230,6 +230,8 @@ int main(int argc, char** argv) {
       loc_config.relocalizer.ambiguity_ratio = std::stod(v);
     else if (n == "--leaf-level")  // RelocalizerConfig::leaf_level
       loc_config.relocalizer.leaf_level = std::stoi(v);
+    else if (n == "--segment-half-length")  // NearestPointFieldConfig::segment_half_length
+      loc_config.field.segment_half_length = std::stod(v);
     else
       return false;
     return true;
