@@ -1,6 +1,8 @@
 // Debug probe (session 16, not a benchmark): localization tracking of scans k..k+n on a log's
 // final map from the run's pose of scan k-1, step by step, with pictures.
 //   build/bin/kidnap_probe --log aces --scan 162 --follow 3 [--out /tmp/probe]
+//   build/bin/kidnap_probe --log intel --sweep 1 --follow 3     (every k: bad at k+3)
+//   build/bin/kidnap_probe --log intel --profile 300            (heading profile, see RESULTS)
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -53,9 +55,9 @@ int main(int argc, char** argv) {
   std::string data = "../shared/datasets", name = "aces", out = "/tmp/probe";
   int k = 162, follow = 3;
   double half = 10.0, res = 0.02;
-  bool back = false, sweep = false, prior2 = false, landscape = false, lines = false;
+  bool back = false, sweep = false, landscape = false;
   double seg = 0.0;
-  int split = 0;
+  int split = 0, profile = -1;
   bench::forEachOption(argc, argv, "probe", [&](const std::string& n, const std::string& v) {
     if (n == "--log")
       name = v;
@@ -75,14 +77,12 @@ int main(int argc, char** argv) {
       sweep = v == "1";
     else if (n == "--split")
       split = std::stoi(v);
-    else if (n == "--lines")
-      lines = v == "1";
+    else if (n == "--profile")
+      profile = std::stoi(v);
     else if (n == "--landscape")
       landscape = v == "1";
     else if (n == "--seg")
       seg = std::stod(v);
-    else if (n == "--prior2")
-      prior2 = v == "1";
     else
       return false;
     return true;
@@ -121,12 +121,30 @@ int main(int argc, char** argv) {
       for (const auto& p : poses) o << p.x << " " << p.y << " " << p.yaw << "\n";
     }
   }
+  if (profile >= 0) {
+    // Each scan's heading relative to scan `profile`'s against the reference's (deg), for the
+    // batch pass's poses and the front end's: a segment whose heading the run got wrong stands
+    // out, whichever scan a local alignment would start from.
+    std::vector<core::Pose2> front;
+    {
+      std::ifstream in(cache + ".front");
+      double x, y, t;
+      while (in >> x >> y >> t) front.emplace_back(x, y, t);
+    }
+    const auto rel = [&](const std::vector<core::Pose2>& p, std::size_t i) {
+      const double d = core::normalizeAngle(p[profile].yaw - p[i].yaw) -
+                       core::normalizeAngle(ref.logged[profile].yaw - ref.logged[i].yaw);
+      return core::normalizeAngle(d) * 180 / M_PI;
+    };
+    for (std::size_t i = 0; i < poses.size(); ++i)
+      std::printf("%zu batch %+.1f front %+.1f\n", i, rel(poses, i),
+                  front.size() == poses.size() ? rel(front, i) : NAN);
+    return 0;
+  }
   core::MapperConfig config;
   config.localization_only = true;
   config.reject_back_faces = back;
   config.field.segment_half_length = seg;
-  (void)prior2;
-  (void)lines;
   if (sweep) {
     core::Mapper m(config);
     m.loadSnapshot(snapshot);
