@@ -113,6 +113,13 @@ int main(int argc, char** argv) {
         f.precision(17);
         for (const auto& p : front->trajectory()) f << p.x << " " << p.y << " " << p.yaw << "\n";
       }
+      {
+        std::ofstream f(cache + ".loops");
+        f.precision(17);
+        for (const auto& l : run.result.loops)
+          f << l.from << " " << l.to << " " << l.measurement.x << " " << l.measurement.y << " "
+            << l.measurement.yaw << "\n";
+      }
       poses = run.map->trajectory();
       snapshot = run.map->snapshot();
       io::saveMap(cache + ".map", snapshot);
@@ -136,6 +143,19 @@ int main(int argc, char** argv) {
                        core::normalizeAngle(ref.logged[profile].yaw - ref.logged[i].yaw);
       return core::normalizeAngle(d) * 180 / M_PI;
     };
+    {
+      // The final graph's loops, each against the reference's relative pose of its two scans.
+      std::ifstream in(cache + ".loops");
+      int a, b;
+      double x, y, t;
+      while (in >> a >> b >> x >> y >> t) {
+        const core::Pose2 m(x, y, t);
+        const core::Pose2 r = core::Pose2::between(ref.logged[a], ref.logged[b]);
+        const core::Pose2 e = core::Pose2::between(poses[a], poses[b]);
+        std::printf("loop %d-%d: measurement vs reference %s, final poses vs measurement %s\n", a,
+                    b, diff(m, r).c_str(), diff(e, m).c_str());
+      }
+    }
     for (std::size_t i = 0; i < poses.size(); ++i)
       std::printf("%zu batch %+.1f front %+.1f\n", i, rel(poses, i),
                   front.size() == poses.size() ? rel(front, i) : NAN);
