@@ -21,6 +21,9 @@ std::string BatchLoopClosureConfig::validate() const {
   if (!(submap_travel > 0.0)) return "batch submap_travel must be > 0";
   if (!(submap_voxel > 0.0)) return "batch submap_voxel must be > 0";
   if (!(submap_range > 0.0)) return "batch submap_range must be > 0";
+  if (!(submap_range_quantile >= 0.0 && submap_range_quantile <= 1.0))
+    return "batch submap_range_quantile must be in [0, 1]";
+  if (!(submap_range_max >= submap_range)) return "batch submap_range_max must be >= submap_range";
   if (!(submap_resolution > 0.0) || submap_resolution > 0.5)
     return "batch submap_resolution must be in (0, 0.5] m";
   if (!(loop_min_travel > 0.0)) return "batch loop_min_travel must be > 0";

@@ -29,6 +29,21 @@ Eigen::Matrix3d diagonalInformation(double sigma_xy, double sigma_yaw) {
       .asDiagonal();
 }
 
+/// The submap range a scan calls for (BatchLoopClosureConfig::submap_range_quantile): how far
+/// the given quantile of its points reaches, bounded.
+double submapReach(const std::vector<Eigen::Vector2d>& points,
+                   const BatchLoopClosureConfig& config) {
+  if (points.empty() || config.submap_range_quantile <= 0.0) return config.submap_range;
+  std::vector<double> r2;
+  r2.reserve(points.size());
+  for (const Eigen::Vector2d& p : points) r2.push_back(p.squaredNorm());
+  const auto at = static_cast<std::ptrdiff_t>(
+      std::floor(config.submap_range_quantile * static_cast<double>(r2.size() - 1)));
+  std::nth_element(r2.begin(), r2.begin() + at, r2.end());
+  return std::clamp(std::sqrt(r2[static_cast<std::size_t>(at)]), config.submap_range,
+                    config.submap_range_max);
+}
+
 }  // namespace
 
 bool isKeyframe(const Pose2& last_keyframe, const BatchScan& scan,
@@ -60,6 +75,7 @@ void LoopGraph::addKeyframe(BatchScan scan) {
   }
   seq_measurement_.emplace_back(k == 0 ? Pose2() : Pose2::between(front_[k - 1], front_[k]));
   seq_information_.emplace_back(Eigen::Matrix3d::Zero());
+  reach_.push_back(submapReach(scan.points, config_));
   scans_.push_back(std::move(scan));
 }
 
@@ -101,14 +117,15 @@ std::unique_ptr<LoopGraph::Submap> LoopGraph::loopSubmap(int i) const {
   for (int k = i + 1;
        k < static_cast<int>(scans_.size()) && travel_[k] - travel_[i] <= config_.submap_travel; ++k)
     order.push_back(k);
-  return buildSubmap(i, order, estimate_, true);
+  // Its reach is the node's own (the scans matched against it are a few metres from it).
+  return buildSubmap(i, order, estimate_, reach_[static_cast<std::size_t>(i)], true);
 }
 
 /// The scans `order` (first ones win where they overlap) placed by `placed`, in the frame of
 /// node i. `with_scores`: for the correlative search too, not just for ICP.
 std::unique_ptr<LoopGraph::Submap> LoopGraph::buildSubmap(int i, const std::vector<int>& order,
                                                           const std::vector<Pose2>& placed,
-                                                          bool with_scores) const {
+                                                          double range, bool with_scores) const {
   const Pose2& centre = placed[static_cast<std::size_t>(i)];
   std::vector<Eigen::Vector2d> pts, nrm;
   std::vector<std::uint32_t> from;
@@ -117,7 +134,7 @@ std::unique_ptr<LoopGraph::Submap> LoopGraph::buildSubmap(int i, const std::vect
     if (k != i && !s.registered) continue;
     const Pose2 rel = Pose2::between(centre, placed[static_cast<std::size_t>(k)]);
     const Eigen::Matrix2d rot = rel.rotation();
-    const double r2 = config_.submap_range * config_.submap_range;
+    const double r2 = range * range;
     for (std::size_t p = 0; p < s.points.size(); ++p) {
       const Eigen::Vector2d q = rel.transform(s.points[p]);
       if (q.squaredNorm() > r2) continue;
@@ -287,7 +304,8 @@ void LoopGraph::sequentialEdge(std::size_t k, const std::vector<Pose2>& placed,
   const auto match = [&](double travel) {
     std::vector<int> order;
     for (int j = prev; j >= 0 && travel_[prev] - travel_[j] <= travel; --j) order.push_back(j);
-    const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed, false);
+    // As far as scan k's own points reach: the ones beyond the submap would count as outliers.
+    const std::unique_ptr<Submap> sm = buildSubmap(prev, order, placed, reach_[k], false);
     return alignIcp<2>(
         s.points,
         FieldIcpTarget{sm->field, sm->map, config_.reject_back_faces ? &viewpoint : nullptr},

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -123,6 +124,84 @@ TEST(BatchLoopClosure, SparseScansRetryAgainstALongerStretch) {
   EXPECT_LE(computeAte(b.poses, truth).rmse_m, computeAte(a.poses, truth).rmse_m + 0.01);
 }
 
+// An open square (walls 18-30 m from the path, a few pillars near it): most of each scan's
+// returns lie beyond the fixed 15 m submap_range, as on the campus log. The submap range that
+// follows the scans' own ranges lets the sequential re-registrations and the loops match.
+std::vector<testing::Segment> openSquare() {
+  std::vector<testing::Segment> s;
+  testing::addBox(s, {-18.0, -18.0}, {38.0, 30.0});
+  for (double x = -4.0; x <= 24.0; x += 7.0)
+    for (double y = -4.0; y <= 16.0; y += 10.0) {
+      if (x > 0.0 && x < 20.0 && y > 0.0 && y < 12.0) continue;  // nothing inside the lap
+      testing::addBox(s, {x, y}, {x + 0.6, y + 0.6});
+    }
+  return s;
+}
+
+/// A 360-beam scan at `truth` reaching 60 m, as points in the base frame (1 cm range noise).
+BatchScan openScanAt(const std::vector<testing::Segment>& world, const Pose2& truth,
+                     std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::vector<Vec> points;
+  for (int i = 0; i < 360; ++i) {
+    const double a = -M_PI + i * M_PI / 180.0;
+    const Vec dir(std::cos(truth.yaw + a), std::sin(truth.yaw + a));
+    const double r = testing::castRay(world, Vec(truth.x, truth.y), dir);
+    if (!(r < 60.0)) continue;
+    points.push_back((r + noise(rng)) * Vec(std::cos(a), std::sin(a)));
+  }
+  std::vector<Vec> normals;
+  estimateScanNormals(points, Vec::Zero(), 0.3, 6, normals);
+  BatchScan s;
+  for (const int i : voxelSubsample(points, 0.08)) {
+    s.points.push_back(points[static_cast<std::size_t>(i)]);
+    s.normals.push_back(normals[static_cast<std::size_t>(i)]);
+  }
+  return s;
+}
+
+TEST(BatchLoopClosure, OutdoorSubmapsReachAsFarAsTheScans) {
+  // A lap and a half of a 20 x 12 m rectangle, a scan every 0.5 m.
+  const std::vector<Vec> corners{{0.0, 0.0}, {20.0, 0.0}, {20.0, 12.0}, {0.0, 12.0}};
+  std::vector<Pose2> truth;
+  for (int side = 0; side < 6; ++side) {
+    const std::size_t c = static_cast<std::size_t>(side) % corners.size();
+    const Vec a = corners[c], b = corners[(c + 1) % corners.size()];
+    const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+    const int steps = static_cast<int>(std::round((b - a).norm() / 0.5));
+    for (int k = 0; k < steps; ++k) {
+      const Vec p = a + (b - a) * (static_cast<double>(k) / steps);
+      truth.push_back({p.x(), p.y(), heading});
+    }
+  }
+  const std::vector<Pose2> front = drifted(truth, 0.003);
+  const std::vector<testing::Segment> world = openSquare();
+  std::mt19937 rng(11);
+  std::vector<BatchScan> scans;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    BatchScan s = openScanAt(world, truth[k], rng);
+    s.pose = front[k];
+    s.odometry = front[k];
+    scans.push_back(std::move(s));
+  }
+  BatchLoopClosureConfig fixed;
+  fixed.submap_range_quantile = 0.0;  // every submap 15 m, as before
+  const BatchLoopClosureResult a = closeLoopsBatch(scans, fixed);
+  const BatchLoopClosureResult b = closeLoopsBatch(scans, BatchLoopClosureConfig());
+  const double before = computeAte(front, truth).rmse_m;
+  const double ate_fixed = computeAte(a.poses, truth).rmse_m;
+  const double ate_follow = computeAte(b.poses, truth).rmse_m;
+  std::printf("fallbacks %d -> %d, loops %d -> %d, ATE front %.3f fixed %.3f follow %.3f\n",
+              a.sequential_fallbacks, b.sequential_fallbacks, a.kept, b.kept, before, ate_fixed,
+              ate_follow);
+  EXPECT_GT(a.sequential_fallbacks, a.keyframes);  // the case exists: most edges fail at 15 m
+  EXPECT_LT(b.sequential_fallbacks, a.sequential_fallbacks / 10);
+  EXPECT_GT(b.kept, 10);
+  EXPECT_GT(before, 0.3);
+  EXPECT_LT(ate_follow, 0.1);
+  EXPECT_LT(ate_follow, ate_fixed / 2);
+}
+
 TEST(BatchLoopClosure, ShortRunsComeBackUnchanged) {
   EXPECT_TRUE(closeLoopsBatch({}, BatchLoopClosureConfig()).poses.empty());
   BatchScan one;
@@ -142,6 +221,8 @@ TEST(BatchLoopClosure, ValidationNamesTheField) {
   const Case cases[] = {
       {[](BatchLoopClosureConfig& c) { c.submap_travel = 0.0; }, "submap_travel"},
       {[](BatchLoopClosureConfig& c) { c.submap_resolution = 0.0; }, "submap_resolution"},
+      {[](BatchLoopClosureConfig& c) { c.submap_range_quantile = 1.5; }, "submap_range_quantile"},
+      {[](BatchLoopClosureConfig& c) { c.submap_range_max = 10.0; }, "submap_range_max"},
       {[](BatchLoopClosureConfig& c) { c.loop_min_travel = -1.0; }, "loop_min_travel"},
       {[](BatchLoopClosureConfig& c) { c.loop_max_search_radius = 1.0; }, "loop_search_radius"},
       {[](BatchLoopClosureConfig& c) { c.loop_window_xy_max = 0.1; }, "loop_window_xy_min"},

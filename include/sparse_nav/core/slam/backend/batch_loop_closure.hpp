@@ -58,14 +58,22 @@ struct BatchScan {
 };
 
 struct BatchLoopClosureConfig {
-  double keyframe_distance = 0.3;   ///< the graph's nodes: a scan every this much travel (m) ...
-  double keyframe_yaw = 0.2;        ///< ... or turn (rad); 0 and 0: every scan
-  double submap_travel = 4.0;       ///< a node's submap: scans within this travel either side (m)
-  double submap_voxel = 0.05;       ///< minimum point spacing in a submap (m)
-  double submap_range = 15.0;       ///< submap points this close to the node only (m)
-  double submap_resolution = 0.1;   ///< cell of a submap's lookup (m)
-  double loop_min_travel = 8.0;     ///< travel between the two scans of a loop, at least (m)
-  double loop_search_radius = 3.0;  ///< estimated distance of a candidate pair, at most (m) ...
+  double keyframe_distance = 0.3;  ///< the graph's nodes: a scan every this much travel (m) ...
+  double keyframe_yaw = 0.2;       ///< ... or turn (rad); 0 and 0: every scan
+  double submap_travel = 4.0;      ///< a node's submap: scans within this travel either side (m)
+  double submap_voxel = 0.05;      ///< minimum point spacing in a submap (m)
+  /// A submap holds the points within a range of its centre: the range that this quantile of
+  /// the matched scan's own points reach (base frame), bounded to [submap_range,
+  /// submap_range_max]. Points beyond the submap cannot match and count against the inlier
+  /// ratio: with a fixed 15 m, an outdoor scan whose returns reach 80 m matched half its points
+  /// and its sequential edges fell back to the front end's (bench/RESULTS.md, session 16).
+  /// Indoors the quantile is mostly under submap_range, which then decides.
+  double submap_range = 15.0;           ///< m, at least
+  double submap_range_quantile = 0.95;  ///< 0: always submap_range
+  double submap_range_max = 80.0;       ///< m
+  double submap_resolution = 0.1;       ///< cell of a submap's lookup (m)
+  double loop_min_travel = 8.0;         ///< travel between the two scans of a loop, at least (m)
+  double loop_search_radius = 3.0;      ///< estimated distance of a candidate pair, at most (m) ...
   double loop_drift_per_metre = 0.03;   ///< ... plus this per metre of travel in between
   double loop_max_search_radius = 8.0;  ///< m
   double loop_window_xy_min = 0.3;      ///< search half-width (m), grown like the radius

@@ -81,7 +81,8 @@ class LoopGraph {
   struct Submap;
   std::unique_ptr<Submap> loopSubmap(int i) const;
   std::unique_ptr<Submap> buildSubmap(int i, const std::vector<int>& order,
-                                      const std::vector<Pose2>& placed, bool with_scores) const;
+                                      const std::vector<Pose2>& placed, double range,
+                                      bool with_scores) const;
   bool match(const Submap& sm, int i, int j, Pose2& measured) const;
   Eigen::Matrix3d loopInformation() const;
   Eigen::Matrix3d odometryInformation(const Pose2& inc) const;
@@ -91,6 +92,7 @@ class LoopGraph {
   BatchLoopClosureConfig config_;
   std::vector<BatchScan> scans_;
   std::vector<double> travel_;
+  std::vector<double> reach_;  ///< per keyframe: the submap range its scan calls for (m)
   std::vector<Pose2> front_, estimate_;
   std::vector<Pose2> seq_measurement_;  ///< per keyframe k >= 1: pose of k in the frame of k - 1
   std::vector<Eigen::Matrix3d> seq_information_;
