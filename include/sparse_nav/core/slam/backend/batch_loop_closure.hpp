@@ -69,7 +69,7 @@ struct BatchLoopClosureConfig {
   /// and its sequential edges fell back to the front end's (bench/RESULTS.md, session 16).
   /// Indoors the quantile is mostly under submap_range, which then decides.
   double submap_range = 15.0;           ///< m, at least
-  double submap_range_quantile = 0.95;  ///< 0: always submap_range
+  double submap_range_quantile = 0.9;   ///< 0: always submap_range
   double submap_range_max = 80.0;       ///< m
   double submap_resolution = 0.1;       ///< cell of a submap's lookup (m)
   double loop_min_travel = 8.0;         ///< travel between the two scans of a loop, at least (m)
