@@ -31,13 +31,10 @@
 // without sites (an empty map) is refused with a warning and the last good graph kept; a map of
 // more than kLargeMapSites sites is announced (its build takes seconds; plans use the previous
 // graph meanwhile) and its build time logged (issue 17's fault injection).
-// Everything runs on the multi-threaded callback queue, but the services on their own queue and
-// thread (service_spinner_): the Controller calls make_plan and ~clear_obstacles from its own
-// callbacks in the same manager, and the manager gives a queue's callbacks to the worker threads
-// in turn; a service callback handed to the worker that is blocked in the call waits for that
-// call to end, which then never ends (seen in the soak: the Controller's timer and every queue
-// behind it on that worker stopped for good, the Simulator's clock with them). mutex_ guards the
-// members marked so.
+// Everything runs on the multi-threaded callback queue, the services on a queue and thread of
+// their own: the Controller calls them from its callbacks in the same manager, and a service
+// callback handed to the manager's worker blocked in that call would never run (README,
+// Reliability). mutex_ guards the members marked so.
 // tf: the robot pose and goals in other frames are looked up at the latest common time
 // (ros::Time(0)): goals are fixed places, and a plan starts where the robot is now.
 
@@ -49,7 +46,6 @@
 #include <nodelet/nodelet.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
-#include <ros/spinner.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sparse_nav/GoToPlace.h>
 #include <sparse_nav/SavePlace.h>
@@ -148,7 +144,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   /// Every callback runs through it (declared before the ROS handles, which it outlives).
   ros_guard::CallbackGuard guard_{"Planner"};
-  /// The services' queue (see the top comment); it outlives the servers that use it.
+  /// The services' queue (see the top comment), outliving the servers that use it.
   ros::CallbackQueue service_queue_;
 
   // ROS handles last: destroyed first, so no callback runs against destroyed members.
@@ -158,8 +154,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   ros::Publisher plan_pub_, graph_pub_, obstacles_pub_, moving_pub_;
   ros::ServiceServer make_plan_srv_, go_to_place_srv_, clear_obstacles_srv_, save_place_srv_;
   ros::WallTimer rebuild_timer_;
-  /// The services' thread (see the top comment), declared last: it stops (joining its thread)
-  /// before anything a service uses is destroyed.
+  /// The services' thread, declared last: it stops before anything a service uses is destroyed.
   std::unique_ptr<ros::AsyncSpinner> service_spinner_;
 };
 
@@ -171,20 +166,7 @@ void PlannerNodelet::onInit() {
     NODELET_ERROR("Planner not started: %s", error.c_str());
     return;
   }
-  std::string names;
-  for (const auto& [name, pose] : places_)
-    names += (names.empty() ? "" : ", ") + name + " (" + std::to_string(pose.x) + ", " +
-             std::to_string(pose.y) + ", " + std::to_string(pose.yaw) + ")";
-  const char* sites = params_.sites == PlannerSites::kMapPoints   ? "map_points"
-                      : params_.sites == PlannerSites::kOccupancy ? "occupancy"
-                                                                  : "auto";
-  NODELET_INFO(
-      "Planner: robot_radius %.3f m, safety_margin %.3f m, shortcut %s, sites %s, "
-      "require_observed_free %s, map_frame %s, base_frame %s, rebuild_period %.2f s; places: %s",
-      params_.planner.robot_radius, params_.planner.safety_margin,
-      params_.planner.shortcut ? "on" : "off", sites,
-      params_.require_observed_free ? "true" : "false", params_.map_frame.c_str(),
-      params_.base_frame.c_str(), params_.rebuild_period, names.empty() ? "none" : names.c_str());
+  NODELET_INFO("Planner: %s", ros_params::describePlanner(params_, places_).c_str());
 
   ros::NodeHandle& nh = getMTNodeHandle();
   ros::NodeHandle& mt_pnh = getMTPrivateNodeHandle();

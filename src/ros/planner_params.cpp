@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "sparse_nav/ros/params.hpp"
 
@@ -111,6 +112,27 @@ std::string loadPlaces(const ros::NodeHandle& nh, std::map<std::string, core::Po
     places[name] = core::Pose2(xyz[0], xyz[1], xyz[2]);
   }
   return {};
+}
+
+std::string describePlanner(const PlannerNodeParams& params,
+                            const std::map<std::string, core::Pose2>& places) {
+  std::string names;
+  for (const auto& [name, pose] : places)
+    names += (names.empty() ? "" : ", ") + name + " (" + std::to_string(pose.x) + ", " +
+             std::to_string(pose.y) + ", " + std::to_string(pose.yaw) + ")";
+  const char* sites = params.sites == PlannerSites::kMapPoints   ? "map_points"
+                      : params.sites == PlannerSites::kOccupancy ? "occupancy"
+                                                                 : "auto";
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "robot_radius %.3f m, safety_margin %.3f m, shortcut %s, sites %s, "
+                "require_observed_free %s, map_frame %s, base_frame %s, rebuild_period %.2f s; "
+                "places: ",
+                params.planner.robot_radius, params.planner.safety_margin,
+                params.planner.shortcut ? "on" : "off", sites,
+                params.require_observed_free ? "true" : "false", params.map_frame.c_str(),
+                params.base_frame.c_str(), params.rebuild_period);
+  return line + (names.empty() ? std::string("none") : names);
 }
 
 }  // namespace sparse_nav::ros_params

@@ -53,4 +53,8 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& para
 /// `places` parameter gives an empty map; a malformed entry an error naming it.
 std::string loadPlaces(const ros::NodeHandle& nh, std::map<std::string, core::Pose2>& places);
 
+/// One line for the start-up log: the clearances, the sites, the frames and the places.
+std::string describePlanner(const PlannerNodeParams& params,
+                            const std::map<std::string, core::Pose2>& places);
+
 }  // namespace sparse_nav::ros_params
