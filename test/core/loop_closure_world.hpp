@@ -57,16 +57,19 @@ inline std::vector<Pose2> twoLaps() {
   return out;
 }
 
-/// A 180-beam, 180 deg scan at `truth` as points in the base frame (1 cm range noise).
+/// A scan at `truth` as points in the base frame (1 cm range noise): by default 180 beams over
+/// 180 deg (both ends in) reaching 15 m; a full circle (fov 2 pi) has no duplicate beam.
 inline BatchScan batchScanAt(const std::vector<Segment>& world, const Pose2& truth,
-                             std::mt19937& rng) {
+                             std::mt19937& rng, int beams = 180, double fov = M_PI,
+                             double max_range = 15.0) {
   std::normal_distribution<double> noise(0.0, 0.01);
   std::vector<Vec> points;
-  for (int i = 0; i < 180; ++i) {
-    const double a = -M_PI / 2 + i * M_PI / 179.0;
+  const double gaps = fov >= 2.0 * M_PI ? beams : beams - 1;
+  for (int i = 0; i < beams; ++i) {
+    const double a = -fov / 2 + i * fov / gaps;
     const Vec dir(std::cos(truth.yaw + a), std::sin(truth.yaw + a));
     const double r = castRay(world, Vec(truth.x, truth.y), dir);
-    if (!(r < 15.0)) continue;
+    if (!(r < max_range)) continue;
     points.push_back((r + noise(rng)) * Vec(std::cos(a), std::sin(a)));
   }
   std::vector<Vec> normals;

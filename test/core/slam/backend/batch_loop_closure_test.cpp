@@ -138,28 +138,6 @@ std::vector<testing::Segment> openSquare() {
   return s;
 }
 
-/// A 360-beam scan at `truth` reaching 60 m, as points in the base frame (1 cm range noise).
-BatchScan openScanAt(const std::vector<testing::Segment>& world, const Pose2& truth,
-                     std::mt19937& rng) {
-  std::normal_distribution<double> noise(0.0, 0.01);
-  std::vector<Vec> points;
-  for (int i = 0; i < 360; ++i) {
-    const double a = -M_PI + i * M_PI / 180.0;
-    const Vec dir(std::cos(truth.yaw + a), std::sin(truth.yaw + a));
-    const double r = testing::castRay(world, Vec(truth.x, truth.y), dir);
-    if (!(r < 60.0)) continue;
-    points.push_back((r + noise(rng)) * Vec(std::cos(a), std::sin(a)));
-  }
-  std::vector<Vec> normals;
-  estimateScanNormals(points, Vec::Zero(), 0.3, 6, normals);
-  BatchScan s;
-  for (const int i : voxelSubsample(points, 0.08)) {
-    s.points.push_back(points[static_cast<std::size_t>(i)]);
-    s.normals.push_back(normals[static_cast<std::size_t>(i)]);
-  }
-  return s;
-}
-
 TEST(BatchLoopClosure, OutdoorSubmapsReachAsFarAsTheScans) {
   // A lap and a half of a 20 x 12 m rectangle, a scan every 0.5 m.
   const std::vector<Vec> corners{{0.0, 0.0}, {20.0, 0.0}, {20.0, 12.0}, {0.0, 12.0}};
@@ -179,7 +157,7 @@ TEST(BatchLoopClosure, OutdoorSubmapsReachAsFarAsTheScans) {
   std::mt19937 rng(11);
   std::vector<BatchScan> scans;
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    BatchScan s = openScanAt(world, truth[k], rng);
+    BatchScan s = testing::batchScanAt(world, truth[k], rng, 360, 2.0 * M_PI, 60.0);
     s.pose = front[k];
     s.odometry = front[k];
     scans.push_back(std::move(s));
