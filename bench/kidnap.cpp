@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "log_records.hpp"
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
 #include "sparse_nav/core/slam/relocalizer_check.hpp"
@@ -36,21 +37,8 @@
 namespace sparse_nav {
 namespace {
 
-struct Log {
-  std::vector<core::LaserScan> scans;
-  std::vector<std::optional<core::Pose2>> odometry;
-};
-
-Log readLog(const std::string& path) {
-  Log log;
-  auto reader = io::openLog(path);
-  io::LogRecord r;
-  while (reader->next(r)) {
-    log.scans.push_back(r.scan);
-    log.odometry.push_back(r.has_odometry ? std::optional<core::Pose2>(r.odometry) : std::nullopt);
-  }
-  return log;
-}
+using Log = bench::LogRecords;
+using bench::readLogRecords;
 
 struct Outcome {
   int right = 0, wrong = 0, refused = 0;
@@ -243,7 +231,7 @@ int main(int argc, char** argv) {
       "| worst right error m |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream names(logs);
   for (std::string name; std::getline(names, name, ',');) {
-    const Log log = readLog(data + "/" + name + "-odom.log.gz");
+    const Log log = readLogRecords(data + "/" + name + "-odom.log.gz");
     const FinalMap final_map = mapAsTheToolDoes(log);
     const std::vector<core::Pose2>& poses = final_map.poses;
     const core::MapSnapshot& snapshot = final_map.snapshot;

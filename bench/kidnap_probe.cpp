@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "log_records.hpp"
 #include "sparse_nav/core/slam/backend/batch_pass.hpp"
 #include "sparse_nav/core/slam/icp_targets.hpp"
 #include "sparse_nav/core/slam/mapper.hpp"
@@ -22,22 +23,8 @@
 using namespace sparse_nav;
 
 namespace {
-struct Log {
-  std::vector<core::LaserScan> scans;
-  std::vector<std::optional<core::Pose2>> odometry;
-  std::vector<core::Pose2> logged;
-};
-Log readLog(const std::string& path) {
-  Log log;
-  auto reader = io::openLog(path);
-  io::LogRecord r;
-  while (reader->next(r)) {
-    log.scans.push_back(r.scan);
-    log.odometry.push_back(r.has_odometry ? std::optional<core::Pose2>(r.odometry) : std::nullopt);
-    log.logged.push_back(r.logged_pose);
-  }
-  return log;
-}
+using Log = bench::LogRecords;
+using bench::readLogRecords;
 std::string fmt(const core::Pose2& p) {
   char b[96];
   std::snprintf(b, sizeof b, "(%.3f, %.3f, %.2f deg)", p.x, p.y, p.yaw * 180 / M_PI);
@@ -87,8 +74,8 @@ int main(int argc, char** argv) {
       return false;
     return true;
   });
-  const Log log = readLog(data + "/" + name + "-odom.log.gz");
-  const Log ref = readLog(data + "/" + name + "-corrected.log.gz");
+  const Log log = readLogRecords(data + "/" + name + "-odom.log.gz");
+  const Log ref = readLogRecords(data + "/" + name + "-corrected.log.gz");
   const std::string cache = "/tmp/probe_cache_" + name;
   core::MapSnapshot snapshot;
   std::vector<core::Pose2> poses;
