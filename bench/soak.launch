@@ -15,6 +15,10 @@
   <arg name="max_goal_distance" default="0.0"/>
   <arg name="box_on_line" default="true"/>
   <arg name="people" default="3"/>
+  <!-- mapping: the map forgets what the laser sees through and holds new points where it saw free
+       space (Slam forget_seen_through, hold_in_free_space): people and removed boxes leave no
+       walls that would put the next goals "in collision" -->
+  <arg name="map_keeps_up" default="true"/>
 
   <include file="$(find sparse_nav)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -25,6 +29,8 @@
     <arg name="rviz" value="false"/>
     <arg name="people" value="$(arg people)"/>
     <arg name="people_seed" value="$(arg seed)"/>
+    <arg name="forget_seen_through" value="$(arg map_keeps_up)"/>
+    <arg name="hold_in_free_space" value="$(arg map_keeps_up)"/>
   </include>
 
   <node pkg="sparse_nav" type="nav_benchmark" name="nav_benchmark" required="true" output="screen">

@@ -9,6 +9,8 @@
 # samples the manager's RSS and CPU, the Slam's ~stats and every ~callback_exceptions every
 # SAMPLE (10) wall s. soak_report.py prints the table (first vs last hour: RSS, Slam ms per
 # scan, manager CPU ms per scan; goals, collisions, aborts by reason, exceptions).
+# MAP_KEEPS_UP (1): mapping with Slam forget_seen_through and hold_in_free_space (people and
+# removed boxes leave no walls; 0: the Slam's defaults).
 # LOCKSTEP (1): the simulated clock waits at each scan for the Slam's pose of it, so goals and
 # aborts do not depend on the machine's load; where the stack cannot keep up with SPEEDUP the
 # run takes longer than 25 min (each phase prints its wall time).
@@ -44,6 +46,7 @@ run_phase() {  # NAME WORLD START MAP(or "") SIM_S MAX_GOAL_DISTANCE
     out:="$out/$name.json" seed:="${GOAL_SEED:-1}" speedup:="$speedup" sim_duration:="$sim_s" \
     max_goal_distance:="$dist" box_on_line:="$box" people:="${PEOPLE:-3}" \
     lockstep:="$([[ ${LOCKSTEP:-1} == 1 ]] && echo true || echo false)" \
+    map_keeps_up:="$([[ ${MAP_KEEPS_UP:-1} == 1 ]] && echo true || echo false)" \
     > "$out/$name.log" 2>&1 &
   local launch=$!
   python3 "$here/bench/soak_monitor.py" --out "$out/$name.csv" --period "${SAMPLE:-10}" \

@@ -11,6 +11,11 @@ robot_radius: 0.25
 # robot_radius only, so a robot standing close to a wall can still leave it. 0.15 m: the
 # controller's pure pursuit cuts corners of the shortcut path by up to ~0.1 m at its lookahead.
 safety_margin: 0.15
+# Where no route keeps safety_margin (a 0.85 m corridor leaves 2.5 cm over the 0.40 m demanded,
+# and a sparse map's wall noise can take that), the plan is made again on a graph built with
+# this margin (m, in [0, safety_margin]; equal to safety_margin: no second try). Wide ways win
+# whenever they exist; a narrow one is used only when it is the only way (logged as a warning).
+narrow_safety_margin: 0.05
 # Free-space samples along edges and segments (m), <= the map's resolution.
 free_sample_step: 0.05
 # Start and goal join the nearest graph edge of their free region (the triangles they reach

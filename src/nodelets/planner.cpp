@@ -69,6 +69,7 @@
 #include "sparse_nav/core/common/input_error.hpp"
 #include "sparse_nav/core/planner/live_obstacle_planner.hpp"
 #include "sparse_nav/core/planner/live_obstacles.hpp"
+#include "sparse_nav/core/planner/narrow_passages.hpp"
 #include "sparse_nav/core/planner/planner_graph.hpp"
 #include "sparse_nav/core/planner/voronoi_planner.hpp"
 #include "sparse_nav/io/places.hpp"
@@ -134,6 +135,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   std::optional<io::MapServerMap> grid_;
   std::uint64_t input_version_ = 0, built_version_ = 0;
   std::shared_ptr<const core::VoronoiPlanner> planner_;
+  std::shared_ptr<const core::NarrowPassagePlanner> passages_;  ///< planner_ + its narrow graph
   std::size_t bad_inputs_ = 0, failed_plans_ = 0;
 
   // live_mutex_ guards the live-obstacle layer (fed by `points`, read by every plan).
@@ -387,8 +389,11 @@ void PlannerNodelet::rebuildTimerCallback(const ros::WallTimerEvent&) {
         sites.size(), kLargeMapSites);
   const auto build_start = std::chrono::steady_clock::now();
   std::shared_ptr<const core::VoronoiPlanner> planner;
+  std::shared_ptr<const core::NarrowPassagePlanner> passages;
   try {
     planner = std::make_shared<const core::VoronoiPlanner>(sites, params_.planner, mask);
+    passages =
+        std::make_shared<const core::NarrowPassagePlanner>(planner, params_.narrow_safety_margin);
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     built_version_ = version;
@@ -412,6 +417,7 @@ void PlannerNodelet::rebuildTimerCallback(const ros::WallTimerEvent&) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     planner_ = planner;
+    passages_ = passages;
     built_version_ = version;
   }
   publishMarkers(*planner, nullptr);
@@ -450,38 +456,44 @@ std::optional<core::Pose2> PlannerNodelet::robotPose(std::string& error) const {
 bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav_msgs::Path& path,
                           std::string& reason) {
   conv::toPathMsg({}, std::nullopt, params_.map_frame, ros::Time::now(), path);
-  std::shared_ptr<const core::VoronoiPlanner> planner;
+  std::shared_ptr<const core::NarrowPassagePlanner> passages;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    planner = planner_;
+    passages = passages_;
   }
-  if (!planner) {
+  if (!passages) {
     reason = "no map yet (waiting for map_points / map)";
     return false;
   }
   const std::vector<Eigen::Vector2d> obstacles = liveObstacles();
-  core::LivePlanInfo info;
-  const core::PlanResult r =
-      obstacles.empty() ? planner->plan(start.translation(), goal.translation())
-                        : core::LiveObstaclePlanner(planner, params_.live_planner)
-                              .plan(start.translation(), goal.translation(), obstacles, &info);
+  const core::PassagePlan p =
+      passages->plan(start.translation(), goal.translation(), obstacles, params_.live_planner);
+  const core::PlanResult& r = p.result;
+  const core::VoronoiPlanner& planner =
+      p.narrow ? *passages->narrowPlanner() : *passages->mapPlanner();
+  if (p.narrow)
+    NODELET_WARN_THROTTLE(5.0,
+                          "Planner: no route keeps safety_margin %.3f m (%s): planned "
+                          "on the narrow_safety_margin %.3f m graph",
+                          params_.planner.safety_margin, p.full_margin_failure.c_str(),
+                          params_.narrow_safety_margin);
   if (!r.ok()) {
     reason = std::string(core::toString(r.status)) + ": " + r.reason;
     return false;
   }
   conv::toPathMsg(r.path, goal.yaw, params_.map_frame, ros::Time::now(), path);
-  if (info.route == core::LivePlanInfo::Route::kThrough)
+  if (p.live.route == core::LivePlanInfo::Route::kThrough)
     NODELET_WARN_THROTTLE(5.0,
                           "Planner: no way round the live obstacles (%s): the map route through "
                           "them; the Controller stops in front of them and waits",
-                          info.blocked_reason.c_str());
+                          p.live.blocked_reason.c_str());
   NODELET_INFO(
       "Planner: planned (%.2f, %.2f) -> (%.2f, %.2f): %zu poses, %.2f m (%.2f m before "
       "shortcutting), min clearance %.3f m, %.3f ms; %zu live obstacle points, route %s",
       start.x, start.y, goal.x, goal.y, r.path.size(), r.length, r.length_unshortcut,
       r.min_clearance, r.total_ms, obstacles.size(),
-      obstacles.empty() ? "map" : core::toString(info.route));
-  publishMarkers(*planner, &r);
+      obstacles.empty() ? "map" : core::toString(p.live.route));
+  publishMarkers(planner, &r);
   return true;
 }
 

@@ -40,6 +40,7 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
   for (const std::string& error : {
            get(nh, "robot_radius", p.planner.robot_radius),
            get(nh, "safety_margin", p.planner.safety_margin),
+           get(nh, "narrow_safety_margin", p.narrow_safety_margin),
            get(nh, "free_sample_step", p.planner.free_sample_step),
            get(nh, "max_connection_distance", p.planner.max_connection_distance),
            get(nh, "max_connection_candidates", p.planner.max_connection_candidates),
@@ -72,6 +73,10 @@ std::string loadPlannerParams(const ros::NodeHandle& nh, PlannerNodeParams& p) {
        })
     if (!error.empty()) return error;
   if (const std::string e = p.planner.validate(); !e.empty()) return "parameter " + e;
+  if (!(p.narrow_safety_margin >= 0.0) || !(p.narrow_safety_margin <= p.planner.safety_margin))
+    return "parameter narrow_safety_margin must be in [0, safety_margin " +
+           std::to_string(p.planner.safety_margin) + "] m, got " +
+           std::to_string(p.narrow_safety_margin);
   if (const std::string e = p.live.validate(); !e.empty()) return "parameter live_obstacles/" + e;
   if (const std::string e = p.live_planner.validate(); !e.empty())
     return "parameter live_obstacles/" + e;
@@ -124,14 +129,15 @@ std::string describePlanner(const PlannerNodeParams& params,
                       : params.sites == PlannerSites::kOccupancy ? "occupancy"
                                                                  : "auto";
   char line[512];
-  std::snprintf(line, sizeof line,
-                "robot_radius %.3f m, safety_margin %.3f m, shortcut %s, sites %s, "
-                "require_observed_free %s, map_frame %s, base_frame %s, rebuild_period %.2f s; "
-                "places: ",
-                params.planner.robot_radius, params.planner.safety_margin,
-                params.planner.shortcut ? "on" : "off", sites,
-                params.require_observed_free ? "true" : "false", params.map_frame.c_str(),
-                params.base_frame.c_str(), params.rebuild_period);
+  std::snprintf(
+      line, sizeof line,
+      "robot_radius %.3f m, safety_margin %.3f m (narrow passages %.3f m), shortcut %s, sites %s, "
+      "require_observed_free %s, map_frame %s, base_frame %s, rebuild_period %.2f s; "
+      "places: ",
+      params.planner.robot_radius, params.planner.safety_margin, params.narrow_safety_margin,
+      params.planner.shortcut ? "on" : "off", sites,
+      params.require_observed_free ? "true" : "false", params.map_frame.c_str(),
+      params.base_frame.c_str(), params.rebuild_period);
   return line + (names.empty() ? std::string("none") : names);
 }
 

@@ -24,6 +24,9 @@ enum class PlannerSites {
 
 struct PlannerNodeParams {
   core::VoronoiPlannerConfig planner;
+  /// Safety margin (m) of the fallback graph used when no route keeps planner.safety_margin
+  /// (core/planner/narrow_passages.hpp); in [0, safety_margin], equal to it = no fallback.
+  double narrow_safety_margin = 0.0;  // config/planner.yaml: 0.05
   std::string map_frame = "map";
   std::string base_frame = "base_link";
   /// Where ~save_place writes the places (atomically); "" = ~save_place refuses.
