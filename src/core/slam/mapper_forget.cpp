@@ -22,6 +22,7 @@ constexpr int kLeaveMargin = 32;
 struct Beam {
   double bearing;
   double range;
+  bool no_return;  ///< no return up to the laser's range: no evidence either way
 };
 
 }  // namespace
@@ -33,13 +34,19 @@ int Mapper::forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& 
   int removing = 0;
   for (const ScanPoints& sp : parts) {
     const Eigen::Vector2d origin = pose.transform(sp.sensor_origin);
-    // Every beam by bearing: returns, and no-return beams (they pass everything up to their end).
+    // Every beam by bearing: returns, and no-return beams. A no-return beam keeps its place in
+    // the bearing order (it is no gap in the scan) but is no evidence that the laser saw
+    // through a point: glass, a dark or glossy surface, a face met at a steep angle return
+    // nothing as well. On edmonton (35 % of the beams beyond the range or without a return)
+    // such beams took wall points out, and the hold (below, mapper_hold.cpp) then kept them
+    // out: the map thinned where the robot had to register next (bench/RESULTS.md, session 17,
+    // "no-return beams").
     std::vector<Beam> beams;
     beams.reserve(sp.points.size() + sp.no_return_ends.size());
     for (const auto* set : {&sp.points, &sp.no_return_ends})
       for (const auto& p : *set) {
         const Eigen::Vector2d d = pose.transform(p) - origin;
-        beams.push_back({std::atan2(d.y(), d.x()), d.norm()});
+        beams.push_back({std::atan2(d.y(), d.x()), d.norm(), set == &sp.no_return_ends});
       }
     if (beams.size() < 3) continue;
     std::sort(beams.begin(), beams.end(),
@@ -61,6 +68,7 @@ int Mapper::forgetSeenThrough(const Pose2& pose, const std::vector<ScanPoints>& 
       double gap = right.bearing - left.bearing;
       if (gap < 0.0) gap += 2.0 * M_PI;
       if (gap > max_gap) continue;
+      if (left.no_return || right.no_return) continue;
       const double hit_tolerance = 0.5 * config_.map.eps_d;
       if (std::abs(left.range - range) < hit_tolerance ||
           std::abs(right.range - range) < hit_tolerance) {

@@ -1,8 +1,9 @@
 // Mapper: new things in known free space wait (MapperConfig::hold_in_free_space). The evidence
-// is counted per free-space cell, per ray: returns from the cell minus rays through it
-// (hold_balance_). A wall the robot explores towards lies in cells no ray crossed, so it joins
-// at once; something that appears where the robot has seen through many times (a person walking
-// by) has to be seen there as often before it becomes map.
+// is counted per free-space cell, per ray: returns from the cell minus the rays of returns
+// through it (hold_balance_; no-return beams are no evidence). A wall the robot explores towards
+// lies in cells no ray crossed, so it joins at once; something that appears where the robot has
+// seen through many times (a person walking by) has to be seen there as often before it becomes
+// map.
 //
 // The balance is its own signed 16-bit count, not the free-space grid's 8-bit free count against
 // an 8-bit return count: both of those saturate at 255 within seconds near the robot (a cell
@@ -40,7 +41,9 @@ void Mapper::countReturns(const Pose2& pose, const std::vector<ScanPoints>& part
     const Eigen::Vector2d origin = pose.transform(parts[k].sensor_origin);
     const int ox = Grid::globalCell(origin.x(), inv_res);
     const int oy = Grid::globalCell(origin.y(), inv_res);
-    for (std::size_t i = 0; i < ends[k].size(); ++i) {
+    // Returns only: a no-return beam (ends[k][i] for i >= points.size()) still clears the
+    // free-space grid, but is no evidence against a cell here (mapper_forget.cpp says why).
+    for (std::size_t i = 0; i < parts[k].points.size(); ++i) {
       Eigen::Vector2d d = ends[k][i] - origin;
       const double len = d.norm();
       if (!std::isfinite(len)) continue;
@@ -51,12 +54,9 @@ void Mapper::countReturns(const Pose2& pose, const std::vector<ScanPoints>& part
       const int ey = Grid::globalCell(end.y(), inv_res);
       forEachLineCell(ox, oy, ex, ey, false,
                       [&writer](int x, int y) { addClamped(writer.ref(x, y), -1); });
-      // A return (not a no-return beam's end) counts for its own cell.
-      if (i < parts[k].points.size()) {
-        const Eigen::Vector2d& w = ends[k][i];
-        addClamped(writer.ref(Grid::globalCell(w.x(), inv_res), Grid::globalCell(w.y(), inv_res)),
-                   1);
-      }
+      // The return counts for its own cell.
+      const Eigen::Vector2d& w = ends[k][i];
+      addClamped(writer.ref(Grid::globalCell(w.x(), inv_res), Grid::globalCell(w.y(), inv_res)), 1);
     }
   }
 }

@@ -66,6 +66,49 @@ TEST(MapperForget, APersonWhoStoodStillLeavesNoWallStaticStructureStays) {
   EXPECT_LE(never.forgotten, 2u);
 }
 
+/// The same drive with forgetting and the hold on; a 0.4 m box stands at (4, 3) all along, but
+/// seen from the way back (y = 4.7) its face returns nothing (a dark or glossy surface, glass):
+/// those beams report no return. Returns the box's points left in the map.
+std::size_t darkBox() {
+  MapperConfig c;
+  c.forget_seen_through = true;
+  c.hold_in_free_space = true;
+  Mapper mapper(c);
+  std::mt19937 rng(3);
+  std::vector<Segment> world = testing::roomWithTwoBoxes();
+  const std::vector<Segment> room = world;
+  testing::addBox(world, {3.8, 2.8}, {4.2, 3.2});
+  std::vector<Pose2> path;
+  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
+  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  int k = 0;
+  for (const Pose2& p : path) {
+    LaserScan scan = scanAt(world, p, 0.1 * k, rng);
+    if (p.y > 4.0)
+      for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+        const double a = p.yaw + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+        const Vec dir(std::cos(a), std::sin(a));
+        // The beam's return is the box's, not the room's: none.
+        if (testing::castRay(world, p.translation(), dir) <
+            testing::castRay(room, p.translation(), dir) - 1e-6)
+          scan.ranges[i] = static_cast<float>(scan.range_max);
+      }
+    mapper.processScan(scan, p);
+    ++k;
+  }
+  std::size_t near_box = 0;
+  for (const auto& p : mapper.map().points())
+    if (std::abs(p.position.x() - 4.0) < 0.35 && std::abs(p.position.y() - 3.0) < 0.35) ++near_box;
+  return near_box;
+}
+
+TEST(MapperForget, ABeamWithoutAReturnIsNoEvidenceThatThePointIsGone) {
+  // Mapped from the south on the way out; from the north its beams return nothing and pass
+  // "through" the south face's points. A beam without a return does not say the box has gone
+  // (session 17: on edmonton such beams took wall points out, and the hold kept them out).
+  EXPECT_GT(darkBox(), 2u);
+}
+
 TEST(MapPointRemoval, TheFieldIsAsIfThePointsHadNeverBeenAdded) {
   NearestPointFieldConfig fc;
   fc.segment_half_length = 0.1;

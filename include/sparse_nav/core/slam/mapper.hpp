@@ -90,7 +90,8 @@ struct MapperConfig {
   // at least as often as rays passed through it. A person walking through a room the robot has
   // seen leaves no wall; a box that stays, or a door that closed, joins once it has been seen
   // longer than its place was seen open. Points in space never seen free (exploring) join at
-  // once. The counts are one bounded balance per cell (returns minus rays through). With
+  // once. The counts are one bounded balance per cell (returns minus rays through; the rays of
+  // returns only: a beam without a return is no evidence here, nor for forgetting). With
   // forget_seen_through as well, a point seen through at a view whose cell's balance is below
   // -32 leaves at once (mapper_forget.cpp): join at >= 0, leave below -32. Off by default
   // (bench/RESULTS.md, Sessions 14 and 16).
