@@ -9,6 +9,7 @@
 # samples the manager's RSS and CPU, the Slam's ~stats and every ~callback_exceptions every
 # SAMPLE (10) wall s. soak_report.py prints the table (first vs last hour: RSS, Slam ms per
 # scan, manager CPU ms per scan; goals, collisions, aborts by reason, exceptions).
+# ONLY (all): the phases to run, by name (e.g. ONLY=maze-localization; each world's map is made).
 # MAP_KEEPS_UP (1): mapping with Slam forget_seen_through and hold_in_free_space (people and
 # removed boxes leave no walls; 0: the Slam's defaults).
 # LOCKSTEP (1): the simulated clock waits at each scan for the Slam's pose of it, so goals and
@@ -40,6 +41,8 @@ echo "soak: $hours sim h at ${speedup}x: per world $mapping_s s mapping + $local
 
 run_phase() {  # NAME WORLD START MAP(or "") SIM_S MAX_GOAL_DISTANCE
   local name=$1 world=$2 start=$3 map=$4 sim_s=$5 dist=$6
+  [[ -z ${ONLY:-} || " $ONLY " == *" $name "* ]] || return 0
+  ran+=("$name=$out/$name")
   echo "== $name ($(date +%H:%M:%S)): $sim_s sim s"
   local t0=$SECONDS
   roslaunch -p "$port" "$here/bench/soak.launch" world:="$world" map:="$map" start:="$start" \
@@ -59,7 +62,7 @@ run_phase() {  # NAME WORLD START MAP(or "") SIM_S MAX_GOAL_DISTANCE
   grep -E "nav_benchmark: .*reached \(" "$out/$name.log" || echo "$name: no summary (see $out/$name.log)"
 }
 
-phases=()
+ran=()
 for world in "$here/data/worlds/flat.yaml" "$world2"; do
   name=$(basename "$world" .yaml)
   start=auto
@@ -72,6 +75,5 @@ for world in "$here/data/worlds/flat.yaml" "$world2"; do
   start=$(python3 -c "import json,sys; print(','.join('%.4f' % v for v in json.load(open(sys.argv[1]))['start']))" "$out/$name-map/simmap.json")
   run_phase "$name-mapping" "$world" "$start" "" "$mapping_s" 3.0
   run_phase "$name-localization" "$world" "$start" "$out/$name-map/map" "$localization_s" 0.0
-  phases+=("$name-mapping=$out/$name-mapping" "$name-localization=$out/$name-localization")
 done
-python3 "$here/bench/soak_report.py" "${phases[@]}" | tee "$out/report.md"
+python3 "$here/bench/soak_report.py" "${ran[@]}" | tee "$out/report.md"

@@ -39,7 +39,8 @@ class SimKidnap : public ::testing::Test {
     ASSERT_TRUE(waitFor([] { return watch_->tracking(0.2); }, 60.0))
         << "not localized at the start";
     ASSERT_TRUE(waitFor([] { return teleport_pub_->getNumSubscribers() > 0; }, 30.0));
-    ros::WallDuration(3.0).sleep();  // the planner's graph of the loaded map
+    // The Planner builds its graph once Slam published the loaded map.
+    ASSERT_TRUE(waitFor([] { return watch_->havePlannerGraph(); }, 60.0)) << "no planner graph";
   }
   static void TearDownTestSuite() {
     delete teleport_pub_;

@@ -44,8 +44,8 @@ class SimNavigation : public ::testing::Test {
     ASSERT_TRUE(client_->waitForServer(ros::Duration(60.0)));
     ASSERT_TRUE(ros::service::waitForService("planner/go_to_place", ros::Duration(60.0)));
     ASSERT_TRUE(waitFor([] { return watch_->haveTruth(); }, 60.0));
-    // The planner builds its graph once Slam published the loaded map.
-    ros::WallDuration(3.0).sleep();
+    // The Planner builds its graph once Slam published the loaded map.
+    ASSERT_TRUE(waitFor([] { return watch_->havePlannerGraph(); }, 60.0)) << "no planner graph";
   }
   static void TearDownTestSuite() {
     delete client_;

@@ -26,7 +26,8 @@ TEST(SimOneWorker, AGoalIsPlannedAndReached) {
   Client client("move_base", true);
   ASSERT_TRUE(client.waitForServer(ros::Duration(60.0)));
   ASSERT_TRUE(test::waitFor([&] { return watch.haveTruth(); }, 60.0));
-  ros::WallDuration(3.0).sleep();  // the Planner builds its graph once the map is in
+  // The Planner builds its graph once Slam published the loaded map.
+  ASSERT_TRUE(test::waitFor([&] { return watch.havePlannerGraph(); }, 60.0)) << "no planner graph";
   move_base_msgs::MoveBaseGoal g;
   g.target_pose.header.frame_id = "map";
   g.target_pose.pose = ros_conversions::toPoseMsg(test::kFridge);

@@ -1,14 +1,16 @@
 #pragma once
 // What the whole-stack rostests (sim_navigation, sim_kidnap, fault_injection) watch of the
 // running stack: the Simulator's ground truth, the Slam's pose, the Controller's status and the
-// Simulator's collision count. One subscriber set for all three, read under one lock; the tests
-// keep only what is their own (their faults, boxes, services).
+// Simulator's collision count, and whether the Planner has built a graph. One subscriber set for
+// all three, read under one lock; the tests keep only what is their own (their faults, boxes,
+// services).
 
 #include <actionlib_msgs/GoalStatus.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <std_msgs/UInt32.h>
+#include <visualization_msgs/MarkerArray.h>
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -40,6 +42,13 @@ class StackWatch {
     subs_.push_back(nh.subscribe("pose", 100, &StackWatch::onPose, this));
     subs_.push_back(nh.subscribe("controller/status", 10, &StackWatch::onStatus, this));
     subs_.push_back(nh.subscribe("collisions", 10, &StackWatch::onCollisions, this));
+    subs_.push_back(nh.subscribe("planner/graph", 1, &StackWatch::onGraph, this));
+  }
+  /// The Planner has published a graph (latched, after each build): plans can be made. A fixed
+  /// wait for it failed on a loaded machine (a build slower than the wait: "no map yet").
+  bool havePlannerGraph() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return graphs_ > 0;
   }
   void shutdown() { subs_.clear(); }
 
@@ -153,6 +162,10 @@ class StackWatch {
     std::lock_guard<std::mutex> lock(mutex_);
     collisions_ = m->data;
   }
+  void onGraph(const visualization_msgs::MarkerArray::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++graphs_;
+  }
 
   static constexpr std::size_t kTruthKept = 5000;  // 100 s of the Simulator's 50 Hz
   std::vector<ros::Subscriber> subs_;
@@ -163,6 +176,7 @@ class StackWatch {
   std::size_t poses_ = 0;
   actionlib_msgs::GoalStatus status_;
   int statuses_ = 0;
+  std::size_t graphs_ = 0;
   std::uint32_t collisions_ = 0;
   std::optional<Eigen::Vector2d> clearance_point_;
   double closest_ = std::numeric_limits<double>::infinity();

@@ -68,7 +68,14 @@ class Benchmark {
              ros_params::get(pnh_, "out", out_),
              ros_params::get(pnh_, "min_goal_clearance", min_goal_clearance_),
              ros_params::get(pnh_, "robot_radius", robot_radius_),
+             // s of sim time for a goal: at least goal_timeout, and route_time_factor times
+             // the time its shortest route on the true world takes at max_speed (the
+             // Controller's max_linear_velocity; 0: goal_timeout alone). A fixed 180 s ended
+             // two of the maze's goals with routes of 80+ m while the robot still drove at
+             // 0.45 m/s (bench/RESULTS.md, session 17).
              ros_params::get(pnh_, "goal_timeout", goal_timeout_),
+             ros_params::get(pnh_, "route_time_factor", route_time_factor_),
+             ros_params::get(pnh_, "max_speed", max_speed_),
              ros_params::get(pnh_, "xy_tolerance", xy_tolerance_),
              ros_params::get(pnh_, "yaw_tolerance", yaw_tolerance_),
              ros_params::get(pnh_, "stage2_distance", stage2_distance_),
@@ -87,6 +94,9 @@ class Benchmark {
       if (!error.empty()) throw std::runtime_error(error);
     if (world_.empty()) throw std::runtime_error("parameter world must name a map_server YAML");
     if (goals_ < 0) throw std::runtime_error("parameter goals must be >= 0");
+    if (!(goal_timeout_ > 0.0)) throw std::runtime_error("parameter goal_timeout must be > 0 s");
+    if (!(route_time_factor_ >= 0.0) || !(max_speed_ > 0.0))
+      throw std::runtime_error("parameters route_time_factor must be >= 0 and max_speed > 0");
     add_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/add_obstacle", 1);
     remove_box_pub_ = nh_.advertise<geometry_msgs::PointStamped>("simulator/remove_obstacle", 1);
     gt_sub_ = nh_.subscribe("ground_truth", 10, &Benchmark::onTruth, this);
@@ -214,12 +224,17 @@ class Benchmark {
     g.target_pose.header.frame_id = "map";
     g.target_pose.header.stamp = ros::Time::now();
     g.target_pose.pose = conv::toPoseMsg(goal);
+    const double route =
+        clearance.routeLength(start.translation(), goal.translation(), robot_radius_);
+    const double time_limit = std::isfinite(route)
+                                  ? std::max(goal_timeout_, route_time_factor_ * route / max_speed_)
+                                  : goal_timeout_;
     const ros::Time t0 = ros::Time::now();
     client.sendGoal(g);
     bool done = false;
     LocalizationError loc;
     while (ros::ok() && !(done = client.getState().isDone()) &&
-           (ros::Time::now() - t0).toSec() < goal_timeout_) {
+           (ros::Time::now() - t0).toSec() < time_limit) {
       sampleLocalization(loc);
       ros::WallDuration(0.01).sleep();
     }
@@ -255,13 +270,16 @@ class Benchmark {
     r["goal"].push_back(goal.y);
     r["goal"].push_back(goal.yaw);
     r["state"] = state;
-    r["text"] = done ? client.getState().getText() : std::string("no result within goal_timeout");
+    r["text"] =
+        done ? client.getState().getText() : std::string("no result within the goal's time limit");
     r["reached"] = ok;
     r["xy_error_m"] = xy_err;
     r["yaw_error_deg"] = yaw_err * 180.0 / M_PI;
     r["time_s"] = elapsed;
     r["length_m"] = length;
     r["straight_m"] = (goal.translation() - start.translation()).norm();
+    r["route_m"] = std::isfinite(route) ? route : -1.0;  // shortest on the true world's grid
+    r["time_limit_s"] = time_limit;
     r["min_clearance_m"] = min_clear;
     r["collisions"] = coll;
     r["people_contacts_robot_fault"] = people[0];
@@ -486,6 +504,7 @@ class Benchmark {
   int goals_ = 50, seed_ = 1;
   std::string world_, out_;
   double min_goal_clearance_ = 0.45, robot_radius_ = 0.25, goal_timeout_ = 180.0;
+  double route_time_factor_ = 2.0, max_speed_ = 0.5;
   double xy_tolerance_ = 0.10, yaw_tolerance_ = 5.0 * M_PI / 180.0, stage2_distance_ = 0.5;
   double max_goal_distance_ = 0.0, max_sim_duration_ = 0.0;
 

@@ -3,6 +3,8 @@
 #include "world_clearance.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <limits>
 #include <queue>
 #include <utility>
@@ -101,6 +103,41 @@ bool Clearance::reachable(const Eigen::Vector2d& a, const Eigen::Vector2d& b, do
       }
   }
   return false;
+}
+
+double Clearance::routeLength(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                              double radius) const {
+  const double inf = std::numeric_limits<double>::infinity();
+  int ax, ay, bx, by;
+  if (!cell(a.x(), a.y(), ax, ay) || !cell(b.x(), b.y(), bx, by)) return inf;
+  auto index = [&](int x, int y) { return static_cast<std::size_t>(y) * w + x; };
+  if (dist[index(ax, ay)] < radius || dist[index(bx, by)] < radius) return inf;
+  std::vector<double> cost(dist.size(), inf);
+  using Entry = std::pair<double, std::size_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  cost[index(ax, ay)] = 0.0;
+  open.push({0.0, index(ax, ay)});
+  const std::size_t goal = index(bx, by);
+  while (!open.empty()) {
+    const auto [c, i] = open.top();
+    open.pop();
+    if (c > cost[i]) continue;
+    if (i == goal) return c * res;
+    const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if (!(dx || dy) || nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+        const std::size_t n = index(nx, ny);
+        if (dist[n] < radius) continue;
+        const double next = c + ((dx && dy) ? M_SQRT2 : 1.0);
+        if (next < cost[n]) {
+          cost[n] = next;
+          open.push({next, n});
+        }
+      }
+  }
+  return inf;
 }
 
 }  // namespace sparse_nav

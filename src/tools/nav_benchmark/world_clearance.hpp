@@ -33,6 +33,9 @@ struct Clearance {
   /// from a disc of disc_radius at disc).
   bool reachable(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius,
                  const Eigen::Vector2d* disc = nullptr, double disc_radius = 0.0) const;
+  /// Length (m) of the shortest 8-connected cell path from a to b over cells with clearance
+  /// >= radius (Dijkstra; diagonal steps sqrt(2) cells); +inf when there is none.
+  double routeLength(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius) const;
 };
 
 }  // namespace sparse_nav
