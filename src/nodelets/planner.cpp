@@ -469,8 +469,6 @@ bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav
   const core::PassagePlan p =
       passages->plan(start.translation(), goal.translation(), obstacles, params_.live_planner);
   const core::PlanResult& r = p.result;
-  const core::VoronoiPlanner& planner =
-      p.narrow ? *passages->narrowPlanner() : *passages->mapPlanner();
   if (p.narrow)
     NODELET_WARN_THROTTLE(5.0,
                           "Planner: no route keeps safety_margin %.3f m (%s): planned "
@@ -493,7 +491,7 @@ bool PlannerNodelet::plan(const core::Pose2& start, const core::Pose2& goal, nav
       start.x, start.y, goal.x, goal.y, r.path.size(), r.length, r.length_unshortcut,
       r.min_clearance, r.total_ms, obstacles.size(),
       obstacles.empty() ? "map" : core::toString(p.live.route));
-  publishMarkers(planner, &r);
+  publishMarkers(*p.planner, &r);
   return true;
 }
 

@@ -35,6 +35,15 @@ inline std::vector<Segment> roomWithTwoBoxes() {
   return s;
 }
 
+/// The map-keeps-up tests' drive through roomWithTwoBoxes(): along y = 1 from x = 1 to 7 and back
+/// along y = 4.7, a pose every 0.1 m.
+inline std::vector<Pose2> thereAndBack() {
+  std::vector<Pose2> path;
+  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
+  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  return path;
+}
+
 /// Distance from q to the nearest of `segs` (infinity when there are none).
 inline double distanceToSegments(const std::vector<Segment>& segs, const Eigen::Vector2d& q) {
   double best = std::numeric_limits<double>::infinity();

@@ -52,16 +52,19 @@ PassagePlan NarrowPassagePlanner::plan(const Eigen::Vector2d& start, const Eigen
                                        const std::vector<Eigen::Vector2d>& obstacles,
                                        const LiveObstaclePlannerConfig& live) const {
   PassagePlan p;
+  p.planner = map_;
   p.result = planOn(map_, start, goal, obstacles, live, p.live);
   if (p.result.ok() || !enabled() || !mayBeNarrow(p.result.status)) return p;
   LivePlanInfo narrow_info;
-  PlanResult narrow = planOn(narrowPlanner(), start, goal, obstacles, live, narrow_info);
+  std::shared_ptr<const VoronoiPlanner> narrow_planner = narrowPlanner();
+  PlanResult narrow = planOn(narrow_planner, start, goal, obstacles, live, narrow_info);
   if (!narrow.ok()) return p;  // the full margin's reason is the one to report
   p.full_margin_failure = std::string(toString(p.result.status)) + ": " + p.result.reason;
   narrow.total_ms += p.result.total_ms;
   p.result = std::move(narrow);
   p.live = narrow_info;
   p.narrow = true;
+  p.planner = std::move(narrow_planner);
   return p;
 }
 

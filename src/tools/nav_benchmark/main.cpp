@@ -149,11 +149,12 @@ class Benchmark {
       }
       const core::Pose2 start = truth();
       const core::Pose2 goal = pickGoal(clearance, rng, sampler, start);
-      const bool grid_ok =
-          clearance.reachable(start.translation(), goal.translation(), robot_radius_);
+      // The shortest route on the true world at robot_radius (+inf: not grid-reachable).
+      const double route =
+          clearance.routeLength(start.translation(), goal.translation(), robot_radius_);
       const std::optional<Eigen::Vector2d> box =
           box_on_line_ ? replaceBox(clearance, start, goal) : std::nullopt;
-      tally.results.push_back(runGoal(i, client, clearance, start, goal, grid_ok, box, tally));
+      tally.results.push_back(runGoal(i, client, clearance, start, goal, route, box, tally));
     }
     report(tally, (ros::WallTime::now() - wall0).toSec(), (ros::Time::now() - sim0).toSec());
     return 0;
@@ -204,10 +205,12 @@ class Benchmark {
     return box;
   }
 
-  /// Sends one move_base goal, waits for its end (or goal_timeout), and measures it.
+  /// Sends one move_base goal, waits for its end (or its time limit), and measures it. `route`:
+  /// the goal's shortest route on the true world (m; +inf when the grid does not reach it).
   io::Json runGoal(int i, Client& client, const Clearance& clearance, const core::Pose2& start,
-                   const core::Pose2& goal, bool grid_ok, const std::optional<Eigen::Vector2d>& box,
+                   const core::Pose2& goal, double route, const std::optional<Eigen::Vector2d>& box,
                    Tally& tally) {
+    const bool grid_ok = std::isfinite(route);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       tracking_ = true;
@@ -224,11 +227,8 @@ class Benchmark {
     g.target_pose.header.frame_id = "map";
     g.target_pose.header.stamp = ros::Time::now();
     g.target_pose.pose = conv::toPoseMsg(goal);
-    const double route =
-        clearance.routeLength(start.translation(), goal.translation(), robot_radius_);
-    const double time_limit = std::isfinite(route)
-                                  ? std::max(goal_timeout_, route_time_factor_ * route / max_speed_)
-                                  : goal_timeout_;
+    const double time_limit =
+        grid_ok ? std::max(goal_timeout_, route_time_factor_ * route / max_speed_) : goal_timeout_;
     const ros::Time t0 = ros::Time::now();
     client.sendGoal(g);
     bool done = false;
@@ -278,7 +278,7 @@ class Benchmark {
     r["time_s"] = elapsed;
     r["length_m"] = length;
     r["straight_m"] = (goal.translation() - start.translation()).norm();
-    r["route_m"] = std::isfinite(route) ? route : -1.0;  // shortest on the true world's grid
+    r["route_m"] = grid_ok ? route : -1.0;  // shortest on the true world's grid
     r["time_limit_s"] = time_limit;
     r["min_clearance_m"] = min_clear;
     r["collisions"] = coll;

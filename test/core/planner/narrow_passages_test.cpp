@@ -46,6 +46,7 @@ TEST(NarrowPassagePlanner, ADoorNarrowerThanTheMarginIsDrivenWhenItIsTheOnlyWay)
   EXPECT_GE(p.result.min_clearance, 0.25);
   EXPECT_LE(p.result.min_clearance, 0.35 + 1e-9);  // through the door
   EXPECT_DOUBLE_EQ(passages.narrowPlanner()->config().safety_margin, 0.05);
+  EXPECT_EQ(p.planner, passages.narrowPlanner());  // the graph the plan is on
 
   // Off (the margin equal to safety_margin): the full margin's answer.
   const NarrowPassagePlanner off(map, 0.15);

@@ -32,9 +32,7 @@ MapCount drive(bool forget, int person_scans) {
   const std::vector<Segment> still = testing::roomWithTwoBoxes();
   std::vector<Segment> with_person = still;
   testing::addBox(with_person, {3.8, 2.8}, {4.2, 3.2});
-  std::vector<Pose2> path;
-  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
-  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  const std::vector<Pose2> path = testing::thereAndBack();
   int k = 0;
   for (const Pose2& p : path) {
     const auto& world = k < person_scans ? with_person : still;
@@ -78,9 +76,7 @@ std::size_t darkBox() {
   std::vector<Segment> world = testing::roomWithTwoBoxes();
   const std::vector<Segment> room = world;
   testing::addBox(world, {3.8, 2.8}, {4.2, 3.2});
-  std::vector<Pose2> path;
-  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
-  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  const std::vector<Pose2> path = testing::thereAndBack();
   int k = 0;
   for (const Pose2& p : path) {
     LaserScan scan = scanAt(world, p, 0.1 * k, rng);

@@ -31,9 +31,7 @@ MapCount drive(bool hold, int from, int to) {
   const std::vector<Segment> still = testing::roomWithTwoBoxes();
   std::vector<Segment> with_thing = still;
   testing::addBox(with_thing, {3.8, 2.8}, {4.2, 3.2});
-  std::vector<Pose2> path;
-  for (double x = 1.0; x <= 7.0 + 1e-9; x += 0.1) path.emplace_back(x, 1.0, 0.0);
-  for (double x = 7.0; x >= 1.0 - 1e-9; x -= 0.1) path.emplace_back(x, 4.7, M_PI);
+  const std::vector<Pose2> path = testing::thereAndBack();
   int k = 0;
   for (const Pose2& p : path) {
     const auto& world = k >= from && k < to ? with_thing : still;

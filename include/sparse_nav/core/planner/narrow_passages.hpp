@@ -28,6 +28,8 @@ struct PassagePlan {
   PlanResult result;
   LivePlanInfo live;    ///< route kNone without live obstacles
   bool narrow = false;  ///< planned on the narrow_safety_margin graph
+  /// The graph `result` was planned on (the map planner, or the narrow one when `narrow`).
+  std::shared_ptr<const VoronoiPlanner> planner;
   /// Why the full-margin graph failed ("" when it did not, or the fallback was not tried).
   std::string full_margin_failure;
 };
@@ -49,7 +51,6 @@ class NarrowPassagePlanner {
   /// Whether a failure of the full-margin graph may be a passage too narrow for its margin.
   static bool mayBeNarrow(PlanStatus status);
   bool enabled() const;
-  const std::shared_ptr<const VoronoiPlanner>& mapPlanner() const { return map_; }
   /// The narrow graph (same sites and free space); built on the first call. Null when off.
   std::shared_ptr<const VoronoiPlanner> narrowPlanner() const;
 
