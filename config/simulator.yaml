@@ -23,9 +23,13 @@ cmd_timeout: 0.5             # sim s: a cmd_vel older than this commands a stop 
 # on `pose` (geometry_msgs/PoseWithCovarianceStamped, the Slam's), so the stack never acts on a
 # pose older than a scan however loaded the machine is; the run then takes longer than speedup
 # says. After lockstep_timeout wall s without an answer the clock runs free (counted, logged)
-# until the next answer.
+# until the next answer. With lockstep_lag 1 the clock runs on after a scan and stops where the
+# next scan is due until the last one is answered: the estimate is at most one scan period old
+# (as on a robot whose SLAM takes up to a scan period), and the SLAM's work overlaps the
+# simulation's, so a loaded or slow machine keeps closer to speedup (bench/soak.launch).
 lockstep: false
 lockstep_timeout: 1.0        # wall s
+lockstep_lag: 0              # scans: 0 or 1
 # Doors: segments open for open_s, then closed for closed_s, repeating (shifted by phase_s);
 # closed, a wall for the laser, the base and the people; a door waits while someone is in it.
 doors: []                    # [x1, y1, x2, y2, open_s, closed_s, phase_s, ...] (7 numbers each)

@@ -15,6 +15,8 @@
   <!-- true: the simulated clock waits at each scan for the Slam's pose of it (benchmarks: the
        results then do not depend on the machine's load; the run takes longer when it is loaded) -->
   <arg name="lockstep" default="false"/>
+  <!-- with lockstep: 0 the clock stops at each scan, 1 where the next one is due (config/simulator.yaml) -->
+  <arg name="lockstep_lag" default="0"/>
   <arg name="rviz" default="true"/>
   <!-- people walking in the world (not in any map), shown in rviz as orange cylinders -->
   <arg name="people" default="0"/>
@@ -53,6 +55,7 @@
     <param name="world" value="$(arg world)"/>
     <param name="speedup" value="$(arg speedup)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="lockstep_lag" value="$(arg lockstep_lag)"/>
     <param name="people" value="$(arg people)"/>
     <param name="people_seed" value="$(arg people_seed)"/>
     <param name="start_x" value="$(eval float(arg('start').split(',')[0]))"/>

@@ -18,7 +18,8 @@
 //   doors       ~doors (x1, y1, x2, y2, open_s, closed_s, phase_s per door): segments that open
 //                              and close on a schedule; a door waits while the robot or a person
 //                              stands in it
-//   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; every step)
+//   publishes   /clock        (rosgraph_msgs/Clock, global by ROS convention; once per timer
+//                              tick, at its last step, and at each scan's step)
 //               ~people       (visualization_msgs/MarkerArray, with the scan): the walking
 //                              people (~people > 0), as cylinders in ~ground_truth_frame
 //               ~people_contacts (std_msgs/UInt32MultiArray, latched: [robot drove into a
@@ -46,8 +47,11 @@
 // where it is rather than racing to catch up). ~speedup 0 runs as fast as possible (steps for
 // up to 20 ms of wall time per tick, then lets the callbacks run). Sim time starts at
 // ~start_time (> 0: time 0 means "no clock yet" to roscpp). With ~lockstep the clock also stops
-// at each scan until the estimate stamped with it arrives on `pose` (core::sim::LockstepGate):
-// benchmarks then measure the stack, not the machine's load.
+// at each scan (~lockstep_lag 0; with 1: where the next scan is due) until the estimate stamped
+// with it arrives on `pose` (core::sim::LockstepGate): benchmarks then measure the stack, not the
+// machine's load. The clock goes out once per tick, not at every step: a tick's steps happen at
+// the same wall instant, and each /clock message wakes every node of the graph (at 20x, 2,000
+// messages a second to each node before).
 //
 // Threads: the timer and cmd_vel callbacks share the nodelet's single-threaded queue, so the
 // simulation state needs no mutex.
@@ -165,7 +169,8 @@ void SimulatorNodelet::onInit() {
     NODELET_WARN("Simulator: fault injection on (~fault/odom_gap, odom_jump, scan_burst)");
   }
   if (params_.lockstep) {
-    lockstep_ = std::make_unique<core::sim::LockstepGate>(params_.lockstep_timeout);
+    lockstep_ =
+        std::make_unique<core::sim::LockstepGate>(params_.lockstep_timeout, params_.lockstep_lag);
     pose_sub_ =
         nh.subscribe("pose", 10, guard_.message("pose", &SimulatorNodelet::poseCallback, this));
   }
@@ -221,9 +226,11 @@ void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
                           lockstep_->timeouts());
   if (params_.speedup == 0.0) {
     const auto until = now + std::chrono::milliseconds(20);
-    do {
+    while (mayStepOnce()) {
       stepOnce();
-    } while (std::chrono::steady_clock::now() < until && !(lockstep_ && lockstep_->waiting()));
+      if (std::chrono::steady_clock::now() >= until) break;
+    }
+    publishClock();
     return;
   }
   const double wall = std::chrono::duration<double>(now - wall_start_).count();
@@ -239,12 +246,33 @@ void SimulatorNodelet::tick(const ros::WallTimerEvent&) {
                           params_.speedup, lag_events_);
     steps = static_cast<std::uint64_t>(params_.max_steps_per_tick);
   }
-  for (std::uint64_t i = 0; i < steps && !(lockstep_ && lockstep_->waiting()); ++i) stepOnce();
+  for (std::uint64_t i = 0; i < steps && mayStepOnce(); ++i) stepOnce();
+  publishClock();
   if (lockstep_ && lockstep_->waiting()) return;  // re-anchored when released (above)
   if (due > step_index_) {  // lagged: re-anchor so the backlog is dropped, not raced
     wall_start_ = now;
     wall_start_step_ = step_index_;
   }
+}
+
+bool SimulatorNodelet::nextStepScans() const {
+  const double t = params_.start_time + static_cast<double>(step_index_) * params_.step;
+  const int scan_every = t < burst_until_ ? burst_every_ : scan_every_;
+  return (step_index_ + 1) % static_cast<std::uint64_t>(scan_every) == 0;
+}
+
+bool SimulatorNodelet::mayStepOnce() {
+  if (!lockstep_) return true;
+  if (!lockstep_->waiting() && nextStepScans()) lockstep_->nextScanDue(wallSeconds());
+  return !lockstep_->waiting();
+}
+
+void SimulatorNodelet::publishClock() {
+  if (clock_step_ == step_index_) return;
+  clock_step_ = step_index_;
+  rosgraph_msgs::Clock::Ptr clock(new rosgraph_msgs::Clock);
+  clock->clock = simTime();
+  clock_pub_.publish(clock);
 }
 
 void SimulatorNodelet::stepOnce() {
@@ -264,15 +292,13 @@ void SimulatorNodelet::stepOnce() {
     if (people_contacts_->counts().total() != last_published_contacts_.total())
       publishPeopleContacts();
   }
+  const bool scan = nextStepScans();
   ++step_index_;
   const ros::Time stamp = simTime();
-  rosgraph_msgs::Clock::Ptr clock(new rosgraph_msgs::Clock);
-  clock->clock = stamp;
-  clock_pub_.publish(clock);
+  if (scan) publishClock();  // the world's clock stands at the scan's stamp when it goes out
   if (step_index_ % static_cast<std::uint64_t>(odom_every_) == 0)
     publishOdometry(stamp, t < odom_gap_until_);
-  const int scan_every = t < burst_until_ ? burst_every_ : scan_every_;
-  if (step_index_ % static_cast<std::uint64_t>(scan_every) == 0) {
+  if (scan) {
     publishScan(stamp);
     if (lockstep_) lockstep_->scanPublished(stamp.toSec(), wallSeconds());
     if (people_) publishPeople(stamp);

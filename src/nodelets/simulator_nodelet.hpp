@@ -68,6 +68,13 @@ class SimulatorNodelet : public nodelet::Nodelet {
   /// Opens and closes the doors on their schedules at time t.
   void updateDoors(double t);
   void stepOnce();
+  /// Whether the next step publishes a scan (~scan_rate, or a burst's rate).
+  bool nextStepScans() const;
+  /// Whether the lockstep lets the next step happen (always without lockstep); tells the gate
+  /// when the next step is a scan's.
+  bool mayStepOnce();
+  /// /clock at the current step, unless it already went out.
+  void publishClock();
   /// Integrates the odometry to the current step; publishes odom and tf unless in an injected
   /// gap (ground_truth always).
   void publishOdometry(const ros::Time& stamp, bool odom_gap);
@@ -88,9 +95,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<core::sim::LockstepGate> lockstep_;  ///< with ~lockstep only
   core::sim::PeopleContactCounts last_published_contacts_;
   std::uint64_t step_index_ = 0;
-  int scan_every_ = 10, odom_every_ = 2;  ///< in steps
-  core::Pose2 odom_pose_;                 ///< base in the odom frame (starts at identity)
-  core::Pose2 true_at_last_odom_;         ///< ground truth at the last odometry update
+  std::uint64_t clock_step_ = ~std::uint64_t{0};  ///< the step /clock last went out at
+  int scan_every_ = 10, odom_every_ = 2;          ///< in steps
+  core::Pose2 odom_pose_;                         ///< base in the odom frame (starts at identity)
+  core::Pose2 true_at_last_odom_;                 ///< ground truth at the last odometry update
   core::control::VelocityCommand command_;
   double last_command_time_ = -1e9;  ///< sim seconds
   bool stale_ = true;

@@ -40,6 +40,7 @@ std::string loadSimulatorParams(const ros::NodeHandle& pnh, SimulatorParams& par
            get(pnh, "fault_injection", params.fault_injection),
            get(pnh, "lockstep", params.lockstep),
            get(pnh, "lockstep_timeout", params.lockstep_timeout),
+           get(pnh, "lockstep_lag", params.lockstep_lag),
            get(pnh, "robot_radius", params.base.robot_radius),
            get(pnh, "max_linear_velocity", l.max_linear_velocity),
            get(pnh, "max_reverse_velocity", l.max_reverse_velocity),
@@ -99,6 +100,8 @@ std::string loadSimulatorParams(const ros::NodeHandle& pnh, SimulatorParams& par
   if (params.seed < 0) return "parameter seed must be >= 0";
   if (!(std::isfinite(params.lockstep_timeout) && params.lockstep_timeout > 0.0))
     return "parameter lockstep_timeout must be > 0 s (wall time)";
+  if (params.lockstep_lag != 0 && params.lockstep_lag != 1)
+    return "parameter lockstep_lag must be 0 or 1 (scans)";
   if (no_return == "range_max") {
     params.laser.no_return = core::sim::NoReturnReport::kRangeMax;
   } else if (no_return == "inf") {
@@ -136,8 +139,11 @@ std::string describeSimulator(const SimulatorParams& p, int world_width, int wor
       "m/s^2, alpha %.2f rad/s^2, cmd_timeout %.2f s, seed %d",
       p.world_path.c_str(), world_width, world_height, world_resolution, p.start.x, p.start.y,
       p.start.yaw, p.speedup, p.speedup == 0.0 ? " (as fast as possible)" : "",
-      p.lockstep ? ", lockstep with the pose topic" : "", p.step, scan_hz, p.laser.beams,
-      p.laser.field_of_view, p.laser.range_min, p.laser.range_max, p.laser.noise_sigma,
+      p.lockstep ? (p.lockstep_lag == 0 ? ", lockstep with the pose topic"
+                                        : ", lockstep with the pose topic (lag 1 scan)")
+                 : "",
+      p.step, scan_hz, p.laser.beams, p.laser.field_of_view, p.laser.range_min, p.laser.range_max,
+      p.laser.noise_sigma,
       p.laser.no_return == core::sim::NoReturnReport::kRangeMax ? "range_max" : "inf", odom_hz,
       p.odom_noise.alpha1, p.odom_noise.alpha2, p.odom_noise.alpha3, p.odom_noise.alpha4,
       p.base.robot_radius, p.base.limits.max_linear_velocity, p.base.limits.max_reverse_velocity,

@@ -37,6 +37,9 @@ struct SimulatorParams {
   /// lockstep_timeout wall s: benchmarks whose result must not depend on the machine's load.
   bool lockstep = false;
   double lockstep_timeout = 1.0;
+  /// 0: the clock stops at each scan until it is answered; 1: it runs on and stops where the
+  /// next scan is due until the last one is answered (core::sim::LockstepGate).
+  int lockstep_lag = 0;
   int seed = 1;
   core::sim::DiffDriveConfig base;
   core::sim::LaserSimConfig laser;
@@ -47,7 +50,8 @@ struct SimulatorParams {
 
 /// Fills `params` from the private node handle: world, the frames, start_x/start_y/start_yaw,
 /// speedup, step, start_time, max_steps_per_tick, cmd_timeout, obstacle_radius, scan_rate,
-/// odom_rate, unknown_is_occupied, seed, fault_injection, lockstep, lockstep_timeout, robot_radius
+/// odom_rate, unknown_is_occupied, seed, fault_injection, lockstep, lockstep_timeout, lockstep_lag,
+/// robot_radius
 /// and the velocity limits (flat: max_linear_velocity, ...), laser/{beams, field_of_view,
 /// range_min, range_max, noise_sigma, no_return, x, y, yaw}, odom/alpha1..4, doors, people,
 /// people_seed and person/{radius, min_speed, max_speed, max_pause, personal_space, give_up_after}.

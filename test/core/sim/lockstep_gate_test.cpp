@@ -1,5 +1,6 @@
-// The simulator's lockstep rule: the clock stops at a scan until its estimate arrives, gives up
-// after the timeout and then runs free until the estimator answers again.
+// The simulator's lockstep rule: the clock stops at a scan (lag 0) or where the next scan is due
+// (lag 1) until the scan's estimate arrives, gives up after the timeout and then runs free until
+// the estimator answers again.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -47,9 +48,50 @@ TEST(LockstepGate, RunsFreeAfterATimeoutUntilTheNextAnswer) {
   EXPECT_EQ(gate.waits(), 2u);
 }
 
-TEST(LockstepGate, RefusesANonPositiveTimeout) {
+TEST(LockstepGate, RefusesANonPositiveTimeoutAndALagOtherThanZeroOrOne) {
   EXPECT_THROW(LockstepGate(0.0), std::invalid_argument);
   EXPECT_THROW(LockstepGate(-1.0), std::invalid_argument);
+  EXPECT_THROW(LockstepGate(1.0, 2), std::invalid_argument);
+  EXPECT_THROW(LockstepGate(1.0, -1), std::invalid_argument);
+}
+
+TEST(LockstepGate, WithLagOneTheClockRunsOnAndStopsWhereTheNextScanIsDue) {
+  LockstepGate gate(1.0, 1);
+  gate.scanPublished(10.0, 0.0);
+  EXPECT_TRUE(gate.mayStep(0.001));  // the steps between the scans go on
+  EXPECT_FALSE(gate.waiting());
+  gate.nextScanDue(0.004);
+  EXPECT_TRUE(gate.waiting());
+  EXPECT_FALSE(gate.mayStep(0.005));
+  gate.answered(9.9, 0.005);  // an older scan's estimate does not release it
+  EXPECT_FALSE(gate.mayStep(0.005));
+  gate.answered(10.0, 0.006);
+  EXPECT_TRUE(gate.mayStep(0.006));
+  EXPECT_EQ(gate.waits(), 1u);
+  EXPECT_NEAR(gate.waitedSeconds(), 0.002, 1e-12);
+}
+
+TEST(LockstepGate, WithLagOneAnAnswerBeforeTheNextScanCostsNoWait) {
+  LockstepGate gate(1.0, 1);
+  gate.scanPublished(10.0, 0.0);
+  gate.answered(10.0, 0.002);
+  gate.nextScanDue(0.004);
+  EXPECT_FALSE(gate.waiting());
+  EXPECT_TRUE(gate.mayStep(0.004));
+  EXPECT_EQ(gate.waits(), 0u);
+}
+
+TEST(LockstepGate, WithLagOneAnUnansweredScanTimesOutFromWhereTheClockStopped) {
+  LockstepGate gate(0.5, 1);
+  gate.scanPublished(1.0, 0.0);
+  gate.nextScanDue(0.1);
+  EXPECT_FALSE(gate.mayStep(0.59));
+  EXPECT_TRUE(gate.mayStep(0.61));
+  EXPECT_TRUE(gate.runningFree());
+  EXPECT_EQ(gate.timeouts(), 1u);
+  gate.scanPublished(1.1, 0.7);  // free: nothing awaited
+  gate.nextScanDue(0.8);
+  EXPECT_TRUE(gate.mayStep(0.8));
 }
 
 }  // namespace
