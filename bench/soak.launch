@@ -10,9 +10,15 @@
   <arg name="speedup" default="20.0"/>
   <!-- the clock waits for the Slam's pose of each scan: results that do not depend on the load -->
   <arg name="lockstep" default="true"/>
+  <!-- 1: the clock runs on to the next scan while the Slam works on the last (its estimate at most
+       one scan old), so the Slam's time overlaps the simulation's instead of adding to it -->
+  <arg name="lockstep_lag" default="1"/>
   <arg name="sim_duration"/>
   <!-- goals at most this far from the robot (m, 0: anywhere): mapping explores step by step -->
   <arg name="max_goal_distance" default="0.0"/>
+  <!-- goals only where the stack's map shows observed free space (mapping: what the robot has
+       seen so far, the places a user could pick in rviz) -->
+  <arg name="goals_on_map" default="false"/>
   <arg name="box_on_line" default="true"/>
   <arg name="people" default="3"/>
   <!-- mapping: the map forgets what the laser sees through and holds new points where it saw free
@@ -26,6 +32,7 @@
     <arg name="start" value="$(arg start)"/>
     <arg name="speedup" value="$(arg speedup)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="lockstep_lag" value="$(arg lockstep_lag)"/>
     <arg name="rviz" value="false"/>
     <arg name="people" value="$(arg people)"/>
     <arg name="people_seed" value="$(arg seed)"/>
@@ -42,5 +49,6 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="min_goal_clearance" value="0.4"/>
     <param name="box_on_line" value="$(arg box_on_line)"/>
+    <param name="goals_on_map" value="$(arg goals_on_map)"/>
   </node>
 </launch>

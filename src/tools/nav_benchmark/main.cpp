@@ -17,12 +17,15 @@
 // against the ground truth of that stamp): the largest error while the goal ran and the error
 // at its end, so that a goal "reached" off the truth says whether the estimate or the control
 // was off. Writes ~out (JSON) and exits 0 (the launch file marks it required, so roslaunch then
-// ends).
+// ends). With ~goals_on_map (the soak's mapping phases) a goal is drawn only where the stack's
+// own `map` grid shows observed free space (as much as the robot's disc needs): the places a user
+// could pick in rviz while the robot maps; the rest of the world is not known to the stack yet.
 
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <move_base_msgs/MoveBaseAction.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <std_msgs/UInt32.h>
@@ -37,6 +40,7 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <queue>
@@ -48,8 +52,10 @@
 #include "sparse_nav/core/common/pose2.hpp"
 #include "sparse_nav/io/json_writer.hpp"
 #include "sparse_nav/io/map_server_map.hpp"
+#include "sparse_nav/io/planner_map.hpp"
 #include "sparse_nav/ros/conversions.hpp"
 #include "sparse_nav/ros/params.hpp"
+#include "sparse_nav/ros/planner_conversions.hpp"
 #include "world_clearance.hpp"
 
 namespace sparse_nav {
@@ -81,6 +87,7 @@ class Benchmark {
              ros_params::get(pnh_, "stage2_distance", stage2_distance_),
              ros_params::get(pnh_, "max_goal_distance", max_goal_distance_),
              ros_params::get(pnh_, "box_on_line", box_on_line_),
+             ros_params::get(pnh_, "goals_on_map", goals_on_map_),
              // s of sim time: no new goal after this (0: none); for the soak (bench/soak.sh),
              // which asks for more goals than fit and ends by time.
              ros_params::get(pnh_, "max_sim_duration", max_sim_duration_),
@@ -106,13 +113,14 @@ class Benchmark {
     // Where they are, for the goals that fail (a person on the goal, or in a door).
     people_pos_sub_ = nh_.subscribe("simulator/people", 2, &Benchmark::onPeoplePositions, this);
     cmd_sub_ = nh_.subscribe("cmd_vel", 100, &Benchmark::onCmd, this);
+    if (goals_on_map_) map_sub_ = nh_.subscribe("map", 1, &Benchmark::onMap, this);
   }
 
   /// The subscribers' callbacks run on the AsyncSpinner's threads: each subscription is shut
   /// down (which waits for a callback in flight) before the members they write are destroyed.
   ~Benchmark() {
     for (ros::Subscriber* s :
-         {&gt_sub_, &collisions_sub_, &people_sub_, &people_pos_sub_, &cmd_sub_})
+         {&gt_sub_, &collisions_sub_, &people_sub_, &people_pos_sub_, &cmd_sub_, &map_sub_})
       s->shutdown();
   }
   Benchmark(const Benchmark&) = delete;
@@ -128,6 +136,10 @@ class Benchmark {
     }
     if (!waitWall([&] { return have_truth_; }, 60.0)) {
       ROS_ERROR("nav_benchmark: no ground_truth");
+      return 1;
+    }
+    if (goals_on_map_ && !waitWall([&] { return known_free_ != nullptr; }, 60.0)) {
+      ROS_ERROR("nav_benchmark: goals_on_map, but no map grid on 'map'");
       return 1;
     }
     ros::WallDuration(3.0).sleep();  // the planner builds its graph from the latched map
@@ -177,6 +189,11 @@ class Benchmark {
   /// start (when set) and reachable from it on the true world's grid (else the last one tried).
   core::Pose2 pickGoal(const Clearance& clearance, std::mt19937_64& rng, GoalSampler& sampler,
                        const core::Pose2& start) {
+    std::shared_ptr<const core::FreeMask> known_free;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      known_free = known_free_;
+    }
     core::Pose2 goal;
     for (int tries = 0; tries < 100000; ++tries) {
       goal = core::Pose2(sampler.x(rng), sampler.y(rng), sampler.yaw(rng));
@@ -184,9 +201,21 @@ class Benchmark {
       if (max_goal_distance_ > 0.0 &&
           (goal.translation() - start.translation()).norm() > max_goal_distance_)
         continue;
+      if (known_free && !discKnownFree(*known_free, goal.translation())) continue;
       if (clearance.reachable(start.translation(), goal.translation(), robot_radius_)) break;
     }
     return goal;
+  }
+
+  /// The goal and the robot's disc round it (centre and 8 points on its rim) in observed free
+  /// space of the stack's map.
+  bool discKnownFree(const core::FreeMask& mask, const Eigen::Vector2d& p) const {
+    if (!mask.isFree(p)) return false;
+    for (int k = 0; k < 8; ++k) {
+      const double a = k * M_PI / 4.0;
+      if (!mask.isFree(p + robot_radius_ * Eigen::Vector2d(std::cos(a), std::sin(a)))) return false;
+    }
+    return true;
   }
 
   /// The last goal's box leaves the world; a new one goes on the line to this goal when it fits.
@@ -339,6 +368,7 @@ class Benchmark {
     summary["wall_s"] = wall;
     summary["real_time_factor"] = wall > 0.0 ? sim / wall : 0.0;
     summary["box_on_line"] = box_on_line_;
+    summary["goals_on_map"] = goals_on_map_;
     summary["goals_with_box"] = goals_with_box_;
     summary["reached_with_box"] = reached_with_box_;
     summary["goals_detail"] = tally.results;
@@ -450,6 +480,20 @@ class Benchmark {
     ++e.samples;
   }
 
+  /// The stack's map grid, as the Planner reads it (observed free = map_saver's free range).
+  void onMap(const nav_msgs::OccupancyGrid::ConstPtr& m) {
+    io::MapServerMap grid;
+    std::string error;
+    if (m->header.frame_id != map_frame_)
+      error = "frame '" + m->header.frame_id + "' is not map_frame '" + map_frame_ + "'";
+    if (!error.empty() || !conv::fromOccupancyGridMsg(*m, grid, &error)) {
+      ROS_WARN_THROTTLE(10.0, "nav_benchmark: map grid ignored: %s", error.c_str());
+      return;
+    }
+    auto mask = std::make_shared<const core::FreeMask>(io::plannerMapFromMapServer(grid).free);
+    std::lock_guard<std::mutex> lock(mutex_);
+    known_free_ = std::move(mask);
+  }
   void onCollisions(const std_msgs::UInt32::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     collisions_ = m->data;
@@ -495,9 +539,9 @@ class Benchmark {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_{tf_buffer_};
   std::string map_frame_ = "map", base_frame_ = "base_link";
-  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_, people_sub_, people_pos_sub_;
+  ros::Subscriber gt_sub_, collisions_sub_, cmd_sub_, people_sub_, people_pos_sub_, map_sub_;
   ros::Publisher add_box_pub_, remove_box_pub_;
-  bool box_on_line_ = false;
+  bool box_on_line_ = false, goals_on_map_ = false;
   double box_radius_ = 0.15, box_clearance_ = 0.4;
   std::optional<Eigen::Vector2d> last_box_;
   int goals_with_box_ = 0, reached_with_box_ = 0;
@@ -520,6 +564,7 @@ class Benchmark {
   bool have_people_ = false;
   std::vector<Eigen::Vector2d> people_positions_;  ///< the walking people now (simulator/people)
   const Clearance* clearance_ = nullptr;
+  std::shared_ptr<const core::FreeMask> known_free_;  ///< goals_on_map: the latest map grid's
 };
 
 }  // namespace
