@@ -394,6 +394,7 @@ void PlannerNodelet::rebuildTimerCallback(const ros::WallTimerEvent&) {
     planner = std::make_shared<const core::VoronoiPlanner>(sites, params_.planner, mask);
     passages =
         std::make_shared<const core::NarrowPassagePlanner>(planner, params_.narrow_safety_margin);
+    passages->narrowPlanner();  // here, not on a query's first need (RESULTS.md, session 18)
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     built_version_ = version;

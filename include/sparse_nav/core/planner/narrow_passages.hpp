@@ -5,7 +5,9 @@
 // close it. When the full-margin graph has no route (its parts do not meet, or an end reaches no
 // edge), the same map is planned again on a graph built with narrow_safety_margin: the wide ways
 // win whenever they exist, and a narrow one is still driven when it is the only way. The
-// narrow graph is built on the first failure that needs it and then kept with the map version.
+// narrow graph is built on the first call of narrowPlanner() (the first failure that needs it, or
+// the caller's: the Planner nodelet builds it beside the map's graph, so no query pays for it and
+// memory does not step up mid-run) and then kept with the map version.
 // Thread-safe like VoronoiPlanner (the lazy build is guarded).
 //
 //   core::NarrowPassagePlanner planner(map_planner, 0.05);
