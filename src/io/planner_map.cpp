@@ -17,11 +17,9 @@ PlannerMap plannerMapFromSnapshot(const core::MapSnapshot& snapshot) {
   return out;
 }
 
-PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
-  PlannerMap out;
-  out.source = "map_server";
+core::FreeMask freeMaskFromMapServer(const MapServerMap& map) {
+  core::FreeMask mask;
   const int w = map.width, h = map.height;
-  auto& mask = out.free;
   mask.resolution = map.resolution;
   mask.origin_x = map.origin_x;
   mask.origin_y = map.origin_y;
@@ -32,6 +30,15 @@ PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       mask.free[static_cast<std::size_t>(y) * w + x] = isFreeOccupancy(map.at(x, y));
+  return mask;
+}
+
+PlannerMap plannerMapFromMapServer(const MapServerMap& map) {
+  PlannerMap out;
+  out.source = "map_server";
+  const int w = map.width, h = map.height;
+  out.free = freeMaskFromMapServer(map);
+  const auto& mask = out.free;
   const double c = std::cos(map.origin_yaw), s = std::sin(map.origin_yaw);
   const auto addSite = [&](int x, int y) {
     const double lx = (x + 0.5) * map.resolution, ly = (y + 0.5) * map.resolution;

@@ -13,37 +13,14 @@
 #include <mutex>
 #include <thread>
 
+#include "lockstep_slam_stub.hpp"
+
 namespace sparse_nav {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct Observed {
-  std::mutex mutex;
-  ros::Time clock, last_scan;
-  bool answer_at_once = false;
-};
-
-Observed* g = nullptr;
-ros::Publisher* g_pose = nullptr;
-
-ros::Time lastScan() {
-  std::lock_guard<std::mutex> lock(g->mutex);
-  return g->last_scan;
-}
-ros::Time clockNow() {
-  std::lock_guard<std::mutex> lock(g->mutex);
-  return g->clock;
-}
-void sleepWall(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
-
-void answer(const ros::Time& stamp) {
-  geometry_msgs::PoseWithCovarianceStamped p;
-  p.header.stamp = stamp;
-  p.header.frame_id = "map";
-  p.pose.pose.orientation.w = 1.0;
-  g_pose->publish(p);
-}
+using namespace lockstep_stub;  // NOLINT(google-build-using-namespace): the tests' own helpers
 
 /// The scan the clock stands still after (lag 1: one step before the next scan is due), found
 /// by answering the latest scan until the clock and the scans stop moving; zero if never.
@@ -99,10 +76,10 @@ int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, "simulator_lockstep_lag_test");
   ros::NodeHandle nh;
-  sparse_nav::Observed observed;
-  sparse_nav::g = &observed;
+  sparse_nav::lockstep_stub::Observed observed;
+  sparse_nav::lockstep_stub::g = &observed;
   ros::Publisher pose = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
-  sparse_nav::g_pose = &pose;
+  sparse_nav::lockstep_stub::g_pose = &pose;
   ros::Subscriber scan_sub = nh.subscribe<sensor_msgs::LaserScan>(
       "scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
         bool at_once = false;
@@ -111,7 +88,7 @@ int main(int argc, char** argv) {
           observed.last_scan = m->header.stamp;
           at_once = observed.answer_at_once;
         }
-        if (at_once) sparse_nav::answer(m->header.stamp);
+        if (at_once) sparse_nav::lockstep_stub::answer(m->header.stamp);
       });
   ros::Subscriber clock_sub = nh.subscribe<rosgraph_msgs::Clock>(
       "/clock", 100, [&](const rosgraph_msgs::Clock::ConstPtr& m) {

@@ -14,37 +14,14 @@
 #include <mutex>
 #include <thread>
 
+#include "lockstep_slam_stub.hpp"
+
 namespace sparse_nav {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct Observed {
-  std::mutex mutex;
-  ros::Time clock, last_scan;
-  int scans = 0;
-};
-
-Observed* g = nullptr;
-ros::Publisher* g_pose = nullptr;
-
-ros::Time lastScan() {
-  std::lock_guard<std::mutex> lock(g->mutex);
-  return g->last_scan;
-}
-ros::Time clockNow() {
-  std::lock_guard<std::mutex> lock(g->mutex);
-  return g->clock;
-}
-void sleepWall(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
-
-void answer(const ros::Time& stamp) {
-  geometry_msgs::PoseWithCovarianceStamped p;
-  p.header.stamp = stamp;
-  p.header.frame_id = "map";
-  p.pose.pose.orientation.w = 1.0;
-  g_pose->publish(p);
-}
+using namespace lockstep_stub;  // NOLINT(google-build-using-namespace): the tests' own helpers
 
 /// Waits (wall) for a scan newer than `after`; returns its stamp, or zero on timeout.
 ros::Time nextScan(const ros::Time& after, double seconds) {
@@ -113,10 +90,10 @@ int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, "simulator_lockstep_test");
   ros::NodeHandle nh;
-  sparse_nav::Observed observed;
-  sparse_nav::g = &observed;
+  sparse_nav::lockstep_stub::Observed observed;
+  sparse_nav::lockstep_stub::g = &observed;
   ros::Publisher pose = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
-  sparse_nav::g_pose = &pose;
+  sparse_nav::lockstep_stub::g_pose = &pose;
   ros::Subscriber scan_sub = nh.subscribe<sensor_msgs::LaserScan>(
       "scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
         std::lock_guard<std::mutex> lock(observed.mutex);

@@ -33,6 +33,8 @@ struct PlannerMap {
 
 PlannerMap plannerMapFromSnapshot(const core::MapSnapshot& snapshot);
 PlannerMap plannerMapFromMapServer(const MapServerMap& map);
+/// The free mask alone (free = occupancy 0..25), as plannerMapFromMapServer makes it.
+core::FreeMask freeMaskFromMapServer(const MapServerMap& map);
 
 /// Reads `path`: a sparse map file when it starts with the map file's magic, otherwise a
 /// map_server YAML. Throws core::InputError naming the file and the problem.

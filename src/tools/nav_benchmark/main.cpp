@@ -490,7 +490,7 @@ class Benchmark {
       ROS_WARN_THROTTLE(10.0, "nav_benchmark: map grid ignored: %s", error.c_str());
       return;
     }
-    auto mask = std::make_shared<const core::FreeMask>(io::plannerMapFromMapServer(grid).free);
+    auto mask = std::make_shared<const core::FreeMask>(io::freeMaskFromMapServer(grid));
     std::lock_guard<std::mutex> lock(mutex_);
     known_free_ = std::move(mask);
   }
